@@ -1,0 +1,75 @@
+// The heads-up panel: connection status, robot pose and speed, the command the
+// server is executing, the operator's own input, and link counters.
+
+const RAD_TO_DEG = 180 / Math.PI;
+
+function signed(value, digits) {
+  const text = value.toFixed(digits);
+  return value < 0 || text.startsWith('-') ? text : `+${text}`;
+}
+
+function droppedTotal(link) {
+  if (!link.datagrams_dropped) return 0;
+  return Object.values(link.datagrams_dropped).reduce((sum, n) => sum + n, 0);
+}
+
+export class Hud {
+  constructor(root) {
+    const pick = (id) => root.querySelector(`#${id}`);
+    this.root = root;
+    this.fields = {
+      session: pick('session'),
+      status: pick('status'),
+      dot: pick('status-dot'),
+      pose: pick('pose'),
+      speed: pick('speed'),
+      command: pick('command'),
+      input: pick('input'),
+      link: pick('link'),
+      error: pick('error'),
+    };
+    this.status = 'connecting';
+  }
+
+  setSession(session) {
+    const label = `session ${session.id}`;
+    const name = session.name && session.name !== label ? ` · ${session.name}` : '';
+    this.write('session', `${label}${name}`);
+  }
+
+  setStatus(status) {
+    this.status = status;
+    this.write('status', status);
+    this.fields.dot.dataset.status = status;
+    this.root.dataset.status = status;
+  }
+
+  setProblem(message) {
+    const el = this.fields.error;
+    el.hidden = !message;
+    el.textContent = message ?? '';
+  }
+
+  showState(state) {
+    const { robot, command, link } = state;
+    this.write('pose', `x ${signed(robot.x_m, 2)} m  y ${signed(robot.y_m, 2)} m  θ ${signed(robot.heading_rad * RAD_TO_DEG, 1)}°`);
+    this.write('speed', `${signed(robot.speed_mps, 2)} m/s  ω ${signed(robot.turn_rate_radps, 2)} rad/s`);
+    this.write('command', `v ${signed(command.speed_mps, 2)} m/s  κ ${signed(command.curvature_per_m, 2)} 1/m`);
+    const parts = [link.state === 'down' && link.reason ? `down (${link.reason})` : link.state];
+    if (link.commands_sent !== undefined) parts.push(`cmd ${link.commands_sent}`);
+    if (link.odometry_received !== undefined) parts.push(`odo ${link.odometry_received}`);
+    if (link.last_odometry_age_ms !== undefined) parts.push(`age ${link.last_odometry_age_ms.toFixed(0)} ms`);
+    parts.push(`dropped ${droppedTotal(link)}`);
+    this.write('link', parts.join(' · '));
+  }
+
+  showInput(input) {
+    this.write('input', `v ${signed(input.speed_mps, 2)} m/s  κ ${signed(input.curvature_per_m, 2)} 1/m  (${input.source})`);
+  }
+
+  // Writing only changed text keeps layout work off frames where nothing moved.
+  write(field, text) {
+    const el = this.fields[field];
+    if (el.textContent !== text) el.textContent = text;
+  }
+}

@@ -1,0 +1,152 @@
+import { FrameError, parseServerFrame } from './state_frame.js';
+
+// The console's WebSocket to /ws/sessions/{id}: receives state frames, sends
+// operator input, and reconnects with exponential backoff when the socket drops.
+
+const INPUT_PERIOD_MS = 33; // ~30 Hz while the operator commands motion
+const KEEPALIVE_MS = 200; // the server hears from an idle console at least this often
+const BACKOFF_FIRST_MS = 250;
+const BACKOFF_MAX_MS = 5000;
+
+// Status strings shown in the HUD and exposed to tests as window.leadtime.status.
+export const Status = Object.freeze({
+  connecting: 'connecting',
+  connected: 'connected',
+  linkDown: 'link down',
+  disconnected: 'disconnected',
+});
+
+function isMotion(input) {
+  return input.speed_mps !== 0 || input.curvature_per_m !== 0;
+}
+
+export class SessionLink {
+  // readInput() returns {speed_mps, curvature_per_m, source}; the callbacks
+  // report to the page: onState(state), onStatus(status), onProblem(message|null),
+  // onClosed() after each drop (the page may call stop() from it).
+  constructor({ sessionId, readInput, onState, onStatus, onProblem, onClosed }) {
+    this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}`;
+    this.readInput = readInput;
+    this.onState = onState;
+    this.onStatus = onStatus;
+    this.onProblem = onProblem;
+    this.onClosed = onClosed;
+
+    this.status = Status.connecting;
+    this.socket = null;
+    this.stopped = false;
+    this.failures = 0;
+    this.connectionProblem = false;
+    this.retryTimer = null;
+    this.inputTimer = null;
+    this.inputSeq = 0;
+    this.lastSentAt = -Infinity;
+    this.lastSentMotion = false;
+  }
+
+  start() {
+    this.stopped = false;
+    this.open();
+  }
+
+  stop() {
+    this.stopped = true;
+    clearTimeout(this.retryTimer);
+    this.retryTimer = null;
+    this.stopInput();
+    if (this.socket) this.socket.close(1000, 'console closed');
+    this.setStatus(Status.disconnected);
+  }
+
+  open() {
+    this.setStatus(Status.connecting);
+    const socket = new WebSocket(this.url);
+    this.socket = socket;
+    socket.addEventListener('open', () => this.onOpen(socket));
+    socket.addEventListener('message', (event) => this.onMessage(event));
+    socket.addEventListener('close', (event) => this.onClose(socket, event));
+    // 'error' is always followed by 'close', which does the reporting.
+  }
+
+  onOpen(socket) {
+    if (socket !== this.socket) return;
+    this.lastSentAt = -Infinity;
+    this.lastSentMotion = false;
+    this.inputTimer = setInterval(() => this.sendInputTick(), INPUT_PERIOD_MS);
+    this.sendInputTick();
+  }
+
+  onMessage(event) {
+    if (typeof event.data !== 'string') {
+      this.onProblem('server sent a binary frame; expected JSON text');
+      return;
+    }
+    let frame;
+    try {
+      frame = parseServerFrame(event.data);
+    } catch (err) {
+      if (!(err instanceof FrameError)) throw err;
+      this.onProblem(`bad state frame: ${err.message}`);
+      return;
+    }
+    if (frame.kind === 'error') {
+      this.onProblem(`server: ${frame.message}`);
+      return;
+    }
+    this.failures = 0; // a state frame proves the whole path works again
+    if (this.connectionProblem) {
+      this.connectionProblem = false;
+      this.onProblem(null);
+    }
+    this.setStatus(frame.state.link.state === 'up' ? Status.connected : Status.linkDown);
+    this.onState(frame.state);
+  }
+
+  onClose(socket, event) {
+    if (socket !== this.socket) return;
+    this.socket = null;
+    this.stopInput();
+    if (this.stopped) return;
+    this.setStatus(Status.disconnected);
+    const delay = Math.min(BACKOFF_MAX_MS, BACKOFF_FIRST_MS * 2 ** this.failures);
+    this.failures += 1;
+    const why = event.code === 1000 || event.code === 1001 ? 'closed by server' : `connection lost (code ${event.code})`;
+    this.connectionProblem = true;
+    this.onProblem(`WebSocket ${why}; retrying in ${(delay / 1000).toFixed(1)} s`);
+    this.onClosed();
+    if (this.stopped) return;
+    this.retryTimer = setTimeout(() => this.open(), delay);
+  }
+
+  stopInput() {
+    clearInterval(this.inputTimer);
+    this.inputTimer = null;
+  }
+
+  // Motion is sent every tick; the first zero after motion is sent at once so
+  // the robot stops on release; an idle console still sends a zero as keepalive.
+  sendInputTick() {
+    if (!this.socket || this.socket.readyState !== WebSocket.OPEN) return;
+    const input = this.readInput();
+    const now = performance.now();
+    const motion = isMotion(input);
+    if (!motion && !this.lastSentMotion && now - this.lastSentAt < KEEPALIVE_MS) return;
+    this.inputSeq += 1;
+    this.socket.send(JSON.stringify({
+      type: 'input',
+      seq: this.inputSeq,
+      client_time_ms: Math.round(now * 10) / 10,
+      speed_mps: input.speed_mps,
+      curvature_per_m: input.curvature_per_m,
+      source: input.source,
+    }));
+    this.lastSentAt = now;
+    this.lastSentMotion = motion;
+  }
+
+  setStatus(status) {
+    if (status === this.status) return;
+    this.status = status;
+    this.onStatus(status);
+  }
+}

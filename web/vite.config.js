@@ -1,0 +1,22 @@
+import { defineConfig } from 'vite';
+
+// `npm run dev` serves the console with hot reload and forwards the API and the
+// state WebSocket to a running leadtime-server (LEADTIME_SERVER, default :8080).
+const server = process.env.LEADTIME_SERVER ?? 'http://127.0.0.1:8080';
+
+export default defineConfig({
+  base: '/',
+  build: {
+    outDir: 'dist',
+    emptyOutDir: true,
+    assetsDir: 'assets',
+    // three.js alone is ~700 kB minified; one chunk is fine for a LAN-served console.
+    chunkSizeWarningLimit: 1000,
+  },
+  server: {
+    proxy: {
+      '/api': { target: server, changeOrigin: true },
+      '/ws': { target: server, ws: true, changeOrigin: true },
+    },
+  },
+});
