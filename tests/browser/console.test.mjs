@@ -11,12 +11,10 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { ChildProcess, freeUdpPort, requireExecutable } from './processes.mjs';
+import { requireExecutable } from '../lib/processes.mjs';
+import { repoRoot as repo, startAgent, startServer } from '../lib/stack.mjs';
 
-const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
-const buildDir = process.env.LEADTIME_BUILD_DIR || path.join(repo, 'build');
 const webRoot = path.join(repo, 'web', 'dist');
 const artifacts = path.join(repo, 'tests', 'browser', 'artifacts');
 const chromiumPath = '/usr/bin/chromium';
@@ -89,26 +87,15 @@ describe('operator console', { timeout: 120000 }, () => {
   }
 
   before(() => withLogs(async () => {
-    const agentBin = requireExecutable(path.join(buildDir, 'robot_agent', 'leadtime-agent'), 'leadtime-agent');
-    const serverBin = requireExecutable(path.join(buildDir, 'server', 'leadtime-server'), 'leadtime-server');
     assert.ok(fs.existsSync(path.join(webRoot, 'index.html')), `${webRoot}/index.html missing: run "npm ci && npm run build" in web/`);
     requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
 
     tmpDir = fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-browser-'));
-    const agentPort = await freeUdpPort();
-    const agent = new ChildProcess('agent', agentBin, ['--listen', `127.0.0.1:${agentPort}`], { cwd: repo });
-    children.push(agent);
-    await agent.waitForLine(/leadtime-agent listening on udp 127\.0\.0\.1:(\d+)/, STARTUP_MS);
-
-    const server = new ChildProcess('server', serverBin, [
-      '--http-port', '0',
-      '--db', path.join(tmpDir, 't.db'),
-      '--agent', `127.0.0.1:${agentPort}`,
-      '--web-root', webRoot,
-    ], { cwd: repo });
-    children.push(server);
-    const [, port] = await server.waitForLine(/leadtime-server listening on http:\/\/127\.0\.0\.1:(\d+)/, STARTUP_MS);
-    baseUrl = `http://127.0.0.1:${port}`;
+    const agent = await startAgent();
+    children.push(agent.agent);
+    const stack = await startServer({ agentAddress: agent.address, dir: tmpDir });
+    children.push(stack.server);
+    baseUrl = stack.baseUrl;
 
     browser = await chromium.launch({
       executablePath: chromiumPath,

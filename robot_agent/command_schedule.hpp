@@ -1,0 +1,52 @@
+#pragma once
+
+// The artificial delay τa of thesis §3.1.1: each command is held until its
+// execution time, so the robot sees every command exactly τv after issue.
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "shared/models/diff_drive.hpp"
+
+namespace leadtime::agent {
+
+struct TimedCommand {
+  std::uint64_t sequence = 0;
+  std::chrono::nanoseconds exec_time{0};
+  drive::Command command;
+};
+
+enum class Admission : std::uint8_t {
+  held,          // waits for its execution time
+  late,          // its time had passed on arrival: due at once
+  stale,         // older than a command already accepted: ignored
+  too_far_ahead, // execution time implausibly far in the future: ignored
+  queue_full,    // more held commands than queue_limit: ignored
+};
+
+class CommandSchedule {
+ public:
+  static constexpr std::size_t queue_limit = 64;
+
+  explicit CommandSchedule(std::chrono::nanoseconds max_hold) noexcept : max_hold_(max_hold) {}
+
+  [[nodiscard]] Admission admit(const TimedCommand& c, std::chrono::nanoseconds now) noexcept;
+
+  // The newest command whose execution time is ≤ now, removing it and every
+  // older due one; nothing if none is due.
+  [[nodiscard]] std::optional<TimedCommand> take_due(std::chrono::nanoseconds now) noexcept;
+
+  [[nodiscard]] std::size_t held() const noexcept { return size_; }
+
+ private:
+  std::chrono::nanoseconds max_hold_;
+  std::array<TimedCommand, queue_limit> queue_{};  // sorted by sequence, oldest first
+  std::size_t size_ = 0;
+  std::uint64_t newest_sequence_ = 0;
+  bool any_ = false;
+};
+
+}  // namespace leadtime::agent

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Sets up (see setup.sh), then runs the demo: a simulated robot agent and the
+# session server, with the database under ./var/. Ctrl-C stops both.
+#
+#   LEADTIME_HTTP_PORT   console and API port      (default 8080)
+#   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+
+build_dir=${LEADTIME_BUILD_DIR:-build}
+http_port=${LEADTIME_HTTP_PORT:-8080}
+agent_port=${LEADTIME_AGENT_PORT:-7100}
+mkdir -p var
+
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+trap cleanup EXIT INT TERM
+
+"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" &
+pids+=($!)
+"$build_dir/server/leadtime-server" --http-port "$http_port" --db var/leadtime.db \
+  --agent "127.0.0.1:$agent_port" > >(tee var/server.out) &
+pids+=($!)
+
+for _ in $(seq 1 100); do
+  grep -q 'listening on http' var/server.out 2>/dev/null && break
+  kill -0 "${pids[1]}" 2>/dev/null || { echo "demo: the server did not start (see above)" >&2; exit 1; }
+  sleep 0.1
+done
+echo
+echo "  Leadtime console: http://127.0.0.1:$http_port/"
+echo "  (simulated robot; drive with the arrow keys or WASD, or drag on the pad)"
+echo "  data: var/leadtime.db   stop: Ctrl-C"
+echo
+wait -n "${pids[@]}"

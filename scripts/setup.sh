@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Installs what is missing on a Debian 12 machine (Debian packages, npm
+# packages), then builds the programs and the console. Safe to run again:
+# each step does only what is not done yet.
+#
+#   scripts/setup.sh          what the demo needs
+#   scripts/setup.sh --test   also what the test suites need (Chromium, sqlite3)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+want_test_deps=0
+for arg in "$@"; do
+  case "$arg" in
+    --test) want_test_deps=1 ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    *) echo "setup.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
+  esac
+done
+
+say() { printf '\033[1m[setup]\033[0m %s\n' "$*"; }
+
+packages=(build-essential cmake pkg-config ccache
+  libboost-dev libeigen3-dev libopencv-dev nlohmann-json3-dev libssl-dev libsqlite3-dev
+  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev)
+[ "$want_test_deps" = 1 ] && packages+=(chromium sqlite3)
+# Node.js 20 is expected on the machine; only a machine without any gets Debian's.
+command -v node >/dev/null 2>&1 || packages+=(nodejs npm)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed$' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  say "installing Debian packages: ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# npm packages, from the committed lock files, only when the lock changed.
+npm_install() {
+  local dir=$1
+  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    say "installing npm packages in $dir/"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+}
+npm_install web
+[ "$want_test_deps" = 1 ] && npm_install tests
+
+build_dir=${LEADTIME_BUILD_DIR:-build}
+launcher=()
+command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+  say "configuring the build in $build_dir/"
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
+fi
+say "building (2 jobs)"
+cmake --build "$build_dir" -j2
+
+say "building the console (web/dist)"
+(cd web && npm run --silent build >/dev/null)
+say "ready: $build_dir/server/leadtime-server, $build_dir/robot_agent/leadtime-agent, web/dist/"

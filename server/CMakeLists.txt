@@ -1,0 +1,24 @@
+add_library(leadtime_server STATIC
+  config/json_fields.cpp
+  config/server_config.cpp
+  storage/database.cpp
+  storage/migrations.cpp
+  storage/recorder.cpp
+  session/driving_session.cpp
+  session/session_registry.cpp
+  http/api_router.cpp
+  http/http_session.cpp
+  http/input_message.cpp
+  http/listener.cpp
+  http/static_files.cpp
+  http/websocket_session.cpp
+)
+target_include_directories(leadtime_server PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(leadtime_server PRIVATE
+  LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
+  LEADTIME_WEB_ROOT="${LEADTIME_WEB_ROOT}")
+target_link_libraries(leadtime_server PUBLIC
+  leadtime_shared Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
+
+add_executable(leadtime-server main.cpp)
+target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)

@@ -1,0 +1,70 @@
+#include "server/config/server_config.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "server/config/json_fields.hpp"
+#include "shared/core/error.hpp"
+
+namespace leadtime::server {
+namespace {
+
+using nlohmann::json;
+
+template <typename T, typename U>
+void assign(T& out, const std::optional<U>& v) {
+  if (v) out = static_cast<T>(*v);
+}
+
+void assign_ms(std::chrono::milliseconds& out, const std::optional<long long>& v) {
+  if (v) out = std::chrono::milliseconds(*v);
+}
+
+}  // namespace
+
+ServerConfig default_config() {
+  ServerConfig c;
+  c.web_root = LEADTIME_WEB_ROOT;
+  c.migrations_dir = LEADTIME_MIGRATIONS_DIR;
+  return c;
+}
+
+ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig base) {
+  const std::string where = "config '" + path.string() + "': ";
+  std::ifstream in(path);
+  if (!in) throw Error(where + "cannot read the file");
+  json root;
+  try {
+    root = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw Error(where + "not valid JSON: " + e.what());
+  }
+  if (!root.is_object()) throw Error(where + "the top level must be a JSON object");
+
+  JsonFields f(root, where);
+  assign(base.http_address, f.text("http_address", 255));
+  assign(base.http_port, f.integer("http_port", 0, 65535));
+  assign(base.db_path, f.text("db_path"));
+  if (const auto agent = f.text("agent", 255)) base.agent = parse_endpoint(*agent, where + "field 'agent'");
+  assign(base.web_root, f.text("web_root"));
+  assign(base.migrations_dir, f.text("migrations_dir"));
+  assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 1000.0));
+  assign(base.stream_rate_hz, f.number("stream_rate_hz", 1.0, 240.0));
+  assign_ms(base.virtual_delay, f.integer("virtual_delay_ms", 0, 2000));
+  assign_ms(base.link_timeout, f.integer("link_timeout_ms", 50, 60000));
+  assign_ms(base.input_timeout, f.integer("input_timeout_ms", 50, 60000));
+  if (const json* robot = f.object("robot")) {
+    JsonFields r(*robot, where + "robot: ");
+    assign(base.robot.max_speed_mps, r.number("max_speed_mps", 0.05, 10.0));
+    assign(base.robot.max_accel_mps2, r.number("max_accel_mps2", 0.05, 20.0));
+    assign(base.robot.max_turn_rate_radps, r.number("max_turn_rate_radps", 0.05, 20.0));
+    assign(base.robot.max_turn_accel_radps2, r.number("max_turn_accel_radps2", 0.05, 100.0));
+    assign(base.robot.max_curvature_per_m, r.number("max_curvature_per_m", 0.01, 100.0));
+    r.finish();
+  }
+  f.finish();
+  if (base.http_address.empty()) throw Error(where + "field 'http_address' must not be empty");
+  return base;
+}
+
+}  // namespace leadtime::server

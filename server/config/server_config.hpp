@@ -1,0 +1,34 @@
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+
+#include "shared/core/endpoint.hpp"
+#include "shared/models/diff_drive.hpp"
+
+namespace leadtime::server {
+
+struct ServerConfig {
+  std::string http_address = "127.0.0.1";
+  int http_port = 8080;  // 0: any free port (printed at start)
+  std::filesystem::path db_path = "var/leadtime.db";
+  Endpoint agent{"127.0.0.1", 7100};
+  std::filesystem::path web_root;        // built console (web/dist)
+  std::filesystem::path migrations_dir;  // numbered .sql files
+  double command_rate_hz = 20.0;
+  double stream_rate_hz = 60.0;
+  std::chrono::milliseconds virtual_delay{100};
+  std::chrono::milliseconds link_timeout{500};   // no odometry this long: link down
+  std::chrono::milliseconds input_timeout{1000}; // no operator input this long: command zero
+  drive::Params robot;
+};
+
+// The defaults, with the folders this build was configured with.
+[[nodiscard]] ServerConfig default_config();
+
+// Reads a JSON config file over `base`: every key optional, unknown keys and
+// wrong types refused. Throws leadtime::Error naming the file and field.
+[[nodiscard]] ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig base);
+
+}  // namespace leadtime::server

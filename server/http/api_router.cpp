@@ -1,0 +1,127 @@
+#include "server/http/api_router.hpp"
+
+#include <charconv>
+
+#include "server/config/json_fields.hpp"
+#include "shared/core/error.hpp"
+#include "shared/core/version.hpp"
+#include "shared/protocol/wire.hpp"
+
+namespace leadtime::server {
+
+namespace http = boost::beast::http;
+using nlohmann::json;
+
+namespace {
+
+ApiResponse error(http::status status, std::string message) {
+  return {status, json{{"error", std::move(message)}}, ""};
+}
+
+ApiResponse method_not_allowed(http::verb method, std::string_view path, std::string allow) {
+  auto r = error(http::status::method_not_allowed,
+                 std::string(http::to_string(method)) + " is not allowed on " + std::string(path) + " (allowed: " +
+                     allow + ")");
+  r.allow = std::move(allow);
+  return r;
+}
+
+ApiResponse health(AppContext& app) {
+  const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - app.started).count();
+  const auto rec = app.recorder.stats();
+  const bool recorder_ok = rec.failed_commits == 0 && rec.dropped == 0;
+  return {http::status::ok,
+          json{{"status", "ok"},
+               {"version", version_string},
+               {"uptime_s", uptime},
+               {"sessions_active", app.sessions.active_count()},
+               {"database", recorder_ok ? "ok" : "degraded"},
+               {"recorder",
+                {{"written", rec.written},
+                 {"pending", rec.pending},
+                 {"dropped", rec.dropped},
+                 {"failed_commits", rec.failed_commits},
+                 {"last_error", rec.last_error}}}},
+          ""};
+}
+
+ApiResponse version(AppContext& app) {
+  return {http::status::ok,
+          json{{"name", "leadtime"},
+               {"version", version_string},
+               {"protocol_version", wire::protocol_version},
+               {"schema_version", app.schema_version}},
+          ""};
+}
+
+ApiResponse create_session(std::string_view body, AppContext& app) {
+  json j = json::object();
+  if (body.find_first_not_of(" \t\r\n") != std::string_view::npos) {
+    try {
+      j = json::parse(body);
+    } catch (const json::parse_error& e) {
+      return error(http::status::bad_request, std::string("malformed JSON body: ") + e.what());
+    }
+  }
+  std::string name;
+  Endpoint agent = app.config.agent;
+  try {
+    JsonFields f(j, "");
+    name = f.text("name", 200).value_or("");
+    if (const auto a = f.text("agent", 255)) agent = parse_endpoint(*a, "field 'agent'");
+    f.finish();
+  } catch (const Error& e) {
+    return error(http::status::bad_request, e.what());
+  }
+  auto created = app.sessions.create(name, agent);
+  if (!created.session) return error(http::status::conflict, created.conflict);
+  return {http::status::created, *app.sessions.session_json(created.session->info().id), ""};
+}
+
+ApiResponse session_route(http::verb method, std::string_view path, std::string_view id_text, AppContext& app) {
+  const auto id = parse_session_id(id_text);
+  if (!id) return error(http::status::not_found, "no session '" + std::string(id_text) + "': ids are positive whole numbers");
+  if (method != http::verb::get && method != http::verb::delete_) return method_not_allowed(method, path, "GET, DELETE");
+  if (method == http::verb::delete_ && !app.sessions.end(*id)) {
+    if (!app.sessions.session_json(*id)) return error(http::status::not_found, "no session " + std::to_string(*id));
+  }
+  auto j = app.sessions.session_json(*id);
+  if (!j) return error(http::status::not_found, "no session " + std::to_string(*id));
+  return {http::status::ok, *std::move(j), ""};
+}
+
+}  // namespace
+
+std::optional<std::int64_t> parse_session_id(std::string_view text) noexcept {
+  std::int64_t id = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (ec != std::errc{} || end != text.data() + text.size() || id <= 0 || text.front() == '+') return std::nullopt;
+  return id;
+}
+
+ApiResponse handle_api(http::verb method, std::string_view path, std::string_view body, AppContext& app) {
+  try {
+    if (path == "/api/health") {
+      return method == http::verb::get ? health(app) : method_not_allowed(method, path, "GET");
+    }
+    if (path == "/api/version") {
+      return method == http::verb::get ? version(app) : method_not_allowed(method, path, "GET");
+    }
+    if (path == "/api/sessions") {
+      if (method == http::verb::get) return {http::status::ok, app.sessions.list_json(), ""};
+      if (method == http::verb::post) return create_session(body, app);
+      return method_not_allowed(method, path, "GET, POST");
+    }
+    constexpr std::string_view sessions_prefix = "/api/sessions/";
+    if (path.starts_with(sessions_prefix) && path.size() > sessions_prefix.size() &&
+        path.find('/', sessions_prefix.size()) == std::string_view::npos) {
+      return session_route(method, path, path.substr(sessions_prefix.size()), app);
+    }
+    return error(http::status::not_found,
+                 "no route for " + std::string(http::to_string(method)) + " " + std::string(path));
+  } catch (const Error& e) {
+    return error(http::status::internal_server_error, e.what());
+  }
+}
+
+}  // namespace leadtime::server

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <chrono>
+
+#include "server/config/server_config.hpp"
+#include "server/session/session_registry.hpp"
+#include "server/storage/database.hpp"
+#include "server/storage/recorder.hpp"
+
+namespace leadtime::server {
+
+// What every HTTP and WebSocket session of the server shares. Touched only
+// from the io_context thread, except the recorder (thread-safe).
+struct AppContext {
+  const ServerConfig& config;
+  SessionRegistry& sessions;
+  storage::Recorder& recorder;
+  storage::Database& db;
+  int schema_version = 0;
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+};
+
+}  // namespace leadtime::server

@@ -1,0 +1,179 @@
+#include "server/http/http_session.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/beast/websocket/rfc6455.hpp>
+#include <cstdio>
+
+#include "server/http/api_router.hpp"
+#include "server/http/static_files.hpp"
+#include "server/http/websocket_session.hpp"
+#include "shared/core/version.hpp"
+
+namespace leadtime::server {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using nlohmann::json;
+
+namespace {
+
+void fail(const boost::system::error_code& ec, const char* what) {
+  if (ec == asio::error::operation_aborted || ec == beast::error::timeout || ec == http::error::end_of_stream ||
+      ec == asio::error::connection_reset || ec == asio::error::eof) {
+    return;
+  }
+  std::fprintf(stderr, "leadtime-server: http %s: %s\n", what, ec.message().c_str());
+}
+
+// The path of a request target, without its query.
+std::string_view path_of(beast::string_view target_view) {
+  const std::string_view target(target_view.data(), target_view.size());
+  const auto q = target.find('?');
+  return q == std::string_view::npos ? target : target.substr(0, q);
+}
+
+std::string error_body(const std::string& message) { return json{{"error", message}}.dump(); }
+
+}  // namespace
+
+HttpSession::HttpSession(asio::ip::tcp::socket&& socket, AppContext& app) : stream_(std::move(socket)), app_(app) {}
+
+void HttpSession::run() {
+  asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->do_read(); });
+}
+
+void HttpSession::do_read() {
+  parser_.emplace();
+  parser_->body_limit(body_limit);
+  stream_.expires_after(std::chrono::seconds(30));
+  http::async_read(stream_, buffer_, *parser_,
+                   [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+                     self->on_read(ec, n);
+                   });
+}
+
+void HttpSession::on_read(const boost::system::error_code& ec, std::size_t) {
+  if (ec == http::error::end_of_stream) return do_close();
+  if (ec == http::error::body_limit) {
+    return send_json(http::status::payload_too_large,
+                     error_body("request body over " + std::to_string(body_limit) + " bytes"));
+  }
+  if (ec) {
+    if (ec.category() == http::make_error_code(http::error::bad_target).category()) {
+      // A request Beast could not parse: say so, then close.
+      return send_json(http::status::bad_request, error_body("malformed HTTP request: " + ec.message()));
+    }
+    return fail(ec, "read");
+  }
+  if (websocket::is_upgrade(parser_->get())) return upgrade_to_websocket();
+  handle_request();
+}
+
+void HttpSession::upgrade_to_websocket() {
+  const auto& req = parser_->get();
+  const std::string_view path = path_of(req.target());
+  constexpr std::string_view prefix = "/ws/sessions/";
+  if (!path.starts_with(prefix)) {
+    return send_json(http::status::not_found, error_body("no WebSocket route " + std::string(path)));
+  }
+  const auto id = parse_session_id(path.substr(prefix.size()));
+  auto session = id ? app_.sessions.find_active(*id) : nullptr;
+  if (!session) {
+    return send_json(http::status::not_found,
+                     error_body("no active session '" + std::string(path.substr(prefix.size())) + "'"));
+  }
+  // Once upgraded the connection no longer belongs to this HTTP session.
+  stream_.expires_never();
+  std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(session))->run(parser_->release());
+}
+
+void HttpSession::handle_request() {
+  const auto& req = parser_->get();
+  const std::string_view path = path_of(req.target());
+  if (path.starts_with("/api/") || path == "/api") {
+    const ApiResponse r = handle_api(req.method(), path, req.body(), app_);
+    return send_json(r.status, r.body.dump(), r.allow);
+  }
+  if (req.method() != http::verb::get && req.method() != http::verb::head) {
+    return send_json(http::status::method_not_allowed,
+                     error_body(std::string(req.method_string()) + " is not allowed on " + std::string(path)),
+                     "GET, HEAD");
+  }
+  serve_static();
+}
+
+void HttpSession::serve_static() {
+  const auto& req = parser_->get();
+  const std::string_view path = path_of(req.target());
+  const auto file = resolve_static_path(app_.config.web_root, path);
+  if (!file) return send_json(http::status::bad_request, error_body("bad path " + std::string(path)));
+  beast::error_code ec;
+  http::file_body::value_type body;
+  body.open(file->c_str(), beast::file_mode::scan, ec);
+  if (ec) {
+    std::error_code fs_ec;
+    if (path == "/" && !std::filesystem::exists(app_.config.web_root, fs_ec)) {
+      return send_json(http::status::service_unavailable,
+                       error_body("the console is not built: no folder " + app_.config.web_root.string() +
+                                  " (run scripts/setup.sh, or pass --web-root)"));
+    }
+    return send_json(http::status::not_found, error_body("no route for GET " + std::string(path)));
+  }
+  const auto size = body.size();
+  if (req.method() == http::verb::head) {
+    http::response<http::empty_body> res{http::status::ok, req.version()};
+    res.set(http::field::server, std::string("leadtime/") + version_string);
+    res.set(http::field::content_type, std::string(mime_type(*file)));
+    res.content_length(size);
+    res.keep_alive(req.keep_alive());
+    return send(std::move(res));
+  }
+  http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
+                                      std::make_tuple(http::status::ok, req.version())};
+  res.set(http::field::server, std::string("leadtime/") + version_string);
+  res.set(http::field::content_type, std::string(mime_type(*file)));
+  // Vite names built assets by content hash, so they never change.
+  res.set(http::field::cache_control, path.starts_with("/assets/") ? "public, max-age=31536000, immutable" : "no-cache");
+  res.content_length(size);
+  res.keep_alive(req.keep_alive());
+  send(std::move(res));
+}
+
+void HttpSession::send_json(http::status status, const std::string& body, const std::string& allow) {
+  const unsigned version = parser_ ? parser_->get().version() : 11;
+  const bool keep_alive = parser_ && parser_->is_done() ? parser_->get().keep_alive() : false;
+  http::response<http::string_body> res{status, version};
+  res.set(http::field::server, std::string("leadtime/") + version_string);
+  res.set(http::field::content_type, "application/json");
+  res.set(http::field::cache_control, "no-store");
+  if (!allow.empty()) res.set(http::field::allow, allow);
+  res.keep_alive(keep_alive);
+  res.body() = body;
+  res.prepare_payload();
+  send(std::move(res));
+}
+
+template <typename Body>
+void HttpSession::send(http::response<Body>&& response) {
+  auto sp = std::make_shared<http::response<Body>>(std::move(response));
+  response_ = sp;
+  http::async_write(stream_, *sp,
+                    [self = shared_from_this(), close = sp->need_eof()](const boost::system::error_code& ec,
+                                                                         std::size_t) { self->on_write(close, ec); });
+}
+
+void HttpSession::on_write(bool close, const boost::system::error_code& ec) {
+  response_.reset();
+  if (ec) return fail(ec, "write");
+  if (close) return do_close();
+  do_read();
+}
+
+void HttpSession::do_close() {
+  boost::system::error_code ignored;
+  stream_.socket().shutdown(asio::ip::tcp::socket::shutdown_send, ignored);
+}
+
+}  // namespace leadtime::server

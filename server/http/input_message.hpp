@@ -1,0 +1,17 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "server/session/driving_session.hpp"
+
+namespace leadtime::server {
+
+// Parses one operator-input frame from a console:
+//   {"type":"input","seq":7,"client_time_ms":1234.5,"speed_mps":0.8,
+//    "curvature_per_m":-0.5,"source":"keyboard"}
+// Returns the input, or a message naming what is wrong.
+[[nodiscard]] std::variant<OperatorInput, std::string> parse_input_message(std::string_view text);
+
+}  // namespace leadtime::server

@@ -1,0 +1,118 @@
+#include "server/http/websocket_session.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <boost/beast/websocket.hpp>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "server/http/input_message.hpp"
+
+namespace leadtime::server {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+
+namespace {
+
+void fail(const boost::system::error_code& ec, const char* what) {
+  if (ec == asio::error::operation_aborted || ec == websocket::error::closed || ec == asio::error::eof ||
+      ec == asio::error::connection_reset || ec == beast::error::timeout) {
+    return;
+  }
+  std::fprintf(stderr, "leadtime-server: websocket %s: %s\n", what, ec.message().c_str());
+}
+
+}  // namespace
+
+WebSocketSession::WebSocketSession(asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session)
+    : ws_(std::move(socket)), session_(std::move(session)) {}
+
+void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrade) {
+  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.read_message_max(message_limit);
+  auto self = shared_from_this();
+  auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));
+  ws_.async_accept(*req, [self, req](const boost::system::error_code& ec) { self->on_accept(ec); });
+}
+
+void WebSocketSession::on_accept(const boost::system::error_code& ec) {
+  if (ec) return fail(ec, "accept");
+  open_ = true;
+  if (!session_->add_sink(shared_from_this())) {
+    closing_ = true;
+    ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, "too many consoles"),
+                    [self = shared_from_this()](const boost::system::error_code&) {});
+    return;
+  }
+  do_read();
+}
+
+void WebSocketSession::do_read() {
+  ws_.async_read(buffer_, [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+    self->on_read(ec, n);
+  });
+}
+
+void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t) {
+  if (ec) {
+    open_ = false;
+    return fail(ec, "read");
+  }
+  if (!ws_.got_text()) {
+    send_error("binary frames are not understood; send JSON text");
+  } else {
+    const std::string text = beast::buffers_to_string(buffer_.data());
+    auto parsed = parse_input_message(text);
+    if (auto* input = std::get_if<OperatorInput>(&parsed)) {
+      session_->apply_input(*input);
+    } else {
+      send_error(std::get<std::string>(parsed));
+    }
+  }
+  buffer_.consume(buffer_.size());
+  do_read();
+}
+
+void WebSocketSession::send_error(const std::string& message) {
+  const nlohmann::json frame = {{"type", "error"}, {"message", message}};
+  send_frame(std::make_shared<const std::string>(frame.dump()));
+}
+
+void WebSocketSession::send_frame(std::shared_ptr<const std::string> frame) {
+  if (!open_ || closing_) return;
+  if (queue_.size() >= queue_limit) {
+    // queue_.front() is being written; the next one is the stalest waiting.
+    queue_.erase(queue_.begin() + 1);
+  }
+  queue_.push_back(std::move(frame));
+  if (queue_.size() == 1) do_write();
+}
+
+void WebSocketSession::session_ended() {
+  if (!open_ || closing_) return;
+  closing_ = true;
+  ws_.async_close(websocket::close_reason(websocket::close_code::normal, "session ended"),
+                  [self = shared_from_this()](const boost::system::error_code&) {});
+}
+
+void WebSocketSession::do_write() {
+  ws_.text(true);
+  ws_.async_write(asio::buffer(*queue_.front()),
+                  [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+                    self->on_write(ec, n);
+                  });
+}
+
+void WebSocketSession::on_write(const boost::system::error_code& ec, std::size_t) {
+  if (ec) {
+    open_ = false;
+    queue_.clear();
+    return fail(ec, "write");
+  }
+  queue_.pop_front();
+  if (!queue_.empty() && !closing_) do_write();
+}
+
+}  // namespace leadtime::server

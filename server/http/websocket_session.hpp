@@ -1,0 +1,47 @@
+#pragma once
+
+// A console's WebSocket on /ws/sessions/{id}: state frames out at the stream
+// rate, operator input in. A slow console loses stale frames, never memory.
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/core/tcp_stream.hpp>
+#include <boost/beast/http/message.hpp>
+#include <boost/beast/http/string_body.hpp>
+#include <boost/beast/websocket/stream.hpp>
+#include <deque>
+#include <memory>
+#include <string>
+
+#include "server/session/driving_session.hpp"
+
+namespace leadtime::server {
+
+class WebSocketSession : public StateSink, public std::enable_shared_from_this<WebSocketSession> {
+ public:
+  static constexpr std::size_t queue_limit = 8;          // frames waiting to be written
+  static constexpr std::size_t message_limit = 16 * 1024;  // bytes of one incoming message
+
+  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session);
+
+  void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
+  void send_frame(std::shared_ptr<const std::string> frame) override;
+  void session_ended() override;
+
+ private:
+  void on_accept(const boost::system::error_code& ec);
+  void do_read();
+  void on_read(const boost::system::error_code& ec, std::size_t bytes);
+  void do_write();
+  void on_write(const boost::system::error_code& ec, std::size_t bytes);
+  void send_error(const std::string& message);
+
+  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  boost::beast::flat_buffer buffer_;
+  std::shared_ptr<DrivingSession> session_;
+  std::deque<std::shared_ptr<const std::string>> queue_;
+  bool open_ = false;
+  bool closing_ = false;
+};
+
+}  // namespace leadtime::server

@@ -1,0 +1,120 @@
+// leadtime-server: the session server at the operator's site.
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <iostream>
+
+#include "server/config/server_config.hpp"
+#include "server/http/app_context.hpp"
+#include "server/http/listener.hpp"
+#include "server/session/session_registry.hpp"
+#include "server/storage/database.hpp"
+#include "server/storage/migrations.hpp"
+#include "server/storage/recorder.hpp"
+#include "shared/core/error.hpp"
+#include "shared/core/version.hpp"
+
+namespace {
+
+using leadtime::Error;
+using leadtime::server::ServerConfig;
+
+ServerConfig configure(const CLI::App& app, const std::string& config_file, const std::string& agent,
+                       const std::string& db, const std::string& web_root, const std::string& migrations,
+                       const std::string& address, int http_port) {
+  ServerConfig config = leadtime::server::default_config();
+  if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
+  // Flags given on the command line win over the config file.
+  if (app.count("--http-port") > 0) config.http_port = http_port;
+  if (app.count("--http-address") > 0) config.http_address = address;
+  if (app.count("--db") > 0) config.db_path = db;
+  if (app.count("--agent") > 0) config.agent = leadtime::parse_endpoint(agent, "--agent");
+  if (app.count("--web-root") > 0) config.web_root = web_root;
+  if (app.count("--migrations") > 0) config.migrations_dir = migrations;
+  return config;
+}
+
+int serve(const ServerConfig& config) {
+  namespace asio = boost::asio;
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(config.http_address, ec);
+  if (ec) throw Error("http address '" + config.http_address + "' is not a numeric IP address");
+
+  leadtime::storage::Database db(config.db_path.string());
+  const auto migrated = leadtime::storage::apply_migrations(db, config.migrations_dir);
+  for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
+
+  leadtime::storage::Recorder recorder(config.db_path.string());
+  // One thread runs every network session and timer, so they share state
+  // without locks; the recorder has its own thread.
+  asio::io_context ioc(1);
+  leadtime::SystemClock clock;
+  leadtime::server::SessionRegistry sessions(ioc, config, clock, recorder, db);
+  leadtime::server::AppContext app{config, sessions, recorder, db, migrated.schema_version};
+  auto listener = std::make_shared<leadtime::server::Listener>(
+      ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
+  listener->run();
+
+  asio::signal_set signals(ioc, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code&, int) {
+    sessions.end_all();
+    ioc.stop();
+  });
+
+  const auto local = listener->local_endpoint();
+  std::error_code fs_ec;
+  if (!std::filesystem::exists(config.web_root / "index.html", fs_ec)) {
+    std::cerr << "leadtime-server: warning: no console at " << config.web_root.string()
+              << " (build it with scripts/setup.sh); the API works without it\n";
+  }
+  std::cerr << "leadtime-server " << leadtime::version_string << ": database " << config.db_path.string()
+            << " (schema " << migrated.schema_version << "), default agent udp " << config.agent.to_string()
+            << ", virtual delay " << config.virtual_delay.count() << " ms\n";
+  std::cout << "leadtime-server listening on http://" << local.address().to_string() << ":" << local.port()
+            << std::endl;
+  ioc.run();
+  recorder.flush();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "leadtime-server: the Leadtime session server. Serves the operator console and the JSON API,\n"
+      "drives robot agents over UDP, and records every command and measurement to SQLite.\n"
+      "Flags override the config file; the config file overrides the defaults."};
+  app.set_version_flag("--version", std::string("leadtime-server ") + leadtime::version_string);
+  const ServerConfig defaults = leadtime::server::default_config();
+
+  std::string config_file;
+  std::string agent = defaults.agent.to_string();
+  std::string db = defaults.db_path.string();
+  std::string web_root = defaults.web_root.string();
+  std::string migrations = defaults.migrations_dir.string();
+  std::string address = defaults.http_address;
+  int http_port = defaults.http_port;
+  app.add_option("--config", config_file, "JSON config file (see README: Configuration)")->check(CLI::ExistingFile);
+  app.add_option("--http-port", http_port, "TCP port of the console and API (0: any free port)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--http-address", address, "address to serve on (numeric IP)")->capture_default_str();
+  app.add_option("--db", db, "SQLite database file (created if missing)")->capture_default_str();
+  app.add_option("--agent", agent, "UDP address HOST:PORT of the robot agent new sessions drive")
+      ->capture_default_str();
+  app.add_option("--web-root", web_root, "folder of the built console")->capture_default_str();
+  app.add_option("--migrations", migrations, "folder of numbered .sql migrations")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    return serve(configure(app, config_file, agent, db, web_root, migrations, address, http_port));
+  } catch (const Error& e) {
+    std::cerr << "leadtime-server: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "leadtime-server: unexpected error: " << e.what() << "\n";
+    return 1;
+  }
+}

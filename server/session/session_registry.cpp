@@ -1,0 +1,104 @@
+#include "server/session/session_registry.hpp"
+
+namespace leadtime::server {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* select_columns =
+    "SELECT id, name, kind, agent, status, virtual_delay_ms, created_at, ended_at FROM sessions";
+
+}  // namespace
+
+SessionRegistry::SessionRegistry(boost::asio::io_context& ioc, const ServerConfig& config, const Clock& clock,
+                                 storage::Recorder& recorder, storage::Database& db)
+    : ioc_(ioc), config_(config), clock_(clock), recorder_(recorder), db_(db) {
+  db_.exec(
+      "UPDATE sessions SET status = 'ended', ended_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') "
+      "WHERE status = 'active'",
+      "ending sessions left active by an earlier run");
+}
+
+SessionRegistry::~SessionRegistry() { end_all(); }
+
+SessionRegistry::Created SessionRegistry::create(const std::string& name, const Endpoint& agent) {
+  for (const auto& [id, s] : active_) {
+    if (s->info().agent.host == agent.host && s->info().agent.port == agent.port) {
+      return {nullptr, "agent " + agent.to_string() + " is already driven by active session " + std::to_string(id) +
+                           "; end it first (DELETE /api/sessions/" + std::to_string(id) + ")"};
+    }
+  }
+  storage::Statement insert(db_,
+                            "INSERT INTO sessions(name, kind, agent, status, virtual_delay_ms) "
+                            "VALUES (?, 'driving', ?, 'active', ?) RETURNING id, created_at");
+  insert.bind(1, name).bind(2, agent.to_string()).bind(3, static_cast<double>(config_.virtual_delay.count()));
+  if (!insert.step()) return {nullptr, "the database did not return the new session"};
+  SessionInfo info{insert.column_int(0), name, agent, insert.column_text(1)};
+  insert.reset();
+  if (info.name.empty()) {
+    info.name = "session " + std::to_string(info.id);
+    storage::Statement rename(db_, "UPDATE sessions SET name = ? WHERE id = ?");
+    rename.bind(1, info.name).bind(2, info.id).run();
+  }
+  auto session = std::make_shared<DrivingSession>(ioc_, info, config_, clock_, recorder_);
+  session->start();
+  active_.emplace(info.id, session);
+  return {session, ""};
+}
+
+std::shared_ptr<DrivingSession> SessionRegistry::find_active(std::int64_t id) const {
+  const auto it = active_.find(id);
+  return it == active_.end() ? nullptr : it->second;
+}
+
+bool SessionRegistry::end(std::int64_t id) {
+  const auto it = active_.find(id);
+  if (it == active_.end()) return false;
+  it->second->stop();
+  active_.erase(it);
+  storage::Statement update(db_,
+                            "UPDATE sessions SET status = 'ended', ended_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') "
+                            "WHERE id = ?");
+  update.bind(1, id).run();
+  // An ended session's record is complete and durable when this returns.
+  recorder_.flush();
+  return true;
+}
+
+void SessionRegistry::end_all() {
+  while (!active_.empty()) end(active_.begin()->first);
+}
+
+json SessionRegistry::row_json(storage::Statement& row) const {
+  const std::int64_t id = row.column_int(0);
+  json j = {
+      {"id", id},
+      {"name", row.column_text(1)},
+      {"kind", row.column_text(2)},
+      {"agent", row.column_text(3)},
+      {"status", row.column_text(4)},
+      {"virtual_delay_ms", row.column_double(5)},
+      {"created_at", row.column_text(6)},
+      {"ended_at", row.column_is_null(7) ? json() : json(row.column_text(7))},
+      {"simulated_robot", true},
+  };
+  if (const auto session = find_active(id)) j.update(session->live_json());
+  return j;
+}
+
+std::optional<json> SessionRegistry::session_json(std::int64_t id) const {
+  storage::Statement q(db_, std::string(select_columns) + " WHERE id = ?");
+  q.bind(1, id);
+  if (!q.step()) return std::nullopt;
+  return row_json(q);
+}
+
+json SessionRegistry::list_json() const {
+  storage::Statement q(db_, std::string(select_columns) + " ORDER BY id DESC");
+  json sessions = json::array();
+  while (q.step()) sessions.push_back(row_json(q));
+  return {{"sessions", sessions}};
+}
+
+}  // namespace leadtime::server

@@ -1,0 +1,56 @@
+#pragma once
+
+// All sessions: the active ones, each with its link, and the ended ones, read
+// back from the database. Used only from the io_context thread.
+
+#include <boost/asio/io_context.hpp>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "server/config/server_config.hpp"
+#include "server/session/driving_session.hpp"
+#include "server/storage/database.hpp"
+#include "server/storage/recorder.hpp"
+#include "shared/core/clock.hpp"
+
+namespace leadtime::server {
+
+class SessionRegistry {
+ public:
+  // Marks sessions left active by an earlier run as ended: their links died
+  // with that process.
+  SessionRegistry(boost::asio::io_context& ioc, const ServerConfig& config, const Clock& clock,
+                  storage::Recorder& recorder, storage::Database& db);
+  ~SessionRegistry();
+
+  struct Created {
+    std::shared_ptr<DrivingSession> session;
+    std::string conflict;  // why none was created, if none was
+  };
+  [[nodiscard]] Created create(const std::string& name, const Endpoint& agent);
+
+  [[nodiscard]] std::shared_ptr<DrivingSession> find_active(std::int64_t id) const;
+  // Ends an active session; false if it is not active.
+  bool end(std::int64_t id);
+  void end_all();
+
+  [[nodiscard]] std::optional<nlohmann::json> session_json(std::int64_t id) const;
+  [[nodiscard]] nlohmann::json list_json() const;
+  [[nodiscard]] std::size_t active_count() const noexcept { return active_.size(); }
+
+ private:
+  [[nodiscard]] nlohmann::json row_json(storage::Statement& row) const;
+
+  boost::asio::io_context& ioc_;
+  const ServerConfig& config_;
+  const Clock& clock_;
+  storage::Recorder& recorder_;
+  storage::Database& db_;
+  std::map<std::int64_t, std::shared_ptr<DrivingSession>> active_;
+};
+
+}  // namespace leadtime::server

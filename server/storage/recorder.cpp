@@ -1,0 +1,147 @@
+#include "server/storage/recorder.hpp"
+
+#include <cstdio>
+
+#include "server/storage/database.hpp"
+#include "shared/core/error.hpp"
+
+namespace leadtime::storage {
+namespace {
+
+// Prepared once per connection and reused for every batch.
+struct Inserts {
+  explicit Inserts(Database& db)
+      : command(db,
+                "INSERT OR REPLACE INTO commands(session_id, seq, issued_at_ns, exec_at_ns, speed_mps, "
+                "curvature_per_m) VALUES (?,?,?,?,?,?)"),
+        odometry(db,
+                 "INSERT INTO odometry(session_id, seq, measured_at_ns, received_at_ns, x_m, y_m, heading_rad, "
+                 "speed_mps, turn_rate_radps, last_command_seq) VALUES (?,?,?,?,?,?,?,?,?,?)"),
+        input(db,
+              "INSERT INTO operator_inputs(session_id, client_seq, received_at_ns, client_time_ms, speed_mps, "
+              "curvature_per_m, source) VALUES (?,?,?,?,?,?,?)"),
+        event(db, "INSERT INTO events(session_id, at_ns, kind, detail) VALUES (?,?,?,?)") {}
+
+  void write(const CommandRecord& r) {
+    command.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.issued_at.count());
+    command.bind(4, r.exec_at.count()).bind(5, r.speed_mps).bind(6, r.curvature_per_m).run();
+  }
+  void write(const OdometryRecord& r) {
+    odometry.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.measured_at.count());
+    odometry.bind(4, r.received_at.count()).bind(5, r.x_m).bind(6, r.y_m).bind(7, r.heading_rad);
+    odometry.bind(8, r.speed_mps).bind(9, r.turn_rate_radps);
+    odometry.bind(10, static_cast<std::int64_t>(r.last_command_sequence)).run();
+  }
+  void write(const InputRecord& r) {
+    input.bind(1, r.session_id).bind(2, r.client_sequence).bind(3, r.received_at.count());
+    input.bind(4, r.client_time_ms).bind(5, r.speed_mps).bind(6, r.curvature_per_m).bind(7, r.source).run();
+  }
+  void write(const EventRecord& r) {
+    event.bind(1, r.session_id).bind(2, r.at.count()).bind(3, r.kind).bind(4, r.detail).run();
+  }
+
+  Statement command;
+  Statement odometry;
+  Statement input;
+  Statement event;
+};
+
+}  // namespace
+
+Recorder::Recorder(std::string db_path, std::chrono::milliseconds flush_interval)
+    : db_path_(std::move(db_path)), flush_interval_(flush_interval) {
+  // Open on this thread so a bad path fails the caller, not a background thread.
+  { Database probe(db_path_); }
+  thread_ = std::thread([this] { run(); });
+}
+
+Recorder::~Recorder() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+bool Recorder::record(Record r) {
+  std::lock_guard lock(mutex_);
+  if (queue_.size() >= queue_limit) {
+    ++stats_.dropped;
+    return false;
+  }
+  queue_.push_back(std::move(r));
+  return true;
+}
+
+void Recorder::flush() {
+  std::unique_lock lock(mutex_);
+  // The next cycle to start takes every record queued so far.
+  const std::uint64_t target = cycles_started_ + 1;
+  flush_requested_ = true;
+  wake_.notify_all();
+  flushed_.wait(lock, [&] { return cycles_done_ >= target; });
+}
+
+RecorderStats Recorder::stats() const {
+  std::lock_guard lock(mutex_);
+  RecorderStats s = stats_;
+  s.pending = queue_.size();
+  return s;
+}
+
+void Recorder::run() {
+  Database db(db_path_);
+  Inserts inserts(db);
+  std::vector<Record> batch;
+  for (;;) {
+    bool stop = false;
+    std::uint64_t cycle = 0;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, flush_interval_, [&] { return stopping_ || flush_requested_; });
+      stop = stopping_;
+      flush_requested_ = false;
+      cycle = ++cycles_started_;
+      // Records of a failed batch stay in `batch` and go first next time.
+      for (auto& r : queue_) batch.push_back(std::move(r));
+      queue_.clear();
+    }
+    std::string error;
+    if (!batch.empty()) {
+      try {
+        Transaction tx(db);
+        for (const auto& r : batch) std::visit([&](const auto& rec) { inserts.write(rec); }, r);
+        tx.commit();
+      } catch (const Error& e) {
+        error = e.what();
+        inserts.command.reset();
+        inserts.odometry.reset();
+        inserts.input.reset();
+        inserts.event.reset();
+      }
+    }
+    {
+      std::lock_guard lock(mutex_);
+      cycles_done_ = cycle;
+      if (error.empty()) {
+        stats_.written += batch.size();
+        batch.clear();
+      } else {
+        ++stats_.failed_commits;
+        stats_.last_error = error;
+        std::fprintf(stderr, "leadtime-server: recorder: commit of %zu records failed, will retry: %s\n",
+                     batch.size(), error.c_str());
+        if (stop) {
+          stats_.dropped += batch.size();
+          std::fprintf(stderr, "leadtime-server: recorder: %zu records could not be written at shutdown\n",
+                       batch.size());
+        }
+      }
+    }
+    flushed_.notify_all();
+    if (stop) return;
+  }
+}
+
+}  // namespace leadtime::storage

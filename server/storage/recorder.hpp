@@ -1,0 +1,104 @@
+#pragma once
+
+// Writes every recorded sample to SQLite on its own thread, in batched
+// transactions, so no network or stream thread ever waits on the disk.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+namespace leadtime::storage {
+
+struct CommandRecord {
+  std::int64_t session_id = 0;
+  std::uint64_t sequence = 0;
+  std::chrono::nanoseconds issued_at{0};
+  std::chrono::nanoseconds exec_at{0};
+  double speed_mps = 0.0;
+  double curvature_per_m = 0.0;
+};
+
+struct OdometryRecord {
+  std::int64_t session_id = 0;
+  std::uint64_t sequence = 0;
+  std::chrono::nanoseconds measured_at{0};
+  std::chrono::nanoseconds received_at{0};
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  double speed_mps = 0.0;
+  double turn_rate_radps = 0.0;
+  std::uint64_t last_command_sequence = 0;
+};
+
+struct InputRecord {
+  std::int64_t session_id = 0;
+  std::int64_t client_sequence = 0;
+  std::chrono::nanoseconds received_at{0};
+  double client_time_ms = 0.0;
+  double speed_mps = 0.0;
+  double curvature_per_m = 0.0;
+  std::string source;
+};
+
+struct EventRecord {
+  std::int64_t session_id = 0;
+  std::chrono::nanoseconds at{0};
+  std::string kind;
+  std::string detail;
+};
+
+using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord>;
+
+struct RecorderStats {
+  std::uint64_t written = 0;
+  std::uint64_t pending = 0;
+  std::uint64_t dropped = 0;         // refused because the queue was full
+  std::uint64_t failed_commits = 0;  // retried later; nothing is thrown away
+  std::string last_error;
+};
+
+class Recorder {
+ public:
+  // Records waiting to be written; past this a stuck disk would exhaust
+  // memory, so further records are refused and counted.
+  static constexpr std::size_t queue_limit = 500'000;
+
+  // Opens its own connection to `db_path` (already migrated).
+  explicit Recorder(std::string db_path, std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
+  ~Recorder();  // writes what is queued, then stops
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  // Thread-safe; false when the queue is full (the record is counted as dropped).
+  bool record(Record r);
+  // Blocks until every record queued before the call is committed (or a
+  // commit failed); for shutdown, session end and tests.
+  void flush();
+  [[nodiscard]] RecorderStats stats() const;
+
+ private:
+  void run();
+
+  std::string db_path_;
+  std::chrono::milliseconds flush_interval_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::condition_variable flushed_;
+  std::vector<Record> queue_;
+  // Write cycles: each takes the whole queue and commits it (or fails).
+  std::uint64_t cycles_started_ = 0;
+  std::uint64_t cycles_done_ = 0;
+  bool flush_requested_ = false;
+  RecorderStats stats_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+}  // namespace leadtime::storage

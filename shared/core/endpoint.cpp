@@ -1,0 +1,48 @@
+#include "shared/core/endpoint.hpp"
+
+#include <arpa/inet.h>
+
+#include <charconv>
+
+#include "shared/core/error.hpp"
+
+namespace leadtime {
+namespace {
+
+bool is_numeric_address(const std::string& host) {
+  unsigned char buf[sizeof(in6_addr)];
+  return inet_pton(AF_INET, host.c_str(), buf) == 1 || inet_pton(AF_INET6, host.c_str(), buf) == 1;
+}
+
+}  // namespace
+
+std::string Endpoint::to_string() const {
+  const bool v6 = host.find(':') != std::string::npos;
+  return (v6 ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
+Endpoint parse_endpoint(std::string_view text, std::string_view what, bool allow_port_zero) {
+  const std::string shown = std::string(what) + " '" + std::string(text) + "'";
+  const auto colon = text.rfind(':');
+  if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size()) {
+    throw Error(shown + ": expected HOST:PORT, e.g. 127.0.0.1:7100");
+  }
+  std::string host(text.substr(0, colon));
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  if (!is_numeric_address(host)) {
+    throw Error(shown + ": host '" + host + "' is not a numeric IPv4 or IPv6 address");
+  }
+  const std::string_view port_text = text.substr(colon + 1);
+  unsigned long port = 0;
+  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  if (ec != std::errc{} || end != port_text.data() + port_text.size() || port > 65535 ||
+      (port == 0 && !allow_port_zero)) {
+    throw Error(shown + ": port '" + std::string(port_text) + "' must be a number from " +
+                (allow_port_zero ? "0" : "1") + " to 65535");
+  }
+  return Endpoint{std::move(host), static_cast<std::uint16_t>(port)};
+}
+
+}  // namespace leadtime

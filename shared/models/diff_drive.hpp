@@ -1,0 +1,50 @@
+#pragma once
+
+// Differential-drive robot under its local speed/turn-rate controller (thesis
+// §3.4.3): commands are speed and path curvature (v, κ); the controller turns
+// them into (v, ω = vκ) targets and approaches them within acceleration limits.
+// The agent's simulated robot and the server's predictor both step this model.
+
+#include <chrono>
+
+namespace leadtime::drive {
+
+struct Params {
+  double max_speed_mps = 1.5;
+  double max_accel_mps2 = 1.0;  // speeding up and braking alike
+  double max_turn_rate_radps = 2.5;
+  double max_turn_accel_radps2 = 4.0;
+  double max_curvature_per_m = 5.0;
+};
+
+struct Command {
+  double speed_mps = 0.0;
+  double curvature_per_m = 0.0;  // positive turns left
+};
+
+// World frame: x forward at heading 0, y to the left, heading counter-clockwise.
+struct State {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;  // in (−π, π]
+  double speed_mps = 0.0;
+  double turn_rate_radps = 0.0;
+};
+
+// The (v, ω) the controller aims for under `cmd`: speed and curvature clamped
+// to the robot's limits; where vκ exceeds the turn-rate limit the speed is
+// reduced so the commanded path curvature is kept.
+struct Target {
+  double speed_mps = 0.0;
+  double turn_rate_radps = 0.0;
+};
+[[nodiscard]] Target target_of(const Params& p, const Command& cmd) noexcept;
+
+// Advances `s` by `dt` under `cmd`.
+[[nodiscard]] State step(const Params& p, const State& s, const Command& cmd,
+                         std::chrono::duration<double> dt) noexcept;
+
+// Wraps an angle into (−π, π].
+[[nodiscard]] double wrap_angle(double angle_rad) noexcept;
+
+}  // namespace leadtime::drive

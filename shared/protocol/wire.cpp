@@ -1,0 +1,147 @@
+#include "shared/protocol/wire.hpp"
+
+#include <cmath>
+
+#include "shared/protocol/byte_io.hpp"
+
+namespace leadtime::wire {
+namespace {
+
+constexpr std::size_t payload_size_of(MessageType type) noexcept {
+  switch (type) {
+    case MessageType::drive_command: return DriveCommand::wire_size;
+    case MessageType::odometry: return Odometry::wire_size;
+  }
+  return 0;
+}
+
+bool is_known(std::uint8_t type) noexcept {
+  return type == static_cast<std::uint8_t>(MessageType::drive_command) ||
+         type == static_cast<std::uint8_t>(MessageType::odometry);
+}
+
+void put_payload(ByteWriter& w, const DriveCommand& c) noexcept {
+  w.i64(c.exec_time.count());
+  w.f64(c.speed_mps);
+  w.f64(c.curvature_per_m);
+}
+
+void put_payload(ByteWriter& w, const Odometry& o) noexcept {
+  w.i64(o.measured_at.count());
+  w.f64(o.x_m);
+  w.f64(o.y_m);
+  w.f64(o.heading_rad);
+  w.f64(o.speed_mps);
+  w.f64(o.turn_rate_radps);
+  w.u64(o.last_command_sequence);
+}
+
+template <typename... D>
+bool all_finite(D... values) noexcept {
+  return (std::isfinite(values) && ...);
+}
+
+DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept {
+  switch (type) {
+    case MessageType::drive_command: {
+      DriveCommand c;
+      c.exec_time = std::chrono::nanoseconds{r.i64()};
+      c.speed_mps = r.f64();
+      c.curvature_per_m = r.f64();
+      if (!all_finite(c.speed_mps, c.curvature_per_m)) return DecodeError::non_finite_value;
+      out = c;
+      return DecodeError::ok;
+    }
+    case MessageType::odometry: {
+      Odometry o;
+      o.measured_at = std::chrono::nanoseconds{r.i64()};
+      o.x_m = r.f64();
+      o.y_m = r.f64();
+      o.heading_rad = r.f64();
+      o.speed_mps = r.f64();
+      o.turn_rate_radps = r.f64();
+      o.last_command_sequence = r.u64();
+      if (!all_finite(o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps)) {
+        return DecodeError::non_finite_value;
+      }
+      out = o;
+      return DecodeError::ok;
+    }
+  }
+  return DecodeError::unknown_type;
+}
+
+}  // namespace
+
+std::string_view to_string(DecodeError e) noexcept {
+  switch (e) {
+    case DecodeError::ok: return "ok";
+    case DecodeError::truncated: return "truncated";
+    case DecodeError::oversized: return "oversized";
+    case DecodeError::bad_magic: return "bad_magic";
+    case DecodeError::bad_version: return "bad_version";
+    case DecodeError::unknown_type: return "unknown_type";
+    case DecodeError::bad_payload_size: return "bad_payload_size";
+    case DecodeError::trailing_bytes: return "trailing_bytes";
+    case DecodeError::bad_reserved: return "bad_reserved";
+    case DecodeError::bad_tag_size: return "bad_tag_size";
+    case DecodeError::non_finite_value: return "non_finite_value";
+  }
+  return "unknown";
+}
+
+std::size_t encode(const Datagram& d, std::span<std::byte> out) noexcept {
+  const std::size_t payload_size = std::visit([](const auto& p) { return p.wire_size; }, d.payload);
+  if (d.header.tag_size > max_tag_size) return 0;
+  const std::size_t total = header_size + payload_size + d.header.tag_size;
+  if (total > out.size() || total > max_datagram_size) return 0;
+  // The header's type must agree with the payload actually carried.
+  const MessageType type = std::holds_alternative<DriveCommand>(d.payload) ? MessageType::drive_command
+                                                                            : MessageType::odometry;
+  ByteWriter w(out.first(total));
+  w.u16(magic);
+  w.u8(protocol_version);
+  w.u8(static_cast<std::uint8_t>(type));
+  w.u8(d.header.tag_size);
+  w.u8(0);
+  w.u16(static_cast<std::uint16_t>(payload_size));
+  w.u32(d.header.session_id);
+  w.u64(d.header.sequence);
+  w.i64(d.header.send_time.count());
+  std::visit([&w](const auto& p) { put_payload(w, p); }, d.payload);
+  w.zeros(d.header.tag_size);
+  return w.ok() ? w.size() : 0;
+}
+
+DecodeError decode(std::span<const std::byte> in, Datagram& out, std::span<const std::byte>* tag) noexcept {
+  if (in.size() > max_datagram_size) return DecodeError::oversized;
+  if (in.size() < header_size) return DecodeError::truncated;
+  ByteReader r(in);
+  if (r.u16() != magic) return DecodeError::bad_magic;
+  if (r.u8() != protocol_version) return DecodeError::bad_version;
+  const std::uint8_t raw_type = r.u8();
+  const std::uint8_t tag_size = r.u8();
+  const std::uint8_t reserved = r.u8();
+  const std::uint16_t payload_size = r.u16();
+  if (!is_known(raw_type)) return DecodeError::unknown_type;
+  if (reserved != 0) return DecodeError::bad_reserved;
+  if (tag_size > max_tag_size) return DecodeError::bad_tag_size;
+  const auto type = static_cast<MessageType>(raw_type);
+  if (payload_size != payload_size_of(type)) return DecodeError::bad_payload_size;
+  const std::size_t total = header_size + payload_size + tag_size;
+  if (in.size() < total) return DecodeError::truncated;
+  if (in.size() > total) return DecodeError::trailing_bytes;
+
+  out.header.type = type;
+  out.header.tag_size = tag_size;
+  out.header.session_id = r.u32();
+  out.header.sequence = r.u64();
+  out.header.send_time = std::chrono::nanoseconds{r.i64()};
+  const DecodeError payload_error = read_payload(r, type, out.payload);
+  if (payload_error != DecodeError::ok) return payload_error;
+  if (!r.ok()) return DecodeError::truncated;
+  if (tag != nullptr) *tag = in.subspan(header_size + payload_size, tag_size);
+  return DecodeError::ok;
+}
+
+}  // namespace leadtime::wire

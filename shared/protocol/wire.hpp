@@ -1,0 +1,103 @@
+#pragma once
+
+// The datagram format between session server and robot agent (design: "Wire
+// protocol"). One self-contained sample per UDP datagram, big-endian:
+//
+//   offset size field
+//        0    2 magic 0x4C54 ("LT")
+//        2    1 protocol version (1)
+//        3    1 message type
+//        4    1 tag size: bytes of authentication tag after the payload (0..32)
+//        5    1 reserved, must be 0
+//        6    2 payload size
+//        8    4 session id
+//       12    8 sequence number (per sender and session, increasing)
+//       20    8 send time [ns since the Unix epoch, sender's clock]
+//       28    . payload, then the tag
+//
+// The tag covers everything before it; signing fills it in (a later release),
+// until then it is absent (tag size 0).
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <variant>
+
+namespace leadtime::wire {
+
+inline constexpr std::uint16_t magic = 0x4C54;
+inline constexpr std::uint8_t protocol_version = 1;
+inline constexpr std::size_t header_size = 28;
+inline constexpr std::size_t max_tag_size = 32;
+// Stays below the common 1280-byte IPv6 minimum MTU, so never fragmented.
+inline constexpr std::size_t max_datagram_size = 1200;
+
+enum class MessageType : std::uint8_t {
+  drive_command = 1,  // server → agent: execute (v, κ) at exec_time
+  odometry = 2,       // agent → server: relative odometry pose and velocities
+};
+
+struct Header {
+  MessageType type = MessageType::drive_command;
+  std::uint32_t session_id = 0;
+  std::uint64_t sequence = 0;
+  std::chrono::nanoseconds send_time{0};
+  std::uint8_t tag_size = 0;
+};
+
+struct DriveCommand {
+  static constexpr std::size_t wire_size = 24;
+  std::chrono::nanoseconds exec_time{0};  // robot clock; t_issue + τv
+  double speed_mps = 0.0;
+  double curvature_per_m = 0.0;  // positive turns left
+};
+
+struct Odometry {
+  static constexpr std::size_t wire_size = 56;
+  std::chrono::nanoseconds measured_at{0};  // agent clock
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  double speed_mps = 0.0;
+  double turn_rate_radps = 0.0;
+  std::uint64_t last_command_sequence = 0;  // newest command executed so far
+};
+
+using Payload = std::variant<DriveCommand, Odometry>;
+
+struct Datagram {
+  Header header;
+  Payload payload;
+};
+
+// Why a datagram was refused. Every value but `ok` is counted by the receiver.
+enum class DecodeError : std::uint8_t {
+  ok = 0,
+  truncated,         // shorter than the header or than its declared sizes
+  oversized,         // longer than max_datagram_size
+  bad_magic,
+  bad_version,
+  unknown_type,
+  bad_payload_size,  // payload size wrong for its message type
+  trailing_bytes,    // longer than header + payload + tag
+  bad_reserved,      // reserved byte not zero
+  bad_tag_size,      // tag longer than max_tag_size
+  non_finite_value,  // NaN or infinity in a number field
+};
+inline constexpr std::size_t decode_error_count = 11;
+
+[[nodiscard]] std::string_view to_string(DecodeError e) noexcept;
+
+// Writes `d` into `out` with `d.header.tag_size` zero bytes of tag room.
+// Returns the datagram's size, or 0 if `out` is too small or the tag too long.
+[[nodiscard]] std::size_t encode(const Datagram& d, std::span<std::byte> out) noexcept;
+
+// Parses and validates one datagram. On anything but `ok`, `out` is unspecified.
+// `tag` receives the trailing tag bytes (a view into `in`).
+[[nodiscard]] DecodeError decode(std::span<const std::byte> in, Datagram& out,
+                                 std::span<const std::byte>* tag = nullptr) noexcept;
+
+}  // namespace leadtime::wire

@@ -1,0 +1,121 @@
+// The HTTP API of a real leadtime-server, driven with a real HTTP client.
+
+import assert from 'node:assert/strict';
+import { after, before, describe, test } from 'node:test';
+import { api, startStack, waitFor } from '../lib/stack.mjs';
+
+describe('HTTP API', () => {
+  let stack;
+
+  before(async () => {
+    stack = await startStack();
+  });
+
+  after(async () => {
+    await stack?.stop();
+  });
+
+  test('GET /api/health says ok', async () => {
+    const r = await api(stack.baseUrl, 'GET', '/api/health');
+    assert.equal(r.status, 200);
+    assert.equal(r.json.status, 'ok');
+    assert.equal(r.json.database, 'ok');
+    assert.match(r.json.version, /^\d+\.\d+\.\d+$/);
+    assert.ok(r.json.uptime_s >= 0);
+    assert.equal(r.headers.get('content-type'), 'application/json');
+  });
+
+  test('GET /api/version names protocol and schema versions', async () => {
+    const r = await api(stack.baseUrl, 'GET', '/api/version');
+    assert.equal(r.status, 200);
+    assert.equal(r.json.name, 'leadtime');
+    assert.equal(r.json.protocol_version, 1);
+    assert.ok(r.json.schema_version >= 1);
+  });
+
+  test('sessions: create, list, get, conflict, end', async () => {
+    const created = await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'api test' });
+    assert.equal(created.status, 201, created.text);
+    const s = created.json;
+    assert.ok(Number.isInteger(s.id) && s.id > 0);
+    assert.equal(s.name, 'api test');
+    assert.equal(s.kind, 'driving');
+    assert.equal(s.status, 'active');
+    assert.equal(s.agent, stack.agent.address);
+
+    const listed = await api(stack.baseUrl, 'GET', '/api/sessions');
+    assert.equal(listed.status, 200);
+    assert.ok(listed.json.sessions.some((x) => x.id === s.id));
+
+    // The link comes up once odometry flows back from the agent (20 Hz).
+    const up = await waitFor(async () => {
+      const r = await api(stack.baseUrl, 'GET', `/api/sessions/${s.id}`);
+      return r.json.link.state === 'up' ? r.json : null;
+    }, 5000, 'the link to come up');
+    assert.ok(up.link.commands_sent > 0);
+    assert.ok(up.link.odometry_received > 0);
+
+    const again = await api(stack.baseUrl, 'POST', '/api/sessions', {});
+    assert.equal(again.status, 409);
+    assert.match(again.json.error, new RegExp(`session ${s.id}`));
+
+    const ended = await api(stack.baseUrl, 'DELETE', `/api/sessions/${s.id}`);
+    assert.equal(ended.status, 200);
+    assert.equal(ended.json.status, 'ended');
+    assert.ok(ended.json.ended_at);
+    const afterEnd = await api(stack.baseUrl, 'GET', `/api/sessions/${s.id}`);
+    assert.equal(afterEnd.json.status, 'ended');
+
+    // The agent is free again.
+    const next = await api(stack.baseUrl, 'POST', '/api/sessions', '');
+    assert.equal(next.status, 201, next.text);
+    assert.equal(next.json.name, `session ${next.json.id}`);
+    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${next.json.id}`)).status, 200);
+  });
+
+  test('bad bodies get 400 naming what is wrong', async () => {
+    const cases = [
+      ['{"name": ', /malformed JSON/],
+      [[1, 2], /expected a JSON object/],
+      [{ agent: 5 }, /field 'agent' must be a string/],
+      [{ agent: 'robot.example:1' }, /field 'agent'.*numeric/],
+      [{ agent: '127.0.0.1:99999' }, /field 'agent'.*port/],
+      [{ name: 7 }, /field 'name' must be a string/],
+      [{ name: 'x'.repeat(201) }, /field 'name' must be at most 200/],
+      [{ nmae: 'typo' }, /unknown field 'nmae'/],
+    ];
+    for (const [body, pattern] of cases) {
+      const r = await api(stack.baseUrl, 'POST', '/api/sessions', body);
+      assert.equal(r.status, 400, `${JSON.stringify(body)} -> ${r.text}`);
+      assert.match(r.json.error, pattern);
+    }
+  });
+
+  test('unknown routes, ids and methods', async () => {
+    const none = await api(stack.baseUrl, 'GET', '/api/nope');
+    assert.equal(none.status, 404);
+    assert.equal(none.json.error, 'no route for GET /api/nope');
+    assert.equal((await api(stack.baseUrl, 'GET', '/api/sessions/999999')).status, 404);
+    assert.equal((await api(stack.baseUrl, 'GET', '/api/sessions/abc')).status, 404);
+    assert.equal((await api(stack.baseUrl, 'DELETE', '/api/sessions/999999')).status, 404);
+    const wrong = await api(stack.baseUrl, 'PUT', '/api/health');
+    assert.equal(wrong.status, 405);
+    assert.equal(wrong.headers.get('allow'), 'GET');
+    const missingFile = await api(stack.baseUrl, 'GET', '/no-such-page.html');
+    assert.equal(missingFile.status, 404);
+    assert.match(missingFile.json.error, /no route/);
+  });
+
+  test('a body over the limit is refused with 413', async () => {
+    const r = await api(stack.baseUrl, 'POST', '/api/sessions', JSON.stringify({ name: 'x'.repeat(70 * 1024) }));
+    assert.equal(r.status, 413);
+    assert.match(r.json.error, /body over/);
+  });
+
+  test('the console is served', async () => {
+    const res = await fetch(`${stack.baseUrl}/`);
+    assert.equal(res.status, 200);
+    assert.match(res.headers.get('content-type'), /text\/html/);
+    assert.match(await res.text(), /<canvas|<script/);
+  });
+});

@@ -1,0 +1,98 @@
+// The session WebSocket: state frames at the stream rate, operator input in,
+// bad input answered with an error naming the field.
+
+import assert from 'node:assert/strict';
+import { after, before, describe, test } from 'node:test';
+import WebSocket from 'ws';
+import { api, startStack } from '../lib/stack.mjs';
+
+function open(url) {
+  return new Promise((resolve, reject) => {
+    const ws = new WebSocket(url);
+    ws.once('open', () => resolve(ws));
+    ws.once('error', reject);
+    ws.once('unexpected-response', (_req, res) => reject(Object.assign(new Error(`HTTP ${res.statusCode}`), { status: res.statusCode })));
+  });
+}
+
+describe('session WebSocket', () => {
+  let stack;
+  let session;
+
+  before(async () => {
+    stack = await startStack();
+    session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'ws test' })).json;
+  });
+
+  after(async () => {
+    await stack?.stop();
+  });
+
+  test('streams state frames at 50 Hz or more', async () => {
+    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const frames = [];
+    ws.on('message', (data) => frames.push({ at: performance.now(), frame: JSON.parse(data.toString()) }));
+    await new Promise((r) => setTimeout(r, 500)); // settle
+    const start = frames.length;
+    const t0 = performance.now();
+    await new Promise((r) => setTimeout(r, 2000));
+    const count = frames.length - start;
+    const rate = count / ((performance.now() - t0) / 1000);
+    ws.close();
+    console.log(`state frames: ${count} in 2 s, ${rate.toFixed(1)} Hz`);
+    assert.ok(rate >= 50, `state frames at ${rate.toFixed(1)} Hz`);
+    const last = frames.at(-1).frame;
+    assert.equal(last.type, 'state');
+    assert.equal(last.session_id, session.id);
+    for (const key of ['x_m', 'y_m', 'heading_rad', 'speed_mps', 'turn_rate_radps']) {
+      assert.equal(typeof last.robot[key], 'number', key);
+    }
+    assert.ok(['up', 'down'].includes(last.link.state));
+    // Frame sequence numbers only grow.
+    for (let i = 1; i < frames.length; ++i) assert.ok(frames[i].frame.seq > frames[i - 1].frame.seq);
+  });
+
+  test('input moves the commanded speed; bad input is answered and ignored', async () => {
+    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const errors = [];
+    let latest = null;
+    ws.on('message', (data) => {
+      const m = JSON.parse(data.toString());
+      if (m.type === 'error') errors.push(m.message);
+      else latest = m;
+    });
+    const send = (m) => ws.send(typeof m === 'string' ? m : JSON.stringify(m));
+    send({ type: 'input', seq: 1, client_time_ms: performance.now(), speed_mps: 0.6, curvature_per_m: 0.2, source: 'script' });
+    send({ type: 'input', seq: 2, speed_mps: 'fast', curvature_per_m: 0 });
+    send('{not json');
+    send({ type: 'input', seq: 3, speed_mps: 0.5 });
+    await new Promise((r) => setTimeout(r, 300));
+    ws.send(Buffer.from([1, 2, 3]));  // binary
+    // Speeds past the robot's limit are clamped, not refused.
+    send({ type: 'input', seq: 4, speed_mps: 7, curvature_per_m: 0, source: 'script' });
+    await new Promise((r) => setTimeout(r, 300));
+    assert.ok(errors.some((e) => /field 'speed_mps' must be a number/.test(e)), errors.join(' | '));
+    assert.ok(errors.some((e) => /malformed JSON/.test(e)), errors.join(' | '));
+    assert.ok(errors.some((e) => /field 'curvature_per_m' is required/.test(e)), errors.join(' | '));
+    assert.ok(errors.some((e) => /binary/.test(e)), errors.join(' | '));
+    assert.equal(latest.type, 'state');
+    assert.equal(latest.command.speed_mps, 1.5);
+    assert.equal(latest.input.live, true);
+    assert.equal(ws.readyState, WebSocket.OPEN);
+    ws.close();
+  });
+
+  test('an unknown session refuses the upgrade with 404', async () => {
+    await assert.rejects(open(`${stack.wsUrl}/ws/sessions/424242`), (e) => e.status === 404);
+    await assert.rejects(open(`${stack.wsUrl}/ws/nothing`), (e) => e.status === 404);
+  });
+
+  test('ending the session closes its sockets', async () => {
+    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const closed = new Promise((resolve) => ws.once('close', (code, reason) => resolve({ code, reason: reason.toString() })));
+    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
+    const c = await closed;
+    assert.equal(c.code, 1000);
+    assert.equal(c.reason, 'session ended');
+  });
+});

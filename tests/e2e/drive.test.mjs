@@ -1,0 +1,85 @@
+// End to end: a real leadtime-server drives a real (simulated) leadtime-agent
+// over loopback UDP, and what the robot did is found in the recorded data.
+
+import assert from 'node:assert/strict';
+import dgram from 'node:dgram';
+import { after, before, describe, test } from 'node:test';
+import WebSocket from 'ws';
+import { api, startStack, waitFor } from '../lib/stack.mjs';
+import { query } from '../lib/sqlite.mjs';
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+describe('server + agent over loopback', () => {
+  let stack;
+
+  before(async () => {
+    stack = await startStack();
+  });
+
+  after(async () => {
+    await stack?.stop();
+  });
+
+  test('1 m/s straight for 2 s: the recorded odometry shows about 2 m', async () => {
+    const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'e2e drive' })).json;
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.state === 'up',
+      5000, 'the link to come up');
+
+    const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+    let seq = 0;
+    const drive = async (speed, ms) => {
+      const end = performance.now() + ms;
+      while (performance.now() < end) {
+        ws.send(JSON.stringify({ type: 'input', seq: ++seq, client_time_ms: performance.now(), speed_mps: speed, curvature_per_m: 0, source: 'script' }));
+        await sleep(Math.min(50, Math.max(0, end - performance.now())));
+      }
+    };
+    // Garbage at the agent while it drives must change nothing.
+    const junk = dgram.createSocket('udp4');
+    for (const bytes of [Buffer.from('not a datagram'), Buffer.alloc(1500, 7), Buffer.alloc(27, 0x4c)]) {
+      await new Promise((r) => junk.send(bytes, stack.agent.port, '127.0.0.1', r));
+    }
+    junk.close();
+
+    await drive(1.0, 2000);
+    // Equal acceleration and braking limits: after the stop the ramps cancel.
+    await drive(0.0, 2500);
+    ws.close();
+    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
+
+    const odometry = query(stack.dbPath,
+      `SELECT x_m, y_m, heading_rad, speed_mps, measured_at_ns FROM odometry WHERE session_id = ${session.id} ORDER BY seq`);
+    assert.ok(odometry.length > 60, `${odometry.length} odometry rows`);
+    const last = odometry.at(-1);
+    console.log(`recorded odometry: ${last.x_m.toFixed(3)} m forward, ${last.y_m.toFixed(4)} m sideways, ${odometry.length} samples`);
+    assert.ok(Math.abs(last.x_m - 2.0) <= 0.2, `travelled ${last.x_m.toFixed(3)} m, expected 2 m ± 10 %`);
+    assert.ok(Math.abs(last.y_m) < 0.01, `strayed ${last.y_m} m sideways`);
+    assert.ok(Math.abs(last.speed_mps) < 1e-6, 'stopped at the end');
+    const peak = Math.max(...odometry.map((o) => o.speed_mps));
+    assert.ok(Math.abs(peak - 1.0) < 0.01, `peak speed ${peak}`);
+
+    // Odometry at 20 Hz: measurement times 50 ms apart on average.
+    const spanS = (odometry.at(-1).measured_at_ns - odometry[0].measured_at_ns) / 1e9;
+    const odoRate = (odometry.length - 1) / spanS;
+    assert.ok(odoRate > 18 && odoRate < 22, `odometry at ${odoRate.toFixed(1)} Hz`);
+
+    const commands = query(stack.dbPath,
+      `SELECT COUNT(*) AS n, SUM(speed_mps > 0.99) AS moving FROM commands WHERE session_id = ${session.id}`)[0];
+    // About 2 s of 1 m/s commands at 20 Hz.
+    assert.ok(commands.moving >= 38 && commands.moving <= 42, `${commands.moving} forward commands`);
+    const inputs = query(stack.dbPath, `SELECT COUNT(*) AS n FROM operator_inputs WHERE session_id = ${session.id}`)[0];
+    assert.ok(inputs.n >= 80, `${inputs.n} operator inputs recorded`);
+    const events = query(stack.dbPath, `SELECT kind FROM events WHERE session_id = ${session.id} ORDER BY at_ns`).map((e) => e.kind);
+    assert.deepEqual(events.slice(0, 1), ['session_started']);
+    assert.ok(events.includes('link_up'));
+    assert.equal(events.at(-1), 'session_ended');
+
+    // The agent dropped the garbage and says so when it stops.
+    await stack.agent.agent.stop();
+    const dropped = stack.agent.agent.stderr.match(/datagrams dropped (\d+)/);
+    assert.ok(dropped, stack.agent.agent.stderr);
+    assert.equal(Number(dropped[1]), 3);
+  });
+});

@@ -1,0 +1,95 @@
+// Starts the real programs for API and end-to-end tests: a leadtime-agent on a
+// free UDP port and a leadtime-server on a free HTTP port with a fresh
+// database in a temporary folder.
+
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { ChildProcess, freeUdpPort, requireExecutable } from './processes.mjs';
+
+export const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+export const buildDir = process.env.LEADTIME_BUILD_DIR || path.join(repoRoot, 'build');
+export const agentBinary = path.join(buildDir, 'robot_agent', 'leadtime-agent');
+export const serverBinary = path.join(buildDir, 'server', 'leadtime-server');
+
+const STARTUP_MS = 15000;
+
+// Waits for the program's ready line; if it never comes, stops the program and
+// fails with everything it printed.
+async function started(child, pattern) {
+  try {
+    return await child.waitForLine(pattern, STARTUP_MS);
+  } catch (err) {
+    await child.stop();
+    err.message = `${err.message}\n${child.report()}`;
+    throw err;
+  }
+}
+
+export async function startAgent(args = []) {
+  requireExecutable(agentBinary, 'leadtime-agent');
+  const port = await freeUdpPort();
+  const agent = new ChildProcess('agent', agentBinary, ['--listen', `127.0.0.1:${port}`, ...args]);
+  await started(agent, /listening on udp 127\.0\.0\.1:(\d+)/);
+  return { agent, port, address: `127.0.0.1:${port}` };
+}
+
+export async function startServer({ agentAddress, args = [], dir } = {}) {
+  requireExecutable(serverBinary, 'leadtime-server');
+  const tmp = dir || fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-test-'));
+  const dbPath = path.join(tmp, 'test.db');
+  const server = new ChildProcess('server', serverBinary, [
+    '--http-port', '0', '--db', dbPath, '--agent', agentAddress || '127.0.0.1:9',
+    '--web-root', path.join(repoRoot, 'web', 'dist'), ...args,
+  ]);
+  const match = await started(server, /listening on http:\/\/127\.0\.0\.1:(\d+)/);
+  return { server, baseUrl: `http://127.0.0.1:${match[1]}`, wsUrl: `ws://127.0.0.1:${match[1]}`, dbPath, tmp };
+}
+
+// Resolves when `predicate()` returns a truthy value; polls every `everyMs`.
+export async function waitFor(predicate, timeoutMs, what, everyMs = 50) {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const value = await predicate();
+    if (value) return value;
+    if (Date.now() > deadline) throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, everyMs));
+  }
+}
+
+export async function api(baseUrl, method, route, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.body = typeof body === 'string' ? body : JSON.stringify(body);
+    init.headers['content-type'] = 'application/json';
+  }
+  const res = await fetch(baseUrl + route, init);
+  const text = await res.text();
+  let json = null;
+  try {
+    json = JSON.parse(text);
+  } catch {
+    // left null: the caller asserts on it
+  }
+  return { status: res.status, headers: res.headers, json, text };
+}
+
+// An agent and a server driving it; stop() ends both.
+export async function startStack() {
+  const agent = await startAgent();
+  try {
+    const server = await startServer({ agentAddress: agent.address });
+    return {
+      ...server,
+      agent,
+      async stop() {
+        await server.server.stop();
+        await agent.agent.stop();
+      },
+    };
+  } catch (err) {
+    await agent.agent.stop();
+    throw err;
+  }
+}

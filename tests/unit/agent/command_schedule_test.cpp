@@ -1,0 +1,60 @@
+#include "robot_agent/command_schedule.hpp"
+
+#include <gtest/gtest.h>
+
+namespace leadtime::agent {
+namespace {
+
+using namespace std::chrono_literals;
+
+TimedCommand cmd(std::uint64_t seq, std::chrono::nanoseconds exec, double v = 1.0) {
+  return TimedCommand{seq, exec, {v, 0.0}};
+}
+
+TEST(CommandSchedule, HoldsACommandUntilItsExecutionTime) {
+  CommandSchedule s(2s);
+  EXPECT_EQ(s.admit(cmd(1, 1100ms), 1000ms), Admission::held);
+  EXPECT_FALSE(s.take_due(1099ms).has_value());
+  const auto due = s.take_due(1100ms);
+  ASSERT_TRUE(due.has_value());
+  EXPECT_EQ(due->sequence, 1u);
+  EXPECT_EQ(s.held(), 0u);
+}
+
+TEST(CommandSchedule, LateCommandsAreDueAtOnceAndCounted) {
+  CommandSchedule s(2s);
+  EXPECT_EQ(s.admit(cmd(1, 900ms), 1000ms), Admission::late);
+  EXPECT_TRUE(s.take_due(1000ms).has_value());
+}
+
+TEST(CommandSchedule, StaleAndFarFutureCommandsAreIgnored) {
+  CommandSchedule s(2s);
+  EXPECT_EQ(s.admit(cmd(5, 1100ms), 1000ms), Admission::held);
+  EXPECT_EQ(s.admit(cmd(5, 1200ms), 1000ms), Admission::stale);
+  EXPECT_EQ(s.admit(cmd(4, 1200ms), 1000ms), Admission::stale);
+  EXPECT_EQ(s.admit(cmd(6, 3100ms), 1000ms), Admission::too_far_ahead);
+  EXPECT_EQ(s.held(), 1u);
+}
+
+TEST(CommandSchedule, TakesTheNewestDueCommandAndDropsOlderOnes) {
+  CommandSchedule s(2s);
+  ASSERT_EQ(s.admit(cmd(1, 1050ms, 0.1), 1000ms), Admission::held);
+  ASSERT_EQ(s.admit(cmd(2, 1100ms, 0.2), 1000ms), Admission::held);
+  ASSERT_EQ(s.admit(cmd(3, 1150ms, 0.3), 1000ms), Admission::held);
+  const auto due = s.take_due(1120ms);
+  ASSERT_TRUE(due.has_value());
+  EXPECT_EQ(due->sequence, 2u);
+  EXPECT_DOUBLE_EQ(due->command.speed_mps, 0.2);
+  EXPECT_EQ(s.held(), 1u);
+}
+
+TEST(CommandSchedule, BoundedQueueRefusesBeyondItsLimit) {
+  CommandSchedule s(10s);
+  for (std::uint64_t i = 1; i <= CommandSchedule::queue_limit; ++i) {
+    ASSERT_EQ(s.admit(cmd(i, 5s), 0s), Admission::held);
+  }
+  EXPECT_EQ(s.admit(cmd(CommandSchedule::queue_limit + 1, 5s), 0s), Admission::queue_full);
+}
+
+}  // namespace
+}  // namespace leadtime::agent

@@ -1,0 +1,203 @@
+#include "shared/protocol/wire.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+namespace leadtime::wire {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::vector<std::byte> bytes(std::initializer_list<unsigned> values) {
+  std::vector<std::byte> out;
+  for (const unsigned v : values) out.push_back(static_cast<std::byte>(v));
+  return out;
+}
+
+// Independently written out from the layout in wire.hpp (big-endian).
+const std::vector<std::byte> golden_command = bytes({
+    0x4C, 0x54, 0x01, 0x01, 0x00, 0x00, 0x00, 0x18, 0x00, 0x00, 0x00, 0x07, 0x01, 0x02,
+    0x03, 0x04, 0x05, 0x06, 0x07, 0x08, 0x00, 0x00, 0x00, 0x00, 0x3B, 0x9A, 0xCA, 0x00,
+    // payload: exec time 1.1 s, speed 1.0, curvature -0.5
+    0x00, 0x00, 0x00, 0x00, 0x41, 0x90, 0xAB, 0x00, 0x3F, 0xF0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0xBF, 0xE0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
+
+const std::vector<std::byte> golden_odometry = bytes({
+    0x4C, 0x54, 0x01, 0x02, 0x00, 0x00, 0x00, 0x38, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x2A, 0x00, 0x00, 0x00, 0x00, 0x77, 0x35, 0x94, 0x00,
+    // payload: measured at 1.95 s, x 1.5, y -2.25, heading 0.5, speed 0.25, turn 0, last command 41
+    0x00, 0x00, 0x00, 0x00, 0x74, 0x3A, 0xA3, 0x80, 0x3F, 0xF8, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0xC0, 0x02, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x3F, 0xE0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x3F, 0xD0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x29});
+
+Datagram command_datagram() {
+  Datagram d;
+  d.header = {MessageType::drive_command, 7, 0x0102030405060708ULL, 1'000'000'000ns, 0};
+  d.payload = DriveCommand{1'100'000'000ns, 1.0, -0.5};
+  return d;
+}
+
+Datagram odometry_datagram() {
+  Datagram d;
+  d.header = {MessageType::odometry, 3, 42, 2'000'000'000ns, 0};
+  d.payload = Odometry{1'950'000'000ns, 1.5, -2.25, 0.5, 0.25, 0.0, 41};
+  return d;
+}
+
+std::vector<std::byte> encoded(const Datagram& d) {
+  std::array<std::byte, max_datagram_size> buf{};
+  const std::size_t n = encode(d, buf);
+  return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
+}
+
+TEST(WireGolden, CommandEncodesToTheDocumentedBytes) { EXPECT_EQ(encoded(command_datagram()), golden_command); }
+
+TEST(WireGolden, OdometryEncodesToTheDocumentedBytes) {
+  EXPECT_EQ(encoded(odometry_datagram()), golden_odometry);
+}
+
+TEST(WireGolden, GoldenCommandDecodes) {
+  Datagram d;
+  ASSERT_EQ(decode(golden_command, d), DecodeError::ok);
+  EXPECT_EQ(d.header.type, MessageType::drive_command);
+  EXPECT_EQ(d.header.session_id, 7u);
+  EXPECT_EQ(d.header.sequence, 0x0102030405060708ULL);
+  EXPECT_EQ(d.header.send_time, 1'000'000'000ns);
+  const auto& c = std::get<DriveCommand>(d.payload);
+  EXPECT_EQ(c.exec_time, 1'100'000'000ns);
+  EXPECT_EQ(c.speed_mps, 1.0);
+  EXPECT_EQ(c.curvature_per_m, -0.5);
+}
+
+TEST(WireGolden, GoldenOdometryDecodes) {
+  Datagram d;
+  ASSERT_EQ(decode(golden_odometry, d), DecodeError::ok);
+  const auto& o = std::get<Odometry>(d.payload);
+  EXPECT_EQ(o.measured_at, 1'950'000'000ns);
+  EXPECT_EQ(o.x_m, 1.5);
+  EXPECT_EQ(o.y_m, -2.25);
+  EXPECT_EQ(o.heading_rad, 0.5);
+  EXPECT_EQ(o.speed_mps, 0.25);
+  EXPECT_EQ(o.turn_rate_radps, 0.0);
+  EXPECT_EQ(o.last_command_sequence, 41u);
+}
+
+TEST(WireRoundTrip, SeededRandomDatagramsSurviveEncodeDecode) {
+  std::mt19937_64 rng(20261212);
+  std::uniform_real_distribution<double> value(-1e6, 1e6);
+  for (int i = 0; i < 5000; ++i) {
+    Datagram d;
+    d.header.session_id = static_cast<std::uint32_t>(rng());
+    d.header.sequence = rng();
+    d.header.send_time = std::chrono::nanoseconds(static_cast<std::int64_t>(rng()));
+    d.header.tag_size = static_cast<std::uint8_t>(rng() % (max_tag_size + 1));
+    if (i % 2 == 0) {
+      d.header.type = MessageType::drive_command;
+      d.payload = DriveCommand{std::chrono::nanoseconds(static_cast<std::int64_t>(rng())), value(rng), value(rng)};
+    } else {
+      d.header.type = MessageType::odometry;
+      d.payload = Odometry{std::chrono::nanoseconds(static_cast<std::int64_t>(rng())),
+                           value(rng), value(rng), value(rng), value(rng), value(rng), rng()};
+    }
+    const auto buf = encoded(d);
+    ASSERT_FALSE(buf.empty());
+    Datagram back;
+    std::span<const std::byte> tag;
+    ASSERT_EQ(decode(buf, back, &tag), DecodeError::ok) << "case " << i;
+    EXPECT_EQ(back.header.session_id, d.header.session_id);
+    EXPECT_EQ(back.header.sequence, d.header.sequence);
+    EXPECT_EQ(back.header.send_time, d.header.send_time);
+    EXPECT_EQ(tag.size(), d.header.tag_size);
+    if (const auto* c = std::get_if<DriveCommand>(&d.payload)) {
+      const auto& bc = std::get<DriveCommand>(back.payload);
+      EXPECT_EQ(bc.exec_time, c->exec_time);
+      EXPECT_EQ(bc.speed_mps, c->speed_mps);
+      EXPECT_EQ(bc.curvature_per_m, c->curvature_per_m);
+    } else {
+      const auto& o = std::get<Odometry>(d.payload);
+      const auto& bo = std::get<Odometry>(back.payload);
+      EXPECT_EQ(bo.x_m, o.x_m);
+      EXPECT_EQ(bo.heading_rad, o.heading_rad);
+      EXPECT_EQ(bo.last_command_sequence, o.last_command_sequence);
+    }
+  }
+}
+
+TEST(WireRejects, EveryTruncationOfAValidDatagram) {
+  for (std::size_t n = 0; n < golden_odometry.size(); ++n) {
+    Datagram d;
+    EXPECT_EQ(decode(std::span(golden_odometry).first(n), d), DecodeError::truncated) << "length " << n;
+  }
+}
+
+TEST(WireRejects, OversizedAndTrailingBytes) {
+  Datagram d;
+  std::vector<std::byte> big(max_datagram_size + 1, std::byte{0});
+  EXPECT_EQ(decode(big, d), DecodeError::oversized);
+  auto longer = golden_command;
+  longer.push_back(std::byte{0});
+  EXPECT_EQ(decode(longer, d), DecodeError::trailing_bytes);
+}
+
+TEST(WireRejects, BadHeaderFieldsAreNamed) {
+  Datagram d;
+  auto m = golden_command;
+  m[0] = std::byte{0x00};
+  EXPECT_EQ(decode(m, d), DecodeError::bad_magic);
+  m = golden_command;
+  m[2] = std::byte{0x02};
+  EXPECT_EQ(decode(m, d), DecodeError::bad_version);
+  m = golden_command;
+  m[3] = std::byte{0x09};
+  EXPECT_EQ(decode(m, d), DecodeError::unknown_type);
+  m = golden_command;
+  m[5] = std::byte{0x01};
+  EXPECT_EQ(decode(m, d), DecodeError::bad_reserved);
+  m = golden_command;
+  m[4] = std::byte{static_cast<unsigned char>(max_tag_size + 1)};
+  EXPECT_EQ(decode(m, d), DecodeError::bad_tag_size);
+  m = golden_command;
+  m[7] = std::byte{0x19};  // payload size 25 for a 24-byte command
+  EXPECT_EQ(decode(m, d), DecodeError::bad_payload_size);
+  m = golden_command;
+  m[4] = std::byte{0x10};  // declares a 16-byte tag that is not there
+  EXPECT_EQ(decode(m, d), DecodeError::truncated);
+}
+
+TEST(WireRejects, NonFiniteNumbers) {
+  Datagram d = command_datagram();
+  std::get<DriveCommand>(d.payload).speed_mps = std::numeric_limits<double>::quiet_NaN();
+  Datagram back;
+  EXPECT_EQ(decode(encoded(d), back), DecodeError::non_finite_value);
+  d = odometry_datagram();
+  std::get<Odometry>(d.payload).y_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(decode(encoded(d), back), DecodeError::non_finite_value);
+}
+
+TEST(WireRejects, SeededGarbageNeverDecodesAsAnythingButAnError) {
+  std::mt19937 rng(7);
+  int accepted = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::vector<std::byte> junk(rng() % 200);
+    for (auto& b : junk) b = static_cast<std::byte>(rng());
+    Datagram d;
+    if (decode(junk, d) == DecodeError::ok) ++accepted;
+  }
+  // Random bytes would need the magic, version, type and exact sizes to line up.
+  EXPECT_EQ(accepted, 0);
+}
+
+TEST(WireEncode, RefusesABufferTooSmallAndATagTooLong) {
+  std::array<std::byte, header_size + 10> small{};
+  EXPECT_EQ(encode(command_datagram(), small), 0u);
+  Datagram d = command_datagram();
+  d.header.tag_size = max_tag_size + 1;
+  std::array<std::byte, max_datagram_size> buf{};
+  EXPECT_EQ(encode(d, buf), 0u);
+}
+
+}  // namespace
+}  // namespace leadtime::wire
