@@ -39,6 +39,7 @@ struct Counters {
   std::atomic<std::uint64_t> commands_queue_full{0};
   std::atomic<std::uint64_t> odometry_sent{0};
   std::atomic<std::uint64_t> watchdog_stops{0};
+  std::atomic<std::uint64_t> sessions_seen{0};
   wire::DropCounters dropped;
 };
 

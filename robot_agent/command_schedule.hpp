@@ -41,6 +41,14 @@ class CommandSchedule {
 
   [[nodiscard]] std::size_t held() const noexcept { return size_; }
 
+  // Forgets held commands and the sequence seen so far: a new session (with
+  // its own sequence numbers) now drives the robot.
+  void reset() noexcept {
+    size_ = 0;
+    newest_sequence_ = 0;
+    any_ = false;
+  }
+
  private:
   std::chrono::nanoseconds max_hold_;
   std::array<TimedCommand, queue_limit> queue_{};  // sorted by sequence, oldest first

@@ -16,7 +16,7 @@ namespace {
 void print_counters(const leadtime::agent::Counters& c) {
   std::fprintf(stderr,
                "leadtime-agent: commands received %llu, executed %llu, late %llu, stale %llu, "
-               "too far ahead %llu; odometry sent %llu; watchdog stops %llu; datagrams dropped %llu\n",
+               "too far ahead %llu; odometry sent %llu; watchdog stops %llu; sessions %llu; datagrams dropped %llu\n",
                static_cast<unsigned long long>(c.commands_received.load()),
                static_cast<unsigned long long>(c.commands_executed.load()),
                static_cast<unsigned long long>(c.commands_late.load()),
@@ -24,6 +24,7 @@ void print_counters(const leadtime::agent::Counters& c) {
                static_cast<unsigned long long>(c.commands_too_far_ahead.load()),
                static_cast<unsigned long long>(c.odometry_sent.load()),
                static_cast<unsigned long long>(c.watchdog_stops.load()),
+               static_cast<unsigned long long>(c.sessions_seen.load()),
                static_cast<unsigned long long>(c.dropped.total()));
 }
 

@@ -38,6 +38,12 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+node_major=$(node -p 'process.versions.node.split(".")[0]' 2>/dev/null || echo 0)
+if [ "$node_major" -lt 20 ]; then
+  echo "setup.sh: the console's build (Vite 8) needs Node.js 20 or newer; this machine has $(node --version 2>/dev/null || echo none)" >&2
+  exit 1
+fi
+
 # npm packages, from the committed lock files, only when the lock changed.
 npm_install() {
   local dir=$1

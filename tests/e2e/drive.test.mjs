@@ -10,6 +10,24 @@ import { query } from '../lib/sqlite.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+async function openSession(stack, name) {
+  const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name })).json;
+  await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.state === 'up',
+    5000, 'the link to come up');
+  const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
+  await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+  let seq = 0;
+  // Operator input at 20 Hz, as a console would send it.
+  const drive = async (speed, ms) => {
+    const end = performance.now() + ms;
+    while (performance.now() < end) {
+      ws.send(JSON.stringify({ type: 'input', seq: ++seq, client_time_ms: performance.now(), speed_mps: speed, curvature_per_m: 0, source: 'script' }));
+      await sleep(Math.min(50, Math.max(0, end - performance.now())));
+    }
+  };
+  return { session, ws, drive };
+}
+
 describe('server + agent over loopback', () => {
   let stack;
 
@@ -21,21 +39,25 @@ describe('server + agent over loopback', () => {
     await stack?.stop();
   });
 
-  test('1 m/s straight for 2 s: the recorded odometry shows about 2 m', async () => {
-    const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'e2e drive' })).json;
-    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.state === 'up',
-      5000, 'the link to come up');
+  test('a second session, after the first ended, drives the same agent', async () => {
+    const first = await openSession(stack, 'first');
+    await first.drive(0.5, 1000);
+    await first.drive(0, 1200);  // at rest before the hand-over
+    first.ws.close();
+    await api(stack.baseUrl, 'DELETE', `/api/sessions/${first.session.id}`);
+    const second = await openSession(stack, 'second');
+    const startX = (await api(stack.baseUrl, 'GET', `/api/sessions/${second.session.id}`)).json.robot.x_m;
+    await second.drive(0.5, 1000);
+    await second.drive(0, 1200);
+    second.ws.close();
+    await api(stack.baseUrl, 'DELETE', `/api/sessions/${second.session.id}`);
+    const rows = query(stack.dbPath, `SELECT x_m FROM odometry WHERE session_id = ${second.session.id} ORDER BY seq DESC LIMIT 1`);
+    // 0.5 m/s for 1 s then stop: 0.5 m more than where the first left it.
+    assert.ok(Math.abs(rows[0].x_m - startX - 0.5) < 0.05, `second session moved the robot ${(rows[0].x_m - startX).toFixed(3)} m`);
+  });
 
-    const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
-    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
-    let seq = 0;
-    const drive = async (speed, ms) => {
-      const end = performance.now() + ms;
-      while (performance.now() < end) {
-        ws.send(JSON.stringify({ type: 'input', seq: ++seq, client_time_ms: performance.now(), speed_mps: speed, curvature_per_m: 0, source: 'script' }));
-        await sleep(Math.min(50, Math.max(0, end - performance.now())));
-      }
-    };
+  test('1 m/s straight for 2 s: the recorded odometry shows about 2 m', async () => {
+    const { session, ws, drive } = await openSession(stack, 'e2e drive');
     // Garbage at the agent while it drives must change nothing.
     const junk = dgram.createSocket('udp4');
     for (const bytes of [Buffer.from('not a datagram'), Buffer.alloc(1500, 7), Buffer.alloc(27, 0x4c)]) {
@@ -52,10 +74,15 @@ describe('server + agent over loopback', () => {
     const odometry = query(stack.dbPath,
       `SELECT x_m, y_m, heading_rad, speed_mps, measured_at_ns FROM odometry WHERE session_id = ${session.id} ORDER BY seq`);
     assert.ok(odometry.length > 60, `${odometry.length} odometry rows`);
+    // The robot is at rest when the session starts, wherever an earlier one left it.
+    const first = odometry[0];
     const last = odometry.at(-1);
-    console.log(`recorded odometry: ${last.x_m.toFixed(3)} m forward, ${last.y_m.toFixed(4)} m sideways, ${odometry.length} samples`);
-    assert.ok(Math.abs(last.x_m - 2.0) <= 0.2, `travelled ${last.x_m.toFixed(3)} m, expected 2 m ± 10 %`);
-    assert.ok(Math.abs(last.y_m) < 0.01, `strayed ${last.y_m} m sideways`);
+    const forward = last.x_m - first.x_m;
+    const sideways = last.y_m - first.y_m;
+    console.log(`recorded odometry: ${forward.toFixed(3)} m forward, ${sideways.toFixed(4)} m sideways, ${odometry.length} samples`);
+    assert.equal(first.speed_mps, 0);
+    assert.ok(Math.abs(forward - 2.0) <= 0.2, `travelled ${forward.toFixed(3)} m, expected 2 m ± 10 %`);
+    assert.ok(Math.abs(sideways) < 0.01, `strayed ${sideways} m sideways`);
     assert.ok(Math.abs(last.speed_mps) < 1e-6, 'stopped at the end');
     const peak = Math.max(...odometry.map((o) => o.speed_mps));
     assert.ok(Math.abs(peak - 1.0) < 0.01, `peak speed ${peak}`);

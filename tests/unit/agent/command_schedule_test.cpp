@@ -48,6 +48,14 @@ TEST(CommandSchedule, TakesTheNewestDueCommandAndDropsOlderOnes) {
   EXPECT_EQ(s.held(), 1u);
 }
 
+TEST(CommandSchedule, ResetStartsANewSequence) {
+  CommandSchedule s(2s);
+  ASSERT_EQ(s.admit(cmd(500, 1100ms), 1000ms), Admission::held);
+  s.reset();
+  EXPECT_EQ(s.held(), 0u);
+  EXPECT_EQ(s.admit(cmd(1, 1100ms), 1000ms), Admission::held);
+}
+
 TEST(CommandSchedule, BoundedQueueRefusesBeyondItsLimit) {
   CommandSchedule s(10s);
   for (std::uint64_t i = 1; i <= CommandSchedule::queue_limit; ++i) {
