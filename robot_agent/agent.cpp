@@ -48,8 +48,9 @@ void Agent::on_receive(const boost::system::error_code& ec, std::size_t bytes) {
     if (err != wire::DecodeError::ok) {
       counters_.dropped.count(err);
     } else if (const auto* command = std::get_if<wire::DriveCommand>(&d.payload)) {
-      if (!peer_ || d.header.session_id != peer_session_) {
-        // Sequence numbers are per session: a new session starts afresh.
+      if (!peer_ || d.header.session_id != peer_session_ || sender_ != *peer_) {
+        // Sequence numbers are per session and sender: a new one starts afresh
+        // (a restarted server may reuse a session id from a new port).
         schedule_.reset();
         counters_.sessions_seen.fetch_add(1, std::memory_order_relaxed);
         std::fprintf(stderr, "leadtime-agent: now driven by session %u from %s:%u\n", d.header.session_id,

@@ -4,7 +4,8 @@ namespace leadtime::agent {
 
 Admission CommandSchedule::admit(const TimedCommand& c, std::chrono::nanoseconds now) noexcept {
   if (any_ && c.sequence <= newest_sequence_) return Admission::stale;
-  if (c.exec_time - now > max_hold_) return Admission::too_far_ahead;
+  // Compared this way round so a hostile exec_time cannot overflow.
+  if (c.exec_time > now && c.exec_time > now + max_hold_) return Admission::too_far_ahead;
   if (size_ == queue_limit) return Admission::queue_full;
   queue_[size_++] = c;
   newest_sequence_ = c.sequence;

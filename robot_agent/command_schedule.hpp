@@ -29,7 +29,9 @@ enum class Admission : std::uint8_t {
 
 class CommandSchedule {
  public:
-  static constexpr std::size_t queue_limit = 64;
+  // Commands in flight: 200 Hz (the server's highest command rate) times the
+  // longest hold (2 s) is 400.
+  static constexpr std::size_t queue_limit = 512;
 
   explicit CommandSchedule(std::chrono::nanoseconds max_hold) noexcept : max_hold_(max_hold) {}
 

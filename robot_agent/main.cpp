@@ -54,7 +54,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-accel", options.robot.max_accel_mps2, "robot acceleration limit [m/s^2]")
       ->check(CLI::Range(0.05, 20.0))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every usage error exits 2, like a bad config.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   try {
     options.listen = leadtime::parse_endpoint(listen, "--listen", /*allow_port_zero=*/true);

@@ -106,7 +106,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--web-root", web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", migrations, "folder of numbered .sql migrations")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every usage error exits 2, like a bad config.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   try {
     return serve(configure(app, config_file, agent, db, web_root, migrations, address, http_port));

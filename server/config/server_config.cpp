@@ -48,7 +48,7 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   if (const auto agent = f.text("agent", 255)) base.agent = parse_endpoint(*agent, where + "field 'agent'");
   assign(base.web_root, f.text("web_root"));
   assign(base.migrations_dir, f.text("migrations_dir"));
-  assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 1000.0));
+  assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 200.0));
   assign(base.stream_rate_hz, f.number("stream_rate_hz", 1.0, 240.0));
   assign_ms(base.virtual_delay, f.integer("virtual_delay_ms", 0, 2000));
   assign_ms(base.link_timeout, f.integer("link_timeout_ms", 50, 60000));

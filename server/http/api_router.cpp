@@ -74,7 +74,8 @@ ApiResponse create_session(std::string_view body, AppContext& app) {
     return error(http::status::bad_request, e.what());
   }
   auto created = app.sessions.create(name, agent);
-  if (!created.session) return error(http::status::conflict, created.conflict);
+  if (!created.conflict.empty()) return error(http::status::conflict, created.conflict);
+  if (!created.session) return error(http::status::bad_request, "field 'agent': " + created.failure);
   return {http::status::created, *app.sessions.session_json(created.session->info().id), ""};
 }
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "server/http/api_router.hpp"
+#include "server/http/json_text.hpp"
 #include "server/http/static_files.hpp"
 #include "server/http/websocket_session.hpp"
 #include "shared/core/version.hpp"
@@ -34,7 +35,7 @@ std::string_view path_of(beast::string_view target_view) {
   return q == std::string_view::npos ? target : target.substr(0, q);
 }
 
-std::string error_body(const std::string& message) { return json{{"error", message}}.dump(); }
+std::string error_body(const std::string& message) { return json_text(json{{"error", message}}); }
 
 }  // namespace
 
@@ -67,8 +68,14 @@ void HttpSession::on_read(const boost::system::error_code& ec, std::size_t) {
     }
     return fail(ec, "read");
   }
-  if (websocket::is_upgrade(parser_->get())) return upgrade_to_websocket();
-  handle_request();
+  try {
+    if (websocket::is_upgrade(parser_->get())) return upgrade_to_websocket();
+    handle_request();
+  } catch (const std::exception& e) {
+    // A bug must cost one request, not the server.
+    std::fprintf(stderr, "leadtime-server: http: internal error: %s\n", e.what());
+    send_json(http::status::internal_server_error, error_body(std::string("internal error: ") + e.what()));
+  }
 }
 
 void HttpSession::upgrade_to_websocket() {
@@ -94,7 +101,7 @@ void HttpSession::handle_request() {
   const std::string_view path = path_of(req.target());
   if (path.starts_with("/api/") || path == "/api") {
     const ApiResponse r = handle_api(req.method(), path, req.body(), app_);
-    return send_json(r.status, r.body.dump(), r.allow);
+    return send_json(r.status, json_text(r.body), r.allow);
   }
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
     return send_json(http::status::method_not_allowed,
@@ -111,9 +118,13 @@ void HttpSession::serve_static() {
   if (!file) return send_json(http::status::bad_request, error_body("bad path " + std::string(path)));
   beast::error_code ec;
   http::file_body::value_type body;
-  body.open(file->c_str(), beast::file_mode::scan, ec);
+  std::error_code fs_ec;
+  if (std::filesystem::is_regular_file(*file, fs_ec)) {
+    body.open(file->c_str(), beast::file_mode::scan, ec);
+  } else {
+    ec = beast::errc::make_error_code(beast::errc::no_such_file_or_directory);
+  }
   if (ec) {
-    std::error_code fs_ec;
     if (path == "/" && !std::filesystem::exists(app_.config.web_root, fs_ec)) {
       return send_json(http::status::service_unavailable,
                        error_body("the console is not built: no folder " + app_.config.web_root.string() +

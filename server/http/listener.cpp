@@ -12,7 +12,7 @@ namespace asio = boost::asio;
 using asio::ip::tcp;
 
 Listener::Listener(asio::io_context& ioc, const tcp::endpoint& endpoint, AppContext& app)
-    : ioc_(ioc), acceptor_(ioc), app_(app) {
+    : ioc_(ioc), acceptor_(ioc), retry_timer_(ioc), app_(app) {
   boost::system::error_code ec;
   const std::string where = endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
   acceptor_.open(endpoint.protocol(), ec);
@@ -34,10 +34,15 @@ void Listener::do_accept() {
 void Listener::on_accept(const boost::system::error_code& ec, tcp::socket socket) {
   if (ec == asio::error::operation_aborted) return;
   if (ec) {
-    std::fprintf(stderr, "leadtime-server: accept: %s\n", ec.message().c_str());
-  } else {
-    std::make_shared<HttpSession>(std::move(socket), app_)->run();
+    // Out of file descriptors, say: pause instead of spinning on the error.
+    std::fprintf(stderr, "leadtime-server: accept: %s (retrying in 100 ms)\n", ec.message().c_str());
+    retry_timer_.expires_after(std::chrono::milliseconds(100));
+    retry_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& wait_ec) {
+      if (!wait_ec) self->do_accept();
+    });
+    return;
   }
+  std::make_shared<HttpSession>(std::move(socket), app_)->run();
   do_accept();
 }
 

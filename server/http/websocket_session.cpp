@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/http/input_message.hpp"
+#include "server/http/json_text.hpp"
 
 namespace leadtime::server {
 
@@ -40,11 +41,14 @@ void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrad
 void WebSocketSession::on_accept(const boost::system::error_code& ec) {
   if (ec) return fail(ec, "accept");
   open_ = true;
-  if (!session_->add_sink(shared_from_this())) {
-    closing_ = true;
-    ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, "too many consoles"),
-                    [self = shared_from_this()](const boost::system::error_code&) {});
-    return;
+  switch (session_->add_sink(shared_from_this())) {
+    case SinkAdmission::added: break;
+    case SinkAdmission::session_ended: return session_ended();
+    case SinkAdmission::too_many:
+      closing_ = true;
+      ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, "too many consoles"),
+                      [self = shared_from_this()](const boost::system::error_code&) {});
+      return;
   }
   do_read();
 }
@@ -66,7 +70,7 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
     const std::string text = beast::buffers_to_string(buffer_.data());
     auto parsed = parse_input_message(text);
     if (auto* input = std::get_if<OperatorInput>(&parsed)) {
-      session_->apply_input(*input);
+      if (!session_->apply_input(*input)) send_error("the session has ended; input ignored");
     } else {
       send_error(std::get<std::string>(parsed));
     }
@@ -77,7 +81,7 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
 
 void WebSocketSession::send_error(const std::string& message) {
   const nlohmann::json frame = {{"type", "error"}, {"message", message}};
-  send_frame(std::make_shared<const std::string>(frame.dump()));
+  send_frame(std::make_shared<const std::string>(json_text(frame)));
 }
 
 void WebSocketSession::send_frame(std::shared_ptr<const std::string> frame) {

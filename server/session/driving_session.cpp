@@ -4,6 +4,7 @@
 #include <boost/asio/ip/address.hpp>
 #include <cmath>
 
+#include "server/http/json_text.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -68,7 +69,8 @@ void DrivingSession::stop() {
   record_event("session_ended", "");
 }
 
-void DrivingSession::apply_input(const OperatorInput& input) {
+bool DrivingSession::apply_input(const OperatorInput& input) {
+  if (!running_) return false;
   const auto now = clock_.now();
   input_ = input;
   input_.command.speed_mps =
@@ -82,13 +84,16 @@ void DrivingSession::apply_input(const OperatorInput& input) {
   }
   recorder_.record(storage::InputRecord{info_.id, input.sequence, now, input.client_time_ms,
                                         input_.command.speed_mps, input_.command.curvature_per_m, input.source});
+  return true;
 }
 
-bool DrivingSession::add_sink(const std::shared_ptr<StateSink>& sink) {
+SinkAdmission DrivingSession::add_sink(const std::shared_ptr<StateSink>& sink) {
+  // A console may finish its upgrade just after the session ended.
+  if (!running_) return SinkAdmission::session_ended;
   std::erase_if(sinks_, [](const auto& w) { return w.expired(); });
-  if (sinks_.size() >= sink_limit) return false;
+  if (sinks_.size() >= sink_limit) return SinkAdmission::too_many;
   sinks_.push_back(sink);
-  return true;
+  return SinkAdmission::added;
 }
 
 drive::Command DrivingSession::current_command(std::chrono::nanoseconds now) const noexcept {
@@ -131,8 +136,14 @@ void DrivingSession::handle_odometry(const wire::Header& header, const wire::Odo
   ++counters_.odometry_received;
   // Newest wins: an older sample arriving late is recorded but not shown.
   if (header.sequence <= newest_odometry_sequence_) {
-    ++counters_.odometry_out_of_order;
-    return;
+    if (odometry.measured_at <= robot_.measured_at) {
+      ++counters_.odometry_out_of_order;
+      return;
+    }
+    // A lower number measured later: the agent restarted and numbers afresh.
+    ++counters_.agent_restarts;
+    record_event("agent_restarted", "odometry sequence went back from " + std::to_string(newest_odometry_sequence_) +
+                                        " to " + std::to_string(header.sequence));
   }
   newest_odometry_sequence_ = header.sequence;
   robot_ = odometry;
@@ -187,7 +198,7 @@ void DrivingSession::send_frame() {
   frame["seq"] = ++frame_sequence_;
   frame["server_time_ns"] = now.count();
   // One serialization shared by every console.
-  const auto text = std::make_shared<const std::string>(frame.dump());
+  const auto text = std::make_shared<const std::string>(json_text(frame));
   for (const auto& weak : sinks_) {
     if (const auto sink = weak.lock()) sink->send_frame(text);
   }
@@ -202,6 +213,7 @@ json DrivingSession::link_json(std::chrono::nanoseconds now) const {
       {"command_send_failures", counters_.command_send_failures},
       {"odometry_received", counters_.odometry_received},
       {"odometry_out_of_order", counters_.odometry_out_of_order},
+      {"agent_restarts", counters_.agent_restarts},
       {"wrong_session", counters_.wrong_session},
       {"agent_unreachable", counters_.agent_unreachable},
       {"datagrams_dropped", dropped},

@@ -52,10 +52,13 @@ struct LinkCounters {
   std::uint64_t command_send_failures = 0;
   std::uint64_t odometry_received = 0;
   std::uint64_t odometry_out_of_order = 0;
+  std::uint64_t agent_restarts = 0;
   std::uint64_t wrong_session = 0;
   std::uint64_t agent_unreachable = 0;  // ICMP port unreachable seen
   wire::DropCounters dropped;
 };
+
+enum class SinkAdmission : std::uint8_t { added, too_many, session_ended };
 
 class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
  public:
@@ -67,9 +70,9 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   void start();
   void stop();
 
-  void apply_input(const OperatorInput& input);
-  // False when the session already has sink_limit consoles.
-  [[nodiscard]] bool add_sink(const std::shared_ptr<StateSink>& sink);
+  // False when the session has ended (the input is ignored).
+  bool apply_input(const OperatorInput& input);
+  [[nodiscard]] SinkAdmission add_sink(const std::shared_ptr<StateSink>& sink);
 
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
   [[nodiscard]] bool link_up() const noexcept { return link_up_; }

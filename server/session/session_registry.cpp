@@ -1,5 +1,7 @@
 #include "server/session/session_registry.hpp"
 
+#include "shared/core/error.hpp"
+
 namespace leadtime::server {
 
 using nlohmann::json;
@@ -26,14 +28,15 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
   for (const auto& [id, s] : active_) {
     if (s->info().agent.host == agent.host && s->info().agent.port == agent.port) {
       return {nullptr, "agent " + agent.to_string() + " is already driven by active session " + std::to_string(id) +
-                           "; end it first (DELETE /api/sessions/" + std::to_string(id) + ")"};
+                           "; end it first (DELETE /api/sessions/" + std::to_string(id) + ")",
+              ""};
     }
   }
   storage::Statement insert(db_,
                             "INSERT INTO sessions(name, kind, agent, status, virtual_delay_ms) "
                             "VALUES (?, 'driving', ?, 'active', ?) RETURNING id, created_at");
   insert.bind(1, name).bind(2, agent.to_string()).bind(3, static_cast<double>(config_.virtual_delay.count()));
-  if (!insert.step()) return {nullptr, "the database did not return the new session"};
+  if (!insert.step()) return {nullptr, "", "the database did not return the new session"};
   SessionInfo info{insert.column_int(0), name, agent, insert.column_text(1)};
   insert.reset();
   if (info.name.empty()) {
@@ -41,10 +44,18 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
     storage::Statement rename(db_, "UPDATE sessions SET name = ? WHERE id = ?");
     rename.bind(1, info.name).bind(2, info.id).run();
   }
-  auto session = std::make_shared<DrivingSession>(ioc_, info, config_, clock_, recorder_);
+  std::shared_ptr<DrivingSession> session;
+  try {
+    session = std::make_shared<DrivingSession>(ioc_, info, config_, clock_, recorder_);
+  } catch (const Error& e) {
+    // Nothing refers to the row yet: a session that never started leaves no trace.
+    storage::Statement remove(db_, "DELETE FROM sessions WHERE id = ?");
+    remove.bind(1, info.id).run();
+    return {nullptr, "", e.what()};
+  }
   session->start();
   active_.emplace(info.id, session);
-  return {session, ""};
+  return {session, "", ""};
 }
 
 std::shared_ptr<DrivingSession> SessionRegistry::find_active(std::int64_t id) const {
@@ -61,8 +72,9 @@ bool SessionRegistry::end(std::int64_t id) {
                             "UPDATE sessions SET status = 'ended', ended_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') "
                             "WHERE id = ?");
   update.bind(1, id).run();
-  // An ended session's record is complete and durable when this returns.
-  recorder_.flush();
+  // Write its last records now rather than at the next interval; the network
+  // thread does not wait for the disk.
+  recorder_.request_flush();
   return true;
 }
 

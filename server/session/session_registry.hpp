@@ -29,7 +29,8 @@ class SessionRegistry {
 
   struct Created {
     std::shared_ptr<DrivingSession> session;
-    std::string conflict;  // why none was created, if none was
+    std::string conflict;  // the agent is in use by another session
+    std::string failure;   // the session could not be set up (its link would not open)
   };
   [[nodiscard]] Created create(const std::string& name, const Endpoint& agent);
 

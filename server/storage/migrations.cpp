@@ -73,6 +73,18 @@ MigrationResult apply_migrations(Database& db, const std::filesystem::path& fold
                 ", newer than the newest migration in '" + folder.string() + "' (" + std::to_string(newest_known) +
                 "): this server is older than the database");
   }
+  // What was applied must still be what the folder holds: a renamed or
+  // removed file means this server and the database disagree on the schema.
+  Statement applied(db, "SELECT version, name FROM schema_version ORDER BY version");
+  while (applied.step()) {
+    const int version = static_cast<int>(applied.column_int(0));
+    const std::string name = applied.column_text(1);
+    const auto match = std::find_if(files.begin(), files.end(), [&](const auto& f) { return f.version == version; });
+    if (match == files.end() || match->name != name) {
+      throw Error("database '" + db.path() + "' has migration '" + name + "' applied, but '" + folder.string() +
+                  "' has " + (match == files.end() ? "no file of version " + std::to_string(version) : "'" + match->name + "'"));
+    }
+  }
   for (const auto& file : files) {
     if (file.version <= result.schema_version) continue;
     const std::string sql = read_file(file.path);

@@ -6,12 +6,12 @@
 #include "shared/core/error.hpp"
 
 namespace leadtime::storage {
-namespace {
 
 // Prepared once per connection and reused for every batch.
-struct Inserts {
-  explicit Inserts(Database& db)
-      : command(db,
+struct Recorder::Writer {
+  explicit Writer(const std::string& path)
+      : db(path),
+        command(db,
                 "INSERT OR REPLACE INTO commands(session_id, seq, issued_at_ns, exec_at_ns, speed_mps, "
                 "curvature_per_m) VALUES (?,?,?,?,?,?)"),
         odometry(db,
@@ -40,18 +40,34 @@ struct Inserts {
     event.bind(1, r.session_id).bind(2, r.at.count()).bind(3, r.kind).bind(4, r.detail).run();
   }
 
+  void reset_all() noexcept {
+    command.reset();
+    odometry.reset();
+    input.reset();
+    event.reset();
+  }
+
+  Database db;
   Statement command;
   Statement odometry;
   Statement input;
   Statement event;
 };
 
+namespace {
+
+const std::string& checked_file_path(const std::string& path) {
+  if (path.empty() || path == ":memory:") {
+    throw Error("database '" + path + "' must be a file: the recorder writes over its own connection");
+  }
+  return path;
+}
+
 }  // namespace
 
-Recorder::Recorder(std::string db_path, std::chrono::milliseconds flush_interval)
-    : db_path_(std::move(db_path)), flush_interval_(flush_interval) {
-  // Open on this thread so a bad path fails the caller, not a background thread.
-  { Database probe(db_path_); }
+Recorder::Recorder(const std::string& db_path, std::chrono::milliseconds flush_interval)
+    // Opened and prepared here so a bad database fails the caller, not the thread.
+    : writer_(std::make_unique<Writer>(checked_file_path(db_path))), flush_interval_(flush_interval) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -66,12 +82,20 @@ Recorder::~Recorder() {
 
 bool Recorder::record(Record r) {
   std::lock_guard lock(mutex_);
-  if (queue_.size() >= queue_limit) {
+  if (queue_.size() + backlog_ >= queue_limit) {
     ++stats_.dropped;
     return false;
   }
   queue_.push_back(std::move(r));
   return true;
+}
+
+void Recorder::request_flush() {
+  {
+    std::lock_guard lock(mutex_);
+    flush_requested_ = true;
+  }
+  wake_.notify_all();
 }
 
 void Recorder::flush() {
@@ -86,13 +110,12 @@ void Recorder::flush() {
 RecorderStats Recorder::stats() const {
   std::lock_guard lock(mutex_);
   RecorderStats s = stats_;
-  s.pending = queue_.size();
+  s.pending = queue_.size() + backlog_;
   return s;
 }
 
 void Recorder::run() {
-  Database db(db_path_);
-  Inserts inserts(db);
+  Writer& w = *writer_;
   std::vector<Record> batch;
   for (;;) {
     bool stop = false;
@@ -106,19 +129,17 @@ void Recorder::run() {
       // Records of a failed batch stay in `batch` and go first next time.
       for (auto& r : queue_) batch.push_back(std::move(r));
       queue_.clear();
+      backlog_ = batch.size();
     }
     std::string error;
     if (!batch.empty()) {
       try {
-        Transaction tx(db);
-        for (const auto& r : batch) std::visit([&](const auto& rec) { inserts.write(rec); }, r);
+        Transaction tx(w.db);
+        for (const auto& r : batch) std::visit([&](const auto& rec) { w.write(rec); }, r);
         tx.commit();
       } catch (const Error& e) {
         error = e.what();
-        inserts.command.reset();
-        inserts.odometry.reset();
-        inserts.input.reset();
-        inserts.event.reset();
+        w.reset_all();
       }
     }
     {
@@ -127,12 +148,14 @@ void Recorder::run() {
       if (error.empty()) {
         stats_.written += batch.size();
         batch.clear();
+        backlog_ = 0;
       } else {
         ++stats_.failed_commits;
         stats_.last_error = error;
         std::fprintf(stderr, "leadtime-server: recorder: commit of %zu records failed, will retry: %s\n",
                      batch.size(), error.c_str());
         if (stop) {
+          backlog_ = 0;
           stats_.dropped += batch.size();
           std::fprintf(stderr, "leadtime-server: recorder: %zu records could not be written at shutdown\n",
                        batch.size());

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -70,8 +71,9 @@ class Recorder {
   // memory, so further records are refused and counted.
   static constexpr std::size_t queue_limit = 500'000;
 
-  // Opens its own connection to `db_path` (already migrated).
-  explicit Recorder(std::string db_path, std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
+  // Opens its own connection to `db_path` (a migrated database file) and
+  // prepares its statements; throws leadtime::Error if it cannot.
+  explicit Recorder(const std::string& db_path, std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
   ~Recorder();  // writes what is queued, then stops
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -79,19 +81,23 @@ class Recorder {
   // Thread-safe; false when the queue is full (the record is counted as dropped).
   bool record(Record r);
   // Blocks until every record queued before the call is committed (or a
-  // commit failed); for shutdown, session end and tests.
+  // commit failed); for shutdown and tests, never on a network thread.
   void flush();
+  // Asks for the queue to be written now, without waiting for it.
+  void request_flush();
   [[nodiscard]] RecorderStats stats() const;
 
  private:
+  struct Writer;  // the connection and its prepared statements
   void run();
 
-  std::string db_path_;
+  std::unique_ptr<Writer> writer_;
   std::chrono::milliseconds flush_interval_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable flushed_;
   std::vector<Record> queue_;
+  std::size_t backlog_ = 0;  // taken by the writer, not yet committed
   // Write cycles: each takes the whole queue and commits it (or fails).
   std::uint64_t cycles_started_ = 0;
   std::uint64_t cycles_done_ = 0;

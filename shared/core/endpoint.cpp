@@ -3,15 +3,24 @@
 #include <arpa/inet.h>
 
 #include <charconv>
+#include <optional>
 
 #include "shared/core/error.hpp"
 
 namespace leadtime {
 namespace {
 
-bool is_numeric_address(const std::string& host) {
+// The address in its one canonical spelling ("0:0::1" → "::1"), or nothing if
+// `host` is not a numeric IPv4 or IPv6 address.
+std::optional<std::string> canonical_address(const std::string& host) {
   unsigned char buf[sizeof(in6_addr)];
-  return inet_pton(AF_INET, host.c_str(), buf) == 1 || inet_pton(AF_INET6, host.c_str(), buf) == 1;
+  char text[INET6_ADDRSTRLEN];
+  for (const int family : {AF_INET, AF_INET6}) {
+    if (inet_pton(family, host.c_str(), buf) == 1 && inet_ntop(family, buf, text, sizeof text) != nullptr) {
+      return std::string(text);
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -31,9 +40,9 @@ Endpoint parse_endpoint(std::string_view text, std::string_view what, bool allow
   if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
     host = host.substr(1, host.size() - 2);
   }
-  if (!is_numeric_address(host)) {
-    throw Error(shown + ": host '" + host + "' is not a numeric IPv4 or IPv6 address");
-  }
+  const auto canonical = canonical_address(host);
+  if (!canonical) throw Error(shown + ": host '" + host + "' is not a numeric IPv4 or IPv6 address");
+  host = *canonical;
   const std::string_view port_text = text.substr(colon + 1);
   unsigned long port = 0;
   const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);

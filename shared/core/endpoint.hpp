@@ -15,7 +15,8 @@ struct Endpoint {
   [[nodiscard]] std::string to_string() const;
 };
 
-// Parses HOST:PORT; throws leadtime::Error naming `what` (the flag or field)
+// Parses HOST:PORT, spelling the host canonically so equal addresses compare
+// equal as text; throws leadtime::Error naming `what` (the flag or field)
 // and the bad value. The host must be a numeric address; port 1..65535, or 0
 // when `allow_port_zero` (bind to any free port).
 [[nodiscard]] Endpoint parse_endpoint(std::string_view text, std::string_view what,

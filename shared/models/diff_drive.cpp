@@ -42,7 +42,12 @@ State step(const Params& p, const State& s, const Command& cmd, std::chrono::dur
   const Target target = target_of(p, cmd);
   State next = s;
   next.speed_mps = approach(s.speed_mps, target.speed_mps, p.max_accel_mps2 * dt_s);
-  next.turn_rate_radps = approach(s.turn_rate_radps, target.turn_rate_radps, p.max_turn_accel_radps2 * dt_s);
+  // The turn rate follows the speed so the robot keeps to the commanded arc
+  // while it speeds up or brakes (wheel speeds ramp in proportion).
+  const double kappa = std::clamp(cmd.curvature_per_m, -p.max_curvature_per_m, p.max_curvature_per_m);
+  const double arc_turn_rate =
+      std::clamp(next.speed_mps * kappa, -p.max_turn_rate_radps, p.max_turn_rate_radps);
+  next.turn_rate_radps = approach(s.turn_rate_radps, arc_turn_rate, p.max_turn_accel_radps2 * dt_s);
 
   // Velocities change linearly within the step; move along the arc their
   // averages describe (exact for a constant-velocity step).

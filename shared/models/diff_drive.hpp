@@ -1,8 +1,10 @@
 #pragma once
 
 // Differential-drive robot under its local speed/turn-rate controller (thesis
-// §3.4.3): commands are speed and path curvature (v, κ); the controller turns
-// them into (v, ω = vκ) targets and approaches them within acceleration limits.
+// §3.4.3): commands are speed and path curvature (v, κ); the controller ramps
+// the speed within its acceleration limit and sets the turn rate ω = vκ of the
+// present speed (within the turn-rate and turn-acceleration limits), so the
+// robot stays on the commanded arc while speeding up and braking.
 // The agent's simulated robot and the server's predictor both step this model.
 
 #include <chrono>

@@ -104,6 +104,35 @@ describe('HTTP API', () => {
     const missingFile = await api(stack.baseUrl, 'GET', '/no-such-page.html');
     assert.equal(missingFile.status, 404);
     assert.match(missingFile.json.error, /no route/);
+    const folder = await api(stack.baseUrl, 'GET', '/assets');  // a folder, not a file
+    assert.equal(folder.status, 404);
+  });
+
+  test('bytes that are not UTF-8 are answered, never fatal', async () => {
+    const body = await fetch(`${stack.baseUrl}/api/sessions`, { method: 'POST', body: Buffer.from([0xc3, 0xa9, 0xff, 0xfe]) });
+    assert.equal(body.status, 400);
+    assert.match((await body.json()).error, /malformed JSON/);
+    // A raw request whose path holds bytes 0x80–0xFF.
+    const net = await import('node:net');
+    const reply = await new Promise((resolve, reject) => {
+      const socket = net.connect(Number(new URL(stack.baseUrl).port), '127.0.0.1');
+      let data = '';
+      socket.on('data', (chunk) => { data += chunk.toString('latin1'); });
+      socket.on('end', () => resolve(data));
+      socket.on('error', reject);
+      socket.write(Buffer.concat([Buffer.from('GET /api/\xff\xfe HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n', 'latin1')]));
+    });
+    assert.match(reply, /^HTTP\/1\.1 404/);
+    assert.match(reply, /no route for GET/);
+    assert.equal((await api(stack.baseUrl, 'GET', '/api/health')).status, 200);
+  });
+
+  test('an agent address no socket can reach is refused and leaves no session', async () => {
+    const r = await api(stack.baseUrl, 'POST', '/api/sessions', { agent: '255.255.255.255:7100' });
+    assert.equal(r.status, 400, r.text);
+    assert.match(r.json.error, /^field 'agent'/);
+    const all = (await api(stack.baseUrl, 'GET', '/api/sessions')).json.sessions;
+    assert.ok(!all.some((s) => s.agent === '255.255.255.255:7100'));
   });
 
   test('a body over the limit is refused with 413', async () => {

@@ -53,8 +53,9 @@ describe('UDP link', () => {
     const send = (buf) => new Promise((r) => fake.send(buf, peer.port, peer.address, r));
     const good = (sequence, x) => encodeOdometry({ sessionId: session.id, sequence, sendTimeNs: nowNs(), measuredAtNs: nowNs(), x, speed: 0.5 });
     await send(good(1, 0.25));
-    await send(good(2, 0.5));
-    await send(good(2, 9.0));                                 // duplicate sequence: recorded, not shown
+    const second = good(2, 0.5);
+    await send(second);
+    await send(second);                                       // duplicated by the network: recorded, not shown
     await send(good(3, 0.75).subarray(0, 40));                // truncated
     const badMagic = good(4, 1.0); badMagic.writeUInt16BE(0xdead, 0);
     await send(badMagic);
@@ -66,7 +67,7 @@ describe('UDP link', () => {
 
     const s = await waitFor(async () => {
       const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
-      return r.link.odometry_received >= 3 && r.link.datagrams_dropped.truncated >= 2 ? r : null;
+      return r.link.odometry_received >= 3 && r.link.wrong_session >= 1 && r.link.datagrams_dropped.truncated >= 2 ? r : null;
     }, 3000, 'the server to count the datagrams');
     assert.equal(s.link.odometry_received, 3);
     assert.equal(s.link.odometry_out_of_order, 1);
@@ -77,6 +78,16 @@ describe('UDP link', () => {
     assert.equal(s.link.wrong_session, 1);
     assert.equal(s.robot.x_m, 0.5);
     assert.equal(s.link.state, 'up');
+
+    // The agent restarts: its numbering starts again, its samples are newer.
+    await new Promise((r) => setTimeout(r, 5));
+    await send(encodeOdometry({ sessionId: session.id, sequence: 1, sendTimeNs: nowNs() + 1000000n, measuredAtNs: nowNs() + 1000000n, x: 0.125 }));
+    const restarted = await waitFor(async () => {
+      const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
+      return r.link.agent_restarts === 1 ? r : null;
+    }, 3000, 'the server to notice the restart');
+    assert.equal(restarted.robot.x_m, 0.125);
+    assert.equal(restarted.link.odometry_out_of_order, 1);
 
     // Silence from the agent: the link goes down after the timeout (500 ms).
     const down = await waitFor(async () => {

@@ -26,13 +26,14 @@ describe('start-up validation', () => {
       [['--agent', '127.0.0.1:0', '--db', db], /--agent.*port/],
       [['--no-such-flag'], /--no-such-flag/],
       [['--config', path.join(tmp, 'missing.json')], /missing\.json/],
+      [['--db', ':memory:', '--http-port', '0'], /':memory:' must be a file/],
     ]) {
       const r = run(serverBinary, args);
-      assert.notEqual(r.code, 0, `${args.join(' ')} was accepted`);
+      assert.equal(r.code, 2, `${args.join(' ')}: exit ${r.code}`);
       assert.match(r.out, pattern, r.out);
     }
     const agent = run(agentBinary, ['--listen', 'nowhere']);
-    assert.notEqual(agent.code, 0);
+    assert.equal(agent.code, 2);
     assert.match(agent.out, /--listen 'nowhere'/);
   });
 

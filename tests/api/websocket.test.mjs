@@ -66,6 +66,7 @@ describe('session WebSocket', () => {
     send({ type: 'input', seq: 2, speed_mps: 'fast', curvature_per_m: 0 });
     send('{not json');
     send({ type: 'input', seq: 3, speed_mps: 0.5 });
+    send('é');  // valid UTF-8 the parser's message quotes only half of
     await new Promise((r) => setTimeout(r, 300));
     ws.send(Buffer.from([1, 2, 3]));  // binary
     // Speeds past the robot's limit are clamped, not refused.

@@ -10,6 +10,14 @@ import { query } from '../lib/sqlite.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// Ends a session and waits until its last record, the session_ended event, is
+// in the database: the recorder writes in order, so everything before it is too.
+async function endSession(stack, id) {
+  assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${id}`)).status, 200);
+  await waitFor(() => query(stack.dbPath, `SELECT 1 FROM events WHERE session_id = ${id} AND kind = 'session_ended'`).length === 1,
+    3000, `session ${id}'s records to be committed`);
+}
+
 async function openSession(stack, name) {
   const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name })).json;
   await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.state === 'up',
@@ -44,13 +52,13 @@ describe('server + agent over loopback', () => {
     await first.drive(0.5, 1000);
     await first.drive(0, 1200);  // at rest before the hand-over
     first.ws.close();
-    await api(stack.baseUrl, 'DELETE', `/api/sessions/${first.session.id}`);
+    await endSession(stack, first.session.id);
     const second = await openSession(stack, 'second');
     const startX = (await api(stack.baseUrl, 'GET', `/api/sessions/${second.session.id}`)).json.robot.x_m;
     await second.drive(0.5, 1000);
     await second.drive(0, 1200);
     second.ws.close();
-    await api(stack.baseUrl, 'DELETE', `/api/sessions/${second.session.id}`);
+    await endSession(stack, second.session.id);
     const rows = query(stack.dbPath, `SELECT x_m FROM odometry WHERE session_id = ${second.session.id} ORDER BY seq DESC LIMIT 1`);
     // 0.5 m/s for 1 s then stop: 0.5 m more than where the first left it.
     assert.ok(Math.abs(rows[0].x_m - startX - 0.5) < 0.05, `second session moved the robot ${(rows[0].x_m - startX).toFixed(3)} m`);
@@ -69,7 +77,7 @@ describe('server + agent over loopback', () => {
     // Equal acceleration and braking limits: after the stop the ramps cancel.
     await drive(0.0, 2500);
     ws.close();
-    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
+    await endSession(stack, session.id);
 
     const odometry = query(stack.dbPath,
       `SELECT x_m, y_m, heading_rad, speed_mps, measured_at_ns FROM odometry WHERE session_id = ${session.id} ORDER BY seq`);

@@ -48,6 +48,14 @@ TEST(CommandSchedule, TakesTheNewestDueCommandAndDropsOlderOnes) {
   EXPECT_EQ(s.held(), 1u);
 }
 
+TEST(CommandSchedule, ExtremeExecutionTimesAreHandledWithoutOverflow) {
+  CommandSchedule s(2s);
+  constexpr auto lowest = std::chrono::nanoseconds::min();
+  constexpr auto highest = std::chrono::nanoseconds::max();
+  EXPECT_EQ(s.admit(cmd(1, highest), 1000ms), Admission::too_far_ahead);
+  EXPECT_EQ(s.admit(cmd(2, lowest), 1000ms), Admission::late);
+}
+
 TEST(CommandSchedule, ResetStartsANewSequence) {
   CommandSchedule s(2s);
   ASSERT_EQ(s.admit(cmd(500, 1100ms), 1000ms), Admission::held);

@@ -15,6 +15,7 @@ TEST(Endpoint, ParsesIpv4AndBracketedIpv6) {
   EXPECT_EQ(b.host, "::1");
   EXPECT_EQ(b.port, 9);
   EXPECT_EQ(b.to_string(), "[::1]:9");
+  EXPECT_EQ(parse_endpoint("[0:0::1]:9", "--agent").host, "::1");
 }
 
 TEST(Endpoint, RefusesBadInputNamingTheFlag) {

@@ -58,6 +58,25 @@ TEST(DiffDrive, ConstantCurvatureTracesACircleOfRadiusOneOverKappa) {
   EXPECT_NEAR(std::abs(s.heading_rad), std::numbers::pi, 5e-3);
 }
 
+TEST(DiffDrive, SpeedingUpAndBrakingKeepToTheCommandedArc) {
+  const Params p;
+  State s;
+  const Command c{1.5, 0.8};  // ω = 1.2 rad/s at full speed, within every limit
+  for (int i = 1; i <= 400; ++i) {
+    s = step(p, s, c, dt);
+    if (s.speed_mps > 0.05) {
+      ASSERT_NEAR(s.turn_rate_radps / s.speed_mps, 0.8, 0.05) << "step " << i;
+    }
+  }
+  // Braking with the same curvature: the path curvature stays put.
+  for (int i = 1; i <= 400 && s.speed_mps > 0.05; ++i) {
+    s = step(p, s, {0.0, 0.8}, dt);
+    if (s.speed_mps > 0.05) {
+      ASSERT_NEAR(s.turn_rate_radps / s.speed_mps, 0.8, 0.05) << "braking step " << i;
+    }
+  }
+}
+
 TEST(DiffDrive, TurnRateLimitKeepsThePathCurvature) {
   const Params p;  // 2.5 rad/s limit
   const Target t = target_of(p, {1.0, 5.0});

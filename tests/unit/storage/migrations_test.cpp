@@ -112,6 +112,20 @@ TEST(Migrations, BadFileNamesAndDuplicateVersionsAreRefused) {
   EXPECT_THROW((void)list_migrations(dir.path() / "missing"), Error);
 }
 
+TEST(Migrations, ARenamedAppliedFileIsRefused) {
+  TempFolder dir;
+  dir.write("0001_a.sql", "SELECT 1;");
+  Database db(":memory:");
+  (void)apply_migrations(db, dir.path());
+  fs::rename(dir.path() / "0001_a.sql", dir.path() / "0001_renamed.sql");
+  try {
+    (void)apply_migrations(db, dir.path());
+    FAIL() << "a renamed migration went unnoticed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("0001_renamed.sql"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Migrations, ADatabaseNewerThanTheServerIsRefused) {
   TempFolder dir;
   dir.write("0001_a.sql", "SELECT 1;");
