@@ -1,16 +1,8 @@
 include(GoogleTest)
 
-add_executable(leadtime_unit_tests
-  unit/protocol/wire_test.cpp
-  unit/models/diff_drive_test.cpp
-  unit/core/endpoint_test.cpp
-  unit/agent/command_schedule_test.cpp
-  unit/storage/migrations_test.cpp
-  unit/storage/recorder_test.cpp
-  unit/config/server_config_test.cpp
-  unit/http/input_message_test.cpp
-  unit/http/static_files_test.cpp
-)
+# Every tests/unit/<area>/<name>_test.cpp is part of the suite.
+file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+add_executable(leadtime_unit_tests ${unit_test_sources})
 target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}")
