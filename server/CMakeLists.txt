@@ -4,6 +4,8 @@ add_library(leadtime_server STATIC
   storage/database.cpp
   storage/migrations.cpp
   storage/recorder.cpp
+  predict/correction_channel.cpp
+  predict/smith_predictor.cpp
   session/driving_session.cpp
   session/session_registry.cpp
   http/api_router.cpp

@@ -6,4 +6,4 @@ add_library(leadtime_shared STATIC ${shared_sources})
 target_include_directories(leadtime_shared PUBLIC
   ${CMAKE_SOURCE_DIR}
   ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(leadtime_shared PUBLIC Eigen3::Eigen Boost::boost OpenSSL::Crypto)
+target_link_libraries(leadtime_shared PUBLIC Eigen3::Eigen Boost::boost OpenSSL::Crypto nlohmann_json::nlohmann_json)
