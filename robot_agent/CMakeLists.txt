@@ -1,6 +1,8 @@
 add_library(leadtime_agent STATIC
   agent.cpp
+  agent_core.cpp
   command_schedule.cpp
+  sim_robot.cpp
 )
 target_include_directories(leadtime_agent PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(leadtime_agent PUBLIC leadtime_shared Boost::boost Threads::Threads)

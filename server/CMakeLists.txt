@@ -6,6 +6,7 @@ add_library(leadtime_server STATIC
   storage/recorder.cpp
   predict/correction_channel.cpp
   predict/smith_predictor.cpp
+  session/session_core.cpp
   session/driving_session.cpp
   session/session_registry.cpp
   http/api_router.cpp

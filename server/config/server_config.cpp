@@ -50,6 +50,8 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   assign(base.migrations_dir, f.text("migrations_dir"));
   assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 200.0));
   assign(base.stream_rate_hz, f.number("stream_rate_hz", 1.0, 240.0));
+  assign(base.time_sync_rate_hz, f.number("time_sync_rate_hz", 0.2, 50.0));
+  assign(base.key_file, f.text("key_file"));
   assign_ms(base.virtual_delay, f.integer("virtual_delay_ms", 0, 2000));
   assign_ms(base.link_timeout, f.integer("link_timeout_ms", 50, 60000));
   assign_ms(base.input_timeout, f.integer("input_timeout_ms", 50, 60000));
@@ -57,6 +59,7 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
     JsonFields r(*robot, where + "robot: ");
     assign(base.robot.max_speed_mps, r.number("max_speed_mps", 0.05, 10.0));
     assign(base.robot.max_accel_mps2, r.number("max_accel_mps2", 0.05, 20.0));
+    assign(base.robot.brake_decel_mps2, r.number("brake_decel_mps2", 0.05, 20.0));
     assign(base.robot.max_turn_rate_radps, r.number("max_turn_rate_radps", 0.05, 20.0));
     assign(base.robot.max_turn_accel_radps2, r.number("max_turn_accel_radps2", 0.05, 100.0));
     assign(base.robot.max_curvature_per_m, r.number("max_curvature_per_m", 0.01, 100.0));

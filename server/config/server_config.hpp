@@ -18,6 +18,8 @@ struct ServerConfig {
   std::filesystem::path migrations_dir;  // numbered .sql files
   double command_rate_hz = 20.0;
   double stream_rate_hz = 60.0;
+  double time_sync_rate_hz = 4.0;
+  std::filesystem::path key_file;  // the link key shared with the agents (required)
   std::chrono::milliseconds virtual_delay{100};
   std::chrono::milliseconds link_timeout{500};   // no odometry this long: link down
   std::chrono::milliseconds input_timeout{1000}; // no operator input this long: command zero

@@ -62,6 +62,9 @@ class SmithPredictor {
   [[nodiscard]] bool on_laser(std::chrono::nanoseconds measured_at, const Pose2& pose) noexcept;
 
   [[nodiscard]] Prediction prediction() const noexcept;
+  // The filtered errors now (simulation − odometry, odometry − laser).
+  [[nodiscard]] Pose2 odometry_error() const noexcept { return odometry_channel_.filtered_error(); }
+  [[nodiscard]] Pose2 laser_error() const noexcept { return laser_channel_.filtered_error(); }
   [[nodiscard]] std::chrono::nanoseconds virtual_delay() const noexcept { return virtual_delay_; }
   // The simulated state at a past instant (interpolated), if still in history.
   [[nodiscard]] std::optional<drive::State> simulated_at(std::chrono::nanoseconds t) const noexcept;

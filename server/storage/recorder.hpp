@@ -65,7 +65,15 @@ struct RecorderStats {
   std::string last_error;
 };
 
-class Recorder {
+// Where a session puts what it records: the Recorder, or a test's own sink.
+class RecordSink {
+ public:
+  virtual ~RecordSink() = default;
+  // False when the record could not be taken (it is counted as dropped).
+  virtual bool record(Record r) = 0;
+};
+
+class Recorder final : public RecordSink {
  public:
   // Records waiting to be written; past this a stuck disk would exhaust
   // memory, so further records are refused and counted.
@@ -79,7 +87,7 @@ class Recorder {
   Recorder& operator=(const Recorder&) = delete;
 
   // Thread-safe; false when the queue is full (the record is counted as dropped).
-  bool record(Record r);
+  bool record(Record r) override;
   // Blocks until every record queued before the call is committed (or a
   // commit failed); for shutdown and tests, never on a network thread.
   void flush();

@@ -41,7 +41,8 @@ State step(const Params& p, const State& s, const Command& cmd, std::chrono::dur
   if (!(dt_s > 0.0)) return s;
   const Target target = target_of(p, cmd);
   State next = s;
-  next.speed_mps = approach(s.speed_mps, target.speed_mps, p.max_accel_mps2 * dt_s);
+  const bool braking = std::abs(target.speed_mps) < std::abs(s.speed_mps) || target.speed_mps * s.speed_mps < 0.0;
+  next.speed_mps = approach(s.speed_mps, target.speed_mps, (braking ? p.brake_decel_mps2 : p.max_accel_mps2) * dt_s);
   // The turn rate follows the speed so the robot keeps to the commanded arc
   // while it speeds up or brakes (wheel speeds ramp in proportion).
   const double kappa = std::clamp(cmd.curvature_per_m, -p.max_curvature_per_m, p.max_curvature_per_m);
@@ -51,14 +52,17 @@ State step(const Params& p, const State& s, const Command& cmd, std::chrono::dur
 
   // Velocities change linearly within the step; move along the arc their
   // averages describe (exact for a constant-velocity step).
-  const double distance_m = 0.5 * (s.speed_mps + next.speed_mps) * dt_s;
-  const double turn_rad = 0.5 * (s.turn_rate_radps + next.turn_rate_radps) * dt_s;
+  move_along_arc(next, 0.5 * (s.speed_mps + next.speed_mps) * dt_s,
+                 0.5 * (s.turn_rate_radps + next.turn_rate_radps) * dt_s);
+  return next;
+}
+
+void move_along_arc(State& s, double distance_m, double turn_rad) noexcept {
   const double chord_heading = s.heading_rad + 0.5 * turn_rad;
   const double chord_m = distance_m * sinc(0.5 * turn_rad);
-  next.x_m = s.x_m + chord_m * std::cos(chord_heading);
-  next.y_m = s.y_m + chord_m * std::sin(chord_heading);
-  next.heading_rad = wrap_angle(s.heading_rad + turn_rad);
-  return next;
+  s.x_m += chord_m * std::cos(chord_heading);
+  s.y_m += chord_m * std::sin(chord_heading);
+  s.heading_rad = wrap_angle(s.heading_rad + turn_rad);
 }
 
 }  // namespace leadtime::drive

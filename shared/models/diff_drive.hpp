@@ -13,7 +13,8 @@ namespace leadtime::drive {
 
 struct Params {
   double max_speed_mps = 1.5;
-  double max_accel_mps2 = 1.0;  // speeding up and braking alike
+  double max_accel_mps2 = 1.0;    // speeding up
+  double brake_decel_mps2 = 1.0;  // slowing down (and the watchdog's stop)
   double max_turn_rate_radps = 2.5;
   double max_turn_accel_radps2 = 4.0;
   double max_curvature_per_m = 5.0;
@@ -41,6 +42,10 @@ struct Target {
   double turn_rate_radps = 0.0;
 };
 [[nodiscard]] Target target_of(const Params& p, const Command& cmd) noexcept;
+
+// Moves the pose of `s` along an arc of `distance_m` turning `turn_rad`
+// (exact for a constant-curvature arc); velocities are left alone.
+void move_along_arc(State& s, double distance_m, double turn_rad) noexcept;
 
 // Advances `s` by `dt` under `cmd`.
 [[nodiscard]] State step(const Params& p, const State& s, const Command& cmd,

@@ -7,17 +7,16 @@
 namespace leadtime::wire {
 namespace {
 
-constexpr std::size_t payload_size_of(MessageType type) noexcept {
-  switch (type) {
-    case MessageType::drive_command: return DriveCommand::wire_size;
-    case MessageType::odometry: return Odometry::wire_size;
-  }
-  return 0;
+template <typename... P>
+constexpr std::size_t payload_size_of(MessageType type, std::variant<P...>*) noexcept {
+  std::size_t size = 0;
+  ((P::type == type ? (size = P::wire_size, true) : false) || ...);
+  return size;
 }
 
 bool is_known(std::uint8_t type) noexcept {
-  return type == static_cast<std::uint8_t>(MessageType::drive_command) ||
-         type == static_cast<std::uint8_t>(MessageType::odometry);
+  return type >= static_cast<std::uint8_t>(MessageType::drive_command) &&
+         type <= static_cast<std::uint8_t>(MessageType::ground_truth);
 }
 
 void put_payload(ByteWriter& w, const DriveCommand& c) noexcept {
@@ -34,11 +33,41 @@ void put_payload(ByteWriter& w, const Odometry& o) noexcept {
   w.f64(o.speed_mps);
   w.f64(o.turn_rate_radps);
   w.u64(o.last_command_sequence);
+  w.u32(o.commands_late);
+  w.u32(o.commands_stale);
+  w.u32(o.flags);
+  w.u32(o.commands_received);
+}
+
+void put_payload(ByteWriter&, const TimeRequest&) noexcept {}
+
+void put_payload(ByteWriter& w, const TimeReply& t) noexcept {
+  w.i64(t.request_sent.count());
+  w.i64(t.request_received.count());
+}
+
+void put_payload(ByteWriter& w, const PoseFix& p) noexcept {
+  w.i64(p.measured_at.count());
+  w.f64(p.x_m);
+  w.f64(p.y_m);
+  w.f64(p.heading_rad);
 }
 
 template <typename... D>
 bool all_finite(D... values) noexcept {
   return (std::isfinite(values) && ...);
+}
+
+template <typename Fix>
+DecodeError read_fix(ByteReader& r, Payload& out) noexcept {
+  Fix f;
+  f.measured_at = std::chrono::nanoseconds{r.i64()};
+  f.x_m = r.f64();
+  f.y_m = r.f64();
+  f.heading_rad = r.f64();
+  if (!all_finite(f.x_m, f.y_m, f.heading_rad)) return DecodeError::non_finite_value;
+  out = f;
+  return DecodeError::ok;
 }
 
 DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept {
@@ -61,12 +90,28 @@ DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept
       o.speed_mps = r.f64();
       o.turn_rate_radps = r.f64();
       o.last_command_sequence = r.u64();
+      o.commands_late = r.u32();
+      o.commands_stale = r.u32();
+      o.flags = r.u32();
+      o.commands_received = r.u32();
       if (!all_finite(o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps)) {
         return DecodeError::non_finite_value;
       }
       out = o;
       return DecodeError::ok;
     }
+    case MessageType::time_request:
+      out = TimeRequest{};
+      return DecodeError::ok;
+    case MessageType::time_reply: {
+      TimeReply t;
+      t.request_sent = std::chrono::nanoseconds{r.i64()};
+      t.request_received = std::chrono::nanoseconds{r.i64()};
+      out = t;
+      return DecodeError::ok;
+    }
+    case MessageType::localization: return read_fix<Localization>(r, out);
+    case MessageType::ground_truth: return read_fix<GroundTruth>(r, out);
   }
   return DecodeError::unknown_type;
 }
@@ -92,12 +137,11 @@ std::string_view to_string(DecodeError e) noexcept {
 
 std::size_t encode(const Datagram& d, std::span<std::byte> out) noexcept {
   const std::size_t payload_size = std::visit([](const auto& p) { return p.wire_size; }, d.payload);
+  // The header's type is the payload's own: they cannot disagree.
+  const MessageType type = std::visit([](const auto& p) { return p.type; }, d.payload);
   if (d.header.tag_size > max_tag_size) return 0;
   const std::size_t total = header_size + payload_size + d.header.tag_size;
   if (total > out.size() || total > max_datagram_size) return 0;
-  // The header's type must agree with the payload actually carried.
-  const MessageType type = std::holds_alternative<DriveCommand>(d.payload) ? MessageType::drive_command
-                                                                            : MessageType::odometry;
   ByteWriter w(out.first(total));
   w.u16(magic);
   w.u8(protocol_version);
@@ -127,7 +171,7 @@ DecodeError decode(std::span<const std::byte> in, Datagram& out, std::span<const
   if (reserved != 0) return DecodeError::bad_reserved;
   if (tag_size > max_tag_size) return DecodeError::bad_tag_size;
   const auto type = static_cast<MessageType>(raw_type);
-  if (payload_size != payload_size_of(type)) return DecodeError::bad_payload_size;
+  if (payload_size != payload_size_of(type, static_cast<Payload*>(nullptr))) return DecodeError::bad_payload_size;
   const std::size_t total = header_size + payload_size + tag_size;
   if (in.size() < total) return DecodeError::truncated;
   if (in.size() > total) return DecodeError::trailing_bytes;

@@ -37,7 +37,11 @@ inline constexpr std::size_t max_datagram_size = 1200;
 
 enum class MessageType : std::uint8_t {
   drive_command = 1,  // server → agent: execute (v, κ) at exec_time
-  odometry = 2,       // agent → server: relative odometry pose and velocities
+  odometry = 2,       // agent → server: relative odometry pose, velocities, command counters
+  time_request = 3,   // server → agent: clock sync; t1 is the header's send time
+  time_reply = 4,     // agent → server: t1 echoed, t2 its arrival; t3 is the header's send time
+  localization = 5,   // agent → server: absolute pose from laser localization
+  ground_truth = 6,   // agent → server: SIMULATION ONLY, the true pose, for evaluation
 };
 
 struct Header {
@@ -49,14 +53,20 @@ struct Header {
 };
 
 struct DriveCommand {
+  static constexpr MessageType type = MessageType::drive_command;
   static constexpr std::size_t wire_size = 24;
   std::chrono::nanoseconds exec_time{0};  // robot clock; t_issue + τv
   double speed_mps = 0.0;
   double curvature_per_m = 0.0;  // positive turns left
 };
 
+// Flags of the odometry datagram.
+inline constexpr std::uint32_t odometry_watchdog_stop = 1U << 0;  // braking: no valid command in time
+inline constexpr std::uint32_t odometry_simulated = 1U << 1;      // the robot is a simulation
+
 struct Odometry {
-  static constexpr std::size_t wire_size = 56;
+  static constexpr MessageType type = MessageType::odometry;
+  static constexpr std::size_t wire_size = 72;
   std::chrono::nanoseconds measured_at{0};  // agent clock
   double x_m = 0.0;
   double y_m = 0.0;
@@ -64,9 +74,40 @@ struct Odometry {
   double speed_mps = 0.0;
   double turn_rate_radps = 0.0;
   std::uint64_t last_command_sequence = 0;  // newest command executed so far
+  std::uint32_t commands_late = 0;          // executed at once: their time had passed
+  std::uint32_t commands_stale = 0;         // ignored: older than one already taken
+  std::uint32_t flags = 0;                  // odometry_* bits
+  std::uint32_t commands_received = 0;
 };
 
-using Payload = std::variant<DriveCommand, Odometry>;
+struct TimeRequest {
+  static constexpr MessageType type = MessageType::time_request;
+  static constexpr std::size_t wire_size = 0;
+};
+
+struct TimeReply {
+  static constexpr MessageType type = MessageType::time_reply;
+  static constexpr std::size_t wire_size = 16;
+  std::chrono::nanoseconds request_sent{0};      // t1, server clock, echoed
+  std::chrono::nanoseconds request_received{0};  // t2, agent clock
+};
+
+// An absolute pose (laser localization, or the simulation's truth).
+struct PoseFix {
+  static constexpr std::size_t wire_size = 32;
+  std::chrono::nanoseconds measured_at{0};  // agent clock
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+};
+struct Localization : PoseFix {
+  static constexpr MessageType type = MessageType::localization;
+};
+struct GroundTruth : PoseFix {
+  static constexpr MessageType type = MessageType::ground_truth;
+};
+
+using Payload = std::variant<DriveCommand, Odometry, TimeRequest, TimeReply, Localization, GroundTruth>;
 
 struct Datagram {
   Header header;

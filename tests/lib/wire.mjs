@@ -31,14 +31,16 @@ export function decodeDriveCommand(buf) {
   };
 }
 
-export function encodeOdometry({ sessionId, sequence, sendTimeNs, measuredAtNs, x = 0, y = 0, heading = 0, speed = 0, turnRate = 0, lastCommand = 0n }) {
-  const buf = Buffer.alloc(HEADER_SIZE + 56);
+export const ODOMETRY_SIZE = 72;
+
+export function encodeOdometry({ sessionId, sequence, sendTimeNs, measuredAtNs, x = 0, y = 0, heading = 0, speed = 0, turnRate = 0, lastCommand = 0n, late = 0, stale = 0, flags = 0, received = 0 }) {
+  const buf = Buffer.alloc(HEADER_SIZE + ODOMETRY_SIZE);
   buf.writeUInt16BE(MAGIC, 0);
   buf.writeUInt8(1, 2);
   buf.writeUInt8(TYPE_ODOMETRY, 3);
   buf.writeUInt8(0, 4);
   buf.writeUInt8(0, 5);
-  buf.writeUInt16BE(56, 6);
+  buf.writeUInt16BE(ODOMETRY_SIZE, 6);
   buf.writeUInt32BE(sessionId, 8);
   buf.writeBigUInt64BE(BigInt(sequence), 12);
   buf.writeBigInt64BE(BigInt(sendTimeNs), 20);
@@ -49,6 +51,10 @@ export function encodeOdometry({ sessionId, sequence, sendTimeNs, measuredAtNs, 
   buf.writeDoubleBE(speed, HEADER_SIZE + 32);
   buf.writeDoubleBE(turnRate, HEADER_SIZE + 40);
   buf.writeBigUInt64BE(BigInt(lastCommand), HEADER_SIZE + 48);
+  buf.writeUInt32BE(late, HEADER_SIZE + 56);
+  buf.writeUInt32BE(stale, HEADER_SIZE + 60);
+  buf.writeUInt32BE(flags, HEADER_SIZE + 64);
+  buf.writeUInt32BE(received, HEADER_SIZE + 68);
   return buf;
 }
 

@@ -38,6 +38,17 @@ TEST(DiffDrive, AccelerationLimitShapesTheSpeedRamp) {
   EXPECT_NEAR(s.speed_mps, 1.5, 1e-9);
 }
 
+TEST(DiffDrive, BrakingUsesTheBrakingDecelerationAndStopsInVSquaredOverTwoA) {
+  Params p;
+  p.brake_decel_mps2 = 2.0;
+  State s;
+  s.speed_mps = 1.2;
+  const double x0 = s.x_m;
+  s = drive_for(p, s, {0.0, 0.0}, 2s);
+  EXPECT_NEAR(s.x_m - x0, 1.2 * 1.2 / (2.0 * 2.0), 1e-3);
+  EXPECT_EQ(s.speed_mps, 0.0);
+}
+
 TEST(DiffDrive, SpeedIsClampedToTheLimitBothWays) {
   const Params p;
   EXPECT_NEAR(drive_for(p, {}, {9.0, 0.0}, 5s).speed_mps, p.max_speed_mps, 1e-9);

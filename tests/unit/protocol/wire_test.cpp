@@ -25,13 +25,21 @@ const std::vector<std::byte> golden_command = bytes({
     0xBF, 0xE0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00});
 
 const std::vector<std::byte> golden_odometry = bytes({
-    0x4C, 0x54, 0x01, 0x02, 0x00, 0x00, 0x00, 0x38, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00,
+    0x4C, 0x54, 0x01, 0x02, 0x00, 0x00, 0x00, 0x48, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00,
     0x00, 0x00, 0x00, 0x00, 0x00, 0x2A, 0x00, 0x00, 0x00, 0x00, 0x77, 0x35, 0x94, 0x00,
-    // payload: measured at 1.95 s, x 1.5, y -2.25, heading 0.5, speed 0.25, turn 0, last command 41
+    // payload: measured at 1.95 s, x 1.5, y -2.25, heading 0.5, speed 0.25, turn 0, last command 41,
+    // then 1 late, 2 stale, flags 3 (watchdog stop, simulated), 44 received
     0x00, 0x00, 0x00, 0x00, 0x74, 0x3A, 0xA3, 0x80, 0x3F, 0xF8, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
     0xC0, 0x02, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x3F, 0xE0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
     0x3F, 0xD0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
-    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x29});
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x29, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x02,
+    0x00, 0x00, 0x00, 0x03, 0x00, 0x00, 0x00, 0x2C});
+
+const std::vector<std::byte> golden_time_reply = bytes({
+    0x4C, 0x54, 0x01, 0x04, 0x00, 0x00, 0x00, 0x10, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00, 0x00, 0x77, 0x35, 0x94, 0x00,
+    // payload: t1 1.0 s (server clock), t2 1.5 s (agent clock)
+    0x00, 0x00, 0x00, 0x00, 0x3B, 0x9A, 0xCA, 0x00, 0x00, 0x00, 0x00, 0x00, 0x59, 0x68, 0x2F, 0x00});
 
 Datagram command_datagram() {
   Datagram d;
@@ -43,7 +51,8 @@ Datagram command_datagram() {
 Datagram odometry_datagram() {
   Datagram d;
   d.header = {MessageType::odometry, 3, 42, 2'000'000'000ns, 0};
-  d.payload = Odometry{1'950'000'000ns, 1.5, -2.25, 0.5, 0.25, 0.0, 41};
+  d.payload = Odometry{1'950'000'000ns, 1.5, -2.25, 0.5, 0.25, 0.0, 41, 1, 2,
+                       odometry_watchdog_stop | odometry_simulated, 44};
   return d;
 }
 
@@ -83,6 +92,39 @@ TEST(WireGolden, GoldenOdometryDecodes) {
   EXPECT_EQ(o.speed_mps, 0.25);
   EXPECT_EQ(o.turn_rate_radps, 0.0);
   EXPECT_EQ(o.last_command_sequence, 41u);
+  EXPECT_EQ(o.commands_late, 1u);
+  EXPECT_EQ(o.commands_stale, 2u);
+  EXPECT_EQ(o.flags, odometry_watchdog_stop | odometry_simulated);
+  EXPECT_EQ(o.commands_received, 44u);
+}
+
+TEST(WireGolden, TimeReplyEncodesAndDecodes) {
+  Datagram d;
+  d.header = {MessageType::time_reply, 3, 5, 2'000'000'000ns, 0};
+  d.payload = TimeReply{1'000'000'000ns, 1'500'000'000ns};
+  EXPECT_EQ(encoded(d), golden_time_reply);
+  Datagram back;
+  ASSERT_EQ(decode(golden_time_reply, back), DecodeError::ok);
+  EXPECT_EQ(std::get<TimeReply>(back.payload).request_received, 1'500'000'000ns);
+}
+
+TEST(WireRoundTrip, EveryMessageTypeKeepsItsTypeAndFields) {
+  const Payload payloads[] = {DriveCommand{5ns, 1.0, 2.0}, Odometry{}, TimeRequest{}, TimeReply{1ns, 2ns},
+                              Localization{{7ns, 1.0, 2.0, 0.5}}, GroundTruth{{8ns, -1.0, -2.0, -0.5}}};
+  for (const auto& p : payloads) {
+    Datagram d;
+    d.header.sequence = 9;
+    d.payload = p;
+    Datagram back;
+    ASSERT_EQ(decode(encoded(d), back), DecodeError::ok) << "variant " << p.index();
+    EXPECT_EQ(back.payload.index(), p.index());
+    EXPECT_EQ(static_cast<std::size_t>(back.header.type), p.index() + 1);
+  }
+  Datagram fix;
+  fix.payload = GroundTruth{{8ns, -1.0, -2.0, -0.5}};
+  Datagram back;
+  ASSERT_EQ(decode(encoded(fix), back), DecodeError::ok);
+  EXPECT_EQ(std::get<GroundTruth>(back.payload).y_m, -2.0);
 }
 
 TEST(WireRoundTrip, SeededRandomDatagramsSurviveEncodeDecode) {
@@ -151,7 +193,7 @@ TEST(WireRejects, BadHeaderFieldsAreNamed) {
   m[2] = std::byte{0x02};
   EXPECT_EQ(decode(m, d), DecodeError::bad_version);
   m = golden_command;
-  m[3] = std::byte{0x09};
+  m[3] = std::byte{0x07};
   EXPECT_EQ(decode(m, d), DecodeError::unknown_type);
   m = golden_command;
   m[5] = std::byte{0x01};

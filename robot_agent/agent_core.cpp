@@ -1,0 +1,142 @@
+#include "robot_agent/agent_core.hpp"
+
+#include <algorithm>
+
+namespace leadtime::agent {
+
+using std::chrono::nanoseconds;
+
+namespace {
+
+void bump(std::atomic<std::uint64_t>& c) noexcept { c.fetch_add(1, std::memory_order_relaxed); }
+
+std::uint32_t clamp32(std::uint64_t v) noexcept { return static_cast<std::uint32_t>(std::min<std::uint64_t>(v, UINT32_MAX)); }
+
+}  // namespace
+
+AgentCore::AgentCore(const AgentCoreOptions& options, const wire::LinkKey& key, nanoseconds start)
+    : options_(options),
+      receiver_(key),
+      sender_(key),
+      schedule_(options.max_hold),
+      robot_(options.robot),
+      next_control_(start),
+      next_odometry_(start),
+      next_localization_(start),
+      // Numbered from the clock, so a restarted agent's numbers still grow
+      // past the server's replay window.
+      out_sequence_(static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())) {}
+
+bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) noexcept {
+  wire::Datagram d;
+  if (receiver_.open(bytes, d) != wire::ReceiveVerdict::ok) return false;
+  if (!has_session_ || d.header.session_id != session_id_) {
+    // The receiver has moved to a newer session: its commands number afresh.
+    schedule_.reset();
+    has_session_ = true;
+    session_id_ = d.header.session_id;
+    bump(counters_.sessions_seen);
+  }
+  if (const auto* command = std::get_if<wire::DriveCommand>(&d.payload)) {
+    handle_command(now, d.header, *command);
+  } else if (std::holds_alternative<wire::TimeRequest>(d.payload)) {
+    bump(counters_.time_requests);
+    // t2 and t3 are both `now`: the reply leaves at once.
+    send(now, wire::TimeReply{d.header.send_time, now});
+  }
+  return true;
+}
+
+void AgentCore::handle_command(nanoseconds now, const wire::Header& h, const wire::DriveCommand& c) noexcept {
+  bump(counters_.commands_received);
+  const TimedCommand timed{h.sequence, c.exec_time, {c.speed_mps, c.curvature_per_m}};
+  switch (schedule_.admit(timed, now)) {
+    case Admission::held: break;
+    case Admission::late: bump(counters_.commands_late); break;
+    case Admission::stale: bump(counters_.commands_stale); return;
+    case Admission::too_far_ahead: bump(counters_.commands_too_far_ahead); return;
+    case Admission::queue_full: bump(counters_.commands_queue_full); return;
+  }
+  newest_exec_time_ = std::max(newest_exec_time_, std::max(c.exec_time, now));
+  any_command_ = true;
+}
+
+void AgentCore::control_step(nanoseconds t) noexcept {
+  if (const auto due = schedule_.take_due(t)) {
+    active_ = due->command;
+    active_sequence_ = due->sequence;
+    bump(counters_.commands_executed);
+    watchdog_stopped_ = false;
+  }
+  if (any_command_ && !watchdog_stopped_ && t > newest_exec_time_ + options_.watchdog_grace) {
+    // Brake along the present arc at the braking deceleration.
+    active_.speed_mps = 0.0;
+    watchdog_stopped_ = true;
+    bump(counters_.watchdog_stops);
+  }
+  robot_.step(active_, options_.control_period);
+}
+
+void AgentCore::advance(nanoseconds now) noexcept {
+  while (next_control_ <= now) {
+    // The robot's state now is its state at t: report it, then step past t.
+    const nanoseconds t = next_control_;
+    if (t >= next_odometry_) {
+      next_odometry_ += options_.odometry_period;
+      if (has_session_) {
+        const drive::State& o = robot_.odometry();
+        wire::Odometry m{t, o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps, active_sequence_,
+                         clamp32(counters_.commands_late.load(std::memory_order_relaxed)),
+                         clamp32(counters_.commands_stale.load(std::memory_order_relaxed)),
+                         (watchdog_stopped_ ? wire::odometry_watchdog_stop : 0U) | wire::odometry_simulated,
+                         clamp32(counters_.commands_received.load(std::memory_order_relaxed))};
+        send(t, m);
+        if (options_.report_ground_truth) {
+          const drive::State& g = robot_.truth();
+          send(t, wire::GroundTruth{{t, g.x_m, g.y_m, g.heading_rad}});
+        }
+      }
+    }
+    if (t >= next_localization_) {
+      next_localization_ += options_.localization_period;
+      if (fixes_size_ < pending_fix_limit) fixes_[fixes_size_++] = {t, t + options_.localization_processing, robot_.localize()};
+    }
+    control_step(t);
+    next_control_ += options_.control_period;
+    // Localizations finish their processing in the order they started.
+    std::size_t done = 0;
+    while (done < fixes_size_ && fixes_[done].ready_at <= t) {
+      if (has_session_) {
+        const auto& f = fixes_[done];
+        send(t, wire::Localization{{f.measured_at, f.pose.x_m, f.pose.y_m, f.pose.heading_rad}});
+      }
+      ++done;
+    }
+    if (done > 0) {
+      std::copy(fixes_.begin() + static_cast<std::ptrdiff_t>(done),
+                fixes_.begin() + static_cast<std::ptrdiff_t>(fixes_size_), fixes_.begin());
+      fixes_size_ -= done;
+    }
+  }
+}
+
+nanoseconds AgentCore::next_wakeup() const noexcept { return next_control_; }
+
+void AgentCore::send(nanoseconds now, const wire::Payload& payload) noexcept {
+  if (outbox_size_ == outbox_limit) {
+    bump(counters_.outbox_full);
+    return;
+  }
+  wire::Datagram d;
+  d.header.session_id = session_id_;
+  d.header.sequence = ++out_sequence_;
+  d.header.send_time = now;
+  d.payload = payload;
+  Outgoing& slot = outbox_[outbox_size_];
+  slot.size = sender_.seal(d, slot.bytes);
+  if (slot.size == 0) return;
+  ++outbox_size_;
+  bump(counters_.sent);
+}
+
+}  // namespace leadtime::agent

@@ -1,0 +1,252 @@
+#include "server/session/session_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace leadtime::server {
+
+using std::chrono::nanoseconds;
+
+namespace {
+
+nanoseconds period_of(double rate_hz) {
+  return std::chrono::duration_cast<nanoseconds>(std::chrono::duration<double>(1.0 / rate_hz));
+}
+
+// Clock sync runs fast until it has a few exchanges, then settles.
+constexpr nanoseconds fast_time_sync_period = std::chrono::milliseconds(50);
+constexpr std::size_t fast_time_sync_exchanges = 8;
+constexpr nanoseconds prediction_log_period = std::chrono::milliseconds(10);
+
+predict::PredictorParams predictor_params(const ServerConfig& config) {
+  predict::PredictorParams p;
+  p.robot = config.robot;
+  return p;
+}
+
+}  // namespace
+
+SessionCore::SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
+                         storage::RecordSink& records, nanoseconds start)
+    : session_id_(session_id),
+      config_(config),
+      records_(records),
+      receiver_(key, session_id),
+      sender_(key),
+      predictor_(predictor_params(config)),
+      next_command_(start),
+      next_time_request_(start),
+      next_prediction_log_(start),
+      // Numbered from the clock, so a restarted server's numbers still grow
+      // past the agent's replay window.
+      out_sequence_(static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())) {
+  predictor_.reset(start, config.virtual_delay, drive::State{});
+}
+
+bool SessionCore::on_input(nanoseconds now, const OperatorInput& input) {
+  if (stopped_) return false;
+  input_ = input;
+  input_.command.speed_mps = std::clamp(input.command.speed_mps, -config_.robot.max_speed_mps, config_.robot.max_speed_mps);
+  input_.command.curvature_per_m =
+      std::clamp(input.command.curvature_per_m, -config_.robot.max_curvature_per_m, config_.robot.max_curvature_per_m);
+  last_input_at_ = now;
+  if (input_timed_out_) {
+    input_timed_out_ = false;
+    record_event(now, "input_live", input.source);
+  }
+  records_.record(storage::InputRecord{session_id_, input.sequence, now, input.client_time_ms, input_.command.speed_mps,
+                                       input_.command.curvature_per_m, input.source});
+  return true;
+}
+
+drive::Command SessionCore::current_command(nanoseconds now) const noexcept {
+  // A console that stopped talking must not leave the robot driving.
+  if (now - last_input_at_ > config_.input_timeout) return drive::Command{};
+  return input_.command;
+}
+
+void SessionCore::send(nanoseconds now, const wire::Payload& payload) {
+  if (outbox_size_ == outbox_limit) return;
+  wire::Datagram d;
+  d.header.session_id = session_id_;
+  d.header.sequence = ++out_sequence_;
+  d.header.send_time = now;
+  d.payload = payload;
+  Outgoing& slot = outbox_[outbox_size_];
+  slot.size = sender_.seal(d, slot.bytes);
+  if (slot.size > 0) ++outbox_size_;
+}
+
+void SessionCore::send_command(nanoseconds now) {
+  const drive::Command command = stopped_ ? drive::Command{} : current_command(now);
+  if (!stopped_ && !input_timed_out_ && now - last_input_at_ > config_.input_timeout) {
+    input_timed_out_ = true;
+    record_event(now, "input_timeout", "no operator input: commanding a stop");
+  }
+  // Executed τv from now, in the robot's clock.
+  const nanoseconds exec_server = now + predictor_.virtual_delay();
+  const nanoseconds exec_agent = sync_.to_agent(exec_server);
+  send(now, wire::DriveCommand{exec_agent, command.speed_mps, command.curvature_per_m});
+  (void)predictor_.on_command(exec_server, command);
+  ++stats_.commands_sent;
+  ++commands_sequence_;
+  last_command_ = command;
+  records_.record(storage::CommandRecord{session_id_, out_sequence_, now, exec_agent, command.speed_mps,
+                                         command.curvature_per_m});
+}
+
+void SessionCore::advance(nanoseconds now) {
+  if (stopped_) return;
+  predictor_.advance(now);
+  if (now >= next_time_request_) {
+    send(now, wire::TimeRequest{});
+    ++stats_.time_requests_sent;
+    const bool fast = sync_.round_trips().samples < fast_time_sync_exchanges;
+    next_time_request_ = now + (fast ? fast_time_sync_period : period_of(config_.time_sync_rate_hz));
+  }
+  // No motion command before the clocks are known: its execution time would be a guess.
+  if (sync_.synced()) {
+    while (next_command_ <= now) {
+      send_command(now);
+      next_command_ += period_of(config_.command_rate_hz);
+      if (next_command_ + 4 * period_of(config_.command_rate_hz) < now) next_command_ = now;
+    }
+  } else {
+    next_command_ = now;
+  }
+  if (now >= next_prediction_log_) {
+    const auto p = predictor_.prediction();
+    predictions_[predictions_next_] = {p.time, {p.corrected.x_m, p.corrected.y_m, p.corrected.heading_rad}};
+    predictions_next_ = (predictions_next_ + 1) % prediction_log_limit;
+    predictions_size_ = std::min(predictions_size_ + 1, prediction_log_limit);
+    next_prediction_log_ += prediction_log_period;
+    if (next_prediction_log_ < now) next_prediction_log_ = now + prediction_log_period;
+  }
+  const bool up = any_datagram_ && now - last_datagram_at_ <= config_.link_timeout;
+  if (up != link_up_) {
+    link_up_ = up;
+    record_event(now, up ? "link_up" : "link_down",
+                 up ? "" : "nothing from the agent for " + std::to_string(config_.link_timeout.count()) + " ms");
+  }
+}
+
+void SessionCore::stop(nanoseconds now) {
+  if (stopped_) return;
+  stopped_ = true;
+  send_command(now);  // a stop, so the robot is not left on its last motion
+  record_event(now, "session_ended", "");
+}
+
+void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) {
+  if (stopped_) return;
+  wire::Datagram d;
+  if (receiver_.open(bytes, d) != wire::ReceiveVerdict::ok) return;
+  ++stats_.datagrams_received;
+  // One sequence covers everything the agent sends: gaps are losses.
+  const std::uint64_t seq = d.header.sequence;
+  if (!any_datagram_) {
+    first_in_sequence_ = seq;
+    newest_in_sequence_ = seq;
+  } else if (seq < newest_in_sequence_) {
+    ++stats_.out_of_order;
+  } else {
+    newest_in_sequence_ = seq;
+  }
+  any_datagram_ = true;
+  last_datagram_at_ = now;
+  const std::uint64_t expected = newest_in_sequence_ - first_in_sequence_ + 1;
+  stats_.lost_estimate = expected > stats_.datagrams_received ? expected - stats_.datagrams_received : 0;
+  stats_.loss_rate = static_cast<double>(stats_.lost_estimate) / static_cast<double>(expected);
+  stats_.reorder_rate = static_cast<double>(stats_.out_of_order) / static_cast<double>(stats_.datagrams_received);
+
+  if (const auto* reply = std::get_if<wire::TimeReply>(&d.payload)) {
+    (void)sync_.add(link::TimeExchange{reply->request_sent, reply->request_received, d.header.send_time, now}, now);
+  } else if (const auto* odometry = std::get_if<wire::Odometry>(&d.payload)) {
+    handle_odometry(now, d.header, *odometry);
+  } else if (const auto* fix = std::get_if<wire::Localization>(&d.payload)) {
+    ++stats_.localizations_received;
+    if (sync_.synced()) {
+      (void)predictor_.on_laser(sync_.to_server(fix->measured_at), {fix->x_m, fix->y_m, fix->heading_rad});
+    }
+  } else if (const auto* truth = std::get_if<wire::GroundTruth>(&d.payload)) {
+    handle_ground_truth(*truth);
+  }
+}
+
+void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const wire::Odometry& o) {
+  records_.record(storage::OdometryRecord{session_id_, h.sequence, o.measured_at, now, o.x_m, o.y_m, o.heading_rad,
+                                          o.speed_mps, o.turn_rate_radps, o.last_command_sequence});
+  ++stats_.odometry_received;
+  if (h.sequence <= newest_odometry_sequence_) return;  // a late one: recorded, not used
+  newest_odometry_sequence_ = h.sequence;
+  measured_ = o;
+  stats_.watchdog_stop = (o.flags & wire::odometry_watchdog_stop) != 0;
+  stats_.late_command_rate =
+      o.commands_received > 0 ? static_cast<double>(o.commands_late) / static_cast<double>(o.commands_received) : 0.0;
+  if (sync_.synced()) {
+    (void)predictor_.on_odometry(sync_.to_server(o.measured_at),
+                                 drive::State{o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps});
+  }
+}
+
+void SessionCore::handle_ground_truth(const wire::GroundTruth& g) {
+  truth_ = g;
+  has_truth_ = true;
+  if (!sync_.synced() || predictions_size_ == 0) return;
+  // What did we show for that instant? Interpolated between the logged predictions around it.
+  const nanoseconds t = sync_.to_server(g.measured_at);
+  const std::size_t oldest = (predictions_next_ + prediction_log_limit - predictions_size_) % prediction_log_limit;
+  const LoggedPrediction* before = nullptr;
+  const LoggedPrediction* after = nullptr;
+  for (std::size_t i = 0; i < predictions_size_; ++i) {
+    const auto& p = predictions_[(oldest + i) % prediction_log_limit];
+    if (p.time <= t) before = &p;
+    if (p.time >= t) {
+      after = &p;
+      break;
+    }
+  }
+  if (before == nullptr || after == nullptr || after->time - before->time > 2 * prediction_log_period) return;
+  const double f = after->time > before->time
+                       ? std::chrono::duration<double>(t - before->time) / std::chrono::duration<double>(after->time - before->time)
+                       : 0.0;
+  const double x = before->pose.x_m + f * (after->pose.x_m - before->pose.x_m);
+  const double y = before->pose.y_m + f * (after->pose.y_m - before->pose.y_m);
+  const double e = std::hypot(x - g.x_m, y - g.y_m);
+  error_sum_sq_ += e * e;
+  ++error_samples_;
+}
+
+void SessionCore::record_event(nanoseconds now, const std::string& kind, const std::string& detail) {
+  records_.record(storage::EventRecord{session_id_, now, kind, detail});
+}
+
+SessionSnapshot SessionCore::snapshot(nanoseconds now) const {
+  SessionSnapshot s;
+  s.now = now;
+  s.link_up = link_up_;
+  if (!link_up_) {
+    s.link_down_reason = !any_datagram_ ? "nothing received from the agent yet"
+                                        : "nothing from the agent for over " +
+                                              std::to_string(config_.link_timeout.count()) + " ms";
+  }
+  s.last_datagram_at = last_datagram_at_;
+  s.prediction = predictor_.prediction();
+  s.measured = measured_;
+  s.has_ground_truth = has_truth_;
+  s.ground_truth = truth_;
+  s.prediction_error_samples = error_samples_;
+  s.prediction_rms_error_m = error_samples_ > 0 ? std::sqrt(error_sum_sq_ / static_cast<double>(error_samples_)) : 0.0;
+  s.command = last_command_;
+  s.input_live = !input_timed_out_;
+  s.last_input_at = last_input_at_;
+  s.input_source = input_.source;
+  s.virtual_delay = predictor_.virtual_delay();
+  s.link = stats_;
+  s.link.round_trip = sync_.round_trips();
+  s.link.clock_synced = sync_.synced();
+  s.link.clock_offset = sync_.offset();
+  return s;
+}
+
+}  // namespace leadtime::server

@@ -1,0 +1,158 @@
+#pragma once
+
+// Everything one driving session does, without sockets or timers: operator
+// input and datagrams in, commands and clock-sync requests out, the Smith
+// predictor in between. leadtime-server runs it behind UDP; tests and the
+// prediction benchmark run it on a virtual clock against an AgentCore.
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "server/config/server_config.hpp"
+#include "server/predict/smith_predictor.hpp"
+#include "server/storage/recorder.hpp"
+#include "shared/link/clock_sync.hpp"
+#include "shared/models/diff_drive.hpp"
+#include "shared/protocol/link_key.hpp"
+#include "shared/protocol/secure_link.hpp"
+#include "shared/protocol/wire.hpp"
+
+namespace leadtime::server {
+
+// One operator input, already validated at the WebSocket boundary.
+struct OperatorInput {
+  std::int64_t sequence = 0;
+  double client_time_ms = 0.0;
+  drive::Command command;
+  std::string source;
+};
+
+struct LinkStats {
+  std::uint64_t commands_sent = 0;
+  std::uint64_t time_requests_sent = 0;
+  std::uint64_t datagrams_received = 0;   // authentic ones
+  std::uint64_t odometry_received = 0;
+  std::uint64_t localizations_received = 0;
+  std::uint64_t out_of_order = 0;         // arrived after a newer one
+  std::uint64_t agent_restarts = 0;
+  std::uint64_t lost_estimate = 0;        // sequence numbers never seen
+  double loss_rate = 0.0;
+  double reorder_rate = 0.0;
+  double late_command_rate = 0.0;         // as the agent counts them
+  bool watchdog_stop = false;             // the agent says it is braking for want of commands
+  link::RoundTripStats round_trip;
+  bool clock_synced = false;
+  std::chrono::nanoseconds clock_offset{0};
+};
+
+struct SessionSnapshot {
+  std::chrono::nanoseconds now{0};
+  bool link_up = false;
+  std::string link_down_reason;
+  std::chrono::nanoseconds last_datagram_at{0};
+  predict::Prediction prediction;       // robot τv ahead
+  wire::Odometry measured;              // newest odometry as received (delayed)
+  bool has_ground_truth = false;
+  wire::GroundTruth ground_truth;       // SIMULATION ONLY
+  double prediction_rms_error_m = 0.0;  // predicted vs true pose, when truth is known
+  std::uint64_t prediction_error_samples = 0;
+  drive::Command command;               // last sent
+  bool input_live = false;
+  std::chrono::nanoseconds last_input_at{0};
+  std::string input_source;
+  std::chrono::nanoseconds virtual_delay{0};
+  LinkStats link;
+};
+
+class SessionCore {
+ public:
+  static constexpr std::size_t outbox_limit = 16;
+  static constexpr std::size_t prediction_log_limit = 1024;  // 10 s of predictions every 10 ms
+
+  SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
+              storage::RecordSink& records, std::chrono::nanoseconds start);
+
+  // False when the input was refused (session stopped).
+  bool on_input(std::chrono::nanoseconds now, const OperatorInput& input);
+  void on_datagram(std::chrono::nanoseconds now, std::span<const std::byte> bytes);
+  // Runs the predictor, and sends commands and time requests when due.
+  void advance(std::chrono::nanoseconds now);
+  // One last stop command, then nothing more is sent.
+  void stop(std::chrono::nanoseconds now);
+
+  template <typename F>
+  void drain(F&& f) {
+    for (std::size_t i = 0; i < outbox_size_; ++i) f(std::span<const std::byte>(outbox_[i].bytes.data(), outbox_[i].size));
+    outbox_size_ = 0;
+  }
+
+  [[nodiscard]] SessionSnapshot snapshot(std::chrono::nanoseconds now) const;
+  [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return receiver_.counters(); }
+  [[nodiscard]] const predict::SmithPredictor& predictor() const noexcept { return predictor_; }
+  [[nodiscard]] const link::ClockSync& clock_sync() const noexcept { return sync_; }
+
+ private:
+  struct Outgoing {
+    std::array<std::byte, wire::max_datagram_size> bytes{};
+    std::size_t size = 0;
+  };
+  struct LoggedPrediction {
+    std::chrono::nanoseconds time{0};
+    predict::Pose2 pose;
+  };
+
+  void send(std::chrono::nanoseconds now, const wire::Payload& payload);
+  void send_command(std::chrono::nanoseconds now);
+  void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
+  void handle_ground_truth(const wire::GroundTruth& g);
+  void record_event(std::chrono::nanoseconds now, const std::string& kind, const std::string& detail);
+  [[nodiscard]] drive::Command current_command(std::chrono::nanoseconds now) const noexcept;
+
+  std::uint32_t session_id_;
+  const ServerConfig& config_;
+  storage::RecordSink& records_;
+  wire::SecureReceiver receiver_;
+  wire::SecureSender sender_;
+  link::ClockSync sync_;
+  predict::SmithPredictor predictor_;
+  bool stopped_ = false;
+
+  std::chrono::nanoseconds next_command_;
+  std::chrono::nanoseconds next_time_request_;
+  std::chrono::nanoseconds next_prediction_log_;
+  std::uint64_t out_sequence_ = 0;
+  std::uint64_t commands_sequence_ = 0;
+
+  OperatorInput input_;
+  std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
+  bool input_timed_out_ = true;
+  drive::Command last_command_;
+
+  // What came back.
+  bool link_up_ = false;
+  std::chrono::nanoseconds last_datagram_at_{0};
+  bool any_datagram_ = false;
+  std::uint64_t first_in_sequence_ = 0;
+  std::uint64_t newest_in_sequence_ = 0;
+  std::uint64_t newest_odometry_sequence_ = 0;
+  wire::Odometry measured_;
+  bool has_truth_ = false;
+  wire::GroundTruth truth_;
+  LinkStats stats_;
+
+  std::array<LoggedPrediction, prediction_log_limit> predictions_{};
+  std::size_t predictions_next_ = 0;
+  std::size_t predictions_size_ = 0;
+  double error_sum_sq_ = 0.0;
+  std::uint64_t error_samples_ = 0;
+
+  std::array<Outgoing, outbox_limit> outbox_{};
+  std::size_t outbox_size_ = 0;
+};
+
+}  // namespace leadtime::server

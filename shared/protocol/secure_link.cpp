@@ -1,0 +1,97 @@
+#include "shared/protocol/secure_link.hpp"
+
+#include <algorithm>
+
+#include "shared/protocol/signing.hpp"
+
+namespace leadtime::wire {
+namespace {
+
+// ReceiveVerdict starts with DecodeError's values, so one converts to the other.
+constexpr bool same_value(ReceiveVerdict v, DecodeError e) noexcept {
+  return static_cast<std::uint8_t>(v) == static_cast<std::uint8_t>(e);
+}
+static_assert(decode_error_count == 11);
+static_assert(same_value(ReceiveVerdict::ok, DecodeError::ok));
+static_assert(same_value(ReceiveVerdict::truncated, DecodeError::truncated));
+static_assert(same_value(ReceiveVerdict::oversized, DecodeError::oversized));
+static_assert(same_value(ReceiveVerdict::bad_magic, DecodeError::bad_magic));
+static_assert(same_value(ReceiveVerdict::bad_version, DecodeError::bad_version));
+static_assert(same_value(ReceiveVerdict::unknown_type, DecodeError::unknown_type));
+static_assert(same_value(ReceiveVerdict::bad_payload_size, DecodeError::bad_payload_size));
+static_assert(same_value(ReceiveVerdict::trailing_bytes, DecodeError::trailing_bytes));
+static_assert(same_value(ReceiveVerdict::bad_reserved, DecodeError::bad_reserved));
+static_assert(same_value(ReceiveVerdict::bad_tag_size, DecodeError::bad_tag_size));
+static_assert(same_value(ReceiveVerdict::non_finite_value, DecodeError::non_finite_value));
+static_assert(static_cast<std::size_t>(ReceiveVerdict::too_old) + 1 == receive_verdict_count);
+
+}  // namespace
+
+std::string_view to_string(ReceiveVerdict v) noexcept {
+  if (static_cast<std::size_t>(v) < decode_error_count) return to_string(static_cast<DecodeError>(v));
+  switch (v) {
+    case ReceiveVerdict::unsigned_datagram: return "unsigned";
+    case ReceiveVerdict::forged: return "forged";
+    case ReceiveVerdict::wrong_session: return "wrong_session";
+    case ReceiveVerdict::stale_session: return "stale_session";
+    case ReceiveVerdict::replayed: return "replayed";
+    case ReceiveVerdict::too_old: return "too_old";
+    default: return "unknown";
+  }
+}
+
+ReceiveVerdict to_verdict(DecodeError e) noexcept { return static_cast<ReceiveVerdict>(e); }
+
+SecureReceiver::SecureReceiver(const LinkKey& key) noexcept : key_(key) {}
+
+SecureReceiver::SecureReceiver(const LinkKey& key, std::uint32_t session_id) noexcept
+    : key_(key), pinned_(true), has_session_(true), session_id_(session_id) {}
+
+ReceiveVerdict SecureReceiver::open(std::span<const std::byte> bytes, Datagram& out) noexcept {
+  const ReceiveVerdict v = judge(bytes, out);
+  counters_.count(v);
+  return v;
+}
+
+ReceiveVerdict SecureReceiver::judge(std::span<const std::byte> bytes, Datagram& out) noexcept {
+  std::span<const std::byte> tag;
+  const DecodeError decoded = decode(bytes, out, &tag);
+  if (decoded != DecodeError::ok) return to_verdict(decoded);
+  if (tag.empty()) return ReceiveVerdict::unsigned_datagram;
+  if (tag.size() != signature_size) return ReceiveVerdict::bad_tag_size;
+  if (!verify(key_, bytes.first(bytes.size() - tag.size()), tag)) return ReceiveVerdict::forged;
+
+  const Header& h = out.header;
+  const bool switching = has_session_ && h.session_id != session_id_;
+  if (switching) {
+    if (pinned_) return ReceiveVerdict::wrong_session;
+    if (h.send_time <= newest_send_time_) return ReceiveVerdict::stale_session;
+    window_.reset();
+  }
+  // A fresh window accepts any first number, so the switch below always holds.
+  switch (window_.check_and_accept(h.sequence)) {
+    case ReplayVerdict::fresh: break;
+    case ReplayVerdict::replayed: return ReceiveVerdict::replayed;
+    case ReplayVerdict::too_old: return ReceiveVerdict::too_old;
+  }
+  has_session_ = true;
+  session_id_ = h.session_id;
+  newest_send_time_ = std::max(newest_send_time_, h.send_time);
+  return ReceiveVerdict::ok;
+}
+
+void SecureReceiver::reset() noexcept {
+  window_.reset();
+  has_session_ = pinned_;
+  if (!pinned_) session_id_ = 0;
+  newest_send_time_ = std::chrono::nanoseconds::min();
+}
+
+std::size_t SecureSender::seal(Datagram& d, std::span<std::byte> out) noexcept {
+  d.header.tag_size = signature_size;
+  const std::size_t size = encode(d, out);
+  if (size == 0) return 0;
+  return sign(key_, out.first(size)) ? size : 0;
+}
+
+}  // namespace leadtime::wire

@@ -1,0 +1,204 @@
+#include "server/session/session_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <numbers>
+#include <vector>
+
+#include "robot_agent/agent_core.hpp"
+
+namespace leadtime {
+namespace {
+
+using namespace std::chrono_literals;
+using std::chrono::nanoseconds;
+
+class CountingSink final : public storage::RecordSink {
+ public:
+  bool record(storage::Record r) override {
+    if (std::holds_alternative<storage::CommandRecord>(r)) ++commands;
+    if (std::holds_alternative<storage::OdometryRecord>(r)) ++odometry;
+    if (const auto* e = std::get_if<storage::EventRecord>(&r)) events.push_back(e->kind);
+    return true;
+  }
+  int commands = 0;
+  int odometry = 0;
+  std::vector<std::string> events;
+};
+
+double ms(nanoseconds d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+wire::LinkKey test_key() {
+  std::array<std::byte, 32> k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::byte>(i * 7 + 1);
+  return wire::LinkKey(k);
+}
+
+// A one-way wire with a constant delay that can be cut.
+struct Wire {
+  nanoseconds delay;
+  bool cut = false;
+  struct InFlight {
+    nanoseconds arrive;
+    std::vector<std::byte> bytes;
+  };
+  std::deque<InFlight> in_flight;
+  void send(nanoseconds now, std::span<const std::byte> b) {
+    if (!cut) in_flight.push_back({now + delay, {b.begin(), b.end()}});
+  }
+  template <typename F>
+  void deliver(nanoseconds now, F&& f) {
+    while (!in_flight.empty() && in_flight.front().arrive <= now) {
+      f(std::span<const std::byte>(in_flight.front().bytes));
+      in_flight.pop_front();
+    }
+  }
+};
+
+// Server session and agent on one virtual clock, the agent's clock `offset` ahead.
+struct ClosedLoop {
+  server::ServerConfig config = server::default_config();
+  wire::LinkKey key = test_key();
+  CountingSink records;
+  nanoseconds offset = 0s;
+  Wire up{60ms, false, {}};    // server → agent
+  Wire down{60ms, false, {}};  // agent → server
+  agent::AgentCoreOptions agent_options;
+  std::unique_ptr<server::SessionCore> session;
+  std::unique_ptr<agent::AgentCore> agent;
+  nanoseconds now = 1000s;
+
+  void start() {
+    session = std::make_unique<server::SessionCore>(7, config, key, records, now);
+    agent = std::make_unique<agent::AgentCore>(agent_options, key, now + offset);
+  }
+  void input(double speed, double curvature) {
+    static std::int64_t seq = 0;
+    session->on_input(now, server::OperatorInput{++seq, 0.0, {speed, curvature}, "script"});
+  }
+  // Runs `duration` in 1 ms ticks; `each` is called every tick.
+  void run(nanoseconds duration, const std::function<void()>& each = {}) {
+    const nanoseconds end = now + duration;
+    while (now < end) {
+      now += 1ms;
+      if (each) each();
+      session->advance(now);
+      session->drain([&](std::span<const std::byte> b) { up.send(now, b); });
+      up.deliver(now, [&](std::span<const std::byte> b) { agent->on_datagram(now + offset, b); });
+      agent->advance(now + offset);
+      agent->drain([&](std::span<const std::byte> b) { down.send(now, b); });
+      down.deliver(now, [&](std::span<const std::byte> b) { session->on_datagram(now, b); });
+    }
+  }
+};
+
+server::SessionSnapshot drive_slalom(ClosedLoop& loop, nanoseconds duration) {
+  loop.start();
+  const nanoseconds t0 = loop.now;
+  loop.run(duration, [&] {
+    const double t = std::chrono::duration<double>(loop.now - t0).count();
+    if ((loop.now - t0) % 50ms == 0ns) loop.input(1.2, 1.2 * std::sin(2.0 * std::numbers::pi * t / 4.0));
+  });
+  const auto s = loop.session->snapshot(loop.now);
+  std::printf("[ figures  ] prediction rms %.4f m over %llu truths; offset %.3f ms; rtt p50 %.1f ms; %d commands\n",
+              s.prediction_rms_error_m, static_cast<unsigned long long>(s.prediction_error_samples),
+              ms(s.link.clock_offset), ms(s.link.round_trip.p50), loop.records.commands);
+  return s;
+}
+
+TEST(ClosedLoop, SixtySecondSlalomIsPredictedWithinCentimetresWithTheAgentFiveSecondsAhead) {
+  ClosedLoop loop;
+  loop.offset = 5s;
+  loop.config.virtual_delay = 150ms;
+  const auto s = drive_slalom(loop, 60s);
+  EXPECT_TRUE(s.link_up);
+  EXPECT_TRUE(s.link.clock_synced);
+  EXPECT_NEAR(std::chrono::duration<double>(s.link.clock_offset).count(), 5.0, 0.001);
+  EXPECT_NEAR(ms(s.link.round_trip.p50), 120.0, 1.0);
+  EXPECT_GT(s.prediction_error_samples, 1000u);
+  // Odometry is perfect here; what remains is the laser fixes' noise (2 cm,
+  // 10 mrad) that the laser channel filters but cannot remove.
+  EXPECT_LT(s.prediction_rms_error_m, 0.02);
+  // 20 Hz for 60 s, none late: τv (150 ms) covers the 60 ms link.
+  EXPECT_NEAR(loop.agent->counters().commands_executed.load(), 1200, 5);
+  EXPECT_EQ(loop.agent->counters().commands_late.load(), 0u);
+  EXPECT_DOUBLE_EQ(s.link.late_command_rate, 0.0);
+  EXPECT_EQ(loop.agent->receive_counters().refused(), 0u);
+  EXPECT_EQ(loop.session->receive_counters().refused(), 0u);
+  EXPECT_EQ(s.link.lost_estimate, 0u);
+  // The robot really drove the slalom.
+  EXPECT_GT(std::hypot(loop.agent->robot().truth().x_m, loop.agent->robot().truth().y_m), 5.0);
+}
+
+TEST(ClosedLoop, WithExactLaserFixesThePredictionIsWithinMillimetres) {
+  ClosedLoop loop;
+  loop.offset = -5s;
+  loop.agent_options.robot.laser_noise_m = 0.0;
+  loop.agent_options.robot.laser_heading_noise_rad = 0.0;
+  const auto s = drive_slalom(loop, 30s);
+  // Only the agent's 5 ms control steps against the predictor's 1 ms remain.
+  EXPECT_LT(s.prediction_rms_error_m, 0.005);
+}
+
+TEST(ClosedLoop, DriftingOdometryAndBacklashAreCorrectedByTheLaser) {
+  ClosedLoop loop;
+  loop.agent_options.robot.odometry_scale_error = 0.03;
+  loop.agent_options.robot.odometry_heading_drift_radps = 0.01;
+  loop.agent_options.robot.odometry_noise = 0.02;
+  loop.agent_options.robot.backlash_m = 0.002;
+  const auto s = drive_slalom(loop, 60s);
+  EXPECT_LT(s.prediction_rms_error_m, 0.05);
+}
+
+TEST(ClosedLoop, AsymmetricDelaysAndANegativeOffsetStillExecuteEveryCommandInTime) {
+  ClosedLoop loop;
+  loop.offset = -5s;
+  loop.up.delay = 100ms;
+  loop.down.delay = 20ms;
+  loop.config.virtual_delay = 200ms;
+  loop.start();
+  loop.run(20s, [&] {
+    if ((loop.now - 1000s) % 50ms == 0ns) loop.input(1.0, 0.5);
+  });
+  const auto s = loop.session->snapshot(loop.now);
+  // The exchange sees half the 80 ms asymmetry as offset: 40 ms.
+  EXPECT_NEAR(ms(s.link.clock_offset), -5000.0 + 40.0, 1.0);
+  EXPECT_EQ(loop.agent->counters().commands_late.load(), 0u);
+  // The commands run 40 ms later than the predictor thinks; the correction takes that up.
+  EXPECT_LT(s.prediction_rms_error_m, 0.05);
+}
+
+TEST(ClosedLoop, ACutLinkStopsTheRobotInVSquaredOverTwoABrake) {
+  ClosedLoop loop;
+  loop.config.virtual_delay = 150ms;
+  loop.agent_options.robot.drive.brake_decel_mps2 = 1.5;
+  loop.start();
+  loop.run(4s, [&] { loop.input(1.2, 0.0); });
+  ASSERT_NEAR(loop.agent->robot().truth().speed_mps, 1.2, 1e-6);
+  loop.up.cut = true;
+  double x_at_trigger = NAN;
+  double v_at_trigger = NAN;
+  loop.run(3s, [&] {
+    loop.input(1.2, 0.0);
+    if (std::isnan(x_at_trigger) && loop.agent->watchdog_stopped()) {
+      x_at_trigger = loop.agent->robot().truth().x_m;
+      v_at_trigger = loop.agent->robot().truth().speed_mps;
+    }
+  });
+  ASSERT_FALSE(std::isnan(x_at_trigger)) << "the watchdog never fired";
+  const double stop_distance = loop.agent->robot().truth().x_m - x_at_trigger;
+  const double expected = v_at_trigger * v_at_trigger / (2.0 * 1.5);
+  std::printf("[ figures  ] stopped in %.3f m from %.2f m/s, v^2/2a = %.3f m\n", stop_distance, v_at_trigger, expected);
+  EXPECT_NEAR(stop_distance, expected, 0.1 * expected);
+  EXPECT_EQ(loop.agent->robot().truth().speed_mps, 0.0);
+  EXPECT_EQ(loop.agent->counters().watchdog_stops.load(), 1u);
+  // The agent says so, and the server sees it.
+  EXPECT_TRUE(loop.session->snapshot(loop.now).link.watchdog_stop);
+}
+
+}  // namespace
+}  // namespace leadtime
