@@ -17,15 +17,14 @@ std::uint32_t clamp32(std::uint64_t v) noexcept { return static_cast<std::uint32
 AgentCore::AgentCore(const AgentCoreOptions& options, const wire::LinkKey& key, nanoseconds start)
     : options_(options),
       receiver_(key),
-      sender_(key),
+      // Numbered from the clock, so a restarted agent's numbers still grow
+      // past the server's replay window.
+      outbox_(key, static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
       schedule_(options.max_hold),
       robot_(options.robot),
       next_control_(start),
       next_odometry_(start),
-      next_localization_(start),
-      // Numbered from the clock, so a restarted agent's numbers still grow
-      // past the server's replay window.
-      out_sequence_(static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())) {}
+      next_localization_(start) {}
 
 bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) noexcept {
   wire::Datagram d;
@@ -123,20 +122,7 @@ void AgentCore::advance(nanoseconds now) noexcept {
 nanoseconds AgentCore::next_wakeup() const noexcept { return next_control_; }
 
 void AgentCore::send(nanoseconds now, const wire::Payload& payload) noexcept {
-  if (outbox_size_ == outbox_limit) {
-    bump(counters_.outbox_full);
-    return;
-  }
-  wire::Datagram d;
-  d.header.session_id = session_id_;
-  d.header.sequence = ++out_sequence_;
-  d.header.send_time = now;
-  d.payload = payload;
-  Outgoing& slot = outbox_[outbox_size_];
-  slot.size = sender_.seal(d, slot.bytes);
-  if (slot.size == 0) return;
-  ++outbox_size_;
-  bump(counters_.sent);
+  if (outbox_.push(session_id_, now, payload)) bump(counters_.sent);
 }
 
 }  // namespace leadtime::agent

@@ -14,6 +14,7 @@
 #include "robot_agent/command_schedule.hpp"
 #include "robot_agent/sim_robot.hpp"
 #include "shared/protocol/link_key.hpp"
+#include "shared/protocol/outbox.hpp"
 #include "shared/protocol/secure_link.hpp"
 #include "shared/protocol/wire.hpp"
 
@@ -41,14 +42,12 @@ struct AgentCounters {
   std::atomic<std::uint64_t> commands_queue_full{0};
   std::atomic<std::uint64_t> time_requests{0};
   std::atomic<std::uint64_t> sent{0};
-  std::atomic<std::uint64_t> outbox_full{0};
   std::atomic<std::uint64_t> watchdog_stops{0};
   std::atomic<std::uint64_t> sessions_seen{0};
 };
 
 class AgentCore {
  public:
-  static constexpr std::size_t outbox_limit = 32;
   static constexpr std::size_t pending_fix_limit = 16;  // localizations being "processed"
 
   AgentCore(const AgentCoreOptions& options, const wire::LinkKey& key, std::chrono::nanoseconds start);
@@ -62,8 +61,7 @@ class AgentCore {
   // Hands every queued outgoing datagram to f(span<const std::byte>), then empties the outbox.
   template <typename F>
   void drain(F&& f) {
-    for (std::size_t i = 0; i < outbox_size_; ++i) f(std::span<const std::byte>(outbox_[i].bytes.data(), outbox_[i].size));
-    outbox_size_ = 0;
+    outbox_.drain(std::forward<F>(f));
   }
 
   [[nodiscard]] const SimRobot& robot() const noexcept { return robot_; }
@@ -73,10 +71,6 @@ class AgentCore {
   [[nodiscard]] std::chrono::nanoseconds next_wakeup() const noexcept;
 
  private:
-  struct Outgoing {
-    std::array<std::byte, wire::max_datagram_size> bytes{};
-    std::size_t size = 0;
-  };
   struct PendingFix {
     std::chrono::nanoseconds measured_at{0};
     std::chrono::nanoseconds ready_at{0};
@@ -89,7 +83,7 @@ class AgentCore {
 
   AgentCoreOptions options_;
   wire::SecureReceiver receiver_;
-  wire::SecureSender sender_;
+  wire::Outbox outbox_;
   CommandSchedule schedule_;
   SimRobot robot_;
 
@@ -104,12 +98,9 @@ class AgentCore {
   std::chrono::nanoseconds next_control_;
   std::chrono::nanoseconds next_odometry_;
   std::chrono::nanoseconds next_localization_;
-  std::uint64_t out_sequence_ = 0;
   std::array<PendingFix, pending_fix_limit> fixes_{};
   std::size_t fixes_size_ = 0;
 
-  std::array<Outgoing, outbox_limit> outbox_{};
-  std::size_t outbox_size_ = 0;
   AgentCounters counters_;
 };
 

@@ -1,5 +1,5 @@
 // leadtime-agent: the robot-side program. This release drives a simulated
-// differential-drive robot; it says so at start.
+// differential-drive robot; it says so at start and in every odometry report.
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
@@ -13,19 +13,28 @@
 
 namespace {
 
-void print_counters(const leadtime::agent::Counters& c) {
+void print_counters(const leadtime::agent::Agent& agent) {
+  const auto& c = agent.core().counters();
   std::fprintf(stderr,
-               "leadtime-agent: commands received %llu, executed %llu, late %llu, stale %llu, "
-               "too far ahead %llu; odometry sent %llu; watchdog stops %llu; sessions %llu; datagrams dropped %llu\n",
+               "leadtime-agent: commands received %llu, executed %llu, late %llu, stale %llu, too far ahead %llu; "
+               "time requests %llu; sent %llu; watchdog stops %llu; sessions %llu\n",
                static_cast<unsigned long long>(c.commands_received.load()),
                static_cast<unsigned long long>(c.commands_executed.load()),
                static_cast<unsigned long long>(c.commands_late.load()),
                static_cast<unsigned long long>(c.commands_stale.load()),
                static_cast<unsigned long long>(c.commands_too_far_ahead.load()),
-               static_cast<unsigned long long>(c.odometry_sent.load()),
+               static_cast<unsigned long long>(c.time_requests.load()), static_cast<unsigned long long>(c.sent.load()),
                static_cast<unsigned long long>(c.watchdog_stops.load()),
-               static_cast<unsigned long long>(c.sessions_seen.load()),
-               static_cast<unsigned long long>(c.dropped.total()));
+               static_cast<unsigned long long>(c.sessions_seen.load()));
+  const auto& r = agent.core().receive_counters();
+  std::string refused;
+  r.for_each([&](std::string_view name, std::uint64_t n) {
+    if (n > 0) refused += " " + std::string(name) + " " + std::to_string(n) + ",";
+  });
+  if (!refused.empty()) refused.pop_back();
+  std::fprintf(stderr, "leadtime-agent: datagrams accepted %llu, refused %llu%s%s\n",
+               static_cast<unsigned long long>(r.accepted()), static_cast<unsigned long long>(r.refused()),
+               refused.empty() ? "" : ":", refused.c_str());
 }
 
 }  // namespace
@@ -33,51 +42,87 @@ void print_counters(const leadtime::agent::Counters& c) {
 int main(int argc, char** argv) {
   CLI::App app{
       "leadtime-agent: the robot side of a Leadtime link. Runs a SIMULATED differential-drive robot,\n"
-      "executes the time-stamped speed/curvature commands a leadtime-server sends it over UDP,\n"
-      "and reports odometry back to the sender of the newest command."};
+      "executes the signed, time-stamped speed/curvature commands of a leadtime-server at their\n"
+      "execution time, and reports odometry, laser localization and (simulation only) the true pose."};
   app.set_version_flag("--version", std::string("leadtime-agent ") + leadtime::version_string);
 
   std::string listen = "127.0.0.1:7100";
+  std::string key_file;
+  std::string link_emulation;
   leadtime::agent::Options options;
-  double watchdog_ms = 500.0;
+  auto& robot = options.core.robot;
+  double grace_ms = 150.0;
+  double backlash_mm = 0.0;
+  bool no_ground_truth = false;
   app.add_option("--listen", listen, "UDP address to listen on, HOST:PORT (port 0: any free port)")
       ->capture_default_str();
-  app.add_option("--odometry-rate-hz", options.odometry_rate_hz, "odometry datagrams per second")
-      ->check(CLI::Range(1.0, 1000.0))
+  app.add_option("--link-key", key_file, "file with the link key shared with the server (32 bytes or more)")
+      ->required();
+  app.add_option("--link-emulation", link_emulation,
+                 "emulate the network on what this agent sends: a preset (lan, intercontinental, geostationary) "
+                 "and/or key=value items, e.g. 'delay=150ms,jitter=30ms,loss=0.02,seed=7'");
+  app.add_option("--watchdog-grace-ms", grace_ms,
+                 "brake to a stop when the newest command's execution time is this far past")
+      ->check(CLI::Range(20.0, 10000.0))
       ->capture_default_str();
-  app.add_option("--watchdog-ms", watchdog_ms, "stop the robot when no command arrived for this long")
-      ->check(CLI::Range(20.0, 60000.0))
-      ->capture_default_str();
-  app.add_option("--max-speed", options.robot.max_speed_mps, "robot speed limit [m/s]")
+  app.add_option("--max-speed", robot.drive.max_speed_mps, "robot speed limit [m/s]")
       ->check(CLI::Range(0.05, 10.0))
       ->capture_default_str();
-  app.add_option("--max-accel", options.robot.max_accel_mps2, "robot acceleration limit [m/s^2]")
+  app.add_option("--max-accel", robot.drive.max_accel_mps2, "robot acceleration limit [m/s^2]")
       ->check(CLI::Range(0.05, 20.0))
       ->capture_default_str();
+  app.add_option("--brake-decel", robot.drive.brake_decel_mps2, "robot braking deceleration [m/s^2]")
+      ->check(CLI::Range(0.05, 20.0))
+      ->capture_default_str();
+  app.add_option("--backlash-mm", backlash_mm, "drivetrain play at each wheel's rim [mm]")
+      ->check(CLI::Range(0.0, 50.0))
+      ->capture_default_str();
+  app.add_option("--odometry-noise", robot.odometry_noise, "relative noise of each wheel's counted travel")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  app.add_option("--odometry-scale-error", robot.odometry_scale_error, "counted / true travel - 1")
+      ->check(CLI::Range(-0.5, 0.5))
+      ->capture_default_str();
+  app.add_option("--odometry-drift", robot.odometry_heading_drift_radps, "odometry heading drift [rad/s]")
+      ->check(CLI::Range(-1.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--laser-noise", robot.laser_noise_m, "laser localization noise per axis [m]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--seed", robot.seed, "seed of the simulated robot's noise")->capture_default_str();
+  app.add_flag("--no-ground-truth", no_ground_truth, "do not report the true pose on the debug channel");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every usage error exits 2, like a bad config.
+    // --help and --version exit 0; every usage error exits 2, like a bad key or address.
     return app.exit(e) == 0 ? 0 : 2;
   }
 
   try {
     options.listen = leadtime::parse_endpoint(listen, "--listen", /*allow_port_zero=*/true);
-    options.watchdog = std::chrono::milliseconds(static_cast<long long>(watchdog_ms));
+    options.core.watchdog_grace = std::chrono::microseconds(static_cast<long long>(grace_ms * 1000.0));
+    robot.backlash_m = backlash_mm / 1000.0;
+    options.core.report_ground_truth = !no_ground_truth;
+    if (!link_emulation.empty()) options.emulate_outgoing = leadtime::link::LinkProfile::parse(link_emulation);
+    const auto key = leadtime::wire::LinkKey::load(key_file);
 
     boost::asio::io_context ioc(1);
     leadtime::SystemClock clock;
-    leadtime::agent::Agent agent(ioc, options, clock);
+    leadtime::agent::Agent agent(ioc, options, key, clock);
     agent.start();
 
     boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);
     signals.async_wait([&](const boost::system::error_code&, int) { ioc.stop(); });
 
     const auto local = agent.local_endpoint();
+    if (options.emulate_outgoing) {
+      std::cerr << "leadtime-agent: emulating the link on what it sends: " << options.emulate_outgoing->to_string()
+                << "\n";
+    }
     std::cout << "leadtime-agent listening on udp " << local.address().to_string() << ":" << local.port()
               << " (simulated robot)" << std::endl;
     ioc.run();
-    print_counters(agent.counters());
+    print_counters(agent);
     return 0;
   } catch (const leadtime::Error& e) {
     std::cerr << "leadtime-agent: " << e.what() << "\n";

@@ -4,6 +4,9 @@
 #
 #   LEADTIME_HTTP_PORT   console and API port      (default 8080)
 #   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
+#   LEADTIME_SERVER_ARGS, LEADTIME_AGENT_ARGS  more flags, e.g.
+#     LEADTIME_SERVER_ARGS="--link-emulation intercontinental" \
+#     LEADTIME_AGENT_ARGS="--link-emulation intercontinental --odometry-drift 0.01" scripts/demo.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -12,6 +15,11 @@ build_dir=${LEADTIME_BUILD_DIR:-build}
 http_port=${LEADTIME_HTTP_PORT:-8080}
 agent_port=${LEADTIME_AGENT_PORT:-7100}
 mkdir -p var
+# The link key the server and the agent sign every datagram with.
+if [ ! -s var/link.key ]; then
+  (umask 077 && head -c 32 /dev/urandom > var/link.key)
+  echo "demo: made a new link key, var/link.key"
+fi
 
 pids=()
 cleanup() {
@@ -20,10 +28,10 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" &
+"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" --link-key var/link.key ${LEADTIME_AGENT_ARGS:-} &
 pids+=($!)
 "$build_dir/server/leadtime-server" --http-port "$http_port" --db var/leadtime.db \
-  --agent "127.0.0.1:$agent_port" > >(tee var/server.out) &
+  --agent "127.0.0.1:$agent_port" --link-key var/link.key ${LEADTIME_SERVER_ARGS:-} > >(tee var/server.out) &
 pids+=($!)
 
 for _ in $(seq 1 100); do

@@ -8,6 +8,7 @@ add_library(leadtime_server STATIC
   predict/smith_predictor.cpp
   session/session_core.cpp
   session/driving_session.cpp
+  session/snapshot_json.cpp
   session/session_registry.cpp
   http/api_router.cpp
   http/http_session.cpp

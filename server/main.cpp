@@ -13,6 +13,8 @@
 #include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
+#include "shared/link/link_profile.hpp"
+#include "shared/protocol/link_key.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/version.hpp"
 
@@ -21,9 +23,13 @@ namespace {
 using leadtime::Error;
 using leadtime::server::ServerConfig;
 
-ServerConfig configure(const CLI::App& app, const std::string& config_file, const std::string& agent,
-                       const std::string& db, const std::string& web_root, const std::string& migrations,
-                       const std::string& address, int http_port) {
+struct Flags {
+  std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation;
+  int http_port = 0;
+};
+
+ServerConfig configure(const CLI::App& app, const Flags& flags) {
+  const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, http_port] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -33,6 +39,12 @@ ServerConfig configure(const CLI::App& app, const std::string& config_file, cons
   if (app.count("--agent") > 0) config.agent = leadtime::parse_endpoint(agent, "--agent");
   if (app.count("--web-root") > 0) config.web_root = web_root;
   if (app.count("--migrations") > 0) config.migrations_dir = migrations;
+  if (app.count("--link-key") > 0) config.key_file = link_key;
+  if (app.count("--link-emulation") > 0) config.emulate_to_agent = leadtime::link::LinkProfile::parse(link_emulation);
+  if (config.key_file.empty()) {
+    throw Error("no link key: give --link-key FILE or \"key_file\" in the config (make one with: "
+                "head -c 32 /dev/urandom > FILE)");
+  }
   return config;
 }
 
@@ -42,6 +54,7 @@ int serve(const ServerConfig& config) {
   const auto address = asio::ip::make_address(config.http_address, ec);
   if (ec) throw Error("http address '" + config.http_address + "' is not a numeric IP address");
 
+  const auto key = leadtime::wire::LinkKey::load(config.key_file);
   leadtime::storage::Database db(config.db_path.string());
   const auto migrated = leadtime::storage::apply_migrations(db, config.migrations_dir);
   for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
@@ -51,7 +64,7 @@ int serve(const ServerConfig& config) {
   // without locks; the recorder has its own thread.
   asio::io_context ioc(1);
   leadtime::SystemClock clock;
-  leadtime::server::SessionRegistry sessions(ioc, config, clock, recorder, db);
+  leadtime::server::SessionRegistry sessions(ioc, config, clock, key, recorder, db);
   leadtime::server::AppContext app{config, sessions, recorder, db, migrated.schema_version};
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
@@ -72,6 +85,12 @@ int serve(const ServerConfig& config) {
   std::cerr << "leadtime-server " << leadtime::version_string << ": database " << config.db_path.string()
             << " (schema " << migrated.schema_version << "), default agent udp " << config.agent.to_string()
             << ", virtual delay " << config.virtual_delay.count() << " ms\n";
+  if (config.emulate_to_agent) {
+    std::cerr << "leadtime-server: emulating the link to agents: " << config.emulate_to_agent->to_string() << "\n";
+  }
+  if (config.emulate_from_agent) {
+    std::cerr << "leadtime-server: emulating the link from agents: " << config.emulate_from_agent->to_string() << "\n";
+  }
   std::cout << "leadtime-server listening on http://" << local.address().to_string() << ":" << local.port()
             << std::endl;
   ioc.run();
@@ -89,23 +108,27 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("leadtime-server ") + leadtime::version_string);
   const ServerConfig defaults = leadtime::server::default_config();
 
-  std::string config_file;
-  std::string agent = defaults.agent.to_string();
-  std::string db = defaults.db_path.string();
-  std::string web_root = defaults.web_root.string();
-  std::string migrations = defaults.migrations_dir.string();
-  std::string address = defaults.http_address;
-  int http_port = defaults.http_port;
-  app.add_option("--config", config_file, "JSON config file (see README: Configuration)")->check(CLI::ExistingFile);
-  app.add_option("--http-port", http_port, "TCP port of the console and API (0: any free port)")
+  Flags f;
+  f.agent = defaults.agent.to_string();
+  f.db = defaults.db_path.string();
+  f.web_root = defaults.web_root.string();
+  f.migrations = defaults.migrations_dir.string();
+  f.address = defaults.http_address;
+  f.http_port = defaults.http_port;
+  app.add_option("--config", f.config_file, "JSON config file (see README: Configuration)")->check(CLI::ExistingFile);
+  app.add_option("--http-port", f.http_port, "TCP port of the console and API (0: any free port)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  app.add_option("--http-address", address, "address to serve on (numeric IP)")->capture_default_str();
-  app.add_option("--db", db, "SQLite database file (created if missing)")->capture_default_str();
-  app.add_option("--agent", agent, "UDP address HOST:PORT of the robot agent new sessions drive")
+  app.add_option("--http-address", f.address, "address to serve on (numeric IP)")->capture_default_str();
+  app.add_option("--db", f.db, "SQLite database file (created if missing)")->capture_default_str();
+  app.add_option("--agent", f.agent, "UDP address HOST:PORT of the robot agent new sessions drive")
       ->capture_default_str();
-  app.add_option("--web-root", web_root, "folder of the built console")->capture_default_str();
-  app.add_option("--migrations", migrations, "folder of numbered .sql migrations")->capture_default_str();
+  app.add_option("--link-key", f.link_key, "file with the link key shared with the agents (32 bytes or more)");
+  app.add_option("--link-emulation", f.link_emulation,
+                 "emulate the network on what the server sends: a preset (lan, intercontinental, geostationary) "
+                 "and/or key=value items, e.g. 'delay=150ms,jitter=30ms,loss=0.02,seed=7'");
+  app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
+  app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -114,7 +137,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    return serve(configure(app, config_file, agent, db, web_root, migrations, address, http_port));
+    return serve(configure(app, f));
   } catch (const Error& e) {
     std::cerr << "leadtime-server: " << e.what() << "\n";
     return 2;

@@ -20,6 +20,8 @@ class JsonFields {
   [[nodiscard]] std::optional<long long> integer(const char* key, long long lo, long long hi);
   [[nodiscard]] std::optional<std::string> text(const char* key, std::size_t max_length = 4096);
   [[nodiscard]] const nlohmann::json* object(const char* key);
+  // The field as it is, of any type, for a reader of its own.
+  [[nodiscard]] const nlohmann::json* any(const char* key) { return take(key); }
 
   [[nodiscard]] double required_number(const char* key, double lo, double hi);
   [[nodiscard]] long long required_integer(const char* key, long long lo, long long hi);

@@ -55,6 +55,23 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   assign_ms(base.virtual_delay, f.integer("virtual_delay_ms", 0, 2000));
   assign_ms(base.link_timeout, f.integer("link_timeout_ms", 50, 60000));
   assign_ms(base.input_timeout, f.integer("input_timeout_ms", 50, 60000));
+  if (const json* emulation = f.any("link_emulation")) {
+    // One profile (a spec string or an object) for what the server sends, or
+    // {"to_agent": …, "from_agent": …} for either direction.
+    const bool per_direction = emulation->is_object() && (emulation->contains("to_agent") || emulation->contains("from_agent"));
+    if (per_direction) {
+      JsonFields e(*emulation, where + "link_emulation: ");
+      if (const json* to = e.any("to_agent")) {
+        base.emulate_to_agent = link::LinkProfile::from_json(*to, where + "link_emulation.to_agent: ");
+      }
+      if (const json* from = e.any("from_agent")) {
+        base.emulate_from_agent = link::LinkProfile::from_json(*from, where + "link_emulation.from_agent: ");
+      }
+      e.finish();
+    } else {
+      base.emulate_to_agent = link::LinkProfile::from_json(*emulation, where + "link_emulation: ");
+    }
+  }
   if (const json* robot = f.object("robot")) {
     JsonFields r(*robot, where + "robot: ");
     assign(base.robot.max_speed_mps, r.number("max_speed_mps", 0.05, 10.0));

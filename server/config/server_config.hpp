@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "shared/core/endpoint.hpp"
+#include "shared/link/link_profile.hpp"
 #include "shared/models/diff_drive.hpp"
 
 namespace leadtime::server {
@@ -20,6 +22,10 @@ struct ServerConfig {
   double stream_rate_hz = 60.0;
   double time_sync_rate_hz = 4.0;
   std::filesystem::path key_file;  // the link key shared with the agents (required)
+  // Emulated network, for trying a link without having it: what the server
+  // sends, and what it receives (for an agent that cannot emulate its side).
+  std::optional<link::LinkProfile> emulate_to_agent;
+  std::optional<link::LinkProfile> emulate_from_agent;
   std::chrono::milliseconds virtual_delay{100};
   std::chrono::milliseconds link_timeout{500};   // no odometry this long: link down
   std::chrono::milliseconds input_timeout{1000}; // no operator input this long: command zero

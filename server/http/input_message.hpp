@@ -4,7 +4,7 @@
 #include <string_view>
 #include <variant>
 
-#include "server/session/driving_session.hpp"
+#include "server/session/session_core.hpp"
 
 namespace leadtime::server {
 

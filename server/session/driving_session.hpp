@@ -1,8 +1,9 @@
 #pragma once
 
-// One driving session: the UDP link to its robot agent, the command stream
-// sent at the robot's rate, the odometry coming back, and the state stream to
-// every console watching. Lives on the server's io_context thread.
+// One driving session's network shell on the server's io_context thread: the
+// UDP socket to its robot agent, a 1 kHz tick that runs the SessionCore
+// (commands, clock sync, predictor), optional link emulation, and the state
+// stream to every console watching.
 
 #include <array>
 #include <boost/asio/io_context.hpp>
@@ -15,11 +16,12 @@
 #include <vector>
 
 #include "server/config/server_config.hpp"
+#include "server/session/session_core.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/core/clock.hpp"
 #include "shared/core/periodic_timer.hpp"
-#include "shared/models/diff_drive.hpp"
-#include "shared/protocol/drop_counters.hpp"
+#include "shared/link/link_emulator.hpp"
+#include "shared/protocol/link_key.hpp"
 #include "shared/protocol/wire.hpp"
 
 namespace leadtime::server {
@@ -39,33 +41,15 @@ struct SessionInfo {
   std::string created_at;
 };
 
-// One operator input, already validated at the WebSocket boundary.
-struct OperatorInput {
-  std::int64_t sequence = 0;
-  double client_time_ms = 0.0;
-  drive::Command command;
-  std::string source;
-};
-
-struct LinkCounters {
-  std::uint64_t commands_sent = 0;
-  std::uint64_t command_send_failures = 0;
-  std::uint64_t odometry_received = 0;
-  std::uint64_t odometry_out_of_order = 0;
-  std::uint64_t agent_restarts = 0;
-  std::uint64_t wrong_session = 0;
-  std::uint64_t agent_unreachable = 0;  // ICMP port unreachable seen
-  wire::DropCounters dropped;
-};
-
 enum class SinkAdmission : std::uint8_t { added, too_many, session_ended };
 
 class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
  public:
   static constexpr std::size_t sink_limit = 32;  // consoles per session
+  static constexpr double tick_rate_hz = 1000.0;
 
   DrivingSession(boost::asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
-                 storage::Recorder& recorder);
+                 const wire::LinkKey& key, storage::Recorder& recorder);
 
   void start();
   void stop();
@@ -75,47 +59,37 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   [[nodiscard]] SinkAdmission add_sink(const std::shared_ptr<StateSink>& sink);
 
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
-  [[nodiscard]] bool link_up() const noexcept { return link_up_; }
   // Live part of the session object of the API: link, robot, command.
   [[nodiscard]] nlohmann::json live_json() const;
 
  private:
   void do_receive();
   void on_receive(const boost::system::error_code& ec, std::size_t bytes);
-  void handle_odometry(const wire::Header& header, const wire::Odometry& odometry);
-  void send_command();
+  void on_tick();
+  void flush_outbox();
+  void transmit(std::span<const std::byte> bytes);
   void send_frame();
-  void update_link_state(std::chrono::nanoseconds now);
-  void record_event(const std::string& kind, const std::string& detail);
-  [[nodiscard]] nlohmann::json link_json(std::chrono::nanoseconds now) const;
-  [[nodiscard]] drive::Command current_command(std::chrono::nanoseconds now) const noexcept;
 
-  boost::asio::io_context& ioc_;
   SessionInfo info_;
   const ServerConfig& config_;
   const Clock& clock_;
-  storage::Recorder& recorder_;
+  SessionCore core_;
+  std::unique_ptr<link::LinkEmulator> to_agent_;    // emulated outgoing link
+  std::unique_ptr<link::LinkEmulator> from_agent_;  // emulated incoming link
 
   boost::asio::ip::udp::socket socket_;
-  boost::asio::ip::udp::endpoint agent_endpoint_;
-  PeriodicTimer command_timer_;
+  PeriodicTimer tick_timer_;
   PeriodicTimer stream_timer_;
   std::array<std::byte, wire::max_datagram_size + 1> rx_{};  // +1 detects oversize
-  std::array<std::byte, wire::max_datagram_size> tx_{};
   bool running_ = false;
-
-  std::uint64_t command_sequence_ = 0;
-  std::uint64_t newest_odometry_sequence_ = 0;
+  std::uint64_t send_failures_ = 0;
+  std::uint64_t agent_unreachable_ = 0;  // ICMP port unreachable seen
   std::uint64_t frame_sequence_ = 0;
-  OperatorInput input_;
-  std::chrono::nanoseconds last_input_at_{0};
-  bool input_timed_out_ = true;
-  drive::Command last_command_;
-  wire::Odometry robot_;
-  std::chrono::nanoseconds last_odometry_at_{0};  // server clock
-  bool link_up_ = false;
-  LinkCounters counters_;
   std::vector<std::weak_ptr<StateSink>> sinks_;
 };
+
+// The session's state as the API and the stream show it.
+[[nodiscard]] nlohmann::json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refused,
+                                           std::uint64_t send_failures, std::uint64_t agent_unreachable);
 
 }  // namespace leadtime::server

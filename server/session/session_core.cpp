@@ -32,14 +32,13 @@ SessionCore::SessionCore(std::uint32_t session_id, const ServerConfig& config, c
       config_(config),
       records_(records),
       receiver_(key, session_id),
-      sender_(key),
+      // Numbered from the clock, so a restarted server's numbers still grow
+      // past the agent's replay window.
+      outbox_(key, static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
       predictor_(predictor_params(config)),
       next_command_(start),
       next_time_request_(start),
-      next_prediction_log_(start),
-      // Numbered from the clock, so a restarted server's numbers still grow
-      // past the agent's replay window.
-      out_sequence_(static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())) {
+      next_prediction_log_(start) {
   predictor_.reset(start, config.virtual_delay, drive::State{});
 }
 
@@ -65,17 +64,7 @@ drive::Command SessionCore::current_command(nanoseconds now) const noexcept {
   return input_.command;
 }
 
-void SessionCore::send(nanoseconds now, const wire::Payload& payload) {
-  if (outbox_size_ == outbox_limit) return;
-  wire::Datagram d;
-  d.header.session_id = session_id_;
-  d.header.sequence = ++out_sequence_;
-  d.header.send_time = now;
-  d.payload = payload;
-  Outgoing& slot = outbox_[outbox_size_];
-  slot.size = sender_.seal(d, slot.bytes);
-  if (slot.size > 0) ++outbox_size_;
-}
+void SessionCore::send(nanoseconds now, const wire::Payload& payload) { (void)outbox_.push(session_id_, now, payload); }
 
 void SessionCore::send_command(nanoseconds now) {
   const drive::Command command = stopped_ ? drive::Command{} : current_command(now);
@@ -89,9 +78,8 @@ void SessionCore::send_command(nanoseconds now) {
   send(now, wire::DriveCommand{exec_agent, command.speed_mps, command.curvature_per_m});
   (void)predictor_.on_command(exec_server, command);
   ++stats_.commands_sent;
-  ++commands_sequence_;
   last_command_ = command;
-  records_.record(storage::CommandRecord{session_id_, out_sequence_, now, exec_agent, command.speed_mps,
+  records_.record(storage::CommandRecord{session_id_, outbox_.last_sequence(), now, exec_agent, command.speed_mps,
                                          command.curvature_per_m});
 }
 

@@ -19,6 +19,7 @@
 #include "shared/link/clock_sync.hpp"
 #include "shared/models/diff_drive.hpp"
 #include "shared/protocol/link_key.hpp"
+#include "shared/protocol/outbox.hpp"
 #include "shared/protocol/secure_link.hpp"
 #include "shared/protocol/wire.hpp"
 
@@ -71,7 +72,6 @@ struct SessionSnapshot {
 
 class SessionCore {
  public:
-  static constexpr std::size_t outbox_limit = 16;
   static constexpr std::size_t prediction_log_limit = 1024;  // 10 s of predictions every 10 ms
 
   SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
@@ -84,11 +84,12 @@ class SessionCore {
   void advance(std::chrono::nanoseconds now);
   // One last stop command, then nothing more is sent.
   void stop(std::chrono::nanoseconds now);
+  // Something that happened to the session, for its record.
+  void record_event(std::chrono::nanoseconds now, const std::string& kind, const std::string& detail);
 
   template <typename F>
   void drain(F&& f) {
-    for (std::size_t i = 0; i < outbox_size_; ++i) f(std::span<const std::byte>(outbox_[i].bytes.data(), outbox_[i].size));
-    outbox_size_ = 0;
+    outbox_.drain(std::forward<F>(f));
   }
 
   [[nodiscard]] SessionSnapshot snapshot(std::chrono::nanoseconds now) const;
@@ -97,10 +98,6 @@ class SessionCore {
   [[nodiscard]] const link::ClockSync& clock_sync() const noexcept { return sync_; }
 
  private:
-  struct Outgoing {
-    std::array<std::byte, wire::max_datagram_size> bytes{};
-    std::size_t size = 0;
-  };
   struct LoggedPrediction {
     std::chrono::nanoseconds time{0};
     predict::Pose2 pose;
@@ -110,14 +107,13 @@ class SessionCore {
   void send_command(std::chrono::nanoseconds now);
   void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
   void handle_ground_truth(const wire::GroundTruth& g);
-  void record_event(std::chrono::nanoseconds now, const std::string& kind, const std::string& detail);
   [[nodiscard]] drive::Command current_command(std::chrono::nanoseconds now) const noexcept;
 
   std::uint32_t session_id_;
   const ServerConfig& config_;
   storage::RecordSink& records_;
   wire::SecureReceiver receiver_;
-  wire::SecureSender sender_;
+  wire::Outbox outbox_;
   link::ClockSync sync_;
   predict::SmithPredictor predictor_;
   bool stopped_ = false;
@@ -125,8 +121,7 @@ class SessionCore {
   std::chrono::nanoseconds next_command_;
   std::chrono::nanoseconds next_time_request_;
   std::chrono::nanoseconds next_prediction_log_;
-  std::uint64_t out_sequence_ = 0;
-  std::uint64_t commands_sequence_ = 0;
+
 
   OperatorInput input_;
   std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
@@ -151,8 +146,6 @@ class SessionCore {
   double error_sum_sq_ = 0.0;
   std::uint64_t error_samples_ = 0;
 
-  std::array<Outgoing, outbox_limit> outbox_{};
-  std::size_t outbox_size_ = 0;
 };
 
 }  // namespace leadtime::server

@@ -24,7 +24,7 @@ class SessionRegistry {
   // Marks sessions left active by an earlier run as ended: their links died
   // with that process.
   SessionRegistry(boost::asio::io_context& ioc, const ServerConfig& config, const Clock& clock,
-                  storage::Recorder& recorder, storage::Database& db);
+                  const wire::LinkKey& key, storage::Recorder& recorder, storage::Database& db);
   ~SessionRegistry();
 
   struct Created {
@@ -49,6 +49,7 @@ class SessionRegistry {
   boost::asio::io_context& ioc_;
   const ServerConfig& config_;
   const Clock& clock_;
+  const wire::LinkKey& key_;
   storage::Recorder& recorder_;
   storage::Database& db_;
   std::map<std::int64_t, std::shared_ptr<DrivingSession>> active_;

@@ -47,11 +47,13 @@ describe('HTTP API', () => {
     assert.equal(listed.status, 200);
     assert.ok(listed.json.sessions.some((x) => x.id === s.id));
 
-    // The link comes up once odometry flows back from the agent (20 Hz).
+    // The link comes up with the first clock-sync reply; odometry follows at 20 Hz.
     const up = await waitFor(async () => {
       const r = await api(stack.baseUrl, 'GET', `/api/sessions/${s.id}`);
-      return r.json.link.state === 'up' ? r.json : null;
-    }, 5000, 'the link to come up');
+      return r.json.link.state === 'up' && r.json.link.odometry_received > 0 ? r.json : null;
+    }, 5000, 'the link to come up and odometry to flow');
+    assert.equal(up.state_source, 'predicted');
+    assert.equal(up.link.clock.synced, true);
     assert.ok(up.link.commands_sent > 0);
     assert.ok(up.link.odometry_received > 0);
 

@@ -1,29 +1,51 @@
 // The server's side of the UDP link, against a stand-in agent written here
-// from the documented datagram layout: commands arrive at the robot rate with
-// their execution time, garbage is dropped and counted, a dead agent reads as
-// "link down" while the server keeps serving.
+// from the documented datagram layout: it answers clock sync, receives signed
+// commands at 20 Hz with their execution time, and sends odometry; garbage,
+// unsigned, forged and replayed datagrams are dropped and counted; a dead
+// agent reads as "link down" while the server keeps serving.
 
 import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
+import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
-import { api, startServer, waitFor } from '../lib/stack.mjs';
-import { decodeDriveCommand, encodeOdometry, MAGIC, nowNs, TYPE_DRIVE_COMMAND } from '../lib/wire.mjs';
+import { api, startServer, tempDir, makeKey, waitFor } from '../lib/stack.mjs';
 import { freeUdpPort } from '../lib/processes.mjs';
+import {
+  datagram, decodeDriveCommand, decodeHeader, MAGIC, nowNs, odometryPayload, timeReplyPayload,
+  TYPE_DRIVE_COMMAND, TYPE_ODOMETRY, TYPE_TIME_REPLY, TYPE_TIME_REQUEST, verify,
+} from '../lib/wire.mjs';
 
 describe('UDP link', () => {
   let stack;
   let fake;
-  const received = [];
+  let key;
+  const commands = [];
   let peer = null;
+  let sequence = 1000n;
+  let unverified = 0;
+  let silent = false;
 
   before(async () => {
+    const dir = tempDir();
+    key = fs.readFileSync(makeKey(dir));
     fake = dgram.createSocket('udp4');
     fake.on('message', (msg, rinfo) => {
-      received.push({ at: performance.now(), msg });
+      const at = performance.now();
+      if (!verify(key, msg)) {
+        unverified += 1;
+        return;
+      }
       peer = rinfo;
+      const h = decodeHeader(msg);
+      if (h.type === TYPE_TIME_REQUEST && !silent) {
+        const t = nowNs();
+        fake.send(datagram({ type: TYPE_TIME_REPLY, sessionId: h.sessionId, sequence: ++sequence, sendTimeNs: t, payload: timeReplyPayload(h.sendTimeNs, t), key }), rinfo.port, rinfo.address);
+      } else if (h.type === TYPE_DRIVE_COMMAND) {
+        commands.push({ at, ...decodeDriveCommand(msg) });
+      }
     });
     await new Promise((r) => fake.bind(0, '127.0.0.1', r));
-    stack = await startServer({ agentAddress: `127.0.0.1:${fake.address().port}` });
+    stack = await startServer({ agentAddress: `127.0.0.1:${fake.address().port}`, dir });
   });
 
   after(async () => {
@@ -31,10 +53,10 @@ describe('UDP link', () => {
     fake?.close();
   });
 
-  test('commands at 20 Hz carrying t_exec = t_issue + virtual delay; garbage dropped and counted', async () => {
+  test('signed commands at 20 Hz carry t_exec = t_issue + τv in the agent clock; bad datagrams are counted', async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'fake agent' })).json;
     await new Promise((r) => setTimeout(r, 1600));
-    const commands = received.map((r) => ({ at: r.at, ...decodeDriveCommand(r.msg) }));
+    assert.equal(unverified, 0, 'every datagram from the server is signed with the link key');
     assert.ok(commands.length >= 25, `${commands.length} commands in 1.6 s`);
     const span = (commands.at(-1).at - commands[0].at) / 1000;
     const rate = (commands.length - 1) / span;
@@ -45,56 +67,62 @@ describe('UDP link', () => {
       assert.equal(c.header.version, 1);
       assert.equal(c.header.type, TYPE_DRIVE_COMMAND);
       assert.equal(c.header.sessionId, session.id);
-      if (i > 0) assert.equal(c.header.sequence, commands[i - 1].header.sequence + 1n);
-      const delayMs = Number(c.execTimeNs - c.header.sendTimeNs) / 1e6;
-      assert.equal(delayMs, session.virtual_delay_ms);
+      if (i > 0) assert.ok(c.header.sequence > commands[i - 1].header.sequence);
     }
+    // t_exec is the send time plus τv, moved into the agent's clock by the
+    // measured offset (this stand-in's clock is node's, a few ms off the server's).
+    const offsetMs = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.clock.offset_ms;
+    assert.ok(Math.abs(offsetMs) < 20, `clock offset ${offsetMs} ms on one host`);
+    const last = commands.at(-1);
+    const delayMs = Number(last.execTimeNs - last.header.sendTimeNs) / 1e6;
+    assert.ok(Math.abs(delayMs - session.virtual_delay_ms - offsetMs) < 0.5, `exec − send = ${delayMs} ms, offset ${offsetMs} ms`);
 
     const send = (buf) => new Promise((r) => fake.send(buf, peer.port, peer.address, r));
-    const good = (sequence, x) => encodeOdometry({ sessionId: session.id, sequence, sendTimeNs: nowNs(), measuredAtNs: nowNs(), x, speed: 0.5 });
-    await send(good(1, 0.25));
-    const second = good(2, 0.5);
+    const odometry = (x, withKey = key) => datagram({
+      type: TYPE_ODOMETRY, sessionId: session.id, sequence: ++sequence, sendTimeNs: nowNs(),
+      payload: odometryPayload({ measuredAtNs: nowNs(), x, speed: 0.5 }), key: withKey,
+    });
+    await send(odometry(0.25));
+    const second = odometry(0.5);
     await send(second);
-    await send(second);                                       // duplicated by the network: recorded, not shown
-    await send(good(3, 0.75).subarray(0, 40));                // truncated
-    const badMagic = good(4, 1.0); badMagic.writeUInt16BE(0xdead, 0);
+    await send(second);                                            // replayed
+    await send(odometry(0.75, null));                              // unsigned
+    await send(odometry(0.75, Buffer.alloc(32, 7)));               // signed with another key: forged
+    const altered = odometry(0.75); altered.writeDoubleBE(9.0, 28 + 8);
+    await send(altered);                                           // changed after signing: forged
+    await send(odometry(0.75).subarray(0, 40));                    // truncated
+    const badMagic = odometry(1.0); badMagic.writeUInt16BE(0xdead, 0);
     await send(badMagic);
-    await send(Buffer.alloc(1300, 0x4c));                     // oversized
-    const nan = good(5, 1.0); nan.writeDoubleBE(NaN, 28 + 16);
-    await send(nan);                                          // non-finite y
-    await send(encodeOdometry({ sessionId: session.id + 1000, sequence: 6, sendTimeNs: nowNs(), measuredAtNs: nowNs(), x: 5 }));
-    await send(Buffer.from('hello robot'));                   // short garbage
+    await send(Buffer.alloc(1300, 0x4c));                          // oversized
+    await send(Buffer.from('hello robot'));                        // short garbage
+    await send(datagram({ type: TYPE_ODOMETRY, sessionId: session.id + 1000, sequence: ++sequence, sendTimeNs: nowNs(),
+      payload: odometryPayload({ measuredAtNs: nowNs(), x: 5 }), key }));  // another session's
 
     const s = await waitFor(async () => {
       const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
-      return r.link.odometry_received >= 3 && r.link.wrong_session >= 1 && r.link.datagrams_dropped.truncated >= 2 ? r : null;
+      return r.link.datagrams_dropped.wrong_session >= 1 ? r : null;
     }, 3000, 'the server to count the datagrams');
-    assert.equal(s.link.odometry_received, 3);
-    assert.equal(s.link.odometry_out_of_order, 1);
-    assert.equal(s.link.datagrams_dropped.truncated, 2);
-    assert.equal(s.link.datagrams_dropped.bad_magic, 1);
-    assert.equal(s.link.datagrams_dropped.oversized, 1);
-    assert.equal(s.link.datagrams_dropped.non_finite_value, 1);
-    assert.equal(s.link.wrong_session, 1);
-    assert.equal(s.robot.x_m, 0.5);
+    const d = s.link.datagrams_dropped;
+    assert.equal(s.link.odometry_received, 2);
+    assert.equal(d.replayed, 1);
+    assert.equal(d.unsigned, 1);
+    assert.equal(d.forged, 2);
+    assert.equal(d.truncated, 2);
+    assert.equal(d.bad_magic, 1);
+    assert.equal(d.oversized, 1);
+    assert.equal(d.wrong_session, 1);
+    assert.equal(s.measured.x_m, 0.5);
     assert.equal(s.link.state, 'up');
-
-    // The agent restarts: its numbering starts again, its samples are newer.
-    await new Promise((r) => setTimeout(r, 5));
-    await send(encodeOdometry({ sessionId: session.id, sequence: 1, sendTimeNs: nowNs() + 1000000n, measuredAtNs: nowNs() + 1000000n, x: 0.125 }));
-    const restarted = await waitFor(async () => {
-      const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
-      return r.link.agent_restarts === 1 ? r : null;
-    }, 3000, 'the server to notice the restart');
-    assert.equal(restarted.robot.x_m, 0.125);
-    assert.equal(restarted.link.odometry_out_of_order, 1);
+    assert.equal(s.link.clock.synced, true);
+    assert.ok(s.link.rtt_ms.samples > 0 && s.link.rtt_ms.p50 < 50);
 
     // Silence from the agent: the link goes down after the timeout (500 ms).
+    silent = true;
     const down = await waitFor(async () => {
       const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
       return r.link.state === 'down' ? r : null;
     }, 3000, 'the link to go down');
-    assert.match(down.link.reason, /no odometry for over 500 ms/);
+    assert.match(down.link.reason, /nothing from the agent for over 500 ms/);
     await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`);
   });
 
@@ -105,7 +133,8 @@ describe('UDP link', () => {
     await new Promise((r) => setTimeout(r, 800));
     const s = (await api(stack.baseUrl, 'GET', `/api/sessions/${created.json.id}`)).json;
     assert.equal(s.link.state, 'down');
-    assert.equal(s.link.reason, 'no odometry received from the agent yet');
+    assert.equal(s.link.reason, 'nothing received from the agent yet');
+    assert.equal(s.link.commands_sent, 0, 'no motion command before the clocks are synchronized');
     assert.ok(s.link.agent_unreachable > 0, 'ICMP port-unreachable noticed');
     const health = await api(stack.baseUrl, 'GET', '/api/health');
     assert.equal(health.status, 200);

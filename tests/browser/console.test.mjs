@@ -91,7 +91,7 @@ describe('operator console', { timeout: 120000 }, () => {
     requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
 
     tmpDir = fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-browser-'));
-    const agent = await startAgent();
+    const agent = await startAgent({ dir: tmpDir });
     children.push(agent.agent);
     const stack = await startServer({ agentAddress: agent.address, dir: tmpDir });
     children.push(stack.server);

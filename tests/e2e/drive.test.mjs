@@ -20,8 +20,10 @@ async function endSession(stack, id) {
 
 async function openSession(stack, name) {
   const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name })).json;
-  await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.state === 'up',
-    5000, 'the link to come up');
+  await waitFor(async () => {
+    const link = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
+    return link.state === 'up' && link.odometry_received > 0;
+  }, 5000, 'the link to come up and odometry to flow');
   const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
   await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
   let seq = 0;
@@ -54,7 +56,7 @@ describe('server + agent over loopback', () => {
     first.ws.close();
     await endSession(stack, first.session.id);
     const second = await openSession(stack, 'second');
-    const startX = (await api(stack.baseUrl, 'GET', `/api/sessions/${second.session.id}`)).json.robot.x_m;
+    const startX = (await api(stack.baseUrl, 'GET', `/api/sessions/${second.session.id}`)).json.measured.x_m;
     await second.drive(0.5, 1000);
     await second.drive(0, 1200);
     second.ws.close();
@@ -113,8 +115,8 @@ describe('server + agent over loopback', () => {
 
     // The agent dropped the garbage and says so when it stops.
     await stack.agent.agent.stop();
-    const dropped = stack.agent.agent.stderr.match(/datagrams dropped (\d+)/);
-    assert.ok(dropped, stack.agent.agent.stderr);
-    assert.equal(Number(dropped[1]), 3);
+    const refused = stack.agent.agent.stderr.match(/datagrams accepted \d+, refused (\d+)/);
+    assert.ok(refused, stack.agent.agent.stderr);
+    assert.equal(Number(refused[1]), 3);
   });
 });

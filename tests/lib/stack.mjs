@@ -2,6 +2,7 @@
 // free UDP port and a leadtime-server on a free HTTP port with a fresh
 // database in a temporary folder.
 
+import crypto from 'node:crypto';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -27,24 +28,36 @@ async function started(child, pattern) {
   }
 }
 
-export async function startAgent(args = []) {
-  requireExecutable(agentBinary, 'leadtime-agent');
-  const port = await freeUdpPort();
-  const agent = new ChildProcess('agent', agentBinary, ['--listen', `127.0.0.1:${port}`, ...args]);
-  await started(agent, /listening on udp 127\.0\.0\.1:(\d+)/);
-  return { agent, port, address: `127.0.0.1:${port}` };
+export function tempDir() {
+  return fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-test-'));
 }
 
-export async function startServer({ agentAddress, args = [], dir } = {}) {
+// A fresh 32-byte link key in `dir`, as the agents and the server share one.
+export function makeKey(dir) {
+  const file = path.join(dir, 'link.key');
+  if (!fs.existsSync(file)) fs.writeFileSync(file, crypto.randomBytes(32), { mode: 0o600 });
+  return file;
+}
+
+export async function startAgent({ args = [], dir = tempDir() } = {}) {
+  requireExecutable(agentBinary, 'leadtime-agent');
+  const port = await freeUdpPort();
+  const keyFile = makeKey(dir);
+  const agent = new ChildProcess('agent', agentBinary, ['--listen', `127.0.0.1:${port}`, '--link-key', keyFile, ...args]);
+  await started(agent, /listening on udp 127\.0\.0\.1:(\d+)/);
+  return { agent, port, address: `127.0.0.1:${port}`, keyFile, dir };
+}
+
+export async function startServer({ agentAddress, args = [], dir = tempDir() } = {}) {
   requireExecutable(serverBinary, 'leadtime-server');
-  const tmp = dir || fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-test-'));
-  const dbPath = path.join(tmp, 'test.db');
+  const dbPath = path.join(dir, 'test.db');
+  const keyFile = makeKey(dir);
   const server = new ChildProcess('server', serverBinary, [
-    '--http-port', '0', '--db', dbPath, '--agent', agentAddress || '127.0.0.1:9',
+    '--http-port', '0', '--db', dbPath, '--agent', agentAddress || '127.0.0.1:9', '--link-key', keyFile,
     '--web-root', path.join(repoRoot, 'web', 'dist'), ...args,
   ]);
   const match = await started(server, /listening on http:\/\/127\.0\.0\.1:(\d+)/);
-  return { server, baseUrl: `http://127.0.0.1:${match[1]}`, wsUrl: `ws://127.0.0.1:${match[1]}`, dbPath, tmp };
+  return { server, baseUrl: `http://127.0.0.1:${match[1]}`, wsUrl: `ws://127.0.0.1:${match[1]}`, dbPath, tmp: dir, keyFile };
 }
 
 // Resolves when `predicate()` returns a truthy value; polls every `everyMs`.
@@ -76,10 +89,11 @@ export async function api(baseUrl, method, route, body) {
 }
 
 // An agent and a server driving it; stop() ends both.
-export async function startStack() {
-  const agent = await startAgent();
+export async function startStack({ agentArgs = [], serverArgs = [] } = {}) {
+  const dir = tempDir();
+  const agent = await startAgent({ args: agentArgs, dir });
   try {
-    const server = await startServer({ agentAddress: agent.address });
+    const server = await startServer({ agentAddress: agent.address, args: serverArgs, dir });
     return {
       ...server,
       agent,

@@ -1,0 +1,66 @@
+#pragma once
+
+// Datagrams a core has sealed and its caller has yet to send: a fixed number
+// of slots, numbered and signed on the way in, so a core never allocates or
+// touches a socket.
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "shared/protocol/secure_link.hpp"
+#include "shared/protocol/wire.hpp"
+
+namespace leadtime::wire {
+
+class Outbox {
+ public:
+  static constexpr std::size_t limit = 32;
+
+  // Sequence numbers start from `first_sequence` (a clock reading, so that a
+  // restarted sender still numbers past its peer's replay window).
+  Outbox(const LinkKey& key, std::uint64_t first_sequence) noexcept : sender_(key), sequence_(first_sequence) {}
+
+  // Seals `payload` for `session_id`, sent at `now`. False when full.
+  bool push(std::uint32_t session_id, std::chrono::nanoseconds now, const Payload& payload) noexcept {
+    if (size_ == limit) {
+      ++overflows_;
+      return false;
+    }
+    Datagram d;
+    d.header.session_id = session_id;
+    d.header.sequence = ++sequence_;
+    d.header.send_time = now;
+    d.payload = payload;
+    Slot& slot = slots_[size_];
+    slot.size = sender_.seal(d, slot.bytes);
+    if (slot.size == 0) return false;
+    ++size_;
+    return true;
+  }
+
+  // Hands every queued datagram to f(span<const std::byte>), then empties.
+  template <typename F>
+  void drain(F&& f) {
+    for (std::size_t i = 0; i < size_; ++i) f(std::span<const std::byte>(slots_[i].bytes.data(), slots_[i].size));
+    size_ = 0;
+  }
+
+  [[nodiscard]] std::uint64_t last_sequence() const noexcept { return sequence_; }
+  [[nodiscard]] std::uint64_t overflows() const noexcept { return overflows_; }
+
+ private:
+  struct Slot {
+    std::array<std::byte, max_datagram_size> bytes{};
+    std::size_t size = 0;
+  };
+  SecureSender sender_;
+  std::uint64_t sequence_;
+  std::uint64_t overflows_ = 0;
+  std::array<Slot, limit> slots_{};
+  std::size_t size_ = 0;
+};
+
+}  // namespace leadtime::wire
