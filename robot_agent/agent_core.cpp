@@ -46,18 +46,33 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
   return true;
 }
 
-void AgentCore::handle_command(nanoseconds now, const wire::Header& h, const wire::DriveCommand& c) noexcept {
+void AgentCore::handle_command(nanoseconds now, const wire::Header&, const wire::DriveCommand& c) noexcept {
   bump(counters_.commands_received);
-  const TimedCommand timed{h.sequence, c.exec_time, {c.speed_mps, c.curvature_per_m}};
-  switch (schedule_.admit(timed, now)) {
-    case Admission::held: break;
-    case Admission::late: bump(counters_.commands_late); break;
-    case Admission::stale: bump(counters_.commands_stale); return;
-    case Admission::too_far_ahead: bump(counters_.commands_too_far_ahead); return;
-    case Admission::queue_full: bump(counters_.commands_queue_full); return;
+  // The datagram's own command, then the earlier ones it repeats: those fill
+  // in for datagrams lost on the way, and are silent when already known.
+  const auto admit = [&](const TimedCommand& timed, bool repeated) {
+    const Admission a = schedule_.admit(timed, now);
+    switch (a) {
+      case Admission::held:
+      case Admission::late:
+        if (a == Admission::late) bump(counters_.commands_late);
+        if (repeated) bump(counters_.commands_recovered);
+        newest_exec_time_ = std::max(newest_exec_time_, std::max(timed.exec_time, now));
+        any_command_ = true;
+        break;
+      case Admission::duplicate: break;
+      case Admission::stale:
+        if (!repeated) bump(counters_.commands_stale);
+        break;
+      case Admission::too_far_ahead: bump(counters_.commands_too_far_ahead); break;
+      case Admission::queue_full: bump(counters_.commands_queue_full); break;
+    }
+  };
+  admit(TimedCommand{c.sequence, c.exec_time, {c.speed_mps, c.curvature_per_m}}, false);
+  for (std::size_t i = 0; i < std::min<std::size_t>(c.earlier_count, wire::DriveCommand::repeated); ++i) {
+    const auto& e = c.earlier[i];
+    admit(TimedCommand{e.sequence, e.exec_time, {e.speed_mps, e.curvature_per_m}}, true);
   }
-  newest_exec_time_ = std::max(newest_exec_time_, std::max(c.exec_time, now));
-  any_command_ = true;
 }
 
 void AgentCore::control_step(nanoseconds t) noexcept {

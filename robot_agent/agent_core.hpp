@@ -37,6 +37,7 @@ struct AgentCounters {
   std::atomic<std::uint64_t> commands_received{0};
   std::atomic<std::uint64_t> commands_executed{0};
   std::atomic<std::uint64_t> commands_late{0};
+  std::atomic<std::uint64_t> commands_recovered{0};  // a lost one, taken from a later datagram's repeat
   std::atomic<std::uint64_t> commands_stale{0};
   std::atomic<std::uint64_t> commands_too_far_ahead{0};
   std::atomic<std::uint64_t> commands_queue_full{0};

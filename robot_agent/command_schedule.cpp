@@ -1,21 +1,29 @@
 #include "robot_agent/command_schedule.hpp"
 
+#include <algorithm>
+
 namespace leadtime::agent {
 
 Admission CommandSchedule::admit(const TimedCommand& c, std::chrono::nanoseconds now) noexcept {
-  if (any_ && c.sequence <= newest_sequence_) return Admission::stale;
+  if (executed_any_ && c.sequence <= executed_sequence_) return Admission::stale;
+  const auto at = std::lower_bound(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(size_), c.sequence,
+                                   [](const TimedCommand& held, std::uint64_t seq) { return held.sequence < seq; });
+  if (at != queue_.begin() + static_cast<std::ptrdiff_t>(size_) && at->sequence == c.sequence) {
+    return Admission::duplicate;
+  }
   // Compared this way round so a hostile exec_time cannot overflow.
   if (c.exec_time > now && c.exec_time > now + max_hold_) return Admission::too_far_ahead;
   if (size_ == queue_limit) return Admission::queue_full;
-  queue_[size_++] = c;
-  newest_sequence_ = c.sequence;
-  any_ = true;
+  std::move_backward(at, queue_.begin() + static_cast<std::ptrdiff_t>(size_),
+                     queue_.begin() + static_cast<std::ptrdiff_t>(size_ + 1));
+  *at = c;
+  ++size_;
   return c.exec_time <= now ? Admission::late : Admission::held;
 }
 
 std::optional<TimedCommand> CommandSchedule::take_due(std::chrono::nanoseconds now) noexcept {
-  // Commands arrive in sequence order, and a newer command's execution time is
-  // normally later, but τv may shrink: take the newest due one, drop older.
+  // Execution times normally grow with the sequence, but τv may shrink: take
+  // the newest due one and drop everything older.
   std::size_t due = size_;
   for (std::size_t i = size_; i-- > 0;) {
     if (queue_[i].exec_time <= now) {
@@ -25,9 +33,11 @@ std::optional<TimedCommand> CommandSchedule::take_due(std::chrono::nanoseconds n
   }
   if (due == size_) return std::nullopt;
   const TimedCommand result = queue_[due];
-  std::size_t kept = 0;
-  for (std::size_t i = due + 1; i < size_; ++i) queue_[kept++] = queue_[i];
-  size_ = kept;
+  std::copy(queue_.begin() + static_cast<std::ptrdiff_t>(due + 1), queue_.begin() + static_cast<std::ptrdiff_t>(size_),
+            queue_.begin());
+  size_ -= due + 1;
+  executed_sequence_ = result.sequence;
+  executed_any_ = true;
   return result;
 }
 

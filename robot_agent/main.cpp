@@ -16,11 +16,12 @@ namespace {
 void print_counters(const leadtime::agent::Agent& agent) {
   const auto& c = agent.core().counters();
   std::fprintf(stderr,
-               "leadtime-agent: commands received %llu, executed %llu, late %llu, stale %llu, too far ahead %llu; "
-               "time requests %llu; sent %llu; watchdog stops %llu; sessions %llu\n",
+               "leadtime-agent: commands received %llu, executed %llu, late %llu, recovered %llu, stale %llu, "
+               "too far ahead %llu; time requests %llu; sent %llu; watchdog stops %llu; sessions %llu\n",
                static_cast<unsigned long long>(c.commands_received.load()),
                static_cast<unsigned long long>(c.commands_executed.load()),
                static_cast<unsigned long long>(c.commands_late.load()),
+               static_cast<unsigned long long>(c.commands_recovered.load()),
                static_cast<unsigned long long>(c.commands_stale.load()),
                static_cast<unsigned long long>(c.commands_too_far_ahead.load()),
                static_cast<unsigned long long>(c.time_requests.load()), static_cast<unsigned long long>(c.sent.load()),
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   leadtime::agent::Options options;
   auto& robot = options.core.robot;
   double grace_ms = 150.0;
-  double backlash_mm = 0.0;
+  double backlash_mm = options.core.robot.backlash_m * 1000.0;
   bool no_ground_truth = false;
   app.add_option("--listen", listen, "UDP address to listen on, HOST:PORT (port 0: any free port)")
       ->capture_default_str();
@@ -90,6 +91,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--seed", robot.seed, "seed of the simulated robot's noise")->capture_default_str();
+  bool perfect = false;
+  app.add_flag("--perfect-robot", perfect, "no backlash, odometry noise, scale error or drift (laser noise stays)");
   app.add_flag("--no-ground-truth", no_ground_truth, "do not report the true pose on the debug channel");
   try {
     app.parse(argc, argv);
@@ -102,6 +105,9 @@ int main(int argc, char** argv) {
     options.listen = leadtime::parse_endpoint(listen, "--listen", /*allow_port_zero=*/true);
     options.core.watchdog_grace = std::chrono::microseconds(static_cast<long long>(grace_ms * 1000.0));
     robot.backlash_m = backlash_mm / 1000.0;
+    if (perfect) {
+      robot.backlash_m = robot.odometry_noise = robot.odometry_scale_error = robot.odometry_heading_drift_radps = 0.0;
+    }
     options.core.report_ground_truth = !no_ground_truth;
     if (!link_emulation.empty()) options.emulate_outgoing = leadtime::link::LinkProfile::parse(link_emulation);
     const auto key = leadtime::wire::LinkKey::load(key_file);

@@ -15,13 +15,15 @@
 
 namespace leadtime::agent {
 
+// The defaults are the "default noise model": a robot like the thesis's
+// Pioneer 2, a little worn, with a SICK-class laser localization.
 struct SimRobotParams {
   drive::Params drive;
   double wheel_base_m = 0.33;
-  double backlash_m = 0.0;                 // motor travel lost when a wheel reverses [m at the rim]
-  double odometry_noise = 0.0;             // relative standard deviation of each wheel's counted travel
-  double odometry_scale_error = 0.0;       // counted / true travel − 1
-  double odometry_heading_drift_radps = 0.0;
+  double backlash_m = 0.001;               // motor travel lost when a wheel reverses [m at the rim]
+  double odometry_noise = 0.01;            // relative standard deviation of each wheel's counted travel
+  double odometry_scale_error = 0.005;     // counted / true travel − 1
+  double odometry_heading_drift_radps = 0.002;
   double laser_noise_m = 0.02;             // per axis, standard deviation
   double laser_heading_noise_rad = 0.01;
   std::uint64_t seed = 1;

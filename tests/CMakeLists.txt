@@ -10,3 +10,7 @@ gtest_discover_tests(leadtime_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(leadtime_bench bench/protocol_bench.cpp)
 target_link_libraries(leadtime_bench PRIVATE leadtime_shared benchmark::benchmark)
+
+# The prediction benchmark: a program, built by default, printing JSON lines.
+add_executable(bench_prediction bench/bench_prediction.cpp)
+target_link_libraries(bench_prediction PRIVATE leadtime_server leadtime_agent ${OpenCV_LIBS})

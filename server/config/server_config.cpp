@@ -51,6 +51,8 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 200.0));
   assign(base.stream_rate_hz, f.number("stream_rate_hz", 1.0, 240.0));
   assign(base.time_sync_rate_hz, f.number("time_sync_rate_hz", 0.2, 50.0));
+  if (const auto s = f.number("odometry_filter_s", 0.0, 10.0)) base.odometry_filter = std::chrono::duration<double>(*s);
+  if (const auto s = f.number("laser_filter_s", 0.0, 60.0)) base.laser_filter = std::chrono::duration<double>(*s);
   assign(base.key_file, f.text("key_file"));
   assign_ms(base.virtual_delay, f.integer("virtual_delay_ms", 0, 2000));
   assign_ms(base.link_timeout, f.integer("link_timeout_ms", 50, 60000));

@@ -30,6 +30,9 @@ struct ServerConfig {
   std::chrono::milliseconds link_timeout{500};   // no odometry this long: link down
   std::chrono::milliseconds input_timeout{1000}; // no operator input this long: command zero
   drive::Params robot;
+  // Low-pass time constants of the predictor's two correction channels.
+  std::chrono::duration<double> odometry_filter{0.10};
+  std::chrono::duration<double> laser_filter{0.50};
 };
 
 // The defaults, with the folders this build was configured with.

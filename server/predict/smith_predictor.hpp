@@ -65,6 +65,10 @@ class SmithPredictor {
   // The filtered errors now (simulation − odometry, odometry − laser).
   [[nodiscard]] Pose2 odometry_error() const noexcept { return odometry_channel_.filtered_error(); }
   [[nodiscard]] Pose2 laser_error() const noexcept { return laser_channel_.filtered_error(); }
+  // An odometry-frame pose placed in the world with the laser channel's correction.
+  [[nodiscard]] Pose2 odometry_to_world(const Pose2& odometry_pose) const noexcept {
+    return laser_channel_.apply(odometry_pose);
+  }
   [[nodiscard]] std::chrono::nanoseconds virtual_delay() const noexcept { return virtual_delay_; }
   // The simulated state at a past instant (interpolated), if still in history.
   [[nodiscard]] std::optional<drive::State> simulated_at(std::chrono::nanoseconds t) const noexcept;

@@ -21,6 +21,8 @@ constexpr nanoseconds prediction_log_period = std::chrono::milliseconds(10);
 predict::PredictorParams predictor_params(const ServerConfig& config) {
   predict::PredictorParams p;
   p.robot = config.robot;
+  p.odometry_time_constant = config.odometry_filter;
+  p.laser_time_constant = config.laser_filter;
   return p;
 }
 
@@ -75,11 +77,17 @@ void SessionCore::send_command(nanoseconds now) {
   // Executed τv from now, in the robot's clock.
   const nanoseconds exec_server = now + predictor_.virtual_delay();
   const nanoseconds exec_agent = sync_.to_agent(exec_server);
-  send(now, wire::DriveCommand{exec_agent, command.speed_mps, command.curvature_per_m});
+  wire::DriveCommand d{exec_agent, command.speed_mps, command.curvature_per_m, ++command_sequence_,
+                       static_cast<std::uint8_t>(recent_count_), recent_commands_};
+  send(now, d);
+  // Remembered for the next datagrams, which repeat it.
+  std::copy_backward(recent_commands_.begin(), recent_commands_.end() - 1, recent_commands_.end());
+  recent_commands_[0] = {command_sequence_, exec_agent, command.speed_mps, command.curvature_per_m};
+  recent_count_ = std::min(recent_count_ + 1, recent_commands_.size());
   (void)predictor_.on_command(exec_server, command);
   ++stats_.commands_sent;
   last_command_ = command;
-  records_.record(storage::CommandRecord{session_id_, outbox_.last_sequence(), now, exec_agent, command.speed_mps,
+  records_.record(storage::CommandRecord{session_id_, command_sequence_, now, exec_agent, command.speed_mps,
                                          command.curvature_per_m});
 }
 

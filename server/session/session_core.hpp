@@ -123,6 +123,10 @@ class SessionCore {
   std::chrono::nanoseconds next_prediction_log_;
 
 
+  std::uint64_t command_sequence_ = 0;
+  std::array<wire::CommandEntry, wire::DriveCommand::repeated> recent_commands_{};  // newest first
+  std::size_t recent_count_ = 0;
+
   OperatorInput input_;
   std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
   bool input_timed_out_ = true;

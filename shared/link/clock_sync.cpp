@@ -43,17 +43,23 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
   next_ = (next_ + 1) % window;
   count_ = std::min(count_ + 1, window);
 
-  // The quickest exchange queued least, so its offset is the least disturbed;
-  // age counts against it.
+  // Quick exchanges queued least, so their offsets are the least disturbed
+  // (age counts against them); but where jitter is symmetric, each offset is
+  // off by half its own asymmetry however quick, so average the quicker half.
   const auto score = [&](const TimeExchange& x) {
     return static_cast<double>(x.round_trip().count()) +
            age_penalty * static_cast<double>(std::max(nanoseconds{0}, now - x.reply_received).count());
   };
-  const TimeExchange* best = &ring_[0];
-  for (std::size_t i = 1; i < count_; ++i) {
-    if (score(ring_[i]) < score(*best)) best = &ring_[i];
-  }
-  estimate_ = best->offset();
+  std::array<std::pair<double, std::size_t>, window> ranked{};
+  for (std::size_t i = 0; i < count_; ++i) ranked[i] = {score(ring_[i]), i};
+  const std::size_t used = (count_ + 1) / 2;
+  std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(used),
+                    ranked.begin() + static_cast<std::ptrdiff_t>(count_));
+  // Offsets are near each other: sum their differences from the first, exactly.
+  const nanoseconds base = ring_[ranked[0].second].offset();
+  nanoseconds::rep sum = 0;
+  for (std::size_t k = 0; k < used; ++k) sum += (ring_[ranked[k].second].offset() - base).count();
+  estimate_ = base + nanoseconds{sum / static_cast<nanoseconds::rep>(used)};
 
   if (count_ == 1 || step) {
     offset_ = estimate_;

@@ -42,8 +42,8 @@ struct RoundTripStats {
 
 class ClockSync {
  public:
-  // Exchanges remembered: the offset comes from the one with the least
-  // round trip plus age penalty, the percentiles from all.
+  // Exchanges remembered: the offset is the mean over the half of them with
+  // the least round trip plus age penalty, the percentiles come from all.
   static constexpr std::size_t window = 64;
   // An old exchange's offset is less certain: clocks drift apart. Its round
   // trip counts this much more per second of age (NTP's dispersion, generous).

@@ -1,5 +1,6 @@
 #include "shared/protocol/wire.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "shared/protocol/byte_io.hpp"
@@ -23,6 +24,16 @@ void put_payload(ByteWriter& w, const DriveCommand& c) noexcept {
   w.i64(c.exec_time.count());
   w.f64(c.speed_mps);
   w.f64(c.curvature_per_m);
+  w.u64(c.sequence);
+  w.u8(std::min<std::uint8_t>(c.earlier_count, DriveCommand::repeated));
+  w.zeros(7);
+  for (std::size_t i = 0; i < DriveCommand::repeated; ++i) {
+    const bool used = i < c.earlier_count;
+    w.u64(used ? c.earlier[i].sequence : 0);
+    w.i64(used ? c.earlier[i].exec_time.count() : 0);
+    w.f64(used ? c.earlier[i].speed_mps : 0.0);
+    w.f64(used ? c.earlier[i].curvature_per_m : 0.0);
+  }
 }
 
 void put_payload(ByteWriter& w, const Odometry& o) noexcept {
@@ -77,7 +88,20 @@ DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept
       c.exec_time = std::chrono::nanoseconds{r.i64()};
       c.speed_mps = r.f64();
       c.curvature_per_m = r.f64();
+      c.sequence = r.u64();
+      c.earlier_count = r.u8();
+      bool reserved_zero = true;
+      for (int i = 0; i < 7; ++i) reserved_zero = r.u8() == 0 && reserved_zero;
+      if (!reserved_zero) return DecodeError::bad_reserved;
+      if (c.earlier_count > DriveCommand::repeated) return DecodeError::bad_payload_size;
       if (!all_finite(c.speed_mps, c.curvature_per_m)) return DecodeError::non_finite_value;
+      for (auto& e : c.earlier) {
+        e.sequence = r.u64();
+        e.exec_time = std::chrono::nanoseconds{r.i64()};
+        e.speed_mps = r.f64();
+        e.curvature_per_m = r.f64();
+        if (!all_finite(e.speed_mps, e.curvature_per_m)) return DecodeError::non_finite_value;
+      }
       out = c;
       return DecodeError::ok;
     }

@@ -52,12 +52,27 @@ struct Header {
   std::uint8_t tag_size = 0;
 };
 
+// One command of the stream, as the robot's schedule keeps it.
+struct CommandEntry {
+  std::uint64_t sequence = 0;  // counts commands (not datagrams) within a session
+  std::chrono::nanoseconds exec_time{0};
+  double speed_mps = 0.0;
+  double curvature_per_m = 0.0;
+};
+
+// The newest command and the few before it, repeated: a short burst of loss
+// then costs no command, as long as one datagram of the burst's end arrives
+// before the lost commands' execution times.
 struct DriveCommand {
   static constexpr MessageType type = MessageType::drive_command;
-  static constexpr std::size_t wire_size = 24;
+  static constexpr std::size_t repeated = 3;
+  static constexpr std::size_t wire_size = 24 + 8 + 8 + repeated * 32;
   std::chrono::nanoseconds exec_time{0};  // robot clock; t_issue + τv
   double speed_mps = 0.0;
   double curvature_per_m = 0.0;  // positive turns left
+  std::uint64_t sequence = 0;    // of this (the newest) command
+  std::uint8_t earlier_count = 0;
+  std::array<CommandEntry, repeated> earlier{};  // newest first
 };
 
 // Flags of the odometry datagram.

@@ -67,7 +67,13 @@ describe('UDP link', () => {
       assert.equal(c.header.version, 1);
       assert.equal(c.header.type, TYPE_DRIVE_COMMAND);
       assert.equal(c.header.sessionId, session.id);
-      if (i > 0) assert.ok(c.header.sequence > commands[i - 1].header.sequence);
+      if (i > 0) {
+        assert.ok(c.header.sequence > commands[i - 1].header.sequence);
+        // Commands count one by one and each datagram repeats the ones before.
+        assert.equal(c.sequence, commands[i - 1].sequence + 1n);
+        assert.equal(c.earlier[0].sequence, commands[i - 1].sequence);
+        assert.equal(c.earlier[0].execTimeNs, commands[i - 1].execTimeNs);
+      }
     }
     // t_exec is the send time plus τv, moved into the agent's clock by the
     // measured offset (this stand-in's clock is node's, a few ms off the server's).

@@ -28,13 +28,23 @@ export function decodeHeader(buf) {
   };
 }
 
+export const DRIVE_COMMAND_SIZE = 136;
+
 export function decodeDriveCommand(buf) {
   const header = decodeHeader(buf);
+  const earlier = [];
+  const count = buf.readUInt8(HEADER_SIZE + 32);
+  for (let i = 0; i < count; ++i) {
+    const at = HEADER_SIZE + 40 + 32 * i;
+    earlier.push({ sequence: buf.readBigUInt64BE(at), execTimeNs: buf.readBigInt64BE(at + 8), speedMps: buf.readDoubleBE(at + 16), curvaturePerM: buf.readDoubleBE(at + 24) });
+  }
   return {
     header,
     execTimeNs: buf.readBigInt64BE(HEADER_SIZE),
     speedMps: buf.readDoubleBE(HEADER_SIZE + 8),
     curvaturePerM: buf.readDoubleBE(HEADER_SIZE + 16),
+    sequence: buf.readBigUInt64BE(HEADER_SIZE + 24),
+    earlier,
   };
 }
 
@@ -84,11 +94,13 @@ export function odometryPayload({ measuredAtNs, x = 0, y = 0, heading = 0, speed
   return p;
 }
 
-export function driveCommandPayload({ execTimeNs, speed = 0, curvature = 0 }) {
-  const p = Buffer.alloc(24);
+// A command with no earlier ones repeated.
+export function driveCommandPayload({ execTimeNs, speed = 0, curvature = 0, sequence = 1n }) {
+  const p = Buffer.alloc(DRIVE_COMMAND_SIZE);
   p.writeBigInt64BE(BigInt(execTimeNs), 0);
   p.writeDoubleBE(speed, 8);
   p.writeDoubleBE(curvature, 16);
+  p.writeBigUInt64BE(BigInt(sequence), 24);
   return p;
 }
 

@@ -30,10 +30,25 @@ TEST(CommandSchedule, LateCommandsAreDueAtOnceAndCounted) {
 TEST(CommandSchedule, StaleAndFarFutureCommandsAreIgnored) {
   CommandSchedule s(2s);
   EXPECT_EQ(s.admit(cmd(5, 1100ms), 1000ms), Admission::held);
-  EXPECT_EQ(s.admit(cmd(5, 1200ms), 1000ms), Admission::stale);
-  EXPECT_EQ(s.admit(cmd(4, 1200ms), 1000ms), Admission::stale);
+  EXPECT_EQ(s.admit(cmd(5, 1100ms), 1000ms), Admission::duplicate);  // a repeated copy
   EXPECT_EQ(s.admit(cmd(6, 3100ms), 1000ms), Admission::too_far_ahead);
-  EXPECT_EQ(s.held(), 1u);
+  ASSERT_TRUE(s.take_due(1100ms).has_value());
+  // Command 5 has run: anything up to it is stale now.
+  EXPECT_EQ(s.admit(cmd(5, 1100ms), 1100ms), Admission::stale);
+  EXPECT_EQ(s.admit(cmd(4, 1200ms), 1100ms), Admission::stale);
+  EXPECT_EQ(s.held(), 0u);
+}
+
+TEST(CommandSchedule, CommandsReorderedByJitterAreStillRunInTurn) {
+  CommandSchedule s(2s);
+  EXPECT_EQ(s.admit(cmd(2, 1150ms, 0.2), 1000ms), Admission::held);
+  EXPECT_EQ(s.admit(cmd(1, 1100ms, 0.1), 1010ms), Admission::held);  // overtaken on the way
+  EXPECT_EQ(s.admit(cmd(3, 1200ms, 0.3), 1020ms), Admission::held);
+  for (const auto& [t, expected] : {std::pair{1100ms, 1u}, std::pair{1150ms, 2u}, std::pair{1200ms, 3u}}) {
+    const auto due = s.take_due(t);
+    ASSERT_TRUE(due.has_value());
+    EXPECT_EQ(due->sequence, expected);
+  }
 }
 
 TEST(CommandSchedule, TakesTheNewestDueCommandAndDropsOlderOnes) {

@@ -114,16 +114,20 @@ TEST_F(SecureLink, EverySingleBitFlipIsRefusedAndEveryFlipPastTheFramingIsForged
     auto bad = good;
     bad[bit / 8] ^= static_cast<std::byte>(1U << (bit % 8));
     const ReceiveVerdict v = open(receiver, bad);
-    ++verdicts[v];
+    if (bit >= 8 * 8) ++verdicts[v];  // past the framing
     ASSERT_NE(v, ReceiveVerdict::ok) << "bit " << bit;
     // Bytes 0..7 are magic, version, type, sizes: decode names those. After
-    // them only a flip that makes a number infinite or NaN is caught earlier.
-    if (bit >= 8 * 8 && v != ReceiveVerdict::non_finite_value) {
+    // them only a flip that makes a number infinite or NaN, the repeat count
+    // impossible or a reserved byte non-zero is caught earlier.
+    const bool decode_catches = v == ReceiveVerdict::non_finite_value || v == ReceiveVerdict::bad_reserved ||
+                                v == ReceiveVerdict::bad_payload_size;
+    if (bit >= 8 * 8 && !decode_catches) {
       EXPECT_EQ(v, ReceiveVerdict::forged) << "bit " << bit;
     }
   }
   const std::size_t past_framing = (good.size() - 8) * 8;
-  EXPECT_EQ(static_cast<std::size_t>(verdicts[ReceiveVerdict::forged] + verdicts[ReceiveVerdict::non_finite_value]),
+  EXPECT_EQ(static_cast<std::size_t>(verdicts[ReceiveVerdict::forged] + verdicts[ReceiveVerdict::non_finite_value] +
+                                     verdicts[ReceiveVerdict::bad_reserved] + verdicts[ReceiveVerdict::bad_payload_size]),
             past_framing);
   EXPECT_GT(verdicts[ReceiveVerdict::forged], 0);
 }

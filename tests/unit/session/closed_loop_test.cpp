@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "robot_agent/agent_core.hpp"
+#include "tests/support/closed_loop.hpp"
 
 namespace leadtime {
 namespace {
@@ -17,84 +18,9 @@ namespace {
 using namespace std::chrono_literals;
 using std::chrono::nanoseconds;
 
-class CountingSink final : public storage::RecordSink {
- public:
-  bool record(storage::Record r) override {
-    if (std::holds_alternative<storage::CommandRecord>(r)) ++commands;
-    if (std::holds_alternative<storage::OdometryRecord>(r)) ++odometry;
-    if (const auto* e = std::get_if<storage::EventRecord>(&r)) events.push_back(e->kind);
-    return true;
-  }
-  int commands = 0;
-  int odometry = 0;
-  std::vector<std::string> events;
-};
+using testing::ClosedLoop;
 
 double ms(nanoseconds d) { return std::chrono::duration<double, std::milli>(d).count(); }
-
-wire::LinkKey test_key() {
-  std::array<std::byte, 32> k{};
-  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::byte>(i * 7 + 1);
-  return wire::LinkKey(k);
-}
-
-// A one-way wire with a constant delay that can be cut.
-struct Wire {
-  nanoseconds delay;
-  bool cut = false;
-  struct InFlight {
-    nanoseconds arrive;
-    std::vector<std::byte> bytes;
-  };
-  std::deque<InFlight> in_flight;
-  void send(nanoseconds now, std::span<const std::byte> b) {
-    if (!cut) in_flight.push_back({now + delay, {b.begin(), b.end()}});
-  }
-  template <typename F>
-  void deliver(nanoseconds now, F&& f) {
-    while (!in_flight.empty() && in_flight.front().arrive <= now) {
-      f(std::span<const std::byte>(in_flight.front().bytes));
-      in_flight.pop_front();
-    }
-  }
-};
-
-// Server session and agent on one virtual clock, the agent's clock `offset` ahead.
-struct ClosedLoop {
-  server::ServerConfig config = server::default_config();
-  wire::LinkKey key = test_key();
-  CountingSink records;
-  nanoseconds offset = 0s;
-  Wire up{60ms, false, {}};    // server → agent
-  Wire down{60ms, false, {}};  // agent → server
-  agent::AgentCoreOptions agent_options;
-  std::unique_ptr<server::SessionCore> session;
-  std::unique_ptr<agent::AgentCore> agent;
-  nanoseconds now = 1000s;
-
-  void start() {
-    session = std::make_unique<server::SessionCore>(7, config, key, records, now);
-    agent = std::make_unique<agent::AgentCore>(agent_options, key, now + offset);
-  }
-  void input(double speed, double curvature) {
-    static std::int64_t seq = 0;
-    session->on_input(now, server::OperatorInput{++seq, 0.0, {speed, curvature}, "script"});
-  }
-  // Runs `duration` in 1 ms ticks; `each` is called every tick.
-  void run(nanoseconds duration, const std::function<void()>& each = {}) {
-    const nanoseconds end = now + duration;
-    while (now < end) {
-      now += 1ms;
-      if (each) each();
-      session->advance(now);
-      session->drain([&](std::span<const std::byte> b) { up.send(now, b); });
-      up.deliver(now, [&](std::span<const std::byte> b) { agent->on_datagram(now + offset, b); });
-      agent->advance(now + offset);
-      agent->drain([&](std::span<const std::byte> b) { down.send(now, b); });
-      down.deliver(now, [&](std::span<const std::byte> b) { session->on_datagram(now, b); });
-    }
-  }
-};
 
 server::SessionSnapshot drive_slalom(ClosedLoop& loop, nanoseconds duration) {
   loop.start();
@@ -120,8 +46,8 @@ TEST(ClosedLoop, SixtySecondSlalomIsPredictedWithinCentimetresWithTheAgentFiveSe
   EXPECT_NEAR(std::chrono::duration<double>(s.link.clock_offset).count(), 5.0, 0.001);
   EXPECT_NEAR(ms(s.link.round_trip.p50), 120.0, 1.0);
   EXPECT_GT(s.prediction_error_samples, 1000u);
-  // Odometry is perfect here; what remains is the laser fixes' noise (2 cm,
-  // 10 mrad) that the laser channel filters but cannot remove.
+  // The default noise model: worn drivetrain, noisy drifting odometry, and
+  // laser fixes with 2 cm and 10 mrad noise that the laser channel filters.
   EXPECT_LT(s.prediction_rms_error_m, 0.02);
   // 20 Hz for 60 s, none late: τv (150 ms) covers the 60 ms link.
   EXPECT_NEAR(loop.agent->counters().commands_executed.load(), 1200, 5);
@@ -137,6 +63,11 @@ TEST(ClosedLoop, SixtySecondSlalomIsPredictedWithinCentimetresWithTheAgentFiveSe
 TEST(ClosedLoop, WithExactLaserFixesThePredictionIsWithinMillimetres) {
   ClosedLoop loop;
   loop.offset = -5s;
+  loop.agent_options.robot = agent::SimRobotParams{};
+  loop.agent_options.robot.backlash_m = 0.0;
+  loop.agent_options.robot.odometry_noise = 0.0;
+  loop.agent_options.robot.odometry_scale_error = 0.0;
+  loop.agent_options.robot.odometry_heading_drift_radps = 0.0;
   loop.agent_options.robot.laser_noise_m = 0.0;
   loop.agent_options.robot.laser_heading_noise_rad = 0.0;
   const auto s = drive_slalom(loop, 30s);
@@ -157,8 +88,8 @@ TEST(ClosedLoop, DriftingOdometryAndBacklashAreCorrectedByTheLaser) {
 TEST(ClosedLoop, AsymmetricDelaysAndANegativeOffsetStillExecuteEveryCommandInTime) {
   ClosedLoop loop;
   loop.offset = -5s;
-  loop.up.delay = 100ms;
-  loop.down.delay = 20ms;
+  loop.up_profile = link::LinkProfile::parse("delay=100ms");
+  loop.down_profile = link::LinkProfile::parse("delay=20ms");
   loop.config.virtual_delay = 200ms;
   loop.start();
   loop.run(20s, [&] {
@@ -179,7 +110,7 @@ TEST(ClosedLoop, ACutLinkStopsTheRobotInVSquaredOverTwoABrake) {
   loop.start();
   loop.run(4s, [&] { loop.input(1.2, 0.0); });
   ASSERT_NEAR(loop.agent->robot().truth().speed_mps, 1.2, 1e-6);
-  loop.up.cut = true;
+  loop.up_cut = true;
   double x_at_trigger = NAN;
   double v_at_trigger = NAN;
   loop.run(3s, [&] {

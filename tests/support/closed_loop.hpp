@@ -1,0 +1,86 @@
+#pragma once
+
+// A server session and a robot agent on one virtual clock, joined by two
+// emulated links: the whole predictive loop, deterministic and many times
+// faster than real time. Used by the closed-loop tests and bench_prediction.
+
+#include <array>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robot_agent/agent_core.hpp"
+#include "server/session/session_core.hpp"
+#include "shared/link/link_emulator.hpp"
+
+namespace leadtime::testing {
+
+class CountingSink final : public storage::RecordSink {
+ public:
+  bool record(storage::Record r) override {
+    if (std::holds_alternative<storage::CommandRecord>(r)) ++commands;
+    if (std::holds_alternative<storage::OdometryRecord>(r)) ++odometry;
+    if (const auto* e = std::get_if<storage::EventRecord>(&r)) events.push_back(e->kind);
+    return true;
+  }
+  int commands = 0;
+  int odometry = 0;
+  std::vector<std::string> events;
+};
+
+inline wire::LinkKey test_key() {
+  std::array<std::byte, 32> k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::byte>(i * 7 + 1);
+  return wire::LinkKey(k);
+}
+
+struct ClosedLoop {
+  using ns = std::chrono::nanoseconds;
+
+  server::ServerConfig config = server::default_config();
+  wire::LinkKey key = test_key();
+  CountingSink records;
+  ns offset{0};  // agent clock − server clock
+  link::LinkProfile up_profile = link::LinkProfile::parse("delay=60ms");    // server → agent
+  link::LinkProfile down_profile = link::LinkProfile::parse("delay=60ms");  // agent → server
+  bool up_cut = false;
+  agent::AgentCoreOptions agent_options;
+  std::unique_ptr<server::SessionCore> session;
+  std::unique_ptr<agent::AgentCore> agent;
+  std::unique_ptr<link::LinkEmulator> up;
+  std::unique_ptr<link::LinkEmulator> down;
+  ns now = std::chrono::seconds(1000);
+  std::int64_t input_sequence = 0;
+
+  void start() {
+    session = std::make_unique<server::SessionCore>(7, config, key, records, now);
+    agent = std::make_unique<agent::AgentCore>(agent_options, key, now + offset);
+    up = std::make_unique<link::LinkEmulator>(up_profile);
+    down = std::make_unique<link::LinkEmulator>(down_profile);
+  }
+
+  void input(double speed, double curvature) {
+    session->on_input(now, server::OperatorInput{++input_sequence, 0.0, {speed, curvature}, "script"});
+  }
+
+  // Runs `duration` in 1 ms ticks; `each` is called at the start of every tick.
+  void run(ns duration, const std::function<void()>& each = {}) {
+    const ns end = now + duration;
+    while (now < end) {
+      now += std::chrono::milliseconds(1);
+      if (each) each();
+      session->advance(now);
+      session->drain([&](std::span<const std::byte> b) {
+        if (!up_cut) up->submit(now, b);
+      });
+      up->deliver_due(now, [&](std::span<const std::byte> b) { agent->on_datagram(now + offset, b); });
+      agent->advance(now + offset);
+      agent->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
+      down->deliver_due(now, [&](std::span<const std::byte> b) { session->on_datagram(now, b); });
+    }
+  }
+};
+
+}  // namespace leadtime::testing
