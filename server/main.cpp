@@ -24,12 +24,13 @@ using leadtime::Error;
 using leadtime::server::ServerConfig;
 
 struct Flags {
-  std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation;
+  std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay;
   int http_port = 0;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
-  const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, http_port] = flags;
+  const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay,
+               http_port] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -40,6 +41,24 @@ ServerConfig configure(const CLI::App& app, const Flags& flags) {
   if (app.count("--web-root") > 0) config.web_root = web_root;
   if (app.count("--migrations") > 0) config.migrations_dir = migrations;
   if (app.count("--link-key") > 0) config.key_file = link_key;
+  if (app.count("--virtual-delay") > 0) {
+    if (virtual_delay == "adaptive") {
+      config.adaptive_virtual_delay = true;
+    } else {
+      std::size_t used = 0;
+      int ms = -1;
+      try {
+        ms = std::stoi(virtual_delay, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != virtual_delay.size() || ms < 0 || ms > 2000) {
+        throw Error("--virtual-delay '" + virtual_delay + "': must be milliseconds from 0 to 2000, or 'adaptive'");
+      }
+      config.virtual_delay = std::chrono::milliseconds(ms);
+      config.adaptive_virtual_delay = false;
+    }
+  }
   if (app.count("--link-emulation") > 0) config.emulate_to_agent = leadtime::link::LinkProfile::parse(link_emulation);
   if (config.key_file.empty()) {
     throw Error("no link key: give --link-key FILE or \"key_file\" in the config (make one with: "
@@ -127,6 +146,9 @@ int main(int argc, char** argv) {
   app.add_option("--link-emulation", f.link_emulation,
                  "emulate the network on what the server sends: a preset (lan, intercontinental, geostationary) "
                  "and/or key=value items, e.g. 'delay=150ms,jitter=30ms,loss=0.02,seed=7'");
+  app.add_option("--virtual-delay", f.virtual_delay,
+                 "τv: milliseconds from issue to execution (default 100), or 'adaptive' (from the measured "
+                 "one-way delay, so at most 1 % of commands arrive late)");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
   try {

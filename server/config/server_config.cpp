@@ -54,7 +54,18 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   if (const auto s = f.number("odometry_filter_s", 0.0, 10.0)) base.odometry_filter = std::chrono::duration<double>(*s);
   if (const auto s = f.number("laser_filter_s", 0.0, 60.0)) base.laser_filter = std::chrono::duration<double>(*s);
   assign(base.key_file, f.text("key_file"));
-  assign_ms(base.virtual_delay, f.integer("virtual_delay_ms", 0, 2000));
+  if (const json* delay = f.any("virtual_delay_ms")) {
+    // A number of milliseconds, or "adaptive".
+    if (delay->is_string() && delay->get<std::string>() == "adaptive") {
+      base.adaptive_virtual_delay = true;
+    } else if (delay->is_number_integer() && delay->get<long long>() >= 0 && delay->get<long long>() <= 2000) {
+      base.virtual_delay = std::chrono::milliseconds(delay->get<long long>());
+      base.adaptive_virtual_delay = false;
+    } else {
+      f.fail("virtual_delay_ms", "must be a whole number from 0 to 2000, or \"adaptive\"");
+    }
+  }
+  assign_ms(base.virtual_delay_margin, f.integer("virtual_delay_margin_ms", 0, 1000));
   assign_ms(base.link_timeout, f.integer("link_timeout_ms", 50, 60000));
   assign_ms(base.input_timeout, f.integer("input_timeout_ms", 50, 60000));
   if (const json* emulation = f.any("link_emulation")) {

@@ -26,7 +26,14 @@ struct ServerConfig {
   // sends, and what it receives (for an agent that cannot emulate its side).
   std::optional<link::LinkProfile> emulate_to_agent;
   std::optional<link::LinkProfile> emulate_from_agent;
-  std::chrono::milliseconds virtual_delay{100};
+  std::chrono::milliseconds virtual_delay{100};  // fixed, or where adaptive starts
+  // Adaptive τv: the measured one-way delay's 99th percentile plus a margin,
+  // within bounds, changed at most at max_virtual_delay_rate.
+  bool adaptive_virtual_delay = false;
+  std::chrono::milliseconds virtual_delay_margin{20};
+  std::chrono::milliseconds min_virtual_delay{20};
+  std::chrono::milliseconds max_virtual_delay{2000};
+  double max_virtual_delay_rate = 0.02;  // [s of τv change per s]
   std::chrono::milliseconds link_timeout{500};   // no odometry this long: link down
   std::chrono::milliseconds input_timeout{1000}; // no operator input this long: command zero
   drive::Params robot;

@@ -47,7 +47,8 @@ void SmithPredictor::reset(nanoseconds now, nanoseconds virtual_delay, const dri
 }
 
 bool SmithPredictor::on_command(nanoseconds exec_time, const drive::Command& command) noexcept {
-  if (exec_time < sim_time_ || commands_size_ == command_limit) return false;
+  if (commands_size_ == command_limit) return false;
+  exec_time = std::max(exec_time, sim_time_);
   // Execution times normally only grow; keep the queue sorted if they do not.
   std::size_t i = commands_size_;
   while (i > 0 && commands_[i - 1].exec_time > exec_time) {

@@ -48,7 +48,8 @@ class SmithPredictor {
   void reset(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay, const drive::State& state) noexcept;
 
   // A command sent to the robot, to be executed at `exec_time` (server clock).
-  // False when it is older than the simulation already is, or the queue is full.
+  // One older than the simulation already is (τv just shrank) runs from the
+  // simulation's present. False when the queue is full.
   [[nodiscard]] bool on_command(std::chrono::nanoseconds exec_time, const drive::Command& command) noexcept;
 
   // Runs the simulation up to `now + τv`.
@@ -70,6 +71,8 @@ class SmithPredictor {
     return laser_channel_.apply(odometry_pose);
   }
   [[nodiscard]] std::chrono::nanoseconds virtual_delay() const noexcept { return virtual_delay_; }
+  // A new τv for the commands from now on; the simulation follows at the next advance.
+  void set_virtual_delay(std::chrono::nanoseconds virtual_delay) noexcept { virtual_delay_ = virtual_delay; }
   // The simulated state at a past instant (interpolated), if still in history.
   [[nodiscard]] std::optional<drive::State> simulated_at(std::chrono::nanoseconds t) const noexcept;
 

@@ -15,7 +15,7 @@ nanoseconds period_of(double rate_hz) {
 
 // Clock sync runs fast until it has a few exchanges, then settles.
 constexpr nanoseconds fast_time_sync_period = std::chrono::milliseconds(50);
-constexpr std::size_t fast_time_sync_exchanges = 8;
+constexpr std::size_t fast_time_sync_exchanges = 16;
 constexpr nanoseconds prediction_log_period = std::chrono::milliseconds(10);
 
 predict::PredictorParams predictor_params(const ServerConfig& config) {
@@ -93,15 +93,18 @@ void SessionCore::send_command(nanoseconds now) {
 
 void SessionCore::advance(nanoseconds now) {
   if (stopped_) return;
+  slew_virtual_delay(now);
   predictor_.advance(now);
   if (now >= next_time_request_) {
     send(now, wire::TimeRequest{});
     ++stats_.time_requests_sent;
     const bool fast = sync_.round_trips().samples < fast_time_sync_exchanges;
     next_time_request_ = now + (fast ? fast_time_sync_period : period_of(config_.time_sync_rate_hz));
+    adapt_virtual_delay();
   }
-  // No motion command before the clocks are known: its execution time would be a guess.
-  if (sync_.synced()) {
+  // No motion command before the clocks are known, nor (adaptive) before τv
+  // is: its execution time would be a guess.
+  if (sync_.synced() && (!config_.adaptive_virtual_delay || virtual_delay_settled_)) {
     while (next_command_ <= now) {
       send_command(now);
       next_command_ += period_of(config_.command_rate_hz);
@@ -123,6 +126,39 @@ void SessionCore::advance(nanoseconds now) {
     link_up_ = up;
     record_event(now, up ? "link_up" : "link_down",
                  up ? "" : "nothing from the agent for " + std::to_string(config_.link_timeout.count()) + " ms");
+  }
+}
+
+void SessionCore::adapt_virtual_delay() {
+  constexpr std::size_t enough_samples = 16;
+  if (one_way_size_ < enough_samples) return;
+  std::array<nanoseconds, one_way_window> sorted{};
+  std::copy(one_way_.begin(), one_way_.begin() + static_cast<std::ptrdiff_t>(one_way_size_), sorted.begin());
+  const auto end = sorted.begin() + static_cast<std::ptrdiff_t>(one_way_size_);
+  // Nearest-rank 99th percentile: at most 1 % of commands take longer.
+  const auto rank = static_cast<std::ptrdiff_t>(std::ceil(0.99 * static_cast<double>(one_way_size_))) - 1;
+  std::nth_element(sorted.begin(), sorted.begin() + rank, end);
+  one_way_p99_ = sorted[static_cast<std::size_t>(rank)];
+  if (!config_.adaptive_virtual_delay) return;
+  virtual_delay_target_ = std::clamp(one_way_p99_ + nanoseconds{config_.virtual_delay_margin},
+                                     nanoseconds{config_.min_virtual_delay}, nanoseconds{config_.max_virtual_delay});
+  // The first estimate is taken at once: no command has been sent yet.
+  if (!virtual_delay_settled_) {
+    predictor_.set_virtual_delay(virtual_delay_target_);
+    virtual_delay_settled_ = true;
+  }
+}
+
+void SessionCore::slew_virtual_delay(nanoseconds now) {
+  const nanoseconds elapsed = now - last_adapted_;
+  last_adapted_ = now;
+  if (!config_.adaptive_virtual_delay || !virtual_delay_settled_) return;
+  // After that τv follows its target slowly, so what the operator sees never jumps.
+  const nanoseconds current = predictor_.virtual_delay();
+  const auto step = static_cast<nanoseconds::rep>(std::chrono::duration<double>(elapsed).count() *
+                                                  config_.max_virtual_delay_rate * 1e9);
+  if (current != virtual_delay_target_) {
+    predictor_.set_virtual_delay(current + nanoseconds{std::clamp((virtual_delay_target_ - current).count(), -step, step)});
   }
 }
 
@@ -156,7 +192,12 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
   stats_.reorder_rate = static_cast<double>(stats_.out_of_order) / static_cast<double>(stats_.datagrams_received);
 
   if (const auto* reply = std::get_if<wire::TimeReply>(&d.payload)) {
-    (void)sync_.add(link::TimeExchange{reply->request_sent, reply->request_received, d.header.send_time, now}, now);
+    if (sync_.add(link::TimeExchange{reply->request_sent, reply->request_received, d.header.send_time, now}, now)) {
+      // The request took the commands' way: its trip is a sample of their delay.
+      one_way_[one_way_next_] = sync_.to_server(reply->request_received) - reply->request_sent;
+      one_way_next_ = (one_way_next_ + 1) % one_way_window;
+      one_way_size_ = std::min(one_way_size_ + 1, one_way_window);
+    }
   } else if (const auto* odometry = std::get_if<wire::Odometry>(&d.payload)) {
     handle_odometry(now, d.header, *odometry);
   } else if (const auto* fix = std::get_if<wire::Localization>(&d.payload)) {
@@ -238,6 +279,9 @@ SessionSnapshot SessionCore::snapshot(nanoseconds now) const {
   s.last_input_at = last_input_at_;
   s.input_source = input_.source;
   s.virtual_delay = predictor_.virtual_delay();
+  s.adaptive_virtual_delay = config_.adaptive_virtual_delay;
+  s.virtual_delay_target = config_.adaptive_virtual_delay ? virtual_delay_target_ : predictor_.virtual_delay();
+  s.one_way_p99 = one_way_p99_;
   s.link = stats_;
   s.link.round_trip = sync_.round_trips();
   s.link.clock_synced = sync_.synced();

@@ -67,6 +67,9 @@ struct SessionSnapshot {
   std::chrono::nanoseconds last_input_at{0};
   std::string input_source;
   std::chrono::nanoseconds virtual_delay{0};
+  bool adaptive_virtual_delay = false;
+  std::chrono::nanoseconds virtual_delay_target{0};  // what adaptive τv is moving toward
+  std::chrono::nanoseconds one_way_p99{0};            // server → agent, from clock sync
   LinkStats link;
 };
 
@@ -108,6 +111,8 @@ class SessionCore {
   void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
   void handle_ground_truth(const wire::GroundTruth& g);
   [[nodiscard]] drive::Command current_command(std::chrono::nanoseconds now) const noexcept;
+  void adapt_virtual_delay();
+  void slew_virtual_delay(std::chrono::nanoseconds now);
 
   std::uint32_t session_id_;
   const ServerConfig& config_;
@@ -122,6 +127,16 @@ class SessionCore {
   std::chrono::nanoseconds next_time_request_;
   std::chrono::nanoseconds next_prediction_log_;
 
+
+  // One-way delays server → agent, as clock sync measures them.
+  static constexpr std::size_t one_way_window = 128;
+  std::array<std::chrono::nanoseconds, one_way_window> one_way_{};
+  std::size_t one_way_next_ = 0;
+  std::size_t one_way_size_ = 0;
+  std::chrono::nanoseconds one_way_p99_{0};
+  std::chrono::nanoseconds virtual_delay_target_{0};
+  std::chrono::nanoseconds last_adapted_{0};
+  bool virtual_delay_settled_ = false;
 
   std::uint64_t command_sequence_ = 0;
   std::array<wire::CommandEntry, wire::DriveCommand::repeated> recent_commands_{};  // newest first

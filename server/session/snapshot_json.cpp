@@ -56,6 +56,11 @@ json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refuse
       // What the operator sees: the robot as it will be when today's command arrives.
       {"state_source", "predicted"},
       {"virtual_delay_ms", ms(s.virtual_delay)},
+      {"virtual_delay",
+       {{"mode", s.adaptive_virtual_delay ? "adaptive" : "fixed"},
+        {"ms", ms(s.virtual_delay)},
+        {"target_ms", ms(s.virtual_delay_target)},
+        {"one_way_p99_ms", ms(s.one_way_p99)}}},
       {"robot",
        {{"x_m", c.x_m},
         {"y_m", c.y_m},

@@ -81,7 +81,8 @@ describe('UDP link', () => {
     assert.ok(Math.abs(offsetMs) < 20, `clock offset ${offsetMs} ms on one host`);
     const last = commands.at(-1);
     const delayMs = Number(last.execTimeNs - last.header.sendTimeNs) / 1e6;
-    assert.ok(Math.abs(delayMs - session.virtual_delay_ms - offsetMs) < 0.5, `exec − send = ${delayMs} ms, offset ${offsetMs} ms`);
+    // The offset may have slewed (≤ 2 ms/s) between that command and this reading.
+    assert.ok(Math.abs(delayMs - session.virtual_delay_ms - offsetMs) < 2, `exec − send = ${delayMs} ms, offset ${offsetMs} ms`);
 
     const send = (buf) => new Promise((r) => fake.send(buf, peer.port, peer.address, r));
     const odometry = (x, withKey = key) => datagram({

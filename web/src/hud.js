@@ -26,6 +26,8 @@ export class Hud {
       command: pick('command'),
       input: pick('input'),
       link: pick('link'),
+      delay: pick('delay'),
+      watchdog: pick('watchdog'),
       error: pick('error'),
     };
     this.status = 'connecting';
@@ -60,7 +62,15 @@ export class Hud {
     if (link.odometry_received !== undefined) parts.push(`odo ${link.odometry_received}`);
     if (link.last_odometry_age_ms !== undefined) parts.push(`age ${link.last_odometry_age_ms.toFixed(0)} ms`);
     parts.push(`dropped ${droppedTotal(link)}`);
+    if (link.loss_rate !== undefined) parts.push(`loss ${(100 * link.loss_rate).toFixed(1)} %`);
+    if (link.late_command_rate !== undefined) parts.push(`late ${(100 * link.late_command_rate).toFixed(1)} %`);
     this.write('link', parts.join(' · '));
+    const delay = [];
+    if (state.virtual_delay_ms !== undefined) delay.push(`τv ${state.virtual_delay_ms.toFixed(0)} ms`);
+    if (link.rtt_ms) delay.push(`rtt ${link.rtt_ms.p50.toFixed(0)} ms (p95 ${link.rtt_ms.p95.toFixed(0)}, jitter ${link.rtt_ms.jitter.toFixed(1)})`);
+    if (state.state_source) delay.push(state.state_source === 'predicted' ? 'showing the robot τv ahead' : 'showing the last measurement');
+    this.write('delay', delay.length ? delay.join(' · ') : '—');
+    this.fields.watchdog.hidden = !link.watchdog_stop;
   }
 
   showInput(input) {

@@ -42,8 +42,16 @@ function parseLink(raw) {
   if (!LINK_STATES.has(link.state)) throw new FrameError("field 'link.state' must be \"up\" or \"down\"");
   const out = { state: link.state };
   if (typeof link.reason === 'string') out.reason = link.reason; // why the link is down, when the server says
-  for (const name of ['commands_sent', 'odometry_received', 'last_odometry_age_ms']) {
+  for (const name of ['commands_sent', 'odometry_received', 'last_odometry_age_ms', 'loss_rate', 'late_command_rate']) {
     if (link[name] !== undefined && link[name] !== null) out[name] = requireNumber(link[name], `link.${name}`);
+  }
+  if (link.watchdog_stop !== undefined) {
+    if (typeof link.watchdog_stop !== 'boolean') throw new FrameError("field 'link.watchdog_stop' must be true or false");
+    out.watchdog_stop = link.watchdog_stop;
+  }
+  if (link.rtt_ms !== undefined) {
+    const rtt = requireObject(link.rtt_ms, 'link.rtt_ms');
+    out.rtt_ms = pickNumbers(rtt, ['p50', 'p95', 'jitter'], 'link.rtt_ms');
   }
   if (link.datagrams_dropped !== undefined) {
     const dropped = requireObject(link.datagrams_dropped, 'link.datagrams_dropped');
@@ -92,5 +100,13 @@ export function parseServerFrame(text) {
     command: pickNumbers(requireObject(raw.command, 'command'), COMMAND_FIELDS, 'command'),
     link: parseLink(raw.link),
   };
+  // τv: how far ahead of the measurements the shown robot is.
+  if (raw.virtual_delay_ms !== undefined) state.virtual_delay_ms = requireNumber(raw.virtual_delay_ms, 'virtual_delay_ms');
+  if (raw.state_source !== undefined) {
+    if (raw.state_source !== 'predicted' && raw.state_source !== 'measured') {
+      throw new FrameError("field 'state_source' must be \"predicted\" or \"measured\"");
+    }
+    state.state_source = raw.state_source;
+  }
   return { kind: 'state', state: deepFreeze(state) };
 }

@@ -194,7 +194,7 @@ TEST(SmithPredictor, MeasurementsOutsideTheHistoryAreRefused) {
   EXPECT_TRUE(p.on_odometry(10s + 500ms, drive::State{}));
   EXPECT_TRUE(p.on_laser(10s + 300ms, Pose2{}));           // between two odometry samples
   EXPECT_FALSE(p.on_laser(10s + 700ms, Pose2{}));          // after the newest odometry
-  EXPECT_FALSE(p.on_command(10s, drive::Command{1.0, 0.0}));  // already simulated past
+  EXPECT_TRUE(p.on_command(10s, drive::Command{1.0, 0.0}));   // already simulated past: runs from now on
   EXPECT_EQ(p.prediction().time, 11s + 100ms);
 }
 

@@ -85,6 +85,35 @@ TEST(ClosedLoop, DriftingOdometryAndBacklashAreCorrectedByTheLaser) {
   EXPECT_LT(s.prediction_rms_error_m, 0.05);
 }
 
+TEST(ClosedLoop, AdaptiveVirtualDelayKeepsLateCommandsUnderOnePercentAndChangesSlowly) {
+  ClosedLoop loop;
+  loop.config.adaptive_virtual_delay = true;
+  loop.up_profile = link::LinkProfile::parse("intercontinental,seed=21");
+  loop.down_profile = link::LinkProfile::parse("intercontinental,seed=22");
+  loop.start();
+  const nanoseconds t0 = loop.now;
+  double previous_ms = -1.0;
+  double fastest_change_ms_per_s = 0.0;
+  loop.run(90s, [&] {
+    if ((loop.now - t0) % 50ms == 0ns) loop.input(1.0, 0.5 * std::sin(std::chrono::duration<double>(loop.now - t0).count()));
+    if ((loop.now - t0) % 100ms == 0ns) {
+      const double v = ms(loop.session->predictor().virtual_delay());
+      if (previous_ms >= 0 && loop.now - t0 > 3s) fastest_change_ms_per_s = std::max(fastest_change_ms_per_s, std::abs(v - previous_ms) * 10.0);
+      previous_ms = v;
+    }
+  });
+  const auto s = loop.session->snapshot(loop.now);
+  const double late = static_cast<double>(loop.agent->counters().commands_late.load()) /
+                      static_cast<double>(loop.agent->counters().commands_received.load());
+  std::printf("[ figures  ] adaptive τv %.1f ms (one-way p99 %.1f ms), late %.2f %%, fastest change %.1f ms/s\n",
+              ms(s.virtual_delay), ms(s.one_way_p99), 100.0 * late, fastest_change_ms_per_s);
+  // 150 ms ± 30 (normal): the 99th percentile is near 150 + 2.33·30 = 220 ms.
+  EXPECT_NEAR(ms(s.one_way_p99), 220.0, 25.0);
+  EXPECT_NEAR(ms(s.virtual_delay), ms(s.one_way_p99) + 20.0, 15.0);
+  EXPECT_LE(late, 0.01);
+  EXPECT_LE(fastest_change_ms_per_s, 1000.0 * loop.config.max_virtual_delay_rate + 0.5);
+}
+
 TEST(ClosedLoop, AsymmetricDelaysAndANegativeOffsetStillExecuteEveryCommandInTime) {
   ClosedLoop loop;
   loop.offset = -5s;
