@@ -192,6 +192,8 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
   stats_.reorder_rate = static_cast<double>(stats_.out_of_order) / static_cast<double>(stats_.datagrams_received);
 
   if (const auto* reply = std::get_if<wire::TimeReply>(&d.payload)) {
+    records_.record(storage::TimeExchangeRecord{session_id_, reply->request_sent, reply->request_received,
+                                                d.header.send_time, now});
     if (sync_.add(link::TimeExchange{reply->request_sent, reply->request_received, d.header.send_time, now}, now)) {
       // The request took the commands' way: its trip is a sample of their delay.
       one_way_[one_way_next_] = sync_.to_server(reply->request_received) - reply->request_sent;
@@ -202,6 +204,8 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
     handle_odometry(now, d.header, *odometry);
   } else if (const auto* fix = std::get_if<wire::Localization>(&d.payload)) {
     ++stats_.localizations_received;
+    records_.record(storage::PoseRecord{storage::PoseRecord::Kind::localization, session_id_, d.header.sequence,
+                                        fix->measured_at, now, fix->x_m, fix->y_m, fix->heading_rad});
     if (sync_.synced()) {
       (void)predictor_.on_laser(sync_.to_server(fix->measured_at), {fix->x_m, fix->y_m, fix->heading_rad});
     }
@@ -227,6 +231,8 @@ void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const 
 }
 
 void SessionCore::handle_ground_truth(const wire::GroundTruth& g) {
+  records_.record(storage::PoseRecord{storage::PoseRecord::Kind::ground_truth, session_id_, 0, g.measured_at,
+                                      g.measured_at, g.x_m, g.y_m, g.heading_rad});
   truth_ = g;
   has_truth_ = true;
   if (!sync_.synced() || predictions_size_ == 0) return;

@@ -20,7 +20,14 @@ struct Recorder::Writer {
         input(db,
               "INSERT INTO operator_inputs(session_id, client_seq, received_at_ns, client_time_ms, speed_mps, "
               "curvature_per_m, source) VALUES (?,?,?,?,?,?,?)"),
-        event(db, "INSERT INTO events(session_id, at_ns, kind, detail) VALUES (?,?,?,?)") {}
+        event(db, "INSERT INTO events(session_id, at_ns, kind, detail) VALUES (?,?,?,?)"),
+        localization(db,
+                     "INSERT INTO localizations(session_id, seq, measured_at_ns, received_at_ns, x_m, y_m, heading_rad) "
+                     "VALUES (?,?,?,?,?,?,?)"),
+        ground_truth(db, "INSERT INTO ground_truth(session_id, measured_at_ns, x_m, y_m, heading_rad) VALUES (?,?,?,?,?)"),
+        time_exchange(db,
+                      "INSERT INTO time_exchanges(session_id, request_sent_ns, request_received_ns, reply_sent_ns, "
+                      "reply_received_ns) VALUES (?,?,?,?,?)") {}
 
   void write(const CommandRecord& r) {
     command.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.issued_at.count());
@@ -39,12 +46,28 @@ struct Recorder::Writer {
   void write(const EventRecord& r) {
     event.bind(1, r.session_id).bind(2, r.at.count()).bind(3, r.kind).bind(4, r.detail).run();
   }
+  void write(const PoseRecord& r) {
+    if (r.kind == PoseRecord::Kind::localization) {
+      localization.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.measured_at.count());
+      localization.bind(4, r.received_at.count()).bind(5, r.x_m).bind(6, r.y_m).bind(7, r.heading_rad).run();
+    } else {
+      ground_truth.bind(1, r.session_id).bind(2, r.measured_at.count()).bind(3, r.x_m).bind(4, r.y_m);
+      ground_truth.bind(5, r.heading_rad).run();
+    }
+  }
+  void write(const TimeExchangeRecord& r) {
+    time_exchange.bind(1, r.session_id).bind(2, r.request_sent.count()).bind(3, r.request_received.count());
+    time_exchange.bind(4, r.reply_sent.count()).bind(5, r.reply_received.count()).run();
+  }
 
   void reset_all() noexcept {
     command.reset();
     odometry.reset();
     input.reset();
     event.reset();
+    localization.reset();
+    ground_truth.reset();
+    time_exchange.reset();
   }
 
   Database db;
@@ -52,6 +75,9 @@ struct Recorder::Writer {
   Statement odometry;
   Statement input;
   Statement event;
+  Statement localization;
+  Statement ground_truth;
+  Statement time_exchange;
 };
 
 namespace {

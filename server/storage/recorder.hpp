@@ -55,7 +55,28 @@ struct EventRecord {
   std::string detail;
 };
 
-using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord>;
+// A laser fix, or (kind ground_truth) the simulated robot's true pose.
+struct PoseRecord {
+  enum class Kind : std::uint8_t { localization, ground_truth };
+  Kind kind = Kind::localization;
+  std::int64_t session_id = 0;
+  std::uint64_t sequence = 0;
+  std::chrono::nanoseconds measured_at{0};
+  std::chrono::nanoseconds received_at{0};
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+};
+
+struct TimeExchangeRecord {
+  std::int64_t session_id = 0;
+  std::chrono::nanoseconds request_sent{0};
+  std::chrono::nanoseconds request_received{0};
+  std::chrono::nanoseconds reply_sent{0};
+  std::chrono::nanoseconds reply_received{0};
+};
+
+using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord, PoseRecord, TimeExchangeRecord>;
 
 struct RecorderStats {
   std::uint64_t written = 0;

@@ -107,6 +107,11 @@ describe('server + agent over loopback', () => {
       `SELECT COUNT(*) AS n, SUM(speed_mps > 0.99) AS moving FROM commands WHERE session_id = ${session.id}`)[0];
     // About 2 s of 1 m/s commands at 20 Hz.
     assert.ok(commands.moving >= 38 && commands.moving <= 42, `${commands.moving} forward commands`);
+    // Laser fixes at 5 Hz, the simulation's truth with every odometry report, clock sync at 4 Hz or faster.
+    const count = (table) => query(stack.dbPath, `SELECT COUNT(*) AS n FROM ${table} WHERE session_id = ${session.id}`)[0].n;
+    assert.ok(count('localizations') >= 18, `${count('localizations')} localizations`);
+    assert.ok(Math.abs(count('ground_truth') - odometry.length) <= 2, `${count('ground_truth')} true poses for ${odometry.length} odometry`);
+    assert.ok(count('time_exchanges') >= 18, `${count('time_exchanges')} clock exchanges`);
     const inputs = query(stack.dbPath, `SELECT COUNT(*) AS n FROM operator_inputs WHERE session_id = ${session.id}`)[0];
     assert.ok(inputs.n >= 80, `${inputs.n} operator inputs recorded`);
     const events = query(stack.dbPath, `SELECT kind FROM events WHERE session_id = ${session.id} ORDER BY at_ns`).map((e) => e.kind);

@@ -44,7 +44,8 @@ TEST(Migrations, ShippedMigrationsApplyToAFreshDatabase) {
   const auto result = apply_migrations(db, LEADTIME_MIGRATIONS_DIR);
   EXPECT_GE(result.schema_version, 1);
   EXPECT_EQ(result.applied.size(), list_migrations(LEADTIME_MIGRATIONS_DIR).size());
-  for (const char* table : {"sessions", "commands", "odometry", "operator_inputs", "events"}) {
+  for (const char* table : {"sessions", "commands", "odometry", "operator_inputs", "events", "localizations",
+                            "ground_truth", "time_exchanges"}) {
     EXPECT_TRUE(table_exists(db, table)) << table;
   }
 }
