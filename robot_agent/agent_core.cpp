@@ -55,7 +55,7 @@ void AgentCore::handle_command(nanoseconds now, const wire::Header&, const wire:
     switch (a) {
       case Admission::held:
       case Admission::late:
-        if (a == Admission::late) bump(counters_.commands_late);
+        if (a == Admission::late && !repeated) bump(counters_.commands_late);
         if (repeated) bump(counters_.commands_recovered);
         newest_exec_time_ = std::max(newest_exec_time_, std::max(timed.exec_time, now));
         any_command_ = true;
@@ -92,6 +92,14 @@ void AgentCore::control_step(nanoseconds t) noexcept {
 }
 
 void AgentCore::advance(nanoseconds now) noexcept {
+  // The wall clock can be stepped: backwards, the schedule would wait for the
+  // old future; far forwards, it would run a burst of steps for time that
+  // never passed. Either way the schedule restarts from now. (A stall of the
+  // process shorter than that is caught up step by step.)
+  const nanoseconds lag = now - next_control_;
+  if (lag < -std::chrono::seconds(1) || lag > std::chrono::seconds(1)) {
+    next_control_ = next_odometry_ = next_localization_ = now;
+  }
   while (next_control_ <= now) {
     // The robot's state now is its state at t: report it, then step past t.
     const nanoseconds t = next_control_;

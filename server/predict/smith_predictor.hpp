@@ -52,6 +52,14 @@ class SmithPredictor {
   // simulation's present. False when the queue is full.
   [[nodiscard]] bool on_command(std::chrono::nanoseconds exec_time, const drive::Command& command) noexcept;
 
+  // Forgets the measurement channels and the odometry kept for the laser one,
+  // keeping the simulation: the robot's odometry has started a new frame.
+  void reset_measurements() noexcept {
+    odometry_channel_.reset();
+    laser_channel_.reset();
+    odometry_next_ = odometry_size_ = 0;
+  }
+
   // Runs the simulation up to `now + τv`.
   void advance(std::chrono::nanoseconds now) noexcept;
 

@@ -102,13 +102,16 @@ void SessionCore::advance(nanoseconds now) {
     next_time_request_ = now + (fast ? fast_time_sync_period : period_of(config_.time_sync_rate_hz));
     adapt_virtual_delay();
   }
+  // A wall clock stepped back must not leave requests and commands waiting for the old future.
+  if (next_time_request_ > now + std::chrono::seconds(1)) next_time_request_ = now;
+  if (next_command_ > now + std::chrono::seconds(1)) next_command_ = now;
   // No motion command before the clocks are known, nor (adaptive) before τv
   // is: its execution time would be a guess.
   if (sync_.synced() && (!config_.adaptive_virtual_delay || virtual_delay_settled_)) {
     while (next_command_ <= now) {
       send_command(now);
       next_command_ += period_of(config_.command_rate_hz);
-      if (next_command_ + 4 * period_of(config_.command_rate_hz) < now) next_command_ = now;
+      if (next_command_ + 4 * period_of(config_.command_rate_hz) < now) next_command_ = now + period_of(config_.command_rate_hz);
     }
   } else {
     next_command_ = now;
@@ -176,6 +179,20 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
   ++stats_.datagrams_received;
   // One sequence covers everything the agent sends: gaps are losses.
   const std::uint64_t seq = d.header.sequence;
+  // The agent numbers from its clock in ns: a leap of more than a million
+  // numbers is not loss but a restarted agent.
+  constexpr std::uint64_t restart_leap = 1'000'000;
+  if (any_datagram_ && seq > newest_in_sequence_ + restart_leap) {
+    ++stats_.agent_restarts;
+    record_event(now, "agent_restarted", "its datagram numbers leapt ahead: counting loss afresh");
+    first_in_sequence_ = seq;
+    newest_in_sequence_ = seq;
+    received_since_first_ = 0;
+    newest_odometry_sequence_ = 0;
+    // Its odometry starts again from zero: measure the new frame afresh.
+    predictor_.reset_measurements();
+  }
+  ++received_since_first_;
   if (!any_datagram_) {
     first_in_sequence_ = seq;
     newest_in_sequence_ = seq;
@@ -187,7 +204,7 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
   any_datagram_ = true;
   last_datagram_at_ = now;
   const std::uint64_t expected = newest_in_sequence_ - first_in_sequence_ + 1;
-  stats_.lost_estimate = expected > stats_.datagrams_received ? expected - stats_.datagrams_received : 0;
+  stats_.lost_estimate = expected > received_since_first_ ? expected - received_since_first_ : 0;
   stats_.loss_rate = static_cast<double>(stats_.lost_estimate) / static_cast<double>(expected);
   stats_.reorder_rate = static_cast<double>(stats_.out_of_order) / static_cast<double>(stats_.datagrams_received);
 
@@ -210,7 +227,7 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
       (void)predictor_.on_laser(sync_.to_server(fix->measured_at), {fix->x_m, fix->y_m, fix->heading_rad});
     }
   } else if (const auto* truth = std::get_if<wire::GroundTruth>(&d.payload)) {
-    handle_ground_truth(*truth);
+    handle_ground_truth(now, *truth);
   }
 }
 
@@ -230,9 +247,9 @@ void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const 
   }
 }
 
-void SessionCore::handle_ground_truth(const wire::GroundTruth& g) {
-  records_.record(storage::PoseRecord{storage::PoseRecord::Kind::ground_truth, session_id_, 0, g.measured_at,
-                                      g.measured_at, g.x_m, g.y_m, g.heading_rad});
+void SessionCore::handle_ground_truth(nanoseconds now, const wire::GroundTruth& g) {
+  records_.record(storage::PoseRecord{storage::PoseRecord::Kind::ground_truth, session_id_, 0, g.measured_at, now,
+                                      g.x_m, g.y_m, g.heading_rad});
   truth_ = g;
   has_truth_ = true;
   if (!sync_.synced() || predictions_size_ == 0) return;

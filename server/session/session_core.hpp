@@ -109,7 +109,7 @@ class SessionCore {
   void send(std::chrono::nanoseconds now, const wire::Payload& payload);
   void send_command(std::chrono::nanoseconds now);
   void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
-  void handle_ground_truth(const wire::GroundTruth& g);
+  void handle_ground_truth(std::chrono::nanoseconds now, const wire::GroundTruth& g);
   [[nodiscard]] drive::Command current_command(std::chrono::nanoseconds now) const noexcept;
   void adapt_virtual_delay();
   void slew_virtual_delay(std::chrono::nanoseconds now);
@@ -153,6 +153,7 @@ class SessionCore {
   bool any_datagram_ = false;
   std::uint64_t first_in_sequence_ = 0;
   std::uint64_t newest_in_sequence_ = 0;
+  std::uint64_t received_since_first_ = 0;
   std::uint64_t newest_odometry_sequence_ = 0;
   wire::Odometry measured_;
   bool has_truth_ = false;

@@ -4,6 +4,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <functional>
+#include <memory>
 
 namespace leadtime {
 
@@ -17,14 +18,20 @@ class PeriodicTimer {
         period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
             std::chrono::duration<double>(1.0 / rate_hz))) {}
 
+  ~PeriodicTimer() { cancel(); }
+  PeriodicTimer(const PeriodicTimer&) = delete;
+  PeriodicTimer& operator=(const PeriodicTimer&) = delete;
+
   // The first call comes one period from now.
   void start(std::function<void()> on_tick) {
+    active_ = std::make_shared<bool>(true);
     on_tick_ = std::move(on_tick);
     next_ = std::chrono::steady_clock::now();
     schedule();
   }
 
   void cancel() {
+    if (active_) *active_ = false;
     on_tick_ = nullptr;
     timer_.cancel();
   }
@@ -37,11 +44,12 @@ class PeriodicTimer {
     next_ += period_;
     if (next_ + max_periods_behind * period_ < now) next_ = now + period_;
     timer_.expires_at(next_);
-    timer_.async_wait([this](const boost::system::error_code& ec) {
-      // On cancellation this object may be gone: touch nothing.
-      if (ec || !on_tick_) return;
+    // A completion already queued when the timer was cancelled or destroyed
+    // still runs: it checks the shared flag before touching this object.
+    timer_.async_wait([this, active = active_](const boost::system::error_code& ec) {
+      if (ec || !*active) return;
       on_tick_();
-      if (on_tick_) schedule();
+      if (*active) schedule();
     });
   }
 
@@ -49,6 +57,7 @@ class PeriodicTimer {
   std::chrono::steady_clock::duration period_;
   std::chrono::steady_clock::time_point next_;
   std::function<void()> on_tick_;
+  std::shared_ptr<bool> active_;
 };
 
 }  // namespace leadtime

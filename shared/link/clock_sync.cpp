@@ -32,7 +32,7 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
   if (count_ > 0) {
     const auto distance = std::llabs((e.offset() - offset_).count()) - rtt.count() / 2;
     if (distance > nanoseconds{step_threshold}.count()) {
-      if (++outliers_in_a_row_ < step_confirmations) return true;
+      if (++outliers_in_a_row_ < step_confirmations) return false;
       step = true;
       count_ = 0;
       next_ = 0;
@@ -61,7 +61,7 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
   for (std::size_t k = 0; k < used; ++k) sum += (ring_[ranked[k].second].offset() - base).count();
   estimate_ = base + nanoseconds{sum / static_cast<nanoseconds::rep>(used)};
 
-  if (count_ == 1 || step) {
+  if (count_ <= settle_exchanges || step) {
     offset_ = estimate_;
   } else {
     const nanoseconds error = estimate_ - offset_;

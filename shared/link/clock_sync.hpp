@@ -57,11 +57,18 @@ class ClockSync {
   static constexpr std::chrono::milliseconds step_threshold{250};
   static constexpr int step_confirmations = 3;
 
-  // Adds one completed exchange observed at server time `now`. Exchanges with
-  // a negative round trip (clocks stepped mid-exchange) are refused: false.
+  // Until this many exchanges are in, each new estimate is taken whole: a
+  // first exchange that queued on one leg must not linger for seconds.
+  static constexpr std::size_t settle_exchanges = 16;
+
+  // Adds one completed exchange observed at server time `now`. True when it
+  // entered the window; false when refused (negative round trip: a clock
+  // stepped mid-exchange) or held back as an outlier awaiting confirmation.
   bool add(const TimeExchange& e, std::chrono::nanoseconds now) noexcept;
 
-  [[nodiscard]] bool synced() const noexcept { return count_ > 0; }
+  // Enough exchanges to act on the offset.
+  [[nodiscard]] bool synced() const noexcept { return count_ >= settle_exchanges; }
+  [[nodiscard]] bool has_estimate() const noexcept { return count_ > 0; }
   // Agent clock minus server clock, as applied now.
   [[nodiscard]] std::chrono::nanoseconds offset() const noexcept { return offset_; }
   // The raw estimate from the window's quickest exchange.

@@ -17,7 +17,8 @@ namespace leadtime::wire {
 
 class Outbox {
  public:
-  static constexpr std::size_t limit = 32;
+  // Enough for a second of catching up at the agent's report rates (45).
+  static constexpr std::size_t limit = 64;
 
   // Sequence numbers start from `first_sequence` (a clock reading, so that a
   // restarted sender still numbers past its peer's replay window).
@@ -31,12 +32,14 @@ class Outbox {
     }
     Datagram d;
     d.header.session_id = session_id;
-    d.header.sequence = ++sequence_;
+    d.header.sequence = sequence_ + 1;
     d.header.send_time = now;
     d.payload = payload;
     Slot& slot = slots_[size_];
     slot.size = sender_.seal(d, slot.bytes);
     if (slot.size == 0) return false;
+    // Numbered only once sealed: a gap in the numbers means a datagram lost on the way.
+    ++sequence_;
     ++size_;
     return true;
   }

@@ -55,6 +55,8 @@ describe('UDP link', () => {
 
   test('signed commands at 20 Hz carry t_exec = t_issue + τv in the agent clock; bad datagrams are counted', async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'fake agent' })).json;
+    // Commands start once 16 clock exchanges are in (20 Hz at first).
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.clock.synced, 5000, 'clock sync');
     await new Promise((r) => setTimeout(r, 1600));
     assert.equal(unverified, 0, 'every datagram from the server is signed with the link key');
     assert.ok(commands.length >= 25, `${commands.length} commands in 1.6 s`);

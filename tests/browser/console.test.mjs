@@ -167,6 +167,8 @@ describe('operator console', { timeout: 120000 }, () => {
 
   test('holding ArrowUp drives the robot forward, releasing stops it', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
+    // Motion commands flow once the server has synchronized with the agent's clock.
+    await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0, null, { timeout: 10000 });
     const start = await pose();
     await page.keyboard.down('ArrowUp');
     await page.waitForTimeout(DRIVE_HOLD_MS);

@@ -22,8 +22,8 @@ async function openSession(stack, name) {
   const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name })).json;
   await waitFor(async () => {
     const link = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
-    return link.state === 'up' && link.odometry_received > 0;
-  }, 5000, 'the link to come up and odometry to flow');
+    return link.state === 'up' && link.odometry_received > 0 && link.clock.synced && link.commands_sent > 0;
+  }, 8000, 'the link to come up, the clocks to synchronize and commands to flow');
   const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
   await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
   let seq = 0;

@@ -74,7 +74,8 @@ TEST(ClockSync, SmallChangesAreSlewedAndLargeOnesStepped) {
       now += 250ms;
     }
   };
-  exchange_for(1s);
+  exchange_for(5s);  // 20 exchanges: past the first 16, which are taken whole
+  EXPECT_TRUE(sync.synced());
   EXPECT_NEAR(ms(sync.offset()), 2000.0, 1e-3);
 
   link.true_offset = 2s + 10ms;  // drift: a small change
@@ -87,7 +88,13 @@ TEST(ClockSync, SmallChangesAreSlewedAndLargeOnesStepped) {
   EXPECT_NEAR(ms(sync.offset()), 2010.0, 1e-3);
 
   link.true_offset = -3s;  // the agent's clock was set: a step, once confirmed
-  exchange_for(500ms);
+  {
+    // Held back, not taken: such an exchange must not feed anything else either.
+    const auto e = link.exchange(now, 10ms, 10ms);
+    EXPECT_FALSE(sync.add(e, e.reply_received));
+    now += 250ms;
+  }
+  exchange_for(250ms);
   EXPECT_NEAR(ms(sync.offset()), 2010.0, 1e-3);
   exchange_for(250ms);
   EXPECT_NEAR(ms(sync.offset()), -3000.0, 1e-3);

@@ -49,8 +49,10 @@ TEST(ClosedLoop, SixtySecondSlalomIsPredictedWithinCentimetresWithTheAgentFiveSe
   // The default noise model: worn drivetrain, noisy drifting odometry, and
   // laser fixes with 2 cm and 10 mrad noise that the laser channel filters.
   EXPECT_LT(s.prediction_rms_error_m, 0.02);
-  // 20 Hz for 60 s, none late: τv (150 ms) covers the 60 ms link.
-  EXPECT_NEAR(loop.agent->counters().commands_executed.load(), 1200, 5);
+  // 20 Hz from when the clocks are synchronized (16 exchanges, about a
+  // second), every one executed and none late: τv (150 ms) covers the 60 ms link.
+  EXPECT_NEAR(static_cast<double>(loop.records.commands), 1180.0, 10.0);
+  EXPECT_NEAR(static_cast<double>(loop.agent->counters().commands_executed.load()), loop.records.commands, 3.0);
   EXPECT_EQ(loop.agent->counters().commands_late.load(), 0u);
   EXPECT_DOUBLE_EQ(s.link.late_command_rate, 0.0);
   EXPECT_EQ(loop.agent->receive_counters().refused(), 0u);
