@@ -14,3 +14,14 @@ target_link_libraries(leadtime_bench PRIVATE leadtime_shared benchmark::benchmar
 # The prediction benchmark: a program, built by default, printing JSON lines.
 add_executable(bench_prediction bench/bench_prediction.cpp)
 target_link_libraries(bench_prediction PRIVATE leadtime_server leadtime_agent ${OpenCV_LIBS})
+
+# The lock-free queues' stress tests again, under ThreadSanitizer: a data race
+# between their two threads fails the run.
+file(GLOB concurrency_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/concurrency/*_test.cpp)
+add_executable(leadtime_tsan_tests ${concurrency_test_sources})
+target_compile_options(leadtime_tsan_tests PRIVATE -fsanitize=thread -O1 -g)
+target_link_options(leadtime_tsan_tests PRIVATE -fsanitize=thread)
+target_include_directories(leadtime_tsan_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(leadtime_tsan_tests PRIVATE GTest::gtest_main Threads::Threads)
+add_test(NAME concurrency_under_thread_sanitizer COMMAND leadtime_tsan_tests)
+set_tests_properties(concurrency_under_thread_sanitizer PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
