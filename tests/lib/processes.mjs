@@ -36,7 +36,9 @@ export class ChildProcess {
     this.exit = null;
     this.child = spawn(file, args, { stdio: ['ignore', 'pipe', 'pipe'], ...options });
     this.exited = new Promise((resolve) => {
-      this.child.once('exit', (code, signal) => {
+      // 'close' comes after 'exit' once the output pipes are drained too, so
+      // the last lines a process printed are in stdout/stderr when this resolves.
+      this.child.once('close', (code, signal) => {
         this.exit = { code, signal };
         resolve(this.exit);
       });
@@ -66,11 +68,11 @@ export class ChildProcess {
       const finish = (settle) => {
         clearTimeout(timer);
         this.child.stdout.off('data', check);
-        this.child.off('exit', onExit);
+        this.child.off('close', onExit);
         settle();
       };
       this.child.stdout.on('data', check);
-      this.child.once('exit', onExit);
+      this.child.once('close', onExit);
       check();
       if (this.exit) onExit();
     });
