@@ -142,8 +142,6 @@ void AgentCore::advance(nanoseconds now) noexcept {
   }
 }
 
-nanoseconds AgentCore::next_wakeup() const noexcept { return next_control_; }
-
 void AgentCore::send(nanoseconds now, const wire::Payload& payload) noexcept {
   if (outbox_.push(session_id_, now, payload)) bump(counters_.sent);
 }

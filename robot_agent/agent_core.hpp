@@ -69,7 +69,6 @@ class AgentCore {
   [[nodiscard]] bool watchdog_stopped() const noexcept { return watchdog_stopped_; }
   [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return receiver_.counters(); }
-  [[nodiscard]] std::chrono::nanoseconds next_wakeup() const noexcept;
 
  private:
   struct PendingFix {

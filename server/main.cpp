@@ -84,7 +84,7 @@ int serve(const ServerConfig& config) {
   asio::io_context ioc(1);
   leadtime::SystemClock clock;
   leadtime::server::SessionRegistry sessions(ioc, config, clock, key, recorder, db);
-  leadtime::server::AppContext app{config, sessions, recorder, db, migrated.schema_version};
+  leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
   listener->run();

@@ -4,7 +4,6 @@
 
 #include "server/config/server_config.hpp"
 #include "server/session/session_registry.hpp"
-#include "server/storage/database.hpp"
 #include "server/storage/recorder.hpp"
 
 namespace leadtime::server {
@@ -15,7 +14,6 @@ struct AppContext {
   const ServerConfig& config;
   SessionRegistry& sessions;
   storage::Recorder& recorder;
-  storage::Database& db;
   int schema_version = 0;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };

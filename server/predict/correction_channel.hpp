@@ -30,9 +30,6 @@ class CorrectionChannel {
   // The upstream estimate for now, corrected.
   [[nodiscard]] Pose2 apply(const Pose2& upstream_now) const noexcept;
 
-  [[nodiscard]] bool has_measurement() const noexcept { return has_measurement_; }
-  // The filtered error δ now: position [m] and heading [rad], upstream − measured.
-  [[nodiscard]] Pose2 filtered_error() const noexcept { return filtered_; }
   void reset() noexcept;
 
  private:

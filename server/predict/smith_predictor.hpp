@@ -71,9 +71,6 @@ class SmithPredictor {
   [[nodiscard]] bool on_laser(std::chrono::nanoseconds measured_at, const Pose2& pose) noexcept;
 
   [[nodiscard]] Prediction prediction() const noexcept;
-  // The filtered errors now (simulation − odometry, odometry − laser).
-  [[nodiscard]] Pose2 odometry_error() const noexcept { return odometry_channel_.filtered_error(); }
-  [[nodiscard]] Pose2 laser_error() const noexcept { return laser_channel_.filtered_error(); }
   // An odometry-frame pose placed in the world with the laser channel's correction.
   [[nodiscard]] Pose2 odometry_to_world(const Pose2& odometry_pose) const noexcept {
     return laser_channel_.apply(odometry_pose);

@@ -28,6 +28,7 @@ json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refuse
       {"odometry_received", l.odometry_received},
       {"localizations_received", l.localizations_received},
       {"out_of_order", l.out_of_order},
+      {"agent_restarts", l.agent_restarts},
       {"lost", l.lost_estimate},
       {"loss_rate", l.loss_rate},
       {"reorder_rate", l.reorder_rate},

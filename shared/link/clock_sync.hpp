@@ -68,7 +68,6 @@ class ClockSync {
 
   // Enough exchanges to act on the offset.
   [[nodiscard]] bool synced() const noexcept { return count_ >= settle_exchanges; }
-  [[nodiscard]] bool has_estimate() const noexcept { return count_ > 0; }
   // Agent clock minus server clock, as applied now.
   [[nodiscard]] std::chrono::nanoseconds offset() const noexcept { return offset_; }
   // The raw estimate from the window's quickest exchange.

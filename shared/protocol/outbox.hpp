@@ -26,10 +26,7 @@ class Outbox {
 
   // Seals `payload` for `session_id`, sent at `now`. False when full.
   bool push(std::uint32_t session_id, std::chrono::nanoseconds now, const Payload& payload) noexcept {
-    if (size_ == limit) {
-      ++overflows_;
-      return false;
-    }
+    if (size_ == limit) return false;
     Datagram d;
     d.header.session_id = session_id;
     d.header.sequence = sequence_ + 1;
@@ -52,7 +49,6 @@ class Outbox {
   }
 
   [[nodiscard]] std::uint64_t last_sequence() const noexcept { return sequence_; }
-  [[nodiscard]] std::uint64_t overflows() const noexcept { return overflows_; }
 
  private:
   struct Slot {
@@ -61,7 +57,6 @@ class Outbox {
   };
   SecureSender sender_;
   std::uint64_t sequence_;
-  std::uint64_t overflows_ = 0;
   std::array<Slot, limit> slots_{};
   std::size_t size_ = 0;
 };
