@@ -50,8 +50,10 @@ describe('HTTP API', () => {
     // The link comes up with the first clock-sync reply; odometry follows at 20 Hz.
     const up = await waitFor(async () => {
       const r = await api(stack.baseUrl, 'GET', `/api/sessions/${s.id}`);
-      return r.json.link.state === 'up' && r.json.link.odometry_received > 0 && r.json.link.clock.synced ? r.json : null;
-    }, 8000, 'the link to come up, the clocks to synchronize and odometry to flow');
+      // Commands start on the tick after the clocks are synchronized.
+      const l = r.json.link;
+      return l.state === 'up' && l.odometry_received > 0 && l.clock.synced && l.commands_sent > 0 ? r.json : null;
+    }, 8000, 'the link to come up, the clocks to synchronize, odometry and commands to flow');
     assert.equal(up.state_source, 'predicted');
     assert.equal(up.link.clock.synced, true);
     assert.ok(up.link.commands_sent > 0);
