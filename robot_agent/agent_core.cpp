@@ -1,6 +1,9 @@
 #include "robot_agent/agent_core.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <numbers>
+#include <string_view>
 
 namespace leadtime::agent {
 
@@ -68,10 +71,20 @@ void AgentCore::handle_command(nanoseconds now, const wire::Header&, const wire:
       case Admission::queue_full: bump(counters_.commands_queue_full); break;
     }
   };
-  admit(TimedCommand{c.sequence, c.exec_time, {c.speed_mps, c.curvature_per_m}}, false);
+  const auto motion = [](wire::CommandMode mode, double speed, double curvature, double turn_rate) {
+    drive::Command m{speed, curvature};
+    if (mode == wire::CommandMode::spin) {
+      m.mode = drive::Command::Mode::spin;
+      m.turn_rate_radps = turn_rate;
+    }
+    return m;
+  };
+  admit(TimedCommand{c.sequence, c.exec_time, motion(c.mode, c.speed_mps, c.curvature_per_m, c.turn_rate_radps)},
+        false);
   for (std::size_t i = 0; i < std::min<std::size_t>(c.earlier_count, wire::DriveCommand::repeated); ++i) {
     const auto& e = c.earlier[i];
-    admit(TimedCommand{e.sequence, e.exec_time, {e.speed_mps, e.curvature_per_m}}, true);
+    admit(TimedCommand{e.sequence, e.exec_time, motion(e.mode, e.speed_mps, e.curvature_per_m, e.turn_rate_radps)},
+          true);
   }
 }
 
@@ -89,6 +102,21 @@ void AgentCore::control_step(nanoseconds t) noexcept {
     bump(counters_.watchdog_stops);
   }
   robot_.step(active_, options_.control_period);
+  if (robot_.collisions() != collisions_logged_) {
+    collisions_logged_ = robot_.collisions();
+    if (options_.log_collisions) log_collision();
+  }
+}
+
+void AgentCore::log_collision() const noexcept {
+  const PoseSample& at = robot_.last_contact();
+  const std::string_view what = options_.robot.world
+                                    ? world::nearest_thing(*options_.robot.world, at.x_m, at.y_m)
+                                    : std::string_view("?");
+  // Once per bump, from the control loop's thread: rare enough to write at once.
+  std::fprintf(stderr, "leadtime-agent: collision %u with '%.*s' at x %.3f m, y %.3f m, heading %.1f deg\n",
+               static_cast<unsigned>(robot_.collisions()), static_cast<int>(what.size()), what.data(), at.x_m, at.y_m,
+               at.heading_rad * 180.0 / std::numbers::pi);
 }
 
 void AgentCore::advance(nanoseconds now) noexcept {
@@ -115,7 +143,7 @@ void AgentCore::advance(nanoseconds now) noexcept {
         send(t, m);
         if (options_.report_ground_truth) {
           const drive::State& g = robot_.truth();
-          send(t, wire::GroundTruth{{t, g.x_m, g.y_m, g.heading_rad}});
+          send(t, wire::GroundTruth{t, g.x_m, g.y_m, g.heading_rad, robot_.collisions()});
         }
       }
     }

@@ -31,6 +31,7 @@ struct AgentCoreOptions {
   std::chrono::nanoseconds watchdog_grace{std::chrono::milliseconds(150)};
   std::chrono::nanoseconds max_hold{std::chrono::seconds(2)};
   bool report_ground_truth = true;  // the robot is simulated: say where it truly is
+  bool log_collisions = true;       // one line on stderr when the robot runs into something
 };
 
 struct AgentCounters {
@@ -80,6 +81,7 @@ class AgentCore {
   void handle_command(std::chrono::nanoseconds now, const wire::Header& h, const wire::DriveCommand& c) noexcept;
   void control_step(std::chrono::nanoseconds t) noexcept;
   void send(std::chrono::nanoseconds now, const wire::Payload& payload) noexcept;
+  void log_collision() const noexcept;
 
   AgentCoreOptions options_;
   wire::SecureReceiver receiver_;
@@ -94,6 +96,7 @@ class AgentCore {
   bool any_command_ = false;
   std::chrono::nanoseconds newest_exec_time_{0};
   bool watchdog_stopped_ = false;
+  std::uint32_t collisions_logged_ = 0;
 
   std::chrono::nanoseconds next_control_;
   std::chrono::nanoseconds next_odometry_;

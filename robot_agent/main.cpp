@@ -6,10 +6,14 @@
 #include <boost/asio/signal_set.hpp>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "robot_agent/agent.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/version.hpp"
+#include "shared/world/collision_world.hpp"
+#include "shared/world/world_map.hpp"
 
 namespace {
 
@@ -36,6 +40,9 @@ void print_counters(const leadtime::agent::Agent& agent) {
   std::fprintf(stderr, "leadtime-agent: datagrams accepted %llu, refused %llu%s%s\n",
                static_cast<unsigned long long>(r.accepted()), static_cast<unsigned long long>(r.refused()),
                refused.empty() ? "" : ":", refused.c_str());
+  if (agent.core().robot().collisions() > 0) {
+    std::fprintf(stderr, "leadtime-agent: collisions %u\n", static_cast<unsigned>(agent.core().robot().collisions()));
+  }
 }
 
 }  // namespace
@@ -50,6 +57,7 @@ int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:7100";
   std::string key_file;
   std::string link_emulation;
+  std::string map_file;
   leadtime::agent::Options options;
   auto& robot = options.core.robot;
   double grace_ms = 150.0;
@@ -91,6 +99,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--seed", robot.seed, "seed of the simulated robot's noise")->capture_default_str();
+  app.add_option("--map", map_file,
+                 "world map the simulated robot drives in (docs/world-maps.md); it starts at the origin, stops "
+                 "where it touches something and counts the collisions");
+  app.add_option("--robot-radius", robot.drive.radius_m, "the robot as a disc, for collisions with the map [m]")
+      ->check(CLI::Range(0.0, 2.0))
+      ->capture_default_str();
   bool perfect = false;
   app.add_flag("--perfect-robot", perfect, "no backlash, odometry noise, scale error or drift (laser noise stays)");
   app.add_flag("--no-ground-truth", no_ground_truth, "do not report the true pose on the debug channel");
@@ -109,6 +123,12 @@ int main(int argc, char** argv) {
       robot.backlash_m = robot.odometry_noise = robot.odometry_scale_error = robot.odometry_heading_drift_radps = 0.0;
     }
     options.core.report_ground_truth = !no_ground_truth;
+    if (!map_file.empty()) {
+      const auto map = leadtime::world::load_world_map(map_file);
+      robot.world = std::make_shared<const leadtime::world::CollisionWorld>(map, robot.drive.radius_m);
+      std::cerr << "leadtime-agent: world map " << map_file << ": room '" << map.room.name << "', "
+                << map.obstacle_count() << " obstacles, robot radius " << robot.drive.radius_m << " m\n";
+    }
     if (!link_emulation.empty()) options.emulate_outgoing = leadtime::link::LinkProfile::parse(link_emulation);
     const auto key = leadtime::wire::LinkKey::load(key_file);
 

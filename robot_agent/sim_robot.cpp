@@ -1,10 +1,37 @@
 #include "robot_agent/sim_robot.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "shared/core/error.hpp"
+#include "shared/world/arc_contact.hpp"
 
 namespace leadtime::agent {
 
-SimRobot::SimRobot(const SimRobotParams& params) : params_(params), rng_(params.seed) {}
+SimRobot::SimRobot(const SimRobotParams& params) : params_(params), rng_(params.seed) {
+  if (params_.world && world::disc_collides(*params_.world, truth_.x_m, truth_.y_m)) {
+    char radius[32];
+    std::snprintf(radius, sizeof radius, "%.3g", params_.world->robot_radius_m());
+    throw Error("the simulated robot starts at (0, 0), inside '" +
+                std::string(world::nearest_thing(*params_.world, truth_.x_m, truth_.y_m)) +
+                "' of the world map: the origin must be free for a robot of radius " + radius + " m");
+  }
+}
+
+double SimRobot::free_fraction(double distance_m, double turn_rad) const noexcept {
+  if (!params_.world || distance_m == 0.0) return 1.0;  // turning on the spot, the disc sweeps nothing
+  const double length = std::abs(distance_m);
+  const world::Pose2 at{truth_.x_m, truth_.y_m, truth_.heading_rad};
+  const double free =
+      world::first_contact_distance(*params_.world, at, turn_rad / distance_m, distance_m > 0.0 ? 1.0 : -1.0, length);
+  if (free < length) return free / length;
+  // A start that only just touches something and a path that grazes into it: stay put.
+  drive::State end = truth_;
+  drive::move_along_arc(end, distance_m, turn_rad);
+  return world::disc_collides(*params_.world, end.x_m, end.y_m) ? 0.0 : 1.0;
+}
 
 double SimRobot::through_backlash(double& gap_m, double motor_travel_m) const noexcept {
   if (params_.backlash_m <= 0.0) return motor_travel_m;
@@ -29,21 +56,37 @@ void SimRobot::step(const drive::Command& command, std::chrono::nanoseconds dt) 
 
   const double wheel_left = through_backlash(gap_left_m_, motor_left);
   const double wheel_right = through_backlash(gap_right_m_, motor_right);
-  if (params_.backlash_m <= 0.0) {
-    drive::move_along_arc(truth_, distance, turn);  // bit-identical to the model
+  // Bit-identical to the model without backlash.
+  const double truth_distance = params_.backlash_m <= 0.0 ? distance : 0.5 * (wheel_left + wheel_right);
+  const double truth_turn = params_.backlash_m <= 0.0 ? turn : (wheel_right - wheel_left) / params_.wheel_base_m;
+  // Into something: the robot gets as far as the contact and stops dead there.
+  const double fraction = free_fraction(truth_distance, truth_turn);
+  if (fraction < 1.0) {
+    drive::move_along_arc(truth_, fraction * truth_distance, fraction * truth_turn);
+    motor_.speed_mps = 0.0;
+    motor_.turn_rate_radps = 0.0;
+    if (!in_contact_) {
+      ++collisions_;
+      last_contact_ = {truth_.x_m, truth_.y_m, truth_.heading_rad};
+    }
+    in_contact_ = true;
   } else {
-    drive::move_along_arc(truth_, 0.5 * (wheel_left + wheel_right), (wheel_right - wheel_left) / params_.wheel_base_m);
+    drive::move_along_arc(truth_, truth_distance, truth_turn);
+    if (in_contact_ && world::clearance_m(*params_.world, truth_.x_m, truth_.y_m) > contact_release_m) {
+      in_contact_ = false;
+    }
   }
   truth_.speed_mps = motor_.speed_mps;
   truth_.turn_rate_radps = motor_.turn_rate_radps;
 
   // Encoders count motor turns: backlash, noise and a wrong wheel size all end up here.
   const double scale = 1.0 + params_.odometry_scale_error;
-  const double counted_left = motor_left * scale * (1.0 + params_.odometry_noise * unit_(rng_));
-  const double counted_right = motor_right * scale * (1.0 + params_.odometry_noise * unit_(rng_));
+  // Blocked, the motors stall too: they turn only as far as the wheels got.
+  const double counted_left = fraction * motor_left * scale * (1.0 + params_.odometry_noise * unit_(rng_));
+  const double counted_right = fraction * motor_right * scale * (1.0 + params_.odometry_noise * unit_(rng_));
   if (params_.odometry_noise == 0.0 && params_.odometry_scale_error == 0.0 &&
       params_.odometry_heading_drift_radps == 0.0) {
-    drive::move_along_arc(odometry_, distance, turn);
+    drive::move_along_arc(odometry_, fraction * distance, fraction * turn);
   } else {
     drive::move_along_arc(odometry_, 0.5 * (counted_left + counted_right),
                           (counted_right - counted_left) / params_.wheel_base_m +

@@ -9,9 +9,11 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <random>
 
 #include "shared/models/diff_drive.hpp"
+#include "shared/world/collision_world.hpp"
 
 namespace leadtime::agent {
 
@@ -27,6 +29,8 @@ struct SimRobotParams {
   double laser_noise_m = 0.02;             // per axis, standard deviation
   double laser_heading_noise_rad = 0.01;
   std::uint64_t seed = 1;
+  // The room it drives in, grown by drive.radius_m; none: an endless empty floor.
+  std::shared_ptr<const world::CollisionWorld> world;
 };
 
 struct PoseSample {
@@ -35,8 +39,16 @@ struct PoseSample {
   double heading_rad = 0.0;
 };
 
+// In a world, the robot's disc does not pass through things: a step that
+// would touch one ends at the contact point, and the robot stops there (speed
+// and turn rate zero, as if it had bumped into it). A contact after having
+// been free (more than contact_release_m away from everything) counts as one
+// collision.
 class SimRobot {
  public:
+  static constexpr double contact_release_m = 0.005;
+
+  // Throws leadtime::Error when the start (the origin) lies inside something of the world.
   explicit SimRobot(const SimRobotParams& params);
 
   // Runs the local controller and the mechanics for `dt` under `command`.
@@ -49,7 +61,16 @@ class SimRobot {
   // One laser localization: the true pose with noise.
   [[nodiscard]] PoseSample localize() noexcept;
 
+  [[nodiscard]] std::uint32_t collisions() const noexcept { return collisions_; }
+  [[nodiscard]] bool in_contact() const noexcept { return in_contact_; }
+  // Where the robot stood when it last ran into something.
+  [[nodiscard]] const PoseSample& last_contact() const noexcept { return last_contact_; }
+
  private:
+  // The part of a step of `distance_m` turning `turn_rad` the robot can make
+  // before touching something: 1 when free.
+  [[nodiscard]] double free_fraction(double distance_m, double turn_rad) const noexcept;
+
   // Motor travel in, wheel travel out, through the play of one wheel.
   [[nodiscard]] double through_backlash(double& gap_m, double motor_travel_m) const noexcept;
 
@@ -61,6 +82,9 @@ class SimRobot {
   double gap_right_m_ = 0.0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> unit_{0.0, 1.0};
+  std::uint32_t collisions_ = 0;
+  bool in_contact_ = false;
+  PoseSample last_contact_;
 };
 
 }  // namespace leadtime::agent

@@ -4,6 +4,9 @@
 #
 #   LEADTIME_HTTP_PORT   console and API port      (default 8080)
 #   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
+#   LEADTIME_MAP         world map of the robot's room, for both programs (default maps/office.map)
+#   LEADTIME_BRIDGE      set to a device (sim, joystick, spacenav) to also run the haptic bridge on
+#                        the demo's first session, e.g. LEADTIME_BRIDGE=sim
 #   LEADTIME_SERVER_ARGS, LEADTIME_AGENT_ARGS  more flags, e.g.
 #     LEADTIME_SERVER_ARGS="--link-emulation intercontinental" \
 #     LEADTIME_AGENT_ARGS="--link-emulation intercontinental --odometry-drift 0.01" scripts/demo.sh
@@ -14,6 +17,7 @@ scripts/setup.sh
 build_dir=${LEADTIME_BUILD_DIR:-build}
 http_port=${LEADTIME_HTTP_PORT:-8080}
 agent_port=${LEADTIME_AGENT_PORT:-7100}
+map=${LEADTIME_MAP:-maps/office.map}
 mkdir -p var
 # The link key the server and the agent sign every datagram with.
 if [ ! -s var/link.key ]; then
@@ -28,10 +32,10 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" --link-key var/link.key ${LEADTIME_AGENT_ARGS:-} &
+"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" --link-key var/link.key --map "$map" ${LEADTIME_AGENT_ARGS:-} &
 pids+=($!)
 "$build_dir/server/leadtime-server" --http-port "$http_port" --db var/leadtime.db \
-  --agent "127.0.0.1:$agent_port" --link-key var/link.key ${LEADTIME_SERVER_ARGS:-} > >(tee var/server.out) &
+  --agent "127.0.0.1:$agent_port" --link-key var/link.key --map "$map" ${LEADTIME_SERVER_ARGS:-} > >(tee var/server.out) &
 pids+=($!)
 
 for _ in $(seq 1 100); do
@@ -39,9 +43,19 @@ for _ in $(seq 1 100); do
   kill -0 "${pids[1]}" 2>/dev/null || { echo "demo: the server did not start (see above)" >&2; exit 1; }
   sleep 0.1
 done
+if [ -n "${LEADTIME_BRIDGE:-}" ]; then
+  # A session for the bridge to drive; the console joins the newest active one.
+  session=$(curl -sf -X POST -H 'Content-Type: application/json' -d '{"name":"haptic demo"}' \
+    "http://127.0.0.1:$http_port/api/sessions" | sed -n 's/.*"id":\([0-9]*\).*/\1/p')
+  [ -n "$session" ] || { echo "demo: could not create a session for the bridge" >&2; exit 1; }
+  "$build_dir/server/bridge/leadtime-bridge" --server "127.0.0.1:$http_port" --session "$session" \
+    --device "$LEADTIME_BRIDGE" ${LEADTIME_BRIDGE_ARGS:-} > var/bridge.out &
+  pids+=($!)
+  echo "demo: haptic bridge ($LEADTIME_BRIDGE) on session $session; its status lines go to var/bridge.out"
+fi
 echo
 echo "  Leadtime console: http://127.0.0.1:$http_port/"
-echo "  (simulated robot; drive with the arrow keys or WASD, or drag on the pad)"
+echo "  (simulated robot in ${map#maps/}; drive with the arrow keys or WASD, or drag on the pad)"
 echo "  data: var/leadtime.db   stop: Ctrl-C"
 echo
 wait -n "${pids[@]}"

@@ -10,6 +10,15 @@ add_library(leadtime_server STATIC
   session/driving_session.cpp
   session/snapshot_json.cpp
   session/session_registry.cpp
+  session/haptic_params.cpp
+  haptics/force_laws.cpp
+  haptics/virtual_walls.cpp
+  haptics/haptic_loop.cpp
+  haptics/haptic_thread.cpp
+  haptics/obstacle_field.cpp
+  http/haptics_socket.cpp
+  world/scene_json.cpp
+  world/site_world.cpp
   http/api_router.cpp
   http/http_session.cpp
   http/input_message.cpp
@@ -26,3 +35,4 @@ target_link_libraries(leadtime_server PUBLIC
 
 add_executable(leadtime-server main.cpp)
 target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)
+add_subdirectory(bridge)

@@ -13,6 +13,7 @@
 #include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
+#include "server/world/site_world.hpp"
 #include "shared/link/link_profile.hpp"
 #include "shared/protocol/link_key.hpp"
 #include "shared/core/error.hpp"
@@ -24,12 +25,12 @@ using leadtime::Error;
 using leadtime::server::ServerConfig;
 
 struct Flags {
-  std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay;
+  std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map;
   int http_port = 0;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
-  const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay,
+  const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map,
                http_port] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
@@ -41,6 +42,7 @@ ServerConfig configure(const CLI::App& app, const Flags& flags) {
   if (app.count("--web-root") > 0) config.web_root = web_root;
   if (app.count("--migrations") > 0) config.migrations_dir = migrations;
   if (app.count("--link-key") > 0) config.key_file = link_key;
+  if (app.count("--map") > 0) config.map_path = map;
   if (app.count("--virtual-delay") > 0) {
     if (virtual_delay == "adaptive") {
       config.adaptive_virtual_delay = true;
@@ -74,6 +76,9 @@ int serve(const ServerConfig& config) {
   if (ec) throw Error("http address '" + config.http_address + "' is not a numeric IP address");
 
   const auto key = leadtime::wire::LinkKey::load(config.key_file);
+  // The map before the database: a bad one is refused before anything is written.
+  std::unique_ptr<leadtime::server::SiteWorld> world;
+  if (!config.map_path.empty()) world = leadtime::server::SiteWorld::load(config.map_path, config);
   leadtime::storage::Database db(config.db_path.string());
   const auto migrated = leadtime::storage::apply_migrations(db, config.migrations_dir);
   for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
@@ -83,8 +88,9 @@ int serve(const ServerConfig& config) {
   // without locks; the recorder has its own thread.
   asio::io_context ioc(1);
   leadtime::SystemClock clock;
-  leadtime::server::SessionRegistry sessions(ioc, config, clock, key, recorder, db);
+  leadtime::server::SessionRegistry sessions(ioc, config, clock, key, recorder, db, world.get());
   leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
+  app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
   listener->run();
@@ -104,6 +110,11 @@ int serve(const ServerConfig& config) {
   std::cerr << "leadtime-server " << leadtime::version_string << ": database " << config.db_path.string()
             << " (schema " << migrated.schema_version << "), default agent udp " << config.agent.to_string()
             << ", virtual delay " << config.virtual_delay.count() << " ms\n";
+  if (world) {
+    std::cerr << "leadtime-server: world map " << config.map_path.string() << ": room '" << world->map().room.name
+              << "', " << world->map().obstacle_count() << " obstacles, robot radius " << config.robot.radius_m
+              << " m\n";
+  }
   if (config.emulate_to_agent) {
     std::cerr << "leadtime-server: emulating the link to agents: " << config.emulate_to_agent->to_string() << "\n";
   }
@@ -149,6 +160,9 @@ int main(int argc, char** argv) {
   app.add_option("--virtual-delay", f.virtual_delay,
                  "τv: milliseconds from issue to execution (default 100), or 'adaptive' (from the measured "
                  "one-way delay, so at most 1 % of commands arrive late)");
+  app.add_option("--map", f.map,
+                 "world map of the robot's site (obstacle forces, the console's scene), e.g. maps/office.map; "
+                 "format: docs/world-maps.md");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
   try {

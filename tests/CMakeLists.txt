@@ -3,9 +3,10 @@ include(GoogleTest)
 # Every tests/unit/<area>/<name>_test.cpp is part of the suite.
 file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(leadtime_unit_tests ${unit_test_sources})
-target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent GTest::gtest_main)
+target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
-  LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}")
+  LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps")
 gtest_discover_tests(leadtime_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(leadtime_bench bench/protocol_bench.cpp)
@@ -15,13 +16,33 @@ target_link_libraries(leadtime_bench PRIVATE leadtime_shared benchmark::benchmar
 add_executable(bench_prediction bench/bench_prediction.cpp)
 target_link_libraries(bench_prediction PRIVATE leadtime_server leadtime_agent ${OpenCV_LIBS})
 
-# The lock-free queues' stress tests again, under ThreadSanitizer: a data race
-# between their two threads fails the run.
+# The obstacle-force benchmark (Google Benchmark, one JSON object per line):
+#   build/tests/bench_haptics [--map maps/office.map]
+add_executable(bench_haptics bench/bench_haptics.cpp)
+target_link_libraries(bench_haptics PRIVATE leadtime_server benchmark::benchmark)
+target_compile_definitions(bench_haptics PRIVATE LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps")
+
+# The lock-free queues' stress tests and the haptics thread against a link
+# played by the test, again under ThreadSanitizer: a data race between the
+# threads fails the run. The haptic loop's sources are built into it with the
+# sanitizer, not taken from the libraries.
 file(GLOB concurrency_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/concurrency/*_test.cpp)
-add_executable(leadtime_tsan_tests ${concurrency_test_sources})
+file(GLOB tsan_world_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shared/world/*.cpp)
+add_executable(leadtime_tsan_tests
+  ${concurrency_test_sources}
+  unit/haptics/haptic_thread_test.cpp
+  ${CMAKE_SOURCE_DIR}/server/haptics/force_laws.cpp
+  ${CMAKE_SOURCE_DIR}/server/haptics/haptic_loop.cpp
+  ${CMAKE_SOURCE_DIR}/server/haptics/haptic_thread.cpp
+  ${CMAKE_SOURCE_DIR}/server/haptics/obstacle_field.cpp
+  ${CMAKE_SOURCE_DIR}/server/predict/smith_predictor.cpp
+  ${CMAKE_SOURCE_DIR}/server/predict/correction_channel.cpp
+  ${CMAKE_SOURCE_DIR}/shared/models/diff_drive.cpp
+  ${CMAKE_SOURCE_DIR}/shared/core/clock.cpp
+  ${tsan_world_sources})
 target_compile_options(leadtime_tsan_tests PRIVATE -fsanitize=thread -O1 -g)
 target_link_options(leadtime_tsan_tests PRIVATE -fsanitize=thread)
-target_include_directories(leadtime_tsan_tests PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(leadtime_tsan_tests PRIVATE GTest::gtest_main Threads::Threads)
+target_include_directories(leadtime_tsan_tests PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(leadtime_tsan_tests PRIVATE GTest::gtest_main Threads::Threads Eigen3::Eigen)
 add_test(NAME concurrency_under_thread_sanitizer COMMAND leadtime_tsan_tests)
 set_tests_properties(concurrency_under_thread_sanitizer PROPERTIES ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")

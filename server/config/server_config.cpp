@@ -93,7 +93,31 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
     assign(base.robot.max_turn_rate_radps, r.number("max_turn_rate_radps", 0.05, 20.0));
     assign(base.robot.max_turn_accel_radps2, r.number("max_turn_accel_radps2", 0.05, 100.0));
     assign(base.robot.max_curvature_per_m, r.number("max_curvature_per_m", 0.01, 100.0));
+    assign(base.robot.radius_m, r.number("radius_m", 0.0, 5.0));
     r.finish();
+  }
+  assign(base.map_path, f.text("map"));
+  if (const json* h = f.object("haptics")) {
+    JsonFields k(*h, where + "haptics: ");
+    HapticsConfig& c = base.haptics;
+    assign(c.rate_hz, k.number("rate_hz", 500.0, 4000.0));
+    assign(c.realtime_priority, k.integer("realtime_priority", 0, 99));
+    assign(c.mapping.speed_scale_m_per_mps, k.number("speed_scale_m_per_mps", 1e-3, 1.0));
+    assign(c.mapping.curvature_scale_m_per_inv_m, k.number("curvature_scale_m_per_inv_m", 1e-4, 1.0));
+    assign(c.forces.spring_x_n_per_m, k.number("spring_x_n_per_m", 0.0, 5000.0));
+    assign(c.forces.spring_y_n_per_m, k.number("spring_y_n_per_m", 0.0, 5000.0));
+    assign(c.forces.damping_n_s_per_m, k.number("damping_n_s_per_m", 0.0, 200.0));
+    assign(c.forces.zero_pull_n_per_m, k.number("zero_pull_n_per_m", 0.0, 1000.0));
+    assign(c.forces.turn_rate_scale_m_per_radps, k.number("turn_rate_scale_m_per_radps", 1e-4, 1.0));
+    assign(c.forces.rotate_entry_speed_mps, k.number("rotate_entry_speed_mps", 0.0, 1.0));
+    assign(c.coupling.stiffness_n_per_m, k.number("coupling_stiffness_n_per_m", 1.0, 20000.0));
+    assign(c.coupling.damping_n_s_per_m, k.number("coupling_damping_n_s_per_m", 0.0, 500.0));
+    assign(c.handle_mass_kg, k.number("handle_mass_kg", 0.005, 10.0));
+    assign_ms(c.device_timeout, k.integer("device_timeout_ms", 2, 1000));
+    assign(c.obstacle_gain_n_m2, k.number("obstacle_gain_n_m2", 0.0, 1.0));
+    assign(c.speed_samples, k.integer("speed_samples", 2, 64));
+    assign(c.curvature_samples, k.integer("curvature_samples", 2, 64));
+    k.finish();
   }
   f.finish();
   if (base.http_address.empty()) throw Error(where + "field 'http_address' must not be empty");

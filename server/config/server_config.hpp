@@ -5,11 +5,29 @@
 #include <optional>
 #include <string>
 
+#include "server/haptics/force_laws.hpp"
+#include "server/haptics/handle_mapping.hpp"
 #include "shared/core/endpoint.hpp"
+#include "shared/haptics/virtual_coupling.hpp"
 #include "shared/link/link_profile.hpp"
 #include "shared/models/diff_drive.hpp"
 
 namespace leadtime::server {
+
+// The haptics thread of each session and its force laws (thesis §3.2–3.3).
+struct HapticsConfig {
+  double rate_hz = 1000.0;
+  int realtime_priority = 80;  // SCHED_FIFO; 0 runs at normal priority
+  haptics::HandleMapping mapping;
+  haptics::DrivingForceParams forces;
+  haptics::CouplingParams coupling;
+  double handle_mass_kg = 0.1;
+  std::chrono::milliseconds device_timeout{20};  // no device sample this long: the bridge has gone
+  // Obstacle force (eq. 3.6–3.8), when a world map is loaded.
+  double obstacle_gain_n_m2 = 2e-5;  // k_obstacle [N·m²]
+  int speed_samples = 40;
+  int curvature_samples = 40;
+};
 
 struct ServerConfig {
   std::string http_address = "127.0.0.1";
@@ -40,6 +58,9 @@ struct ServerConfig {
   // Low-pass time constants of the predictor's two correction channels.
   std::chrono::duration<double> odometry_filter{0.10};
   std::chrono::duration<double> laser_filter{0.50};
+  HapticsConfig haptics;
+  // The world map of the robot's site (obstacle forces, the console's scene); empty: none.
+  std::filesystem::path map_path;
 };
 
 // The defaults, with the folders this build was configured with.

@@ -113,6 +113,13 @@ ApiResponse handle_api(http::verb method, std::string_view path, std::string_vie
       if (method == http::verb::post) return create_session(body, app);
       return method_not_allowed(method, path, "GET, POST");
     }
+    if (path == "/api/world") {
+      if (method != http::verb::get) return method_not_allowed(method, path, "GET");
+      if (app.world == nullptr) {
+        return error(http::status::not_found, "no world map is loaded (start the server with --map FILE)");
+      }
+      return {http::status::ok, app.world->scene(), ""};
+    }
     constexpr std::string_view sessions_prefix = "/api/sessions/";
     if (path.starts_with(sessions_prefix) && path.size() > sessions_prefix.size() &&
         path.find('/', sessions_prefix.size()) == std::string_view::npos) {

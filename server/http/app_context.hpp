@@ -5,6 +5,7 @@
 #include "server/config/server_config.hpp"
 #include "server/session/session_registry.hpp"
 #include "server/storage/recorder.hpp"
+#include "server/world/site_world.hpp"
 
 namespace leadtime::server {
 
@@ -15,6 +16,7 @@ struct AppContext {
   SessionRegistry& sessions;
   storage::Recorder& recorder;
   int schema_version = 0;
+  const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

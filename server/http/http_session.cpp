@@ -7,6 +7,7 @@
 #include "server/http/api_router.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/static_files.hpp"
+#include "server/http/haptics_socket.hpp"
 #include "server/http/websocket_session.hpp"
 #include "shared/core/version.hpp"
 
@@ -85,15 +86,23 @@ void HttpSession::upgrade_to_websocket() {
   if (!path.starts_with(prefix)) {
     return send_json(http::status::not_found, error_body("no WebSocket route " + std::string(path)));
   }
-  const auto id = parse_session_id(path.substr(prefix.size()));
+  // /ws/sessions/{id} is a console's; /ws/sessions/{id}/haptics a haptic bridge's.
+  std::string_view rest = path.substr(prefix.size());
+  constexpr std::string_view haptics_suffix = "/haptics";
+  const bool haptics = rest.ends_with(haptics_suffix);
+  if (haptics) rest.remove_suffix(haptics_suffix.size());
+  const auto id = parse_session_id(rest);
   auto session = id ? app_.sessions.find_active(*id) : nullptr;
   if (!session) {
-    return send_json(http::status::not_found,
-                     error_body("no active session '" + std::string(path.substr(prefix.size())) + "'"));
+    return send_json(http::status::not_found, error_body("no active session '" + std::string(rest) + "'"));
   }
   // Once upgraded the connection no longer belongs to this HTTP session.
   stream_.expires_never();
-  std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(session))->run(parser_->release());
+  if (haptics) {
+    std::make_shared<HapticsSocket>(stream_.release_socket(), std::move(session))->run(parser_->release());
+  } else {
+    std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(session))->run(parser_->release());
+  }
 }
 
 void HttpSession::handle_request() {

@@ -22,6 +22,7 @@ class CorrectionChannel {
   // `time_constant`: of the first-order low-pass on δ; a rarer channel wants a
   // slower filter so its steps are not felt.
   explicit CorrectionChannel(std::chrono::duration<double> time_constant) noexcept;
+  CorrectionChannel() noexcept : CorrectionChannel(std::chrono::duration<double>{0.1}) {}
 
   // A measurement and what upstream said for the same instant.
   void measure(const Pose2& upstream_at_measurement, const Pose2& measured) noexcept;

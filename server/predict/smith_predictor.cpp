@@ -161,6 +161,7 @@ Prediction SmithPredictor::prediction() const noexcept {
   p.corrected.x_m = corrected.x_m;
   p.corrected.y_m = corrected.y_m;
   p.corrected.heading_rad = corrected.heading_rad;
+  p.laser = laser_channel_;
   return p;
 }
 

@@ -29,9 +29,13 @@ struct PredictorParams {
 
 // The corrected prediction for one instant.
 struct Prediction {
-  std::chrono::nanoseconds time{0};  // the instant predicted (server clock): now + τv
+  std::chrono::nanoseconds time{};  // the instant predicted (server clock): now + τv
   drive::State simulated;            // ysim
   drive::State corrected;            // ycorr: pose corrected, velocities as simulated
+  CorrectionChannel laser;           // the laser channel's correction at that instant
+
+  // An odometry-frame pose placed in the world with the laser correction.
+  [[nodiscard]] Pose2 odometry_to_world(const Pose2& odometry_pose) const noexcept { return laser.apply(odometry_pose); }
 };
 
 class SmithPredictor {

@@ -1,8 +1,10 @@
 #include "server/session/driving_session.hpp"
 
 #include <boost/asio/ip/address.hpp>
+#include <optional>
 
 #include "server/http/json_text.hpp"
+#include "server/session/haptic_params.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -20,11 +22,18 @@ std::unique_ptr<link::LinkEmulator> emulator_for(const std::optional<link::LinkP
 }  // namespace
 
 DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
-                               const wire::LinkKey& key, storage::Recorder& recorder)
+                               const wire::LinkKey& key, storage::Recorder& recorder,
+                               const SiteWorld* world)
     : info_(std::move(info)),
       config_(config),
       clock_(clock),
-      core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, clock.now()),
+      world_(world),
+      core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now()),
+      haptic_loop_(haptic_loop_params(config), *channels_, world != nullptr ? &world->obstacles() : nullptr, clock.now(),
+                   config.virtual_delay),
+      haptic_thread_(haptic_loop_, *channels_, clock,
+                     haptics::HapticThreadOptions{config.haptics.rate_hz, config.haptics.realtime_priority,
+                                                  "session " + std::to_string(info_.id) + " haptics"}),
       to_agent_(emulator_for(config.emulate_to_agent)),
       from_agent_(emulator_for(config.emulate_from_agent)),
       socket_(ioc),
@@ -50,6 +59,7 @@ void DrivingSession::start() {
   if (config_.emulate_from_agent) detail += ", emulated link from agent: " + config_.emulate_from_agent->to_string();
   core_.record_event(clock_.now(), "session_started", detail);
   do_receive();
+  haptic_thread_.start();
   // The timers live in this object; they call back only while it exists.
   tick_timer_.start([this] { on_tick(); });
   stream_timer_.start([this] { send_frame(); });
@@ -64,12 +74,42 @@ void DrivingSession::stop() {
   core_.drain([this](std::span<const std::byte> b) { transmit(b); });
   tick_timer_.cancel();
   stream_timer_.cancel();
+  haptic_thread_.stop();
+  bridge_.reset();
   boost::system::error_code ignored;
   socket_.close(ignored);
   for (const auto& weak : sinks_) {
     if (const auto sink = weak.lock()) sink->session_ended();
   }
   sinks_.clear();
+}
+
+DrivingSession::~DrivingSession() { haptic_thread_.stop(); }
+
+BridgeAdmission DrivingSession::attach_bridge(const BridgeInfo& bridge) {
+  if (!running_) return BridgeAdmission::session_ended;
+  if (bridge_) return BridgeAdmission::busy;
+  bridge_ = bridge;
+  ++bridges_attached_;
+  core_.record_event(clock_.now(), "bridge_attached",
+                     bridge.device + " (" + bridge.name + "), force limit " + std::to_string(bridge.force_limit_n) + " N");
+  return BridgeAdmission::attached;
+}
+
+void DrivingSession::detach_bridge() {
+  if (!bridge_) return;
+  bridge_.reset();
+  haptics::DeviceInput gone;
+  gone.received_at = clock_.now();
+  gone.connected = false;
+  channels_->device.publish(gone);
+  if (running_) core_.record_event(clock_.now(), "bridge_detached", "");
+}
+
+void DrivingSession::on_device_frame(const bridge_wire::DeviceFrame& frame) {
+  if (!bridge_) return;
+  ++device_frames_;
+  channels_->device.publish(haptics::DeviceInput{frame, clock_.now(), true});
 }
 
 bool DrivingSession::apply_input(const OperatorInput& input) {
@@ -82,6 +122,8 @@ SinkAdmission DrivingSession::add_sink(const std::shared_ptr<StateSink>& sink) {
   std::erase_if(sinks_, [](const auto& w) { return w.expired(); });
   if (sinks_.size() >= sink_limit) return SinkAdmission::too_many;
   sinks_.push_back(sink);
+  // The scene first, so the console draws the room before the robot in it.
+  if (world_ != nullptr) sink->send_frame(world_->scene_frame());
   return SinkAdmission::added;
 }
 
@@ -144,8 +186,40 @@ void DrivingSession::send_frame() {
   }
 }
 
-json DrivingSession::live_json() const {
-  return snapshot_json(core_.snapshot(clock_.now()), core_.receive_counters(), send_failures_, agent_unreachable_);
+json DrivingSession::live_json() {
+  json j = snapshot_json(core_.snapshot(clock_.now()), core_.receive_counters(), send_failures_, agent_unreachable_);
+  j["haptics"] = haptics_json();
+  return j;
+}
+
+json DrivingSession::haptics_json() {
+  (void)channels_->loop.take(loop_stats_);
+  const auto& s = loop_stats_;
+  json loop = {{"running", s.running},
+               {"realtime", s.realtime},
+               {"target_rate_hz", config_.haptics.rate_hz},
+               {"rate_hz", s.rate_hz},
+               {"cycles", s.cycles},
+               {"overruns", s.overruns},
+               {"period_us", {{"p50", s.period_p50_us}, {"p99", s.period_p99_us}, {"max", s.period_max_us}}},
+               {"cycle_us", {{"p50", s.duration_p50_us}, {"p99", s.duration_p99_us}, {"max", s.duration_max_us}}}};
+  const bridge_wire::HandleFrame& h = channels_->handle.latest();
+  json bridge = nullptr;
+  if (bridge_) {
+    bridge = {{"device", bridge_->device},
+              {"name", bridge_->name},
+              {"force_limit_n", bridge_->force_limit_n},
+              {"rate_hz", bridge_->rate_hz},
+              {"connected_at", bridge_->connected_at},
+              {"device_frames", device_frames_}};
+  }
+  return {{"loop", loop},
+          {"bridge", bridge},
+          {"bridges_attached", bridges_attached_},
+          {"rotate_mode", (h.flags & bridge_wire::handle_rotate_mode) != 0},
+          {"handle_m", {h.position_m.x, h.position_m.y, h.position_m.z}},
+          {"environment_force_n", {h.environment_force_n.x, h.environment_force_n.y, h.environment_force_n.z}},
+          {"predictor_events_dropped", core_.predictor_events_dropped()}};
 }
 
 }  // namespace leadtime::server

@@ -2,8 +2,10 @@
 
 // One driving session's network shell on the server's io_context thread: the
 // UDP socket to its robot agent, a 1 kHz tick that runs the SessionCore
-// (commands, clock sync, predictor), optional link emulation, and the state
-// stream to every console watching.
+// (commands, clock sync, measurements), optional link emulation, the state
+// stream to every console watching; and the session's haptics thread, which
+// runs the predictor and the force laws and talks to the rest only through
+// lock-free channels.
 
 #include <array>
 #include <boost/asio/io_context.hpp>
@@ -16,7 +18,11 @@
 #include <vector>
 
 #include "server/config/server_config.hpp"
+#include "server/haptics/haptic_channels.hpp"
+#include "server/haptics/haptic_loop.hpp"
+#include "server/haptics/haptic_thread.hpp"
 #include "server/session/session_core.hpp"
+#include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/core/clock.hpp"
 #include "shared/core/periodic_timer.hpp"
@@ -43,13 +49,26 @@ struct SessionInfo {
 
 enum class SinkAdmission : std::uint8_t { added, too_many, session_ended };
 
+// The haptic bridge attached to a session, as its hello described it.
+struct BridgeInfo {
+  std::string device;  // backend: sim, joystick, spacenav, …
+  std::string name;    // the device model
+  double force_limit_n = 0.0;
+  double rate_hz = 0.0;
+  std::string connected_at;
+};
+
+enum class BridgeAdmission : std::uint8_t { attached, busy, session_ended };
+
 class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
  public:
   static constexpr std::size_t sink_limit = 32;  // consoles per session
   static constexpr double tick_rate_hz = 1000.0;
 
+  // `world` (may be null: no map) must outlive the session.
   DrivingSession(boost::asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
-                 const wire::LinkKey& key, storage::Recorder& recorder);
+                 const wire::LinkKey& key, storage::Recorder& recorder, const SiteWorld* world);
+  ~DrivingSession();
 
   void start();
   void stop();
@@ -58,9 +77,18 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   bool apply_input(const OperatorInput& input);
   [[nodiscard]] SinkAdmission add_sink(const std::shared_ptr<StateSink>& sink);
 
+  // One bridge at a time drives the session's handle.
+  [[nodiscard]] BridgeAdmission attach_bridge(const BridgeInfo& bridge);
+  void detach_bridge();
+  // From the attached bridge's socket (io thread): the newest device sample.
+  void on_device_frame(const bridge_wire::DeviceFrame& frame);
+  // For the attached bridge's socket (io thread): the newest handle state.
+  [[nodiscard]] const bridge_wire::HandleFrame& latest_handle() { return channels_->handle.latest(); }
+  [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return clock_.now(); }
+
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
   // Live part of the session object of the API: link, robot, command.
-  [[nodiscard]] nlohmann::json live_json() const;
+  [[nodiscard]] nlohmann::json live_json();
 
  private:
   void do_receive();
@@ -70,10 +98,21 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   void transmit(std::span<const std::byte> bytes);
   void send_frame();
 
+  [[nodiscard]] nlohmann::json haptics_json();
+
   SessionInfo info_;
   const ServerConfig& config_;
   const Clock& clock_;
+  const SiteWorld* world_;
+  // Aligned to cache lines, hence on the heap; shared by the threads below.
+  std::unique_ptr<haptics::HapticChannels> channels_ = std::make_unique<haptics::HapticChannels>();
   SessionCore core_;
+  haptics::HapticLoop haptic_loop_;
+  haptics::HapticThread haptic_thread_;
+  haptics::LoopStatistics loop_stats_;
+  std::optional<BridgeInfo> bridge_;
+  std::uint64_t bridges_attached_ = 0;
+  std::uint64_t device_frames_ = 0;
   std::unique_ptr<link::LinkEmulator> to_agent_;    // emulated outgoing link
   std::unique_ptr<link::LinkEmulator> from_agent_;  // emulated incoming link
 

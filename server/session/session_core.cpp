@@ -18,18 +18,10 @@ constexpr nanoseconds fast_time_sync_period = std::chrono::milliseconds(50);
 constexpr std::size_t fast_time_sync_exchanges = 16;
 constexpr nanoseconds prediction_log_period = std::chrono::milliseconds(10);
 
-predict::PredictorParams predictor_params(const ServerConfig& config) {
-  predict::PredictorParams p;
-  p.robot = config.robot;
-  p.odometry_time_constant = config.odometry_filter;
-  p.laser_time_constant = config.laser_filter;
-  return p;
-}
-
 }  // namespace
 
 SessionCore::SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
-                         storage::RecordSink& records, nanoseconds start)
+                         storage::RecordSink& records, haptics::HapticChannels& haptics, nanoseconds start)
     : session_id_(session_id),
       config_(config),
       records_(records),
@@ -37,11 +29,42 @@ SessionCore::SessionCore(std::uint32_t session_id, const ServerConfig& config, c
       // Numbered from the clock, so a restarted server's numbers still grow
       // past the agent's replay window.
       outbox_(key, static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
-      predictor_(predictor_params(config)),
+      haptics_(haptics),
+      virtual_delay_(config.virtual_delay),
       next_command_(start),
       next_time_request_(start),
       next_prediction_log_(start) {
-  predictor_.reset(start, config.virtual_delay, drive::State{});
+  prediction_.time = start + virtual_delay_;
+}
+
+void SessionCore::to_predictor(const haptics::PredictorEvent& e) noexcept {
+  if (!haptics_.predictor_events.try_push(e)) {
+    ++events_dropped_;
+    haptics_.events_dropped.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void SessionCore::set_virtual_delay(nanoseconds virtual_delay) noexcept {
+  virtual_delay_ = virtual_delay;
+  haptics::PredictorEvent e;
+  e.kind = haptics::PredictorEvent::Kind::virtual_delay;
+  e.virtual_delay = virtual_delay;
+  to_predictor(e);
+}
+
+void SessionCore::take_handle_command(nanoseconds now) {
+  haptics::HandleCommand h;
+  if (!haptics_.command.take(h) || !h.live || stopped_) return;
+  // A device that drives is the operator's input, as a console's would be.
+  input_.command = h.command;
+  input_.sequence = 0;
+  input_.client_time_ms = 0.0;
+  if (input_.source != "haptic") input_.source = "haptic";
+  last_input_at_ = now;
+  if (input_timed_out_) {
+    input_timed_out_ = false;
+    record_event(now, "input_live", "haptic");
+  }
 }
 
 bool SessionCore::on_input(nanoseconds now, const OperatorInput& input) {
@@ -75,16 +98,22 @@ void SessionCore::send_command(nanoseconds now) {
     record_event(now, "input_timeout", "no operator input: commanding a stop");
   }
   // Executed τv from now, in the robot's clock.
-  const nanoseconds exec_server = now + predictor_.virtual_delay();
+  const nanoseconds exec_server = now + virtual_delay_;
   const nanoseconds exec_agent = sync_.to_agent(exec_server);
+  const auto mode = command.mode == drive::Command::Mode::spin ? wire::CommandMode::spin : wire::CommandMode::arc;
   wire::DriveCommand d{exec_agent, command.speed_mps, command.curvature_per_m, ++command_sequence_,
-                       static_cast<std::uint8_t>(recent_count_), recent_commands_};
+                       static_cast<std::uint8_t>(recent_count_), mode, command.turn_rate_radps, recent_commands_};
   send(now, d);
   // Remembered for the next datagrams, which repeat it.
   std::copy_backward(recent_commands_.begin(), recent_commands_.end() - 1, recent_commands_.end());
-  recent_commands_[0] = {command_sequence_, exec_agent, command.speed_mps, command.curvature_per_m};
+  recent_commands_[0] = {command_sequence_, exec_agent, command.speed_mps, command.curvature_per_m, mode,
+                         command.turn_rate_radps};
   recent_count_ = std::min(recent_count_ + 1, recent_commands_.size());
-  (void)predictor_.on_command(exec_server, command);
+  haptics::PredictorEvent e;
+  e.kind = haptics::PredictorEvent::Kind::command;
+  e.time = exec_server;
+  e.command = command;
+  to_predictor(e);
   ++stats_.commands_sent;
   last_command_ = command;
   records_.record(storage::CommandRecord{session_id_, command_sequence_, now, exec_agent, command.speed_mps,
@@ -93,8 +122,9 @@ void SessionCore::send_command(nanoseconds now) {
 
 void SessionCore::advance(nanoseconds now) {
   if (stopped_) return;
+  (void)haptics_.prediction.take(prediction_);
+  take_handle_command(now);
   slew_virtual_delay(now);
-  predictor_.advance(now);
   if (now >= next_time_request_) {
     send(now, wire::TimeRequest{});
     ++stats_.time_requests_sent;
@@ -117,7 +147,7 @@ void SessionCore::advance(nanoseconds now) {
     next_command_ = now;
   }
   if (now >= next_prediction_log_) {
-    const auto p = predictor_.prediction();
+    const auto& p = prediction_;
     predictions_[predictions_next_] = {p.time, {p.corrected.x_m, p.corrected.y_m, p.corrected.heading_rad}};
     predictions_next_ = (predictions_next_ + 1) % prediction_log_limit;
     predictions_size_ = std::min(predictions_size_ + 1, prediction_log_limit);
@@ -147,7 +177,7 @@ void SessionCore::adapt_virtual_delay() {
                                      nanoseconds{config_.min_virtual_delay}, nanoseconds{config_.max_virtual_delay});
   // The first estimate is taken at once: no command has been sent yet.
   if (!virtual_delay_settled_) {
-    predictor_.set_virtual_delay(virtual_delay_target_);
+    set_virtual_delay(virtual_delay_target_);
     virtual_delay_settled_ = true;
   }
 }
@@ -157,11 +187,11 @@ void SessionCore::slew_virtual_delay(nanoseconds now) {
   last_adapted_ = now;
   if (!config_.adaptive_virtual_delay || !virtual_delay_settled_) return;
   // After that τv follows its target slowly, so what the operator sees never jumps.
-  const nanoseconds current = predictor_.virtual_delay();
+  const nanoseconds current = virtual_delay_;
   const auto step = static_cast<nanoseconds::rep>(std::chrono::duration<double>(elapsed).count() *
                                                   config_.max_virtual_delay_rate * 1e9);
   if (current != virtual_delay_target_) {
-    predictor_.set_virtual_delay(current + nanoseconds{std::clamp((virtual_delay_target_ - current).count(), -step, step)});
+    set_virtual_delay(current + nanoseconds{std::clamp((virtual_delay_target_ - current).count(), -step, step)});
   }
 }
 
@@ -190,7 +220,9 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
     received_since_first_ = 0;
     newest_odometry_sequence_ = 0;
     // Its odometry starts again from zero: measure the new frame afresh.
-    predictor_.reset_measurements();
+    haptics::PredictorEvent e;
+    e.kind = haptics::PredictorEvent::Kind::reset_measurements;
+    to_predictor(e);
   }
   ++received_since_first_;
   if (!any_datagram_) {
@@ -224,7 +256,11 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
     records_.record(storage::PoseRecord{storage::PoseRecord::Kind::localization, session_id_, d.header.sequence,
                                         fix->measured_at, now, fix->x_m, fix->y_m, fix->heading_rad});
     if (sync_.synced()) {
-      (void)predictor_.on_laser(sync_.to_server(fix->measured_at), {fix->x_m, fix->y_m, fix->heading_rad});
+      haptics::PredictorEvent e;
+      e.kind = haptics::PredictorEvent::Kind::laser;
+      e.time = sync_.to_server(fix->measured_at);
+      e.state = drive::State{fix->x_m, fix->y_m, fix->heading_rad, 0.0, 0.0};
+      to_predictor(e);
     }
   } else if (const auto* truth = std::get_if<wire::GroundTruth>(&d.payload)) {
     handle_ground_truth(now, *truth);
@@ -242,8 +278,11 @@ void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const 
   stats_.late_command_rate =
       o.commands_received > 0 ? static_cast<double>(o.commands_late) / static_cast<double>(o.commands_received) : 0.0;
   if (sync_.synced()) {
-    (void)predictor_.on_odometry(sync_.to_server(o.measured_at),
-                                 drive::State{o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps});
+    haptics::PredictorEvent e;
+    e.kind = haptics::PredictorEvent::Kind::odometry;
+    e.time = sync_.to_server(o.measured_at);
+    e.state = drive::State{o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps};
+    to_predictor(e);
   }
 }
 
@@ -291,7 +330,7 @@ SessionSnapshot SessionCore::snapshot(nanoseconds now) const {
                                               std::to_string(config_.link_timeout.count()) + " ms";
   }
   s.last_datagram_at = last_datagram_at_;
-  s.prediction = predictor_.prediction();
+  s.prediction = prediction_;
   s.measured = measured_;
   s.has_ground_truth = has_truth_;
   s.ground_truth = truth_;
@@ -301,9 +340,9 @@ SessionSnapshot SessionCore::snapshot(nanoseconds now) const {
   s.input_live = !input_timed_out_;
   s.last_input_at = last_input_at_;
   s.input_source = input_.source;
-  s.virtual_delay = predictor_.virtual_delay();
+  s.virtual_delay = virtual_delay_;
   s.adaptive_virtual_delay = config_.adaptive_virtual_delay;
-  s.virtual_delay_target = config_.adaptive_virtual_delay ? virtual_delay_target_ : predictor_.virtual_delay();
+  s.virtual_delay_target = config_.adaptive_virtual_delay ? virtual_delay_target_ : virtual_delay_;
   s.one_way_p99 = one_way_p99_;
   s.link = stats_;
   s.link.round_trip = sync_.round_trips();

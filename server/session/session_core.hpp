@@ -1,9 +1,12 @@
 #pragma once
 
-// Everything one driving session does, without sockets or timers: operator
-// input and datagrams in, commands and clock-sync requests out, the Smith
-// predictor in between. leadtime-server runs it behind UDP; tests and the
-// prediction benchmark run it on a virtual clock against an AgentCore.
+// Everything one driving session's link does, without sockets or timers:
+// operator input and datagrams in, commands and clock-sync requests out. The
+// Smith predictor itself runs in the session's haptic loop: this core feeds it
+// (commands sent, measurements, τv) and reads its prediction back through the
+// lock-free channels, and takes the handle's command when a device drives.
+// leadtime-server runs it behind UDP; tests and the prediction benchmark run
+// it, and the haptic loop, on a virtual clock against an AgentCore.
 
 #include <array>
 #include <chrono>
@@ -14,6 +17,7 @@
 #include <string>
 
 #include "server/config/server_config.hpp"
+#include "server/haptics/haptic_channels.hpp"
 #include "server/predict/smith_predictor.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/link/clock_sync.hpp"
@@ -78,7 +82,7 @@ class SessionCore {
   static constexpr std::size_t prediction_log_limit = 1024;  // 10 s of predictions every 10 ms
 
   SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
-              storage::RecordSink& records, std::chrono::nanoseconds start);
+              storage::RecordSink& records, haptics::HapticChannels& haptics, std::chrono::nanoseconds start);
 
   // False when the input was refused (session stopped).
   bool on_input(std::chrono::nanoseconds now, const OperatorInput& input);
@@ -97,7 +101,11 @@ class SessionCore {
 
   [[nodiscard]] SessionSnapshot snapshot(std::chrono::nanoseconds now) const;
   [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return receiver_.counters(); }
-  [[nodiscard]] const predict::SmithPredictor& predictor() const noexcept { return predictor_; }
+  // The newest prediction from the haptic loop, as of the last advance().
+  [[nodiscard]] const predict::Prediction& prediction() const noexcept { return prediction_; }
+  [[nodiscard]] std::chrono::nanoseconds virtual_delay() const noexcept { return virtual_delay_; }
+  // Predictor events the haptic loop had no room for (it is stalled).
+  [[nodiscard]] std::uint64_t predictor_events_dropped() const noexcept { return events_dropped_; }
   [[nodiscard]] const link::ClockSync& clock_sync() const noexcept { return sync_; }
 
  private:
@@ -107,6 +115,9 @@ class SessionCore {
   };
 
   void send(std::chrono::nanoseconds now, const wire::Payload& payload);
+  void to_predictor(const haptics::PredictorEvent& e) noexcept;
+  void set_virtual_delay(std::chrono::nanoseconds virtual_delay) noexcept;
+  void take_handle_command(std::chrono::nanoseconds now);
   void send_command(std::chrono::nanoseconds now);
   void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
   void handle_ground_truth(std::chrono::nanoseconds now, const wire::GroundTruth& g);
@@ -120,7 +131,10 @@ class SessionCore {
   wire::SecureReceiver receiver_;
   wire::Outbox outbox_;
   link::ClockSync sync_;
-  predict::SmithPredictor predictor_;
+  haptics::HapticChannels& haptics_;
+  predict::Prediction prediction_;
+  std::chrono::nanoseconds virtual_delay_;
+  std::uint64_t events_dropped_ = 0;
   bool stopped_ = false;
 
   std::chrono::nanoseconds next_command_;

@@ -14,8 +14,9 @@ constexpr const char* select_columns =
 }  // namespace
 
 SessionRegistry::SessionRegistry(boost::asio::io_context& ioc, const ServerConfig& config, const Clock& clock,
-                                 const wire::LinkKey& key, storage::Recorder& recorder, storage::Database& db)
-    : ioc_(ioc), config_(config), clock_(clock), key_(key), recorder_(recorder), db_(db) {
+                                 const wire::LinkKey& key, storage::Recorder& recorder, storage::Database& db,
+                                 const SiteWorld* world)
+    : ioc_(ioc), config_(config), clock_(clock), key_(key), recorder_(recorder), db_(db), world_(world) {
   db_.exec(
       "UPDATE sessions SET status = 'ended', ended_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') "
       "WHERE status = 'active'",
@@ -46,7 +47,7 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
   }
   std::shared_ptr<DrivingSession> session;
   try {
-    session = std::make_shared<DrivingSession>(ioc_, info, config_, clock_, key_, recorder_);
+    session = std::make_shared<DrivingSession>(ioc_, info, config_, clock_, key_, recorder_, world_);
   } catch (const Error& e) {
     // Nothing refers to the row yet: a session that never started leaves no trace.
     storage::Statement remove(db_, "DELETE FROM sessions WHERE id = ?");

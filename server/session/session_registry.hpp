@@ -24,7 +24,8 @@ class SessionRegistry {
   // Marks sessions left active by an earlier run as ended: their links died
   // with that process.
   SessionRegistry(boost::asio::io_context& ioc, const ServerConfig& config, const Clock& clock,
-                  const wire::LinkKey& key, storage::Recorder& recorder, storage::Database& db);
+                  const wire::LinkKey& key, storage::Recorder& recorder, storage::Database& db,
+                  const SiteWorld* world = nullptr);
   ~SessionRegistry();
 
   struct Created {
@@ -52,6 +53,7 @@ class SessionRegistry {
   const wire::LinkKey& key_;
   storage::Recorder& recorder_;
   storage::Database& db_;
+  const SiteWorld* world_;
   std::map<std::int64_t, std::shared_ptr<DrivingSession>> active_;
 };
 

@@ -26,6 +26,9 @@ double wrap_angle(double angle_rad) noexcept {
 }
 
 Target target_of(const Params& p, const Command& cmd) noexcept {
+  if (cmd.mode == Command::Mode::spin) {
+    return Target{0.0, std::clamp(cmd.turn_rate_radps, -p.max_turn_rate_radps, p.max_turn_rate_radps)};
+  }
   const double kappa = std::clamp(cmd.curvature_per_m, -p.max_curvature_per_m, p.max_curvature_per_m);
   double v = std::clamp(cmd.speed_mps, -p.max_speed_mps, p.max_speed_mps);
   double omega = v * kappa;
@@ -45,10 +48,16 @@ State step(const Params& p, const State& s, const Command& cmd, std::chrono::dur
   next.speed_mps = approach(s.speed_mps, target.speed_mps, (braking ? p.brake_decel_mps2 : p.max_accel_mps2) * dt_s);
   // The turn rate follows the speed so the robot keeps to the commanded arc
   // while it speeds up or brakes (wheel speeds ramp in proportion).
-  const double kappa = std::clamp(cmd.curvature_per_m, -p.max_curvature_per_m, p.max_curvature_per_m);
-  const double arc_turn_rate =
-      std::clamp(next.speed_mps * kappa, -p.max_turn_rate_radps, p.max_turn_rate_radps);
-  next.turn_rate_radps = approach(s.turn_rate_radps, arc_turn_rate, p.max_turn_accel_radps2 * dt_s);
+  // Spinning, the robot turns only once it has stopped; until then it brakes
+  // along the arc it was on.
+  const bool spinning = cmd.mode == Command::Mode::spin && next.speed_mps == 0.0;
+  const double kappa = cmd.mode == Command::Mode::spin
+                           ? (std::abs(s.speed_mps) > 1e-9 ? s.turn_rate_radps / s.speed_mps : 0.0)
+                           : std::clamp(cmd.curvature_per_m, -p.max_curvature_per_m, p.max_curvature_per_m);
+  const double turn_rate_target =
+      spinning ? target.turn_rate_radps
+               : std::clamp(next.speed_mps * kappa, -p.max_turn_rate_radps, p.max_turn_rate_radps);
+  next.turn_rate_radps = approach(s.turn_rate_radps, turn_rate_target, p.max_turn_accel_radps2 * dt_s);
 
   // Velocities change linearly within the step; move along the arc their
   // averages describe (exact for a constant-velocity step).

@@ -18,11 +18,18 @@ struct Params {
   double max_turn_rate_radps = 2.5;
   double max_turn_accel_radps2 = 4.0;
   double max_curvature_per_m = 5.0;
+  double radius_m = 0.25;  // the robot as a disc, for collisions with the world map (a Pioneer 2 is ~0.25 m)
 };
 
+// A motion along an arc of constant curvature, or (spin, §3.5) a turn on the
+// spot: the robot first brakes to a stop along its arc, then turns at
+// `turn_rate_radps`. `curvature_per_m` and `speed_mps` are unused in spin.
 struct Command {
+  enum class Mode : unsigned char { arc = 0, spin = 1 };
   double speed_mps = 0.0;
   double curvature_per_m = 0.0;  // positive turns left
+  Mode mode = Mode::arc;
+  double turn_rate_radps = 0.0;  // spin only; positive turns left
 };
 
 // World frame: x forward at heading 0, y to the left, heading counter-clockwise.

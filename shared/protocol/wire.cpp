@@ -20,20 +20,48 @@ bool is_known(std::uint8_t type) noexcept {
          type <= static_cast<std::uint8_t>(MessageType::ground_truth);
 }
 
+// A spin carries its turn rate in the curvature slot, and no speed.
+double speed_slot(CommandMode mode, double speed_mps) noexcept { return mode == CommandMode::spin ? 0.0 : speed_mps; }
+double curvature_slot(CommandMode mode, double curvature_per_m, double turn_rate_radps) noexcept {
+  return mode == CommandMode::spin ? turn_rate_radps : curvature_per_m;
+}
+
 void put_payload(ByteWriter& w, const DriveCommand& c) noexcept {
+  const std::uint8_t count = std::min<std::uint8_t>(c.earlier_count, DriveCommand::repeated);
   w.i64(c.exec_time.count());
-  w.f64(c.speed_mps);
-  w.f64(c.curvature_per_m);
+  w.f64(speed_slot(c.mode, c.speed_mps));
+  w.f64(curvature_slot(c.mode, c.curvature_per_m, c.turn_rate_radps));
   w.u64(c.sequence);
-  w.u8(std::min<std::uint8_t>(c.earlier_count, DriveCommand::repeated));
-  w.zeros(7);
+  w.u8(count);
+  w.u8(static_cast<std::uint8_t>(c.mode));
   for (std::size_t i = 0; i < DriveCommand::repeated; ++i) {
-    const bool used = i < c.earlier_count;
-    w.u64(used ? c.earlier[i].sequence : 0);
-    w.i64(used ? c.earlier[i].exec_time.count() : 0);
-    w.f64(used ? c.earlier[i].speed_mps : 0.0);
-    w.f64(used ? c.earlier[i].curvature_per_m : 0.0);
+    w.u8(i < count ? static_cast<std::uint8_t>(c.earlier[i].mode) : 0);
   }
+  w.zeros(3);
+  for (std::size_t i = 0; i < DriveCommand::repeated; ++i) {
+    const bool used = i < count;
+    const auto& e = c.earlier[i];
+    w.u64(used ? e.sequence : 0);
+    w.i64(used ? e.exec_time.count() : 0);
+    w.f64(used ? speed_slot(e.mode, e.speed_mps) : 0.0);
+    w.f64(used ? curvature_slot(e.mode, e.curvature_per_m, e.turn_rate_radps) : 0.0);
+  }
+}
+
+// Mode bytes are 0 (arc) or 1 (spin); any other value is as wrong as a set reserved byte.
+bool read_mode(ByteReader& r, CommandMode& mode) noexcept {
+  const std::uint8_t m = r.u8();
+  mode = m == 1 ? CommandMode::spin : CommandMode::arc;
+  return m <= 1;
+}
+
+// Moves a spin's turn rate out of the curvature slot.
+template <typename C>
+void settle_mode(C& c) noexcept {
+  if (c.mode != CommandMode::spin) return;
+  c.turn_rate_radps = c.curvature_per_m;
+  c.curvature_per_m = 0.0;
+  c.speed_mps = 0.0;
 }
 
 void put_payload(ByteWriter& w, const Odometry& o) noexcept {
@@ -64,14 +92,21 @@ void put_payload(ByteWriter& w, const PoseFix& p) noexcept {
   w.f64(p.heading_rad);
 }
 
+void put_payload(ByteWriter& w, const GroundTruth& g) noexcept {
+  w.i64(g.measured_at.count());
+  w.f64(g.x_m);
+  w.f64(g.y_m);
+  w.f64(g.heading_rad);
+  w.u32(g.collisions);
+}
+
 template <typename... D>
 bool all_finite(D... values) noexcept {
   return (std::isfinite(values) && ...);
 }
 
-template <typename Fix>
-DecodeError read_fix(ByteReader& r, Payload& out) noexcept {
-  Fix f;
+DecodeError read_localization(ByteReader& r, Payload& out) noexcept {
+  Localization f;
   f.measured_at = std::chrono::nanoseconds{r.i64()};
   f.x_m = r.f64();
   f.y_m = r.f64();
@@ -90,17 +125,20 @@ DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept
       c.curvature_per_m = r.f64();
       c.sequence = r.u64();
       c.earlier_count = r.u8();
-      bool reserved_zero = true;
-      for (int i = 0; i < 7; ++i) reserved_zero = r.u8() == 0 && reserved_zero;
+      bool reserved_zero = read_mode(r, c.mode);
+      for (auto& e : c.earlier) reserved_zero = read_mode(r, e.mode) && reserved_zero;
+      for (int i = 0; i < 3; ++i) reserved_zero = r.u8() == 0 && reserved_zero;
       if (!reserved_zero) return DecodeError::bad_reserved;
       if (c.earlier_count > DriveCommand::repeated) return DecodeError::bad_payload_size;
       if (!all_finite(c.speed_mps, c.curvature_per_m)) return DecodeError::non_finite_value;
+      settle_mode(c);
       for (auto& e : c.earlier) {
         e.sequence = r.u64();
         e.exec_time = std::chrono::nanoseconds{r.i64()};
         e.speed_mps = r.f64();
         e.curvature_per_m = r.f64();
         if (!all_finite(e.speed_mps, e.curvature_per_m)) return DecodeError::non_finite_value;
+        settle_mode(e);
       }
       out = c;
       return DecodeError::ok;
@@ -134,8 +172,18 @@ DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept
       out = t;
       return DecodeError::ok;
     }
-    case MessageType::localization: return read_fix<Localization>(r, out);
-    case MessageType::ground_truth: return read_fix<GroundTruth>(r, out);
+    case MessageType::localization: return read_localization(r, out);
+    case MessageType::ground_truth: {
+      GroundTruth g;
+      g.measured_at = std::chrono::nanoseconds{r.i64()};
+      g.x_m = r.f64();
+      g.y_m = r.f64();
+      g.heading_rad = r.f64();
+      g.collisions = r.u32();
+      if (!all_finite(g.x_m, g.y_m, g.heading_rad)) return DecodeError::non_finite_value;
+      out = g;
+      return DecodeError::ok;
+    }
   }
   return DecodeError::unknown_type;
 }

@@ -52,12 +52,19 @@ struct Header {
   std::uint8_t tag_size = 0;
 };
 
+// How a command moves the robot: along an arc (v, κ), or turning on the spot
+// at a turn rate (§3.5). On the wire a spin command carries its turn rate
+// [rad/s] where an arc carries its curvature, and its speed is zero.
+enum class CommandMode : std::uint8_t { arc = 0, spin = 1 };
+
 // One command of the stream, as the robot's schedule keeps it.
 struct CommandEntry {
   std::uint64_t sequence = 0;  // counts commands (not datagrams) within a session
   std::chrono::nanoseconds exec_time{0};
   double speed_mps = 0.0;
   double curvature_per_m = 0.0;
+  CommandMode mode = CommandMode::arc;
+  double turn_rate_radps = 0.0;  // spin only
 };
 
 // The newest command and the few before it, repeated: a short burst of loss
@@ -72,6 +79,10 @@ struct DriveCommand {
   double curvature_per_m = 0.0;  // positive turns left
   std::uint64_t sequence = 0;    // of this (the newest) command
   std::uint8_t earlier_count = 0;
+  // The byte after earlier_count holds this command's mode, the next three
+  // the earlier ones' (newest first); the other three are zero.
+  CommandMode mode = CommandMode::arc;
+  double turn_rate_radps = 0.0;  // spin only
   std::array<CommandEntry, repeated> earlier{};  // newest first
 };
 
@@ -107,7 +118,7 @@ struct TimeReply {
   std::chrono::nanoseconds request_received{0};  // t2, agent clock
 };
 
-// An absolute pose (laser localization, or the simulation's truth).
+// An absolute pose from laser localization.
 struct PoseFix {
   static constexpr std::size_t wire_size = 32;
   std::chrono::nanoseconds measured_at{0};  // agent clock
@@ -118,8 +129,17 @@ struct PoseFix {
 struct Localization : PoseFix {
   static constexpr MessageType type = MessageType::localization;
 };
-struct GroundTruth : PoseFix {
+// SIMULATION ONLY: where the simulated robot truly is, and how many times it
+// has run into something in its world map (a new contact after being free
+// counts one). A PoseFix's 32 bytes, then the count as a u32.
+struct GroundTruth {
   static constexpr MessageType type = MessageType::ground_truth;
+  static constexpr std::size_t wire_size = 36;
+  std::chrono::nanoseconds measured_at{0};  // agent clock
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  std::uint32_t collisions = 0;
 };
 
 using Payload = std::variant<DriveCommand, Odometry, TimeRequest, TimeReply, Localization, GroundTruth>;

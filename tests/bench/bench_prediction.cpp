@@ -152,8 +152,7 @@ int main(int argc, char** argv) {
       const auto& m = snap.measured;
       const auto target = snap.prediction.time;
       Shown s{};
-      const auto& predictor = loop.session->predictor();
-      const auto world = predictor.odometry_to_world({m.x_m, m.y_m, m.heading_rad});
+      const auto world = snap.prediction.odometry_to_world({m.x_m, m.y_m, m.heading_rad});
       s.dx = world.x_m;
       s.dy = world.y_m;
       s.dh = world.heading_rad;

@@ -1,8 +1,9 @@
 #pragma once
 
-// A server session and a robot agent on one virtual clock, joined by two
-// emulated links: the whole predictive loop, deterministic and many times
-// faster than real time. Used by the closed-loop tests and bench_prediction.
+// A server session (its link core and its haptic loop) and a robot agent on
+// one virtual clock, joined by two emulated links: the whole predictive loop,
+// deterministic and many times faster than real time. Used by the closed-loop
+// tests and bench_prediction.
 
 #include <array>
 #include <chrono>
@@ -12,6 +13,8 @@
 #include <vector>
 
 #include "robot_agent/agent_core.hpp"
+#include "server/haptics/haptic_loop.hpp"
+#include "server/session/haptic_params.hpp"
 #include "server/session/session_core.hpp"
 #include "shared/link/link_emulator.hpp"
 
@@ -47,7 +50,10 @@ struct ClosedLoop {
   link::LinkProfile down_profile = link::LinkProfile::parse("delay=60ms");  // agent → server
   bool up_cut = false;
   agent::AgentCoreOptions agent_options;
+  std::unique_ptr<haptics::HapticChannels> channels;
   std::unique_ptr<server::SessionCore> session;
+  std::unique_ptr<haptics::HapticLoop> haptics;
+  const haptics::ObstacleField* obstacles = nullptr;
   std::unique_ptr<agent::AgentCore> agent;
   std::unique_ptr<link::LinkEmulator> up;
   std::unique_ptr<link::LinkEmulator> down;
@@ -55,7 +61,10 @@ struct ClosedLoop {
   std::int64_t input_sequence = 0;
 
   void start() {
-    session = std::make_unique<server::SessionCore>(7, config, key, records, now);
+    channels = std::make_unique<haptics::HapticChannels>();
+    session = std::make_unique<server::SessionCore>(7, config, key, records, *channels, now);
+    haptics = std::make_unique<haptics::HapticLoop>(server::haptic_loop_params(config), *channels, obstacles, now,
+                                                    config.virtual_delay);
     agent = std::make_unique<agent::AgentCore>(agent_options, key, now + offset);
     up = std::make_unique<link::LinkEmulator>(up_profile);
     down = std::make_unique<link::LinkEmulator>(down_profile);
@@ -71,6 +80,10 @@ struct ClosedLoop {
     while (now < end) {
       now += std::chrono::milliseconds(1);
       if (each) each();
+      // The haptic loop first, as if its thread had just run: the session then
+      // sees this instant's prediction, and its commands reach the predictor
+      // before the simulation passes their execution time.
+      haptics->step(now);
       session->advance(now);
       session->drain([&](std::span<const std::byte> b) {
         if (!up_cut) up->submit(now, b);

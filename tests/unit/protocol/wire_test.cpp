@@ -49,6 +49,14 @@ const std::vector<std::byte> golden_time_reply = bytes({
     // payload: t1 1.0 s (server clock), t2 1.5 s (agent clock)
     0x00, 0x00, 0x00, 0x00, 0x3B, 0x9A, 0xCA, 0x00, 0x00, 0x00, 0x00, 0x00, 0x59, 0x68, 0x2F, 0x00});
 
+const std::vector<std::byte> golden_ground_truth = bytes({
+    0x4C, 0x54, 0x01, 0x06, 0x00, 0x00, 0x00, 0x24, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x2B, 0x00, 0x00, 0x00, 0x00, 0x77, 0x35, 0x94, 0x00,
+    // payload: measured at 1.95 s, x 1.5, y -2.25, heading 0.5, then 258 collisions
+    0x00, 0x00, 0x00, 0x00, 0x74, 0x3A, 0xA3, 0x80, 0x3F, 0xF8, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0xC0, 0x02, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x3F, 0xE0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x00, 0x01, 0x02});
+
 Datagram command_datagram() {
   Datagram d;
   d.header = {MessageType::drive_command, 7, 0x0102030405060708ULL, 1'000'000'000ns, 0};
@@ -123,9 +131,31 @@ TEST(WireGolden, TimeReplyEncodesAndDecodes) {
   EXPECT_EQ(std::get<TimeReply>(back.payload).request_received, 1'500'000'000ns);
 }
 
+TEST(WireGolden, GroundTruthCarriesTheCollisionCount) {
+  Datagram d;
+  d.header = {MessageType::ground_truth, 3, 43, 2'000'000'000ns, 0};
+  d.payload = GroundTruth{1'950'000'000ns, 1.5, -2.25, 0.5, 258};
+  EXPECT_EQ(encoded(d), golden_ground_truth);
+  Datagram back;
+  ASSERT_EQ(decode(golden_ground_truth, back), DecodeError::ok);
+  const auto& g = std::get<GroundTruth>(back.payload);
+  EXPECT_EQ(g.measured_at, 1'950'000'000ns);
+  EXPECT_EQ(g.x_m, 1.5);
+  EXPECT_EQ(g.y_m, -2.25);
+  EXPECT_EQ(g.heading_rad, 0.5);
+  EXPECT_EQ(g.collisions, 258u);
+  // The old 32-byte layout is refused, and so is a non-finite pose.
+  auto short_payload = golden_ground_truth;
+  short_payload.resize(short_payload.size() - 4);
+  short_payload[7] = std::byte{0x20};
+  EXPECT_EQ(decode(short_payload, back), DecodeError::bad_payload_size);
+  std::get<GroundTruth>(d.payload).x_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(decode(encoded(d), back), DecodeError::non_finite_value);
+}
+
 TEST(WireRoundTrip, EveryMessageTypeKeepsItsTypeAndFields) {
   const Payload payloads[] = {DriveCommand{5ns, 1.0, 2.0}, Odometry{}, TimeRequest{}, TimeReply{1ns, 2ns},
-                              Localization{{7ns, 1.0, 2.0, 0.5}}, GroundTruth{{8ns, -1.0, -2.0, -0.5}}};
+                              Localization{{7ns, 1.0, 2.0, 0.5}}, GroundTruth{8ns, -1.0, -2.0, -0.5, 3}};
   for (const auto& p : payloads) {
     Datagram d;
     d.header.sequence = 9;
@@ -136,10 +166,15 @@ TEST(WireRoundTrip, EveryMessageTypeKeepsItsTypeAndFields) {
     EXPECT_EQ(static_cast<std::size_t>(back.header.type), p.index() + 1);
   }
   Datagram fix;
-  fix.payload = GroundTruth{{8ns, -1.0, -2.0, -0.5}};
+  fix.payload = GroundTruth{8ns, -1.0, -2.0, -0.5, 0xFFFFFFFFu};
   Datagram back;
   ASSERT_EQ(decode(encoded(fix), back), DecodeError::ok);
   EXPECT_EQ(std::get<GroundTruth>(back.payload).y_m, -2.0);
+  EXPECT_EQ(std::get<GroundTruth>(back.payload).collisions, 0xFFFFFFFFu);
+  Datagram laser;
+  laser.payload = Localization{{7ns, 1.0, 2.0, 0.5}};
+  EXPECT_EQ(encoded(laser).size(), header_size + 32);
+  EXPECT_EQ(encoded(fix).size(), header_size + 36);
 }
 
 TEST(WireRoundTrip, SeededRandomDatagramsSurviveEncodeDecode) {
@@ -226,7 +261,7 @@ TEST(WireRejects, BadHeaderFieldsAreNamed) {
   m[28 + 32] = std::byte{0x04};  // four earlier commands repeated: there is room for three
   EXPECT_EQ(decode(m, d), DecodeError::bad_payload_size);
   m = golden_command;
-  m[28 + 33] = std::byte{0x01};  // reserved byte after the repeat count
+  m[28 + 37] = std::byte{0x01};  // reserved byte after the repeat count and the four mode bytes
   EXPECT_EQ(decode(m, d), DecodeError::bad_reserved);
 }
 

@@ -99,7 +99,7 @@ TEST(ClosedLoop, AdaptiveVirtualDelayKeepsLateCommandsUnderOnePercentAndChangesS
   loop.run(90s, [&] {
     if ((loop.now - t0) % 50ms == 0ns) loop.input(1.0, 0.5 * std::sin(std::chrono::duration<double>(loop.now - t0).count()));
     if ((loop.now - t0) % 100ms == 0ns) {
-      const double v = ms(loop.session->predictor().virtual_delay());
+      const double v = ms(loop.session->virtual_delay());
       if (previous_ms >= 0 && loop.now - t0 > 3s) fastest_change_ms_per_s = std::max(fastest_change_ms_per_s, std::abs(v - previous_ms) * 10.0);
       previous_ms = v;
     }

@@ -1,0 +1,82 @@
+#pragma once
+
+// What crosses between a session's haptics thread and its other threads
+// (design, "Threads of one session"). Every channel has one writer thread and
+// one reader thread, and neither ever waits:
+//   link → haptics   predictor_events  commands sent, measurements, τv (a ring: none may be lost)
+//   haptics → link   prediction        the corrected prediction ycorr (newest wins)
+//   haptics → link   command           the handle's command, when a device drives
+//   bridge → haptics device            the newest device sample
+//   haptics → bridge handle            the virtual handle, for the bridge's coupling
+//   haptics → API    loop              the loop's period statistics
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+
+#include "server/predict/smith_predictor.hpp"
+#include "shared/concurrency/latest_value.hpp"
+#include "shared/concurrency/spsc_ring.hpp"
+#include "shared/models/diff_drive.hpp"
+#include "shared/protocol/bridge_wire.hpp"
+
+namespace leadtime::haptics {
+
+struct PredictorEvent {
+  enum class Kind : std::uint8_t {
+    command,             // `command` executes at `time`
+    odometry,            // `state` was measured at `time`
+    laser,               // pose of `state` was measured at `time`
+    virtual_delay,       // τv is `virtual_delay` from now on
+    reset_measurements,  // the robot's odometry started a new frame
+  };
+  Kind kind = Kind::command;
+  std::chrono::nanoseconds time{};
+  drive::Command command;
+  drive::State state;
+  std::chrono::nanoseconds virtual_delay{};
+};
+
+// The newest device sample and when the server received it.
+struct DeviceInput {
+  bridge_wire::DeviceFrame frame;
+  std::chrono::nanoseconds received_at{};
+  bool connected = false;  // false: the bridge has gone
+};
+
+// The command the handle gives, once per haptic cycle.
+struct HandleCommand {
+  drive::Command command;
+  std::chrono::nanoseconds time{};
+  bool live = false;  // a device is connected and engaged
+  bool rotate_mode = false;
+};
+
+// Period and duration of the loop, in microseconds: over all cycles so far
+// (percentiles from a fixed histogram) and over the last second (rate).
+struct LoopStatistics {
+  std::uint64_t cycles = 0;
+  double rate_hz = 0.0;  // cycles in the last whole second
+  double period_p50_us = 0.0;
+  double period_p99_us = 0.0;
+  double period_max_us = 0.0;
+  double duration_p50_us = 0.0;  // work per cycle
+  double duration_p99_us = 0.0;
+  double duration_max_us = 0.0;
+  std::uint64_t overruns = 0;  // periods over twice the target
+  bool realtime = false;       // SCHED_FIFO granted
+  bool running = false;
+};
+
+struct HapticChannels {
+  static constexpr std::size_t event_queue_limit = 1024;  // ~50 s of commands and odometry at 20 Hz
+  concurrency::SpscRing<PredictorEvent, event_queue_limit> predictor_events;
+  concurrency::LatestValue<predict::Prediction> prediction;
+  concurrency::LatestValue<HandleCommand> command;
+  concurrency::LatestValue<DeviceInput> device;
+  concurrency::LatestValue<bridge_wire::HandleFrame> handle;
+  concurrency::LatestValue<LoopStatistics> loop;
+  std::atomic<std::uint64_t> events_dropped{0};  // the ring was full: the haptics thread is stalled
+};
+
+}  // namespace leadtime::haptics

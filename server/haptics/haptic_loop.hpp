@@ -1,0 +1,83 @@
+#pragma once
+
+// One cycle of a session's haptics thread (design, "Threads of one session";
+// thesis §3.4.1, "Haptic control"), without the thread: take the predictor's
+// events and step it to now + τv; take the newest device sample; move the
+// virtual handle under the force laws (eq. 3.9) and the virtual coupling to
+// the device (§2.3.1); publish the handle for the bridge, the handle's
+// command for the link, and the prediction for everyone. Runs on an injected
+// time, so tests step it on a virtual clock. Never locks, allocates or waits.
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+
+#include "server/haptics/force_laws.hpp"
+#include "server/haptics/haptic_channels.hpp"
+#include "server/haptics/handle_mapping.hpp"
+#include "server/haptics/obstacle_field.hpp"
+#include "server/predict/smith_predictor.hpp"
+#include "shared/haptics/virtual_coupling.hpp"
+
+namespace leadtime::haptics {
+
+struct HapticLoopParams {
+  predict::PredictorParams predictor;
+  HandleMapping mapping;
+  DrivingForceParams forces;
+  CouplingParams coupling;
+  double handle_mass_kg = 0.1;               // the virtual handle the force laws act on
+  double z_lock_n_per_m = 400.0;             // driving uses the plane z = 0 only
+  double z_lock_damping_n_s_per_m = 4.0;
+  double handle_workspace_m = 0.12;          // the virtual handle stays within ±this on each axis
+  std::chrono::nanoseconds device_timeout{std::chrono::milliseconds(20)};  // older sample: no device
+  std::chrono::nanoseconds max_step{std::chrono::milliseconds(5)};         // longer gaps are not integrated whole
+  unsigned rotate_button = 1;                // bit of DeviceFrame::buttons that asks for rotate mode
+};
+
+// What one cycle computed, for tests, benchmarks and the session's view.
+struct CycleResult {
+  std::chrono::nanoseconds time{0};
+  predict::Prediction prediction;
+  Eigen::Vector3d handle_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d handle_velocity_mps = Eigen::Vector3d::Zero();
+  DrivingForces driving;
+  Eigen::Vector2d obstacle_n = Eigen::Vector2d::Zero();
+  std::size_t collision_points = 0;
+  Eigen::Vector3d environment_n = Eigen::Vector3d::Zero();  // all force laws on the handle
+  Eigen::Vector3d coupling_on_handle_n = Eigen::Vector3d::Zero();
+  bool device_connected = false;
+  bool device_engaged = false;
+  bool rotate_mode = false;
+  drive::Command command;
+};
+
+class HapticLoop {
+ public:
+  // `obstacles` may be null (no map): no obstacle force. It must outlive the loop.
+  HapticLoop(const HapticLoopParams& params, HapticChannels& channels, const ObstacleField* obstacles,
+             std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay) noexcept;
+
+  void step(std::chrono::nanoseconds now) noexcept;
+
+  [[nodiscard]] const CycleResult& last() const noexcept { return last_; }
+  [[nodiscard]] const HapticLoopParams& params() const noexcept { return params_; }
+
+ private:
+  void take_predictor_events() noexcept;
+  void integrate_handle(const Eigen::Vector3d& force_n, double dt_s) noexcept;
+
+  HapticLoopParams params_;
+  HapticChannels& channels_;
+  const ObstacleField* obstacles_;
+  predict::SmithPredictor predictor_;
+  CurvatureFilter curvature_;
+  std::chrono::nanoseconds last_step_;
+  Eigen::Vector3d handle_position_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d handle_velocity_mps_ = Eigen::Vector3d::Zero();
+  DeviceInput device_;
+  bool rotate_mode_ = false;
+  CycleResult last_;
+};
+
+}  // namespace leadtime::haptics

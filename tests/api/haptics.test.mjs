@@ -1,0 +1,133 @@
+// The haptic bridge's WebSocket against the real server: hello, 1 kHz device
+// frames answered by handle frames, the handle driving the robot, one bridge
+// at a time, bad input named and refused.
+
+import assert from 'node:assert/strict';
+import { after, before, describe, test } from 'node:test';
+import WebSocket from 'ws';
+import { api, startStack, waitFor } from '../lib/stack.mjs';
+import { deviceFrame, parseHandleFrame, HANDLE_ACTIVE } from '../lib/bridge_wire.mjs';
+
+const hello = { type: 'hello', device: 'sim', name: 'test bridge', force_limit_n: 12, rate_hz: 1000 };
+
+// Opens the bridge socket and resolves with it and a log of what came back.
+function openBridge(url) {
+  return new Promise((resolve, reject) => {
+    const ws = new WebSocket(url, { perMessageDeflate: false });
+    const log = { texts: [], handles: [], closed: null };
+    ws.on('message', (data, isBinary) => {
+      if (isBinary) log.handles.push(parseHandleFrame(data));
+      else log.texts.push(JSON.parse(data.toString()));
+    });
+    ws.on('close', (code, reason) => { log.closed = { code, reason: reason.toString() }; });
+    ws.once('open', () => resolve({ ws, log }));
+    ws.once('error', reject);
+  });
+}
+
+describe('haptic bridge WebSocket', () => {
+  let stack;
+  let session;
+
+  before(async () => {
+    stack = await startStack();
+    session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'haptics test' })).json;
+  });
+
+  after(async () => {
+    await stack?.stop();
+  });
+
+  test('carries over 1000 device/handle exchanges a second, and the handle drives the robot', async () => {
+    const { ws, log } = await openBridge(`${stack.wsUrl}/ws/sessions/${session.id}/haptics`);
+    ws.send(JSON.stringify(hello));
+    await waitFor(() => log.texts.length > 0, 3000, 'the welcome');
+    assert.equal(log.texts[0].type, 'welcome', JSON.stringify(log.texts[0]));
+    assert.equal(log.texts[0].session_id, session.id);
+
+    // Ping-pong: each handle frame answered by the next device frame, holding
+    // the handle at 1 m/s straight ahead (y = kv · v, kv = 0.05 m per m/s).
+    let seq = 0;
+    const send = () => ws.send(deviceFrame({ seq: ++seq, position: [0, 0.05, 0] }));
+    ws.on('message', (_d, isBinary) => { if (isBinary && seq < 1e9) send(); });
+    send();
+    await new Promise((r) => setTimeout(r, 500));
+    const n0 = log.handles.length;
+    const t0 = performance.now();
+    await new Promise((r) => setTimeout(r, 2000));
+    const rate = (log.handles.length - n0) / ((performance.now() - t0) / 1000);
+    console.log(`bridge exchanges: ${rate.toFixed(0)} per second`);
+    assert.ok(rate >= 1000, `only ${rate.toFixed(0)} exchanges per second`);
+
+    const last = log.handles.at(-1);
+    assert.ok(last.flags & HANDLE_ACTIVE);
+    assert.ok(Number(last.seq) > 0 && Number(last.seq) <= seq);
+    assert.ok(last.stiffness > 0);
+    // The coupling holds the virtual handle near the device.
+    assert.ok(Math.abs(last.position[1] - 0.05) < 0.01, `handle y ${last.position[1]}`);
+
+    const s = await waitFor(async () => {
+      const j = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
+      return j.command.speed_mps > 0.9 && j.robot.speed_mps > 0.5 ? j : null;
+    }, 5000, 'the handle to drive the robot');
+    assert.equal(s.input.source, 'haptic');
+    assert.ok(Math.abs(s.command.speed_mps - 1.0) < 0.1, `command ${s.command.speed_mps}`);
+    assert.equal(s.haptics.bridge.device, 'sim');
+    assert.ok(s.haptics.bridge.device_frames > 1000);
+    const loop = s.haptics.loop;
+    console.log(`haptic loop: ${loop.rate_hz.toFixed(0)} Hz, period p50 ${loop.period_us.p50} µs, p99 ${loop.period_us.p99} µs, max ${loop.period_us.max.toFixed(0)} µs; realtime ${loop.realtime}`);
+    assert.ok(loop.running);
+    assert.ok(loop.rate_hz >= 500, `haptic loop at ${loop.rate_hz} Hz`);
+    assert.ok(loop.period_us.p50 > 900 && loop.period_us.p50 < 1100, `period p50 ${loop.period_us.p50} µs`);
+
+    // A second bridge is turned away while this one drives.
+    const second = await openBridge(`${stack.wsUrl}/ws/sessions/${session.id}/haptics`);
+    second.ws.send(JSON.stringify(hello));
+    await waitFor(() => second.log.closed, 3000, 'the second bridge to be closed');
+    assert.match(second.log.texts[0].error, /another bridge drives this session/);
+
+    seq = 1e9;  // stop the ping-pong
+    ws.close();
+    await waitFor(async () => {
+      const j = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
+      return j.haptics.bridge === null;
+    }, 3000, 'the bridge to be detached');
+  });
+
+  test('bad hellos and frames are refused with a reason', async () => {
+    const url = `${stack.wsUrl}/ws/sessions/${session.id}/haptics`;
+    const cases = [
+      [JSON.stringify({ ...hello, force_limit_n: -3 }), /force_limit_n/],
+      [JSON.stringify({ type: 'hello', device: 'sim', rate_hz: 1000 }), /force_limit_n' is required/],
+      [JSON.stringify({ ...hello, colour: 'red' }), /colour/],
+      ['{nope', /not valid JSON/],
+      [deviceFrame({ seq: 1 }), /hello before any device frame/],
+    ];
+    for (const [message, reason] of cases) {
+      const { ws, log } = await openBridge(url);
+      ws.send(message);
+      await waitFor(() => log.closed, 3000, `a refusal of ${message}`);
+      assert.match(log.texts[0]?.error ?? '', reason, JSON.stringify(log.texts));
+    }
+    // After a good hello, malformed frames are answered and not acted on.
+    const { ws, log } = await openBridge(url);
+    ws.send(JSON.stringify(hello));
+    await waitFor(() => log.texts.length > 0, 3000, 'the welcome');
+    ws.send(deviceFrame({ seq: 1, position: [NaN, 0, 0] }));
+    ws.send(Buffer.from([0x4c, 0x42, 1]));
+    ws.send(deviceFrame({ seq: 2, position: [50, 0, 0] }));
+    await waitFor(() => log.texts.length > 1, 3000, 'an error');
+    assert.match(log.texts[1].error, /NaN/);
+    assert.equal(log.handles.length, 0);
+    ws.close();
+  });
+
+  test('the route needs an active session', async () => {
+    const res = await new Promise((resolve) => {
+      const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/9999/haptics`);
+      ws.on('unexpected-response', (_req, r) => resolve(r.statusCode));
+      ws.on('error', () => {});
+    });
+    assert.equal(res, 404);
+  });
+});

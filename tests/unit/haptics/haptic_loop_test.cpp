@@ -1,0 +1,161 @@
+#include "server/haptics/haptic_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <memory>
+
+namespace leadtime::haptics {
+namespace {
+
+using namespace std::chrono_literals;
+using std::chrono::nanoseconds;
+
+// A haptic loop on a virtual clock, with a device held still at one point and
+// the link's side of the channels played by the test.
+struct Rig {
+  HapticLoopParams params;
+  std::unique_ptr<HapticChannels> channels = std::make_unique<HapticChannels>();
+  std::unique_ptr<HapticLoop> loop;
+  nanoseconds now = 100s;
+  nanoseconds tau = 100ms;
+  std::uint64_t device_sequence = 0;
+  bridge_wire::DeviceFrame device;
+  bool device_present = false;
+
+  void start() { loop = std::make_unique<HapticLoop>(params, *channels, nullptr, now, tau); }
+
+  void hold_device(double x, double y, std::uint32_t buttons = 0, bool engaged = true) {
+    device_present = true;
+    device.position_m = {x, y, 0.0};
+    device.velocity_mps = {};
+    device.buttons = buttons;
+    device.flags = engaged ? bridge_wire::device_engaged : 0U;
+  }
+
+  // Steps 1 ms at a time; a command goes to the predictor every 50 ms, as the link sends them.
+  void run(nanoseconds d) {
+    const nanoseconds end = now + d;
+    while (now < end) {
+      now += 1ms;
+      if (device_present) {
+        device.sequence = ++device_sequence;
+        channels->device.publish(DeviceInput{device, now, true});
+      }
+      HandleCommand c;
+      if ((now % 50ms) == 0ns && channels->command.take(c) && c.live) {
+        PredictorEvent e;
+        e.kind = PredictorEvent::Kind::command;
+        e.time = now + tau;
+        e.command = c.command;
+        ASSERT_TRUE(channels->predictor_events.try_push(e));
+      }
+      loop->step(now);
+    }
+  }
+};
+
+TEST(HapticLoop, PredictsTauAheadWithoutAnyDevice) {
+  Rig r;
+  r.start();
+  r.run(20ms);
+  const auto& last = r.loop->last();
+  EXPECT_EQ(last.prediction.time, r.now + r.tau);
+  EXPECT_FALSE(last.device_connected);
+  predict::Prediction p;
+  ASSERT_TRUE(r.channels->prediction.take(p));
+  EXPECT_EQ(p.time, r.now + r.tau);
+  HandleCommand c;
+  ASSERT_TRUE(r.channels->command.take(c));
+  EXPECT_FALSE(c.live);  // nothing drives: the link keeps its own input
+}
+
+TEST(HapticLoop, HandleFollowsTheDeviceAndItsCommandDrivesThePrediction) {
+  Rig r;
+  r.start();
+  // 1 m/s straight ahead.
+  r.hold_device(0.0, r.params.mapping.speed_scale_m_per_mps * 1.0);
+  r.run(200ms);
+  const auto early = r.loop->last();
+  EXPECT_TRUE(early.device_engaged);
+  // The handle is held by the coupling against the spring to the (still standing) robot.
+  EXPECT_GT(early.handle_position_m.y(), 0.0);
+  EXPECT_LT(early.driving.spring.y(), -1.0);  // it pulls back: the robot is not yet moving
+  r.run(4s);
+  const auto late = r.loop->last();
+  // The robot will be at the commanded speed: the spring has let go (only the weak zero pull remains).
+  EXPECT_NEAR(late.command.speed_mps, late.prediction.simulated.speed_mps, 0.05);
+  EXPECT_GT(late.prediction.simulated.speed_mps, 0.7);
+  EXPECT_LT(std::abs(late.driving.spring.y()), 0.25 * std::abs(early.driving.spring.y()));
+  // Handle and device nearly agree: the coupling carries only the zero pull.
+  const double coupling_n = late.coupling_on_handle_n.norm();
+  EXPECT_NEAR(coupling_n, std::abs(late.driving.zero_pull.y() + late.driving.spring.y()), 0.05);
+  bridge_wire::HandleFrame h;
+  ASSERT_TRUE(r.channels->handle.take(h));
+  EXPECT_EQ(h.device_sequence, r.device_sequence);
+  EXPECT_TRUE(h.flags & bridge_wire::handle_active);
+  EXPECT_NEAR(h.position_m.y, late.handle_position_m.y(), 1e-12);
+}
+
+TEST(HapticLoop, ADisengagedDeviceNeitherDrivesNorIsCoupled) {
+  Rig r;
+  r.start();
+  r.hold_device(0.0, 0.05, 0, false);
+  r.run(300ms);
+  const auto& last = r.loop->last();
+  EXPECT_TRUE(last.device_connected);
+  EXPECT_FALSE(last.device_engaged);
+  EXPECT_EQ(last.coupling_on_handle_n.norm(), 0.0);
+  // The free handle settles at the standing robot's point.
+  EXPECT_NEAR(last.handle_position_m.y(), 0.0, 1e-3);
+  HandleCommand c;
+  ASSERT_TRUE(r.channels->command.take(c));
+  EXPECT_FALSE(c.live);
+}
+
+TEST(HapticLoop, ASilentBridgeCountsAsGoneAfterTheDeviceTimeout) {
+  Rig r;
+  r.start();
+  r.hold_device(0.0, 0.05);
+  r.run(50ms);
+  EXPECT_TRUE(r.loop->last().device_connected);
+  r.device_present = false;
+  r.run(r.params.device_timeout - 1ms);
+  EXPECT_TRUE(r.loop->last().device_connected);
+  r.run(2ms);
+  EXPECT_FALSE(r.loop->last().device_connected);
+  bridge_wire::HandleFrame h;
+  ASSERT_TRUE(r.channels->handle.take(h));
+  EXPECT_FALSE(h.flags & bridge_wire::handle_active);
+}
+
+TEST(HapticLoop, RotateModeOnlyFromStandstillAndThenTurnsOnTheSpot) {
+  Rig r;
+  r.start();
+  const std::uint32_t rotate = 1U << r.params.rotate_button;
+  // Driving at 1 m/s, the button does nothing.
+  r.hold_device(0.0, 0.05);
+  r.run(3s);
+  r.hold_device(0.0, 0.05, rotate);
+  r.run(100ms);
+  EXPECT_FALSE(r.loop->last().rotate_mode);
+  // Stopped, it does: handle left is a left turn on the spot.
+  r.hold_device(0.0, 0.0);
+  r.run(3s);
+  ASSERT_LT(std::abs(r.loop->last().prediction.simulated.speed_mps), 0.01);
+  r.hold_device(-0.02, 0.0, rotate);
+  r.run(2s);
+  const auto& last = r.loop->last();
+  EXPECT_TRUE(last.rotate_mode);
+  EXPECT_EQ(last.command.mode, drive::Command::Mode::spin);
+  EXPECT_GT(last.command.turn_rate_radps, 0.5);
+  EXPECT_GT(last.prediction.simulated.turn_rate_radps, 0.5);
+  EXPECT_EQ(last.prediction.simulated.speed_mps, 0.0);
+  // Letting go of the button leaves rotate mode.
+  r.hold_device(0.0, 0.0);
+  r.run(10ms);
+  EXPECT_FALSE(r.loop->last().rotate_mode);
+}
+
+}  // namespace
+}  // namespace leadtime::haptics

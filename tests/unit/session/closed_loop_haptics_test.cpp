@@ -1,0 +1,52 @@
+#include "tests/support/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace leadtime::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+// A device held still, its samples arriving each millisecond as the bridge's would.
+void hold(ClosedLoop& loop, double x, double y, std::uint32_t buttons) {
+  bridge_wire::DeviceFrame f;
+  f.position_m = {x, y, 0.0};
+  f.buttons = buttons;
+  f.flags = bridge_wire::device_engaged;
+  static std::uint64_t sequence = 0;
+  f.sequence = ++sequence;
+  loop.channels->device.publish(haptics::DeviceInput{f, loop.now, true});
+}
+
+TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot) {
+  ClosedLoop loop;
+  loop.start();
+  loop.run(2s);  // clock sync
+  // Handle at 1 m/s (y = kv v) for 3 s.
+  const double kv = loop.config.haptics.mapping.speed_scale_m_per_mps;
+  loop.run(3s, [&] { hold(loop, 0.0, kv * 1.0, 0); });
+  auto s = loop.session->snapshot(loop.now);
+  EXPECT_EQ(s.input_source, "haptic");
+  EXPECT_NEAR(s.command.speed_mps, 1.0, 0.05);
+  EXPECT_GT(loop.agent->robot().truth().speed_mps, 0.8);
+  // Stop, then hold the rotate button with the handle to the left.
+  loop.run(3s, [&] { hold(loop, 0.0, 0.0, 0); });
+  const auto stopped = loop.agent->robot().truth();
+  ASSERT_LT(std::abs(stopped.speed_mps), 0.01);
+  const std::uint32_t rotate = 1U << server::haptic_loop_params(loop.config).rotate_button;
+  loop.run(2s, [&] { hold(loop, -0.02, 0.0, rotate); });
+  const auto turned = loop.agent->robot().truth();
+  s = loop.session->snapshot(loop.now);
+  EXPECT_EQ(s.command.mode, drive::Command::Mode::spin);
+  // Turned left on the spot: heading grew by more than half a radian, position within a millimetre.
+  EXPECT_GT(drive::wrap_angle(turned.heading_rad - stopped.heading_rad), 0.5);
+  EXPECT_NEAR(turned.x_m, stopped.x_m, 1e-3);
+  EXPECT_NEAR(turned.y_m, stopped.y_m, 1e-3);
+  // And the prediction shows the same turn τv ahead.
+  EXPECT_GT(s.prediction.simulated.turn_rate_radps, 0.5);
+}
+
+}  // namespace
+}  // namespace leadtime::testing
