@@ -92,6 +92,8 @@ json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refuse
     // Reported only by a simulated robot; for evaluation, never for control.
     frame["debug_ground_truth"] = pose_json(g.x_m, g.y_m, g.heading_rad);
     frame["debug_ground_truth"]["measured_at_ns"] = g.measured_at.count();
+    // Contacts with the map's things, as the simulated robot counts them.
+    frame["debug_ground_truth"]["collisions"] = g.collisions;
     frame["prediction_error"] = {{"rms_m", s.prediction_rms_error_m}, {"samples", s.prediction_error_samples}};
   }
   return frame;

@@ -5,7 +5,7 @@
 //
 //   offset size field
 //        0    2 magic 0x4C54 ("LT")
-//        2    1 protocol version (1)
+//        2    1 protocol version (2)
 //        3    1 message type
 //        4    1 tag size: bytes of authentication tag after the payload (0..32)
 //        5    1 reserved, must be 0
@@ -29,7 +29,8 @@
 namespace leadtime::wire {
 
 inline constexpr std::uint16_t magic = 0x4C54;
-inline constexpr std::uint8_t protocol_version = 1;
+// 2: drive commands carry a mode (arc or spin); ground truth counts collisions.
+inline constexpr std::uint8_t protocol_version = 2;
 inline constexpr std::size_t header_size = 28;
 inline constexpr std::size_t max_tag_size = 32;
 // Stays below the common 1280-byte IPv6 minimum MTU, so never fragmented.

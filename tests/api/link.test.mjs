@@ -11,7 +11,7 @@ import { after, before, describe, test } from 'node:test';
 import { api, startServer, tempDir, makeKey, waitFor } from '../lib/stack.mjs';
 import { freeUdpPort } from '../lib/processes.mjs';
 import {
-  datagram, decodeDriveCommand, decodeHeader, MAGIC, nowNs, odometryPayload, timeReplyPayload,
+  datagram, decodeDriveCommand, decodeHeader, MAGIC, PROTOCOL_VERSION, nowNs, odometryPayload, timeReplyPayload,
   TYPE_DRIVE_COMMAND, TYPE_ODOMETRY, TYPE_TIME_REPLY, TYPE_TIME_REQUEST, verify,
 } from '../lib/wire.mjs';
 
@@ -66,7 +66,7 @@ describe('UDP link', () => {
     for (let i = 0; i < commands.length; ++i) {
       const c = commands[i];
       assert.equal(c.header.magic, MAGIC);
-      assert.equal(c.header.version, 1);
+      assert.equal(c.header.version, PROTOCOL_VERSION);
       assert.equal(c.header.type, TYPE_DRIVE_COMMAND);
       assert.equal(c.header.sessionId, session.id);
       if (i > 0) {

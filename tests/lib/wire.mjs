@@ -6,6 +6,7 @@ import crypto from 'node:crypto';
 
 export const HEADER_SIZE = 28;
 export const MAGIC = 0x4c54;
+export const PROTOCOL_VERSION = 2;
 export const TAG_SIZE = 16;
 export const TYPE_DRIVE_COMMAND = 1;
 export const TYPE_ODOMETRY = 2;
@@ -65,7 +66,7 @@ export function datagram({ type, sessionId, sequence, sendTimeNs, payload = Buff
   const signed = key ? TAG_SIZE : 0;
   const buf = Buffer.alloc(HEADER_SIZE + payload.length + signed);
   buf.writeUInt16BE(MAGIC, 0);
-  buf.writeUInt8(1, 2);
+  buf.writeUInt8(PROTOCOL_VERSION, 2);
   buf.writeUInt8(type, 3);
   buf.writeUInt8(signed, 4);
   buf.writeUInt8(0, 5);

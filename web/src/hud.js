@@ -1,11 +1,35 @@
 // The heads-up panel: connection status, robot pose and speed, the command the
-// server is executing, the operator's own input, and link counters.
+// server is executing and which input it comes from, the operator's own input,
+// the haptic loop and device, and link counters.
 
 const RAD_TO_DEG = 180 / Math.PI;
 
 function signed(value, digits) {
   const text = value.toFixed(digits);
   return value < 0 || text.startsWith('-') ? text : `+${text}`;
+}
+
+// The command the server executes, and from which input: a haptic device may
+// drive while this console only sends keepalives.
+function commandText(command, input) {
+  const motion = command.mode === 'spin'
+    ? `spin ω ${signed(command.turn_rate_radps ?? 0, 2)} rad/s`
+    : `v ${signed(command.speed_mps, 2)} m/s  κ ${signed(command.curvature_per_m, 2)} 1/m`;
+  if (!input) return motion;
+  const live = input.live !== false && input.source !== '';
+  return `${motion} · ${live ? `${input.source} input` : 'no live input'}`;
+}
+
+function hapticsText(haptics) {
+  if (!haptics) return '—';
+  const { loop, bridge } = haptics;
+  const parts = [loop.running
+    ? `haptics ${loop.rate_hz.toFixed(0)} Hz, p99 ${(loop.period_us.p99 / 1000).toFixed(2)} ms`
+    : 'haptics idle'];
+  if (loop.running && loop.overruns > 0) parts.push(`${loop.overruns} overruns`);
+  parts.push(bridge ? bridge.name || bridge.device : 'no haptic device');
+  if (haptics.rotate_mode) parts.push('rotate mode');
+  return parts.join(' · ');
 }
 
 function droppedTotal(link) {
@@ -25,6 +49,7 @@ export class Hud {
       speed: pick('speed'),
       command: pick('command'),
       input: pick('input'),
+      haptics: pick('haptics'),
       link: pick('link'),
       delay: pick('delay'),
       watchdog: pick('watchdog'),
@@ -56,7 +81,8 @@ export class Hud {
     const { robot, command, link } = state;
     this.write('pose', `x ${signed(robot.x_m, 2)} m  y ${signed(robot.y_m, 2)} m  θ ${signed(robot.heading_rad * RAD_TO_DEG, 1)}°`);
     this.write('speed', `${signed(robot.speed_mps, 2)} m/s  ω ${signed(robot.turn_rate_radps, 2)} rad/s`);
-    this.write('command', `v ${signed(command.speed_mps, 2)} m/s  κ ${signed(command.curvature_per_m, 2)} 1/m`);
+    this.write('command', commandText(command, state.input));
+    this.write('haptics', hapticsText(state.haptics));
     const parts = [link.state === 'down' && link.reason ? `down (${link.reason})` : link.state];
     if (link.commands_sent !== undefined) parts.push(`cmd ${link.commands_sent}`);
     if (link.odometry_received !== undefined) parts.push(`odo ${link.odometry_received}`);

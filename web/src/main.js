@@ -5,8 +5,9 @@ import { SceneView } from './scene_view.js';
 import { SessionDirectory } from './session_directory.js';
 import { SessionLink, Status } from './session_link.js';
 
-// Wires the console together: pick a session, open its link, feed the view and
-// the HUD from state frames, and feed the link from the pad and the keyboard.
+// Wires the console together: pick a session, open its link, feed the view
+// from the scene frame and the view and the HUD from state frames, and feed the
+// link from the pad and the keyboard.
 
 const SESSION_RETRY_MS = 2000;
 const HUD_PERIOD_MS = 100; // numbers that change at 60 Hz are unreadable
@@ -32,6 +33,8 @@ Object.defineProperty(window, 'leadtime', {
     get lastState() { return page.lastState; },
     get framesRendered() { return view.framesRendered; },
     get statesReceived() { return page.statesReceived; },
+    get worldObjects() { return view.worldObjects; },
+    get worldSource() { return view.worldSource; },
   }),
   enumerable: true,
 });
@@ -97,6 +100,7 @@ function connect(session) {
   const link = new SessionLink({
     sessionId: session.id,
     readInput: currentInput,
+    onScene: (scene) => view.setWorld(scene),
     onState,
     onStatus: setStatus,
     onProblem: (message) => hud.setProblem(message),

@@ -4,9 +4,11 @@ import { FloorGrid } from './floor_grid.js';
 import { angleDifference, worldFromRobot } from './frames.js';
 import { PathTrail } from './path_trail.js';
 import { RobotModel } from './robot_model.js';
+import { WorldModel } from './world_model.js';
 
-// The 3D view: floor grid, the robot at the pose the server reports, the arc of
-// the executing command, the driven path, and a chase camera behind the robot.
+// The 3D view: floor grid, the room and its things when the server has a map,
+// the robot at the pose the server reports, the arc of the executing command,
+// the driven path, and a chase camera behind the robot.
 
 const BACKGROUND = 0x16202c;
 const CAMERA_BACK_M = 3.2;
@@ -57,6 +59,7 @@ export class SceneView {
     this.trail = new PathTrail();
     this.scene.add(this.robot.group, this.trail.line);
 
+    this.world = null;
     this.state = null;
     this.robotWorld = new THREE.Vector3();
     this.cameraHeading = 0;
@@ -67,6 +70,21 @@ export class SceneView {
 
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
+  }
+
+  // Draws the server's scene in place of any earlier one; null removes it.
+  setWorld(scene) {
+    if (this.world) this.world.dispose();
+    this.world = scene ? new WorldModel(scene) : null;
+    if (this.world) this.scene.add(this.world.group);
+  }
+
+  get worldObjects() {
+    return this.world ? this.world.objectCount : 0;
+  }
+
+  get worldSource() {
+    return this.world ? this.world.source : null;
   }
 
   setState(state) {

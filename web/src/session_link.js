@@ -1,7 +1,8 @@
 import { FrameError, parseServerFrame } from './state_frame.js';
 
-// The console's WebSocket to /ws/sessions/{id}: receives state frames, sends
-// operator input, and reconnects with exponential backoff when the socket drops.
+// The console's WebSocket to /ws/sessions/{id}: receives the scene and state
+// frames, sends operator input, and reconnects with exponential backoff when
+// the socket drops.
 
 const INPUT_PERIOD_MS = 33; // ~30 Hz while the operator commands motion
 const KEEPALIVE_MS = 200; // the server hears from an idle console at least this often
@@ -22,11 +23,14 @@ function isMotion(input) {
 
 export class SessionLink {
   // readInput() returns {speed_mps, curvature_per_m, source}; the callbacks
-  // report to the page: onState(state), onStatus(status), onProblem(message|null),
-  // onClosed() after each drop (the page may call stop() from it).
-  constructor({ sessionId, readInput, onState, onStatus, onProblem, onClosed }) {
+  // report to the page: onScene(scene|null) once per connection (null: the
+  // server has no world map), onState(state), onStatus(status),
+  // onProblem(message|null), onClosed() after each drop (the page may call
+  // stop() from it).
+  constructor({ sessionId, readInput, onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
     this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}`;
     this.readInput = readInput;
+    this.onScene = onScene;
     this.onState = onState;
     this.onStatus = onStatus;
     this.onProblem = onProblem;
@@ -40,6 +44,7 @@ export class SessionLink {
     this.retryTimer = null;
     this.inputTimer = null;
     this.inputSeq = 0;
+    this.sceneSettled = false; // this connection has said whether there is a world
     this.lastSentAt = -Infinity;
     this.lastSentMotion = false;
   }
@@ -72,6 +77,7 @@ export class SessionLink {
     if (socket !== this.socket) return;
     this.lastSentAt = -Infinity;
     this.lastSentMotion = false;
+    this.sceneSettled = false;
     this.inputTimer = setInterval(() => this.sendInputTick(), INPUT_PERIOD_MS);
     this.sendInputTick();
   }
@@ -86,12 +92,24 @@ export class SessionLink {
       frame = parseServerFrame(event.data);
     } catch (err) {
       if (!(err instanceof FrameError)) throw err;
-      this.onProblem(`bad state frame: ${err.message}`);
+      this.onProblem(`bad ${err.frameType ?? 'server'} frame: ${err.message}`);
       return;
     }
     if (frame.kind === 'error') {
       this.onProblem(`server: ${frame.message}`);
       return;
+    }
+    if (frame.kind === 'scene') {
+      this.sceneSettled = true;
+      this.onScene(frame.scene);
+      return;
+    }
+    // The scene, when there is one, comes before the first state frame: a
+    // state frame first means this server has no map (it may have restarted
+    // without one), so a world drawn for an earlier connection goes.
+    if (!this.sceneSettled) {
+      this.sceneSettled = true;
+      this.onScene(null);
     }
     this.failures = 0; // a state frame proves the whole path works again
     if (this.connectionProblem) {

@@ -1,12 +1,24 @@
-// Validation of the server's "state" frames (SPEC: WebSocket /ws/sessions/{id}).
+// Validation of the server's text frames (SPEC: WebSocket /ws/sessions/{id}):
+// one "scene" frame first when the server has a world map, then "state" frames.
 // The page draws what the server says, so a frame that does not match the
 // interface is rejected whole rather than drawn half-right.
 
 const ROBOT_FIELDS = ['x_m', 'y_m', 'heading_rad', 'speed_mps', 'turn_rate_radps'];
 const COMMAND_FIELDS = ['speed_mps', 'curvature_per_m'];
-const LINK_STATES = new Set(['up', 'down']);
+const COMMAND_MODES = ['arc', 'spin'];
+const LINK_STATES = ['up', 'down'];
+const ENTITY_KINDS = ['rect', 'circle', 'polygon', 'object'];
+const FOOTPRINT_KINDS = ['circle', 'polygon'];
+const PERCENTILES = ['p50', 'p99', 'max'];
 
-export class FrameError extends Error {}
+// frameType is the kind of frame refused ("state", "scene"), once known.
+export class FrameError extends Error {
+  constructor(message, frameType = null) {
+    super(message);
+    this.name = 'FrameError';
+    this.frameType = frameType;
+  }
+}
 
 function requireObject(value, path) {
   if (value === null || typeof value !== 'object' || Array.isArray(value)) {
@@ -22,10 +34,63 @@ function requireNumber(value, path) {
   return value;
 }
 
+function requirePositive(value, path) {
+  if (typeof value !== 'number' || !Number.isFinite(value) || value <= 0) {
+    throw new FrameError(`field '${path}' must be a positive number`);
+  }
+  return value;
+}
+
+function requireBoolean(value, path) {
+  if (typeof value !== 'boolean') throw new FrameError(`field '${path}' must be true or false`);
+  return value;
+}
+
+function requireString(value, path) {
+  if (typeof value !== 'string') throw new FrameError(`field '${path}' must be a string`);
+  return value;
+}
+
+function requireOneOf(value, allowed, path) {
+  if (!allowed.includes(value)) {
+    throw new FrameError(`field '${path}' must be ${allowed.map((a) => JSON.stringify(a)).join(' or ')}`);
+  }
+  return value;
+}
+
 function pickNumbers(source, fields, prefix) {
   const out = {};
   for (const name of fields) out[name] = requireNumber(source[name], `${prefix}.${name}`);
   return out;
+}
+
+function isPair(p) {
+  return Array.isArray(p) && p.length === 2 && p.every((v) => typeof v === 'number' && Number.isFinite(v));
+}
+
+function requirePair(value, path) {
+  if (!isPair(value)) throw new FrameError(`field '${path}' must be an [x, y] pair of finite numbers`);
+  return [value[0], value[1]];
+}
+
+function requirePolygon(value, path) {
+  if (!Array.isArray(value) || !value.every(isPair)) {
+    throw new FrameError(`field '${path}' must be an array of [x, y] pairs`);
+  }
+  if (value.length < 3) throw new FrameError(`field '${path}' must have at least 3 vertices, has ${value.length}`);
+  return value.map((p) => [p[0], p[1]]);
+}
+
+function requireVector3(value, path) {
+  if (!Array.isArray(value) || value.length !== 3 || !value.every((v) => typeof v === 'number' && Number.isFinite(v))) {
+    throw new FrameError(`field '${path}' must be an [x, y, z] array of finite numbers`);
+  }
+  return [value[0], value[1], value[2]];
+}
+
+// A height the map may leave out: null (or absent) means "the console's default".
+function optionalHeight(value, path) {
+  return value === undefined || value === null ? null : requirePositive(value, path);
 }
 
 // Nanosecond stamps exceed 2^53 and may arrive as numbers or decimal strings;
@@ -39,16 +104,13 @@ function optionalStamp(value, path) {
 
 function parseLink(raw) {
   const link = requireObject(raw, 'link');
-  if (!LINK_STATES.has(link.state)) throw new FrameError("field 'link.state' must be \"up\" or \"down\"");
+  requireOneOf(link.state, LINK_STATES, 'link.state');
   const out = { state: link.state };
   if (typeof link.reason === 'string') out.reason = link.reason; // why the link is down, when the server says
   for (const name of ['commands_sent', 'odometry_received', 'last_odometry_age_ms', 'loss_rate', 'late_command_rate']) {
     if (link[name] !== undefined && link[name] !== null) out[name] = requireNumber(link[name], `link.${name}`);
   }
-  if (link.watchdog_stop !== undefined) {
-    if (typeof link.watchdog_stop !== 'boolean') throw new FrameError("field 'link.watchdog_stop' must be true or false");
-    out.watchdog_stop = link.watchdog_stop;
-  }
+  if (link.watchdog_stop !== undefined) out.watchdog_stop = requireBoolean(link.watchdog_stop, 'link.watchdog_stop');
   if (link.rtt_ms !== undefined) {
     const rtt = requireObject(link.rtt_ms, 'link.rtt_ms');
     out.rtt_ms = pickNumbers(rtt, ['p50', 'p95', 'jitter'], 'link.rtt_ms');
@@ -63,6 +125,145 @@ function parseLink(raw) {
   return out;
 }
 
+// mode and turn_rate_radps came with the haptic input (a spin turns on the
+// spot at turn_rate_radps); older servers send only speed and curvature.
+function parseCommand(raw) {
+  const command = requireObject(raw, 'command');
+  const out = pickNumbers(command, COMMAND_FIELDS, 'command');
+  if (command.mode !== undefined) out.mode = requireOneOf(command.mode, COMMAND_MODES, 'command.mode');
+  if (command.turn_rate_radps !== undefined) out.turn_rate_radps = requireNumber(command.turn_rate_radps, 'command.turn_rate_radps');
+  return out;
+}
+
+// Which operator input the server is executing. source is "" before any input.
+function parseInput(raw) {
+  const input = requireObject(raw, 'input');
+  const out = { source: requireString(input.source, 'input.source') };
+  if (input.live !== undefined) out.live = requireBoolean(input.live, 'input.live');
+  if (input.age_ms !== undefined && input.age_ms !== null) out.age_ms = requireNumber(input.age_ms, 'input.age_ms');
+  return out;
+}
+
+function parsePercentiles(raw, path) {
+  return pickNumbers(requireObject(raw, path), PERCENTILES, path);
+}
+
+function parseBridge(raw) {
+  if (raw === null) return null;
+  const bridge = requireObject(raw, 'haptics.bridge');
+  const out = {
+    device: requireString(bridge.device, 'haptics.bridge.device'),
+    name: requireString(bridge.name, 'haptics.bridge.name'),
+    force_limit_n: requireNumber(bridge.force_limit_n, 'haptics.bridge.force_limit_n'),
+    rate_hz: requireNumber(bridge.rate_hz, 'haptics.bridge.rate_hz'),
+  };
+  if (bridge.connected_at !== undefined) out.connected_at = requireString(bridge.connected_at, 'haptics.bridge.connected_at');
+  if (bridge.device_frames !== undefined) out.device_frames = requireNumber(bridge.device_frames, 'haptics.bridge.device_frames');
+  return out;
+}
+
+// The haptic thread's own report. What the HUD shows is required; the
+// counters it does not show are checked when present.
+function parseHaptics(raw) {
+  const haptics = requireObject(raw, 'haptics');
+  const loopRaw = requireObject(haptics.loop, 'haptics.loop');
+  const loop = {
+    running: requireBoolean(loopRaw.running, 'haptics.loop.running'),
+    realtime: requireBoolean(loopRaw.realtime, 'haptics.loop.realtime'),
+    ...pickNumbers(loopRaw, ['target_rate_hz', 'rate_hz', 'overruns'], 'haptics.loop'),
+    period_us: parsePercentiles(loopRaw.period_us, 'haptics.loop.period_us'),
+  };
+  if (loopRaw.cycles !== undefined) loop.cycles = requireNumber(loopRaw.cycles, 'haptics.loop.cycles');
+  if (loopRaw.cycle_us !== undefined) loop.cycle_us = parsePercentiles(loopRaw.cycle_us, 'haptics.loop.cycle_us');
+  if (!('bridge' in haptics)) throw new FrameError("field 'haptics.bridge' must be an object or null");
+  const out = {
+    loop,
+    bridge: parseBridge(haptics.bridge),
+    rotate_mode: requireBoolean(haptics.rotate_mode, 'haptics.rotate_mode'),
+  };
+  for (const name of ['bridges_attached', 'predictor_events_dropped']) {
+    if (haptics[name] !== undefined) out[name] = requireNumber(haptics[name], `haptics.${name}`);
+  }
+  for (const name of ['handle_m', 'environment_force_n']) {
+    if (haptics[name] !== undefined) out[name] = requireVector3(haptics[name], `haptics.${name}`);
+  }
+  return out;
+}
+
+function parseState(raw) {
+  const robotRaw = requireObject(raw.robot, 'robot');
+  const robot = pickNumbers(robotRaw, ROBOT_FIELDS, 'robot');
+  const measuredAt = optionalStamp(robotRaw.measured_at_ns, 'robot.measured_at_ns');
+  if (measuredAt !== undefined) robot.measured_at_ns = measuredAt;
+
+  const state = {
+    session_id: requireNumber(raw.session_id, 'session_id'),
+    seq: requireNumber(raw.seq, 'seq'),
+    server_time_ns: optionalStamp(raw.server_time_ns, 'server_time_ns'),
+    robot,
+    command: parseCommand(raw.command),
+    link: parseLink(raw.link),
+  };
+  // τv: how far ahead of the measurements the shown robot is.
+  if (raw.virtual_delay_ms !== undefined) state.virtual_delay_ms = requireNumber(raw.virtual_delay_ms, 'virtual_delay_ms');
+  if (raw.state_source !== undefined) state.state_source = requireOneOf(raw.state_source, ['predicted', 'measured'], 'state_source');
+  if (raw.input !== undefined) state.input = parseInput(raw.input);
+  if (raw.haptics !== undefined) state.haptics = parseHaptics(raw.haptics);
+  return state;
+}
+
+function parseFootprint(raw, path) {
+  if (raw === null) return null; // a marker: occupies nothing
+  const footprint = requireObject(raw, path);
+  requireOneOf(footprint.kind, FOOTPRINT_KINDS, `${path}.kind`);
+  if (footprint.kind === 'circle') {
+    return {
+      kind: 'circle',
+      centre: requirePair(footprint.centre, `${path}.centre`),
+      radius_m: requirePositive(footprint.radius_m, `${path}.radius_m`),
+    };
+  }
+  return { kind: 'polygon', vertices: requirePolygon(footprint.vertices, `${path}.vertices`) };
+}
+
+function parseEntity(raw, index) {
+  const at = `entities[${index}]`;
+  const entity = requireObject(raw, at);
+  const out = {
+    name: requireString(entity.name, `${at}.name`),
+    kind: requireOneOf(entity.kind, ENTITY_KINDS, `${at}.kind`),
+    pose: pickNumbers(requireObject(entity.pose, `${at}.pose`), ['x_m', 'y_m', 'heading_rad'], `${at}.pose`),
+    obstacle: requireBoolean(entity.obstacle, `${at}.obstacle`),
+    footprint: parseFootprint(entity.footprint, `${at}.footprint`),
+    height_m: optionalHeight(entity.height_m, `${at}.height_m`),
+  };
+  if (out.kind !== 'object' && out.footprint === null) {
+    throw new FrameError(`field '${at}.footprint' must not be null for a ${out.kind}`);
+  }
+  if (out.kind === 'object') out.model = requireString(entity.model, `${at}.model`);
+  for (const name of ['length_m', 'width_m']) {
+    if (entity[name] !== undefined) out[name] = requirePositive(entity[name], `${at}.${name}`);
+  }
+  return out;
+}
+
+// The room and the things in it, in the robot's floor frame (SPEC: GET /api/world).
+export function parseScene(raw) {
+  requireObject(raw, 'scene');
+  const room = requireObject(raw.room, 'room');
+  if (!Array.isArray(raw.entities)) throw new FrameError("field 'entities' must be an array");
+  return {
+    source: requireString(raw.source, 'source'),
+    robot_radius_m: requirePositive(raw.robot_radius_m, 'robot_radius_m'),
+    room: {
+      name: requireString(room.name, 'room.name'),
+      outline: requirePolygon(room.outline, 'room.outline'),
+      height_m: optionalHeight(room.height_m, 'room.height_m'),
+    },
+    entities: raw.entities.map(parseEntity),
+  };
+}
+
 function deepFreeze(value) {
   if (value && typeof value === 'object') {
     for (const child of Object.values(value)) deepFreeze(child);
@@ -72,8 +273,9 @@ function deepFreeze(value) {
 }
 
 // Parses one server text frame. Returns {kind:'state', state} for a valid state
-// frame, {kind:'error', message} for the server's error reply, and throws
-// FrameError naming the offending field otherwise.
+// frame, {kind:'scene', scene} for the world map, {kind:'error', message} for
+// the server's error reply, and throws FrameError naming the offending field
+// otherwise.
 export function parseServerFrame(text) {
   let raw;
   try {
@@ -85,28 +287,12 @@ export function parseServerFrame(text) {
   if (raw.type === 'error') {
     return { kind: 'error', message: typeof raw.message === 'string' ? raw.message : 'unspecified server error' };
   }
-  if (raw.type !== 'state') throw new FrameError(`unknown frame type ${JSON.stringify(raw.type)}`);
-
-  const robotRaw = requireObject(raw.robot, 'robot');
-  const robot = pickNumbers(robotRaw, ROBOT_FIELDS, 'robot');
-  const measuredAt = optionalStamp(robotRaw.measured_at_ns, 'robot.measured_at_ns');
-  if (measuredAt !== undefined) robot.measured_at_ns = measuredAt;
-
-  const state = {
-    session_id: requireNumber(raw.session_id, 'session_id'),
-    seq: requireNumber(raw.seq, 'seq'),
-    server_time_ns: optionalStamp(raw.server_time_ns, 'server_time_ns'),
-    robot,
-    command: pickNumbers(requireObject(raw.command, 'command'), COMMAND_FIELDS, 'command'),
-    link: parseLink(raw.link),
-  };
-  // τv: how far ahead of the measurements the shown robot is.
-  if (raw.virtual_delay_ms !== undefined) state.virtual_delay_ms = requireNumber(raw.virtual_delay_ms, 'virtual_delay_ms');
-  if (raw.state_source !== undefined) {
-    if (raw.state_source !== 'predicted' && raw.state_source !== 'measured') {
-      throw new FrameError("field 'state_source' must be \"predicted\" or \"measured\"");
-    }
-    state.state_source = raw.state_source;
+  const parsers = { state: parseState, scene: parseScene };
+  if (!Object.hasOwn(parsers, raw.type)) throw new FrameError(`unknown frame type ${JSON.stringify(raw.type)}`);
+  try {
+    return { kind: raw.type, [raw.type]: deepFreeze(parsers[raw.type](raw)) };
+  } catch (err) {
+    if (err instanceof FrameError) err.frameType = raw.type;
+    throw err;
   }
-  return { kind: 'state', state: deepFreeze(state) };
 }

@@ -1,0 +1,252 @@
+// Browser test of the console's world and haptics display against the real
+// server and agent: with --map the console draws the room and every entity
+// the server lists; without one it draws none; a haptic bridge shows in the HUD.
+//
+// Run from the repo root: node --test tests/browser/
+// Needs what console.test.mjs needs (built binaries, web/dist, /usr/bin/chromium,
+// tests/node_modules).
+
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+import { chromium } from 'playwright-core';
+import WebSocket from 'ws';
+import { deviceFrame } from '../lib/bridge_wire.mjs';
+import { requireExecutable } from '../lib/processes.mjs';
+import { api, repoRoot as repo, startStack } from '../lib/stack.mjs';
+
+const webRoot = path.join(repo, 'web', 'dist');
+const artifacts = path.join(repo, 'tests', 'browser', 'artifacts');
+const chromiumPath = '/usr/bin/chromium';
+const officeMap = path.join(repo, 'maps', 'office.map');
+
+const STARTUP_MS = 15000;
+const CONNECT_MS = 20000;
+const VIEWPORT = { width: 1280, height: 720 };
+// No noise and no drift: the robot rests exactly at the origin, so the two
+// consoles' chase cameras stand at the same place and the renders compare.
+const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
+
+// A pixel counts as changed when its RGB channels differ by more than this in
+// sum; antialiasing noise between identical renders stays far below.
+const PIXEL_CHANGE = 48;
+// From the start the camera looks down the office's length at the meeting
+// table, a chair, the column, the desks and the far wall: they cover a third of
+// the 1280x720 canvas (the test prints the fraction). 10 % is far from both
+// that and the 0 % of identical renders.
+const MIN_WORLD_CHANGED = 0.1;
+// Two renders of the same still scene, a moment apart.
+const MAX_STILL_CHANGED = 0.005;
+// The walls and furniture bring colours the empty floor does not have.
+const MIN_EXTRA_COLOURS = 200;
+
+const bridgeHello = { type: 'hello', device: 'sim', name: 'browser test bridge', force_limit_n: 8, rate_hz: 1000 };
+const ROTATE_BUTTON = 1 << 1; // the server's rotate-mode button (docs/haptic-bridge.md)
+
+const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+// The canvas as RGB bytes, read back in the page.
+async function canvasPixels(page) {
+  const { width, height, base64 } = await page.evaluate(() => {
+    const source = document.querySelector('#view canvas');
+    const copy = document.createElement('canvas');
+    copy.width = source.width;
+    copy.height = source.height;
+    const ctx = copy.getContext('2d', { willReadFrequently: true });
+    ctx.drawImage(source, 0, 0);
+    const data = ctx.getImageData(0, 0, copy.width, copy.height).data;
+    let binary = '';
+    for (let i = 0; i < data.length; i += 0x8000) binary += String.fromCharCode(...data.subarray(i, i + 0x8000));
+    return { width: copy.width, height: copy.height, base64: btoa(binary) };
+  });
+  return { width, height, data: Buffer.from(base64, 'base64') };
+}
+
+function changedFraction(a, b) {
+  assert.equal(a.data.length, b.data.length, 'canvases of different sizes');
+  let changed = 0;
+  for (let i = 0; i < a.data.length; i += 4) {
+    const d = Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]);
+    if (d > PIXEL_CHANGE) changed += 1;
+  }
+  return changed / (a.data.length / 4);
+}
+
+function distinctColours(pixels) {
+  const colours = new Set();
+  for (let i = 0; i < pixels.data.length; i += 4) colours.add((pixels.data[i] << 16) | (pixels.data[i + 1] << 8) | pixels.data[i + 2]);
+  return colours.size;
+}
+
+// Plays a haptic bridge (as tests/api/haptics.test.mjs does): each handle
+// frame is answered with the next device frame, the handle held at the centre.
+function playBridge(url, buttons) {
+  return new Promise((resolve, reject) => {
+    const ws = new WebSocket(url, { perMessageDeflate: false });
+    let seq = 0;
+    let stopped = false;
+    const send = () => { if (!stopped && ws.readyState === WebSocket.OPEN) ws.send(deviceFrame({ seq: ++seq, buttons })); };
+    ws.on('message', (data, isBinary) => {
+      if (isBinary) send();
+      else if (JSON.parse(data.toString()).type === 'welcome') send();
+      else reject(new Error(`bridge refused: ${data}`));
+    });
+    ws.once('open', () => {
+      ws.send(JSON.stringify(bridgeHello));
+      resolve({ close() { stopped = true; ws.close(); } });
+    });
+    ws.once('error', reject);
+  });
+}
+
+describe('console world and haptics', { timeout: 180000 }, () => {
+  const stacks = [];
+  let browser;
+  let withMap; // { stack, page, world }
+  let withoutMap;
+  const pageErrors = [];
+  let setupError = null;
+
+  async function withLogs(fn) {
+    try {
+      return await fn();
+    } catch (err) {
+      if (err.leadtimeLogsAttached) throw err;
+      err.leadtimeLogsAttached = true;
+      const logs = stacks.map((s) => `${s.server.report()}\n${s.agent.agent.report()}`).join('\n');
+      const pageLog = pageErrors.length ? `\n--- page errors:\n${pageErrors.join('\n')}` : '';
+      err.message = `${err.message}\n${logs}${pageLog}`;
+      throw err;
+    }
+  }
+
+  function requireSetup() {
+    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
+  }
+
+  async function openConsole(stack, label) {
+    const page = await browser.newPage({ viewport: VIEWPORT });
+    page.setDefaultTimeout(CONNECT_MS);
+    page.on('pageerror', (err) => pageErrors.push(`${label} pageerror: ${err.message}`));
+    page.on('console', (msg) => {
+      if (msg.type() === 'error') pageErrors.push(`${label} console.error: ${msg.text()}`);
+    });
+    await page.goto(`${stack.baseUrl}/`, { waitUntil: 'load', timeout: CONNECT_MS });
+    await page.waitForFunction(
+      () => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0,
+      null,
+      { timeout: CONNECT_MS },
+    );
+    return page;
+  }
+
+  async function hudText(page, id) {
+    return (await page.textContent(`#${id}`)).trim();
+  }
+
+  before(() => withLogs(async () => {
+    assert.ok(fs.existsSync(path.join(webRoot, 'index.html')), `${webRoot}/index.html missing: run "npx vite build" in web/`);
+    requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
+    const mapStack = await startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap, ...STILL_ROBOT] });
+    stacks.push(mapStack);
+    const plainStack = await startStack({ agentArgs: STILL_ROBOT });
+    stacks.push(plainStack);
+    browser = await chromium.launch({ executablePath: chromiumPath, headless: true, timeout: STARTUP_MS, args: launchArgs });
+    const world = await api(mapStack.baseUrl, 'GET', '/api/world');
+    assert.equal(world.status, 200, `GET /api/world: ${world.text}`);
+    withMap = { stack: mapStack, page: await openConsole(mapStack, 'office'), world: world.json };
+    withoutMap = { stack: plainStack, page: await openConsole(plainStack, 'no map') };
+  }).catch((err) => {
+    setupError = err;
+  }), { timeout: 90000 });
+
+  after(async () => {
+    if (browser) await browser.close().catch(() => {});
+    await Promise.all(stacks.map((s) => s.stop()));
+  });
+
+  test('draws the room and every entity of the server\'s map', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const { page, world } = withMap;
+    assert.ok(world.entities.length >= 10, `office.map has only ${world.entities.length} entities`);
+    await page.waitForFunction(() => window.leadtime.worldObjects > 0, null, { timeout: 10000 });
+    const drawn = await page.evaluate(() => ({ objects: window.leadtime.worldObjects, source: window.leadtime.worldSource }));
+    console.log(`office: ${drawn.objects} world objects drawn for ${world.entities.length} entities and the room`);
+    assert.equal(drawn.objects, world.entities.length + 1);
+    assert.equal(drawn.source, world.source);
+    // The scene frame, which older consoles refused, is taken without complaint.
+    const error = page.locator('#error');
+    assert.equal(await error.isHidden(), true, `HUD shows a problem: ${await error.textContent()}`);
+    assert.doesNotMatch(await error.textContent(), /bad \w+ frame/);
+  }));
+
+  test('draws no world when the server has no map', { timeout: 20000 }, () => withLogs(async () => {
+    requireSetup();
+    const { page, stack } = withoutMap;
+    assert.equal((await api(stack.baseUrl, 'GET', '/api/world')).status, 404);
+    const drawn = await page.evaluate(() => ({ objects: window.leadtime.worldObjects, source: window.leadtime.worldSource }));
+    assert.deepEqual(drawn, { objects: 0, source: null });
+  }));
+
+  test('the world changes what the canvas shows', { timeout: 40000 }, () => withLogs(async () => {
+    requireSetup();
+    const pages = [withMap.page, withoutMap.page];
+    for (const page of pages) {
+      const frames = await page.evaluate(() => window.leadtime.framesRendered);
+      // Enough frames for the camera to settle behind the resting robot.
+      await page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames, { timeout: 20000 });
+      const robot = await page.evaluate(() => window.leadtime.lastState.robot);
+      assert.ok(Math.hypot(robot.x_m, robot.y_m) < 0.01 && Math.abs(robot.heading_rad) < 0.01, `robot not at rest at the origin: ${JSON.stringify(robot)}`);
+    }
+    const office = await canvasPixels(withMap.page);
+    const plain = await canvasPixels(withoutMap.page);
+    await withoutMap.page.waitForTimeout(300);
+    const plainAgain = await canvasPixels(withoutMap.page);
+
+    const worldChanged = changedFraction(office, plain);
+    const stillChanged = changedFraction(plain, plainAgain);
+    const colours = { office: distinctColours(office), plain: distinctColours(plain) };
+    console.log(`canvas ${office.width}x${office.height}: ${(100 * worldChanged).toFixed(1)} % of pixels changed by the world `
+      + `(${(100 * stillChanged).toFixed(2)} % between two renders without it); distinct colours ${colours.office} with, ${colours.plain} without`);
+    fs.mkdirSync(artifacts, { recursive: true });
+    await withMap.page.screenshot({ path: path.join(artifacts, 'console-office.png') });
+
+    assert.ok(stillChanged < MAX_STILL_CHANGED, `${(100 * stillChanged).toFixed(2)} % of pixels changed between two renders of a still scene`);
+    assert.ok(worldChanged > MIN_WORLD_CHANGED, `the world changed only ${(100 * worldChanged).toFixed(1)} % of the pixels`);
+    assert.ok(colours.office > colours.plain + MIN_EXTRA_COLOURS, `distinct colours ${colours.office} with the world, ${colours.plain} without`);
+  }));
+
+  test('the HUD says there is no haptic device, then shows the one that attaches', { timeout: 40000 }, () => withLogs(async () => {
+    requireSetup();
+    for (const { page } of [withMap, withoutMap]) {
+      await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 5000 });
+    }
+    const { page, stack } = withoutMap;
+    const sessionId = await page.evaluate(() => window.leadtime.lastState.session_id);
+    // Holding the rotate button with the robot at rest asks for rotate mode.
+    const bridge = await playBridge(`${stack.wsUrl}/ws/sessions/${sessionId}/haptics`, ROTATE_BUTTON);
+    try {
+      await page.waitForFunction(() => {
+        const text = document.querySelector('#haptics').textContent;
+        const rate = /^haptics (\d+) Hz, p99 (\d+\.\d\d) ms/.exec(text);
+        return rate && Number(rate[1]) >= 500 && text.includes('browser test bridge') && text.includes('rotate mode');
+      }, null, { timeout: 10000 });
+      await page.waitForFunction(() => document.querySelector('#command').textContent.endsWith('haptic input'), null, { timeout: 5000 });
+      console.log(`HUD: haptics "${await hudText(page, 'haptics')}", command "${await hudText(page, 'command')}"`);
+    } finally {
+      bridge.close();
+    }
+    await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 5000 });
+  }));
+
+  test('shows no errors', { timeout: 10000 }, () => withLogs(async () => {
+    requireSetup();
+    assert.deepEqual(pageErrors, []);
+    for (const { page } of [withMap, withoutMap]) {
+      const error = page.locator('#error');
+      assert.equal(await error.isHidden(), true, `HUD shows a problem: ${await error.textContent()}`);
+    }
+  }));
+});
