@@ -9,6 +9,7 @@
 //   bridge → haptics device            the newest device sample
 //   haptics → bridge handle            the virtual handle, for the bridge's coupling
 //   haptics → API    loop              the loop's period statistics
+//   haptics → link   samples           every cycle with a device, for the recorder (a ring)
 
 #include <atomic>
 #include <chrono>
@@ -68,6 +69,24 @@ struct LoopStatistics {
   bool running = false;
 };
 
+// One haptic cycle while a device is connected, for the recorder.
+struct HapticSample {
+  std::chrono::nanoseconds time{};
+  std::uint64_t device_sequence = 0;
+  bridge_wire::Vec3 device_position_m;
+  bridge_wire::Vec3 device_velocity_mps;
+  std::uint32_t buttons = 0;
+  bool engaged = false;
+  bool rotate_mode = false;
+  bridge_wire::Vec3 handle_position_m;
+  bridge_wire::Vec3 environment_force_n;  // all force laws on the handle
+  bridge_wire::Vec3 coupling_force_n;     // the coupling's pull on the handle
+  double obstacle_fx_n = 0.0;
+  double obstacle_fy_n = 0.0;
+  std::uint32_t collision_points = 0;
+  drive::Command command;
+};
+
 struct HapticChannels {
   static constexpr std::size_t event_queue_limit = 1024;  // ~50 s of commands and odometry at 20 Hz
   concurrency::SpscRing<PredictorEvent, event_queue_limit> predictor_events;
@@ -76,7 +95,10 @@ struct HapticChannels {
   concurrency::LatestValue<DeviceInput> device;
   concurrency::LatestValue<bridge_wire::HandleFrame> handle;
   concurrency::LatestValue<LoopStatistics> loop;
-  std::atomic<std::uint64_t> events_dropped{0};  // the ring was full: the haptics thread is stalled
+  static constexpr std::size_t sample_queue_limit = 4096;  // 4 s of cycles
+  concurrency::SpscRing<HapticSample, sample_queue_limit> samples;  // haptics → link, for the recorder
+  std::atomic<std::uint64_t> events_dropped{0};   // the ring was full: the haptics thread is stalled
+  std::atomic<std::uint64_t> samples_dropped{0};  // the link did not drain the samples in time
 };
 
 }  // namespace leadtime::haptics

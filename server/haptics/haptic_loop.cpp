@@ -117,6 +117,25 @@ void HapticLoop::step(nanoseconds now) noexcept {
   frame.flags = (connected ? bridge_wire::handle_active : 0U) | (rotate_mode_ ? bridge_wire::handle_rotate_mode : 0U);
   channels_.handle.publish(frame);
 
+  if (connected) {
+    HapticSample sample;
+    sample.time = now;
+    sample.device_sequence = device_.frame.sequence;
+    sample.device_position_m = device_.frame.position_m;
+    sample.device_velocity_mps = device_.frame.velocity_mps;
+    sample.buttons = device_.frame.buttons;
+    sample.engaged = engaged;
+    sample.rotate_mode = rotate_mode_;
+    sample.handle_position_m = frame.position_m;
+    sample.environment_force_n = frame.environment_force_n;
+    sample.coupling_force_n = to_wire(coupling);
+    sample.obstacle_fx_n = obstacle.x();
+    sample.obstacle_fy_n = obstacle.y();
+    sample.collision_points = static_cast<std::uint32_t>(collision_points);
+    sample.command = command;
+    if (!channels_.samples.try_push(sample)) channels_.samples_dropped.fetch_add(1, std::memory_order_relaxed);
+  }
+
   last_.time = now;
   last_.prediction = p;
   last_.handle_position_m = handle_position_m_;

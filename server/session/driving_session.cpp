@@ -219,7 +219,8 @@ json DrivingSession::haptics_json() {
           {"rotate_mode", (h.flags & bridge_wire::handle_rotate_mode) != 0},
           {"handle_m", {h.position_m.x, h.position_m.y, h.position_m.z}},
           {"environment_force_n", {h.environment_force_n.x, h.environment_force_n.y, h.environment_force_n.z}},
-          {"predictor_events_dropped", core_.predictor_events_dropped()}};
+          {"predictor_events_dropped", core_.predictor_events_dropped()},
+          {"samples_dropped", channels_->samples_dropped.load(std::memory_order_relaxed)}};
 }
 
 }  // namespace leadtime::server

@@ -52,6 +52,33 @@ void SessionCore::set_virtual_delay(nanoseconds virtual_delay) noexcept {
   to_predictor(e);
 }
 
+void SessionCore::record_haptic_samples() {
+  const auto vec = [](const bridge_wire::Vec3& v) { return storage::HapticSampleRecord::Vec{v.x, v.y, v.z}; };
+  haptics::HapticSample h;
+  while (haptics_.samples.try_pop(h)) {
+    storage::HapticSampleRecord r;
+    r.session_id = session_id_;
+    r.at = h.time;
+    r.device_sequence = h.device_sequence;
+    r.device_position_m = vec(h.device_position_m);
+    r.device_velocity_mps = vec(h.device_velocity_mps);
+    r.buttons = h.buttons;
+    r.engaged = h.engaged;
+    r.rotate_mode = h.rotate_mode;
+    r.handle_position_m = vec(h.handle_position_m);
+    r.environment_force_n = vec(h.environment_force_n);
+    r.coupling_force_n = vec(h.coupling_force_n);
+    r.obstacle_fx_n = h.obstacle_fx_n;
+    r.obstacle_fy_n = h.obstacle_fy_n;
+    r.collision_points = h.collision_points;
+    r.spin = h.command.mode == drive::Command::Mode::spin;
+    r.speed_mps = h.command.speed_mps;
+    r.curvature_per_m = h.command.curvature_per_m;
+    r.turn_rate_radps = h.command.turn_rate_radps;
+    records_.record(std::move(r));
+  }
+}
+
 void SessionCore::take_handle_command(nanoseconds now) {
   haptics::HandleCommand h;
   if (!haptics_.command.take(h) || !h.live || stopped_) return;
@@ -117,13 +144,15 @@ void SessionCore::send_command(nanoseconds now) {
   ++stats_.commands_sent;
   last_command_ = command;
   records_.record(storage::CommandRecord{session_id_, command_sequence_, now, exec_agent, command.speed_mps,
-                                         command.curvature_per_m});
+                                         command.curvature_per_m, mode == wire::CommandMode::spin,
+                                         command.turn_rate_radps});
 }
 
 void SessionCore::advance(nanoseconds now) {
   if (stopped_) return;
   (void)haptics_.prediction.take(prediction_);
   take_handle_command(now);
+  record_haptic_samples();
   slew_virtual_delay(now);
   if (now >= next_time_request_) {
     send(now, wire::TimeRequest{});
@@ -288,7 +317,7 @@ void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const 
 
 void SessionCore::handle_ground_truth(nanoseconds now, const wire::GroundTruth& g) {
   records_.record(storage::PoseRecord{storage::PoseRecord::Kind::ground_truth, session_id_, 0, g.measured_at, now,
-                                      g.x_m, g.y_m, g.heading_rad});
+                                      g.x_m, g.y_m, g.heading_rad, g.collisions});
   truth_ = g;
   has_truth_ = true;
   if (!sync_.synced() || predictions_size_ == 0) return;

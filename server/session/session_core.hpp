@@ -118,6 +118,7 @@ class SessionCore {
   void to_predictor(const haptics::PredictorEvent& e) noexcept;
   void set_virtual_delay(std::chrono::nanoseconds virtual_delay) noexcept;
   void take_handle_command(std::chrono::nanoseconds now);
+  void record_haptic_samples();
   void send_command(std::chrono::nanoseconds now);
   void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
   void handle_ground_truth(std::chrono::nanoseconds now, const wire::GroundTruth& g);

@@ -13,7 +13,7 @@ struct Recorder::Writer {
       : db(path),
         command(db,
                 "INSERT OR REPLACE INTO commands(session_id, seq, issued_at_ns, exec_at_ns, speed_mps, "
-                "curvature_per_m) VALUES (?,?,?,?,?,?)"),
+                "curvature_per_m, mode, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?)"),
         odometry(db,
                  "INSERT INTO odometry(session_id, seq, measured_at_ns, received_at_ns, x_m, y_m, heading_rad, "
                  "speed_mps, turn_rate_radps, last_command_seq) VALUES (?,?,?,?,?,?,?,?,?,?)"),
@@ -24,14 +24,23 @@ struct Recorder::Writer {
         localization(db,
                      "INSERT INTO localizations(session_id, seq, measured_at_ns, received_at_ns, x_m, y_m, heading_rad) "
                      "VALUES (?,?,?,?,?,?,?)"),
-        ground_truth(db, "INSERT INTO ground_truth(session_id, measured_at_ns, x_m, y_m, heading_rad) VALUES (?,?,?,?,?)"),
+        ground_truth(db,
+                     "INSERT INTO ground_truth(session_id, measured_at_ns, x_m, y_m, heading_rad, collisions) "
+                     "VALUES (?,?,?,?,?,?)"),
         time_exchange(db,
                       "INSERT INTO time_exchanges(session_id, request_sent_ns, request_received_ns, reply_sent_ns, "
-                      "reply_received_ns) VALUES (?,?,?,?,?)") {}
+                      "reply_received_ns) VALUES (?,?,?,?,?)"),
+        haptic_sample(db,
+                      "INSERT INTO haptic_samples(session_id, at_ns, device_seq, device_x_m, device_y_m, device_z_m, "
+                      "device_vx_mps, device_vy_mps, device_vz_mps, buttons, engaged, rotate_mode, handle_x_m, "
+                      "handle_y_m, handle_z_m, environment_fx_n, environment_fy_n, environment_fz_n, coupling_fx_n, "
+                      "coupling_fy_n, coupling_fz_n, obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, "
+                      "curvature_per_m, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)") {}
 
   void write(const CommandRecord& r) {
     command.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.issued_at.count());
-    command.bind(4, r.exec_at.count()).bind(5, r.speed_mps).bind(6, r.curvature_per_m).run();
+    command.bind(4, r.exec_at.count()).bind(5, r.speed_mps).bind(6, r.curvature_per_m);
+    command.bind(7, std::string(r.spin ? "spin" : "arc")).bind(8, r.turn_rate_radps).run();
   }
   void write(const OdometryRecord& r) {
     odometry.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.measured_at.count());
@@ -52,8 +61,34 @@ struct Recorder::Writer {
       localization.bind(4, r.received_at.count()).bind(5, r.x_m).bind(6, r.y_m).bind(7, r.heading_rad).run();
     } else {
       ground_truth.bind(1, r.session_id).bind(2, r.measured_at.count()).bind(3, r.x_m).bind(4, r.y_m);
-      ground_truth.bind(5, r.heading_rad).run();
+      ground_truth.bind(5, r.heading_rad).bind(6, static_cast<std::int64_t>(r.collisions)).run();
     }
+  }
+  void write(const HapticSampleRecord& r) {
+    int column = 0;
+    const auto put = [&](auto value) { haptic_sample.bind(++column, value); };
+    const auto put_vec = [&](const HapticSampleRecord::Vec& v) {
+      for (const double x : v) put(x);
+    };
+    put(r.session_id);
+    put(static_cast<std::int64_t>(r.at.count()));
+    put(static_cast<std::int64_t>(r.device_sequence));
+    put_vec(r.device_position_m);
+    put_vec(r.device_velocity_mps);
+    put(static_cast<std::int64_t>(r.buttons));
+    put(static_cast<std::int64_t>(r.engaged));
+    put(static_cast<std::int64_t>(r.rotate_mode));
+    put_vec(r.handle_position_m);
+    put_vec(r.environment_force_n);
+    put_vec(r.coupling_force_n);
+    put(r.obstacle_fx_n);
+    put(r.obstacle_fy_n);
+    put(static_cast<std::int64_t>(r.collision_points));
+    put(std::string_view(r.spin ? "spin" : "arc"));
+    put(r.speed_mps);
+    put(r.curvature_per_m);
+    put(r.turn_rate_radps);
+    haptic_sample.run();
   }
   void write(const TimeExchangeRecord& r) {
     time_exchange.bind(1, r.session_id).bind(2, r.request_sent.count()).bind(3, r.request_received.count());
@@ -68,6 +103,7 @@ struct Recorder::Writer {
     localization.reset();
     ground_truth.reset();
     time_exchange.reset();
+    haptic_sample.reset();
   }
 
   Database db;
@@ -78,6 +114,7 @@ struct Recorder::Writer {
   Statement localization;
   Statement ground_truth;
   Statement time_exchange;
+  Statement haptic_sample;
 };
 
 namespace {

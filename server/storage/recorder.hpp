@@ -3,6 +3,7 @@
 // Writes every recorded sample to SQLite on its own thread, in batched
 // transactions, so no network or stream thread ever waits on the disk.
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -23,6 +24,8 @@ struct CommandRecord {
   std::chrono::nanoseconds exec_at{0};
   double speed_mps = 0.0;
   double curvature_per_m = 0.0;
+  bool spin = false;             // a turn on the spot at turn_rate_radps
+  double turn_rate_radps = 0.0;
 };
 
 struct OdometryRecord {
@@ -66,6 +69,30 @@ struct PoseRecord {
   double x_m = 0.0;
   double y_m = 0.0;
   double heading_rad = 0.0;
+  std::uint32_t collisions = 0;  // ground truth: contacts so far
+};
+
+// One haptic cycle while a device was connected (server clock).
+struct HapticSampleRecord {
+  using Vec = std::array<double, 3>;
+  std::int64_t session_id = 0;
+  std::chrono::nanoseconds at{0};
+  std::uint64_t device_sequence = 0;
+  Vec device_position_m{};
+  Vec device_velocity_mps{};
+  std::uint32_t buttons = 0;
+  bool engaged = false;
+  bool rotate_mode = false;
+  Vec handle_position_m{};
+  Vec environment_force_n{};
+  Vec coupling_force_n{};
+  double obstacle_fx_n = 0.0;
+  double obstacle_fy_n = 0.0;
+  std::uint32_t collision_points = 0;
+  bool spin = false;
+  double speed_mps = 0.0;
+  double curvature_per_m = 0.0;
+  double turn_rate_radps = 0.0;
 };
 
 struct TimeExchangeRecord {
@@ -76,7 +103,8 @@ struct TimeExchangeRecord {
   std::chrono::nanoseconds reply_received{0};
 };
 
-using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord, PoseRecord, TimeExchangeRecord>;
+using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord, PoseRecord, TimeExchangeRecord,
+                            HapticSampleRecord>;
 
 struct RecorderStats {
   std::uint64_t written = 0;

@@ -9,6 +9,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { ChildProcess, requireExecutable } from '../lib/processes.mjs';
 import { api, buildDir, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { query } from '../lib/sqlite.mjs';
 
 const bridgeBinary = path.join(buildDir, 'server', 'bridge', 'leadtime-bridge');
 const officeMap = path.join(repoRoot, 'maps', 'office.map');
@@ -57,6 +58,16 @@ describe('haptic bridge end to end', () => {
       assert.ok(status.rate_hz >= 500, `device loop at ${status.rate_hz} Hz`);
       assert.ok(status.frames_received >= 0.95 * status.frames_sent, JSON.stringify(status));
       assert.ok(status.round_trip_us.p50 < 5000, `round trip p50 ${status.round_trip_us.p50} µs`);
+
+      // Every haptic cycle with the device is recorded, at the loop's rate.
+      const rows = await waitFor(() => {
+        const r = query(stack.dbPath, `SELECT COUNT(*) AS n, MIN(at_ns) AS t0, MAX(at_ns) AS t1 FROM haptic_samples WHERE session_id = ${session.id}`)[0];
+        return r && r.n >= 1000 ? r : null;
+      }, 5000, 'haptic samples in the database');
+      const seconds = (Number(rows.t1) - Number(rows.t0)) / 1e9;
+      const rate = (rows.n - 1) / seconds;
+      console.log(`recorded ${rows.n} haptic samples over ${seconds.toFixed(2)} s: ${rate.toFixed(0)} per second`);
+      assert.ok(rate > 900 && rate < 1100, `haptic samples recorded at ${rate.toFixed(0)} per second`);
 
       // The server goes away without a word: the bridge must drop the force and say why.
       stack.server.child.kill('SIGKILL');

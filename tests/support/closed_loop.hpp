@@ -25,11 +25,19 @@ class CountingSink final : public storage::RecordSink {
   bool record(storage::Record r) override {
     if (std::holds_alternative<storage::CommandRecord>(r)) ++commands;
     if (std::holds_alternative<storage::OdometryRecord>(r)) ++odometry;
+    if (const auto* h = std::get_if<storage::HapticSampleRecord>(&r)) {
+      ++haptic_samples;
+      spin_samples += h->spin;
+    }
+    if (const auto* c = std::get_if<storage::CommandRecord>(&r)) spin_commands += c->spin;
     if (const auto* e = std::get_if<storage::EventRecord>(&r)) events.push_back(e->kind);
     return true;
   }
   int commands = 0;
   int odometry = 0;
+  int haptic_samples = 0;
+  int spin_samples = 0;
+  int spin_commands = 0;
   std::vector<std::string> events;
 };
 

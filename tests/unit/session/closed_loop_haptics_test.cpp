@@ -46,6 +46,11 @@ TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot)
   EXPECT_NEAR(turned.y_m, stopped.y_m, 1e-3);
   // And the prediction shows the same turn τv ahead.
   EXPECT_GT(s.prediction.simulated.turn_rate_radps, 0.5);
+  // Every cycle with the device was recorded, the turn on the spot as such.
+  EXPECT_EQ(loop.records.haptic_samples, 8000);
+  EXPECT_EQ(loop.channels->samples_dropped.load(), 0U);
+  EXPECT_GT(loop.records.spin_samples, 1500);
+  EXPECT_GT(loop.records.spin_commands, 30);
 }
 
 }  // namespace
