@@ -81,12 +81,22 @@ void SessionCore::record_haptic_samples() {
 
 void SessionCore::take_handle_command(nanoseconds now) {
   haptics::HandleCommand h;
-  if (!haptics_.command.take(h) || !h.live || stopped_) return;
+  if (!haptics_.command.take(h) || stopped_) return;
+  if (!h.live) {
+    // The device let go (dead-man released, bridge gone): a handle that no
+    // longer drives must not leave its last command running until the timeout.
+    if (input_.source == "haptic" && !input_timed_out_ && (input_.command.speed_mps != 0.0 ||
+                                                           input_.command.mode == drive::Command::Mode::spin)) {
+      input_.command = drive::Command{};
+      record_event(now, "input_released", "haptic device no longer engaged: commanding a stop");
+    }
+    return;
+  }
   // A device that drives is the operator's input, as a console's would be.
   input_.command = h.command;
   input_.sequence = 0;
   input_.client_time_ms = 0.0;
-  if (input_.source != "haptic") input_.source = "haptic";
+  input_.source = "haptic";
   last_input_at_ = now;
   if (input_timed_out_) {
     input_timed_out_ = false;

@@ -51,6 +51,12 @@ TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot)
   EXPECT_EQ(loop.channels->samples_dropped.load(), 0U);
   EXPECT_GT(loop.records.spin_samples, 1500);
   EXPECT_GT(loop.records.spin_commands, 30);
+  // The bridge goes silent: within its timeout and one command period the robot is told to stop.
+  loop.run(100ms);
+  s = loop.session->snapshot(loop.now);
+  EXPECT_EQ(s.command.mode, drive::Command::Mode::arc);
+  EXPECT_EQ(s.command.speed_mps, 0.0);
+  EXPECT_EQ(s.command.turn_rate_radps, 0.0);
 }
 
 }  // namespace
