@@ -8,6 +8,7 @@
 
 #include "server/config/json_fields.hpp"
 #include "server/http/json_text.hpp"
+#include "server/http/socket_failure.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -19,13 +20,7 @@ using nlohmann::json;
 
 namespace {
 
-void fail(const boost::system::error_code& ec, const char* what) {
-  if (ec == asio::error::operation_aborted || ec == websocket::error::closed || ec == asio::error::eof ||
-      ec == asio::error::connection_reset || ec == beast::error::timeout) {
-    return;
-  }
-  std::fprintf(stderr, "leadtime-server: haptic bridge %s: %s\n", what, ec.message().c_str());
-}
+void fail(const boost::system::error_code& ec, const char* what) { report_socket_failure("haptic bridge", ec, what); }
 
 std::string error_text(const std::string& message) { return json_text(json{{"type", "error"}, {"error", message}}); }
 

@@ -6,6 +6,7 @@
 
 #include "server/http/api_router.hpp"
 #include "server/http/json_text.hpp"
+#include "server/http/socket_failure.hpp"
 #include "server/http/static_files.hpp"
 #include "server/http/haptics_socket.hpp"
 #include "server/http/websocket_session.hpp"
@@ -21,13 +22,7 @@ using nlohmann::json;
 
 namespace {
 
-void fail(const boost::system::error_code& ec, const char* what) {
-  if (ec == asio::error::operation_aborted || ec == beast::error::timeout || ec == http::error::end_of_stream ||
-      ec == asio::error::connection_reset || ec == asio::error::eof) {
-    return;
-  }
-  std::fprintf(stderr, "leadtime-server: http %s: %s\n", what, ec.message().c_str());
-}
+void fail(const boost::system::error_code& ec, const char* what) { report_socket_failure("http", ec, what); }
 
 // The path of a request target, without its query.
 std::string_view path_of(beast::string_view target_view) {

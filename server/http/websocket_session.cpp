@@ -8,6 +8,7 @@
 
 #include "server/http/input_message.hpp"
 #include "server/http/json_text.hpp"
+#include "server/http/socket_failure.hpp"
 
 namespace leadtime::server {
 
@@ -17,13 +18,7 @@ namespace websocket = beast::websocket;
 
 namespace {
 
-void fail(const boost::system::error_code& ec, const char* what) {
-  if (ec == asio::error::operation_aborted || ec == websocket::error::closed || ec == asio::error::eof ||
-      ec == asio::error::connection_reset || ec == beast::error::timeout) {
-    return;
-  }
-  std::fprintf(stderr, "leadtime-server: websocket %s: %s\n", what, ec.message().c_str());
-}
+void fail(const boost::system::error_code& ec, const char* what) { report_socket_failure("websocket", ec, what); }
 
 }  // namespace
 

@@ -31,15 +31,25 @@ const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
 // A pixel counts as changed when its RGB channels differ by more than this in
 // sum; antialiasing noise between identical renders stays far below.
 const PIXEL_CHANGE = 48;
-// From the start the camera looks down the office's length at the meeting
-// table, a chair, the column, the desks and the far wall: they cover a third of
-// the 1280x720 canvas (the test prints the fraction). 10 % is far from both
-// that and the 0 % of identical renders.
-const MIN_WORLD_CHANGED = 0.1;
-// Two renders of the same still scene, a moment apart.
-const MAX_STILL_CHANGED = 0.005;
+// The chase camera starts 3.2 m behind the robot, outside the office's back
+// wall, so the whole view is seen through that wall, and the room's floor,
+// the furniture and the far walls fill most of the rest: about 85 % of the
+// 1280x720 canvas changes (the test prints it). The server's predicted
+// heading wanders by a few mrad while the robot rests, so two renders of the
+// same scene differ too, at the grid lines: about 0.5 %. 25 % and 5 % sit far
+// from both.
+const MIN_WORLD_CHANGED = 0.25;
+const MAX_STILL_CHANGED = 0.05;
 // The walls and furniture bring colours the empty floor does not have.
 const MIN_EXTRA_COLOURS = 200;
+// The office chairs are the only saturated blue (hue 210-235°) in the scene;
+// the robot's cyan arrow and lens lie near 196°. Three chairs are in view
+// (thousands of pixels, printed); an empty floor has next to none.
+const MIN_CHAIR_PIXELS = 1000;
+const MAX_CHAIR_PIXELS_WITHOUT = 100;
+// The robot, seen through the semi-transparent back wall, must still show
+// (console.test.mjs's orange test and bound).
+const MIN_ROBOT_PIXELS = 500;
 
 const bridgeHello = { type: 'hello', device: 'sim', name: 'browser test bridge', force_limit_n: 8, rate_hz: 1000 };
 const ROTATE_BUTTON = 1 << 1; // the server's rotate-mode button (docs/haptic-bridge.md)
@@ -72,6 +82,25 @@ function changedFraction(a, b) {
     if (d > PIXEL_CHANGE) changed += 1;
   }
   return changed / (a.data.length / 4);
+}
+
+// Pixels of the office chairs' blue and of the robot's orange.
+function colourCounts(pixels) {
+  let chair = 0;
+  let robot = 0;
+  const d = pixels.data;
+  for (let i = 0; i < d.length; i += 4) {
+    const r = d[i];
+    const g = d[i + 1];
+    const b = d[i + 2];
+    if (r > 90 && r > 1.3 * g && g > 1.3 * b) robot += 1;
+    const max = Math.max(r, g, b);
+    const min = Math.min(r, g, b);
+    if (max !== b || max < 80 || (max - min) / max < 0.4) continue;
+    const hue = 60 * (4 + (r - g) / (max - min)); // blue sector of the hue circle [°]
+    if (hue >= 210 && hue <= 235) chair += 1;
+  }
+  return { chair, robot };
 }
 
 function distinctColours(pixels) {
@@ -208,14 +237,19 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     const worldChanged = changedFraction(office, plain);
     const stillChanged = changedFraction(plain, plainAgain);
     const colours = { office: distinctColours(office), plain: distinctColours(plain) };
+    const counts = { office: colourCounts(office), plain: colourCounts(plain) };
     console.log(`canvas ${office.width}x${office.height}: ${(100 * worldChanged).toFixed(1)} % of pixels changed by the world `
-      + `(${(100 * stillChanged).toFixed(2)} % between two renders without it); distinct colours ${colours.office} with, ${colours.plain} without`);
+      + `(${(100 * stillChanged).toFixed(2)} % between two renders without it); distinct colours ${colours.office} with, ${colours.plain} without; `
+      + `chair-blue pixels ${counts.office.chair} with, ${counts.plain.chair} without; robot-orange ${counts.office.robot} with, ${counts.plain.robot} without`);
     fs.mkdirSync(artifacts, { recursive: true });
     await withMap.page.screenshot({ path: path.join(artifacts, 'console-office.png') });
 
     assert.ok(stillChanged < MAX_STILL_CHANGED, `${(100 * stillChanged).toFixed(2)} % of pixels changed between two renders of a still scene`);
     assert.ok(worldChanged > MIN_WORLD_CHANGED, `the world changed only ${(100 * worldChanged).toFixed(1)} % of the pixels`);
     assert.ok(colours.office > colours.plain + MIN_EXTRA_COLOURS, `distinct colours ${colours.office} with the world, ${colours.plain} without`);
+    assert.ok(counts.office.chair > MIN_CHAIR_PIXELS, `only ${counts.office.chair} chair-blue pixels: are the office chairs drawn?`);
+    assert.ok(counts.plain.chair < MAX_CHAIR_PIXELS_WITHOUT, `${counts.plain.chair} chair-blue pixels without a world`);
+    assert.ok(counts.office.robot > MIN_ROBOT_PIXELS, `only ${counts.office.robot} robot-orange pixels: does the back wall hide the robot?`);
   }));
 
   test('the HUD says there is no haptic device, then shows the one that attaches', { timeout: 40000 }, () => withLogs(async () => {

@@ -26,7 +26,6 @@ function hapticsText(haptics) {
   const parts = [loop.running
     ? `haptics ${loop.rate_hz.toFixed(0)} Hz, p99 ${(loop.period_us.p99 / 1000).toFixed(2)} ms`
     : 'haptics idle'];
-  if (loop.running && loop.overruns > 0) parts.push(`${loop.overruns} overruns`);
   parts.push(bridge ? bridge.name || bridge.device : 'no haptic device');
   if (haptics.rotate_mode) parts.push('rotate mode');
   return parts.join(' · ');

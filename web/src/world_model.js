@@ -22,18 +22,18 @@ const EDGE_COLOUR = 0x11161d;
 const MARKER_OPACITY = 0.7;
 const MARKER_HEIGHT_M = 0.003; // over the grid lines, under the trail and the command arc
 
-// Colours by the model a map names; the robot's own orange is kept out so the
-// robot stays the one orange thing in view.
+// Colours by the model a map names. Wood tones are kept dull so the robot's
+// orange stays the one orange thing in view (console.test.mjs counts it).
 const MODEL_COLOURS = new Map([
   ['office-chair', 0x3f6fd8],
   ['chair', 0x5a8fe0],
-  ['desk', 0xb58a5a],
-  ['table', 0xa8764a],
-  ['meeting-table', 0xa8764a],
-  ['round-table', 0xc29560],
+  ['desk', 0x9a8066],
+  ['table', 0x8a6f58],
+  ['meeting-table', 0x8a6f58],
+  ['round-table', 0x9c8268],
   ['shelf', 0x8c7a66],
   ['plant', 0x3f9e4d],
-  ['cone', 0xe8483b],
+  ['cone', 0xe03c44],
   ['pole', 0xe9e4d4],
   ['bin', 0x6f7a86],
   ['start', 0x3ddc84],
