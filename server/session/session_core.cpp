@@ -83,6 +83,7 @@ void SessionCore::take_handle_command(nanoseconds now) {
   haptics::HandleCommand h;
   if (!haptics_.command.take(h) || stopped_) return;
   if (!h.live) {
+    haptic_live_until_ = nanoseconds::min();
     // The device let go (dead-man released, bridge gone): a handle that no
     // longer drives must not leave its last command running until the timeout.
     if (input_.source == "haptic" && !input_timed_out_ && (input_.command.speed_mps != 0.0 ||
@@ -92,7 +93,9 @@ void SessionCore::take_handle_command(nanoseconds now) {
     }
     return;
   }
-  // A device that drives is the operator's input, as a console's would be.
+  // A device that drives is the operator's input, as a console's would be,
+  // and while it is engaged it is the only one.
+  haptic_live_until_ = now + std::chrono::duration_cast<nanoseconds>(config_.haptics.device_timeout);
   input_.command = h.command;
   input_.sequence = 0;
   input_.client_time_ms = 0.0;
@@ -106,6 +109,12 @@ void SessionCore::take_handle_command(nanoseconds now) {
 
 bool SessionCore::on_input(nanoseconds now, const OperatorInput& input) {
   if (stopped_) return false;
+  if (now < haptic_live_until_) {
+    // An engaged haptic device drives; other inputs are kept on record only.
+    records_.record(storage::InputRecord{session_id_, input.sequence, now, input.client_time_ms,
+                                         input.command.speed_mps, input.command.curvature_per_m, input.source});
+    return true;
+  }
   input_ = input;
   input_.command.speed_mps = std::clamp(input.command.speed_mps, -config_.robot.max_speed_mps, config_.robot.max_speed_mps);
   input_.command.curvature_per_m =

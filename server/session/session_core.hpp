@@ -160,6 +160,7 @@ class SessionCore {
   OperatorInput input_;
   std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
   bool input_timed_out_ = true;
+  std::chrono::nanoseconds haptic_live_until_{std::chrono::nanoseconds::min()};  // console input ignored until then
   drive::Command last_command_;
 
   // What came back.

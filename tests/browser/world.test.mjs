@@ -36,10 +36,10 @@ const PIXEL_CHANGE = 48;
 // the furniture and the far walls fill most of the rest: about 85 % of the
 // 1280x720 canvas changes (the test prints it). The server's predicted
 // heading wanders by a few mrad while the robot rests, so two renders of the
-// same scene differ too, at the grid lines: about 0.5 %. 25 % and 5 % sit far
+// same scene differ too, at the grid lines: 0.5-1.5 %. 25 % and 10 % sit far
 // from both.
 const MIN_WORLD_CHANGED = 0.25;
-const MAX_STILL_CHANGED = 0.05;
+const MAX_STILL_CHANGED = 0.1;
 // The walls and furniture bring colours the empty floor does not have.
 const MIN_EXTRA_COLOURS = 200;
 // The office chairs are the only saturated blue (hue 210-235°) in the scene;

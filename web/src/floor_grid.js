@@ -41,7 +41,8 @@ export class FloorGrid {
     this.group = new THREE.Group();
     const plane = new THREE.Mesh(
       new THREE.PlaneGeometry(size_m, size_m),
-      new THREE.MeshStandardMaterial({ color: FLOOR_COLOUR, roughness: 0.95 }),
+      // Pushed back in depth so a room's floor 1 mm above it never flickers through.
+      new THREE.MeshStandardMaterial({ color: FLOOR_COLOUR, roughness: 0.95, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4 }),
     );
     plane.rotation.x = -Math.PI / 2;
     plane.position.y = -0.002;

@@ -107,7 +107,10 @@ export class WorldModel {
   }
 
   solidMaterial(colour) {
-    return this.material(`solid ${colour}`, () => new THREE.MeshStandardMaterial({ color: colour, roughness: 0.8, metalness: 0.05 }));
+    // Faces pushed back in depth so their outline edges draw unbroken.
+    return this.material(`solid ${colour}`, () => new THREE.MeshStandardMaterial({
+      color: colour, roughness: 0.8, metalness: 0.05, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+    }));
   }
 
   lineMaterial(colour) {

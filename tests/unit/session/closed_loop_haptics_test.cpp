@@ -27,6 +27,15 @@ TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot)
   // Handle at 1 m/s (y = kv v) for 3 s.
   const double kv = loop.config.haptics.mapping.speed_scale_m_per_mps;
   loop.run(3s, [&] { hold(loop, 0.0, kv * 1.0, 0); });
+  // A console sending its idle zeros meanwhile does not get a single command in.
+  double slowest_command = 10.0;
+  int ticks = 0;
+  loop.run(1s, [&] {
+    hold(loop, 0.0, kv * 1.0, 0);
+    if (++ticks % 200 == 0) loop.input(0.0, 0.0);
+    slowest_command = std::min(slowest_command, loop.session->snapshot(loop.now).command.speed_mps);
+  });
+  EXPECT_GT(slowest_command, 0.9);
   auto s = loop.session->snapshot(loop.now);
   EXPECT_EQ(s.input_source, "haptic");
   EXPECT_NEAR(s.command.speed_mps, 1.0, 0.05);
@@ -47,7 +56,7 @@ TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot)
   // And the prediction shows the same turn τv ahead.
   EXPECT_GT(s.prediction.simulated.turn_rate_radps, 0.5);
   // Every cycle with the device was recorded, the turn on the spot as such.
-  EXPECT_EQ(loop.records.haptic_samples, 8000);
+  EXPECT_EQ(loop.records.haptic_samples, 9000);
   EXPECT_EQ(loop.channels->samples_dropped.load(), 0U);
   EXPECT_GT(loop.records.spin_samples, 1500);
   EXPECT_GT(loop.records.spin_commands, 30);
@@ -57,6 +66,27 @@ TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot)
   EXPECT_EQ(s.command.mode, drive::Command::Mode::arc);
   EXPECT_EQ(s.command.speed_mps, 0.0);
   EXPECT_EQ(s.command.turn_rate_radps, 0.0);
+}
+
+TEST(ClosedLoopHaptics, AnEngagedDeviceKeepsTheCommandEvenWhenItsNewestCycleIsNotYetIn) {
+  ClosedLoop loop;
+  loop.start();
+  loop.run(2s);
+  // The haptic thread published one live command; the console's idle zero
+  // arrives after it, and the link's next ticks find nothing newer from the
+  // haptics thread (it runs on its own clock): the handle still drives.
+  drive::Command go{1.0, 0.0};
+  loop.channels->command.publish(haptics::HandleCommand{go, loop.now, true, false});
+  loop.session->advance(loop.now);
+  loop.input(0.0, 0.0);
+  for (int i = 0; i < 60; ++i) {
+    loop.now += 1ms;
+    loop.session->advance(loop.now);
+  }
+  const auto s = loop.session->snapshot(loop.now);
+  EXPECT_EQ(s.input_source, "haptic");
+  EXPECT_EQ(s.command.speed_mps, 1.0);
+  EXPECT_GT(s.link.commands_sent, 0U);
 }
 
 }  // namespace
