@@ -3,9 +3,15 @@
 // at a time, bad input named and refused.
 
 import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import crypto from 'node:crypto';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, startStack, waitFor } from '../lib/stack.mjs';
+import { ChildProcess } from '../lib/processes.mjs';
+import { api, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
 import { deviceFrame, parseHandleFrame, HANDLE_ACTIVE } from '../lib/bridge_wire.mjs';
 
 const hello = { type: 'hello', device: 'sim', name: 'test bridge', force_limit_n: 12, rate_hz: 1000 };
@@ -129,5 +135,34 @@ describe('haptic bridge WebSocket', () => {
       ws.on('error', () => {});
     });
     assert.equal(res, 404);
+  });
+});
+
+// Without the right to real-time scheduling (not root, no CAP_SYS_NICE) the
+// haptics thread says so once and runs at normal priority.
+describe('haptics thread without real-time scheduling', () => {
+  const canDrop = process.getuid?.() === 0 && spawnSync('setpriv', ['--version']).status === 0;
+
+  test('logs one line and reports realtime false', { skip: canDrop ? false : 'needs root and setpriv to run the server as an unprivileged user' }, async () => {
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-nort-'));
+    fs.chmodSync(dir, 0o777);
+    const key = path.join(dir, 'link.key');
+    fs.writeFileSync(key, crypto.randomBytes(32), { mode: 0o644 });
+    const server = new ChildProcess('server', 'setpriv', ['--reuid=65534', '--regid=65534', '--clear-groups', serverBinary,
+      '--http-port', '0', '--db', path.join(dir, 'test.db'), '--agent', '127.0.0.1:9', '--link-key', key]);
+    try {
+      const match = await server.waitForLine(/listening on http:\/\/127\.0\.0\.1:(\d+)/, 15000);
+      const baseUrl = `http://127.0.0.1:${match[1]}`;
+      const session = (await api(baseUrl, 'POST', '/api/sessions', {})).json;
+      const loop = await waitFor(async () => {
+        const l = (await api(baseUrl, 'GET', `/api/sessions/${session.id}`)).json.haptics.loop;
+        return l.cycles > 200 ? l : null;
+      }, 5000, 'the haptic loop to run');
+      assert.equal(loop.realtime, false);
+      assert.ok(loop.rate_hz >= 500, `haptic loop at ${loop.rate_hz} Hz without real-time scheduling`);
+      assert.match(server.stderr, /session \d+ haptics: real-time scheduling \(SCHED_FIFO 80\) not permitted/);
+    } finally {
+      await server.stop();
+    }
   });
 });
