@@ -26,6 +26,13 @@ WebSocketSession::WebSocketSession(asio::ip::tcp::socket&& socket, std::shared_p
     : ws_(std::move(socket)), session_(std::move(session)) {}
 
 void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrade) {
+  boost::system::error_code ignored;
+  auto& socket = beast::get_lowest_layer(ws_).socket();
+  socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+  // A small kernel send buffer, so a console that falls behind is not fed
+  // seconds of old state from there either: the frames wait here, where a
+  // newer one replaces them.
+  socket.set_option(asio::socket_base::send_buffer_size(send_buffer_bytes), ignored);
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.read_message_max(message_limit);
   auto self = shared_from_this();
@@ -76,16 +83,25 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
 
 void WebSocketSession::send_error(const std::string& message) {
   const nlohmann::json frame = {{"type", "error"}, {"message", message}};
-  send_frame(std::make_shared<const std::string>(json_text(frame)));
+  send_frame(std::make_shared<const std::string>(json_text(frame)), FrameKind::message);
 }
 
-void WebSocketSession::send_frame(std::shared_ptr<const std::string> frame) {
+void WebSocketSession::send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) {
   if (!open_ || closing_) return;
+  if (kind == FrameKind::state) {
+    // A state frame still waiting (not the one being written) is stale now: replace it.
+    for (auto it = queue_.size() > 1 ? queue_.begin() + 1 : queue_.end(); it != queue_.end(); ++it) {
+      if (it->kind == FrameKind::state) {
+        it->frame = std::move(frame);
+        return;
+      }
+    }
+  }
   if (queue_.size() >= queue_limit) {
     // queue_.front() is being written; the next one is the stalest waiting.
     queue_.erase(queue_.begin() + 1);
   }
-  queue_.push_back(std::move(frame));
+  queue_.push_back({std::move(frame), kind});
   if (queue_.size() == 1) do_write();
 }
 
@@ -98,7 +114,7 @@ void WebSocketSession::session_ended() {
 
 void WebSocketSession::do_write() {
   ws_.text(true);
-  ws_.async_write(asio::buffer(*queue_.front()),
+  ws_.async_write(asio::buffer(*queue_.front().frame),
                   [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
                     self->on_write(ec, n);
                   });

@@ -1,7 +1,8 @@
 #pragma once
 
 // A console's WebSocket on /ws/sessions/{id}: state frames out at the stream
-// rate, operator input in. A slow console loses stale frames, never memory.
+// rate, operator input in. TCP_NODELAY; a console too slow to take every
+// frame gets the newest state instead of a queue of old ones, never memory.
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
@@ -19,13 +20,14 @@ namespace leadtime::server {
 
 class WebSocketSession : public StateSink, public std::enable_shared_from_this<WebSocketSession> {
  public:
-  static constexpr std::size_t queue_limit = 8;          // frames waiting to be written
+  static constexpr std::size_t queue_limit = 8;          // frames waiting to be written (at most one state frame)
   static constexpr std::size_t message_limit = 16 * 1024;  // bytes of one incoming message
+  static constexpr int send_buffer_bytes = 32 * 1024;       // about 15 state frames (Linux doubles it)
 
   WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session);
 
   void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
-  void send_frame(std::shared_ptr<const std::string> frame) override;
+  void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) override;
   void session_ended() override;
 
  private:
@@ -39,7 +41,11 @@ class WebSocketSession : public StateSink, public std::enable_shared_from_this<W
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
   std::shared_ptr<DrivingSession> session_;
-  std::deque<std::shared_ptr<const std::string>> queue_;
+  struct Outgoing {
+    std::shared_ptr<const std::string> frame;
+    FrameKind kind;
+  };
+  std::deque<Outgoing> queue_;  // front: being written
   bool open_ = false;
   bool closing_ = false;
 };

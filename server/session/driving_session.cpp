@@ -123,7 +123,7 @@ SinkAdmission DrivingSession::add_sink(const std::shared_ptr<StateSink>& sink) {
   if (sinks_.size() >= sink_limit) return SinkAdmission::too_many;
   sinks_.push_back(sink);
   // The scene first, so the console draws the room before the robot in it.
-  if (world_ != nullptr) sink->send_frame(world_->scene_frame());
+  if (world_ != nullptr) sink->send_frame(world_->scene_frame(), FrameKind::message);
   return SinkAdmission::added;
 }
 
@@ -182,7 +182,7 @@ void DrivingSession::send_frame() {
   // One serialization shared by every console.
   const auto text = std::make_shared<const std::string>(json_text(frame));
   for (const auto& weak : sinks_) {
-    if (const auto sink = weak.lock()) sink->send_frame(text);
+    if (const auto sink = weak.lock()) sink->send_frame(text, FrameKind::state);
   }
 }
 

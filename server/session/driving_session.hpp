@@ -32,11 +32,15 @@
 
 namespace leadtime::server {
 
-// Receives the state frames of a session (a console's WebSocket).
+// Receives the frames of a session (a console's WebSocket). A state frame is
+// state: a newer one makes an unsent older one worthless. Other frames (the
+// scene, errors) must all arrive.
+enum class FrameKind : std::uint8_t { state, message };
+
 class StateSink {
  public:
   virtual ~StateSink() = default;
-  virtual void send_frame(std::shared_ptr<const std::string> frame) = 0;
+  virtual void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) = 0;
   virtual void session_ended() = 0;
 };
 

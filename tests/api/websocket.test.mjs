@@ -83,6 +83,30 @@ describe('session WebSocket', () => {
     ws.close();
   });
 
+  test('a console that stops reading gets the newest state afterwards, not a backlog', async () => {
+    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const seqs = [];
+    ws.on('message', (data) => {
+      const m = JSON.parse(data.toString());
+      if (m.type === 'state') seqs.push(m.seq);
+    });
+    await new Promise((r) => setTimeout(r, 300));
+    // Stop reading long enough to fill every socket buffer on the way.
+    ws._socket.pause();
+    await new Promise((r) => setTimeout(r, 6000));
+    const before = seqs.length;
+    ws._socket.resume();
+    await new Promise((r) => setTimeout(r, 1000));
+    ws.close();
+    const after = seqs.slice(before);
+    let gap = 0;
+    for (let i = 1; i < seqs.length; ++i) gap = Math.max(gap, seqs[i] - seqs[i - 1]);
+    console.log(`slow console: ${after.length} frames after resuming, largest sequence gap ${gap}`);
+    // About 360 frames were made while it did not read; those the server held back were dropped.
+    assert.ok(gap > 30, `largest gap ${gap}: the server queued stale frames instead of dropping them`);
+    for (let i = 1; i < seqs.length; ++i) assert.ok(seqs[i] > seqs[i - 1], 'frames stay in order');
+  });
+
   test('an unknown session refuses the upgrade with 404', async () => {
     await assert.rejects(open(`${stack.wsUrl}/ws/sessions/424242`), (e) => e.status === 404);
     await assert.rejects(open(`${stack.wsUrl}/ws/nothing`), (e) => e.status === 404);
