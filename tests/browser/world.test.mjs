@@ -54,8 +54,10 @@ const MIN_ROBOT_PIXELS = 500;
 const bridgeHello = { type: 'hello', device: 'sim', name: 'browser test bridge', force_limit_n: 8, rate_hz: 1000 };
 const ROTATE_BUTTON = 1 << 1; // the server's rotate-mode button (docs/haptic-bridge.md)
 
+// Two pages are open at once: neither may be throttled as a background tab.
 const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+  '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'];
 
 // The canvas as RGB bytes, read back in the page.
 async function canvasPixels(page) {

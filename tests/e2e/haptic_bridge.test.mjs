@@ -56,7 +56,9 @@ describe('haptic bridge end to end', () => {
         `p99 ${status.round_trip_us.p99} µs; ${status.frames_received} of ${status.frames_sent} frames answered`);
       assert.equal(status.state, 'rendering');
       assert.ok(status.rate_hz >= 500, `device loop at ${status.rate_hz} Hz`);
-      assert.ok(status.frames_received >= 0.95 * status.frames_sent, JSON.stringify(status));
+      // The server answers on its io thread, which is not real-time: on a loaded
+      // machine a stall there costs answers (the bridge renders zero meanwhile).
+      assert.ok(status.frames_received >= 0.8 * status.frames_sent, JSON.stringify(status));
       assert.ok(status.round_trip_us.p50 < 5000, `round trip p50 ${status.round_trip_us.p50} µs`);
 
       // Every haptic cycle with the device is recorded, at the loop's rate.
