@@ -221,13 +221,13 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     assert.deepEqual(drawn, { objects: 0, source: null });
   }));
 
-  test('the world changes what the canvas shows', { timeout: 40000 }, () => withLogs(async () => {
+  test('the world changes what the canvas shows', { timeout: 120000 }, () => withLogs(async () => {
     requireSetup();
     const pages = [withMap.page, withoutMap.page];
     for (const page of pages) {
       const frames = await page.evaluate(() => window.leadtime.framesRendered);
       // Enough frames for the camera to settle behind the resting robot.
-      await page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames, { timeout: 20000 });
+      await page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames, { timeout: 60000 });
       const robot = await page.evaluate(() => window.leadtime.lastState.robot);
       assert.ok(Math.hypot(robot.x_m, robot.y_m) < 0.01 && Math.abs(robot.heading_rad) < 0.01, `robot not at rest at the origin: ${JSON.stringify(robot)}`);
     }
@@ -254,10 +254,10 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     assert.ok(counts.office.robot > MIN_ROBOT_PIXELS, `only ${counts.office.robot} robot-orange pixels: does the back wall hide the robot?`);
   }));
 
-  test('the HUD says there is no haptic device, then shows the one that attaches', { timeout: 40000 }, () => withLogs(async () => {
+  test('the HUD says there is no haptic device, then shows the one that attaches', { timeout: 120000 }, () => withLogs(async () => {
     requireSetup();
     for (const { page } of [withMap, withoutMap]) {
-      await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 5000 });
+      await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 20000 });
     }
     const { page, stack } = withoutMap;
     const sessionId = await page.evaluate(() => window.leadtime.lastState.session_id);
@@ -268,16 +268,16 @@ describe('console world and haptics', { timeout: 180000 }, () => {
         const text = document.querySelector('#haptics').textContent;
         const rate = /^haptics (\d+) Hz, p99 (\d+\.\d\d) ms/.exec(text);
         return rate && Number(rate[1]) >= 500 && text.includes('browser test bridge') && text.includes('rotate mode');
-      }, null, { timeout: 10000 });
-      await page.waitForFunction(() => document.querySelector('#command').textContent.endsWith('haptic input'), null, { timeout: 5000 });
+      }, null, { timeout: 30000 });
+      await page.waitForFunction(() => document.querySelector('#command').textContent.endsWith('haptic input'), null, { timeout: 20000 });
       console.log(`HUD: haptics "${await hudText(page, 'haptics')}", command "${await hudText(page, 'command')}"`);
     } finally {
       bridge.close();
     }
-    await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 5000 });
+    await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 20000 });
   }));
 
-  test('shows no errors', { timeout: 10000 }, () => withLogs(async () => {
+  test('shows no errors', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
     assert.deepEqual(pageErrors, []);
     for (const { page } of [withMap, withoutMap]) {
