@@ -23,7 +23,9 @@ const officeMap = path.join(repo, 'maps', 'office.map');
 
 const STARTUP_MS = 15000;
 const CONNECT_MS = 20000;
-const VIEWPORT = { width: 1280, height: 720 };
+// Two pages render at once in software (SwiftShader): a smaller canvas keeps a
+// loaded machine responsive; the thresholds below hold at this size.
+const VIEWPORT = { width: 960, height: 540 };
 // No noise and no drift: the robot rests exactly at the origin, so the two
 // consoles' chase cameras stand at the same place and the renders compare.
 const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
