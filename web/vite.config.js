@@ -1,3 +1,4 @@
+import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vite';
 
 // `npm run dev` serves the console with hot reload and forwards the API and the
@@ -12,6 +13,14 @@ export default defineConfig({
     assetsDir: 'assets',
     // three.js alone is ~700 kB minified; one chunk is fine for a LAN-served console.
     chunkSizeWarningLimit: 1000,
+    // Two pages: the console, and the benchmark of its per-frame JavaScript
+    // (bench.html, run by tests/browser/bench_console.mjs).
+    rolldownOptions: {
+      input: {
+        main: fileURLToPath(new URL('./index.html', import.meta.url)),
+        bench: fileURLToPath(new URL('./bench.html', import.meta.url)),
+      },
+    },
   },
   server: {
     proxy: {

@@ -4,6 +4,7 @@
 import { spawn } from 'node:child_process';
 import dgram from 'node:dgram';
 import fs from 'node:fs';
+import net from 'node:net';
 
 const OUTPUT_LIMIT = 20000; // characters of each stream kept for failure messages
 
@@ -25,6 +26,18 @@ export async function freeUdpPort(host = '127.0.0.1') {
   });
   const { port } = socket.address();
   await new Promise((resolve) => socket.close(resolve));
+  return port;
+}
+
+// A TCP port nobody listens on right now, the same way.
+export async function freeTcpPort(host = '127.0.0.1') {
+  const server = net.createServer();
+  await new Promise((resolve, reject) => {
+    server.once('error', reject);
+    server.listen(0, host, resolve);
+  });
+  const { port } = server.address();
+  await new Promise((resolve) => server.close(resolve));
   return port;
 }
 

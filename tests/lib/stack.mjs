@@ -48,12 +48,15 @@ export async function startAgent({ args = [], dir = tempDir() } = {}) {
   return { agent, port, address: `127.0.0.1:${port}`, keyFile, dir };
 }
 
-export async function startServer({ agentAddress, args = [], dir = tempDir() } = {}) {
+// port: a fixed HTTP port (a restarted server takes its predecessor's);
+// 0, the default, lets the kernel choose. The database and key live in `dir`,
+// so a server started again with the same dir has the same ones.
+export async function startServer({ agentAddress, args = [], dir = tempDir(), port = 0 } = {}) {
   requireExecutable(serverBinary, 'leadtime-server');
   const dbPath = path.join(dir, 'test.db');
   const keyFile = makeKey(dir);
   const server = new ChildProcess('server', serverBinary, [
-    '--http-port', '0', '--db', dbPath, '--agent', agentAddress || '127.0.0.1:9', '--link-key', keyFile,
+    '--http-port', String(port), '--db', dbPath, '--agent', agentAddress || '127.0.0.1:9', '--link-key', keyFile,
     '--web-root', path.join(repoRoot, 'web', 'dist'), ...args,
   ]);
   const match = await started(server, /listening on http:\/\/127\.0\.0\.1:(\d+)/);

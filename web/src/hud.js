@@ -1,6 +1,7 @@
 // The heads-up panel: connection status, robot pose and speed, the command the
 // server is executing and which input it comes from, the operator's own input,
-// the haptic loop and device, and link counters.
+// the haptic loop and device, link counters and delays, and whether the
+// picture is live or stale.
 
 const RAD_TO_DEG = 180 / Math.PI;
 
@@ -31,6 +32,24 @@ function hapticsText(haptics) {
   return parts.join(' · ');
 }
 
+// The input the server executes now, as the server says (input.source).
+function liveInputText(input) {
+  if (!input) return '—';
+  if (input.live === false || input.source === '') return 'none';
+  return input.age_ms === undefined ? input.source : `${input.source} (${input.age_ms.toFixed(0)} ms ago)`;
+}
+
+function virtualDelayText(state) {
+  const d = state.virtual_delay;
+  if (!d) return state.virtual_delay_ms === undefined ? null : `τv ${state.virtual_delay_ms.toFixed(0)} ms`;
+  const mode = d.mode === 'adaptive' && d.target_ms !== undefined ? `adaptive, target ${d.target_ms.toFixed(0)}` : d.mode;
+  return mode ? `τv ${d.ms.toFixed(0)} ms (${mode})` : `τv ${d.ms.toFixed(0)} ms`;
+}
+
+function ageText(ms) {
+  return ms < 1000 ? `${ms.toFixed(0)} ms` : `${(ms / 1000).toFixed(1)} s`;
+}
+
 function droppedTotal(link) {
   if (!link.datagrams_dropped) return 0;
   return Object.values(link.datagrams_dropped).reduce((sum, n) => sum + n, 0);
@@ -49,6 +68,8 @@ export class Hud {
       command: pick('command'),
       input: pick('input'),
       haptics: pick('haptics'),
+      live: pick('live-input'),
+      picture: pick('picture'),
       link: pick('link'),
       delay: pick('delay'),
       watchdog: pick('watchdog'),
@@ -81,6 +102,10 @@ export class Hud {
     this.write('pose', `x ${signed(robot.x_m, 2)} m  y ${signed(robot.y_m, 2)} m  θ ${signed(robot.heading_rad * RAD_TO_DEG, 1)}°`);
     this.write('speed', `${signed(robot.speed_mps, 2)} m/s  ω ${signed(robot.turn_rate_radps, 2)} rad/s`);
     this.write('command', commandText(command, state.input));
+    if (this.fields.live) {
+      this.write('live', liveInputText(state.input));
+      this.fields.live.dataset.source = state.input && state.input.live !== false ? state.input.source : '';
+    }
     this.write('haptics', hapticsText(state.haptics));
     const parts = [link.state === 'down' && link.reason ? `down (${link.reason})` : link.state];
     if (link.commands_sent !== undefined) parts.push(`cmd ${link.commands_sent}`);
@@ -91,15 +116,34 @@ export class Hud {
     if (link.late_command_rate !== undefined) parts.push(`late ${(100 * link.late_command_rate).toFixed(1)} %`);
     this.write('link', parts.join(' · '));
     const delay = [];
-    if (state.virtual_delay_ms !== undefined) delay.push(`τv ${state.virtual_delay_ms.toFixed(0)} ms`);
-    if (link.rtt_ms) delay.push(`rtt ${link.rtt_ms.p50.toFixed(0)} ms (p95 ${link.rtt_ms.p95.toFixed(0)}, jitter ${link.rtt_ms.jitter.toFixed(1)})`);
+    const tau = virtualDelayText(state);
+    if (tau) delay.push(tau);
+    if (link.rtt_ms) {
+      const p99 = link.rtt_ms.p99 === undefined ? '' : `, p99 ${link.rtt_ms.p99.toFixed(0)}`;
+      delay.push(`rtt ${link.rtt_ms.p50.toFixed(0)} ms (p95 ${link.rtt_ms.p95.toFixed(0)}, jitter ${link.rtt_ms.jitter.toFixed(1)}${p99})`);
+    }
     if (state.state_source) delay.push(state.state_source === 'predicted' ? 'showing the robot τv ahead' : 'showing the last measurement');
     this.write('delay', delay.length ? delay.join(' · ') : '—');
     this.fields.watchdog.hidden = !link.watchdog_stop;
   }
 
-  showInput(input) {
-    this.write('input', `v ${signed(input.speed_mps, 2)} m/s  κ ${signed(input.curvature_per_m, 2)} 1/m  (${input.source})`);
+  // gamepad: GamepadInput.status(), when the page reads one.
+  showInput(input, gamepad = null) {
+    let pad = '';
+    if (gamepad && gamepad.connected) pad = gamepad.deadMan ? ' · gamepad: A held' : ' · gamepad: hold A to drive';
+    this.write('input', `v ${signed(input.speed_mps, 2)} m/s  κ ${signed(input.curvature_per_m, 2)} 1/m  (${input.source})${pad}`);
+  }
+
+  // How old the drawn state is: ageMs since the newest state frame arrived
+  // (null before any); stale once it is older than the view trusts.
+  showPicture(ageMs, stale) {
+    if (!this.fields.picture) return;
+    this.root.dataset.stale = String(stale);
+    if (ageMs === null) {
+      this.write('picture', 'no state yet');
+      return;
+    }
+    this.write('picture', stale ? `STALE: last state frame ${ageText(ageMs)} ago` : `live (frame ${ageText(ageMs)} old)`);
   }
 
   // Writing only changed text keeps layout work off frames where nothing moved.

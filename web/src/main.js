@@ -1,50 +1,133 @@
+import { AudioCues, safeStorage } from './audio_cues.js';
+import { CameraModes } from './camera_rig.js';
 import { CommandPad } from './command_pad.js';
+import { GamepadInput } from './gamepad_input.js';
 import { Hud } from './hud.js';
 import { KeyboardInput } from './keyboard_input.js';
 import { SceneView } from './scene_view.js';
 import { SessionDirectory } from './session_directory.js';
 import { SessionLink, Status } from './session_link.js';
+import { StereoPanel } from './stereo_panel.js';
+import { StereoSettings, pageStorage } from './stereo_settings.js';
+import { StateFeed } from './state_feed.js';
+import { ToggleControl } from './toggle_control.js';
 
 // Wires the console together: pick a session, open its link, feed the view
 // from the scene frame and the view and the HUD from state frames, and feed the
-// link from the pad and the keyboard.
+// link from the pad, a gamepad and the keyboard.
 
 const SESSION_RETRY_MS = 2000;
+const UPTIME_SLACK_MS = 1000; // clock and request time between the drop and the health answer
 const HUD_PERIOD_MS = 100; // numbers that change at 60 Hz are unreadable
 
 const hud = new Hud(document.getElementById('hud'));
 const view = new SceneView(document.getElementById('view'));
 const keyboard = new KeyboardInput(window);
 const pad = new CommandPad(document.getElementById('pad'));
+const gamepad = new GamepadInput(navigator);
 const directory = new SessionDirectory();
+const storage = safeStorage();
+const audio = new AudioCues({ storage, gestureTarget: window });
+const feed = new StateFeed({ view, hud, audio, hudPeriodMs: HUD_PERIOD_MS });
+// Stereo display: the mode and geometry from localStorage, the mode also from
+// ?stereo=<mode>; the panel changes them, the view draws with them.
+const stereo = new StereoSettings({ storage: pageStorage(), search: location.search });
+new StereoPanel(document.getElementById('stereo-panel'), stereo, window);
+view.output.configure(stereo.values);
+stereo.onChange((values) => view.output.configure(values));
+
+// View and sound options: G the ghost, C the orbit camera, M mute (the
+// ghost and mute choices are remembered).
+const GHOST_STORAGE_KEY = 'leadtime.view.ghost';
+const options = {
+  ghost: storage.getItem(GHOST_STORAGE_KEY) !== 'false',
+};
+function setGhost(on) {
+  options.ghost = on;
+  storage.setItem(GHOST_STORAGE_KEY, String(on));
+  view.setGhostVisible(on);
+  ghostToggle.show(on);
+}
+const ghostToggle = new ToggleControl({ element: document.getElementById('ghost-toggle'), code: 'KeyG', initial: options.ghost, onToggle: setGhost });
+view.setGhostVisible(options.ghost);
+const cameraToggle = new ToggleControl({
+  element: document.getElementById('camera-toggle'),
+  code: 'KeyC',
+  initial: false,
+  onToggle: (on) => {
+    view.setCameraMode(on ? CameraModes.orbit : CameraModes.chase);
+    cameraToggle.show(view.cameraMode === CameraModes.orbit);
+  },
+});
+const muteLabel = document.getElementById('mute-label');
+function showMuted(muted) {
+  muteToggle.show(muted);
+  muteLabel.textContent = muted ? 'sound muted' : 'sound on';
+  muteLabel.parentElement.dataset.muted = String(muted);
+}
+const muteToggle = new ToggleControl({ element: document.getElementById('mute-toggle'), code: 'KeyM', initial: audio.muted, onToggle: (muted) => audio.setMuted(muted) });
+audio.onChange(showMuted);
+showMuted(audio.muted);
 
 const page = {
   status: Status.connecting,
-  lastState: null,
-  statesReceived: 0,
   lastSource: 'keyboard',
-  lastHudAt: -Infinity,
+  lastPictureAt: -Infinity,
+  wasStale: false,
+  session: null,
 };
 
 // Read-only view of the console for tests and for debugging in devtools.
 Object.defineProperty(window, 'leadtime', {
   value: Object.freeze({
     get status() { return page.status; },
-    get lastState() { return page.lastState; },
+    get lastState() { return feed.lastState; },
     get framesRendered() { return view.framesRendered; },
-    get statesReceived() { return page.statesReceived; },
+    get statesReceived() { return feed.statesReceived; },
+    get sessionId() { return page.session ? page.session.id : null; },
+    // The pose drawn in the last frame and how it was found (PoseInterpolator.sample).
+    get drawnPose() { return { ...view.drawn }; },
+    // The last n renders, oldest first: {frame, time_ms, x_m, y_m, heading_rad, mode, display_ns, from_seq, to_seq, fraction}.
+    recentRenders: (n) => view.recentRenders(n),
+    // How far the display clock runs behind the fastest frame, and what it is made of.
+    get interpolation() {
+      const i = view.interpolator;
+      return { playoutMs: i.playoutMs, periodMs: i.periodMs, jitterMs: i.jitterMs, resets: i.resets };
+    },
+    get stale() { return view.stale; },
+    get robotDimmed() { return view.robot.dimmed; },
+    get frameAgeMs() { return view.frameAge(); },
+    get ghost() { return { enabled: options.ghost, visible: view.ghost.group.visible, x: view.ghost.group.position.x, z: view.ghost.group.position.z }; },
+    get cameraMode() { return view.cameraMode; },
+    get cameraPosition() { return view.camera.position.toArray(); },
+    get commandArrow() { return { visible: view.arrow.mesh.visible, ...view.arrow.shown, tip: [...view.arrow.shown.tip] }; },
+    get gamepad() { return gamepad.status(); },
+    get audio() {
+      return { muted: audio.muted, context: audio.contextState, counts: JSON.parse(JSON.stringify(audio.counts)), collisionCues: feed.collisionCues };
+    },
+    // For whoever starts trials: the "go" sound.
+    playGoCue: () => audio.go(),
     get worldObjects() { return view.worldObjects; },
     get worldSource() { return view.worldSource; },
+    // {mode, eyeSeparation_m, zeroParallax_m, screenWidth_m}
+    get stereo() { return stereo.values; },
+    // The last frame's eye cameras: projection and world matrices, frustums, viewports.
+    stereoDebug: () => view.output.debug(),
   }),
   enumerable: true,
 });
 
-// The pad wins while it is held, since it is the deliberate, analogue input.
+// The pad wins while it is held, since it is the deliberate, analogue input;
+// then a gamepad while its dead-man button is held; then the keyboard. A
+// gamepad without the button commands nothing.
 function currentInput() {
   let command;
   if (pad.active) {
     command = pad.command();
     page.lastSource = 'pad';
+  } else if (gamepad.active) {
+    command = gamepad.command();
+    page.lastSource = 'gamepad';
   } else {
     command = keyboard.command();
     if (keyboard.active) page.lastSource = 'keyboard';
@@ -58,13 +141,19 @@ function setStatus(status) {
 }
 
 function onState(state) {
-  page.lastState = state;
-  page.statesReceived += 1;
-  view.setState(state);
+  feed.accept(state, performance.now());
+}
+
+// After each render: the operator's own input, and how old the picture is
+// (at once when it turns stale or live again, else at the HUD's rate).
+function onFrame() {
+  hud.showInput(currentInput(), gamepad.supported ? gamepad.status() : null);
   const now = performance.now();
-  if (now - page.lastHudAt >= HUD_PERIOD_MS) {
-    page.lastHudAt = now;
-    hud.showState(state);
+  const stale = view.stale;
+  if (stale !== page.wasStale || now - page.lastPictureAt >= HUD_PERIOD_MS) {
+    page.wasStale = stale;
+    page.lastPictureAt = now;
+    hud.showPicture(view.frameAge(now), stale);
   }
 }
 
@@ -87,6 +176,7 @@ async function chooseSession() {
 }
 
 function connect(session) {
+  page.session = session;
   hud.setSession(session);
   // This release only has the simulated agent, so the badge stays unless the
   // server says outright that the robot is real.
@@ -97,36 +187,60 @@ function connect(session) {
     return;
   }
   hud.setProblem(null);
+  let droppedAt = null; // when the connection first dropped since it last worked
   const link = new SessionLink({
     sessionId: session.id,
     readInput: currentInput,
     onScene: (scene) => view.setWorld(scene),
     onState,
-    onStatus: setStatus,
+    onStatus: (status) => {
+      if (status === Status.connected || status === Status.linkDown) droppedAt = null;
+      setStatus(status);
+    },
     onProblem: (message) => hud.setProblem(message),
-    onClosed: () => checkSessionStillLive(link, session.id),
+    onClosed: () => {
+      if (droppedAt === null) droppedAt = performance.now();
+      checkSessionStillLive(link, session.id, droppedAt);
+    },
   });
   link.start();
+  return link;
 }
 
 // A socket that keeps closing may mean the session ended or was deleted;
-// reconnecting then would only spin, so stop and say so.
-async function checkSessionStillLive(link, id) {
+// reconnecting then would only spin. If the server restarted since the
+// connection dropped (it ends the sessions an earlier run left active) and
+// this page chose the session itself, choose again, as at page load, and
+// drive on. If the session was ended while the server ran on, or this page
+// was opened for that one session (?session=), stop and say so.
+async function checkSessionStillLive(link, id, droppedAt) {
+  let gone = null;
+  let restarted = false;
   try {
     const session = await directory.get(id);
-    if (session.status === 'ended') {
-      link.stop();
-      hud.setProblem(`session ${id} has ended; reload the page to start a new one`);
-    }
+    if (session.status === 'ended') gone = 'has ended';
   } catch (err) {
-    if (err.httpStatus === 404) {
-      link.stop();
-      hud.setProblem(`session ${id} no longer exists; reload the page to start a new one`);
-    }
+    if (err.httpStatus === 404) gone = 'no longer exists';
     // Anything else (server restarting) is left to the link's reconnect.
   }
+  if (!gone || link.stopped) return;
+  try {
+    const health = await directory.health();
+    restarted = health.uptime_s * 1000 < performance.now() - droppedAt + UPTIME_SLACK_MS;
+  } catch {
+    // Unknown: treated as not restarted, so nothing is driven unasked.
+  }
+  if (link.stopped) return;
+  link.stop();
+  const explicit = new URLSearchParams(location.search).has('session');
+  if (explicit || !restarted) {
+    hud.setProblem(`session ${id} ${gone}; reload the page to start a new one`);
+    return;
+  }
+  hud.setProblem(`session ${id} ${gone}: the server restarted; choosing a session again`);
+  connect(await chooseSession());
 }
 
-view.start(() => hud.showInput(currentInput()));
+view.start(onFrame);
 setStatus(Status.connecting);
 chooseSession().then(connect);

@@ -19,6 +19,13 @@ export class PathTrail {
     this.line.frustumCulled = false;
   }
 
+  // Forgets the path (another session's robot starts elsewhere).
+  clear() {
+    this.count = 0;
+    this.last.set(Infinity, 0, Infinity);
+    this.line.geometry.setDrawRange(0, 0);
+  }
+
   add(world) {
     if (world.distanceTo(this.last) < MIN_STEP_M) return;
     this.last.copy(world);

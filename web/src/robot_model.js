@@ -15,6 +15,37 @@ export class RobotModel {
     this.buildBody();
     this.buildWheels();
     this.buildHeadingMarker();
+    this.dimmed = false;
+  }
+
+  // A stale picture (no state frame for a while) shows the robot faded and
+  // grey, so an old pose is never taken for the current one.
+  setDimmed(dimmed) {
+    if (dimmed === this.dimmed) return;
+    this.dimmed = dimmed;
+    this.group.traverse((object) => {
+      const material = object.material;
+      if (!material) return;
+      if (!material.userData.normal) {
+        material.userData.normal = {
+          transparent: material.transparent,
+          opacity: material.opacity,
+          color: material.color ? material.color.getHex() : null,
+        };
+      }
+      const normal = material.userData.normal;
+      material.transparent = dimmed || normal.transparent;
+      material.opacity = dimmed ? normal.opacity * 0.35 : normal.opacity;
+      if (material.color && normal.color !== null) {
+        if (dimmed) {
+          const grey = material.color.setHex(normal.color).getHSL({ h: 0, s: 0, l: 0 }).l;
+          material.color.setHSL(0, 0, grey);
+        } else {
+          material.color.setHex(normal.color);
+        }
+      }
+      material.needsUpdate = true;
+    });
   }
 
   buildBody() {

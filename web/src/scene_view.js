@@ -1,20 +1,31 @@
 import * as THREE from 'three';
-import { CommandArc } from './command_arc.js';
+import { CameraModes, CameraRig } from './camera_rig.js';
+import { CommandArrow } from './command_arrow.js';
 import { FloorGrid } from './floor_grid.js';
-import { angleDifference, worldFromRobot } from './frames.js';
+import { worldFromRobot } from './frames.js';
+import { GhostModel } from './ghost_model.js';
 import { PathTrail } from './path_trail.js';
+import { PoseInterpolator } from './pose_interpolator.js';
 import { RobotModel } from './robot_model.js';
+import { StereoOutput } from './stereo_output.js';
 import { WorldModel } from './world_model.js';
 
 // The 3D view: floor grid, the room and its things when the server has a map,
-// the robot at the pose the server reports, the arc of the executing command,
-// the driven path, and a chase camera behind the robot.
+// the robot at the server's predicted pose interpolated to the display rate,
+// a ghost at the newest (delayed) measurement, the executing command as an
+// arrow, the driven path, and a chase or orbit camera (camera_rig.js).
+// update() does the per-frame JavaScript work, frame() renders after it.
 
 const BACKGROUND = 0x16202c;
-const CAMERA_BACK_M = 3.2;
-const CAMERA_UP_M = 1.9;
-const LOOK_AHEAD_M = 1.4;
-const CAMERA_TURN_RATE_PER_S = 3.0; // how fast the camera swings behind a turning robot
+export const STALE_AFTER_MS = 500; // no state frame for this long: the picture is stale
+const RENDER_LOG = 512; // renders kept for window.leadtime.recentRenders()
+const LOG_FIELDS = 10;
+const MODE_CODES = ['none', 'interpolated', 'extrapolated', 'held'];
+
+// The measurement's stamp is 0 before any odometry arrived.
+function hasMeasurement(measured) {
+  return measured !== undefined && Number(measured.measured_at_ns ?? 1) !== 0;
+}
 
 // Marks the world origin (where a session starts) with short x (red) and
 // y (green) arrows in robot-frame directions.
@@ -36,6 +47,8 @@ export class SceneView {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     container.appendChild(this.renderer.domElement);
+    // Mono, or the two off-axis eyes of a stereo mode (stereo_output.js).
+    this.output = new StereoOutput(this.renderer);
 
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(BACKGROUND);
@@ -54,19 +67,24 @@ export class SceneView {
     this.floor = new FloorGrid();
     this.scene.add(this.floor.group, makeOriginMarker());
     this.robot = new RobotModel();
-    this.arc = new CommandArc();
-    this.robot.group.add(this.arc.mesh);
+    this.arrow = new CommandArrow();
+    this.robot.group.add(this.arrow.mesh);
+    this.ghost = new GhostModel();
     this.trail = new PathTrail();
-    this.scene.add(this.robot.group, this.trail.line);
+    this.scene.add(this.robot.group, this.ghost.group, this.trail.line);
+    this.rig = new CameraRig(this.camera, this.renderer.domElement);
 
     this.world = null;
     this.state = null;
+    this.stateArrivedAt = null;
+    this.stale = false;
+    this.interpolator = new PoseInterpolator();
+    this.drawn = { mode: 'none' }; // the pose drawn in the last frame (PoseInterpolator.sample)
     this.robotWorld = new THREE.Vector3();
-    this.cameraHeading = 0;
-    this.lookTarget = new THREE.Vector3();
-    this.forward = new THREE.Vector3();
+    this.ghostWorld = new THREE.Vector3();
     this.lastTime = null;
     this.framesRendered = 0;
+    this.renderLog = new Float64Array(RENDER_LOG * LOG_FIELDS);
 
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
@@ -87,9 +105,50 @@ export class SceneView {
     return this.world ? this.world.source : null;
   }
 
-  setState(state) {
-    if (this.state === null) this.cameraHeading = state.robot.heading_rad; // start behind the robot
+  // A state frame that arrived at arrivalMs (performance.now()).
+  setState(state, arrivalMs = performance.now()) {
+    if (this.state === null) this.rig.aim(state.robot.heading_rad); // start behind the robot
+    if (this.state !== null && state.session_id !== this.state.session_id) this.trail.clear();
     this.state = state;
+    this.stateArrivedAt = arrivalMs;
+    this.interpolator.push(state, arrivalMs);
+  }
+
+  get cameraMode() {
+    return this.rig.mode;
+  }
+
+  setCameraMode(mode) {
+    this.rig.setMode(mode, this.robotWorld);
+  }
+
+  toggleCamera() {
+    this.setCameraMode(this.rig.mode === CameraModes.chase ? CameraModes.orbit : CameraModes.chase);
+    return this.rig.mode;
+  }
+
+  setGhostVisible(visible) {
+    this.ghost.setEnabled(visible);
+  }
+
+  // Milliseconds since the newest state frame arrived (null before any).
+  frameAge(now = performance.now()) {
+    return this.stateArrivedAt === null ? null : now - this.stateArrivedAt;
+  }
+
+  // The last n renders, oldest first: the drawn pose and how it was found.
+  recentRenders(n = RENDER_LOG) {
+    const count = Math.min(n, RENDER_LOG, this.framesRendered);
+    const out = [];
+    for (let k = this.framesRendered - count; k < this.framesRendered; k += 1) {
+      const o = (k % RENDER_LOG) * LOG_FIELDS;
+      const log = this.renderLog;
+      out.push({
+        frame: log[o], time_ms: log[o + 1], x_m: log[o + 2], y_m: log[o + 3], heading_rad: log[o + 4],
+        mode: MODE_CODES[log[o + 5]], display_ns: log[o + 6], from_seq: log[o + 7], to_seq: log[o + 8], fraction: log[o + 9],
+      });
+    }
+    return out;
   }
 
   // onFrame runs after each render (the page uses it for per-frame bookkeeping).
@@ -101,37 +160,57 @@ export class SceneView {
   }
 
   frame(time_ms) {
-    const dt_s = this.lastTime === null ? 0 : Math.min(0.1, (time_ms - this.lastTime) / 1000);
-    this.lastTime = time_ms;
-    if (this.state) this.placeRobot(dt_s);
-    this.placeCamera(dt_s);
-    this.renderer.render(this.scene, this.camera);
+    this.update(time_ms);
+    this.output.render(this.scene, this.camera);
     this.framesRendered += 1;
   }
 
-  placeRobot(dt_s) {
-    const { robot, command } = this.state;
-    worldFromRobot(robot.x_m, robot.y_m, this.robotWorld);
-    this.robot.update(this.robotWorld, robot.heading_rad, robot.speed_mps, robot.turn_rate_radps, dt_s);
-    this.arc.update(command.speed_mps, command.curvature_per_m);
+  // The JavaScript work of one frame, before the render: robot, ghost, arrow,
+  // trail, floor and camera.
+  update(time_ms) {
+    const dt_s = this.lastTime === null ? 0 : Math.min(0.1, (time_ms - this.lastTime) / 1000);
+    this.lastTime = time_ms;
+    if (this.state) this.placeRobot(time_ms, dt_s);
+    this.placeCamera(dt_s);
+    this.logRender(time_ms);
+  }
+
+  placeRobot(time_ms, dt_s) {
+    const { command, measured } = this.state;
+    const pose = this.interpolator.sample(time_ms, this.drawn);
+    worldFromRobot(pose.x_m, pose.y_m, this.robotWorld);
+    this.robot.update(this.robotWorld, pose.heading_rad, pose.speed_mps, pose.turn_rate_radps, dt_s);
+    this.stale = time_ms - this.stateArrivedAt > STALE_AFTER_MS;
+    this.robot.setDimmed(this.stale);
+    this.arrow.update(command);
+    if (hasMeasurement(measured)) this.ghost.update(worldFromRobot(measured.x_m, measured.y_m, this.ghostWorld), measured.heading_rad);
+    else this.ghost.update(null, 0);
     this.trail.add(this.robotWorld);
     this.floor.centreOn(this.robotWorld);
   }
 
-  // A chase camera: the position follows the robot rigidly, the heading eases
-  // towards the robot's so turns read as turns rather than a spinning world.
   placeCamera(dt_s) {
-    const heading = this.state ? this.state.robot.heading_rad : 0;
-    const blend = 1 - Math.exp(-CAMERA_TURN_RATE_PER_S * dt_s);
-    this.cameraHeading += angleDifference(heading, this.cameraHeading) * blend;
-    this.forward.set(Math.cos(this.cameraHeading), 0, -Math.sin(this.cameraHeading));
-    this.camera.position.copy(this.robotWorld).addScaledVector(this.forward, -CAMERA_BACK_M);
-    this.camera.position.y = CAMERA_UP_M;
-    this.lookTarget.copy(this.robotWorld).addScaledVector(this.forward, LOOK_AHEAD_M);
-    this.lookTarget.y = 0.2;
-    this.camera.lookAt(this.lookTarget);
+    const heading = this.drawn.mode === 'none' ? 0 : this.drawn.heading_rad;
+    const lookTarget = this.rig.update(this.robotWorld, heading, dt_s);
     this.fill.position.copy(this.camera.position);
-    this.fill.target.position.copy(this.lookTarget);
+    this.fill.target.position.copy(lookTarget);
+  }
+
+  logRender(time_ms) {
+    const o = (this.framesRendered % RENDER_LOG) * LOG_FIELDS;
+    const log = this.renderLog;
+    const d = this.drawn;
+    const none = d.mode === 'none';
+    log[o] = this.framesRendered;
+    log[o + 1] = time_ms;
+    log[o + 2] = none ? NaN : d.x_m;
+    log[o + 3] = none ? NaN : d.y_m;
+    log[o + 4] = none ? NaN : d.heading_rad;
+    log[o + 5] = MODE_CODES.indexOf(d.mode);
+    log[o + 6] = none ? NaN : d.displayNs;
+    log[o + 7] = none ? NaN : d.fromSeq;
+    log[o + 8] = none ? NaN : d.toSeq;
+    log[o + 9] = none ? NaN : d.fraction;
   }
 
   resize() {

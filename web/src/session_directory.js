@@ -41,6 +41,13 @@ function requireSession(value, where) {
 }
 
 export class SessionDirectory {
+  // GET /api/health: {status, uptime_s, ...}.
+  async health() {
+    const health = await requestJson('GET', '/api/health');
+    if (!health || typeof health.uptime_s !== 'number') throw new ApiError('GET /api/health did not return uptime_s');
+    return health;
+  }
+
   async get(id) {
     return requireSession(await requestJson('GET', `/api/sessions/${id}`), `GET /api/sessions/${id}`);
   }

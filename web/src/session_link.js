@@ -12,6 +12,7 @@ const BACKOFF_MAX_MS = 5000;
 // Status strings shown in the HUD and exposed to tests as window.leadtime.status.
 export const Status = Object.freeze({
   connecting: 'connecting',
+  reconnecting: 'reconnecting', // opening the socket again after it dropped
   connected: 'connected',
   linkDown: 'link down',
   disconnected: 'disconnected',
@@ -25,8 +26,8 @@ export class SessionLink {
   // readInput() returns {speed_mps, curvature_per_m, source}; the callbacks
   // report to the page: onScene(scene|null) once per connection (null: the
   // server has no world map), onState(state), onStatus(status),
-  // onProblem(message|null), onClosed() after each drop (the page may call
-  // stop() from it).
+  // onProblem(message|null), onClosed({code, reason}) after each drop (the
+  // page may call stop() from it).
   constructor({ sessionId, readInput, onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
     this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}`;
     this.readInput = readInput;
@@ -47,6 +48,7 @@ export class SessionLink {
     this.sceneSettled = false; // this connection has said whether there is a world
     this.lastSentAt = -Infinity;
     this.lastSentMotion = false;
+    this.dropped = false; // this link has lost a connection it had tried
   }
 
   start() {
@@ -64,7 +66,7 @@ export class SessionLink {
   }
 
   open() {
-    this.setStatus(Status.connecting);
+    this.setStatus(this.dropped ? Status.reconnecting : Status.connecting);
     const socket = new WebSocket(this.url);
     this.socket = socket;
     socket.addEventListener('open', () => this.onOpen(socket));
@@ -125,13 +127,14 @@ export class SessionLink {
     this.socket = null;
     this.stopInput();
     if (this.stopped) return;
+    this.dropped = true;
     this.setStatus(Status.disconnected);
     const delay = Math.min(BACKOFF_MAX_MS, BACKOFF_FIRST_MS * 2 ** this.failures);
     this.failures += 1;
     const why = event.code === 1000 || event.code === 1001 ? 'closed by server' : `connection lost (code ${event.code})`;
     this.connectionProblem = true;
     this.onProblem(`WebSocket ${why}; retrying in ${(delay / 1000).toFixed(1)} s`);
-    this.onClosed();
+    this.onClosed({ code: event.code, reason: event.reason });
     if (this.stopped) return;
     this.retryTimer = setTimeout(() => this.open(), delay);
   }

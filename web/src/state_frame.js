@@ -114,6 +114,9 @@ function parseLink(raw) {
   if (link.rtt_ms !== undefined) {
     const rtt = requireObject(link.rtt_ms, 'link.rtt_ms');
     out.rtt_ms = pickNumbers(rtt, ['p50', 'p95', 'jitter'], 'link.rtt_ms');
+    for (const name of ['p99', 'min', 'latest']) {
+      if (rtt[name] !== undefined) out.rtt_ms[name] = requireNumber(rtt[name], `link.rtt_ms.${name}`);
+    }
   }
   if (link.datagrams_dropped !== undefined) {
     const dropped = requireObject(link.datagrams_dropped, 'link.datagrams_dropped');
@@ -190,11 +193,49 @@ function parseHaptics(raw) {
   return out;
 }
 
+// The newest measurement as it arrived (the console's ghost): the robot's
+// fields and when it was measured (0 before any odometry came).
+function parseMeasured(raw) {
+  const measured = pickNumbers(requireObject(raw, 'measured'), ROBOT_FIELDS, 'measured');
+  const at = optionalStamp(raw.measured_at_ns, 'measured.measured_at_ns');
+  if (at !== undefined) measured.measured_at_ns = at;
+  return measured;
+}
+
+// τv as the server chooses it; `virtual_delay_ms` alone comes from older servers.
+function parseVirtualDelay(raw) {
+  const delay = requireObject(raw, 'virtual_delay');
+  const out = { ms: requireNumber(delay.ms, 'virtual_delay.ms') };
+  if (delay.mode !== undefined) out.mode = requireOneOf(delay.mode, ['fixed', 'adaptive'], 'virtual_delay.mode');
+  for (const name of ['target_ms', 'one_way_p99_ms']) {
+    if (delay[name] !== undefined) out[name] = requireNumber(delay[name], `virtual_delay.${name}`);
+  }
+  return out;
+}
+
+// A simulated robot's true pose and its contacts with the map (evaluation
+// only; the console uses the collision count for a sound).
+function parseGroundTruth(raw) {
+  const truth = requireObject(raw, 'debug_ground_truth');
+  const out = pickNumbers(truth, ['x_m', 'y_m', 'heading_rad'], 'debug_ground_truth');
+  if (truth.collisions !== undefined) {
+    const n = requireNumber(truth.collisions, 'debug_ground_truth.collisions');
+    if (n < 0 || !Number.isInteger(n)) throw new FrameError("field 'debug_ground_truth.collisions' must be a count");
+    out.collisions = n;
+  }
+  const at = optionalStamp(truth.measured_at_ns, 'debug_ground_truth.measured_at_ns');
+  if (at !== undefined) out.measured_at_ns = at;
+  return out;
+}
+
 function parseState(raw) {
   const robotRaw = requireObject(raw.robot, 'robot');
   const robot = pickNumbers(robotRaw, ROBOT_FIELDS, 'robot');
   const measuredAt = optionalStamp(robotRaw.measured_at_ns, 'robot.measured_at_ns');
   if (measuredAt !== undefined) robot.measured_at_ns = measuredAt;
+  // The instant the predicted pose is for (now + τv, server clock).
+  const predictedFor = optionalStamp(robotRaw.predicted_for_ns, 'robot.predicted_for_ns');
+  if (predictedFor !== undefined) robot.predicted_for_ns = predictedFor;
 
   const state = {
     session_id: requireNumber(raw.session_id, 'session_id'),
@@ -209,6 +250,9 @@ function parseState(raw) {
   if (raw.state_source !== undefined) state.state_source = requireOneOf(raw.state_source, ['predicted', 'measured'], 'state_source');
   if (raw.input !== undefined) state.input = parseInput(raw.input);
   if (raw.haptics !== undefined) state.haptics = parseHaptics(raw.haptics);
+  if (raw.measured !== undefined) state.measured = parseMeasured(raw.measured);
+  if (raw.virtual_delay !== undefined) state.virtual_delay = parseVirtualDelay(raw.virtual_delay);
+  if (raw.debug_ground_truth !== undefined) state.debug_ground_truth = parseGroundTruth(raw.debug_ground_truth);
   return state;
 }
 

@@ -1,0 +1,114 @@
+// Browser test of the console's sound: no AudioContext before the operator's
+// first gesture, a collision sound when the simulated robot (in the office
+// map) drives into a chair, the "go" cue API, and muting with M or the
+// checkbox, remembered across a reload. (Whether a loudspeaker makes the
+// sound is not observable headless: the test sees the AudioContext's state
+// and the cues handed to it.)
+
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+import { launchBrowser, openConsole, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
+import { repoRoot, startStack } from '../lib/stack.mjs';
+
+const officeMap = path.join(repoRoot, 'maps', 'office.map');
+
+describe('console sound', { timeout: 180000 }, () => {
+  let stack;
+  let browser;
+  let page;
+  const errors = [];
+  let setupError = null;
+
+  async function withLogs(fn) {
+    try {
+      return await fn();
+    } catch (err) {
+      if (!err.leadtimeLogsAttached && stack) {
+        err.leadtimeLogsAttached = true;
+        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
+      }
+      throw err;
+    }
+  }
+
+  function requireSetup() {
+    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
+  }
+
+  const audio = () => page.evaluate(() => window.leadtime.audio);
+
+  before(() => withLogs(async () => {
+    stack = await startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap] });
+    browser = await launchBrowser();
+    page = await openConsole(browser, stack.baseUrl, { errors });
+    await waitCommandsFlow(page);
+  }).catch((err) => {
+    setupError = err;
+  }), { timeout: 60000 });
+
+  after(async () => {
+    if (browser) await browser.close().catch(() => {});
+    if (stack) await stack.stop();
+  });
+
+  test('no AudioContext until a gesture; driving into a chair plays the collision sound once per contact', { timeout: 40000 }, () => withLogs(async () => {
+    requireSetup();
+    const quiet = await audio();
+    assert.equal(quiet.context, 'none', 'an AudioContext was made before any gesture');
+    assert.equal(await page.evaluate(() => window.leadtime.playGoCue()), false);
+    assert.equal((await audio()).counts.go.unplayable, 1);
+
+    const before = await page.evaluate(() => window.leadtime.lastState.debug_ground_truth.collisions);
+    // chair-5 stands about 2.5 m ahead of the start, across the robot's path.
+    await page.keyboard.down('ArrowUp');
+    try {
+      const made = await audio();
+      assert.notEqual(made.context, 'none', 'the key press made no AudioContext');
+      await page.waitForFunction((n) => window.leadtime.lastState.debug_ground_truth.collisions > n, before, { timeout: 15000 });
+    } finally {
+      await page.keyboard.up('ArrowUp');
+    }
+    await page.waitForTimeout(300);
+    const { after, sound } = await page.evaluate(() => ({
+      after: { collisions: window.leadtime.lastState.debug_ground_truth.collisions, robot: window.leadtime.lastState.robot },
+      sound: window.leadtime.audio,
+    }));
+    console.log(`collisions ${before} -> ${after.collisions} at x ${after.robot.x_m.toFixed(2)} m; AudioContext ${sound.context}; cues ${JSON.stringify(sound.counts.collision)}`);
+    assert.equal(sound.context, 'running');
+    assert.equal(sound.collisionCues, after.collisions - before, 'one cue per new collision');
+    assert.equal(sound.counts.collision.played, after.collisions - before);
+    assert.equal(await page.evaluate(() => window.leadtime.playGoCue()), true, 'the go cue did not play');
+  }));
+
+  test('M mutes, the HUD says so, and the choice survives a reload; the checkbox unmutes', { timeout: 40000 }, () => withLogs(async () => {
+    requireSetup();
+    assert.equal((await audio()).muted, false);
+    assert.equal((await page.textContent('#mute-label')).trim(), 'sound on');
+    await page.keyboard.press('KeyM');
+    assert.equal((await audio()).muted, true);
+    assert.equal((await page.textContent('#mute-label')).trim(), 'sound muted');
+    assert.equal(await page.isChecked('#mute-toggle'), true);
+    assert.equal(await page.evaluate(() => localStorage.getItem('leadtime.audio.muted')), 'true');
+
+    await page.reload({ waitUntil: 'load' });
+    await waitConnected(page);
+    const reloaded = await audio();
+    assert.equal(reloaded.muted, true, 'mute forgotten on reload');
+    assert.equal(await page.isChecked('#mute-toggle'), true);
+    assert.equal((await page.textContent('#mute-label')).trim(), 'sound muted');
+    await page.keyboard.press('ArrowDown'); // a gesture: the context exists, the cue is still silent
+    assert.equal(await page.evaluate(() => window.leadtime.playGoCue()), false);
+    assert.equal((await audio()).counts.go.muted, 1);
+
+    await page.click('#mute-toggle');
+    assert.equal((await audio()).muted, false);
+    assert.equal(await page.evaluate(() => localStorage.getItem('leadtime.audio.muted')), 'false');
+    assert.equal(await page.evaluate(() => window.leadtime.playGoCue()), true);
+  }));
+
+  test('shows no errors', () => {
+    requireSetup();
+    assert.deepEqual(errors, []);
+  });
+});

@@ -1,0 +1,188 @@
+// Browser test of the console's inputs against the real server and agent:
+// keys and pad drags become input messages with rising sequence numbers and
+// client timestamps (seen in the page and in the server's recorded
+// operator_inputs), and a gamepad drives only while its dead-man button is
+// held (a fake gamepad: headless Chromium has none).
+
+import assert from 'node:assert/strict';
+import { after, before, describe, test } from 'node:test';
+import { openConsole, launchBrowser, waitCommandsFlow } from '../lib/console_page.mjs';
+import { query } from '../lib/sqlite.mjs';
+import { startStack, waitFor } from '../lib/stack.mjs';
+
+const HOLD_MS = 1500;
+const MIN_MOTION_MESSAGES = 5;
+
+// Every message the page sent carries the next sequence number and a client
+// time that never goes back.
+function assertRisingSequence(sent) {
+  assert.ok(sent.length > 0, 'no input messages sent');
+  for (let i = 1; i < sent.length; i += 1) {
+    assert.equal(sent[i].seq, sent[i - 1].seq + 1, `message ${i}: seq ${sent[i].seq} after ${sent[i - 1].seq}`);
+    assert.ok(sent[i].client_time_ms >= sent[i - 1].client_time_ms, `message ${i}: client time ${sent[i].client_time_ms} before ${sent[i - 1].client_time_ms}`);
+  }
+}
+
+describe('console inputs', { timeout: 180000 }, () => {
+  let stack;
+  let browser;
+  let page;
+  let sessionId;
+  const errors = [];
+  let setupError = null;
+
+  async function withLogs(fn) {
+    try {
+      return await fn();
+    } catch (err) {
+      if (!err.leadtimeLogsAttached && stack) {
+        err.leadtimeLogsAttached = true;
+        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
+      }
+      throw err;
+    }
+  }
+
+  function requireSetup() {
+    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
+  }
+
+  const sent = () => page.evaluate(() => window.__wire.sent);
+  const recorded = () => query(stack.dbPath,
+    `SELECT client_seq, client_time_ms, speed_mps, curvature_per_m, source FROM operator_inputs WHERE session_id = ${sessionId} ORDER BY rowid`);
+
+  before(() => withLogs(async () => {
+    stack = await startStack();
+    browser = await launchBrowser();
+    page = await openConsole(browser, stack.baseUrl, { gamepad: true, errors });
+    sessionId = await page.evaluate(() => window.leadtime.sessionId);
+    await waitCommandsFlow(page);
+  }).catch((err) => {
+    setupError = err;
+  }), { timeout: 60000 });
+
+  after(async () => {
+    if (browser) await browser.close().catch(() => {});
+    if (stack) await stack.stop();
+  });
+
+  test('held arrow keys send keyboard input with rising sequence numbers; the server records them in order', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const mark = (await sent()).length;
+    await page.keyboard.down('ArrowUp');
+    await page.keyboard.down('ArrowLeft');
+    await page.waitForTimeout(HOLD_MS);
+    await page.keyboard.up('ArrowLeft');
+    await page.keyboard.up('ArrowUp');
+    await page.waitForTimeout(300);
+    const all = await sent();
+    assertRisingSequence(all);
+    const mine = all.slice(mark);
+    const motion = mine.filter((m) => m.speed_mps > 0);
+    console.log(`keys: ${mine.length} messages (${motion.length} with motion), seq ${mine[0].seq}..${mine.at(-1).seq}`);
+    // 1.5 s at the 30 Hz input rate is 45 messages; software WebGL on a busy
+    // machine can hold the page's timers to a few per second.
+    assert.ok(motion.length >= MIN_MOTION_MESSAGES, `only ${motion.length} motion messages in ${HOLD_MS} ms`);
+    for (const m of motion) {
+      assert.equal(m.source, 'keyboard');
+      assert.equal(m.curvature_per_m, 1.5, 'ArrowLeft is +1.5 1/m');
+    }
+    assert.ok(motion.at(-1).speed_mps > motion[0].speed_mps, 'the keyboard speed did not ramp up');
+    const last = mine.at(-1);
+    assert.equal(last.speed_mps, 0, 'no zero sent after the keys were released');
+
+    // The server's record: the same messages, in the order sent.
+    const rows = await waitFor(() => {
+      const r = recorded();
+      return r.some((row) => row.client_seq === last.seq) && r;
+    }, 5000, 'the released keys\' zero in operator_inputs');
+    for (let i = 1; i < rows.length; i += 1) assert.ok(rows[i].client_seq > rows[i - 1].client_seq, `recorded seq ${rows[i].client_seq} after ${rows[i - 1].client_seq}`);
+    const bySeq = new Map(rows.map((r) => [r.client_seq, r]));
+    for (const m of motion) {
+      const row = bySeq.get(m.seq);
+      assert.ok(row, `message seq ${m.seq} not recorded`);
+      assert.equal(row.source, 'keyboard');
+      assert.ok(Math.abs(row.speed_mps - m.speed_mps) < 1e-9 && Math.abs(row.client_time_ms - m.client_time_ms) < 1e-6, `recorded ${JSON.stringify(row)} for ${JSON.stringify(m)}`);
+    }
+  }));
+
+  test('a pad drag sends pad input with rising sequence numbers, and the server says the pad is live', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const mark = (await sent()).length;
+    const box = await page.locator('#pad').boundingBox();
+    const cx = box.x + box.width / 2;
+    const cy = box.y + box.height / 2;
+    await page.mouse.move(cx, cy);
+    await page.mouse.down();
+    await page.mouse.move(cx, cy - box.height * 0.3, { steps: 5 }); // 60 % of the half-height up
+    await page.waitForFunction(() => window.leadtime.lastState.input?.source === 'pad' && window.leadtime.lastState.input.live, null, { timeout: 5000 });
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad'), null, { timeout: 5000 });
+    await page.waitForTimeout(HOLD_MS);
+    await page.mouse.up();
+    await page.waitForTimeout(300);
+    const all = await sent();
+    assertRisingSequence(all);
+    const mine = all.slice(mark);
+    const motion = mine.filter((m) => m.speed_mps > 0);
+    console.log(`pad: ${mine.length} messages, ${motion.length} with motion, last speed ${motion.at(-1)?.speed_mps.toFixed(3)} m/s`);
+    assert.ok(motion.length >= MIN_MOTION_MESSAGES, `only ${motion.length} motion messages from the pad`);
+    for (const m of motion) assert.equal(m.source, 'pad');
+    // 0.6 of the half-height, less the 6 % dead zone, of 1 m/s.
+    const top = motion.at(-1).speed_mps;
+    assert.ok(Math.abs(top - (0.6 - 0.06) / 0.94) < 0.03, `pad speed ${top} m/s, expected about 0.57`);
+    assert.equal(mine.at(-1).speed_mps, 0, 'no zero after the pad was released');
+    const rows = await waitFor(() => {
+      const r = recorded();
+      return r.some((row) => row.client_seq === mine.at(-1).seq) && r;
+    }, 5000, 'the pad release in operator_inputs');
+    assert.ok(rows.filter((r) => r.source === 'pad' && r.speed_mps > 0).length >= motion.length, 'pad messages missing from operator_inputs');
+  }));
+
+  test('a gamepad stick without the dead-man button commands nothing; with it, it drives', { timeout: 40000 }, () => withLogs(async () => {
+    requireSetup();
+    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.command.speed_mps) < 1e-9, null, { timeout: 5000 });
+    const mark = (await sent()).length;
+    // Full stick forward, button up, for 2 s: watch the server's command.
+    const watched = await page.evaluate(async () => {
+      Object.assign(window.__pad, { connected: true, axes: [0, -1, 0, 0], pressed: false });
+      const speeds = [];
+      const until = performance.now() + 2000;
+      while (performance.now() < until) {
+        speeds.push(window.leadtime.lastState.command.speed_mps);
+        await new Promise((r) => setTimeout(r, 50));
+      }
+      return { speeds, hud: document.querySelector('#input').textContent, gamepad: window.leadtime.gamepad };
+    });
+    const without = (await sent()).slice(mark);
+    console.log(`gamepad without button: ${watched.speeds.length} command samples, max |v| ${Math.max(...watched.speeds.map(Math.abs))}; ${without.length} messages sent; HUD "${watched.hud}"`);
+    assert.equal(watched.gamepad.connected, true);
+    assert.ok(watched.speeds.length >= 5, `only ${watched.speeds.length} samples of the command`);
+    assert.ok(watched.speeds.every((v) => v === 0), `the server commanded ${Math.max(...watched.speeds)} m/s without the dead-man button`);
+    assert.ok(without.every((m) => m.speed_mps === 0 && m.curvature_per_m === 0 && m.source !== 'gamepad'), 'motion sent without the dead-man button');
+    assert.match(watched.hud, /gamepad: hold A to drive/);
+
+    // Button down: the stick drives at full speed, the server says the gamepad is live.
+    const markDown = (await sent()).length;
+    await page.evaluate(() => { window.__pad.pressed = true; });
+    await page.waitForFunction(() => window.leadtime.lastState.command.speed_mps > 0.5 && window.leadtime.lastState.input?.source === 'gamepad', null, { timeout: 5000 });
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('gamepad'), null, { timeout: 5000 });
+    const withButton = (await sent()).slice(markDown).filter((m) => m.source === 'gamepad');
+    const speed = await page.evaluate(() => window.leadtime.lastState.command.speed_mps);
+    console.log(`gamepad with button: server command ${speed.toFixed(3)} m/s, ${withButton.length} gamepad messages`);
+    assert.ok(withButton.length > 0 && withButton.every((m) => m.speed_mps === 1 && m.curvature_per_m === 0), JSON.stringify(withButton.slice(0, 3)));
+
+    // Button up with the stick still forward: zero at once.
+    const releasedAt = await page.evaluate(() => { window.__pad.pressed = false; return performance.now(); });
+    const stopped = await page.waitForFunction(
+      (t) => (window.leadtime.lastState.command.speed_mps === 0 ? performance.now() - t : false), releasedAt, { timeout: 3000 },
+    );
+    console.log(`gamepad button released: server command zero after ${(await stopped.jsonValue()).toFixed(0)} ms`);
+    await page.evaluate(() => { window.__pad.connected = false; });
+    assertRisingSequence(await sent());
+  }));
+
+  test('shows no errors', () => {
+    requireSetup();
+    assert.deepEqual(errors, []);
+  });
+});

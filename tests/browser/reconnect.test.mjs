@@ -1,0 +1,179 @@
+// Browser test of the console when its server dies and comes back: the page
+// says it is disconnected and retrying, shows the robot dimmed and the
+// picture stale (with its age) once no state frame has come for 0.5 s, and
+// when a new server starts on the same port with the same database and key
+// it reconnects by itself, picks a session again (the restarted server ended
+// the old one), and shows live state that drives. A session ended on purpose
+// (DELETE) is not replaced.
+
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+import { artifacts, canvasPixels, framesLater, launchBrowser, openConsole, waitCommandsFlow } from '../lib/console_page.mjs';
+import { freeTcpPort } from '../lib/processes.mjs';
+import { api, startAgent, startServer, tempDir } from '../lib/stack.mjs';
+
+const STALE_AFTER_MS = 500;
+
+// The robot body's orange (console.test.mjs's test), lit or shaded. A dimmed
+// robot is grey and faint: next to none of these.
+function orangePixels(pixels) {
+  let n = 0;
+  const d = pixels.data;
+  for (let i = 0; i < d.length; i += 4) if (d[i] > 90 && d[i] > 1.3 * d[i + 1] && d[i + 1] > 1.3 * d[i + 2]) n += 1;
+  return n;
+}
+
+describe('console reconnect', { timeout: 180000 }, () => {
+  let dir;
+  let port;
+  let agent;
+  let servers = [];
+  let browser;
+  let page;
+  const errors = [];
+  let setupError = null;
+
+  async function withLogs(fn) {
+    try {
+      return await fn();
+    } catch (err) {
+      if (!err.leadtimeLogsAttached) {
+        err.leadtimeLogsAttached = true;
+        const logs = [...servers.map((s) => s.server.report()), agent ? agent.agent.report() : ''].join('\n');
+        err.message = `${err.message}\n${logs}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
+      }
+      throw err;
+    }
+  }
+
+  function requireSetup() {
+    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
+  }
+
+  const hud = (id) => page.textContent(`#${id}`).then((t) => t.trim());
+
+  before(() => withLogs(async () => {
+    dir = tempDir();
+    agent = await startAgent({ dir });
+    port = await freeTcpPort();
+    servers.push(await startServer({ agentAddress: agent.address, dir, port }));
+    browser = await launchBrowser();
+    page = await openConsole(browser, servers[0].baseUrl, { errors });
+    await waitCommandsFlow(page);
+  }).catch((err) => {
+    setupError = err;
+  }), { timeout: 60000 });
+
+  after(async () => {
+    if (browser) await browser.close().catch(() => {});
+    await Promise.all(servers.map((s) => s.server.stop()));
+    if (agent) await agent.agent.stop();
+    if (dir) fs.rmSync(dir, { recursive: true, force: true });
+  });
+
+  test('a killed server: disconnected, retrying, and a stale picture with a dimmed robot', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    assert.equal(await page.evaluate(() => window.leadtime.stale), false);
+    const liveOrange = orangePixels(await canvasPixels(page));
+    servers[0].server.child.kill('SIGKILL');
+    await servers[0].server.exited;
+    const killedAt = Date.now();
+
+    await page.waitForFunction(() => window.leadtime.status !== 'connected', null, { timeout: 5000 });
+    const noticedMs = Date.now() - killedAt;
+    const before = await page.evaluate(() => window.leadtime.statesReceived);
+    // The status alternates between disconnected and reconnecting while the
+    // link retries; it must never claim to be connected.
+    const seen = await page.evaluate(async () => {
+      const texts = new Set();
+      const until = performance.now() + 2500;
+      while (performance.now() < until) {
+        texts.add(document.querySelector('#status').textContent.trim());
+        await new Promise((r) => setTimeout(r, 20));
+      }
+      return [...texts];
+    });
+    console.log(`drop noticed ${noticedMs} ms after the kill; status shown during the outage: ${JSON.stringify(seen)}`);
+    assert.ok(seen.includes('disconnected'), `never said disconnected: ${seen}`);
+    assert.ok(seen.every((t) => t === 'disconnected' || t === 'reconnecting'), `said ${seen} while the server was dead`);
+    await page.waitForFunction(() => /retrying/.test(document.querySelector('#error').textContent), null, { timeout: 5000 });
+    assert.match(await hud('error'), /connection lost.*retrying in \d+\.\d s|unreachable.*retrying/);
+
+    await page.waitForFunction(() => window.leadtime.stale && window.leadtime.robotDimmed, null, { timeout: 5000 });
+    const stale = await page.evaluate(() => ({ age: window.leadtime.frameAgeMs, states: window.leadtime.statesReceived, drawn: window.leadtime.drawnPose }));
+    assert.ok(stale.age >= STALE_AFTER_MS, `stale after only ${stale.age} ms`);
+    assert.equal(stale.states, before, 'state frames counted after the connection dropped');
+    assert.equal(stale.drawn.mode, 'held', 'a stale picture still moves the robot');
+    await framesLater(page, 2);
+    const staleOrange = orangePixels(await canvasPixels(page));
+    console.log(`robot-orange pixels: ${liveOrange} live, ${staleOrange} stale`);
+    assert.ok(liveOrange > 200, `only ${liveOrange} robot pixels in the live picture`);
+    assert.ok(staleOrange < 0.1 * liveOrange, `the stale robot still shows ${staleOrange} orange pixels (${liveOrange} live)`);
+    // The HUD says so, with the age, and keeps counting it.
+    await page.waitForFunction(() => /^STALE: last state frame (\d+ ms|\d+\.\d s) ago$/.test(document.querySelector('#picture').textContent), null, { timeout: 3000 });
+    const first = await hud('picture');
+    await page.waitForTimeout(1200);
+    const later = await hud('picture');
+    console.log(`after SIGKILL: "${await hud('status')}", "${await hud('error')}", "${first}" then "${later}" (${Date.now() - killedAt} ms after the kill)`);
+    assert.notEqual(first, later, 'the stale picture\'s age does not grow');
+    assert.equal(await page.getAttribute('#hud', 'data-stale'), 'true');
+    fs.mkdirSync(artifacts, { recursive: true });
+    await page.screenshot({ path: path.join(artifacts, 'console-stale.png') });
+  }));
+
+  test('a new server on the same port: the page reconnects by itself and shows live state that drives', { timeout: 60000 }, () => withLogs(async () => {
+    requireSetup();
+    const old = await page.evaluate(() => ({ session: window.leadtime.sessionId, states: window.leadtime.statesReceived }));
+    const startedAt = Date.now();
+    servers.push(await startServer({ agentAddress: agent.address, dir, port }));
+    assert.equal(servers[1].baseUrl, servers[0].baseUrl);
+    // Backoff is at most 5 s; choosing a session again takes one more round trip.
+    await page.waitForFunction(
+      (n) => window.leadtime.status === 'connected' && window.leadtime.statesReceived > n + 10 && !window.leadtime.stale,
+      old.states, { timeout: 20000 },
+    );
+    const live = await page.evaluate(() => ({ session: window.leadtime.sessionId, dimmed: window.leadtime.robotDimmed }));
+    console.log(`live again ${Date.now() - startedAt} ms after the new server started: session ${old.session} -> ${live.session}`);
+    assert.equal(await hud('status'), 'connected');
+    assert.equal(live.dimmed, false);
+    assert.notEqual(live.session, old.session, 'still on the session the restarted server ended');
+    assert.match(await hud('session'), new RegExp(`session ${live.session}\\b`));
+    await page.waitForFunction(() => document.querySelector('#picture').textContent.startsWith('live'), null, { timeout: 3000 });
+    assert.equal(await page.locator('#error').isHidden(), true, `HUD still shows: ${await hud('error')}`);
+    const ended = await api(servers[1].baseUrl, 'GET', `/api/sessions/${old.session}`);
+    assert.equal(ended.json.status, 'ended');
+
+    // It drives: the new session executes the keyboard.
+    await waitCommandsFlow(page);
+    await page.keyboard.down('ArrowUp');
+    try {
+      await page.waitForFunction(() => window.leadtime.lastState.command.speed_mps > 0.2 && window.leadtime.lastState.input?.source === 'keyboard', null, { timeout: 5000 });
+    } finally {
+      await page.keyboard.up('ArrowUp');
+    }
+    await page.waitForFunction(() => window.leadtime.lastState.command.speed_mps === 0, null, { timeout: 3000 });
+  }));
+
+  test('a session ended on purpose is not replaced', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const id = await page.evaluate(() => window.leadtime.sessionId);
+    const del = await api(servers[1].baseUrl, 'DELETE', `/api/sessions/${id}`);
+    assert.ok(del.status < 300, `DELETE: ${del.status} ${del.text}`);
+    await page.waitForFunction(() => /has ended; reload the page/.test(document.querySelector('#error').textContent), null, { timeout: 10000 });
+    await page.waitForTimeout(3000);
+    const list = await api(servers[1].baseUrl, 'GET', '/api/sessions');
+    const active = list.json.sessions.filter((s) => s.status === 'active');
+    console.log(`after DELETE: "${await hud('error')}"; active sessions ${JSON.stringify(active.map((s) => s.id))}`);
+    assert.deepEqual(active, [], 'the console started a session nobody asked for');
+    assert.equal(await page.evaluate(() => window.leadtime.status), 'disconnected');
+  }));
+
+  test('shows no errors', () => {
+    requireSetup();
+    // Chromium logs the refused WebSocket connections while the server is down.
+    const unexpected = errors.filter((e) => !/WebSocket connection to .* failed|Failed to load resource/.test(e));
+    assert.deepEqual(unexpected, []);
+  });
+});
