@@ -38,6 +38,7 @@ add_executable(leadtime_tsan_tests
   ${CMAKE_SOURCE_DIR}/server/predict/smith_predictor.cpp
   ${CMAKE_SOURCE_DIR}/server/predict/correction_channel.cpp
   ${CMAKE_SOURCE_DIR}/shared/models/diff_drive.cpp
+  ${CMAKE_SOURCE_DIR}/shared/models/arm_kinematics.cpp
   ${CMAKE_SOURCE_DIR}/shared/core/clock.cpp
   ${tsan_world_sources})
 target_compile_options(leadtime_tsan_tests PRIVATE -fsanitize=thread -O1 -g)

@@ -1,5 +1,7 @@
 #include "server/world/scene_json.hpp"
 
+#include "shared/models/arm_kinematics.hpp"
+
 namespace leadtime::server {
 
 using nlohmann::json;
@@ -32,6 +34,33 @@ json footprint_json(const world::Footprint& f) {
   return nullptr;
 }
 
+// The arm's mount and its model's link table: enough for the console to
+// draw it link by link from the joint angles.
+json arm_json(const world::ArmMount& mount) {
+  const models::ArmGeometry& arm = *models::find_arm_model(mount.model);  // checked when the map was read
+  json links = json::array();
+  for (const auto& l : arm.links) {
+    links.push_back({{"a_m", l.a_m},
+                     {"alpha_rad", l.alpha_rad},
+                     {"d_m", l.d_m},
+                     {"theta_offset_rad", l.theta_offset_rad},
+                     {"min_rad", l.min_rad},
+                     {"max_rad", l.max_rad}});
+  }
+  json home = json::array();
+  for (const double q : arm.home_rad) home.push_back(q);
+  return {{"name", mount.name},
+          {"model", mount.model},
+          {"base",
+           {{"x_m", mount.pose.x_m},
+            {"y_m", mount.pose.y_m},
+            {"z_m", mount.base_height_m},
+            {"heading_rad", mount.pose.heading_rad}}},
+          {"links", links},
+          {"can", {{"radius_m", arm.can_radius_m}, {"depth_m", arm.can_depth_m}}},
+          {"home_rad", home}};
+}
+
 }  // namespace
 
 json scene_json(const world::WorldMap& map, double robot_radius_m) {
@@ -57,7 +86,8 @@ json scene_json(const world::WorldMap& map, double robot_radius_m) {
            {{"name", map.room.name},
             {"outline", points_json(map.room.outline)},
             {"height_m", map.room.height_m ? json(*map.room.height_m) : json()}}},
-          {"entities", entities}};
+          {"entities", entities},
+          {"arm", map.arm ? arm_json(*map.arm) : json()}};
 }
 
 }  // namespace leadtime::server

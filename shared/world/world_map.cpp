@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "shared/core/error.hpp"
+#include "shared/models/arm_kinematics.hpp"
 
 namespace leadtime::world {
 namespace {
@@ -45,6 +46,7 @@ class LineReader {
   void name_the_thing(std::string what) { what_ = std::move(what); }
   [[nodiscard]] bool more() const noexcept { return next_ < words_.size(); }
   [[nodiscard]] bool next_is(std::string_view w) const noexcept { return more() && words_[next_] == w; }
+  [[nodiscard]] std::string_view peek() const noexcept { return more() ? words_[next_] : std::string_view(); }
 
   std::string_view word(const std::string& field) {
     if (!more()) fail("missing " + field);
@@ -252,6 +254,29 @@ Entity read_entity(LineReader& r, std::string_view keyword) {
   return e;
 }
 
+ArmMount read_arm(LineReader& r) {
+  ArmMount arm;
+  arm.line = r.line();
+  arm.name = std::string(r.name("name"));
+  r.name_the_thing("arm " + in_quotes(arm.name));
+  r.keyword("model");
+  arm.model = std::string(r.name("model"));
+  if (models::find_arm_model(arm.model) == nullptr) {
+    r.fail("unknown arm model " + in_quotes(arm.model) + " (this build knows " +
+           std::string(models::known_arm_models()) + ")");
+  }
+  r.keyword("pose");
+  arm.pose.x_m = r.number("x");
+  arm.pose.y_m = r.number("y");
+  arm.pose.heading_rad = radians(r.number("heading_deg"));
+  r.keyword("base-height");
+  const std::string_view height_word = r.peek();
+  arm.base_height_m = r.number("base-height");
+  if (arm.base_height_m < 0.0) r.fail("base-height must not be negative, got " + std::string(height_word));
+  if (r.more()) r.fail("unexpected " + in_quotes(r.word("end of line")) + " after base-height");
+  return arm;
+}
+
 // The reason `e` does not lie inside the room, or empty when it does.
 std::string outside_reason(const Entity& e, const Room& room) {
   const auto inside = [&](const Point2& p) {
@@ -350,8 +375,16 @@ WorldMap parse_world_map(std::string_view text, std::string_view source_name) {
     } else if (keyword == "rect" || keyword == "circle" || keyword == "polygon" || keyword == "object") {
       map.entities.push_back(read_entity(r, keyword));
       name = map.entities.back().name;
+    } else if (keyword == "arm") {
+      ArmMount arm = read_arm(r);
+      if (map.arm) {
+        r.fail("a map has at most one arm; it is " + in_quotes(map.arm->name) + " (line " +
+               std::to_string(map.arm->line) + ")");
+      }
+      name = arm.name;
+      map.arm = std::move(arm);
     } else {
-      r.fail("unknown keyword " + in_quotes(keyword) + " (expected room, rect, circle, polygon or object)");
+      r.fail("unknown keyword " + in_quotes(keyword) + " (expected room, rect, circle, polygon, object or arm)");
     }
     if (const auto it = names.find(name); it != names.end()) {
       r.fail("duplicate name (first defined at line " + std::to_string(it->second) + ")");
@@ -361,6 +394,10 @@ WorldMap parse_world_map(std::string_view text, std::string_view source_name) {
   if (!has_room) {
     throw Error(map.source + ":" + std::to_string(line_no) +
                 ": end of map without a room (a map needs one 'room' line)");
+  }
+  if (map.arm && !inside_polygon({map.arm->pose.x_m, map.arm->pose.y_m}, map.room.outline)) {
+    throw Error(map.source + ":" + std::to_string(map.arm->line) + ": arm " + in_quotes(map.arm->name) +
+                ": lies outside room " + in_quotes(map.room.name) + " (line " + std::to_string(map.room.line) + ")");
   }
   for (const Entity& e : map.entities) {
     if (const std::string reason = outside_reason(e, map.room); !reason.empty()) {

@@ -53,10 +53,23 @@ struct Room {
   std::optional<double> height_m;
 };
 
+// Where a catching arm stands (a catching room has one): its base on
+// something `base_height_m` above the floor, facing `pose.heading_rad`. The
+// arm is not a floor obstacle; its links come from its model's table
+// (shared/models/arm_kinematics.hpp).
+struct ArmMount {
+  std::string name;
+  std::size_t line = 0;
+  std::string model;
+  Pose2 pose;
+  double base_height_m = 0.0;
+};
+
 struct WorldMap {
   std::string source;  // file name (or the name given to parse_world_map)
   Room room;
   std::vector<Entity> entities;  // in file order
+  std::optional<ArmMount> arm;
 
   [[nodiscard]] const Entity* find(std::string_view name) const noexcept;
   [[nodiscard]] std::size_t obstacle_count() const noexcept;
@@ -64,8 +77,8 @@ struct WorldMap {
 
 // Parses a map. Throws leadtime::Error "source:line: reason" on the first
 // fault: unknown keyword, missing, extra or bad number, non-positive size,
-// degenerate or self-intersecting polygon, duplicate name, no room, or a
-// thing outside the room.
+// degenerate or self-intersecting polygon, duplicate name, no room, a
+// thing outside the room, a second arm or an arm model this build lacks.
 [[nodiscard]] WorldMap parse_world_map(std::string_view text, std::string_view source_name);
 
 // Reads and parses a map file; an unreadable file is an Error too.

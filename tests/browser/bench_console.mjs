@@ -5,7 +5,11 @@
 // state frame, the state update and the scene update (interpolation, robot,
 // ghost, command arrow, trail, floor, camera), not the render.
 //
-//   cd tests && node browser/bench_console.mjs [--frames 2000] [--render-every 4] [--no-world]
+//   cd tests && node browser/bench_console.mjs [--frames 2000] [--render-every 4] [--no-world] [--catching]
+//
+// --catching runs the catching room (maps/catching.map) instead, every frame
+// with a synthetic catching block: the arm, the ball and a 40-sample
+// trajectory with its uncertainty funnel to update as well.
 //
 // The page is served cross-origin isolated (COOP/COEP added by the browser's
 // request routing, since the server does not send them), which gives
@@ -28,6 +32,7 @@ const option = (name, fallback) => {
 const frames = Number(option('--frames', '2000'));
 const renderEvery = Number(option('--render-every', '4'));
 const world = !args.includes('--no-world');
+const catching = args.includes('--catching');
 const TARGET = { median_ms: 4, p99_ms: 10 };
 
 const webRoot = path.join(repoRoot, 'web', 'dist');
@@ -36,7 +41,7 @@ if (!fs.existsSync(path.join(webRoot, 'bench.html'))) {
   process.exit(2);
 }
 
-const server = await startServer({ args: ['--map', path.join(repoRoot, 'maps', 'office.map')] });
+const server = await startServer({ args: ['--map', path.join(repoRoot, 'maps', catching ? 'catching.map' : 'office.map')] });
 const browser = await chromium.launch({
   executablePath: '/usr/bin/chromium',
   headless: true,
@@ -56,7 +61,7 @@ try {
       headers: { ...response.headers(), 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' },
     });
   });
-  const query = `frames=${frames}&render=${renderEvery}&world=${world ? 1 : 0}`;
+  const query = `frames=${frames}&render=${renderEvery}&world=${world ? 1 : 0}&catching=${catching ? 1 : 0}`;
   await page.goto(`${server.baseUrl}/bench.html?${query}`, { waitUntil: 'load' });
   await page.waitForFunction(() => window.benchResult !== undefined, null, { timeout: 600000, polling: 500 });
   const result = await page.evaluate(() => window.benchResult);

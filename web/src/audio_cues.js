@@ -1,5 +1,5 @@
-// Short sounds through Web Audio: a thud when the robot hits something and a
-// "go" cue (for a trial start, by whoever starts trials). Muting is the
+// Short sounds through Web Audio: a thud when the robot hits something, a
+// "go" cue when a throw (or a trial) starts, and a bell when the ball is caught. Muting is the
 // operator's choice and is remembered in localStorage. Browsers let a page
 // make sound only after a user gesture, so the AudioContext is created on the
 // first pointer or key press, never before; a cue asked for earlier is
@@ -44,7 +44,7 @@ export class AudioCues {
     this.muted = storage.getItem(MUTE_STORAGE_KEY) === 'true';
     this.listeners = [];
     // Counts per cue: played, suppressed (muted), unplayable (no gesture yet).
-    this.counts = { collision: { played: 0, muted: 0, unplayable: 0 }, go: { played: 0, muted: 0, unplayable: 0 } };
+    this.counts = Object.fromEntries(['collision', 'go', 'catch'].map((cue) => [cue, { played: 0, muted: 0, unplayable: 0 }]));
     this.onGesture = () => this.unlock();
     for (const type of GESTURES) gestureTarget?.addEventListener(type, this.onGesture, { capture: true, passive: true });
     this.gestureTarget = gestureTarget;
@@ -88,9 +88,12 @@ export class AudioCues {
     return this.play('collision');
   }
 
-  // For a trial start (not used by the console itself yet).
   go() {
     return this.play('go');
+  }
+
+  caught() {
+    return this.play('catch');
   }
 
   // Returns whether the cue was handed to the audio device.
@@ -105,7 +108,8 @@ export class AudioCues {
       return false;
     }
     if (cue === 'collision') this.thud();
-    else this.chime();
+    else if (cue === 'go') this.chime([[660, 0], [990, 0.16]]);
+    else this.chime([[1320, 0], [1760, 0.08], [2640, 0.16]]);
     count.played += 1;
     return true;
   }
@@ -138,11 +142,12 @@ export class AudioCues {
     noise.start(t);
   }
 
-  // Two rising beeps.
-  chime() {
+  // Rising beeps, [frequency Hz, start s] each: two for "go", three
+  // quicker, higher ones for a catch.
+  chime(notes) {
     const ctx = this.context;
     const t = ctx.currentTime;
-    [[660, 0], [990, 0.16]].forEach(([frequency, at]) => {
+    notes.forEach(([frequency, at]) => {
       const osc = ctx.createOscillator();
       const gain = ctx.createGain();
       osc.type = 'sine';

@@ -2,6 +2,7 @@ import { Hud } from './hud.js';
 import { SceneView } from './scene_view.js';
 import { parseServerFrame } from './state_frame.js';
 import { StateFeed } from './state_feed.js';
+import { catchingBlock, FLIGHT_S } from './synthetic_throw.js';
 
 // Benchmark of the console's per-frame JavaScript: synthetic state frames, as
 // the server sends them (text, 60 Hz, arrival jitter), through the same code
@@ -11,7 +12,10 @@ import { StateFeed } from './state_feed.js';
 // text to the end of the scene update. Not timed: making the frame text and
 // the render (GPU or, headless, SwiftShader). Result on window.benchResult
 // and as one JSON console line. ?frames=N (2000), ?warmup=N (200),
-// ?render=N (draw every Nth frame, 0: never), ?world=0 (no map).
+// ?render=N (draw every Nth frame, 0: never), ?world=0 (no map),
+// ?catching=1 (the server runs the catching room: every frame also carries a
+// catching block — arm joints, the ball, a 40-sample trajectory with its
+// funnel — from synthetic_throw.js, a new throw every 1.5 s).
 
 const params = new URLSearchParams(location.search);
 const FRAMES = Number(params.get('frames') ?? 2000);
@@ -20,6 +24,8 @@ const WARMUP = Number(params.get('warmup') ?? 200);
 // renderer's work between the timed updates, as in the console.
 const RENDER_EVERY = Number(params.get('render') ?? 4);
 const WITH_WORLD = params.get('world') !== '0';
+const CATCHING = params.get('catching') === '1';
+const THROW_PERIOD_S = 1.5;
 const PERIOD_MS = 1000 / 60;
 const NS_PER_MS = 1e6;
 
@@ -48,12 +54,25 @@ function pathPose(t_s) {
 
 const startNs = 1797064867631235000;
 
+// The arm's joints swaying about home as it tracks a throw.
+function armJoints(t_s) {
+  return [0.3 * Math.sin(t_s), Math.PI / 2 - 0.2 * Math.sin(1.3 * t_s), Math.PI + 0.3 * Math.sin(0.9 * t_s), 0.1 * Math.sin(2 * t_s), 0.2 * Math.cos(t_s), 0];
+}
+
+function catchingAt(t_ms) {
+  const t_s = t_ms / 1000;
+  const throwNumber = Math.floor(t_s / THROW_PERIOD_S) + 1;
+  const flight = t_s - (throwNumber - 1) * THROW_PERIOD_S - 0.2;
+  return catchingBlock(Math.min(flight, FLIGHT_S + 0.1), { throwNumber, assisted: flight > 0.4, joints_rad: armJoints(t_s) });
+}
+
 // One state frame's text with every block a real server sends.
 function frameText(i, t_ms) {
   const now = pathPose(t_ms / 1000);
   const then = pathPose((t_ms - 100) / 1000); // the measurement, τv behind
   const ns = startNs + Math.round(t_ms * NS_PER_MS);
   return JSON.stringify({
+    ...(CATCHING ? { catching: catchingAt(t_ms), trial: { state: 'running', number: 3, of: 36 } } : {}),
     type: 'state', session_id: 1, seq: i + 1, server_time_ns: ns, state_source: 'predicted', virtual_delay_ms: 100,
     virtual_delay: { mode: 'fixed', ms: 100, target_ms: 100, one_way_p99_ms: 6.03 },
     robot: { x_m: now.x, y_m: now.y, heading_rad: now.heading, speed_mps: now.speed, turn_rate_radps: now.turn, predicted_for_ns: ns + 100 * NS_PER_MS },
@@ -91,7 +110,7 @@ function percentile(sorted, p) {
 async function loadWorld(view) {
   if (!WITH_WORLD) return null;
   const response = await fetch('/api/world');
-  if (!response.ok) throw new Error(`GET /api/world → ${response.status}: start the server with --map maps/office.map`);
+  if (!response.ok) throw new Error(`GET /api/world → ${response.status}: start the server with --map maps/office.map (or catching.map)`);
   const world = await response.json();
   const { scene } = parseServerFrame(JSON.stringify({ ...world, type: 'scene' }));
   view.setWorld(scene);
@@ -152,6 +171,8 @@ async function run() {
     warmup: WARMUP,
     world: scene ? scene.source : null,
     world_entities: scene ? scene.entities.length : 0,
+    catching: CATCHING,
+    catching_cues: { ...feed.cues },
     render_every: RENDER_EVERY,
     renders,
     // performance.now() is coarsened to 100 µs unless the page is cross-origin isolated (5 µs).

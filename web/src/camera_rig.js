@@ -10,10 +10,8 @@ import { angleDifference } from './frames.js';
 
 export const CameraModes = Object.freeze({ chase: 'chase', orbit: 'orbit' });
 
-const CAMERA_BACK_M = 3.2;
-const CAMERA_UP_M = 1.9;
-const LOOK_AHEAD_M = 1.4;
-const LOOK_HEIGHT_M = 0.2;
+// Behind and above a driving robot, looking a little ahead of it.
+const DRIVE_VIEW = Object.freeze({ back_m: 3.2, up_m: 1.9, lookAhead_m: 1.4, lookHeight_m: 0.2 });
 const CAMERA_TURN_RATE_PER_S = 3.0; // how fast the chase camera swings behind a turning robot
 
 export class CameraRig {
@@ -21,6 +19,7 @@ export class CameraRig {
     this.camera = camera;
     this.domElement = domElement;
     this.mode = CameraModes.chase;
+    this.view = DRIVE_VIEW;
     this.heading = 0;
     this.started = false;
     this.forward = new THREE.Vector3();
@@ -28,6 +27,12 @@ export class CameraRig {
     this.followed = new THREE.Vector3(); // where the robot was at the last orbit update
     this.shift = new THREE.Vector3();
     this.controls = null; // made on first use: it takes over the canvas's pointer events
+  }
+
+  // Where the chase camera sits relative to what it follows:
+  // {back_m, up_m, lookAhead_m, lookHeight_m}; null for the driving view.
+  setProfile(view) {
+    this.view = view ?? DRIVE_VIEW;
   }
 
   // Starts the chase camera straight behind the robot.
@@ -50,7 +55,7 @@ export class CameraRig {
       }
       // Start orbiting from where the chase camera is, about the robot.
       this.controls.target.copy(robotWorld);
-      this.controls.target.y = LOOK_HEIGHT_M;
+      this.controls.target.y = this.view.lookHeight_m;
       this.followed.copy(robotWorld);
       this.controls.enabled = true;
       this.controls.update();
@@ -70,10 +75,10 @@ export class CameraRig {
     const blend = 1 - Math.exp(-CAMERA_TURN_RATE_PER_S * dt_s);
     this.heading += angleDifference(heading_rad, this.heading) * blend;
     this.forward.set(Math.cos(this.heading), 0, -Math.sin(this.heading));
-    this.camera.position.copy(robotWorld).addScaledVector(this.forward, -CAMERA_BACK_M);
-    this.camera.position.y = CAMERA_UP_M;
-    this.lookTarget.copy(robotWorld).addScaledVector(this.forward, LOOK_AHEAD_M);
-    this.lookTarget.y = LOOK_HEIGHT_M;
+    this.camera.position.copy(robotWorld).addScaledVector(this.forward, -this.view.back_m);
+    this.camera.position.y = this.view.up_m;
+    this.lookTarget.copy(robotWorld).addScaledVector(this.forward, this.view.lookAhead_m);
+    this.lookTarget.y = this.view.lookHeight_m;
     this.camera.lookAt(this.lookTarget);
   }
 

@@ -55,6 +55,43 @@ function droppedTotal(link) {
   return Object.values(link.datagrams_dropped).reduce((sum, n) => sum + n, 0);
 }
 
+// The trial as the scheduler reports it, in the words an operator acts on.
+const TRIAL_WORDS = {
+  idle: 'waiting for the experimenter',
+  home_required: 'bring the robot to the home position',
+  ready: 'ready',
+  go: 'GO',
+  running: 'running',
+  paused: 'paused',
+  completed: 'completed',
+  aborted: 'aborted',
+};
+
+export function trialText(trial) {
+  if (!trial) return '—';
+  const count = trial.number === undefined ? '' : `trial ${trial.number}${trial.of === undefined ? '' : ` of ${trial.of}`} · `;
+  const message = trial.message ? ` · ${trial.message}` : '';
+  return `${count}${TRIAL_WORDS[trial.state]}${message}`;
+}
+
+// The ball, who moves the arm, and the newest throw's result.
+export function catchingText(catching) {
+  if (!catching) return '—';
+  const parts = [];
+  const ball = catching.ball;
+  if (ball) parts.push(ball.in_flight ? `throw ${ball.throw_number} in flight` : `ball at rest (throw ${ball.throw_number})`);
+  else parts.push('no ball seen');
+  // Uninformed subjects must not learn of the takeover from the HUD either.
+  if (catching.informed) parts.push(catching.arm.assisted ? 'arm: AUTOMATIC' : 'arm: operator');
+  const last = catching.last_throw;
+  if (last) {
+    parts.push(last.caught
+      ? `throw ${last.throw_number} caught`
+      : `throw ${last.throw_number} missed by ${(100 * last.closest_m).toFixed(0)} cm`);
+  }
+  return parts.join(' · ');
+}
+
 export class Hud {
   constructor(root) {
     const pick = (id) => root.querySelector(`#${id}`);
@@ -73,6 +110,8 @@ export class Hud {
       link: pick('link'),
       delay: pick('delay'),
       watchdog: pick('watchdog'),
+      trial: pick('trial'),
+      catching: pick('catching'),
       error: pick('error'),
     };
     this.status = 'connecting';
@@ -125,6 +164,12 @@ export class Hud {
     if (state.state_source) delay.push(state.state_source === 'predicted' ? 'showing the robot τv ahead' : 'showing the last measurement');
     this.write('delay', delay.length ? delay.join(' · ') : '—');
     this.fields.watchdog.hidden = !link.watchdog_stop;
+    this.write('trial', trialText(state.trial));
+    if (this.fields.trial) this.fields.trial.dataset.state = state.trial ? state.trial.state : '';
+    this.write('catching', catchingText(state.catching));
+    if (this.fields.catching && this.fields.catching.hidden === Boolean(state.catching)) {
+      for (const el of this.root.querySelectorAll('.catching-row')) el.hidden = !state.catching;
+    }
   }
 
   // gamepad: GamepadInput.status(), when the page reads one.
@@ -149,6 +194,6 @@ export class Hud {
   // Writing only changed text keeps layout work off frames where nothing moved.
   write(field, text) {
     const el = this.fields[field];
-    if (el.textContent !== text) el.textContent = text;
+    if (el && el.textContent !== text) el.textContent = text;
   }
 }

@@ -107,6 +107,19 @@ Object.defineProperty(window, 'leadtime', {
     },
     // For whoever starts trials: the "go" sound.
     playGoCue: () => audio.go(),
+    // A catching room's arm, ball and funnel as drawn in the last frame, and
+    // the go/catch cues the stream has triggered.
+    get catching() {
+      const arm = view.arm;
+      const c = view.catching;
+      return {
+        arm: arm ? { joints_rad: [...arm.joints_rad], assistedShown: arm.assistedShown, dimmed: arm.dimmed, canWorld: arm.canWorldPosition().toArray() } : null,
+        ballVisible: c.ball.visible,
+        ballWorld: c.ball.position.toArray(),
+        trajectorySamples: c.samplesShown,
+        cues: { ...feed.cues },
+      };
+    },
     get worldObjects() { return view.worldObjects; },
     get worldSource() { return view.worldSource; },
     // {mode, eyeSeparation_m, zeroParallax_m, screenWidth_m}

@@ -1,5 +1,7 @@
 import * as THREE from 'three';
+import { ArmModel } from './arm_model.js';
 import { CameraModes, CameraRig } from './camera_rig.js';
+import { CatchingView } from './catching_view.js';
 import { CommandArrow } from './command_arrow.js';
 import { FloorGrid } from './floor_grid.js';
 import { worldFromRobot } from './frames.js';
@@ -14,6 +16,10 @@ import { WorldModel } from './world_model.js';
 // the robot at the server's predicted pose interpolated to the display rate,
 // a ghost at the newest (delayed) measurement, the executing command as an
 // arrow, the driven path, and a chase or orbit camera (camera_rig.js).
+// A scene with an arm is a catching room: the arm takes the robot's place,
+// drawn from the predicted joint angles, with the ball, its projected
+// trajectory and uncertainty funnel (catching_view.js), and the camera
+// stands behind the arm looking towards the launcher.
 // update() does the per-frame JavaScript work, frame() renders after it.
 
 const BACKGROUND = 0x16202c;
@@ -21,6 +27,13 @@ export const STALE_AFTER_MS = 500; // no state frame for this long: the picture 
 const RENDER_LOG = 512; // renders kept for window.leadtime.recentRenders()
 const LOG_FIELDS = 10;
 const MODE_CODES = ['none', 'interpolated', 'extrapolated', 'held'];
+// Behind and above the arm, looking down the room over its shoulder at the
+// launcher, so the ball's whole flight and the can are in view.
+const ARM_VIEW = { back_m: 1.6, up_m: 2.0, lookAhead_m: 2.4, lookHeight_m: 1.0 };
+// The ball is drawn where its newest state says, carried on ballistically
+// for the time since that frame arrived (up to this long: then it is held).
+const BALL_CARRY_MAX_S = 0.05;
+const GRAVITY_MPS2 = 9.81;
 
 // The measurement's stamp is 0 before any odometry arrived.
 function hasMeasurement(measured) {
@@ -73,6 +86,11 @@ export class SceneView {
     this.trail = new PathTrail();
     this.scene.add(this.robot.group, this.ghost.group, this.trail.line);
     this.rig = new CameraRig(this.camera, this.renderer.domElement);
+    this.arm = null; // an ArmModel in a catching room
+    this.catching = new CatchingView();
+    this.scene.add(this.catching.group);
+    this.armWorld = new THREE.Vector3();
+    this.ballShown = { x: 0, y: 0, z: 0 };
 
     this.world = null;
     this.state = null;
@@ -95,6 +113,18 @@ export class SceneView {
     if (this.world) this.world.dispose();
     this.world = scene ? new WorldModel(scene) : null;
     if (this.world) this.scene.add(this.world.group);
+    if (this.arm) this.arm.dispose();
+    this.arm = scene?.arm ? new ArmModel(scene.arm) : null;
+    const driving = this.arm === null;
+    for (const o of [this.robot.group, this.ghost.group, this.trail.line]) o.visible = driving;
+    if (this.arm) {
+      this.scene.add(this.arm.group);
+      this.armWorld.copy(this.arm.group.position).setY(0);
+      this.rig.setProfile(ARM_VIEW);
+      this.rig.aim(scene.arm.base.heading_rad);
+    } else {
+      this.rig.setProfile(null);
+    }
   }
 
   get worldObjects() {
@@ -170,7 +200,11 @@ export class SceneView {
   update(time_ms) {
     const dt_s = this.lastTime === null ? 0 : Math.min(0.1, (time_ms - this.lastTime) / 1000);
     this.lastTime = time_ms;
-    if (this.state) this.placeRobot(time_ms, dt_s);
+    if (this.state) {
+      this.stale = time_ms - this.stateArrivedAt > STALE_AFTER_MS;
+      if (this.arm) this.placeArm(time_ms);
+      else this.placeRobot(time_ms, dt_s);
+    }
     this.placeCamera(dt_s);
     this.logRender(time_ms);
   }
@@ -180,7 +214,6 @@ export class SceneView {
     const pose = this.interpolator.sample(time_ms, this.drawn);
     worldFromRobot(pose.x_m, pose.y_m, this.robotWorld);
     this.robot.update(this.robotWorld, pose.heading_rad, pose.speed_mps, pose.turn_rate_radps, dt_s);
-    this.stale = time_ms - this.stateArrivedAt > STALE_AFTER_MS;
     this.robot.setDimmed(this.stale);
     this.arrow.update(command);
     if (hasMeasurement(measured)) this.ghost.update(worldFromRobot(measured.x_m, measured.y_m, this.ghostWorld), measured.heading_rad);
@@ -189,9 +222,34 @@ export class SceneView {
     this.floor.centreOn(this.robotWorld);
   }
 
+  // The arm at the predicted joint angles (home until a catching frame
+  // comes); the ball and its funnel only while the picture is live, since a
+  // stale ball would be drawn as if it were there now.
+  placeArm(time_ms) {
+    const catching = this.state.catching;
+    const arm = this.arm;
+    if (catching) arm.update(catching.arm.joints_rad, catching.arm.assisted && catching.informed);
+    arm.setDimmed(this.stale);
+    this.catching.update(this.stale ? undefined : catching);
+    const ball = catching?.ball;
+    if (ball && !this.stale) {
+      const t = Math.min(BALL_CARRY_MAX_S, Math.max(0, (time_ms - this.stateArrivedAt) / 1000));
+      const [x, y, z] = ball.position_m;
+      const [vx, vy, vz] = ball.velocity_mps;
+      const fall = ball.in_flight ? 0.5 * GRAVITY_MPS2 * t * t : 0;
+      const carry = ball.in_flight ? t : 0;
+      this.ballShown.x = x + vx * carry;
+      this.ballShown.y = y + vy * carry;
+      this.ballShown.z = z + vz * carry - fall;
+      this.catching.ball.position.set(this.ballShown.x, this.ballShown.z, -this.ballShown.y);
+    }
+  }
+
   placeCamera(dt_s) {
-    const heading = this.drawn.mode === 'none' ? 0 : this.drawn.heading_rad;
-    const lookTarget = this.rig.update(this.robotWorld, heading, dt_s);
+    const target = this.arm ? this.armWorld : this.robotWorld;
+    let heading = this.drawn.mode === 'none' ? 0 : this.drawn.heading_rad;
+    if (this.arm) heading = this.arm.arm.base.heading_rad;
+    const lookTarget = this.rig.update(target, heading, dt_s);
     this.fill.position.copy(this.camera.position);
     this.fill.target.position.copy(lookTarget);
   }

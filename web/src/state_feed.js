@@ -1,7 +1,10 @@
 // What the page does with each state frame, shared by the console and the
 // benchmark page: keep it, hand it to the view (with its arrival time, for
-// interpolation), play the collision cue when the simulated robot's
-// collision count rises, and refresh the HUD at a readable rate.
+// interpolation), play the cues — a collision when the simulated robot's
+// collision count rises; "go" when a throw starts (the drawn ball, τv
+// ahead, begins to fly) or, where there is no ball, when a trial turns to
+// "go"; a bell when a throw is reported caught — and refresh the HUD at a
+// readable rate. Each cue sounds once per event, however many frames repeat it.
 
 export class StateFeed {
   constructor({ view, hud, audio = null, hudPeriodMs = 100 }) {
@@ -16,6 +19,8 @@ export class StateFeed {
     this.collisions = null; // the count of the session below, as last seen
     this.collisionSession = null;
     this.collisionCues = 0;
+    this.cueKeys = { go: null, catch: null }; // the event each cue last sounded for
+    this.cues = { go: 0, catch: 0 };
   }
 
   accept(state, arrivalMs = performance.now()) {
@@ -24,10 +29,37 @@ export class StateFeed {
     this.lastArrivalMs = arrivalMs;
     this.view.setState(state, arrivalMs);
     this.watchCollisions(state);
+    this.watchTrial(state);
     if (arrivalMs - this.lastHudAt >= this.hudPeriodMs) {
       this.lastHudAt = arrivalMs;
       this.hud.showState(state);
     }
+  }
+
+  watchTrial(state) {
+    const { catching, trial } = state;
+    const session = state.session_id;
+    if (catching) {
+      const ball = catching.ball;
+      if (ball && ball.in_flight) this.cue('go', `${session}/throw/${ball.throw_number}`);
+      const last = catching.last_throw;
+      if (last && last.caught) this.cue('catch', `${session}/throw/${last.throw_number}`);
+    } else if (trial && trial.state === 'go') {
+      this.cue('go', `${session}/trial/${trial.number ?? ''}`);
+    }
+  }
+
+  // The first frame of a session shows what already happened: it sets the
+  // keys without a sound, so a page opened mid-throw does not cheer late.
+  cue(name, key) {
+    const previous = this.cueKeys[name];
+    if (previous === key) return;
+    this.cueKeys[name] = key;
+    if (previous === null && this.statesReceived === 1) return;
+    this.cues[name] += 1;
+    if (!this.audio) return;
+    if (name === 'go') this.audio.go();
+    else this.audio.caught();
   }
 
   // Only a rise within one session is a new collision: the first count seen,

@@ -10,6 +10,12 @@ const LINK_STATES = ['up', 'down'];
 const ENTITY_KINDS = ['rect', 'circle', 'polygon', 'object'];
 const FOOTPRINT_KINDS = ['circle', 'polygon'];
 const PERCENTILES = ['p50', 'p99', 'max'];
+const ARM_JOINTS = 6;
+const DH_FIELDS = ['a_m', 'alpha_rad', 'd_m', 'theta_offset_rad', 'min_rad', 'max_rad'];
+// Trial states the scheduler reports (docs/console-frames.md).
+export const TRIAL_STATES = ['idle', 'home_required', 'ready', 'go', 'running', 'paused', 'completed', 'aborted'];
+// Longest projected trajectory accepted: 4 s at the 50 Hz the server samples it.
+export const MAX_TRAJECTORY_SAMPLES = 200;
 
 // frameType is the kind of frame refused ("state", "scene"), once known.
 export class FrameError extends Error {
@@ -228,6 +234,115 @@ function parseGroundTruth(raw) {
   return out;
 }
 
+function requireJoints(value, path) {
+  if (!Array.isArray(value) || value.length !== ARM_JOINTS || !value.every((v) => typeof v === 'number' && Number.isFinite(v))) {
+    throw new FrameError(`field '${path}' must be an array of ${ARM_JOINTS} finite joint angles`);
+  }
+  return [...value];
+}
+
+function requireCount(value, path) {
+  if (typeof value !== 'number' || !Number.isInteger(value) || value < 0) throw new FrameError(`field '${path}' must be a count`);
+  return value;
+}
+
+function requireUnit(value, path) {
+  const v = requireVector3(value, path);
+  if (Math.abs(Math.hypot(...v) - 1) > 1e-3) throw new FrameError(`field '${path}' must be a unit vector`);
+  return v;
+}
+
+// One sample of the projected ball trajectory: where the ball is expected at
+// t_s ahead of the drawn ball, its direction of flight, and the 2σ ellipse of
+// the position covariance across that direction (semi-axes along axis_a and
+// axis_b, both unit and square to the direction).
+function parseTrajectorySample(raw, path) {
+  const sample = requireObject(raw, path);
+  const ellipse = requireObject(sample.ellipse, `${path}.ellipse`);
+  const semi = ellipse.semi_axes_m;
+  if (!Array.isArray(semi) || semi.length !== 2 || !semi.every((v) => typeof v === 'number' && Number.isFinite(v) && v >= 0)) {
+    throw new FrameError(`field '${path}.ellipse.semi_axes_m' must be two non-negative numbers`);
+  }
+  return {
+    t_s: requireNumber(sample.t_s, `${path}.t_s`),
+    centre_m: requireVector3(sample.centre_m, `${path}.centre_m`),
+    direction: requireUnit(sample.direction, `${path}.direction`),
+    ellipse: {
+      semi_axes_m: [semi[0], semi[1]],
+      axis_a: requireUnit(ellipse.axis_a, `${path}.ellipse.axis_a`),
+      axis_b: requireUnit(ellipse.axis_b, `${path}.ellipse.axis_b`),
+    },
+  };
+}
+
+function parseBall(raw) {
+  if (raw === null) return null;
+  const ball = requireObject(raw, 'catching.ball');
+  const out = {
+    position_m: requireVector3(ball.position_m, 'catching.ball.position_m'),
+    velocity_mps: requireVector3(ball.velocity_mps, 'catching.ball.velocity_mps'),
+    in_flight: requireBoolean(ball.in_flight, 'catching.ball.in_flight'),
+    throw_number: requireCount(ball.throw_number, 'catching.ball.throw_number'),
+  };
+  if (ball.radius_m !== undefined) out.radius_m = requirePositive(ball.radius_m, 'catching.ball.radius_m');
+  return out;
+}
+
+function parseTrajectory(raw) {
+  if (raw === null) return null;
+  if (!Array.isArray(raw)) throw new FrameError("field 'catching.trajectory' must be an array of samples or null");
+  if (raw.length > MAX_TRAJECTORY_SAMPLES) {
+    throw new FrameError(`field 'catching.trajectory' has ${raw.length} samples, at most ${MAX_TRAJECTORY_SAMPLES}`);
+  }
+  const samples = raw.map((s, i) => parseTrajectorySample(s, `catching.trajectory[${i}]`));
+  for (let i = 1; i < samples.length; i += 1) {
+    if (!(samples[i].t_s > samples[i - 1].t_s)) throw new FrameError(`field 'catching.trajectory[${i}].t_s' must be later than the sample before`);
+  }
+  return samples;
+}
+
+function parseThrowResult(raw) {
+  if (raw === null) return null;
+  const result = requireObject(raw, 'catching.last_throw');
+  return {
+    throw_number: requireCount(result.throw_number, 'catching.last_throw.throw_number'),
+    caught: requireBoolean(result.caught, 'catching.last_throw.caught'),
+    closest_m: requireNumber(result.closest_m, 'catching.last_throw.closest_m'),
+  };
+}
+
+// A catching session's part of a state frame (docs/console-frames.md): the
+// arm τv ahead, the ball τv ahead with its projected trajectory and funnel,
+// who moves the arm, and the newest throw's result.
+function parseCatching(raw) {
+  const catching = requireObject(raw, 'catching');
+  const arm = requireObject(catching.arm, 'catching.arm');
+  for (const name of ['ball', 'trajectory', 'last_throw']) {
+    if (!(name in catching)) throw new FrameError(`field 'catching.${name}' must be present (null when there is none)`);
+  }
+  return {
+    arm: {
+      joints_rad: requireJoints(arm.joints_rad, 'catching.arm.joints_rad'),
+      assisted: requireBoolean(arm.assisted, 'catching.arm.assisted'),
+    },
+    informed: requireBoolean(catching.informed, 'catching.informed'),
+    ball: parseBall(catching.ball),
+    trajectory: parseTrajectory(catching.trajectory),
+    last_throw: parseThrowResult(catching.last_throw),
+  };
+}
+
+// Where the session's experiment stands (the scheduler's word).
+function parseTrial(raw) {
+  const trial = requireObject(raw, 'trial');
+  const out = { state: requireOneOf(trial.state, TRIAL_STATES, 'trial.state') };
+  for (const name of ['number', 'of']) {
+    if (trial[name] !== undefined && trial[name] !== null) out[name] = requireCount(trial[name], `trial.${name}`);
+  }
+  if (trial.message !== undefined && trial.message !== null) out.message = requireString(trial.message, 'trial.message');
+  return out;
+}
+
 function parseState(raw) {
   const robotRaw = requireObject(raw.robot, 'robot');
   const robot = pickNumbers(robotRaw, ROBOT_FIELDS, 'robot');
@@ -253,6 +368,8 @@ function parseState(raw) {
   if (raw.measured !== undefined) state.measured = parseMeasured(raw.measured);
   if (raw.virtual_delay !== undefined) state.virtual_delay = parseVirtualDelay(raw.virtual_delay);
   if (raw.debug_ground_truth !== undefined) state.debug_ground_truth = parseGroundTruth(raw.debug_ground_truth);
+  if (raw.catching !== undefined) state.catching = parseCatching(raw.catching);
+  if (raw.trial !== undefined) state.trial = parseTrial(raw.trial);
   return state;
 }
 
@@ -291,6 +408,24 @@ function parseEntity(raw, index) {
   return out;
 }
 
+// A catching room's arm: its mount and Denavit–Hartenberg table
+// (shared/models/arm_kinematics.hpp).
+function parseArm(raw) {
+  if (raw === undefined || raw === null) return null;
+  const arm = requireObject(raw, 'arm');
+  const base = requireObject(arm.base, 'arm.base');
+  if (!Array.isArray(arm.links) || arm.links.length !== ARM_JOINTS) throw new FrameError(`field 'arm.links' must be an array of ${ARM_JOINTS} links`);
+  const can = requireObject(arm.can, 'arm.can');
+  return {
+    name: requireString(arm.name, 'arm.name'),
+    model: requireString(arm.model, 'arm.model'),
+    base: pickNumbers(base, ['x_m', 'y_m', 'z_m', 'heading_rad'], 'arm.base'),
+    links: arm.links.map((link, i) => pickNumbers(requireObject(link, `arm.links[${i}]`), DH_FIELDS, `arm.links[${i}]`)),
+    can: { radius_m: requirePositive(can.radius_m, 'arm.can.radius_m'), depth_m: requirePositive(can.depth_m, 'arm.can.depth_m') },
+    home_rad: requireJoints(arm.home_rad, 'arm.home_rad'),
+  };
+}
+
 // The room and the things in it, in the robot's floor frame (SPEC: GET /api/world).
 export function parseScene(raw) {
   requireObject(raw, 'scene');
@@ -305,6 +440,7 @@ export function parseScene(raw) {
       height_m: optionalHeight(room.height_m, 'room.height_m'),
     },
     entities: raw.entities.map(parseEntity),
+    arm: parseArm(raw.arm),
   };
 }
 

@@ -36,6 +36,7 @@ const MODEL_COLOURS = new Map([
   ['cone', 0xe03c44],
   ['pole', 0xe9e4d4],
   ['bin', 0x6f7a86],
+  ['ball-launcher', 0x2f3a46],
   ['start', 0x3ddc84],
   ['finish', 0xf4f4f4],
 ]);

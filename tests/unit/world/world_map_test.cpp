@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <numbers>
 #include <string>
 
 #include "shared/core/error.hpp"
@@ -124,6 +125,39 @@ TEST(WorldMapParse, ObjectFootprintsArePlacedAtTheirPose) {
   EXPECT_EQ(map.obstacle_count(), 2u);
 }
 
+TEST(WorldMapShipped, CatchingRoomHasTheArmOnItsTableFacingTheLauncher) {
+  const WorldMap map = load_world_map(maps_dir / "catching.map");
+  ASSERT_TRUE(map.arm.has_value());
+  EXPECT_EQ(map.arm->name, "catcher");
+  EXPECT_EQ(map.arm->model, "puma-like");
+  const Entity* table = map.find("arm-table");
+  const Entity* launcher = map.find("launcher");
+  ASSERT_NE(table, nullptr);
+  ASSERT_NE(launcher, nullptr);
+  ASSERT_TRUE(table->height_m.has_value());
+  EXPECT_DOUBLE_EQ(map.arm->base_height_m, *table->height_m);  // the arm stands on the table
+  EXPECT_NEAR(map.arm->pose.x_m, table->pose.x_m, 0.3);
+  // The launcher faces the arm from across the room, 4-6 m away.
+  const double dx = map.arm->pose.x_m - launcher->pose.x_m;
+  const double dy = map.arm->pose.y_m - launcher->pose.y_m;
+  EXPECT_GT(std::hypot(dx, dy), 4.0);
+  EXPECT_LT(std::hypot(dx, dy), 6.0);
+  EXPECT_NEAR(std::remainder(std::atan2(dy, dx) - launcher->pose.heading_rad, 2 * std::numbers::pi), 0.0, 1e-9);
+  EXPECT_NEAR(std::remainder(std::atan2(-dy, -dx) - map.arm->pose.heading_rad, 2 * std::numbers::pi), 0.0, 1e-9);
+}
+
+TEST(WorldMapParse, AnArmIsMountedNotAnObstacle) {
+  const WorldMap map = parse_world_map(head + "arm a model puma-like pose 2 3 90 base-height 0.75\n", "t.map");
+  ASSERT_TRUE(map.arm.has_value());
+  EXPECT_EQ(map.arm->line, 3u);
+  EXPECT_DOUBLE_EQ(map.arm->pose.x_m, 2.0);
+  EXPECT_DOUBLE_EQ(map.arm->pose.y_m, 3.0);
+  EXPECT_NEAR(map.arm->pose.heading_rad, std::numbers::pi / 2, 1e-15);
+  EXPECT_DOUBLE_EQ(map.arm->base_height_m, 0.75);
+  EXPECT_EQ(map.obstacle_count(), 0u);
+  EXPECT_FALSE(parse_world_map(head, "t.map").arm.has_value());
+}
+
 TEST(WorldMapParse, ThingsMayTouchTheWall) {
   EXPECT_EQ(refusal(head + "rect d 9.5 4 1 2 0\ncircle c 5 7.5 0.5\n"), "");
 }
@@ -155,9 +189,9 @@ INSTANTIATE_TEST_SUITE_P(
 INSTANTIATE_TEST_SUITE_P(
     Keywords, WorldMapRefuses,
     ::testing::Values(
-        Bad{head + "box b 1 1 1\n", "t.map:3: unknown keyword 'box' (expected room, rect, circle, polygon or object)"},
+        Bad{head + "box b 1 1 1\n", "t.map:3: unknown keyword 'box' (expected room, rect, circle, polygon, object or arm)"},
         Bad{head + "\n# comment\n\nRect d 1 1 1 1 0\n",
-            "t.map:6: unknown keyword 'Rect' (expected room, rect, circle, polygon or object)"},
+            "t.map:6: unknown keyword 'Rect' (expected room, rect, circle, polygon, object or arm)"},
         Bad{head + "rect\n", "t.map:3: missing name"},
         Bad{head + "rect 9lives 1 1 1 1 0\n",
             "t.map:3: name '9lives' is not a valid name (a letter, then letters, digits, '-', '_' or '.', at most 64 "
@@ -165,6 +199,24 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{head + "rect d\"x 1 1 1 1 0\n",
             "t.map:3: name 'd\"x' is not a valid name (a letter, then letters, digits, '-', '_' or '.', at most 64 "
             "characters)"}));
+
+INSTANTIATE_TEST_SUITE_P(
+    Arms, WorldMapRefuses,
+    ::testing::Values(
+        Bad{head + "arm a model puma pose 1 1 0 base-height 0.7\n",
+            "t.map:3: arm 'a': unknown arm model 'puma' (this build knows puma-like)"},
+        Bad{head + "arm a pose 1 1 0 base-height 0.7\n", "t.map:3: arm 'a': expected 'model', found 'pose'"},
+        Bad{head + "arm a model puma-like pose 1 1 0\n", "t.map:3: arm 'a': missing 'base-height'"},
+        Bad{head + "arm a model puma-like pose 1 1 0 base-height -0.1\n",
+            "t.map:3: arm 'a': base-height must not be negative, got -0.1"},
+        Bad{head + "arm a model puma-like pose 1 1 0 base-height 0.7 tall\n",
+            "t.map:3: arm 'a': unexpected 'tall' after base-height"},
+        Bad{head + "arm a model puma-like pose 11 1 0 base-height 0.7\n",
+            "t.map:3: arm 'a': lies outside room 'r' (line 2)"},
+        Bad{head + "arm a model puma-like pose 1 1 0 base-height 0.7\narm b model puma-like pose 2 2 0 base-height 0.7\n",
+            "t.map:4: arm 'b': a map has at most one arm; it is 'a' (line 3)"},
+        Bad{head + "circle a 5 5 1\narm a model puma-like pose 1 1 0 base-height 0.7\n",
+            "t.map:4: arm 'a': duplicate name (first defined at line 3)"}));
 
 INSTANTIATE_TEST_SUITE_P(
     Numbers, WorldMapRefuses,
