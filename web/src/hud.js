@@ -112,6 +112,7 @@ export class Hud {
       watchdog: pick('watchdog'),
       trial: pick('trial'),
       catching: pick('catching'),
+      catchingLabel: pick('catching-label'),
       error: pick('error'),
     };
     this.status = 'connecting';
@@ -167,9 +168,8 @@ export class Hud {
     this.write('trial', trialText(state.trial));
     if (this.fields.trial) this.fields.trial.dataset.state = state.trial ? state.trial.state : '';
     this.write('catching', catchingText(state.catching));
-    if (this.fields.catching && this.fields.catching.hidden === Boolean(state.catching)) {
-      for (const el of this.root.querySelectorAll('.catching-row')) el.hidden = !state.catching;
-    }
+    // The catching row only where there is a catching block.
+    for (const el of [this.fields.catching, this.fields.catchingLabel]) if (el) el.hidden = !state.catching;
   }
 
   // gamepad: GamepadInput.status(), when the page reads one.
