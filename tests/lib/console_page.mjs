@@ -1,7 +1,8 @@
 // Opening the operator console in Debian's Chromium for the browser tests,
 // with what the page sends and receives on its WebSocket recorded in the page
 // (window.__wire) and, on request, a fake gamepad the test moves
-// (window.__pad), since headless Chromium has no gamepads.
+// (window.__pad), since headless Chromium has no gamepads, and a fake WebXR
+// headset (window.__xr), since it has no XR runtime either.
 
 import fs from 'node:fs';
 import path from 'node:path';
@@ -71,9 +72,197 @@ function fakeGamepad() {
   Object.defineProperty(Navigator.prototype, 'getGamepads', { value: read, configurable: true, writable: true });
 }
 
+// No WebXR at all, as in a browser without it or a page on plain http.
+function noXr() {
+  delete Navigator.prototype.xr;
+}
+
+// A WebXR immersive-vr headset the test moves through window.__xr: the head
+// pose, one right-hand controller (pose, trigger on button 0, tracking), a
+// start that fails once (failNext), whether 'local-floor' is granted
+// (grantFloor), and what the page asked for (requests).
+// Enough of XRSystem, XRSession, XRFrame and XRWebGLLayer for three.js's
+// WebXRManager: the layer's framebuffer is null, which WebXR defines as the
+// canvas's own, so the eyes are drawn side by side onto the page's canvas.
+// The session's frames come from the window's requestAnimationFrame. No real
+// headset, compositor or lens projection is involved.
+function fakeXr() {
+  const EYE = { width: 200, height: 200 }; // small: software rendering on a loaded machine
+  const IPD_M = 0.064;
+  const state = {
+    supported: true,
+    grantFloor: true,
+    failNext: null,
+    requests: [],
+    session: null,
+    sessions: 0,
+    frames: 0,
+    lastFrameAt: null,
+    maxFrameGapMs: 0,
+    head: { position: [0.1, 1.6, 0.2], orientation: [0, 0, 0, 1] },
+    controller: { connected: false, tracked: true, trigger: false, position: [0.2, 1.1, -0.3], orientation: [0, 0, 0, 1] },
+  };
+  window.__xr = state;
+
+  // v turned by the unit quaternion q.
+  const rotate = ([vx, vy, vz], [x, y, z, w]) => {
+    const t = [2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)];
+    return [vx + w * t[0] + (y * t[2] - z * t[1]), vy + w * t[1] + (z * t[0] - x * t[2]), vz + w * t[2] + (x * t[1] - y * t[0])];
+  };
+  // A rigid transform as WebXR gives it, the matrix column-major.
+  const rigid = (p, q) => {
+    const [x, y, z, w] = q;
+    const m = new Float32Array([
+      1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y), 0,
+      2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x), 0,
+      2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y), 0,
+      p[0], p[1], p[2], 1,
+    ]);
+    return { position: { x: p[0], y: p[1], z: p[2], w: 1 }, orientation: { x, y, z, w }, matrix: m };
+  };
+  // A symmetric perspective, 90° vertical field of view.
+  const projection = (near = 0.05, far = 80) => {
+    const f = 1 / Math.tan(Math.PI / 4);
+    return new Float32Array([f * EYE.height / EYE.width, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + near) / (near - far), -1, 0, 0, (2 * far * near) / (near - far), 0]);
+  };
+
+  class FakeSpace {
+    constructor(type) {
+      this.type = type;
+    }
+  }
+  const grip = new FakeSpace('grip');
+  const targetRay = new FakeSpace('target-ray');
+  const button = () => ({ pressed: state.controller.trigger, touched: state.controller.trigger, value: state.controller.trigger ? 1 : 0 });
+  const controller = {
+    handedness: 'right',
+    targetRayMode: 'tracked-pointer',
+    profiles: ['generic-trigger'],
+    gripSpace: grip,
+    targetRaySpace: targetRay,
+    gamepad: { mapping: 'xr-standard', axes: [0, 0, 0, 0], get buttons() { return [button(), { pressed: false, touched: false, value: 0 }]; } },
+  };
+
+  class FakeFrame {
+    constructor(session) {
+      this.session = session;
+    }
+
+    getViewerPose() {
+      const { position, orientation } = state.head;
+      const eye = (name, sign) => {
+        const offset = rotate([(sign * IPD_M) / 2, 0, 0], orientation);
+        return { eye: name, transform: rigid(position.map((v, i) => v + offset[i]), orientation), projectionMatrix: projection() };
+      };
+      return { transform: rigid(position, orientation), views: [eye('left', -1), eye('right', 1)], emulatedPosition: false };
+    }
+
+    getPose(space) {
+      const c = state.controller;
+      if ((space !== grip && space !== targetRay) || !c.connected || !c.tracked) return null;
+      return { transform: rigid(c.position, c.orientation), emulatedPosition: false };
+    }
+  }
+
+  class FakeSession extends EventTarget {
+    constructor(features) {
+      super();
+      this.enabledFeatures = features;
+      this.renderState = { baseLayer: null, depthNear: 0.1, depthFar: 1000 };
+      this.environmentBlendMode = 'opaque';
+      this.visibilityState = 'visible';
+      this.ended = false;
+    }
+
+    get inputSources() {
+      return state.controller.connected && !this.ended ? [controller] : [];
+    }
+
+    updateRenderState(changes) {
+      Object.assign(this.renderState, changes);
+    }
+
+    async requestReferenceSpace(type) {
+      if (!this.enabledFeatures.includes(type)) throw new DOMException(`${type} was not granted`, 'NotSupportedError');
+      return new FakeSpace(type);
+    }
+
+    requestAnimationFrame(callback) {
+      const id = window.requestAnimationFrame((time) => {
+        if (this.ended) return;
+        state.frames += 1;
+        if (state.lastFrameAt !== null) state.maxFrameGapMs = Math.max(state.maxFrameGapMs, time - state.lastFrameAt);
+        state.lastFrameAt = time;
+        callback(time, new FakeFrame(this));
+      });
+      return id;
+    }
+
+    cancelAnimationFrame(id) {
+      window.cancelAnimationFrame(id);
+    }
+
+    async end() {
+      if (this.ended) return;
+      this.ended = true;
+      state.session = null;
+      const event = new Event('end');
+      event.session = this;
+      this.dispatchEvent(event);
+    }
+  }
+
+  class FakeXRSystem extends EventTarget {
+    async isSessionSupported(mode) {
+      return mode === 'immersive-vr' && state.supported;
+    }
+
+    async requestSession(mode, init = {}) {
+      state.requests.push({ mode, init: JSON.parse(JSON.stringify(init)), userActivation: navigator.userActivation.isActive });
+      if (!navigator.userActivation.isActive) throw new DOMException('an immersive session needs a user gesture', 'SecurityError');
+      if (state.failNext) {
+        const message = state.failNext;
+        state.failNext = null;
+        throw new DOMException(message, 'NotAllowedError');
+      }
+      if (state.session) throw new DOMException('a session is already active', 'InvalidStateError');
+      const wanted = [...(init.requiredFeatures ?? []), ...(init.optionalFeatures ?? [])];
+      const features = ['viewer', 'local', ...(state.grantFloor && wanted.includes('local-floor') ? ['local-floor'] : [])];
+      state.session = new FakeSession(features);
+      state.sessions += 1;
+      return state.session;
+    }
+  }
+
+  class FakeXRWebGLLayer {
+    constructor(session, gl, init = {}) {
+      this.framebuffer = null;
+      this.framebufferWidth = 2 * EYE.width;
+      this.framebufferHeight = EYE.height;
+      this.antialias = init.antialias ?? true;
+      this.ignoreDepthValues = false;
+    }
+
+    getViewport(view) {
+      return { x: view.eye === 'left' ? 0 : EYE.width, y: 0, width: EYE.width, height: EYE.height };
+    }
+  }
+
+  const xr = new FakeXRSystem();
+  Object.defineProperty(Navigator.prototype, 'xr', { get: () => xr, configurable: true });
+  window.XRWebGLLayer = FakeXRWebGLLayer;
+  // Without XRWebGLBinding three.js takes the XRWebGLLayer path.
+  delete window.XRWebGLBinding;
+  for (const Context of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
+    if (Context) Context.prototype.makeXRCompatible = () => Promise.resolve();
+  }
+}
+
 // A page on the console that has connected and received state. The page's
-// errors are collected in `errors`.
-export async function openConsole(browser, baseUrl, { viewport = { width: 640, height: 360 }, gamepad = false, query = '', errors = [], label = 'page' } = {}) {
+// errors are collected in `errors`. xr: 'absent' (no navigator.xr), 'fake'
+// (window.__xr), or the browser's own (headless Chromium: WebXR without a
+// headset).
+export async function openConsole(browser, baseUrl, { viewport = { width: 640, height: 360 }, gamepad = false, xr = null, query = '', errors = [], label = 'page' } = {}) {
   const page = await browser.newPage({ viewport });
   page.setDefaultTimeout(20000);
   page.on('pageerror', (err) => errors.push(`${label} pageerror: ${err.message}`));
@@ -82,6 +271,8 @@ export async function openConsole(browser, baseUrl, { viewport = { width: 640, h
   });
   await page.addInitScript(recordWire);
   if (gamepad) await page.addInitScript(fakeGamepad);
+  if (xr === 'absent') await page.addInitScript(noXr);
+  else if (xr === 'fake') await page.addInitScript(fakeXr);
   await page.goto(`${baseUrl}/${query}`, { waitUntil: 'load' });
   await waitConnected(page);
   return page;

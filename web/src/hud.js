@@ -127,10 +127,12 @@ export class Hud {
     this.fields.watchdog.hidden = !link.watchdog_stop;
   }
 
-  // gamepad: GamepadInput.status(), when the page reads one.
-  showInput(input, gamepad = null) {
+  // gamepad: GamepadInput.status(), when the page reads one; xr:
+  // XrControllerInput.status() while a headset presents.
+  showInput(input, gamepad = null, xr = null) {
     let pad = '';
     if (gamepad && gamepad.connected) pad = gamepad.deadMan ? ' · gamepad: A held' : ' · gamepad: hold A to drive';
+    if (xr) pad += xr.driving ? ' · VR: trigger held' : ` · VR: ${xr.connected ? 'hold the trigger to drive' : 'no controller'}`;
     this.write('input', `v ${signed(input.speed_mps, 2)} m/s  κ ${signed(input.curvature_per_m, 2)} 1/m  (${input.source})${pad}`);
   }
 

@@ -11,10 +11,12 @@ import { StereoPanel } from './stereo_panel.js';
 import { StereoSettings, pageStorage } from './stereo_settings.js';
 import { StateFeed } from './state_feed.js';
 import { ToggleControl } from './toggle_control.js';
+import { XrControllerInput } from './xr_controller_input.js';
+import { XrSessionControl } from './xr_session.js';
 
 // Wires the console together: pick a session, open its link, feed the view
 // from the scene frame and the view and the HUD from state frames, and feed the
-// link from the pad, a gamepad and the keyboard.
+// link from a VR controller, the pad, a gamepad and the keyboard.
 
 const SESSION_RETRY_MS = 2000;
 const UPTIME_SLACK_MS = 1000; // clock and request time between the drop and the health answer
@@ -25,6 +27,7 @@ const view = new SceneView(document.getElementById('view'));
 const keyboard = new KeyboardInput(window);
 const pad = new CommandPad(document.getElementById('pad'));
 const gamepad = new GamepadInput(navigator);
+const xrInput = new XrControllerInput();
 const directory = new SessionDirectory();
 const storage = safeStorage();
 const audio = new AudioCues({ storage, gestureTarget: window });
@@ -69,6 +72,22 @@ const muteToggle = new ToggleControl({ element: document.getElementById('mute-to
 audio.onChange(showMuted);
 showMuted(audio.muted);
 
+// A VR headset, when the browser has one: the view follows the head, the
+// controller drives while its trigger is held.
+const xrSession = new XrSessionControl({
+  renderer: view.renderer,
+  button: document.getElementById('xr-toggle'),
+  onStart: (session) => {
+    view.enterXr();
+    xrInput.attach(session);
+  },
+  onEnd: () => {
+    xrInput.detach();
+    view.leaveXr();
+  },
+  onProblem: (message) => hud.setProblem(message),
+});
+
 const page = {
   status: Status.connecting,
   lastSource: 'keyboard',
@@ -102,6 +121,8 @@ Object.defineProperty(window, 'leadtime', {
     get cameraPosition() { return view.camera.position.toArray(); },
     get commandArrow() { return { visible: view.arrow.mesh.visible, ...view.arrow.shown, tip: [...view.arrow.shown.tip] }; },
     get gamepad() { return gamepad.status(); },
+    // {state, reason, presenting, referenceSpace, controller: {connected, handedness, trigger, driving, pose, start, command}}
+    get xr() { return { ...xrSession.status(), controller: xrInput.status() }; },
     get audio() {
       return { muted: audio.muted, context: audio.contextState, counts: JSON.parse(JSON.stringify(audio.counts)), collisionCues: feed.collisionCues };
     },
@@ -117,12 +138,17 @@ Object.defineProperty(window, 'leadtime', {
   enumerable: true,
 });
 
-// The pad wins while it is held, since it is the deliberate, analogue input;
-// then a gamepad while its dead-man button is held; then the keyboard. A
-// gamepad without the button commands nothing.
+// A VR controller wins while its trigger is held: an operator in a headset
+// sees neither the pad nor the keys. Then the pad while it is held, since it
+// is the deliberate, analogue input; then a gamepad while its dead-man button
+// is held; then the keyboard. A controller without the trigger, like a
+// gamepad without the button, commands nothing.
 function currentInput() {
   let command;
-  if (pad.active) {
+  if (xrInput.active()) {
+    command = xrInput.command();
+    page.lastSource = 'xr';
+  } else if (pad.active) {
     command = pad.command();
     page.lastSource = 'pad';
   } else if (gamepad.active) {
@@ -144,10 +170,12 @@ function onState(state) {
   feed.accept(state, performance.now());
 }
 
-// After each render: the operator's own input, and how old the picture is
-// (at once when it turns stale or live again, else at the HUD's rate).
-function onFrame() {
-  hud.showInput(currentInput(), gamepad.supported ? gamepad.status() : null);
+// After each render: the VR controller read in this XR frame, the operator's
+// own input, and how old the picture is (at once when it turns stale or live
+// again, else at the HUD's rate).
+function onFrame(_frames, xrFrame) {
+  if (xrFrame) xrInput.update(xrFrame, view.renderer.xr.getReferenceSpace());
+  hud.showInput(currentInput(), gamepad.supported ? gamepad.status() : null, view.presenting ? xrInput.status() : null);
   const now = performance.now();
   const stale = view.stale;
   if (stale !== page.wasStale || now - page.lastPictureAt >= HUD_PERIOD_MS) {

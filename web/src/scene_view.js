@@ -13,7 +13,8 @@ import { WorldModel } from './world_model.js';
 // The 3D view: floor grid, the room and its things when the server has a map,
 // the robot at the server's predicted pose interpolated to the display rate,
 // a ghost at the newest (delayed) measurement, the executing command as an
-// arrow, the driven path, and a chase or orbit camera (camera_rig.js).
+// arrow, the driven path, and a chase or orbit camera (camera_rig.js), or in
+// a VR headset the head-tracked XR camera placed where that camera is.
 // update() does the per-frame JavaScript work, frame() renders after it.
 
 const BACKGROUND = 0x16202c;
@@ -21,6 +22,7 @@ export const STALE_AFTER_MS = 500; // no state frame for this long: the picture 
 const RENDER_LOG = 512; // renders kept for window.leadtime.recentRenders()
 const LOG_FIELDS = 10;
 const MODE_CODES = ['none', 'interpolated', 'extrapolated', 'held'];
+const UP = new THREE.Vector3(0, 1, 0);
 
 // The measurement's stamp is 0 before any odometry arrived.
 function hasMeasurement(measured) {
@@ -73,6 +75,25 @@ export class SceneView {
     this.trail = new PathTrail();
     this.scene.add(this.robot.group, this.ghost.group, this.trail.line);
     this.rig = new CameraRig(this.camera, this.renderer.domElement);
+
+    // In a headset three.js draws from the viewer's pose in the session's
+    // reference space, carried into the world by the XR camera's parent. That
+    // parent, xrRig, is moved each frame to the console camera's position and
+    // heading, so the head looks around from the chase camera's place behind
+    // and above the robot. A parent group rather than an offset reference
+    // space: the rig moves every frame with the robot, which as a reference
+    // space would be a new XRReferenceSpace per frame, and the controller's
+    // pose read in the session's own, fixed space stays the hand's motion
+    // alone; in a moving space the robot's motion would show up as controller
+    // displacement and feed back into the drive command
+    // (xr_controller_input.js).
+    this.xrRig = new THREE.Group();
+    this.xrCamera = new THREE.PerspectiveCamera(55, 1, 0.05, 80);
+    this.xrRig.add(this.xrCamera);
+    this.scene.add(this.xrRig);
+    this.xrAnchor = null; // the head's reference-space position when the session began
+    this.lookDirection = new THREE.Vector3();
+    this.xrYaw = 0;
 
     this.world = null;
     this.state = null;
@@ -151,18 +172,37 @@ export class SceneView {
     return out;
   }
 
-  // onFrame runs after each render (the page uses it for per-frame bookkeeping).
+  // onFrame runs after each render (the page uses it for per-frame
+  // bookkeeping), with the XRFrame while a headset presents. In a session
+  // three.js runs this same loop on the session's frames.
   start(onFrame = () => {}) {
-    this.renderer.setAnimationLoop((time) => {
+    this.renderer.setAnimationLoop((time, xrFrame) => {
       this.frame(time);
-      onFrame(this.framesRendered);
+      onFrame(this.framesRendered, xrFrame ?? null);
     });
+  }
+
+  get presenting() {
+    return this.renderer.xr.isPresenting;
   }
 
   frame(time_ms) {
     this.update(time_ms);
-    this.output.render(this.scene, this.camera);
+    this.output.render(this.scene, this.presenting ? this.xrCamera : this.camera);
     this.framesRendered += 1;
+  }
+
+  // A new session: its head's starting pose is anchored at the next frame.
+  enterXr() {
+    this.xrAnchor = null;
+  }
+
+  // three.js restores the canvas as it was when the session began; the
+  // container may have changed size since.
+  leaveXr() {
+    this.xrAnchor = null;
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.resize();
   }
 
   // The JavaScript work of one frame, before the render: robot, ghost, arrow,
@@ -172,6 +212,7 @@ export class SceneView {
     this.lastTime = time_ms;
     if (this.state) this.placeRobot(time_ms, dt_s);
     this.placeCamera(dt_s);
+    if (this.presenting) this.placeXrRig();
     this.logRender(time_ms);
   }
 
@@ -196,6 +237,25 @@ export class SceneView {
     this.fill.target.position.copy(lookTarget);
   }
 
+  // The head as it was at the session's first frame is put at the console
+  // camera, turned to its heading; the head's motion since moves the view from
+  // there. Only the heading is taken: the head gives pitch and roll, and a
+  // tilted rig would tilt the horizon. The same anchoring serves 'local-floor'
+  // (the head starts about 1.6 m up) and 'local' (it starts at the origin).
+  placeXrRig() {
+    const { xr } = this.renderer;
+    if (this.xrAnchor === null) {
+      const viewer = xr.getFrame()?.getViewerPose(xr.getReferenceSpace());
+      if (!viewer) return;
+      const { x, y, z } = viewer.transform.position;
+      this.xrAnchor = new THREE.Vector3(x, y, z);
+    }
+    const look = this.lookDirection.set(0, 0, -1).applyQuaternion(this.camera.quaternion);
+    if (Math.hypot(look.x, look.z) > 1e-3) this.xrYaw = Math.atan2(-look.x, -look.z); // the rig's −Z along the camera's view
+    this.xrRig.rotation.set(0, this.xrYaw, 0);
+    this.xrRig.position.copy(this.xrAnchor).applyAxisAngle(UP, this.xrYaw).negate().add(this.camera.position);
+  }
+
   logRender(time_ms) {
     const o = (this.framesRendered % RENDER_LOG) * LOG_FIELDS;
     const log = this.renderLog;
@@ -214,6 +274,7 @@ export class SceneView {
   }
 
   resize() {
+    if (this.presenting) return; // the headset's size, until leaveXr()
     const width = Math.max(1, this.container.clientWidth);
     const height = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(width, height, false);

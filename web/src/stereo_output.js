@@ -6,7 +6,10 @@ import { STEREO_DEFAULTS } from './stereo_settings.js';
 
 // How a frame reaches the canvas: straight from the console's camera in mono,
 // or through the stereo rig's two off-axis eyes and one of the stereo effects.
-// The scene view calls render() once per animation frame.
+// The scene view calls render() once per animation frame. In a VR headset
+// the stereo modes stand aside: three.js draws each eye with the headset's
+// own head-tracked off-axis projection, and the chosen mode comes back when
+// the session ends.
 
 export class StereoOutput {
   constructor(renderer) {
@@ -39,6 +42,12 @@ export class StereoOutput {
 
   render(scene, camera) {
     const { renderer, settings } = this;
+    if (renderer.xr.isPresenting) {
+      this.views = null;
+      renderer.render(scene, camera); // camera: the scene view's XR camera
+      this.remember(camera);
+      return;
+    }
     if (settings.mode === 'mono') {
       this.views = null;
       renderer.render(scene, camera); // exactly as without stereo
@@ -74,8 +83,10 @@ export class StereoOutput {
     renderer.getSize(this.size);
     const gl = renderer.getContext();
     const context = gl.getContextAttributes();
+    const xr = renderer.xr.isPresenting;
     const out = {
-      mode: settings.mode,
+      mode: settings.mode, // the chosen mode, also while a headset presents (xr)
+      xr,
       settings: { ...settings },
       canvas: { width: this.size.x, height: this.size.y, pixelRatio: renderer.getPixelRatio() },
       // Every mode draws its eyes onto the canvas, so its multisampling is theirs.
@@ -83,6 +94,7 @@ export class StereoOutput {
       centre: { projectionMatrix: this.centreProjection.toArray(), matrixWorld: this.centreWorld.toArray() },
       eyes: null,
     };
+    if (xr) return { ...out, eyes: this.xrEyes() };
     if (settings.mode === 'mono' || !this.views) return out;
     const frustums = this.rig.frustums();
     const eye = (camera, name) => ({
@@ -102,6 +114,18 @@ export class StereoOutput {
       aspect: this.rig.aspect,
     };
     return out;
+  }
+
+  // The headset's eyes as three.js drew the last frame: world matrices through
+  // the scene view's xrRig, the session's projections, framebuffer viewports.
+  xrEyes() {
+    const [left, right] = this.renderer.xr.getCamera().cameras;
+    const eye = (camera) => camera && {
+      projectionMatrix: camera.projectionMatrix.toArray(),
+      matrixWorld: camera.matrixWorld.toArray(),
+      viewport: { x: camera.viewport.x, y: camera.viewport.y, width: camera.viewport.z, height: camera.viewport.w },
+    };
+    return { left: eye(left), right: eye(right) };
   }
 
   dispose() {
