@@ -15,7 +15,8 @@ import { WorldModel } from './world_model.js';
 // The 3D view: floor grid, the room and its things when the server has a map,
 // the robot at the server's predicted pose interpolated to the display rate,
 // a ghost at the newest (delayed) measurement, the executing command as an
-// arrow, the driven path, and a chase or orbit camera (camera_rig.js).
+// arrow, the driven path, and a chase or orbit camera (camera_rig.js), or in
+// a VR headset the head-tracked XR camera placed where that camera is.
 // A scene with an arm is a catching room: the arm takes the robot's place,
 // drawn from the predicted joint angles, with the ball, its projected
 // trajectory and uncertainty funnel (catching_view.js), and the camera
@@ -34,6 +35,7 @@ const ARM_VIEW = { back_m: 1.6, up_m: 2.0, lookAhead_m: 2.4, lookHeight_m: 1.0 }
 // for the time since that frame arrived (up to this long: then it is held).
 const BALL_CARRY_MAX_S = 0.05;
 const GRAVITY_MPS2 = 9.81;
+const UP = new THREE.Vector3(0, 1, 0);
 
 // The measurement's stamp is 0 before any odometry arrived.
 function hasMeasurement(measured) {
@@ -91,6 +93,25 @@ export class SceneView {
     this.scene.add(this.catching.group);
     this.armWorld = new THREE.Vector3();
     this.ballShown = { x: 0, y: 0, z: 0 };
+
+    // In a headset three.js draws from the viewer's pose in the session's
+    // reference space, carried into the world by the XR camera's parent. That
+    // parent, xrRig, is moved each frame to the console camera's position and
+    // heading, so the head looks around from the chase camera's place behind
+    // and above the robot. A parent group rather than an offset reference
+    // space: the rig moves every frame with the robot, which as a reference
+    // space would be a new XRReferenceSpace per frame, and the controller's
+    // pose read in the session's own, fixed space stays the hand's motion
+    // alone; in a moving space the robot's motion would show up as controller
+    // displacement and feed back into the drive command
+    // (xr_controller_input.js).
+    this.xrRig = new THREE.Group();
+    this.xrCamera = new THREE.PerspectiveCamera(55, 1, 0.05, 80);
+    this.xrRig.add(this.xrCamera);
+    this.scene.add(this.xrRig);
+    this.xrAnchor = null; // the head's reference-space position when the session began
+    this.lookDirection = new THREE.Vector3();
+    this.xrYaw = 0;
 
     this.world = null;
     this.state = null;
@@ -181,18 +202,37 @@ export class SceneView {
     return out;
   }
 
-  // onFrame runs after each render (the page uses it for per-frame bookkeeping).
+  // onFrame runs after each render (the page uses it for per-frame
+  // bookkeeping), with the XRFrame while a headset presents. In a session
+  // three.js runs this same loop on the session's frames.
   start(onFrame = () => {}) {
-    this.renderer.setAnimationLoop((time) => {
+    this.renderer.setAnimationLoop((time, xrFrame) => {
       this.frame(time);
-      onFrame(this.framesRendered);
+      onFrame(this.framesRendered, xrFrame ?? null);
     });
+  }
+
+  get presenting() {
+    return this.renderer.xr.isPresenting;
   }
 
   frame(time_ms) {
     this.update(time_ms);
-    this.output.render(this.scene, this.camera);
+    this.output.render(this.scene, this.presenting ? this.xrCamera : this.camera);
     this.framesRendered += 1;
+  }
+
+  // A new session: its head's starting pose is anchored at the next frame.
+  enterXr() {
+    this.xrAnchor = null;
+  }
+
+  // three.js restores the canvas as it was when the session began; the
+  // container may have changed size since.
+  leaveXr() {
+    this.xrAnchor = null;
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.resize();
   }
 
   // The JavaScript work of one frame, before the render: robot, ghost, arrow,
@@ -206,6 +246,7 @@ export class SceneView {
       else this.placeRobot(time_ms, dt_s);
     }
     this.placeCamera(dt_s);
+    if (this.presenting) this.placeXrRig();
     this.logRender(time_ms);
   }
 
@@ -254,6 +295,25 @@ export class SceneView {
     this.fill.target.position.copy(lookTarget);
   }
 
+  // The head as it was at the session's first frame is put at the console
+  // camera, turned to its heading; the head's motion since moves the view from
+  // there. Only the heading is taken: the head gives pitch and roll, and a
+  // tilted rig would tilt the horizon. The same anchoring serves 'local-floor'
+  // (the head starts about 1.6 m up) and 'local' (it starts at the origin).
+  placeXrRig() {
+    const { xr } = this.renderer;
+    if (this.xrAnchor === null) {
+      const viewer = xr.getFrame()?.getViewerPose(xr.getReferenceSpace());
+      if (!viewer) return;
+      const { x, y, z } = viewer.transform.position;
+      this.xrAnchor = new THREE.Vector3(x, y, z);
+    }
+    const look = this.lookDirection.set(0, 0, -1).applyQuaternion(this.camera.quaternion);
+    if (Math.hypot(look.x, look.z) > 1e-3) this.xrYaw = Math.atan2(-look.x, -look.z); // the rig's −Z along the camera's view
+    this.xrRig.rotation.set(0, this.xrYaw, 0);
+    this.xrRig.position.copy(this.xrAnchor).applyAxisAngle(UP, this.xrYaw).negate().add(this.camera.position);
+  }
+
   logRender(time_ms) {
     const o = (this.framesRendered % RENDER_LOG) * LOG_FIELDS;
     const log = this.renderLog;
@@ -272,6 +332,7 @@ export class SceneView {
   }
 
   resize() {
+    if (this.presenting) return; // the headset's size, until leaveXr()
     const width = Math.max(1, this.container.clientWidth);
     const height = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(width, height, false);
