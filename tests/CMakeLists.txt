@@ -6,7 +6,8 @@ add_executable(leadtime_unit_tests ${unit_test_sources})
 target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps")
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns")
 gtest_discover_tests(leadtime_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(leadtime_bench bench/protocol_bench.cpp)
