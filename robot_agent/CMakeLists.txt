@@ -3,6 +3,7 @@ add_library(leadtime_agent STATIC
   agent_core.cpp
   command_schedule.cpp
   sim_robot.cpp
+  catching/catch_judge.cpp
   catching/launcher.cpp
 )
 target_include_directories(leadtime_agent PUBLIC ${CMAKE_SOURCE_DIR})
