@@ -5,6 +5,7 @@ add_library(leadtime_agent STATIC
   sim_robot.cpp
   catching/catch_judge.cpp
   catching/launcher.cpp
+  catching/recorded_balls.cpp
 )
 target_include_directories(leadtime_agent PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(leadtime_agent PUBLIC leadtime_shared Boost::boost Threads::Threads)
