@@ -41,6 +41,7 @@ add_executable(leadtime_tsan_tests
   ${CMAKE_SOURCE_DIR}/shared/models/diff_drive.cpp
   ${CMAKE_SOURCE_DIR}/shared/models/arm_kinematics.cpp
   ${CMAKE_SOURCE_DIR}/shared/core/clock.cpp
+  ${CMAKE_SOURCE_DIR}/shared/core/text_lines.cpp
   ${tsan_world_sources})
 target_compile_options(leadtime_tsan_tests PRIVATE -fsanitize=thread -O1 -g)
 target_link_options(leadtime_tsan_tests PRIVATE -fsanitize=thread)

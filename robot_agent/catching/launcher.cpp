@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "shared/core/error.hpp"
+#include "shared/core/text_lines.hpp"
 
 namespace leadtime::agent {
 
@@ -14,19 +15,6 @@ namespace {
 
 constexpr std::string_view pattern_magic = "leadtime-throws";
 constexpr double deg = std::numbers::pi / 180.0;
-
-std::vector<std::string_view> words_of(std::string_view line) {
-  if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-  std::vector<std::string_view> words;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
-  }
-  return words;
-}
 
 std::string quoted(std::string_view w) {
   return "'" + std::string(w) + "'";
@@ -68,7 +56,7 @@ std::vector<LauncherSetting> parse_throw_pattern(std::string_view text, std::str
   };
   while (at < text.size() || line_no == 0) {
     const std::size_t end = std::min(text.find('\n', at), text.size());
-    const auto words = words_of(text.substr(at, end - at));
+    const auto words = split_words(text.substr(at, end - at));
     at = end + 1;
     ++line_no;
     if (line_no == 1) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "shared/core/error.hpp"
+#include "shared/core/text_lines.hpp"
 #include "shared/models/arm_kinematics.hpp"
 
 namespace leadtime::world {
@@ -124,19 +125,6 @@ class LineReader {
   std::string what_;
   std::string last_;
 };
-
-std::vector<std::string_view> split_words(std::string_view line) {
-  if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-  std::vector<std::string_view> words;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
-  }
-  return words;
-}
 
 // A simple outline: at least 3 distinct vertices, some area, no edge
 // touching another except its neighbours at their shared vertex. Returned
