@@ -7,50 +7,21 @@
 
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
-import { launchBrowser, openConsole, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
-import { repoRoot, startStack } from '../lib/stack.mjs';
+import { describe, test } from 'node:test';
+import { browserFixture, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
+import { repoRoot } from '../lib/stack.mjs';
 
 const officeMap = path.join(repoRoot, 'maps', 'office.map');
 
 describe('console sound', { timeout: 180000 }, () => {
-  let stack;
-  let browser;
   let page;
-  const errors = [];
-  let setupError = null;
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (!err.leadtimeLogsAttached && stack) {
-        err.leadtimeLogsAttached = true;
-        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
-      }
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
+  const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
+    const stack = await fixture.startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap] });
+    page = await fixture.openConsole(stack.baseUrl);
+    await waitCommandsFlow(page);
+  });
 
   const audio = () => page.evaluate(() => window.leadtime.audio);
-
-  before(() => withLogs(async () => {
-    stack = await startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap] });
-    browser = await launchBrowser();
-    page = await openConsole(browser, stack.baseUrl, { errors });
-    await waitCommandsFlow(page);
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    if (stack) await stack.stop();
-  });
 
   test('no AudioContext until a gesture; driving into a chair plays the collision sound once per contact', { timeout: 40000 }, () => withLogs(async () => {
     requireSetup();

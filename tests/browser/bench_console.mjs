@@ -17,7 +17,7 @@
 
 import fs from 'node:fs';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
+import { launchBrowser, webRoot } from '../lib/console_page.mjs';
 import { repoRoot, startServer } from '../lib/stack.mjs';
 
 const args = process.argv.slice(2);
@@ -30,19 +30,13 @@ const renderEvery = Number(option('--render-every', '4'));
 const world = !args.includes('--no-world');
 const TARGET = { median_ms: 4, p99_ms: 10 };
 
-const webRoot = path.join(repoRoot, 'web', 'dist');
 if (!fs.existsSync(path.join(webRoot, 'bench.html'))) {
   console.error(`${webRoot}/bench.html missing: run "npx vite build" in web/`);
   process.exit(2);
 }
 
 const server = await startServer({ args: ['--map', path.join(repoRoot, 'maps', 'office.map')] });
-const browser = await chromium.launch({
-  executablePath: '/usr/bin/chromium',
-  headless: true,
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-    '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
+const browser = await launchBrowser();
 let code = 0;
 try {
   const page = await browser.newPage({ viewport: { width: 960, height: 540 } });

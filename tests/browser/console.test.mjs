@@ -7,19 +7,9 @@
 // and tests/node_modules (cd tests && npm ci).
 
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
-import { chromium } from 'playwright-core';
-import { requireExecutable } from '../lib/processes.mjs';
-import { repoRoot as repo, startAgent, startServer } from '../lib/stack.mjs';
+import { describe, test } from 'node:test';
+import { browserFixture, canvasPixels, distinctColours, loadConsole, robotOrangePixels, saveScreenshot } from '../lib/console_page.mjs';
 
-const webRoot = path.join(repo, 'web', 'dist');
-const artifacts = path.join(repo, 'tests', 'browser', 'artifacts');
-const chromiumPath = '/usr/bin/chromium';
-
-const STARTUP_MS = 15000;
 const CONNECT_MS = 20000;
 const VIEWPORT = { width: 1280, height: 720 };
 
@@ -43,41 +33,15 @@ const MIN_FORWARD_M = 0.3;
 const MAX_SIDEWAYS_M = 0.1;
 
 describe('operator console', { timeout: 120000 }, () => {
-  const children = [];
-  let tmpDir;
-  let browser;
   let page;
   let baseUrl;
-  const pageErrors = [];
-  let setupError = null;
-  let setupReported = false;
-
-  // Appends everything the processes and the page said to a failure.
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (err.leadtimeLogsAttached) throw err;
-      err.leadtimeLogsAttached = true;
-      const logs = children.map((c) => c.report()).join('\n');
-      const pageLog = pageErrors.length ? `\n--- page errors:\n${pageErrors.join('\n')}` : '';
-      err.message = `${err.message}\n${logs}${pageLog}`;
-      throw err;
-    }
-  }
-
-  // A failed set-up fails every test (rather than cancelling them, which the
-  // runner's totals would hide); the first carries the full story.
-  function requireSetup() {
-    if (!setupError) return;
-    if (setupReported) {
-      const short = new Error(`set-up failed: ${setupError.message.split('\n')[0]}`);
-      short.leadtimeLogsAttached = true;
-      throw short;
-    }
-    setupReported = true;
-    throw setupError;
-  }
+  const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
+    const dir = fixture.tempDir();
+    const agent = await fixture.startAgent({ dir });
+    baseUrl = (await fixture.startServer({ agentAddress: agent.address, dir })).baseUrl;
+    // Opened here, loaded by the first test: connecting is what it checks.
+    page = await fixture.newPage({ viewport: VIEWPORT, timeout: CONNECT_MS, label: 'console' });
+  });
 
   async function pose() {
     return page.evaluate(() => {
@@ -86,48 +50,9 @@ describe('operator console', { timeout: 120000 }, () => {
     });
   }
 
-  before(() => withLogs(async () => {
-    assert.ok(fs.existsSync(path.join(webRoot, 'index.html')), `${webRoot}/index.html missing: run "npm ci && npm run build" in web/`);
-    requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
-
-    tmpDir = fs.mkdtempSync(path.join(os.tmpdir(), 'leadtime-browser-'));
-    const agent = await startAgent({ dir: tmpDir });
-    children.push(agent.agent);
-    const stack = await startServer({ agentAddress: agent.address, dir: tmpDir });
-    children.push(stack.server);
-    baseUrl = stack.baseUrl;
-
-    browser = await chromium.launch({
-      executablePath: chromiumPath,
-      headless: true,
-      timeout: STARTUP_MS,
-      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-        '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-    });
-    page = await browser.newPage({ viewport: VIEWPORT });
-    page.setDefaultTimeout(CONNECT_MS);
-    page.on('pageerror', (err) => pageErrors.push(`pageerror: ${err.message}`));
-    page.on('console', (msg) => {
-      if (msg.type() === 'error') pageErrors.push(`console.error: ${msg.text()}`);
-    });
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    await Promise.all(children.map((c) => c.stop()));
-    if (tmpDir) fs.rmSync(tmpDir, { recursive: true, force: true });
-  });
-
   test('connects to a session and receives live state', { timeout: 40000 }, () => withLogs(async () => {
     requireSetup();
-    await page.goto(`${baseUrl}/`, { waitUntil: 'load', timeout: CONNECT_MS });
-    await page.waitForFunction(
-      () => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0,
-      null,
-      { timeout: CONNECT_MS },
-    );
+    await loadConsole(page, baseUrl, { timeout: CONNECT_MS });
     assert.equal((await page.textContent('#status')).trim(), 'connected');
     assert.match(await page.textContent('#pose'), /x [+-]\d+\.\d\d m {2}y [+-]\d+\.\d\d m/);
     assert.match(await page.textContent('#sim-badge'), /simulated robot/i);
@@ -141,25 +66,8 @@ describe('operator console', { timeout: 120000 }, () => {
   test('renders the scene into the WebGL canvas', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
     await page.waitForFunction(() => window.leadtime.framesRendered >= 10, null, { timeout: 10000 });
-    const pixels = await page.evaluate(() => {
-      const source = document.querySelector('#view canvas');
-      const copy = document.createElement('canvas');
-      copy.width = source.width;
-      copy.height = source.height;
-      const ctx = copy.getContext('2d', { willReadFrequently: true });
-      ctx.drawImage(source, 0, 0);
-      const data = ctx.getImageData(0, 0, copy.width, copy.height).data;
-      const colours = new Set();
-      let robot = 0;
-      for (let i = 0; i < data.length; i += 4) {
-        const r = data[i];
-        const g = data[i + 1];
-        const b = data[i + 2];
-        colours.add((r << 16) | (g << 8) | b);
-        if (r > 90 && r > 1.3 * g && g > 1.3 * b) robot += 1; // the body's orange, lit or shaded
-      }
-      return { width: copy.width, height: copy.height, distinct: colours.size, robot };
-    });
+    const canvas = await canvasPixels(page);
+    const pixels = { width: canvas.width, height: canvas.height, distinct: distinctColours(canvas), robot: robotOrangePixels(canvas) };
     console.log(`canvas ${pixels.width}x${pixels.height}: ${pixels.distinct} distinct colours, ${pixels.robot} robot-orange pixels`);
     assert.ok(pixels.distinct > MIN_DISTINCT_COLOURS, `only ${pixels.distinct} distinct colours in the canvas`);
     assert.ok(pixels.robot > MIN_ROBOT_PIXELS, `only ${pixels.robot} robot-coloured pixels: is the robot drawn?`);
@@ -189,11 +97,9 @@ describe('operator console', { timeout: 120000 }, () => {
 
   test('saves a screenshot and shows no errors', { timeout: 20000 }, () => withLogs(async () => {
     requireSetup();
-    fs.mkdirSync(artifacts, { recursive: true });
-    const file = path.join(artifacts, 'console.png');
-    await page.screenshot({ path: file });
+    const file = await saveScreenshot(page, 'console');
     console.log(`screenshot: ${file}`);
-    assert.deepEqual(pageErrors, []);
+    assert.deepEqual(errors, []);
     // The HUD's error box shows rejected frames and server error replies (for
     // instance to an input frame the server found invalid).
     const hudError = await page.locator('#error');

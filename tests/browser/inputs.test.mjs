@@ -5,10 +5,10 @@
 // held (a fake gamepad: headless Chromium has none).
 
 import assert from 'node:assert/strict';
-import { after, before, describe, test } from 'node:test';
-import { openConsole, launchBrowser, waitCommandsFlow } from '../lib/console_page.mjs';
+import { describe, test } from 'node:test';
+import { browserFixture, waitCommandsFlow } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
-import { startStack, waitFor } from '../lib/stack.mjs';
+import { waitFor } from '../lib/stack.mjs';
 
 const HOLD_MS = 1500;
 const MIN_MOTION_MESSAGES = 5;
@@ -25,46 +25,18 @@ function assertRisingSequence(sent) {
 
 describe('console inputs', { timeout: 180000 }, () => {
   let stack;
-  let browser;
   let page;
   let sessionId;
-  const errors = [];
-  let setupError = null;
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (!err.leadtimeLogsAttached && stack) {
-        err.leadtimeLogsAttached = true;
-        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
-      }
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
+  const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
+    stack = await fixture.startStack();
+    page = await fixture.openConsole(stack.baseUrl, { gamepad: true });
+    sessionId = await page.evaluate(() => window.leadtime.sessionId);
+    await waitCommandsFlow(page);
+  });
 
   const sent = () => page.evaluate(() => window.__wire.sent);
   const recorded = () => query(stack.dbPath,
     `SELECT client_seq, client_time_ms, speed_mps, curvature_per_m, source FROM operator_inputs WHERE session_id = ${sessionId} ORDER BY rowid`);
-
-  before(() => withLogs(async () => {
-    stack = await startStack();
-    browser = await launchBrowser();
-    page = await openConsole(browser, stack.baseUrl, { gamepad: true, errors });
-    sessionId = await page.evaluate(() => window.leadtime.sessionId);
-    await waitCommandsFlow(page);
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    if (stack) await stack.stop();
-  });
 
   test('held arrow keys send keyboard input with rising sequence numbers; the server records them in order', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();

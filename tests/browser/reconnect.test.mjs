@@ -7,76 +7,36 @@
 // (DELETE) is not replaced.
 
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
-import { artifacts, canvasPixels, framesLater, launchBrowser, openConsole, waitCommandsFlow } from '../lib/console_page.mjs';
+import { describe, test } from 'node:test';
+import { browserFixture, canvasPixels, framesLater, robotOrangePixels, saveScreenshot, waitCommandsFlow } from '../lib/console_page.mjs';
 import { freeTcpPort } from '../lib/processes.mjs';
-import { api, startAgent, startServer, tempDir } from '../lib/stack.mjs';
+import { api } from '../lib/stack.mjs';
 
 const STALE_AFTER_MS = 500;
-
-// The robot body's orange (console.test.mjs's test), lit or shaded. A dimmed
-// robot is grey and faint: next to none of these.
-function orangePixels(pixels) {
-  let n = 0;
-  const d = pixels.data;
-  for (let i = 0; i < d.length; i += 4) if (d[i] > 90 && d[i] > 1.3 * d[i + 1] && d[i + 1] > 1.3 * d[i + 2]) n += 1;
-  return n;
-}
 
 describe('console reconnect', { timeout: 180000 }, () => {
   let dir;
   let port;
   let agent;
-  let servers = [];
-  let browser;
+  const servers = [];
   let page;
-  const errors = [];
-  let setupError = null;
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (!err.leadtimeLogsAttached) {
-        err.leadtimeLogsAttached = true;
-        const logs = [...servers.map((s) => s.server.report()), agent ? agent.agent.report() : ''].join('\n');
-        err.message = `${err.message}\n${logs}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
-      }
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
+  // The servers, one after the other, share the folder (database and key) and the port.
+  const fixture = browserFixture(async () => {
+    dir = fixture.tempDir();
+    agent = await fixture.startAgent({ dir });
+    port = await freeTcpPort();
+    servers.push(await fixture.startServer({ agentAddress: agent.address, dir, port }));
+    page = await fixture.openConsole(servers[0].baseUrl);
+    await waitCommandsFlow(page);
+  });
+  const { withLogs, requireSetup, errors } = fixture;
 
   const hud = (id) => page.textContent(`#${id}`).then((t) => t.trim());
-
-  before(() => withLogs(async () => {
-    dir = tempDir();
-    agent = await startAgent({ dir });
-    port = await freeTcpPort();
-    servers.push(await startServer({ agentAddress: agent.address, dir, port }));
-    browser = await launchBrowser();
-    page = await openConsole(browser, servers[0].baseUrl, { errors });
-    await waitCommandsFlow(page);
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    await Promise.all(servers.map((s) => s.server.stop()));
-    if (agent) await agent.agent.stop();
-    if (dir) fs.rmSync(dir, { recursive: true, force: true });
-  });
 
   test('a killed server: disconnected, retrying, and a stale picture with a dimmed robot', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
     assert.equal(await page.evaluate(() => window.leadtime.stale), false);
-    const liveOrange = orangePixels(await canvasPixels(page));
+    const liveOrange = robotOrangePixels(await canvasPixels(page));
     servers[0].server.child.kill('SIGKILL');
     await servers[0].server.exited;
     const killedAt = Date.now();
@@ -107,7 +67,8 @@ describe('console reconnect', { timeout: 180000 }, () => {
     assert.equal(stale.states, before, 'state frames counted after the connection dropped');
     assert.equal(stale.drawn.mode, 'held', 'a stale picture still moves the robot');
     await framesLater(page, 2);
-    const staleOrange = orangePixels(await canvasPixels(page));
+    // A dimmed robot is grey and faint: next to none of the body's orange.
+    const staleOrange = robotOrangePixels(await canvasPixels(page));
     console.log(`robot-orange pixels: ${liveOrange} live, ${staleOrange} stale`);
     assert.ok(liveOrange > 200, `only ${liveOrange} robot pixels in the live picture`);
     assert.ok(staleOrange < 0.1 * liveOrange, `the stale robot still shows ${staleOrange} orange pixels (${liveOrange} live)`);
@@ -119,15 +80,14 @@ describe('console reconnect', { timeout: 180000 }, () => {
     console.log(`after SIGKILL: "${await hud('status')}", "${await hud('error')}", "${first}" then "${later}" (${Date.now() - killedAt} ms after the kill)`);
     assert.notEqual(first, later, 'the stale picture\'s age does not grow');
     assert.equal(await page.getAttribute('#hud', 'data-stale'), 'true');
-    fs.mkdirSync(artifacts, { recursive: true });
-    await page.screenshot({ path: path.join(artifacts, 'console-stale.png') });
+    await saveScreenshot(page, 'console-stale');
   }));
 
   test('a new server on the same port: the page reconnects by itself and shows live state that drives', { timeout: 60000 }, () => withLogs(async () => {
     requireSetup();
     const old = await page.evaluate(() => ({ session: window.leadtime.sessionId, states: window.leadtime.statesReceived }));
     const startedAt = Date.now();
-    servers.push(await startServer({ agentAddress: agent.address, dir, port }));
+    servers.push(await fixture.startServer({ agentAddress: agent.address, dir, port }));
     assert.equal(servers[1].baseUrl, servers[0].baseUrl);
     // Backoff is at most 5 s; choosing a session again takes one more round trip.
     await page.waitForFunction(

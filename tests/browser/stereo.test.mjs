@@ -14,21 +14,15 @@
 // tests/node_modules).
 
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
 import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
-import { chromium } from 'playwright-core';
+import { describe, test } from 'node:test';
 import * as THREE from '../../web/node_modules/three/build/three.module.js';
-import { requireExecutable } from '../lib/processes.mjs';
-import { repoRoot as repo, startStack } from '../lib/stack.mjs';
+import { browserFixture, decodePixels, framesLater, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
+import { repoRoot as repo } from '../lib/stack.mjs';
 import { CYAN, LUMA, RED, alignedDifference, bestShift, blockMatch, orangeBlobs, plane, uniformRuns } from '../lib/stereo_pixels.mjs';
 
-const webRoot = path.join(repo, 'web', 'dist');
-const artifacts = path.join(repo, 'tests', 'browser', 'artifacts');
-const chromiumPath = '/usr/bin/chromium';
 const officeMap = path.join(repo, 'maps', 'office.map');
 
-const STARTUP_MS = 15000;
 const CONNECT_MS = 30000;
 const VIEWPORT = { width: 1280, height: 720 };
 // No noise and no drift: the robot rests at the origin and the view is still.
@@ -40,9 +34,6 @@ const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
 const SETTLE_FRAMES = 30;
 const FRAMES_MS = 90000;
 const DEFAULTS = { eyeSeparation_m: 0.064, zeroParallax_m: 3, screenWidth_m: 0.5 };
-
-const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
 // The robot body (robot_model.js): a cylinder of radius 0.22 m, 0.04-0.2 m up.
 const ROBOT_RADIUS_M = 0.22;
@@ -175,28 +166,13 @@ const matchText = (m) => `median best correlation ${fmt(m.medianScore, 2)} over 
 
 describe('console stereo modes', { timeout: 1200000 }, () => {
   let stack;
-  let browser;
   let page; // the page that renders every mode, in turn
-  const pageErrors = [];
-  let setupError = null;
   const shots = new Map(); // mode -> shot
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (err.leadtimeLogsAttached) throw err;
-      err.leadtimeLogsAttached = true;
-      const logs = stack ? `${stack.server.report()}\n${stack.agent.agent.report()}` : '';
-      const pageLog = pageErrors.length ? `\n--- page errors:\n${pageErrors.join('\n')}` : '';
-      err.message = `${err.message}\n${logs}${pageLog}`;
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
+  const fixture = browserFixture(async () => {
+    stack = await fixture.startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap, ...STILL_ROBOT] });
+    page = await newPage('modes');
+  });
+  const { withLogs, requireSetup } = fixture;
 
   function requireShot(mode) {
     const shot = shots.get(mode);
@@ -204,49 +180,23 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     return shot;
   }
 
-  async function newPage(label) {
-    const context = await browser.newContext({ viewport: VIEWPORT }); // its own localStorage
-    const p = await context.newPage();
-    p.setDefaultTimeout(FRAMES_MS); // a busy page answers slowly
-    p.on('pageerror', (err) => pageErrors.push(`${label} pageerror: ${err.message}`));
-    p.on('console', (msg) => {
-      if (msg.type() === 'error') pageErrors.push(`${label} console.error: ${msg.text()}`);
-    });
-    return p;
-  }
-
-  async function frames(p, count) {
-    const n = await p.evaluate(() => window.leadtime.framesRendered);
-    await p.waitForFunction((target) => window.leadtime.framesRendered >= target, n + count, { timeout: FRAMES_MS });
+  // A page of its own (its own localStorage); a busy page answers slowly.
+  function newPage(label) {
+    return fixture.newPage({ viewport: VIEWPORT, timeout: FRAMES_MS, label });
   }
 
   async function open(p, query, settleFrames = SETTLE_FRAMES) {
-    await p.goto(`${stack.baseUrl}/${query}`, { waitUntil: 'load', timeout: CONNECT_MS });
-    await p.waitForFunction(
-      () => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0 && window.leadtime.worldObjects > 0,
-      null,
-      { timeout: CONNECT_MS },
-    );
-    await frames(p, settleFrames);
+    await loadConsole(p, stack.baseUrl, { query, world: true, timeout: CONNECT_MS });
+    await framesLater(p, settleFrames, FRAMES_MS);
   }
 
   // The canvas as RGBA bytes, with the stereo debug state and the robot of
   // that same frame: read in one go, so no frame is drawn in between.
   async function capture(p) {
-    const { width, height, base64, debug, robot } = await p.evaluate(() => {
-      const source = document.querySelector('#view canvas');
-      const copy = document.createElement('canvas');
-      copy.width = source.width;
-      copy.height = source.height;
-      const ctx = copy.getContext('2d', { willReadFrequently: true });
-      ctx.drawImage(source, 0, 0);
-      const data = ctx.getImageData(0, 0, copy.width, copy.height).data;
-      let binary = '';
-      for (let i = 0; i < data.length; i += 0x8000) binary += String.fromCharCode(...data.subarray(i, i + 0x8000));
-      return { width: copy.width, height: copy.height, base64: btoa(binary), debug: window.leadtime.stereoDebug(), robot: window.leadtime.lastState.robot };
-    });
+    const read = await p.evaluate(() => ({ ...window.__canvasPixels(), debug: window.leadtime.stereoDebug(), robot: window.leadtime.lastState.robot }));
+    const { debug, robot } = read;
     assert.ok(Math.hypot(robot.x_m, robot.y_m) < 0.01, `robot not at rest at the origin: ${JSON.stringify(robot)}`);
-    return { width, height, data: Buffer.from(base64, 'base64'), debug, robot };
+    return { ...decodePixels(read), debug, robot };
   }
 
   // Sets a number in the stereo panel as an operator would (type, then leave the field).
@@ -256,28 +206,12 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     await p.press(`#${id}`, 'Tab');
   }
 
-  before(() => withLogs(async () => {
-    assert.ok(fs.existsSync(path.join(webRoot, 'index.html')), `${webRoot}/index.html missing: run "npx vite build" in web/`);
-    requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
-    stack = await startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap, ...STILL_ROBOT] });
-    browser = await chromium.launch({ executablePath: chromiumPath, headless: true, timeout: STARTUP_MS, args: launchArgs });
-    page = await newPage('modes');
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    if (stack) await stack.stop();
-  });
-
   for (const mode of ['mono', 'side-by-side', 'cross-eyed', 'top-bottom', 'anaglyph']) {
     test(`?stereo=${mode} renders ${mode}, reports it and keeps antialiasing`, { timeout: 150000 }, () => withLogs(async () => {
       requireSetup();
       await open(page, `?stereo=${mode}`);
       const shot = await capture(page);
-      fs.mkdirSync(artifacts, { recursive: true });
-      await page.screenshot({ path: path.join(artifacts, `stereo-${mode}.png`) });
+      await saveScreenshot(page, `stereo-${mode}`);
       shots.set(mode, shot);
       assert.deepEqual(await page.evaluate(() => window.leadtime.stereo), { mode, ...DEFAULTS });
       assert.equal(shot.debug.mode, mode);
@@ -431,7 +365,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     for (const zeroParallax_m of [2, robotDepth, 5]) {
       await setField(page, 'stereo-zero', zeroParallax_m);
       await page.waitForFunction((d) => window.leadtime.stereo.zeroParallax_m === d, zeroParallax_m, { timeout: FRAMES_MS, polling: 100 });
-      await frames(page, 2);
+      await framesLater(page, 2, FRAMES_MS);
       const shot = await capture(page);
       assert.equal(shot.debug.settings.zeroParallax_m, zeroParallax_m);
       const red = plane(shot, RED);
@@ -489,7 +423,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
 
     // The numbers reach the eyes: a top-bottom view is the screen's full
     // width, so the frustum shear is 0.07 / 0.6.
-    await frames(p, 2);
+    await framesLater(p, 2, FRAMES_MS);
     let debug = await p.evaluate(() => window.leadtime.stereoDebug());
     assert.equal(debug.mode, 'top-bottom');
     assert.ok(Math.abs(debug.eyes.left.projectionMatrix[8] - 0.07 / 0.6) < 1e-9, `left eye shear ${debug.eyes.left.projectionMatrix[8]}`);
@@ -508,7 +442,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
 
   test('no page errors', { timeout: 10000 }, () => withLogs(async () => {
     requireSetup();
-    assert.deepEqual(pageErrors, []);
+    assert.deepEqual(fixture.errors, []);
   }));
 });
 

@@ -5,11 +5,8 @@
 // camera.
 
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
-import { artifacts, canvasPixels, changedFraction, framesLater, launchBrowser, openConsole, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
-import { startStack } from '../lib/stack.mjs';
+import { describe, test } from 'node:test';
+import { browserFixture, canvasPixels, changedFraction, framesLater, saveScreenshot, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
 
 const DRIVE_MS = 5000; // a dozen renders or more even on a loaded machine's software WebGL
 // A render is "moving" once the drawn robot goes faster than this.
@@ -29,49 +26,20 @@ function palePixels(pixels) {
 }
 
 describe('console view', { timeout: 240000 }, () => {
-  let stack;
-  let browser;
   let page;
-  const errors = [];
-  let setupError = null;
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (!err.leadtimeLogsAttached && stack) {
-        err.leadtimeLogsAttached = true;
-        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
-      }
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
+  const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
+    // A perfect robot and no laser noise: at rest the measurement and the
+    // prediction agree, so the ghost sits on the robot.
+    const stack = await fixture.startStack({ agentArgs: ['--perfect-robot', '--laser-noise', '0'] });
+    page = await fixture.openConsole(stack.baseUrl);
+    await waitCommandsFlow(page);
+  });
 
   // The robot has stopped and the renders show it stopped.
   async function atRest() {
     await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.005, null, { timeout: 10000 });
     await framesLater(page, 5);
   }
-
-  before(() => withLogs(async () => {
-    // A perfect robot and no laser noise: at rest the measurement and the
-    // prediction agree, so the ghost sits on the robot.
-    stack = await startStack({ agentArgs: ['--perfect-robot', '--laser-noise', '0'] });
-    browser = await launchBrowser();
-    page = await openConsole(browser, stack.baseUrl, { errors });
-    await waitCommandsFlow(page);
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    if (stack) await stack.stop();
-  });
 
   test('while driving, each render draws the robot between two received state frames, and the pose moves every render', { timeout: 40000 }, () => withLogs(async () => {
     requireSetup();
@@ -224,8 +192,7 @@ describe('console view', { timeout: 240000 }, () => {
     const moved = Math.hypot(orbit[0] - chase.at[0], orbit[1] - chase.at[1], orbit[2] - chase.at[2]);
     const orbitView = await canvasPixels(page);
     const changed = changedFraction(chaseView, orbitView);
-    fs.mkdirSync(artifacts, { recursive: true });
-    await page.screenshot({ path: path.join(artifacts, 'console-orbit.png') });
+    await saveScreenshot(page, 'console-orbit');
     console.log(`orbit drag moved the camera ${moved.toFixed(2)} m (from ${chase.at.map((v) => v.toFixed(2))} to ${orbit.map((v) => v.toFixed(2))}); ${(100 * changed).toFixed(1)} % of pixels changed`);
     assert.ok(moved > 1, `the drag moved the orbit camera only ${moved} m`);
     assert.ok(changed > 0.2, `the orbit view changed only ${(100 * changed).toFixed(1)} % of the pixels`);

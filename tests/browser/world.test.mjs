@@ -7,22 +7,15 @@
 // tests/node_modules).
 
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
 import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
-import { chromium } from 'playwright-core';
+import { describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { deviceFrame } from '../lib/bridge_wire.mjs';
-import { requireExecutable } from '../lib/processes.mjs';
-import { api, repoRoot as repo, startStack } from '../lib/stack.mjs';
+import { browserFixture, canvasPixels, changedFraction, distinctColours, isRobotOrange, saveScreenshot } from '../lib/console_page.mjs';
+import { api, repoRoot as repo } from '../lib/stack.mjs';
 
-const webRoot = path.join(repo, 'web', 'dist');
-const artifacts = path.join(repo, 'tests', 'browser', 'artifacts');
-const chromiumPath = '/usr/bin/chromium';
 const officeMap = path.join(repo, 'maps', 'office.map');
 
-const STARTUP_MS = 15000;
-const CONNECT_MS = 20000;
 // Two pages render at once in software (SwiftShader): a smaller canvas keeps a
 // loaded machine responsive; the thresholds below hold at this size.
 const VIEWPORT = { width: 960, height: 540 };
@@ -57,36 +50,7 @@ const bridgeHello = { type: 'hello', device: 'sim', name: 'browser test bridge',
 const ROTATE_BUTTON = 1 << 1; // the server's rotate-mode button (docs/haptic-bridge.md)
 
 // Two pages are open at once: neither may be throttled as a background tab.
-const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'];
-
-// The canvas as RGB bytes, read back in the page.
-async function canvasPixels(page) {
-  const { width, height, base64 } = await page.evaluate(() => {
-    const source = document.querySelector('#view canvas');
-    const copy = document.createElement('canvas');
-    copy.width = source.width;
-    copy.height = source.height;
-    const ctx = copy.getContext('2d', { willReadFrequently: true });
-    ctx.drawImage(source, 0, 0);
-    const data = ctx.getImageData(0, 0, copy.width, copy.height).data;
-    let binary = '';
-    for (let i = 0; i < data.length; i += 0x8000) binary += String.fromCharCode(...data.subarray(i, i + 0x8000));
-    return { width: copy.width, height: copy.height, base64: btoa(binary) };
-  });
-  return { width, height, data: Buffer.from(base64, 'base64') };
-}
-
-function changedFraction(a, b) {
-  assert.equal(a.data.length, b.data.length, 'canvases of different sizes');
-  let changed = 0;
-  for (let i = 0; i < a.data.length; i += 4) {
-    const d = Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]);
-    if (d > PIXEL_CHANGE) changed += 1;
-  }
-  return changed / (a.data.length / 4);
-}
+const NO_THROTTLING = ['--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'];
 
 // Pixels of the office chairs' blue and of the robot's orange.
 function colourCounts(pixels) {
@@ -97,7 +61,7 @@ function colourCounts(pixels) {
     const r = d[i];
     const g = d[i + 1];
     const b = d[i + 2];
-    if (r > 90 && r > 1.3 * g && g > 1.3 * b) robot += 1;
+    if (isRobotOrange(r, g, b)) robot += 1;
     const max = Math.max(r, g, b);
     const min = Math.min(r, g, b);
     if (max !== b || max < 80 || (max - min) / max < 0.4) continue;
@@ -105,12 +69,6 @@ function colourCounts(pixels) {
     if (hue >= 210 && hue <= 235) chair += 1;
   }
   return { chair, robot };
-}
-
-function distinctColours(pixels) {
-  const colours = new Set();
-  for (let i = 0; i < pixels.data.length; i += 4) colours.add((pixels.data[i] << 16) | (pixels.data[i + 1] << 8) | pixels.data[i + 2]);
-  return colours.size;
 }
 
 // Plays a haptic bridge (as tests/api/haptics.test.mjs does): each handle
@@ -135,70 +93,20 @@ function playBridge(url, buttons) {
 }
 
 describe('console world and haptics', { timeout: 180000 }, () => {
-  const stacks = [];
-  let browser;
   let withMap; // { stack, page, world }
   let withoutMap;
-  const pageErrors = [];
-  let setupError = null;
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (err.leadtimeLogsAttached) throw err;
-      err.leadtimeLogsAttached = true;
-      const logs = stacks.map((s) => `${s.server.report()}\n${s.agent.agent.report()}`).join('\n');
-      const pageLog = pageErrors.length ? `\n--- page errors:\n${pageErrors.join('\n')}` : '';
-      err.message = `${err.message}\n${logs}${pageLog}`;
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
-
-  async function openConsole(stack, label) {
-    const page = await browser.newPage({ viewport: VIEWPORT });
-    page.setDefaultTimeout(CONNECT_MS);
-    page.on('pageerror', (err) => pageErrors.push(`${label} pageerror: ${err.message}`));
-    page.on('console', (msg) => {
-      if (msg.type() === 'error') pageErrors.push(`${label} console.error: ${msg.text()}`);
-    });
-    await page.goto(`${stack.baseUrl}/`, { waitUntil: 'load', timeout: CONNECT_MS });
-    await page.waitForFunction(
-      () => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0,
-      null,
-      { timeout: CONNECT_MS },
-    );
-    return page;
-  }
+  const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
+    const mapStack = await fixture.startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap, ...STILL_ROBOT] });
+    const plainStack = await fixture.startStack({ agentArgs: STILL_ROBOT });
+    const world = await api(mapStack.baseUrl, 'GET', '/api/world');
+    assert.equal(world.status, 200, `GET /api/world: ${world.text}`);
+    withMap = { stack: mapStack, page: await fixture.openConsole(mapStack.baseUrl, { viewport: VIEWPORT, label: 'office' }), world: world.json };
+    withoutMap = { stack: plainStack, page: await fixture.openConsole(plainStack.baseUrl, { viewport: VIEWPORT, label: 'no map' }) };
+  }, { setupTimeout: 90000, browserArgs: NO_THROTTLING });
 
   async function hudText(page, id) {
     return (await page.textContent(`#${id}`)).trim();
   }
-
-  before(() => withLogs(async () => {
-    assert.ok(fs.existsSync(path.join(webRoot, 'index.html')), `${webRoot}/index.html missing: run "npx vite build" in web/`);
-    requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
-    const mapStack = await startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap, ...STILL_ROBOT] });
-    stacks.push(mapStack);
-    const plainStack = await startStack({ agentArgs: STILL_ROBOT });
-    stacks.push(plainStack);
-    browser = await chromium.launch({ executablePath: chromiumPath, headless: true, timeout: STARTUP_MS, args: launchArgs });
-    const world = await api(mapStack.baseUrl, 'GET', '/api/world');
-    assert.equal(world.status, 200, `GET /api/world: ${world.text}`);
-    withMap = { stack: mapStack, page: await openConsole(mapStack, 'office'), world: world.json };
-    withoutMap = { stack: plainStack, page: await openConsole(plainStack, 'no map') };
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 90000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    await Promise.all(stacks.map((s) => s.stop()));
-  });
 
   test('draws the room and every entity of the server\'s map', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
@@ -238,15 +146,14 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     await withoutMap.page.waitForTimeout(300);
     const plainAgain = await canvasPixels(withoutMap.page);
 
-    const worldChanged = changedFraction(office, plain);
-    const stillChanged = changedFraction(plain, plainAgain);
+    const worldChanged = changedFraction(office, plain, PIXEL_CHANGE);
+    const stillChanged = changedFraction(plain, plainAgain, PIXEL_CHANGE);
     const colours = { office: distinctColours(office), plain: distinctColours(plain) };
     const counts = { office: colourCounts(office), plain: colourCounts(plain) };
     console.log(`canvas ${office.width}x${office.height}: ${(100 * worldChanged).toFixed(1)} % of pixels changed by the world `
       + `(${(100 * stillChanged).toFixed(2)} % between two renders without it); distinct colours ${colours.office} with, ${colours.plain} without; `
       + `chair-blue pixels ${counts.office.chair} with, ${counts.plain.chair} without; robot-orange ${counts.office.robot} with, ${counts.plain.robot} without`);
-    fs.mkdirSync(artifacts, { recursive: true });
-    await withMap.page.screenshot({ path: path.join(artifacts, 'console-office.png') });
+    await saveScreenshot(withMap.page, 'console-office');
 
     assert.ok(stillChanged < MAX_STILL_CHANGED, `${(100 * stillChanged).toFixed(2)} % of pixels changed between two renders of a still scene`);
     assert.ok(worldChanged > MIN_WORLD_CHANGED, `the world changed only ${(100 * worldChanged).toFixed(1)} % of the pixels`);
@@ -281,7 +188,7 @@ describe('console world and haptics', { timeout: 180000 }, () => {
 
   test('shows no errors', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
-    assert.deepEqual(pageErrors, []);
+    assert.deepEqual(errors, []);
     for (const { page } of [withMap, withoutMap]) {
       const error = page.locator('#error');
       assert.equal(await error.isHidden(), true, `HUD shows a problem: ${await error.textContent()}`);

@@ -1,13 +1,18 @@
 // Opening the operator console in Debian's Chromium for the browser tests,
 // with what the page sends and receives on its WebSocket recorded in the page
 // (window.__wire) and, on request, a fake gamepad the test moves
-// (window.__pad), since headless Chromium has no gamepads.
+// (window.__pad), since headless Chromium has no gamepads; the canvas read
+// back as pixels; and browserFixture(), the set-up and tear-down every
+// browser test shares.
 
 import fs from 'node:fs';
 import path from 'node:path';
+import { after, before } from 'node:test';
 import { chromium } from 'playwright-core';
 import { requireExecutable } from './processes.mjs';
-import { repoRoot } from './stack.mjs';
+import * as stack from './stack.mjs';
+
+const { repoRoot } = stack;
 
 export const chromiumPath = '/usr/bin/chromium';
 export const webRoot = path.join(repoRoot, 'web', 'dist');
@@ -15,10 +20,11 @@ export const artifacts = path.join(repoRoot, 'tests', 'browser', 'artifacts');
 export const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
-export async function launchBrowser() {
+// `args`: more Chromium switches, after launchArgs.
+export async function launchBrowser({ args = [] } = {}) {
   if (!fs.existsSync(path.join(webRoot, 'index.html'))) throw new Error(`${webRoot}/index.html missing: run "npx vite build" in web/`);
   requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
-  return chromium.launch({ executablePath: chromiumPath, headless: true, timeout: 15000, args: launchArgs });
+  return chromium.launch({ executablePath: chromiumPath, headless: true, timeout: 15000, args: [...launchArgs, ...args] });
 }
 
 // Runs in the page before its own scripts: every input message the console
@@ -71,38 +77,11 @@ function fakeGamepad() {
   Object.defineProperty(Navigator.prototype, 'getGamepads', { value: read, configurable: true, writable: true });
 }
 
-// A page on the console that has connected and received state. The page's
-// errors are collected in `errors`.
-export async function openConsole(browser, baseUrl, { viewport = { width: 640, height: 360 }, gamepad = false, query = '', errors = [], label = 'page' } = {}) {
-  const page = await browser.newPage({ viewport });
-  page.setDefaultTimeout(20000);
-  page.on('pageerror', (err) => errors.push(`${label} pageerror: ${err.message}`));
-  page.on('console', (msg) => {
-    if (msg.type() === 'error') errors.push(`${label} console.error: ${msg.text()}`);
-  });
-  await page.addInitScript(recordWire);
-  if (gamepad) await page.addInitScript(fakeGamepad);
-  await page.goto(`${baseUrl}/${query}`, { waitUntil: 'load' });
-  await waitConnected(page);
-  return page;
-}
-
-export async function waitConnected(page, timeout = 20000) {
-  await page.waitForFunction(
-    () => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0,
-    null,
-    { timeout },
-  );
-}
-
-// Motion commands flow once the server has synchronized with the agent's clock.
-export async function waitCommandsFlow(page) {
-  await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0, null, { timeout: 15000 });
-}
-
-// The canvas as RGB(A) bytes.
-export async function canvasPixels(page) {
-  const { width, height, base64 } = await page.evaluate(() => {
+// Runs in the page before its own scripts: window.__canvasPixels() reads the
+// console's canvas back as base64 RGBA, so that a test can take it together
+// with other page state in one evaluate, with no frame drawn in between.
+function canvasReader() {
+  window.__canvasPixels = () => {
     const source = document.querySelector('#view canvas');
     const copy = document.createElement('canvas');
     copy.width = source.width;
@@ -113,8 +92,63 @@ export async function canvasPixels(page) {
     let binary = '';
     for (let i = 0; i < data.length; i += 0x8000) binary += String.fromCharCode(...data.subarray(i, i + 0x8000));
     return { width: copy.width, height: copy.height, base64: btoa(binary) };
+  };
+}
+
+// A new page, in a browser context of its own (so its own localStorage),
+// that records its WebSocket; the page's errors are collected in `errors`.
+// `timeout`: the page's default for actions and waits [ms].
+export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, gamepad = false, errors = [], label = 'page', timeout = 20000 } = {}) {
+  const page = await browser.newPage({ viewport });
+  page.setDefaultTimeout(timeout);
+  page.on('pageerror', (err) => errors.push(`${label} pageerror: ${err.message}`));
+  page.on('console', (msg) => {
+    if (msg.type() === 'error') errors.push(`${label} console.error: ${msg.text()}`);
   });
+  await page.addInitScript(recordWire);
+  await page.addInitScript(canvasReader);
+  if (gamepad) await page.addInitScript(fakeGamepad);
+  return page;
+}
+
+// Loads the console (`query`: '?stereo=…' and the like) and waits until it has
+// connected and received state.
+export async function loadConsole(page, baseUrl, { query = '', world = false, timeout = 20000 } = {}) {
+  await page.goto(`${baseUrl}/${query}`, { waitUntil: 'load', timeout });
+  await waitConnected(page, { world, timeout });
+}
+
+// A page on the console that has connected and received state.
+export async function openConsole(browser, baseUrl, options = {}) {
+  const page = await newConsolePage(browser, options);
+  await loadConsole(page, baseUrl, options);
+  return page;
+}
+
+// Resolves once the page has connected and received state (`world`: and
+// built the server's map).
+export async function waitConnected(page, { world = false, timeout = 20000 } = {}) {
+  await page.waitForFunction(
+    (needWorld) => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0
+      && (!needWorld || window.leadtime.worldObjects > 0),
+    world,
+    { timeout },
+  );
+}
+
+// Motion commands flow once the server has synchronized with the agent's clock.
+export async function waitCommandsFlow(page, timeout = 15000) {
+  await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0, null, { timeout });
+}
+
+// The canvas as read back in the page (window.__canvasPixels()), as RGBA bytes.
+export function decodePixels({ width, height, base64 }) {
   return { width, height, data: Buffer.from(base64, 'base64') };
+}
+
+// The canvas as RGBA bytes.
+export async function canvasPixels(page) {
+  return decodePixels(await page.evaluate(() => window.__canvasPixels()));
 }
 
 // Fraction of pixels whose RGB differ by more than `threshold` in sum.
@@ -128,8 +162,151 @@ export function changedFraction(a, b, threshold = 48) {
   return changed / (a.data.length / 4);
 }
 
+// The robot body's orange, lit or shaded: the only orange thing in the scene.
+export function isRobotOrange(r, g, b) {
+  return r > 90 && r > 1.3 * g && g > 1.3 * b;
+}
+
+export function robotOrangePixels(pixels) {
+  let n = 0;
+  const d = pixels.data;
+  for (let i = 0; i < d.length; i += 4) if (isRobotOrange(d[i], d[i + 1], d[i + 2])) n += 1;
+  return n;
+}
+
+export function distinctColours(pixels) {
+  const colours = new Set();
+  const d = pixels.data;
+  for (let i = 0; i < d.length; i += 4) colours.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+  return colours.size;
+}
+
 // Waits until the page has rendered n more frames.
 export async function framesLater(page, n, timeout = 30000) {
   const start = await page.evaluate(() => window.leadtime.framesRendered);
   await page.waitForFunction((target) => window.leadtime.framesRendered >= target, start + n, { timeout });
+}
+
+// Saves a screenshot of the page as artifacts/<name>.png (CI keeps them: see
+// .ci/run) and returns the file's path.
+export async function saveScreenshot(page, name) {
+  fs.mkdirSync(artifacts, { recursive: true });
+  const file = path.join(artifacts, `${name}.png`);
+  await page.screenshot({ path: file });
+  return file;
+}
+
+// The set-up and tear-down every browser test shares; call it inside
+// describe(). It registers a `before` that launches Chromium (`browserArgs`:
+// more switches) and runs `setup(fixture)`, and an `after` that closes the
+// browser and then undoes, newest first, everything the fixture started.
+// Programs started through the fixture, in set-up or in a test, are tracked,
+// so withLogs() can add what they printed, and the pages' errors, to a
+// failure. Returns the fixture:
+//   withLogs(fn)      runs fn, adding the logs to its failure;
+//   requireSetup()    fails a test whose set-up failed;
+//   browser, errors   the browser, and the errors of the pages opened here;
+//   startStack, startAgent, startServer   as in stack.mjs, tracked;
+//   tempDir()         a temporary folder, removed after the tests;
+//   newPage, openConsole   as newConsolePage/openConsole, on this browser,
+//                     collecting into `errors`;
+//   track(child), onCleanup(fn)   for anything else started.
+export function browserFixture(setup, { setupTimeout = 60000, browserArgs = [] } = {}) {
+  const processes = [];
+  const cleanups = [];
+  let setupError = null;
+  let setupReported = false;
+
+  // Appends everything the programs and the pages said to a failure.
+  async function withLogs(fn) {
+    try {
+      return await fn();
+    } catch (err) {
+      if (err.leadtimeLogsAttached) throw err;
+      err.leadtimeLogsAttached = true;
+      const logs = processes.map((p) => p.report()).join('\n');
+      const pageLog = fixture.errors.length ? `\n--- page errors:\n${fixture.errors.join('\n')}` : '';
+      err.message = `${err.message}\n${logs}${pageLog}`;
+      throw err;
+    }
+  }
+
+  // A failed set-up fails every test (rather than cancelling them, which the
+  // runner's totals would hide); the first carries the full story.
+  function requireSetup() {
+    if (!setupError) return;
+    if (setupReported) {
+      const short = new Error(`set-up failed: ${setupError.message.split('\n')[0]}`);
+      short.leadtimeLogsAttached = true;
+      throw short;
+    }
+    setupReported = true;
+    throw setupError;
+  }
+
+  const fixture = {
+    withLogs,
+    requireSetup,
+    browser: null,
+    errors: [],
+    track(child) {
+      processes.push(child);
+      cleanups.push(() => child.stop());
+      return child;
+    },
+    onCleanup(fn) {
+      cleanups.push(fn);
+    },
+    tempDir() {
+      const dir = stack.tempDir();
+      cleanups.push(() => fs.rmSync(dir, { recursive: true, force: true }));
+      return dir;
+    },
+    async startAgent(options) {
+      const agent = await stack.startAgent(options);
+      fixture.track(agent.agent);
+      return agent;
+    },
+    async startServer(options) {
+      const server = await stack.startServer(options);
+      fixture.track(server.server);
+      return server;
+    },
+    // Undone newest first: the server stops, then the agent, then their folder goes.
+    async startStack(options) {
+      const started = await stack.startStack(options);
+      cleanups.push(() => fs.rmSync(started.tmp, { recursive: true, force: true }));
+      fixture.track(started.agent.agent);
+      fixture.track(started.server);
+      return started;
+    },
+    newPage(options = {}) {
+      return newConsolePage(fixture.browser, { errors: fixture.errors, ...options });
+    },
+    openConsole(baseUrl, options = {}) {
+      return openConsole(fixture.browser, baseUrl, { errors: fixture.errors, ...options });
+    },
+  };
+
+  before(() => withLogs(async () => {
+    fixture.browser = await launchBrowser({ args: browserArgs });
+    await setup(fixture);
+  }).catch((err) => {
+    setupError = err;
+  }), { timeout: setupTimeout });
+
+  after(async () => {
+    if (fixture.browser) await fixture.browser.close().catch(() => {});
+    let failure = null;
+    for (const cleanup of cleanups.reverse()) {
+      try {
+        await cleanup();
+      } catch (err) {
+        failure ??= err;
+      }
+    }
+    if (failure) throw failure;
+  });
+
+  return fixture;
 }

@@ -3,6 +3,8 @@
 // horizontal shift of a block of one image into another, block matching of
 // two whole images, and the robot's orange regions.
 
+import { isRobotOrange } from './console_page.mjs';
+
 // Weights of (r, g, b) for plane().
 export const LUMA = [0.299, 0.587, 0.114];
 export const RED = [1, 0, 0];
@@ -130,18 +132,14 @@ export function alignedDifference(a, ra, b, rb, maxShift) {
   return best;
 }
 
-// Connected regions (4-neighbour) of the robot body's orange (the test of
-// console.test.mjs), largest first, with their pixel count, centroid and
+// Connected regions (4-neighbour) of the robot body's orange, largest first, with their pixel count, centroid and
 // bounding box. The body is a cylinder, so the middle of its box is where
 // its axis projects.
 export function orangeBlobs(image, minPixels = 200) {
   const { width, height, data } = image;
   const mask = new Uint8Array(width * height);
   for (let p = 0; p < width * height; p += 1) {
-    const r = data[4 * p];
-    const g = data[4 * p + 1];
-    const b = data[4 * p + 2];
-    if (r > 90 && r > 1.3 * g && g > 1.3 * b) mask[p] = 1;
+    if (isRobotOrange(data[4 * p], data[4 * p + 1], data[4 * p + 2])) mask[p] = 1;
   }
   const blobs = [];
   const stack = [];
