@@ -24,14 +24,30 @@ import { CYAN, LUMA, RED, alignedDifference, bestShift, blockMatch, orangeBlobs,
 const officeMap = path.join(repo, 'maps', 'office.map');
 
 const CONNECT_MS = 30000;
-const VIEWPORT = { width: 1280, height: 720 };
+// The test's time goes mostly to software rendering (SwiftShader), whose
+// cost follows the pixels, and every call to the page waits for the frame it
+// is drawing: a 960x540 frame (the world test's size) has 0.56 of the pixels
+// of a 1280x720 one. The pixel measures and bounds below are for this size.
+const VIEWPORT = { width: 960, height: 540 };
+// The settings panel's test reads settings and projection matrices, no
+// pixels: a smaller page draws, and so answers, faster.
+const PANEL_VIEWPORT = { width: 640, height: 360 };
 // No noise and no drift: the robot rests at the origin and the view is still.
 const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
-// Frames after connecting for the chase camera to settle behind the robot.
-// Software rendering on a busy machine can drop below a frame a second (an
-// idle one gives about 50), and the page then answers slowly too: hence the
-// long timeouts, for page actions as well.
-const SETTLE_FRAMES = 30;
+// How long a mode is drawn, once the page has connected and built the map,
+// before it is captured: at least SETTLE_FRAMES frames and SETTLE_MS. The
+// chase camera starts straight behind the robot at the first state frame's
+// heading and eases towards the robot's with a time constant of 1/3 s
+// (camera_rig.js); the resting robot's predicted heading jitters by a few
+// mrad, so after 1 s that first, noisy heading weighs e^-3 = 5 %. Nothing
+// else changes: captures 0-3 frames after connecting differed from one 30
+// frames later by 0.06-1.37 grey levels per channel (mono, side-by-side,
+// anaglyph), as much as any two renders of the resting robot.
+// Software rendering on a busy machine can drop to a few frames a second or
+// below, and the page then answers slowly too: hence the long timeouts, for
+// page actions as well.
+const SETTLE_FRAMES = 3;
+const SETTLE_MS = 1000;
 const FRAMES_MS = 90000;
 const DEFAULTS = { eyeSeparation_m: 0.064, zeroParallax_m: 3, screenWidth_m: 0.5 };
 
@@ -42,13 +58,17 @@ const ROBOT_CENTRE_UP_M = 0.12;
 // the camera: the farthest solid thing in view. Its upper part is clear of
 // the furniture in front of it.
 const PLANT_TOP = { x: 6.6, y: -2.6, up: 0.95 };
-const PLANT_BLOCK = { width: 64, height: 48 };
-const ROBOT_BLOCK = { width: 96, height: 80 };
-const MAX_SHIFT = 200; // px; the largest disparity in view is ~164 px (infinity)
+// Blocks around the plant's top and the robot, for the anaglyph's red→cyan
+// shift there (they were 64x48 and 96x80 px at 1280x720: the same parts of
+// the scene).
+const PLANT_BLOCK = { width: 48, height: 36 };
+const ROBOT_BLOCK = { width: 72, height: 60 };
+const MAX_SHIFT = 200; // px; the largest disparity in view is ~123 px (infinity: 0.064 m / 0.5 m of 960 px)
 
 // Block matching of two halves (tests/lib/stereo_pixels.mjs): the median
-// best correlation of textured 32-px blocks is 0.79-0.89 for the two views
-// of a stereo pair and 0.19-0.43 for two different parts of one view.
+// best correlation of textured 32-px blocks is 0.76-0.82 for the two views
+// of a stereo pair and 0.18-0.46 for two different parts of one view at
+// 960x540, over four runs (0.79-0.89 and 0.19-0.43 at 1280x720).
 const PAIR_MIN_SCORE = 0.65;
 const NOT_PAIR_MAX_SCORE = 0.55;
 // The robot's silhouette is centred on its axis, so its disparity is that of
@@ -58,9 +78,13 @@ const SILHOUETTE_SLACK_PX = 2;
 // things in it.
 const BLOCK_SLACK_PX = 2.5;
 // Two renders of the same view differ by far less than the two eyes' views
-// (measured 0.2-0.9 vs 8.9 grey levels per channel), once aligned for the
-// few mrad the resting robot's predicted heading, and so the chase camera,
-// may turn between them (up to ALIGN_PX).
+// (measured 0.2-0.9 vs 8.9 grey levels per channel at 1280x720), once aligned
+// for the few mrad the resting robot's predicted heading, and so the chase
+// camera, may turn between them (up to ALIGN_PX). What alignment leaves grows
+// with that turn, by about 0.3 grey levels a mrad at 960x540 as at 1280x720:
+// 0.13 at 0.3 mrad, 1.33 at 4.9 mrad (two loads of side-by-side, left half),
+// and 0.27-1.73 over four runs of this test (0.30 with the cameras 0.7 mrad
+// apart, 1.10 at 3.8 mrad); the two eyes' views differ by 9.0-9.4.
 const SAME_VIEW_MAX_DIFF = 2;
 const OTHER_VIEW_MIN_DIFF = 4;
 const ALIGN_PX = 10;
@@ -69,7 +93,9 @@ const ALIGN_PX = 10;
 // from plain channel masking (which returns the colour unchanged) by more.
 const DUBOIS_TOLERANCE = 1.5;
 const DUBOIS_VS_MASKING_MIN = 6;
-const UNIFORM_RUN_PX = 320; // wider than any disparity in the scene
+// Wider than any disparity in the scene (~123 px): mono has 27 such regions
+// at 960x540 (at 1280x720 it had 39 of 320 px; 320 px at 960x540 leave 1).
+const UNIFORM_RUN_PX = 240;
 
 // Dubois's least-squares red–cyan matrices, row-major, as published (copied
 // here, not imported, so a changed shader is caught).
@@ -105,6 +131,15 @@ function disparity(debug, point) {
 function depth(debug, point) {
   return -point.clone().applyMatrix4(matrix(debug.centre.matrixWorld).invert()).z;
 }
+
+// The mono camera's heading in the robot frame: it looks along its -Z axis,
+// (cos h, 0, -sin h) in three.js.
+function cameraHeading(debug) {
+  const m = debug.centre.matrixWorld;
+  return Math.atan2(m[10], -m[8]);
+}
+
+const angleDifference = (a, b) => Math.atan2(Math.sin(a - b), Math.cos(a - b));
 
 function robotCentre(shot) {
   return world(shot.robot.x_m, shot.robot.y_m, ROBOT_CENTRE_UP_M);
@@ -170,7 +205,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
   const shots = new Map(); // mode -> shot
   const fixture = browserFixture(async () => {
     stack = await fixture.startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap, ...STILL_ROBOT] });
-    page = await newPage('modes');
+    page = await newPage('modes', VIEWPORT);
   });
   const { withLogs, requireSetup } = fixture;
 
@@ -181,41 +216,58 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
   }
 
   // A page of its own (its own localStorage); a busy page answers slowly.
-  function newPage(label) {
-    return fixture.newPage({ viewport: VIEWPORT, timeout: FRAMES_MS, label });
+  function newPage(label, viewport) {
+    return fixture.newPage({ viewport, timeout: FRAMES_MS, label });
   }
 
-  async function open(p, query, settleFrames = SETTLE_FRAMES) {
+  // Loads the console and lets it draw at least `frames` frames for at least
+  // `ms`; returns the page's frame rate meanwhile [frames/s].
+  async function open(p, query, frames = SETTLE_FRAMES, ms = SETTLE_MS) {
     await loadConsole(p, stack.baseUrl, { query, world: true, timeout: CONNECT_MS });
-    await framesLater(p, settleFrames, FRAMES_MS);
+    const start = await p.evaluate(() => ({ frame: window.leadtime.framesRendered, at: performance.now() }));
+    const rate = await p.waitForFunction(({ frame, at, n, minMs }) => {
+      const drawn = window.leadtime.framesRendered - frame;
+      const elapsed = performance.now() - at;
+      return drawn >= n && elapsed >= minMs && (1000 * drawn) / elapsed;
+    }, { ...start, n: frames, minMs: ms }, { timeout: FRAMES_MS });
+    return rate.jsonValue();
   }
 
   // The canvas as RGBA bytes, with the stereo debug state and the robot of
-  // that same frame: read in one go, so no frame is drawn in between.
+  // that same frame: read in one go, so no frame is drawn in between. The
+  // settings and the HUD's mode label come along, as each call to a busy
+  // page waits for it to finish a frame.
   async function capture(p) {
-    const read = await p.evaluate(() => ({ ...window.__canvasPixels(), debug: window.leadtime.stereoDebug(), robot: window.leadtime.lastState.robot }));
-    const { debug, robot } = read;
+    const read = await p.evaluate(() => ({
+      ...window.__canvasPixels(),
+      debug: window.leadtime.stereoDebug(),
+      robot: window.leadtime.lastState.robot,
+      stereo: window.leadtime.stereo,
+      modeLabel: document.querySelector('#stereo-mode-label').textContent,
+    }));
+    const { debug, robot, stereo, modeLabel } = read;
     assert.ok(Math.hypot(robot.x_m, robot.y_m) < 0.01, `robot not at rest at the origin: ${JSON.stringify(robot)}`);
-    return { ...decodePixels(read), debug, robot };
+    return { ...decodePixels(read), debug, robot, stereo, modeLabel };
   }
 
   // Sets a number in the stereo panel as an operator would (type, then leave the field).
   async function setField(p, id, value) {
     if (await p.locator('#stereo-form').isHidden()) await p.keyboard.press('Digit3');
     await p.fill(`#${id}`, String(value));
-    await p.press(`#${id}`, 'Tab');
+    await p.keyboard.press('Tab'); // from the field fill() focused
   }
 
   for (const mode of ['mono', 'side-by-side', 'cross-eyed', 'top-bottom', 'anaglyph']) {
     test(`?stereo=${mode} renders ${mode}, reports it and keeps antialiasing`, { timeout: 150000 }, () => withLogs(async () => {
       requireSetup();
-      await open(page, `?stereo=${mode}`);
+      const rate = await open(page, `?stereo=${mode}`);
       const shot = await capture(page);
-      await saveScreenshot(page, `stereo-${mode}`);
+      const file = await saveScreenshot(page, `stereo-${mode}`);
+      console.log(`${mode}: ${fmt(rate)} frames/s at ${shot.width}x${shot.height}; screenshot ${file}`);
       shots.set(mode, shot);
-      assert.deepEqual(await page.evaluate(() => window.leadtime.stereo), { mode, ...DEFAULTS });
+      assert.deepEqual(shot.stereo, { mode, ...DEFAULTS });
       assert.equal(shot.debug.mode, mode);
-      assert.equal(await page.textContent('#stereo-mode-label'), mode);
+      assert.equal(shot.modeLabel, mode);
       // Every mode draws its eyes straight onto the multisampled canvas.
       assert.equal(shot.debug.antialias.canvas, true, 'the canvas has no antialiasing');
       assert.ok(shot.debug.antialias.samples >= 2, `the canvas has ${shot.debug.antialias.samples} samples per pixel`);
@@ -282,8 +334,9 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     const measured = (b.middle - shot.width / 2) - a.middle;
     const range = robotDisparityRange(shot);
     const text = (ds) => ds.map((d) => `${fmt(d.difference, 2)} (aligned by ${d.shift} px)`).join(', ');
+    const turned = 1000 * angleDifference(cameraHeading(shot.debug), cameraHeading(parallel.debug));
     console.log(`cross-eyed: mean difference to parallel's other half ${text(swapped)}, to its same half ${text(unswapped)} `
-      + `grey levels; left vs right half: ${matchText(lr)}; robot shift right half minus left ${fmt(measured)} px (eye disparity ${fmt(range.centre)} px)`);
+      + `grey levels (chase cameras ${fmt(turned, 2)} mrad apart); left vs right half: ${matchText(lr)}; robot shift right half minus left ${fmt(measured)} px (eye disparity ${fmt(range.centre)} px)`);
     for (const d of swapped) assert.ok(d.difference <= SAME_VIEW_MAX_DIFF, `a cross-eyed half differs from parallel's other half by ${d.difference}`);
     for (const d of unswapped) assert.ok(d.difference >= OTHER_VIEW_MIN_DIFF, `a cross-eyed half is parallel's same half (difference ${d.difference})`);
     assert.ok(lr.medianScore >= PAIR_MIN_SCORE, `the halves do not match as two views: ${matchText(lr)}`);
@@ -396,8 +449,8 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
 
   test('the settings panel sets, refuses and stores the mode and the numbers; ?stereo= overrides only the mode', { timeout: 300000 }, () => withLogs(async () => {
     requireSetup();
-    const p = await newPage('panel');
-    await open(p, '', 2);
+    const p = await newPage('panel', PANEL_VIEWPORT);
+    await open(p, '', 2, 0);
     const stereo = () => p.evaluate(() => window.leadtime.stereo);
     assert.deepEqual(await stereo(), { mode: 'mono', ...DEFAULTS });
     assert.equal(await p.locator('#stereo-form').isHidden(), true);
@@ -429,13 +482,13 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     assert.ok(Math.abs(debug.eyes.left.projectionMatrix[8] - 0.07 / 0.6) < 1e-9, `left eye shear ${debug.eyes.left.projectionMatrix[8]}`);
 
     const stored = { mode: 'top-bottom', eyeSeparation_m: 0.07, zeroParallax_m: 3, screenWidth_m: 0.6 };
-    await open(p, '', 2);
+    await open(p, '', 2, 0);
     assert.deepEqual(await stereo(), stored, 'the settings did not survive a reload');
-    await open(p, '?stereo=side-by-side', 2);
+    await open(p, '?stereo=side-by-side', 2, 0);
     assert.deepEqual(await stereo(), { ...stored, mode: 'side-by-side' });
     debug = await p.evaluate(() => window.leadtime.stereoDebug());
     assert.ok(Math.abs(debug.eyes.right.projectionMatrix[8] + 0.07 / 0.3) < 1e-9, `right eye shear ${debug.eyes.right.projectionMatrix[8]} for a 0.3 m half`);
-    await open(p, '', 2);
+    await open(p, '', 2, 0);
     assert.deepEqual(await stereo(), stored, '?stereo= changed the stored mode');
     await p.context().close();
   }));
