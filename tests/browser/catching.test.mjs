@@ -14,11 +14,11 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import * as THREE from '../../web/node_modules/three/build/three.module.js';
-import { artifacts, canvasPixels, framesLater, launchBrowser, openConsole } from '../lib/console_page.mjs';
+import { browserFixture, canvasPixels, framesLater, saveScreenshot } from '../lib/console_page.mjs';
 import { catchingBlock, HOME_RAD } from '../../web/src/synthetic_throw.js';
-import { api, repoRoot, startStack } from '../lib/stack.mjs';
+import { api, repoRoot } from '../lib/stack.mjs';
 
 const catchingMap = path.join(repoRoot, 'maps', 'catching.map');
 const VIEWPORT = { width: 960, height: 540 };
@@ -84,11 +84,13 @@ const three = ([x, y, z]) => [x, z, -y];
 
 describe('console catching visuals', { timeout: 180000 }, () => {
   let stack;
-  let browser;
-  let context;
   let page;
-  const errors = [];
-  let setupError = null;
+  const fixture = browserFixture(async (f) => {
+    stack = await f.startStack({ serverArgs: ['--map', catchingMap] });
+    page = await f.openConsole(stack.baseUrl, { viewport: VIEWPORT, initScripts: [catchingInPage()] });
+  });
+  const { withLogs, requireSetup } = fixture;
+
   // What the page adds to every state frame (window.__catching.script): the
   // throw at a flight time [s] — `t_s` while frozen, or counted from when
   // the script turned live —, with these options and joints, and the trial
@@ -99,39 +101,8 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     Object.assign(script, c);
   }, changes);
 
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (!err.leadtimeLogsAttached && stack) {
-        err.leadtimeLogsAttached = true;
-        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
-      }
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
-
   const shown = () => page.evaluate(() => window.leadtime.catching);
   const debug = () => page.evaluate(() => window.leadtime.stereoDebug());
-
-  before(() => withLogs(async () => {
-    stack = await startStack({ serverArgs: ['--map', catchingMap] });
-    browser = await launchBrowser();
-    context = await browser.newContext({ viewport: VIEWPORT });
-    await context.addInitScript({ content: catchingInPage() });
-    page = await openConsole(context, stack.baseUrl, { errors });
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    if (stack) await stack.stop();
-  });
 
   test('the server\'s catching room: the arm drawn from its joints, the can where the kinematics put it', { timeout: 30000 }, () => withLogs(async () => {
     requireSetup();
@@ -156,8 +127,7 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     const blue = countIn(pixels, canPixel, 30, isCanBlue);
     console.log(`can at pixel (${canPixel.x.toFixed(0)}, ${canPixel.y.toFixed(0)}): ${blue} blue pixels within 30 px`);
     assert.ok(blue > 80, `only ${blue} can-blue pixels where the can should be`);
-    fs.mkdirSync(artifacts, { recursive: true });
-    fs.writeFileSync(path.join(artifacts, 'catching-room.png'), await page.screenshot());
+    await saveScreenshot(page, 'catching-room');
 
     // Waist to 30°: the can swings left about the base's vertical.
     await setScript({ joints: [30 * DEG, ...HOME_RAD.slice(1)] });
@@ -198,7 +168,7 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     const magenta = countIn(withFunnel, ballPixel, 12, isMagenta);
     console.log(`ball at pixel (${ballPixel.x.toFixed(0)}, ${ballPixel.y.toFixed(0)}): ${magenta} magenta pixels within 12 px`);
     assert.ok(magenta >= 15, `only ${magenta} magenta pixels at the ball`);
-    fs.writeFileSync(path.join(artifacts, 'catching-throw.png'), await page.screenshot());
+    await saveScreenshot(page, 'catching-throw');
 
     // Walk the trajectory's screen path a pixel at a time; a pixel is "on"
     // when the bright dash colour is in its 3x3 neighbourhood.
@@ -283,7 +253,7 @@ describe('console catching visuals', { timeout: 180000 }, () => {
       const other = colour === 'green' ? 'blue' : 'green';
       assert.ok(seen[colour] > 80, `${JSON.stringify(options)}: only ${seen[colour]} ${colour} pixels at the can`);
       assert.ok(seen[other] < 10, `${JSON.stringify(options)}: ${seen[other]} ${other} pixels at the can`);
-      if (colour === 'green') fs.writeFileSync(path.join(artifacts, 'catching-assisted.png'), await page.screenshot());
+      if (colour === 'green') await saveScreenshot(page, 'catching-assisted');
     }
     await setScript({ options: {} });
   }));
@@ -318,6 +288,6 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     await setScript({ hold: false });
     await page.waitForFunction(() => !window.leadtime.stale && window.leadtime.catching.ballVisible, null, { timeout: 5000 });
     assert.equal((await shown()).arm.dimmed, false);
-    assert.deepEqual(errors, []);
+    assert.deepEqual(fixture.errors, []);
   }));
 });

@@ -10,12 +10,10 @@
 // own canvas.
 
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { artifacts, canvasPixels, framesLater, launchBrowser, openConsole, waitCommandsFlow } from '../lib/console_page.mjs';
+import { browserFixture, canvasPixels, framesLater, saveScreenshot, waitCommandsFlow } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
-import { startStack, waitFor } from '../lib/stack.mjs';
+import { waitFor } from '../lib/stack.mjs';
 
 // As in inputs.test.mjs: 1.5 s at the 30 Hz input rate is 45 messages, but
 // software WebGL on a busy machine can hold the page's timers to a few per second.
@@ -67,41 +65,14 @@ function robotPixelsPerHalf({ width, height, data }) {
 
 describe('console in a VR headset', { timeout: 300000 }, () => {
   let stack;
-  let browser;
-  const errors = [];
-  let setupError = null;
-
-  async function withLogs(fn) {
-    try {
-      return await fn();
-    } catch (err) {
-      if (!err.leadtimeLogsAttached && stack) {
-        err.leadtimeLogsAttached = true;
-        err.message = `${err.message}\n${stack.server.report()}\n${stack.agent.agent.report()}${errors.length ? `\n--- page errors:\n${errors.join('\n')}` : ''}`;
-      }
-      throw err;
-    }
-  }
-
-  function requireSetup() {
-    if (setupError) throw new Error(`set-up failed: ${setupError.message}`);
-  }
-
-  before(() => withLogs(async () => {
-    stack = await startStack();
-    browser = await launchBrowser();
-  }).catch((err) => {
-    setupError = err;
-  }), { timeout: 60000 });
-
-  after(async () => {
-    if (browser) await browser.close().catch(() => {});
-    if (stack) await stack.stop();
+  const fixture = browserFixture(async (f) => {
+    stack = await f.startStack();
   });
+  const { withLogs, requireSetup } = fixture;
 
   test('without navigator.xr there is no Enter-VR control, and the keys drive as before', { timeout: 60000 }, () => withLogs(async () => {
     requireSetup();
-    const page = await openConsole(browser, stack.baseUrl, { xr: 'absent', errors, label: 'no-xr' });
+    const page = await fixture.openConsole(stack.baseUrl, { xr: 'absent', label: 'no-xr' });
     try {
       await waitCommandsFlow(page);
       const xr = await page.evaluate(() => ({ hasXr: 'xr' in navigator, status: window.leadtime.xr, debug: window.leadtime.stereoDebug() }));
@@ -129,7 +100,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
 
   test('with WebXR but no headset (Chromium\'s own navigator.xr) the control stays hidden', { timeout: 60000 }, () => withLogs(async () => {
     requireSetup();
-    const page = await openConsole(browser, stack.baseUrl, { errors, label: 'no-headset' });
+    const page = await fixture.openConsole(stack.baseUrl, { label: 'no-headset' });
     try {
       await page.waitForFunction(() => window.leadtime.xr.reason !== null, null, { timeout: 5000 }); // isSessionSupported answered
       const status = await page.evaluate(() => window.leadtime.xr);
@@ -149,7 +120,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
 
     before(() => withLogs(async () => {
       requireSetup();
-      page = await openConsole(browser, stack.baseUrl, { xr: 'fake', viewport: XR_VIEWPORT, query: '?stereo=side-by-side', errors, label: 'headset' });
+      page = await fixture.openConsole(stack.baseUrl, { xr: 'fake', viewport: XR_VIEWPORT, query: '?stereo=side-by-side', label: 'headset' });
       sessionId = await page.evaluate(() => window.leadtime.sessionId);
       await waitCommandsFlow(page);
     }).catch((err) => {
@@ -219,8 +190,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       const halves = robotPixelsPerHalf(await canvasPixels(page));
       console.log(`robot pixels in the left and right eye: ${halves.join(', ')}`);
       assert.ok(halves[0] > 30 && halves[1] > 30, `the robot is not drawn in both eyes: ${halves}`);
-      fs.mkdirSync(artifacts, { recursive: true });
-      await page.screenshot({ path: path.join(artifacts, 'xr.png') }); // the canvas at the fake layer's size, stretched
+      await saveScreenshot(page, 'xr'); // the canvas at the fake layer's size, stretched
     }));
 
     test('the head looks around from the chase camera: its start pose there, its motion moving the view', { timeout: 30000 }, () => withLogs(async () => {
@@ -365,6 +335,6 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
 
   test('shows no page errors', () => {
     requireSetup();
-    assert.deepEqual(errors, []);
+    assert.deepEqual(fixture.errors, []);
   });
 });
