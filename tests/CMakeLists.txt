@@ -6,7 +6,8 @@ add_executable(leadtime_unit_tests ${unit_test_sources})
 target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps")
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 gtest_discover_tests(leadtime_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(leadtime_bench bench/protocol_bench.cpp)
@@ -21,6 +22,14 @@ target_link_libraries(bench_prediction PRIVATE leadtime_server leadtime_agent ${
 add_executable(bench_haptics bench/bench_haptics.cpp)
 target_link_libraries(bench_haptics PRIVATE leadtime_server benchmark::benchmark)
 target_compile_definitions(bench_haptics PRIVATE LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps")
+
+# The ball vision per stereo pair (Google Benchmark, one JSON object per line):
+#   build/tests/bench_vision
+add_executable(bench_vision bench/bench_vision.cpp)
+target_link_libraries(bench_vision PRIVATE leadtime_vision benchmark::benchmark)
+target_compile_definitions(bench_vision PRIVATE
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
 # The lock-free queues' stress tests and the haptics thread against a link
 # played by the test, again under ThreadSanitizer: a data race between the
