@@ -98,6 +98,9 @@ int main(int argc, char** argv) {
   app.add_option("--laser-noise", robot.laser_noise_m, "laser localization noise per axis [m]")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--laser-heading-noise", robot.laser_heading_noise_rad, "laser localization heading noise [rad]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--seed", robot.seed, "seed of the simulated robot's noise")->capture_default_str();
   app.add_option("--map", map_file,
                  "world map the simulated robot drives in (docs/world-maps.md); it starts at the origin, stops "

@@ -25,12 +25,74 @@ function palePixels(pixels) {
   return n;
 }
 
+// The ghost's neighbourhood on the canvas: a square of half-side `half` px
+// about where the mono camera draws the robot's centre (the ghost's ring is
+// 0.235 m across the robot, ~25 px at 640x360 from the chase camera).
+// Turning the ghost off changed 445-447 pixels there and 0 elsewhere
+// (robot without any noise, view at rest); a ghost not drawn changes none,
+// a moving view thousands elsewhere.
+const GHOST_BOX_HALF_PX = 60;
+const GHOST_MIN_CHANGED_PX = 150;
+const GHOST_MAX_ELSEWHERE_PX = 150;
+
+function ghostBox(debug, measured, pixels) {
+  const m = debug.centre.matrixWorld;
+  const p = debug.centre.projectionMatrix;
+  // World point (three.js: X = x, Y up, Z = -y) through the inverse camera matrix, then the projection.
+  const world = [measured.x_m, 0.12, -measured.y_m];
+  const inv = invertRigid(m);
+  const v = [0, 1, 2].map((r) => inv[r] * world[0] + inv[4 + r] * world[1] + inv[8 + r] * world[2] + inv[12 + r]);
+  const clip = [0, 1, 3].map((r) => p[r] * v[0] + p[4 + r] * v[1] + p[8 + r] * v[2] + p[12 + r]);
+  const x = ((clip[0] / clip[2] + 1) / 2) * pixels.width;
+  const y = ((1 - clip[1] / clip[2]) / 2) * pixels.height;
+  return { x, y, half: GHOST_BOX_HALF_PX };
+}
+
+// The inverse of a rigid column-major 4x4 (rotation and translation).
+function invertRigid(m) {
+  const out = new Array(16).fill(0);
+  for (let r = 0; r < 3; r += 1) for (let c = 0; c < 3; c += 1) out[c * 4 + r] = m[r * 4 + c];
+  for (let r = 0; r < 3; r += 1) out[12 + r] = -(out[r] * m[12] + out[4 + r] * m[13] + out[8 + r] * m[14]);
+  out[15] = 1;
+  return out;
+}
+
+// The canvas once two captures 300 ms apart differ in at most
+// GHOST_MAX_ELSEWHERE_PX / 2 pixels (10 s at most).
+async function stillCanvas(page) {
+  let last = await canvasPixels(page);
+  for (let tries = 0; tries < 30; tries += 1) {
+    await page.waitForTimeout(300);
+    const next = await canvasPixels(page);
+    const { inside, outside } = changedInAndOut(last, next, { x: -1e9, y: -1e9, half: 0 });
+    if (inside + outside <= GHOST_MAX_ELSEWHERE_PX / 2) return next;
+    last = next;
+  }
+  throw new Error('the view never came to rest');
+}
+
+// Pixels whose RGB changed by more than 30 in sum, inside the box and outside it.
+function changedInAndOut(a, b, box) {
+  let inside = 0;
+  let outside = 0;
+  for (let y = 0; y < a.height; y += 1) {
+    for (let x = 0; x < a.width; x += 1) {
+      const i = 4 * (y * a.width + x);
+      const d = Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]);
+      if (d <= 30) continue;
+      if (Math.abs(x - box.x) <= box.half && Math.abs(y - box.y) <= box.half) inside += 1;
+      else outside += 1;
+    }
+  }
+  return { inside, outside };
+}
+
 describe('console view', { timeout: 240000 }, () => {
   let page;
   const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
     // A perfect robot and no laser noise: at rest the measurement and the
     // prediction agree, so the ghost sits on the robot.
-    const stack = await fixture.startStack({ agentArgs: ['--perfect-robot', '--laser-noise', '0'] });
+    const stack = await fixture.startStack({ agentArgs: ['--perfect-robot', '--laser-noise', '0', '--laser-heading-noise', '0'] });
     page = await fixture.openConsole(stack.baseUrl);
     await waitCommandsFlow(page);
   });
@@ -132,16 +194,23 @@ describe('console view', { timeout: 240000 }, () => {
     // three.js X = robot x, Z = -robot y.
     assert.ok(Math.abs(state.ghost.x - state.measured.x_m) < 1e-6 && Math.abs(state.ghost.z + state.measured.y_m) < 1e-6,
       `ghost at ${state.ghost.x}, ${state.ghost.z}; measured ${state.measured.x_m}, ${state.measured.y_m}`);
-    const withGhost = await canvasPixels(page);
+    // The chase camera eases behind the robot's last heading; wait until two
+    // renders 300 ms apart agree, so that only the ghost changes below.
+    const withGhost = await stillCanvas(page);
 
     await page.keyboard.press('KeyG');
     await framesLater(page, 3);
     const off = await page.evaluate(() => ({ ghost: window.leadtime.ghost, checked: document.querySelector('#ghost-toggle').checked }));
     assert.deepEqual([off.ghost.enabled, off.ghost.visible, off.checked], [false, false, false]);
     const withoutGhost = await canvasPixels(page);
+    // Where the ghost is drawn: around the robot, which it outlines at rest.
+    const box = ghostBox(await page.evaluate(() => window.leadtime.stereoDebug()), state.measured, withGhost);
+    const changed = changedInAndOut(withGhost, withoutGhost, box);
     const pale = { on: palePixels(withGhost), off: palePixels(withoutGhost) };
-    console.log(`pale ghost-grey pixels: ${pale.on} with the ghost, ${pale.off} without; ${(100 * changedFraction(withGhost, withoutGhost)).toFixed(2)} % of pixels changed`);
-    assert.ok(pale.on > pale.off + 100, `the ghost added only ${pale.on - pale.off} pale pixels`);
+    console.log(`ghost off: ${changed.inside} pixels changed within ${box.half} px of the robot, ${changed.outside} elsewhere; pale pixels ${pale.on} with, ${pale.off} without`);
+    assert.ok(changed.inside >= GHOST_MIN_CHANGED_PX, `turning the ghost off changed only ${changed.inside} pixels around the robot`);
+    assert.ok(changed.outside <= GHOST_MAX_ELSEWHERE_PX, `turning the ghost off changed ${changed.outside} pixels away from the robot`);
+    assert.ok(pale.on > pale.off, `no pale ghost pixels went: ${pale.on} with, ${pale.off} without`);
 
     // The choice is remembered.
     await page.reload({ waitUntil: 'load' });
