@@ -6,7 +6,7 @@
 
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
-import { browserFixture, waitCommandsFlow } from '../lib/console_page.mjs';
+import { browserFixture, holdUntilSent, waitCommandsFlow } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
 import { waitFor } from '../lib/stack.mjs';
 
@@ -43,7 +43,7 @@ describe('console inputs', { timeout: 180000 }, () => {
     const mark = (await sent()).length;
     await page.keyboard.down('ArrowUp');
     await page.keyboard.down('ArrowLeft');
-    await page.waitForTimeout(HOLD_MS);
+    await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
     await page.keyboard.up('ArrowLeft');
     await page.keyboard.up('ArrowUp');
     await page.waitForTimeout(300);
@@ -89,7 +89,7 @@ describe('console inputs', { timeout: 180000 }, () => {
     await page.mouse.move(cx, cy - box.height * 0.3, { steps: 5 }); // 60 % of the half-height up
     await page.waitForFunction(() => window.leadtime.lastState.input?.source === 'pad' && window.leadtime.lastState.input.live, null, { timeout: 5000 });
     await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad'), null, { timeout: 5000 });
-    await page.waitForTimeout(HOLD_MS);
+    await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
     await page.mouse.up();
     await page.waitForTimeout(300);
     const all = await sent();

@@ -11,7 +11,7 @@
 
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
-import { browserFixture, canvasPixels, framesLater, saveScreenshot, waitCommandsFlow } from '../lib/console_page.mjs';
+import { browserFixture, canvasPixels, framesLater, holdUntilSent, saveScreenshot, waitCommandsFlow } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
 import { waitFor } from '../lib/stack.mjs';
 
@@ -85,7 +85,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
 
       const mark = await page.evaluate(() => window.__wire.sent.length);
       await page.keyboard.down('ArrowUp');
-      await page.waitForTimeout(HOLD_MS);
+      await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
       await page.keyboard.up('ArrowUp');
       await page.waitForTimeout(300);
       const mine = await page.evaluate((n) => window.__wire.sent.slice(n), mark);
@@ -251,7 +251,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       await page.waitForFunction(() => window.leadtime.lastState.input?.source === 'xr' && window.leadtime.lastState.input.live
         && window.leadtime.lastState.command.speed_mps > 0.3, null, { timeout: 5000 });
       await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('xr'), null, { timeout: 5000 });
-      await page.waitForTimeout(HOLD_MS);
+      await holdUntilSent(page, markDown, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
       const held = await page.evaluate(() => ({ xr: window.leadtime.xr.controller, hud: document.querySelector('#input').textContent, maxGap: window.__xr.maxFrameGapMs }));
       assert.equal(held.xr.driving, true, `stopped driving while the trigger was held (longest gap between session frames ${held.maxGap} ms)`);
       assert.match(held.hud, /\(xr\) · VR: trigger held/);

@@ -329,6 +329,19 @@ export async function waitConnected(page, { world = false, timeout = 20000 } = {
   );
 }
 
+// While an input is held: at least `minMs`, and on until the page has sent
+// `minMotion` motion messages (speed or curvature not zero) since message
+// `mark` of window.__wire.sent — a loaded machine's software rendering can
+// hold the page's timers to a few ticks a second (at most `timeout` more).
+export async function holdUntilSent(page, mark, { minMs = 1500, minMotion = 5, timeout = 10000 } = {}) {
+  await page.waitForTimeout(minMs);
+  await page.waitForFunction(
+    ({ from, n }) => window.__wire.sent.slice(from).filter((m) => m.speed_mps !== 0 || m.curvature_per_m !== 0).length >= n,
+    { from: mark, n: minMotion },
+    { timeout },
+  );
+}
+
 // Motion commands flow once the server has synchronized with the agent's clock.
 export async function waitCommandsFlow(page, timeout = 15000) {
   await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0, null, { timeout });
