@@ -33,7 +33,7 @@ const VIEWPORT = { width: 960, height: 540 };
 // pixels: a smaller page draws, and so answers, faster.
 const PANEL_VIEWPORT = { width: 640, height: 360 };
 // No noise and no drift: the robot rests at the origin and the view is still.
-const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
+const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0', '--laser-heading-noise', '0'];
 // How long a mode is drawn, once the page has connected and built the map,
 // before it is captured: at least SETTLE_FRAMES frames and SETTLE_MS. The
 // chase camera starts straight behind the robot at the first state frame's

@@ -21,7 +21,7 @@ const officeMap = path.join(repo, 'maps', 'office.map');
 const VIEWPORT = { width: 960, height: 540 };
 // No noise and no drift: the robot rests exactly at the origin, so the two
 // consoles' chase cameras stand at the same place and the renders compare.
-const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0'];
+const STILL_ROBOT = ['--perfect-robot', '--laser-noise', '0', '--laser-heading-noise', '0'];
 
 // A pixel counts as changed when its RGB channels differ by more than this in
 // sum; antialiasing noise between identical renders stays far below.
