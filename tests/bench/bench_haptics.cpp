@@ -28,6 +28,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "tests/bench/json_lines_reporter.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -332,24 +334,6 @@ void BM_HapticCycle(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-// Google Benchmark's results as JSON lines.
-class JsonLines : public benchmark::BenchmarkReporter {
- public:
-  bool ReportContext(const Context&) override { return true; }
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Aggregate || r.aggregate_name == "cv") continue;
-      std::printf(
-          "{\"benchmark\":\"%s\",\"statistic\":\"%s\",\"real_time_us\":%.3f,\"cpu_time_us\":%.3f,"
-          "\"iterations\":%lld}\n",
-          r.run_name.function_name.c_str(), r.aggregate_name.c_str(), r.GetAdjustedRealTime(), r.GetAdjustedCPUTime(),
-          static_cast<long long>(r.iterations));
-      if (r.aggregate_name == "median") medians.push_back({r.run_name.function_name, r.GetAdjustedRealTime()});
-    }
-    std::fflush(stdout);
-  }
-  std::vector<std::pair<std::string, double>> medians;
-};
 
 // ---- per-case timing ----
 
@@ -435,7 +419,7 @@ int main(int argc, char** argv) {
       ->Unit(benchmark::kMicrosecond)
       ->Repetitions(5)
       ->ReportAggregatesOnly(true);
-  JsonLines reporter;
+  leadtime::benchmarks::JsonLinesReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
   // Every case timed on its own (mean of 20 back-to-back calls).

@@ -19,6 +19,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "tests/bench/json_lines_reporter.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -63,21 +65,6 @@ void BM_DetectOneImage(benchmark::State& state) {
   }
 }
 
-class JsonLines : public benchmark::BenchmarkReporter {
- public:
-  bool ReportContext(const Context&) override { return true; }
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Aggregate || r.aggregate_name == "cv") continue;
-      std::printf(
-          "{\"benchmark\":\"%s\",\"statistic\":\"%s\",\"real_time_us\":%.3f,\"cpu_time_us\":%.3f,"
-          "\"iterations\":%lld}\n",
-          r.run_name.function_name.c_str(), r.aggregate_name.c_str(), r.GetAdjustedRealTime(), r.GetAdjustedCPUTime(),
-          static_cast<long long>(r.iterations));
-    }
-    std::fflush(stdout);
-  }
-};
 
 double at(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
@@ -127,7 +114,7 @@ int main(int argc, char** argv) {
       ->Unit(benchmark::kMicrosecond)
       ->Repetitions(5)
       ->ReportAggregatesOnly(true);
-  JsonLines reporter;
+  leadtime::benchmarks::JsonLinesReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
   // Every pair timed on its own, in order, five passes (a fresh tracker each).
