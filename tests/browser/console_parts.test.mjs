@@ -12,6 +12,7 @@ import { Hud } from '../../web/src/hud.js';
 import { PoseInterpolator } from '../../web/src/pose_interpolator.js';
 import { StateFeed } from '../../web/src/state_feed.js';
 import { parseServerFrame } from '../../web/src/state_frame.js';
+import { fakeRoot } from '../lib/fake_dom.mjs';
 
 const PERIOD_MS = 1000 / 60;
 const BASE_NS = 1797064867631235000;
@@ -291,18 +292,6 @@ describe('audio cues', () => {
 });
 
 describe('state frame and HUD additions', () => {
-  function fakeRoot() {
-    const elements = new Map();
-    return {
-      elements,
-      dataset: {},
-      querySelector(selector) {
-        const id = selector.slice(1);
-        if (!elements.has(id)) elements.set(id, { textContent: '', hidden: false, dataset: {} });
-        return elements.get(id);
-      },
-    };
-  }
   const raw = () => ({
     type: 'state', session_id: 1, seq: 9, server_time_ns: BASE_NS,
     robot: { x_m: 1, y_m: 0, heading_rad: 0, speed_mps: 0.4, turn_rate_radps: 0, predicted_for_ns: BASE_NS + 100e6 },

@@ -5,20 +5,9 @@ import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import { Hud } from '../../web/src/hud.js';
 import { parseServerFrame } from '../../web/src/state_frame.js';
+import { fakeRoot as fakeRootOf } from '../lib/fake_dom.mjs';
 
-// Just enough of the DOM for the HUD: elements with text, hidden and dataset.
-function fakeRoot() {
-  const elements = new Map();
-  return {
-    elements,
-    dataset: {},
-    querySelector(selector) {
-      const id = selector.slice(1);
-      if (!elements.has(id)) elements.set(id, { textContent: '', hidden: id === 'watchdog' || id === 'error', dataset: {} });
-      return elements.get(id);
-    },
-  };
-}
+const fakeRoot = () => fakeRootOf({ hidden: ['watchdog', 'error'] });
 
 function frame(overrides = {}) {
   return JSON.stringify({
