@@ -4,7 +4,10 @@
 #
 #   LEADTIME_HTTP_PORT   console and API port      (default 8080)
 #   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
-#   LEADTIME_MAP         world map of the robot's room, for both programs (default maps/office.map)
+#   LEADTIME_MAP         world map of the robot's room, for both programs (default maps/office.map);
+#                        a catching room (a map with an arm, maps/catching.map) goes to the
+#                        server only: the console shows the room and the arm at home
+
 #   LEADTIME_BRIDGE      set to a device (sim, joystick, spacenav) to also run the haptic bridge on
 #                        the demo's first session, e.g. LEADTIME_BRIDGE=sim
 #   LEADTIME_SERVER_ARGS, LEADTIME_AGENT_ARGS  more flags, e.g.
@@ -18,6 +21,13 @@ build_dir=${LEADTIME_BUILD_DIR:-build}
 http_port=${LEADTIME_HTTP_PORT:-8080}
 agent_port=${LEADTIME_AGENT_PORT:-7100}
 map=${LEADTIME_MAP:-maps/office.map}
+# The agent simulates only the driving robot so far, which starts at the
+# origin; a catching room's origin is the arm's table.
+agent_map=(--map "$map")
+if grep -q '^arm ' "$map" 2>/dev/null; then
+  agent_map=()
+  echo "demo: $map is a catching room: the console shows it with the arm at home (no catching simulation yet)"
+fi
 mkdir -p var
 # The link key the server and the agent sign every datagram with.
 if [ ! -s var/link.key ]; then
@@ -32,7 +42,7 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" --link-key var/link.key --map "$map" ${LEADTIME_AGENT_ARGS:-} &
+"$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" --link-key var/link.key "${agent_map[@]}" ${LEADTIME_AGENT_ARGS:-} &
 pids+=($!)
 "$build_dir/server/leadtime-server" --http-port "$http_port" --db var/leadtime.db \
   --agent "127.0.0.1:$agent_port" --link-key var/link.key --map "$map" ${LEADTIME_SERVER_ARGS:-} > >(tee var/server.out) &
@@ -55,7 +65,11 @@ if [ -n "${LEADTIME_BRIDGE:-}" ]; then
 fi
 echo
 echo "  Leadtime console: http://127.0.0.1:$http_port/"
-echo "  (simulated robot in ${map#maps/}; drive with the arrow keys or WASD, or drag on the pad)"
+if [ ${#agent_map[@]} -gt 0 ]; then
+  echo "  (simulated robot in ${map#maps/}; drive with the arrow keys or WASD, or drag on the pad)"
+else
+  echo "  (the catching room of ${map#maps/}, the arm at home; no ball is thrown yet)"
+fi
 echo "  data: var/leadtime.db   stop: Ctrl-C"
 echo
 wait -n "${pids[@]}"
