@@ -2,7 +2,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -98,11 +97,7 @@ std::vector<LauncherSetting> parse_throw_pattern(std::string_view text, std::str
 }
 
 std::vector<LauncherSetting> load_throw_pattern(const std::filesystem::path& file, const LauncherParams& params) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string() + ": cannot open the throw pattern");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_throw_pattern(text.str(), file.string(), params);
+  return parse_throw_pattern(read_text_file(file, "throw pattern"), file.string(), params);
 }
 
 Launcher::Launcher(LauncherParams params, unsigned seed) : params_(params), rng_(seed) {

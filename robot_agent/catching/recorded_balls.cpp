@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "shared/core/error.hpp"
+#include "shared/core/text_lines.hpp"
 
 namespace leadtime::agent {
 
@@ -81,11 +80,7 @@ std::vector<RecordedThrow> parse_recorded_balls(std::string_view text, std::stri
 }
 
 std::vector<RecordedThrow> load_recorded_balls(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string() + ": cannot open the recorded ball measurements");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_recorded_balls(text.str(), file.string());
+  return parse_recorded_balls(read_text_file(file, "recorded ball measurements"), file.string());
 }
 
 std::span<const RecordedPoint> RecordedThrowPlayer::due(double elapsed_s) noexcept {

@@ -1,5 +1,10 @@
 #include "shared/core/text_lines.hpp"
 
+#include <fstream>
+#include <sstream>
+
+#include "shared/core/error.hpp"
+
 namespace leadtime {
 
 namespace {
@@ -9,6 +14,15 @@ bool is_space(char c) noexcept {
 }
 
 }  // namespace
+
+std::string read_text_file(const std::filesystem::path& file, std::string_view what) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(file.string() + ": cannot open the " + std::string(what));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(file.string() + ": cannot read the " + std::string(what));
+  return text.str();
+}
 
 std::vector<std::string_view> split_words(std::string_view line) {
   if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);

@@ -4,10 +4,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <numbers>
-#include <sstream>
 
 #include "shared/core/error.hpp"
 #include "shared/core/text_lines.hpp"
@@ -398,12 +396,7 @@ WorldMap parse_world_map(std::string_view text, std::string_view source_name) {
 }
 
 WorldMap load_world_map(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string() + ": cannot open the map file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw Error(file.string() + ": cannot read the map file");
-  return parse_world_map(text.str(), file.string());
+  return parse_world_map(read_text_file(file, "map file"), file.string());
 }
 
 }  // namespace leadtime::world
