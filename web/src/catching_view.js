@@ -14,6 +14,7 @@ export const TRAJECTORY_COLOUR = 0xffe7fb;
 export const FUNNEL_COLOUR = 0xb56cff;
 export const FUNNEL_OPACITY = 0.28;
 const DEFAULT_BALL_RADIUS_M = 0.035;
+const GRAVITY_MPS2 = 9.81;
 export const RING_POINTS = 24;
 const DASH_M = 0.08;
 const GAP_M = 0.06;
@@ -73,12 +74,17 @@ export class CatchingView {
     this.samplesShown = 0;
   }
 
-  // catching: a state frame's catching block (state_frame.js), or undefined.
-  update(catching) {
+  // catching: a state frame's catching block (state_frame.js), or
+  // undefined; carry_s: how long ago that frame came, for which a ball in
+  // flight is carried on (velocity and gravity; drag is negligible so briefly).
+  update(catching, carry_s = 0) {
     const ball = catching?.ball ?? null;
     this.ball.visible = ball !== null;
     if (ball) {
-      this.ball.position.set(ball.position_m[0], ball.position_m[2], -ball.position_m[1]);
+      const t = ball.in_flight ? carry_s : 0;
+      const [x, y, z] = ball.position_m;
+      const [vx, vy, vz] = ball.velocity_mps;
+      this.ball.position.set(x + vx * t, z + vz * t - 0.5 * GRAVITY_MPS2 * t * t, -(y + vy * t));
       this.ball.scale.setScalar(ball.radius_m ?? DEFAULT_BALL_RADIUS_M);
     }
     const samples = catching?.trajectory ?? null;

@@ -34,7 +34,6 @@ const ARM_VIEW = { back_m: 1.6, up_m: 2.0, lookAhead_m: 2.4, lookHeight_m: 1.0 }
 // The ball is drawn where its newest state says, carried on ballistically
 // for the time since that frame arrived (up to this long: then it is held).
 const BALL_CARRY_MAX_S = 0.05;
-const GRAVITY_MPS2 = 9.81;
 const UP = new THREE.Vector3(0, 1, 0);
 
 // The measurement's stamp is 0 before any odometry arrived.
@@ -92,7 +91,6 @@ export class SceneView {
     this.catching = new CatchingView();
     this.scene.add(this.catching.group);
     this.armWorld = new THREE.Vector3();
-    this.ballShown = { x: 0, y: 0, z: 0 };
 
     // In a headset three.js draws from the viewer's pose in the session's
     // reference space, carried into the world by the XR camera's parent. That
@@ -271,19 +269,8 @@ export class SceneView {
     const arm = this.arm;
     if (catching) arm.update(catching.arm.joints_rad, catching.arm.assisted && catching.informed);
     arm.setDimmed(this.stale);
-    this.catching.update(this.stale ? undefined : catching);
-    const ball = catching?.ball;
-    if (ball && !this.stale) {
-      const t = Math.min(BALL_CARRY_MAX_S, Math.max(0, (time_ms - this.stateArrivedAt) / 1000));
-      const [x, y, z] = ball.position_m;
-      const [vx, vy, vz] = ball.velocity_mps;
-      const fall = ball.in_flight ? 0.5 * GRAVITY_MPS2 * t * t : 0;
-      const carry = ball.in_flight ? t : 0;
-      this.ballShown.x = x + vx * carry;
-      this.ballShown.y = y + vy * carry;
-      this.ballShown.z = z + vz * carry - fall;
-      this.catching.ball.position.set(this.ballShown.x, this.ballShown.z, -this.ballShown.y);
-    }
+    const sinceFrame_s = Math.min(BALL_CARRY_MAX_S, Math.max(0, (time_ms - this.stateArrivedAt) / 1000));
+    this.catching.update(this.stale ? undefined : catching, sinceFrame_s);
   }
 
   placeCamera(dt_s) {
