@@ -17,7 +17,7 @@ constexpr std::size_t payload_size_of(MessageType type, std::variant<P...>*) noe
 
 bool is_known(std::uint8_t type) noexcept {
   return type >= static_cast<std::uint8_t>(MessageType::drive_command) &&
-         type <= static_cast<std::uint8_t>(MessageType::ground_truth);
+         type <= static_cast<std::uint8_t>(MessageType::arm_state);
 }
 
 // A spin carries its turn rate in the curvature slot, and no speed.
@@ -100,9 +100,60 @@ void put_payload(ByteWriter& w, const GroundTruth& g) noexcept {
   w.u32(g.collisions);
 }
 
+void put_payload(ByteWriter& w, const ArmCommand& c) noexcept {
+  w.i64(c.exec_time.count());
+  w.u64(c.sequence);
+  for (const double v : c.target_m) w.f64(v);
+  w.u8(static_cast<std::uint8_t>(c.mode));
+  w.zeros(7);
+}
+
+void put_payload(ByteWriter& w, const ThrowRequest& t) noexcept {
+  w.u32(t.throw_number);
+  w.u32(0);
+}
+
+void put_payload(ByteWriter& w, const BallEstimateMessage& b) noexcept {
+  w.i64(b.estimate_time.count());
+  w.u32(b.throw_number);
+  w.u32(b.flags);
+  for (const double v : b.position_m) w.f64(v);
+  for (const double v : b.velocity_mps) w.f64(v);
+  for (const double v : b.covariance) w.f64(v);
+}
+
+void put_payload(ByteWriter& w, const ArmState& a) noexcept {
+  w.i64(a.measured_at.count());
+  for (const double v : a.q_rad) w.f64(v);
+  for (const double v : a.qd_radps) w.f64(v);
+  w.u64(a.last_command_sequence);
+  w.u32(a.flags);
+  w.u32(a.throws_fired);
+  w.u32(a.last_throw_number);
+  w.u8(static_cast<std::uint8_t>(a.last_verdict));
+  w.zeros(3);
+  w.f64(a.last_closest_m);
+}
+
 template <typename... D>
 bool all_finite(D... values) noexcept {
   return (std::isfinite(values) && ...);
+}
+
+template <std::size_t N>
+bool read_finite(ByteReader& r, double (&out)[N]) noexcept {
+  bool finite = true;
+  for (double& v : out) {
+    v = r.f64();
+    finite = std::isfinite(v) && finite;
+  }
+  return finite;
+}
+
+bool zero_bytes(ByteReader& r, int n) noexcept {
+  bool zero = true;
+  for (int i = 0; i < n; ++i) zero = r.u8() == 0 && zero;
+  return zero;
 }
 
 DecodeError read_localization(ByteReader& r, Payload& out) noexcept {
@@ -182,6 +233,57 @@ DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept
       g.collisions = r.u32();
       if (!all_finite(g.x_m, g.y_m, g.heading_rad)) return DecodeError::non_finite_value;
       out = g;
+      return DecodeError::ok;
+    }
+    case MessageType::arm_command: {
+      ArmCommand c;
+      c.exec_time = std::chrono::nanoseconds{r.i64()};
+      c.sequence = r.u64();
+      const bool finite = read_finite(r, c.target_m);
+      const std::uint8_t mode = r.u8();
+      if (!zero_bytes(r, 7) || mode >= arm_mode_count) return DecodeError::bad_reserved;
+      if (!finite) return DecodeError::non_finite_value;
+      c.mode = static_cast<ArmMode>(mode);
+      out = c;
+      return DecodeError::ok;
+    }
+    case MessageType::throw_request: {
+      ThrowRequest t;
+      t.throw_number = r.u32();
+      if (r.u32() != 0) return DecodeError::bad_reserved;
+      out = t;
+      return DecodeError::ok;
+    }
+    case MessageType::ball_estimate: {
+      BallEstimateMessage b;
+      b.estimate_time = std::chrono::nanoseconds{r.i64()};
+      b.throw_number = r.u32();
+      b.flags = r.u32();
+      bool finite = read_finite(r, b.position_m);
+      finite = read_finite(r, b.velocity_mps) && finite;
+      finite = read_finite(r, b.covariance) && finite;
+      if ((b.flags & ~ball_flag_mask) != 0) return DecodeError::bad_reserved;
+      if (!finite) return DecodeError::non_finite_value;
+      out = b;
+      return DecodeError::ok;
+    }
+    case MessageType::arm_state: {
+      ArmState a;
+      a.measured_at = std::chrono::nanoseconds{r.i64()};
+      bool finite = read_finite(r, a.q_rad);
+      finite = read_finite(r, a.qd_radps) && finite;
+      a.last_command_sequence = r.u64();
+      a.flags = r.u32();
+      a.throws_fired = r.u32();
+      a.last_throw_number = r.u32();
+      const std::uint8_t verdict = r.u8();
+      const bool zero = zero_bytes(r, 3);
+      a.last_closest_m = r.f64();
+      finite = std::isfinite(a.last_closest_m) && finite;
+      if (!zero || verdict > 2 || (a.flags & ~arm_flag_mask) != 0) return DecodeError::bad_reserved;
+      if (!finite) return DecodeError::non_finite_value;
+      a.last_verdict = static_cast<ThrowVerdict>(verdict);
+      out = a;
       return DecodeError::ok;
     }
   }

@@ -30,7 +30,8 @@ namespace leadtime::wire {
 
 inline constexpr std::uint16_t magic = 0x4C54;
 // 2: drive commands carry a mode (arc or spin); ground truth counts collisions.
-inline constexpr std::uint8_t protocol_version = 2;
+// 3: the catching site's messages (arm command, throw request, ball estimate, arm state).
+inline constexpr std::uint8_t protocol_version = 3;
 inline constexpr std::size_t header_size = 28;
 inline constexpr std::size_t max_tag_size = 32;
 // Stays below the common 1280-byte IPv6 minimum MTU, so never fragmented.
@@ -43,6 +44,10 @@ enum class MessageType : std::uint8_t {
   time_reply = 4,     // agent → server: t1 echoed, t2 its arrival; t3 is the header's send time
   localization = 5,   // agent → server: absolute pose from laser localization
   ground_truth = 6,   // agent → server: SIMULATION ONLY, the true pose, for evaluation
+  arm_command = 7,    // server → agent: catching: where the can goes, from exec_time
+  throw_request = 8,  // server → agent: catching: fire the launcher's next throw
+  ball_estimate = 9,  // agent → server: catching: the ball EKF's state and covariance
+  arm_state = 10,     // agent → server: catching: joints, control, the newest throw's outcome
 };
 
 struct Header {
@@ -143,7 +148,86 @@ struct GroundTruth {
   std::uint32_t collisions = 0;
 };
 
-using Payload = std::variant<DriveCommand, Odometry, TimeRequest, TimeReply, Localization, GroundTruth>;
+// ---- The catching site (docs/catching.md, "The catching link") ----
+
+// Who chooses the can's position at the remote site.
+enum class ArmMode : std::uint8_t {
+  operator_target = 0,  // the command's target (the operator's, bounded by the virtual walls)
+  automatic = 1,        // the site's automatic catcher, from its own ball estimate
+  home = 2,             // the arm's home pose
+};
+inline constexpr std::uint8_t arm_mode_count = 3;
+
+// Where the can's opening should be from `exec_time` on (robot clock), in the
+// catching room's frame. Sent at 50 Hz; each one supersedes the last, so a
+// lost one costs 20 ms of the old target, and none is repeated.
+struct ArmCommand {
+  static constexpr MessageType type = MessageType::arm_command;
+  static constexpr std::size_t wire_size = 8 + 8 + 3 * 8 + 1 + 7;
+  std::chrono::nanoseconds exec_time{0};
+  std::uint64_t sequence = 0;  // counts arm commands within a session
+  double target_m[3] = {0.0, 0.0, 0.0};
+  ArmMode mode = ArmMode::home;
+};
+
+// Fire throw number `throw_number` (1, 2, … within the session) with the
+// pattern's next setting. Repeated by the server until an arm state reports
+// it fired: the agent fires only the throw after its last, so a repeat is
+// harmless.
+struct ThrowRequest {
+  static constexpr MessageType type = MessageType::throw_request;
+  static constexpr std::size_t wire_size = 8;
+  std::uint32_t throw_number = 0;
+  std::uint32_t reserved = 0;  // must be 0
+};
+
+// Flags of the ball estimate.
+inline constexpr std::uint32_t ball_valid = 1U << 0;      // a track exists (else the numbers are zero)
+inline constexpr std::uint32_t ball_in_flight = 1U << 1;  // the vision sees a throw in flight
+inline constexpr std::uint32_t ball_simulated = 1U << 2;  // the ball and cameras are a simulation
+inline constexpr std::uint32_t ball_flag_mask = 0x7;
+
+// The ball EKF's whole estimate (design "Catching"): the server carries it
+// forward without measurements. The covariance's upper triangle, row by row
+// (21 numbers of the 6×6 [position; velocity] matrix).
+struct BallEstimateMessage {
+  static constexpr MessageType type = MessageType::ball_estimate;
+  static constexpr std::size_t covariance_terms = 21;
+  static constexpr std::size_t wire_size = 8 + 4 + 4 + 6 * 8 + covariance_terms * 8;
+  std::chrono::nanoseconds estimate_time{0};  // agent clock: when the estimate is for
+  std::uint32_t throw_number = 0;             // the throw it tracks (0: before the first)
+  std::uint32_t flags = 0;                    // ball_* bits
+  double position_m[3] = {0.0, 0.0, 0.0};
+  double velocity_mps[3] = {0.0, 0.0, 0.0};
+  double covariance[covariance_terms] = {};
+};
+
+// Outcome of a finished throw, as the arm state carries it.
+enum class ThrowVerdict : std::uint8_t { none = 0, caught = 1, missed = 2 };
+
+// Flags of the arm state.
+inline constexpr std::uint32_t arm_assisted = 1U << 0;   // the automatic catcher moves the arm now
+inline constexpr std::uint32_t arm_simulated = 1U << 1;  // the arm is a simulation
+inline constexpr std::uint32_t arm_flag_mask = 0x3;
+
+// The arm as measured, at 50 Hz, with the newest finished throw repeated in
+// every one, so a lost datagram loses no outcome.
+struct ArmState {
+  static constexpr MessageType type = MessageType::arm_state;
+  static constexpr std::size_t wire_size = 8 + 12 * 8 + 8 + 4 + 4 + 4 + 1 + 3 + 8;
+  std::chrono::nanoseconds measured_at{0};  // agent clock
+  double q_rad[6] = {};
+  double qd_radps[6] = {};
+  std::uint64_t last_command_sequence = 0;  // newest arm command executed so far
+  std::uint32_t flags = 0;                  // arm_* bits
+  std::uint32_t throws_fired = 0;           // throws launched this session
+  std::uint32_t last_throw_number = 0;      // the newest finished throw (0: none yet)
+  ThrowVerdict last_verdict = ThrowVerdict::none;
+  double last_closest_m = 0.0;  // closest the ball's centre came to the can's opening
+};
+
+using Payload = std::variant<DriveCommand, Odometry, TimeRequest, TimeReply, Localization, GroundTruth, ArmCommand,
+                             ThrowRequest, BallEstimateMessage, ArmState>;
 
 struct Datagram {
   Header header;

@@ -6,7 +6,7 @@ import crypto from 'node:crypto';
 
 export const HEADER_SIZE = 28;
 export const MAGIC = 0x4c54;
-export const PROTOCOL_VERSION = 2;
+export const PROTOCOL_VERSION = 3;
 export const TAG_SIZE = 16;
 export const TYPE_DRIVE_COMMAND = 1;
 export const TYPE_ODOMETRY = 2;
