@@ -158,8 +158,10 @@ enum class ArmMode : std::uint8_t {
 };
 inline constexpr std::uint8_t arm_mode_count = 3;
 
-// Where the can's opening should be from `exec_time` on (robot clock), in the
-// catching room's frame. Sent at 50 Hz; each one supersedes the last, so a
+// Where the can's base should be from `exec_time` on (robot clock), in the
+// catching room's frame (thesis Fig. 4.9: the operator commands the can's
+// base, bounded by the virtual walls); for automatic and home the target is
+// unused. Sent at 50 Hz; each one supersedes the last, so a
 // lost one costs 20 ms of the old target, and none is repeated.
 struct ArmCommand {
   static constexpr MessageType type = MessageType::arm_command;
