@@ -12,6 +12,7 @@ add_library(leadtime_agent STATIC
   command_schedule.cpp
   sim_robot.cpp
   catching/catch_judge.cpp
+  catching/catching_site.cpp
   catching/launcher.cpp
   catching/recorded_balls.cpp
 )

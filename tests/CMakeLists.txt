@@ -32,6 +32,15 @@ target_compile_definitions(bench_vision PRIVATE
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
+# Automatic catching on the simulated site, 500 throws (JSON lines):
+#   build/tests/bench_catching [--throws N] [--seed S]
+add_executable(bench_catching bench/bench_catching.cpp)
+target_link_libraries(bench_catching PRIVATE leadtime_agent)
+target_compile_definitions(bench_catching PRIVATE
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
+  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
+
 # The lock-free queues' stress tests and the haptics thread against a link
 # played by the test, again under ThreadSanitizer: a data race between the
 # threads fails the run. The haptic loop's sources are built into it with the

@@ -11,12 +11,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "shared/models/arm_controller.hpp"
+
 namespace leadtime::agent {
 
-struct CanPose {
-  Eigen::Vector3d rim_centre_m = Eigen::Vector3d::Zero();  // the opening's centre
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();         // unit, out of the opening
-};
+// The can's opening (rim centre, axis out of the opening), room frame.
+using CanPose = models::CanPose;
 
 enum class ThrowOutcome : std::uint8_t { in_flight, caught, missed };
 

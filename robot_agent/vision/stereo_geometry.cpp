@@ -110,4 +110,14 @@ StereoPoint StereoGeometry::triangulate(cv::Point2d left_px, cv::Point2d right_p
   return s;
 }
 
+Eigen::Matrix3d StereoGeometry::point_covariance(const Eigen::Vector3d& room_p_m, double pixel_sigma) const noexcept {
+  const double z = std::max(0.2, (left_.camera_T_room * room_p_m).z());
+  const double f = rectified_focal_px();
+  const double across = z * pixel_sigma / f;
+  const double along = z * z * std::sqrt(2.0) * pixel_sigma / (f * baseline_m_);
+  const Eigen::Vector3d sigma2(across * across, across * across, along * along);
+  const Eigen::Matrix3d r = left_.room_T_camera.linear();
+  return r * sigma2.asDiagonal() * r.transpose();
+}
+
 }  // namespace leadtime::vision

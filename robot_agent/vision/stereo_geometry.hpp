@@ -74,6 +74,12 @@ class StereoGeometry {
   [[nodiscard]] StereoPoint triangulate(cv::Point2d left_px, cv::Point2d right_px,
                                         const TriangulationLimits& limits = {}) const noexcept;
 
+  // The covariance [m²] of a point triangulated at `room_p_m` from image
+  // points each measured to `pixel_sigma` [px]: at depth Z across the line
+  // of sight Z·σ/f, along it Z²·√2·σ/(f·B) (the disparity's error), turned
+  // from the left camera into the room frame. For the ball filter.
+  [[nodiscard]] Eigen::Matrix3d point_covariance(const Eigen::Vector3d& room_p_m, double pixel_sigma) const noexcept;
+
  private:
   CameraModel left_;
   CameraModel right_;

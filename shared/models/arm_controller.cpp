@@ -126,6 +126,11 @@ void ArmController::on_ball_estimate(const BallEstimate& estimate_room) noexcept
   if (aim(base_target, axis)) catch_point_ = point;
 }
 
+void ArmController::clear_catch() noexcept {
+  catch_point_.reset();
+  if (control_ == ArmControl::automatic) goal_rad_ = placement_.arm->home_rad;
+}
+
 void ArmController::step(std::chrono::duration<double> dt) noexcept {
   if (const auto next = models::step(params_.limits, state_, goal_rad_, dt)) state_ = *next;
 }

@@ -90,8 +90,9 @@ class ArmController {
   void command(ArmControl control, const Eigen::Vector3d& base_target_room_m) noexcept;
   // A ball estimate (room frame); automatic control re-plans from it.
   void on_ball_estimate(const BallEstimate& estimate_room) noexcept;
-  // Forget the catch point (the throw is over).
-  void clear_catch() noexcept { catch_point_.reset(); }
+  // The throw is over: forget the catch point; automatic control waits at
+  // the home pose for the next throw.
+  void clear_catch() noexcept;
   // Moves the joints `dt` along the profile to the present goal.
   void step(std::chrono::duration<double> dt) noexcept;
 

@@ -1,0 +1,262 @@
+#include "robot_agent/catching/catching_site.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "shared/core/error.hpp"
+#include "shared/models/ballistics.hpp"
+
+namespace leadtime::agent {
+
+using std::chrono::nanoseconds;
+
+namespace {
+
+// Once the ball is this far past the window's plane it cannot enter the can
+// (its opening faces the launcher): the throw is missed.
+constexpr double passed_by_m = 0.3;
+
+vision::SimCameraParams seeded(vision::SimCameraParams camera, std::uint64_t seed) {
+  camera.seed = seed;
+  return camera;
+}
+
+}  // namespace
+
+CatchingSiteParams simulated_catching_site(const world::WorldMap& map, const std::filesystem::path& pattern_file,
+                                           const std::filesystem::path& calibration_file, std::uint64_t seed) {
+  if (!map.arm) throw Error(map.source + ": the map has no arm line: not a catching room");
+  CatchingSiteParams p;
+  p.placement = models::place_arm(*map.arm);
+  p.pattern = load_throw_pattern(pattern_file, p.launcher);
+  p.calibration = vision::load_stereo_calibration(calibration_file);
+  p.scene.map = map;
+  p.scene.boxes = vision::catching_room_distractors();
+  p.seed = seed;
+  return p;
+}
+
+void validate(const CatchingSiteParams& p) {
+  if (p.placement.arm == nullptr) throw Error("catching site: no arm");
+  if (p.pattern.empty()) throw Error("catching site: the throw pattern has no throws");
+  if (p.step <= nanoseconds{0}) throw Error("catching site: step must be positive");
+  if (p.frame_period <= nanoseconds{0} || p.frame_period % p.step != nanoseconds{0}) {
+    throw Error("catching site: frame_period must be a positive whole number of steps");
+  }
+  if (!(p.ball_radius_m > 0.0)) throw Error("catching site: ball_radius_m must be positive");
+  if (!(p.pixel_sigma > 0.0)) throw Error("catching site: pixel_sigma must be positive");
+  if (p.throw_timeout <= nanoseconds{0}) throw Error("catching site: throw_timeout must be positive");
+}
+
+CatchingSite::CatchingSite(CatchingSiteParams params, nanoseconds start)
+    : params_((validate(params), std::move(params))),
+      launcher_(params_.launcher, static_cast<unsigned>(params_.seed)),
+      rig_(std::make_shared<vision::SimStereoRig>(params_.calibration, params_.scene,
+                                                  seeded(params_.camera, params_.seed))),
+      tracker_(params_.calibration, params_.vision),
+      filter_(params_.filter),
+      controller_(params_.placement,
+                  [this] {
+                    models::ArmControllerParams c = params_.controller;
+                    c.ball = params_.filter;
+                    return c;
+                  }()),
+      judge_(params_.placement.arm->can_radius_m, params_.ball_radius_m),
+      window_plane_x_m_(controller_.window().plane_x_m),
+      next_step_(start),
+      next_frame_(start),
+      truth_time_(start),
+      reload_at_(start) {}
+
+void CatchingSite::schedule_command(nanoseconds exec_time, std::uint64_t sequence, models::ArmControl control,
+                                    const Eigen::Vector3d& base_target_room_m) noexcept {
+  if (any_command_ && sequence <= last_sequence_) {
+    ++counters_.arm_commands_stale;
+    return;
+  }
+  if (queue_size_ == command_queue_limit) {
+    ++counters_.arm_commands_dropped;
+    return;
+  }
+  ++counters_.arm_commands;
+  any_command_ = true;
+  last_sequence_ = sequence;
+  // Kept in execution order; they nearly always arrive in it.
+  std::size_t at = queue_size_;
+  while (at > 0 && queue_[at - 1].exec_time > exec_time) {
+    queue_[at] = queue_[at - 1];
+    --at;
+  }
+  queue_[at] = {exec_time, sequence, control, base_target_room_m};
+  ++queue_size_;
+}
+
+void CatchingSite::request_throw(std::uint32_t number) noexcept {
+  if (number == throws_fired_ + 1) {
+    requested_ = number;
+  } else if (number > throws_fired_ + 1) {
+    ++counters_.throw_requests_ignored;
+  }
+}
+
+void CatchingSite::restart_numbering() noexcept {
+  queue_size_ = 0;
+  any_command_ = false;
+  last_sequence_ = 0;
+  applied_sequence_ = 0;
+  requested_ = 0;
+  throws_fired_ = 0;
+  tracked_throw_ = 0;
+  last_throw_.reset();
+}
+
+std::optional<Eigen::Vector3d> CatchingSite::true_ball() const noexcept {
+  switch (ball_) {
+    case BallPhase::loaded: return params_.launcher.muzzle_m;
+    case BallPhase::flying: return truth_.position_m;
+    case BallPhase::gone: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> CatchingSite::ball_at(nanoseconds t) const {
+  if (ball_ != BallPhase::flying) return true_ball();
+  const double dt = std::chrono::duration<double>(t - truth_time_).count();
+  return models::propagate(params_.filter.ballistics, truth_, dt).position_m;
+}
+
+void CatchingSite::take_due_commands(nanoseconds t) noexcept {
+  std::size_t due = 0;
+  while (due < queue_size_ && queue_[due].exec_time <= t) {
+    const QueuedCommand& c = queue_[due];
+    controller_.command(c.control, c.target);
+    applied_sequence_ = c.sequence;
+    ++due;
+  }
+  if (due == 0) return;
+  std::copy(queue_.begin() + static_cast<std::ptrdiff_t>(due), queue_.begin() + static_cast<std::ptrdiff_t>(queue_size_),
+            queue_.begin());
+  queue_size_ -= due;
+}
+
+void CatchingSite::fire(nanoseconds t) {
+  const LauncherSetting& setting = params_.pattern[next_setting_];
+  next_setting_ = (next_setting_ + 1) % params_.pattern.size();
+  truth_ = launcher_.fire(setting);
+  truth_time_ = t;
+  ball_ = BallPhase::flying;
+  ++throws_fired_;
+  current_ = ThrowRecord{};
+  current_.number = throws_fired_;
+  current_.setting = setting;
+  current_.launched_at = t;
+  judge_.start();
+}
+
+void CatchingSite::end_throw(nanoseconds t, ThrowOutcome outcome, CatchingSiteObserver& observer) {
+  if (outcome != ThrowOutcome::caught) judge_.end_missed();
+  current_.ended_at = t;
+  current_.outcome = judge_.outcome();
+  current_.closest_m = judge_.closest_m();
+  ++(current_.outcome == ThrowOutcome::caught ? counters_.caught : counters_.missed);
+  last_throw_ = current_;
+  ball_ = BallPhase::gone;
+  reload_at_ = t + params_.reload;
+  controller_.clear_catch();
+  observer.on_throw_end(current_);
+}
+
+void CatchingSite::fly(nanoseconds t, CatchingSiteObserver& observer) {
+  const double dt = std::chrono::duration<double>(params_.step).count();
+  const Eigen::Vector3d from = truth_.position_m;
+  truth_ = models::ballistic_step(params_.filter.ballistics, truth_, dt);
+  truth_time_ = t + params_.step;
+  const Eigen::Vector3d& to = truth_.position_m;
+
+  const Eigen::Isometry3d base_T_room = params_.placement.room_T_base.inverse();
+  const double before = (base_T_room * from).x() - window_plane_x_m_;
+  const double after = (base_T_room * to).x() - window_plane_x_m_;
+  if (!current_.crossing_m && before > 0.0 && after <= 0.0) {
+    const double f = before / (before - after);
+    current_.crossing_m = from + f * (to - from);
+    current_.crossing_time = t + std::chrono::duration_cast<nanoseconds>(f * params_.step);
+  }
+
+  if (judge_.observe(from, to, controller_.can()) == ThrowOutcome::caught) {
+    end_throw(truth_time_, ThrowOutcome::caught, observer);
+  } else if (to.z() < params_.floor_z_m + params_.ball_radius_m ||
+             to.x() < params_.back_wall_x_m + params_.ball_radius_m || after < -passed_by_m ||
+             truth_time_ - current_.launched_at > params_.throw_timeout) {
+    end_throw(truth_time_, ThrowOutcome::missed, observer);
+  }
+}
+
+void CatchingSite::track(const vision::BallObservation& seen) {
+  const auto update = [this](nanoseconds time, const Eigen::Vector3d& p) {
+    const Eigen::Matrix3d r = tracker_.geometry().point_covariance(p, params_.pixel_sigma);
+    switch (filter_.update(time, p, r)) {
+      case models::BallUpdate::started:
+      case models::BallUpdate::accepted:
+      case models::BallUpdate::restarted: ++counters_.filter_updates; break;
+      case models::BallUpdate::outlier: ++counters_.filter_outliers; break;
+      case models::BallUpdate::rejected_invalid:
+      case models::BallUpdate::rejected_old: ++counters_.filter_refused; break;
+    }
+  };
+  if (seen.flight_event == vision::FlightEvent::throw_started) {
+    // A new track from the fixes since the launch the vision estimated.
+    filter_.reset();
+    tracked_throw_ = throws_fired_;
+    const vision::FlightState& flight = tracker_.flight();
+    for (std::size_t i = 0; i < flight.history_count; ++i) {
+      if (flight.history[i].time >= seen.throw_start) update(flight.history[i].time, flight.history[i].room_p_m);
+    }
+  } else if (seen.in_flight() && seen.room_p_m) {
+    update(seen.time, *seen.room_p_m);
+  }
+  if (seen.in_flight() && filter_.estimate().valid) controller_.on_ball_estimate(filter_.estimate());
+}
+
+void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
+  const vision::BallPath path = [this](nanoseconds at) { return ball_at(at); };
+  const vision::StereoFrame frame = rig_->render_pair(t, path, frame_index_++);
+  const auto began = std::chrono::steady_clock::now();
+  const vision::BallObservation seen = tracker_.process(frame.left, frame.right, t);
+  const auto vision_duration = std::chrono::steady_clock::now() - began;
+  ++counters_.frames;
+  if (seen.room_p_m) ++counters_.seen;
+  track(seen);
+
+  SiteFrame report;
+  report.time = t;
+  report.seen = seen;
+  report.vision_duration = std::chrono::duration_cast<nanoseconds>(vision_duration);
+  report.estimate = filter_.estimate();
+  report.ball_in_flight = seen.in_flight();
+  report.throw_number = tracked_throw_;
+  report.arm = controller_.state();
+  report.assisted = controller_.assisted();
+  report.last_command_sequence = applied_sequence_;
+  report.throws_fired = throws_fired_;
+  report.last_throw = last_throw_;
+  observer.on_frame(report);
+}
+
+void CatchingSite::advance(nanoseconds now, CatchingSiteObserver& observer) {
+  const auto dt = std::chrono::duration<double>(params_.step);
+  while (next_step_ <= now) {
+    const nanoseconds t = next_step_;
+    take_due_commands(t);
+    if (ball_ == BallPhase::gone && t >= reload_at_) ball_ = BallPhase::loaded;
+    if (ball_ == BallPhase::loaded && requested_ == throws_fired_ + 1) fire(t);
+    if (t >= next_frame_) {
+      camera_frame(t, observer);
+      next_frame_ += params_.frame_period;
+    }
+    if (ball_ == BallPhase::flying) fly(t, observer);
+    controller_.step(dt);
+    next_step_ += params_.step;
+  }
+}
+
+}  // namespace leadtime::agent

@@ -1,0 +1,167 @@
+#include "robot_agent/catching/catching_site.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "shared/core/error.hpp"
+#include "shared/world/world_map.hpp"
+
+namespace leadtime::agent {
+namespace {
+
+using namespace std::chrono_literals;
+using std::chrono::nanoseconds;
+
+const std::string maps_dir = LEADTIME_MAPS_DIR;
+
+CatchingSiteParams site_params(std::uint64_t seed = 3) {
+  return simulated_catching_site(world::load_world_map(maps_dir + "/catching.map"),
+                                 std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
+                                 std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", seed);
+}
+
+struct Frames final : CatchingSiteObserver {
+  std::vector<SiteFrame> frames;
+  std::vector<ThrowRecord> ended;
+  void on_frame(const SiteFrame& f) override { frames.push_back(f); }
+  void on_throw_end(const ThrowRecord& r) override { ended.push_back(r); }
+};
+
+// Runs until `n` throws have ended (or `limit`), in 10 ms steps.
+void run_until_ended(CatchingSite& site, Frames& seen, std::size_t n, nanoseconds& now, nanoseconds limit = 10s) {
+  const nanoseconds until = now + limit;
+  while (seen.ended.size() < n && now < until) {
+    now += 10ms;
+    site.advance(now, seen);
+  }
+}
+
+TEST(CatchingSite, AutomaticControlCatchesAThrowSeenThroughTheCameras) {
+  nanoseconds now{0};
+  CatchingSite site(site_params(), now);
+  Frames seen;
+  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+  ASSERT_EQ(seen.ended.size(), 1u);
+  const ThrowRecord& r = seen.ended[0];
+  EXPECT_EQ(r.number, 1u);
+  EXPECT_EQ(r.outcome, ThrowOutcome::caught) << "closest " << r.closest_m;
+  EXPECT_LT(r.closest_m, 0.01);
+  ASSERT_TRUE(r.crossing_m.has_value());
+  EXPECT_NEAR(r.crossing_m->x(), 0.57, 1e-9);  // the window's plane: the home opening's
+  // One report per camera frame: 50 Hz.
+  const double span_s = std::chrono::duration<double>(seen.frames.back().time - seen.frames.front().time).count();
+  EXPECT_NEAR((static_cast<double>(seen.frames.size()) - 1) / span_s, 50.0, 1e-6);
+  // The ball was seen in flight and tracked as throw 1, the catcher had the arm.
+  std::size_t tracked = 0;
+  bool assisted = false;
+  for (const auto& f : seen.frames) {
+    if (f.ball_in_flight && f.estimate.valid) ++tracked;
+    if (f.throw_number == 1 && f.assisted) assisted = true;
+  }
+  EXPECT_GE(tracked, 20u);  // of about 40 frames in a 0.8 s flight
+  EXPECT_TRUE(assisted);
+  EXPECT_EQ(seen.frames.back().last_throw->outcome, ThrowOutcome::caught);
+  EXPECT_EQ(site.counters().caught, 1u);
+  EXPECT_EQ(site.counters().filter_refused, 0u);
+}
+
+TEST(CatchingSite, AnArmLeftAtHomeMissesACornerThrowAndSaysByHowMuch) {
+  CatchingSiteParams p = site_params();
+  p.pattern = {p.pattern[0]};  // aimed through y -0.30, z 1.35: 20 cm from the home opening
+  nanoseconds now{0};
+  CatchingSite site(p, now);
+  Frames seen;
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+  ASSERT_EQ(seen.ended.size(), 1u);
+  EXPECT_EQ(seen.ended[0].outcome, ThrowOutcome::missed);
+  EXPECT_GT(seen.ended[0].closest_m, 0.08);
+  EXPECT_LT(seen.ended[0].closest_m, 0.40);
+  EXPECT_EQ((site.arm().state().q_rad - p.placement.arm->home_rad).norm(), 0.0);
+}
+
+TEST(CatchingSite, ArmCommandsWaitForTheirExecutionTime) {
+  nanoseconds now{0};
+  CatchingSite site(site_params(), now);
+  Frames seen;
+  const Eigen::Vector3d target(0.40, 0.15, 1.55);
+  site.schedule_command(500ms, 7, models::ArmControl::target, target);
+  site.schedule_command(400ms, 6, models::ArmControl::home, target);  // older: refused
+  EXPECT_EQ(site.counters().arm_commands_stale, 1u);
+  site.advance(499ms, seen);
+  EXPECT_EQ(site.arm().state().qd_radps.norm(), 0.0);
+  site.advance(520ms, seen);
+  EXPECT_GT(site.arm().state().qd_radps.norm(), 0.1);
+  site.advance(2s, seen);
+  EXPECT_EQ(seen.frames.back().last_command_sequence, 7u);
+  const auto& pl = site.params().placement;
+  const Eigen::Vector3d base =
+      (pl.room_T_base * models::forward_kinematics(*pl.arm, site.arm().state().q_rad)[models::arm_joints]).translation();
+  EXPECT_LT((base - target).norm(), 1e-6);
+}
+
+TEST(CatchingSite, OnlyTheNextThrowIsFiredAndARepeatedRequestIsHarmless) {
+  nanoseconds now{0};
+  CatchingSite site(site_params(), now);
+  Frames seen;
+  site.request_throw(3);  // two ahead of the none fired
+  EXPECT_EQ(site.counters().throw_requests_ignored, 1u);
+  site.advance(100ms, seen);
+  EXPECT_EQ(site.throws_fired(), 0u);
+  site.request_throw(1);
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+  site.request_throw(1);  // the same again, after it flew
+  now += 2s;
+  site.advance(now, seen);
+  EXPECT_EQ(site.throws_fired(), 1u);
+  EXPECT_EQ(seen.ended.size(), 1u);
+  EXPECT_EQ(seen.frames.back().throws_fired, 1u);
+}
+
+TEST(CatchingSite, TheNextBallLoadsOnlyAfterTheReload) {
+  CatchingSiteParams p = site_params();
+  nanoseconds now{0};
+  CatchingSite site(p, now);
+  Frames seen;
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+  ASSERT_EQ(seen.ended.size(), 1u);
+  EXPECT_FALSE(site.true_ball().has_value());  // gone: caught or past the arm
+  site.request_throw(2);
+  site.advance(seen.ended[0].ended_at + p.reload - 2ms, seen);
+  EXPECT_EQ(site.throws_fired(), 1u);
+  site.advance(seen.ended[0].ended_at + p.reload + 2ms, seen);
+  EXPECT_EQ(site.throws_fired(), 2u);
+  EXPECT_TRUE(site.ball_flying());
+}
+
+TEST(CatchingSite, BadSetUpIsRefusedByName) {
+  CatchingSiteParams p = site_params();
+  p.pattern.clear();
+  EXPECT_THROW({ CatchingSite site(p, 0ns); }, Error);
+  p = site_params();
+  p.frame_period = 20ms + 300us;
+  try {
+    CatchingSite site(p, 0ns);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_period"), std::string::npos) << e.what();
+  }
+  try {
+    (void)simulated_catching_site(world::load_world_map(maps_dir + "/office.map"),
+                                  std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
+                                  std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", 1);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no arm"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace leadtime::agent

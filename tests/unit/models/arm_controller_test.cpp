@@ -1,0 +1,156 @@
+#include "shared/models/arm_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "shared/core/error.hpp"
+#include "shared/models/ballistics.hpp"
+
+namespace leadtime::models {
+namespace {
+
+using namespace std::chrono_literals;
+
+// maps/catching.map: the arm on a 0.75 m table at the origin, facing +x.
+world::ArmMount catching_room_mount() {
+  world::ArmMount m;
+  m.name = "catcher";
+  m.model = "puma-like";
+  m.base_height_m = 0.75;
+  return m;
+}
+
+ArmController controller(const world::ArmMount& mount = catching_room_mount()) {
+  return ArmController(place_arm(mount), ArmControllerParams{});
+}
+
+void run(ArmController& c, std::chrono::duration<double> for_s) {
+  for (auto t = 0.0s; t < for_s; t += 1ms) c.step(1ms);
+}
+
+// A ball estimate known exactly, `before_s` ahead of its crossing of the
+// plane x = `plane_x` at `through` (room frame), flying at about 7 m/s.
+BallEstimate exact_throw(const Eigen::Vector3d& through, double before_s) {
+  BallisticsParams ballistics;
+  BallState at;
+  at.position_m = through;
+  at.velocity_mps = Eigen::Vector3d(-6.5, 0.4, -2.0);
+  BallEstimate e;
+  e.state = propagate(ballistics, at, -before_s);
+  e.covariance = BallCovariance::Identity() * 1e-6;
+  e.valid = true;
+  e.time = 0ns;
+  return e;
+}
+
+TEST(ArmController, HomeRimFacesTheLauncherAtTheWindowCentre) {
+  const ArmPlacement p = place_arm(catching_room_mount());
+  const CanPose can = can_pose(p, p.arm->home_rad);
+  // The can's base at (0.45, -0.10, 0.65) above the base, the rim 0.12 m on along +x.
+  EXPECT_NEAR(can.rim_centre_m.x(), 0.57, 1e-9);
+  EXPECT_NEAR(can.rim_centre_m.y(), -0.10, 1e-9);
+  EXPECT_NEAR(can.rim_centre_m.z(), 1.40, 1e-9);
+  EXPECT_NEAR(can.axis.x(), 1.0, 1e-9);
+  const CatchWindow w = rim_window(*p.arm);
+  EXPECT_NEAR(w.plane_x_m, 0.57, 1e-9);
+  EXPECT_NEAR(w.centre_y_m, -0.10, 1e-9);
+  EXPECT_NEAR(w.centre_z_m, 0.60, 1e-9);
+}
+
+TEST(ArmController, AnUnknownModelIsRefusedByName) {
+  world::ArmMount m = catching_room_mount();
+  m.model = "scara";
+  try {
+    (void)place_arm(m);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'scara'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("puma-like"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ArmController, TargetControlTakesTheCanBaseThereAndStops) {
+  ArmController c = controller();
+  const Eigen::Vector3d target(0.40, 0.15, 1.55);
+  c.command(ArmControl::target, target);
+  run(c, 1s);
+  const ArmPlacement& p = c.placement();
+  const Eigen::Vector3d base = (p.room_T_base * forward_kinematics(*p.arm, c.state().q_rad)[arm_joints]).translation();
+  EXPECT_LT((base - target).norm(), 1e-6);
+  EXPECT_LT(c.state().qd_radps.norm(), 1e-9);
+  EXPECT_FALSE(c.assisted());
+  EXPECT_EQ(c.counters().goals, 1u);
+}
+
+TEST(ArmController, AnUnreachableOrNonFiniteTargetKeepsTheGoalAndIsCounted) {
+  ArmController c = controller();
+  const JointVector before = c.goal_rad();
+  c.command(ArmControl::target, Eigen::Vector3d(2.5, 0.0, 1.0));
+  c.command(ArmControl::target, Eigen::Vector3d(std::nan(""), 0.0, 1.0));
+  EXPECT_EQ(c.counters().refused_targets, 2u);
+  EXPECT_EQ((c.goal_rad() - before).norm(), 0.0);
+}
+
+TEST(ArmController, AutomaticControlMeetsTheBallWithTheCanFacingIt) {
+  ArmController c = controller();
+  c.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d through(0.57, 0.12, 1.55);
+  const BallEstimate e = exact_throw(through, 0.6);
+  c.on_ball_estimate(e);
+  ASSERT_TRUE(c.assisted());
+  ASSERT_TRUE(c.catch_point().has_value());
+  EXPECT_NEAR(c.catch_point()->time_to_go_s, 0.6, 0.005);
+  run(c, 0.6s);
+  const CanPose can = c.can();
+  EXPECT_LT((can.rim_centre_m - through).norm(), 0.005) << can.rim_centre_m.transpose();
+  const BallState there = propagate(BallisticsParams{}, e.state, 0.6);
+  EXPECT_LT(can.axis.dot(there.velocity_mps.normalized()), -0.999);
+  // Over: back home.
+  c.clear_catch();
+  EXPECT_FALSE(c.assisted());
+  EXPECT_EQ((c.goal_rad() - c.placement().arm->home_rad).norm(), 0.0);
+}
+
+TEST(ArmController, AnUncertainEstimateDoesNotMoveTheArm) {
+  ArmController c = controller();
+  c.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  BallEstimate e = exact_throw(Eigen::Vector3d(0.57, 0.12, 1.55), 0.6);
+  e.covariance.bottomRightCorner<3, 3>() *= 1e6;  // velocity σ 1 m/s: half a metre at the window
+  c.on_ball_estimate(e);
+  EXPECT_FALSE(c.assisted());
+  EXPECT_EQ(c.counters().uncertain_estimates, 1u);
+  EXPECT_EQ(c.counters().goals, 0u);
+}
+
+TEST(ArmController, ARotatedAndMovedArmCatchesInItsOwnFrame) {
+  world::ArmMount m = catching_room_mount();
+  m.pose.x_m = 1.0;
+  m.pose.y_m = -2.0;
+  m.pose.heading_rad = std::numbers::pi / 2;  // facing +y
+  ArmController c = controller(m);
+  const CanPose home = c.can();
+  EXPECT_NEAR(home.rim_centre_m.x(), 1.10, 1e-9);
+  EXPECT_NEAR(home.rim_centre_m.y(), -1.43, 1e-9);
+  EXPECT_NEAR(home.axis.y(), 1.0, 1e-9);
+  c.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  // A ball flying along -y into the window 5 cm off its centre.
+  BallisticsParams ballistics;
+  BallState at;
+  at.position_m = Eigen::Vector3d(1.15, -1.43, 1.30);
+  at.velocity_mps = Eigen::Vector3d(0.2, -6.5, -2.0);
+  BallEstimate e;
+  e.state = propagate(ballistics, at, -0.5);
+  e.covariance = BallCovariance::Identity() * 1e-6;
+  e.valid = true;
+  c.on_ball_estimate(e);
+  ASSERT_TRUE(c.assisted());
+  run(c, 0.5s);
+  EXPECT_LT((c.can().rim_centre_m - at.position_m).norm(), 0.005) << c.can().rim_centre_m.transpose();
+}
+
+}  // namespace
+}  // namespace leadtime::models
