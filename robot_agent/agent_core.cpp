@@ -1,6 +1,7 @@
 #include "robot_agent/agent_core.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <string_view>
@@ -27,7 +28,9 @@ AgentCore::AgentCore(const AgentCoreOptions& options, const wire::LinkKey& key, 
       robot_(options.robot),
       next_control_(start),
       next_odometry_(start),
-      next_localization_(start) {}
+      next_localization_(start),
+      site_(options.catching ? std::make_unique<CatchingSite>(*options.catching, start) : nullptr),
+      next_auto_throw_(start + options.auto_throw_period) {}
 
 bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) noexcept {
   wire::Datagram d;
@@ -35,12 +38,26 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
   if (!has_session_ || d.header.session_id != session_id_) {
     // The receiver has moved to a newer session: its commands number afresh.
     schedule_.reset();
+    if (site_) site_->restart_numbering();
     has_session_ = true;
     session_id_ = d.header.session_id;
     bump(counters_.sessions_seen);
   }
   if (const auto* command = std::get_if<wire::DriveCommand>(&d.payload)) {
-    handle_command(now, d.header, *command);
+    if (site_) {
+      bump(counters_.wrong_site_messages);
+    } else {
+      handle_command(now, d.header, *command);
+    }
+  } else if (const auto* arm = std::get_if<wire::ArmCommand>(&d.payload)) {
+    handle_arm_command(*arm);
+  } else if (const auto* request = std::get_if<wire::ThrowRequest>(&d.payload)) {
+    bump(counters_.throw_requests);
+    if (site_) {
+      site_->request_throw(request->throw_number);
+    } else {
+      bump(counters_.wrong_site_messages);
+    }
   } else if (std::holds_alternative<wire::TimeRequest>(d.payload)) {
     bump(counters_.time_requests);
     // t2 and t3 are both `now`: the reply leaves at once.
@@ -119,7 +136,82 @@ void AgentCore::log_collision() const noexcept {
                at.heading_rad * 180.0 / std::numbers::pi);
 }
 
+void AgentCore::handle_arm_command(const wire::ArmCommand& c) noexcept {
+  bump(counters_.arm_commands_received);
+  if (!site_) {
+    bump(counters_.wrong_site_messages);
+    return;
+  }
+  const models::ArmControl control = c.mode == wire::ArmMode::operator_target ? models::ArmControl::target
+                                     : c.mode == wire::ArmMode::automatic     ? models::ArmControl::automatic
+                                                                              : models::ArmControl::home;
+  site_->schedule_command(c.exec_time, c.sequence, control, Eigen::Vector3d(c.target_m[0], c.target_m[1], c.target_m[2]));
+}
+
+void AgentCore::SiteReporter::on_frame(const SiteFrame& f) {
+  if (!core_.has_session_) return;
+  wire::BallEstimateMessage b;
+  b.estimate_time = f.estimate.valid ? f.estimate.time : f.time;
+  b.throw_number = f.throw_number;
+  b.flags = wire::ball_simulated;
+  if (f.estimate.valid && f.ball_in_flight) {
+    b.flags |= wire::ball_valid | wire::ball_in_flight;
+    for (int i = 0; i < 3; ++i) {
+      b.position_m[i] = f.estimate.state.position_m[i];
+      b.velocity_mps[i] = f.estimate.state.velocity_mps[i];
+    }
+    std::size_t k = 0;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c) b.covariance[k++] = f.estimate.covariance(r, c);
+    }
+  }
+  core_.send(f.time, b);
+
+  wire::ArmState a;
+  a.measured_at = f.time;
+  for (int i = 0; i < 6; ++i) {
+    a.q_rad[i] = f.arm.q_rad[i];
+    a.qd_radps[i] = f.arm.qd_radps[i];
+  }
+  a.last_command_sequence = f.last_command_sequence;
+  a.flags = wire::arm_simulated | (f.assisted ? wire::arm_assisted : 0U);
+  a.throws_fired = f.throws_fired;
+  if (f.last_throw) {
+    a.last_throw_number = f.last_throw->number;
+    a.last_verdict = f.last_throw->outcome == ThrowOutcome::caught ? wire::ThrowVerdict::caught : wire::ThrowVerdict::missed;
+    a.last_closest_m = std::isfinite(f.last_throw->closest_m) ? f.last_throw->closest_m : 1e9;
+  }
+  core_.send(f.time, a);
+}
+
+void AgentCore::SiteReporter::on_throw_end(const ThrowRecord& r) {
+  if (!core_.options_.log_collisions) return;
+  // Once per throw: rare enough to write at once.
+  std::fprintf(stderr, "leadtime-agent: throw %u %s, closest %.3f m from the can's opening\n",
+               static_cast<unsigned>(r.number), r.outcome == ThrowOutcome::caught ? "caught" : "missed", r.closest_m);
+}
+
+void AgentCore::advance_catching(nanoseconds now) {
+  // As for the robot below: a stepped clock restarts the schedule from now.
+  const nanoseconds lag = now - site_->next_step();
+  if (lag < -std::chrono::seconds(1) || lag > std::chrono::seconds(1)) site_->skip_to(now);
+  if (has_session_ && options_.auto_throw_period > nanoseconds{0} && now >= next_auto_throw_ && !site_->ball_flying()) {
+    site_->request_throw(site_->throws_fired() + 1);
+    next_auto_throw_ = now + options_.auto_throw_period;
+  }
+  site_->advance(now, reporter_);
+}
+
 void AgentCore::advance(nanoseconds now) noexcept {
+  if (site_) {
+    try {
+      advance_catching(now);
+    } catch (const std::exception& e) {
+      // Rendering allocates: out of memory is the one thing that can throw.
+      std::fprintf(stderr, "leadtime-agent: catching site step failed: %s\n", e.what());
+    }
+    return;
+  }
   // The wall clock can be stepped: backwards, the schedule would wait for the
   // old future; far forwards, it would run a burst of steps for time that
   // never passed. Either way the schedule restarts from now. (A stall of the

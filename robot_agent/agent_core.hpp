@@ -9,8 +9,11 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <span>
 
+#include "robot_agent/catching/catching_site.hpp"
 #include "robot_agent/command_schedule.hpp"
 #include "robot_agent/sim_robot.hpp"
 #include "shared/protocol/link_key.hpp"
@@ -32,6 +35,12 @@ struct AgentCoreOptions {
   std::chrono::nanoseconds max_hold{std::chrono::seconds(2)};
   bool report_ground_truth = true;  // the robot is simulated: say where it truly is
   bool log_collisions = true;       // one line on stderr when the robot runs into something
+  // A catching room: the agent runs this SIMULATED catching site (arm,
+  // launcher, cameras) instead of the driving robot.
+  std::optional<CatchingSiteParams> catching;
+  // Catching: fire a throw this often on its own while a server is linked
+  // (0: only when the server asks).
+  std::chrono::nanoseconds auto_throw_period{0};
 };
 
 struct AgentCounters {
@@ -46,6 +55,9 @@ struct AgentCounters {
   std::atomic<std::uint64_t> sent{0};
   std::atomic<std::uint64_t> watchdog_stops{0};
   std::atomic<std::uint64_t> sessions_seen{0};
+  std::atomic<std::uint64_t> arm_commands_received{0};
+  std::atomic<std::uint64_t> throw_requests{0};
+  std::atomic<std::uint64_t> wrong_site_messages{0};  // a drive command at a catching site, or the reverse
 };
 
 class AgentCore {
@@ -67,6 +79,8 @@ class AgentCore {
   }
 
   [[nodiscard]] const SimRobot& robot() const noexcept { return robot_; }
+  // The catching site, in a catching room; null otherwise.
+  [[nodiscard]] const CatchingSite* catching() const noexcept { return site_.get(); }
   [[nodiscard]] bool watchdog_stopped() const noexcept { return watchdog_stopped_; }
   [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return receiver_.counters(); }
@@ -82,6 +96,19 @@ class AgentCore {
   void control_step(std::chrono::nanoseconds t) noexcept;
   void send(std::chrono::nanoseconds now, const wire::Payload& payload) noexcept;
   void log_collision() const noexcept;
+  void handle_arm_command(const wire::ArmCommand& c) noexcept;
+  void advance_catching(std::chrono::nanoseconds now);
+
+  // Sends each camera frame's ball estimate and arm state.
+  class SiteReporter final : public CatchingSiteObserver {
+   public:
+    explicit SiteReporter(AgentCore& core) noexcept : core_(core) {}
+    void on_frame(const SiteFrame& frame) override;
+    void on_throw_end(const ThrowRecord& record) override;
+
+   private:
+    AgentCore& core_;
+  };
 
   AgentCoreOptions options_;
   wire::SecureReceiver receiver_;
@@ -103,6 +130,10 @@ class AgentCore {
   std::chrono::nanoseconds next_localization_;
   std::array<PendingFix, pending_fix_limit> fixes_{};
   std::size_t fixes_size_ = 0;
+
+  std::unique_ptr<CatchingSite> site_;
+  SiteReporter reporter_{*this};
+  std::chrono::nanoseconds next_auto_throw_{0};
 
   AgentCounters counters_;
 };

@@ -40,6 +40,18 @@ void print_counters(const leadtime::agent::Agent& agent) {
   std::fprintf(stderr, "leadtime-agent: datagrams accepted %llu, refused %llu%s%s\n",
                static_cast<unsigned long long>(r.accepted()), static_cast<unsigned long long>(r.refused()),
                refused.empty() ? "" : ":", refused.c_str());
+  if (const auto* site = agent.core().catching()) {
+    const auto& k = site->counters();
+    std::fprintf(stderr,
+                 "leadtime-agent: catching: throws %u (caught %llu, missed %llu); camera frames %llu, ball seen in "
+                 "%llu; arm commands %llu (stale %llu); throw requests %llu; messages for the other kind of site %llu\n",
+                 static_cast<unsigned>(site->throws_fired()), static_cast<unsigned long long>(k.caught),
+                 static_cast<unsigned long long>(k.missed), static_cast<unsigned long long>(k.frames),
+                 static_cast<unsigned long long>(k.seen), static_cast<unsigned long long>(c.arm_commands_received.load()),
+                 static_cast<unsigned long long>(k.arm_commands_stale),
+                 static_cast<unsigned long long>(c.throw_requests.load()),
+                 static_cast<unsigned long long>(c.wrong_site_messages.load()));
+  }
   if (agent.core().robot().collisions() > 0) {
     std::fprintf(stderr, "leadtime-agent: collisions %u\n", static_cast<unsigned>(agent.core().robot().collisions()));
   }
@@ -51,7 +63,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "leadtime-agent: the robot side of a Leadtime link. Runs a SIMULATED differential-drive robot,\n"
       "executes the signed, time-stamped speed/curvature commands of a leadtime-server at their\n"
-      "execution time, and reports odometry, laser localization and (simulation only) the true pose."};
+      "execution time, and reports odometry, laser localization and (simulation only) the true pose.\n"
+      "Given a catching room's map (one with an `arm` line), it runs a SIMULATED catching site instead:\n"
+      "ball launcher, stereo cameras and ball vision, ball EKF, 6-joint arm with automatic catching."};
   app.set_version_flag("--version", std::string("leadtime-agent ") + leadtime::version_string);
 
   std::string listen = "127.0.0.1:7100";
@@ -108,6 +122,20 @@ int main(int argc, char** argv) {
   app.add_option("--robot-radius", robot.drive.radius_m, "the robot as a disc, for collisions with the map [m]")
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
+  std::string throws_file = std::string(LEADTIME_DATA_DIR) + "/robot_agent/patterns/catching-window.throws";
+  std::string calibration_file = std::string(LEADTIME_DATA_DIR) + "/robot_agent/vision/sim_stereo.yml";
+  double auto_throw_s = 0.0;
+  app.add_option("--throws", throws_file,
+                 "catching room: the launcher's throw pattern (docs/catching.md), one setting per throw, cycled")
+      ->capture_default_str();
+  app.add_option("--calibration", calibration_file,
+                 "catching room: the simulated stereo cameras' calibration (OpenCV YAML, docs/catching.md)")
+      ->capture_default_str();
+  app.add_option("--auto-throw-period", auto_throw_s,
+                 "catching room: also throw on its own every this many seconds while a server is linked "
+                 "(0: only when the server asks)")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
   bool perfect = false;
   app.add_flag("--perfect-robot", perfect, "no backlash, odometry noise, scale error or drift (laser noise stays)");
   app.add_flag("--no-ground-truth", no_ground_truth, "do not report the true pose on the debug channel");
@@ -128,9 +156,18 @@ int main(int argc, char** argv) {
     options.core.report_ground_truth = !no_ground_truth;
     if (!map_file.empty()) {
       const auto map = leadtime::world::load_world_map(map_file);
-      robot.world = std::make_shared<const leadtime::world::CollisionWorld>(map, robot.drive.radius_m);
-      std::cerr << "leadtime-agent: world map " << map_file << ": room '" << map.room.name << "', "
-                << map.obstacle_count() << " obstacles, robot radius " << robot.drive.radius_m << " m\n";
+      if (map.arm) {
+        options.core.catching = leadtime::agent::simulated_catching_site(map, throws_file, calibration_file, robot.seed);
+        options.core.auto_throw_period = std::chrono::microseconds(static_cast<long long>(auto_throw_s * 1e6));
+        options.core.report_ground_truth = false;
+        std::cerr << "leadtime-agent: world map " << map_file << ": catching room '" << map.room.name << "', arm '"
+                  << map.arm->name << "' (" << map.arm->model << "), " << options.core.catching->pattern.size()
+                  << " throws in " << throws_file << "; SIMULATED arm, launcher and cameras\n";
+      } else {
+        robot.world = std::make_shared<const leadtime::world::CollisionWorld>(map, robot.drive.radius_m);
+        std::cerr << "leadtime-agent: world map " << map_file << ": room '" << map.room.name << "', "
+                  << map.obstacle_count() << " obstacles, robot radius " << robot.drive.radius_m << " m\n";
+      }
     }
     if (!link_emulation.empty()) options.emulate_outgoing = leadtime::link::LinkProfile::parse(link_emulation);
     const auto key = leadtime::wire::LinkKey::load(key_file);
@@ -149,7 +186,7 @@ int main(int argc, char** argv) {
                 << "\n";
     }
     std::cout << "leadtime-agent listening on udp " << local.address().to_string() << ":" << local.port()
-              << " (simulated robot)" << std::endl;
+              << (options.core.catching ? " (simulated catching site)" : " (simulated robot)") << std::endl;
     ioc.run();
     print_counters(agent);
     return 0;

@@ -242,6 +242,16 @@ void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
   observer.on_frame(report);
 }
 
+void CatchingSite::skip_to(nanoseconds now) noexcept {
+  const nanoseconds shift = now - next_step_;
+  next_step_ += shift;
+  next_frame_ += shift;
+  truth_time_ += shift;
+  reload_at_ += shift;
+  current_.launched_at += shift;
+  for (std::size_t i = 0; i < queue_size_; ++i) queue_[i].exec_time += shift;
+}
+
 void CatchingSite::advance(nanoseconds now, CatchingSiteObserver& observer) {
   const auto dt = std::chrono::duration<double>(params_.step);
   while (next_step_ <= now) {

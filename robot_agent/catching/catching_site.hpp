@@ -137,6 +137,10 @@ class CatchingSite {
   // A new session: forget commands and requests, numbering throws afresh.
   void restart_numbering() noexcept;
 
+  // The clock was stepped: carry on from `now` without simulating the gap.
+  void skip_to(std::chrono::nanoseconds now) noexcept;
+  [[nodiscard]] std::chrono::nanoseconds next_step() const noexcept { return next_step_; }
+
   // Runs the site up to `now` in steps; each frame reports to `observer`.
   void advance(std::chrono::nanoseconds now, CatchingSiteObserver& observer);
 
