@@ -125,6 +125,10 @@ int main(int argc, char** argv) {
   std::string throws_file = std::string(LEADTIME_DATA_DIR) + "/robot_agent/patterns/catching-window.throws";
   std::string calibration_file = std::string(LEADTIME_DATA_DIR) + "/robot_agent/vision/sim_stereo.yml";
   double auto_throw_s = 0.0;
+  std::string recorded_file;
+  app.add_option("--recorded-balls", recorded_file,
+                 "catching room: play these recorded ball measurements (CSV, docs/catching.md) as the throws, "
+                 "instead of the launcher and cameras");
   app.add_option("--throws", throws_file,
                  "catching room: the launcher's throw pattern (docs/catching.md), one setting per throw, cycled")
       ->capture_default_str();
@@ -154,16 +158,25 @@ int main(int argc, char** argv) {
       robot.backlash_m = robot.odometry_noise = robot.odometry_scale_error = robot.odometry_heading_drift_radps = 0.0;
     }
     options.core.report_ground_truth = !no_ground_truth;
+    if (!recorded_file.empty() && map_file.empty()) {
+      throw leadtime::Error("--recorded-balls needs a catching room's map (--map with an arm line)");
+    }
     if (!map_file.empty()) {
       const auto map = leadtime::world::load_world_map(map_file);
       if (map.arm) {
         options.core.catching = leadtime::agent::simulated_catching_site(map, throws_file, calibration_file, robot.seed);
+        if (!recorded_file.empty()) {
+          options.core.catching->recorded = leadtime::agent::load_recorded_balls(recorded_file);
+          std::cerr << "leadtime-agent: playing " << options.core.catching->recorded.size() << " recorded throws from "
+                    << recorded_file << "\n";
+        }
         options.core.auto_throw_period = std::chrono::microseconds(static_cast<long long>(auto_throw_s * 1e6));
         options.core.report_ground_truth = false;
         std::cerr << "leadtime-agent: world map " << map_file << ": catching room '" << map.room.name << "', arm '"
                   << map.arm->name << "' (" << map.arm->model << "), " << options.core.catching->pattern.size()
                   << " throws in " << throws_file << "; SIMULATED arm, launcher and cameras\n";
       } else {
+        if (!recorded_file.empty()) throw leadtime::Error("--recorded-balls needs a catching room's map (one with an arm)");
         robot.world = std::make_shared<const leadtime::world::CollisionWorld>(map, robot.drive.radius_m);
         std::cerr << "leadtime-agent: world map " << map_file << ": room '" << map.room.name << "', "
                   << map.obstacle_count() << " obstacles, robot radius " << robot.drive.radius_m << " m\n";

@@ -38,7 +38,12 @@ CatchingSiteParams simulated_catching_site(const world::WorldMap& map, const std
 
 void validate(const CatchingSiteParams& p) {
   if (p.placement.arm == nullptr) throw Error("catching site: no arm");
-  if (p.pattern.empty()) throw Error("catching site: the throw pattern has no throws");
+  if (p.pattern.empty() && p.recorded.empty()) throw Error("catching site: the throw pattern has no throws");
+  for (const RecordedThrow& r : p.recorded) {
+    if (r.points.size() < 2) {
+      throw Error("catching site: recorded throw " + std::to_string(r.number) + " has fewer than two points");
+    }
+  }
   if (p.step <= nanoseconds{0}) throw Error("catching site: step must be positive");
   if (p.frame_period <= nanoseconds{0} || p.frame_period % p.step != nanoseconds{0}) {
     throw Error("catching site: frame_period must be a positive whole number of steps");
@@ -121,6 +126,7 @@ std::optional<Eigen::Vector3d> CatchingSite::true_ball() const noexcept {
 
 std::optional<Eigen::Vector3d> CatchingSite::ball_at(nanoseconds t) const {
   if (ball_ != BallPhase::flying) return true_ball();
+  if (recording_ != nullptr) return recorded_position(std::chrono::duration<double>(t - current_.launched_at).count());
   const double dt = std::chrono::duration<double>(t - truth_time_).count();
   return models::propagate(params_.filter.ballistics, truth_, dt).position_m;
 }
@@ -140,9 +146,19 @@ void CatchingSite::take_due_commands(nanoseconds t) noexcept {
 }
 
 void CatchingSite::fire(nanoseconds t) {
-  const LauncherSetting& setting = params_.pattern[next_setting_];
-  next_setting_ = (next_setting_ + 1) % params_.pattern.size();
-  truth_ = launcher_.fire(setting);
+  const LauncherSetting setting =
+      params_.pattern.empty() ? LauncherSetting{} : params_.pattern[next_setting_ % params_.pattern.size()];
+  if (!params_.recorded.empty()) {
+    recording_ = &params_.recorded[next_setting_ % params_.recorded.size()];
+    player_.emplace(*recording_);
+    filter_.reset();
+    tracked_throw_ = throws_fired_ + 1;
+    truth_.position_m = recording_->points.front().position_m;
+    truth_.velocity_mps.setZero();
+  } else {
+    truth_ = launcher_.fire(setting);
+  }
+  ++next_setting_;
   truth_time_ = t;
   ball_ = BallPhase::flying;
   ++throws_fired_;
@@ -161,6 +177,8 @@ void CatchingSite::end_throw(nanoseconds t, ThrowOutcome outcome, CatchingSiteOb
   ++(current_.outcome == ThrowOutcome::caught ? counters_.caught : counters_.missed);
   last_throw_ = current_;
   ball_ = BallPhase::gone;
+  recording_ = nullptr;
+  player_.reset();
   reload_at_ = t + params_.reload;
   controller_.clear_catch();
   observer.on_throw_end(current_);
@@ -169,7 +187,15 @@ void CatchingSite::end_throw(nanoseconds t, ThrowOutcome outcome, CatchingSiteOb
 void CatchingSite::fly(nanoseconds t, CatchingSiteObserver& observer) {
   const double dt = std::chrono::duration<double>(params_.step).count();
   const Eigen::Vector3d from = truth_.position_m;
-  truth_ = models::ballistic_step(params_.filter.ballistics, truth_, dt);
+  bool recording_over = false;
+  if (recording_ != nullptr) {
+    const double elapsed_s = std::chrono::duration<double>(t + params_.step - current_.launched_at).count();
+    truth_.position_m = recorded_position(elapsed_s);
+    truth_.velocity_mps = (truth_.position_m - from) / dt;
+    recording_over = elapsed_s > recording_->points.back().t_s;
+  } else {
+    truth_ = models::ballistic_step(params_.filter.ballistics, truth_, dt);
+  }
   truth_time_ = t + params_.step;
   const Eigen::Vector3d& to = truth_.position_m;
 
@@ -185,24 +211,55 @@ void CatchingSite::fly(nanoseconds t, CatchingSiteObserver& observer) {
   if (judge_.observe(from, to, controller_.can()) == ThrowOutcome::caught) {
     end_throw(truth_time_, ThrowOutcome::caught, observer);
   } else if (to.z() < params_.floor_z_m + params_.ball_radius_m ||
-             to.x() < params_.back_wall_x_m + params_.ball_radius_m || after < -passed_by_m ||
+             to.x() < params_.back_wall_x_m + params_.ball_radius_m || after < -passed_by_m || recording_over ||
              truth_time_ - current_.launched_at > params_.throw_timeout) {
     end_throw(truth_time_, ThrowOutcome::missed, observer);
   }
 }
 
-void CatchingSite::track(const vision::BallObservation& seen) {
-  const auto update = [this](nanoseconds time, const Eigen::Vector3d& p) {
-    const Eigen::Matrix3d r = tracker_.geometry().point_covariance(p, params_.pixel_sigma);
-    switch (filter_.update(time, p, r)) {
-      case models::BallUpdate::started:
-      case models::BallUpdate::accepted:
-      case models::BallUpdate::restarted: ++counters_.filter_updates; break;
-      case models::BallUpdate::outlier: ++counters_.filter_outliers; break;
-      case models::BallUpdate::rejected_invalid:
-      case models::BallUpdate::rejected_old: ++counters_.filter_refused; break;
+void CatchingSite::update_filter(nanoseconds time, const Eigen::Vector3d& p) {
+  const Eigen::Matrix3d r = tracker_.geometry().point_covariance(p, params_.pixel_sigma);
+  switch (filter_.update(time, p, r)) {
+    case models::BallUpdate::started:
+    case models::BallUpdate::accepted:
+    case models::BallUpdate::restarted: ++counters_.filter_updates; break;
+    case models::BallUpdate::outlier: ++counters_.filter_outliers; break;
+    case models::BallUpdate::rejected_invalid:
+    case models::BallUpdate::rejected_old: ++counters_.filter_refused; break;
+  }
+}
+
+Eigen::Vector3d CatchingSite::recorded_position(double elapsed_s) const noexcept {
+  const auto& points = recording_->points;
+  if (elapsed_s <= points.front().t_s) return points.front().position_m;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    if (elapsed_s <= points[i].t_s) {
+      const double f = (elapsed_s - points[i - 1].t_s) / (points[i].t_s - points[i - 1].t_s);
+      return points[i - 1].position_m + f * (points[i].position_m - points[i - 1].position_m);
     }
-  };
+  }
+  return points.back().position_m;
+}
+
+vision::BallObservation CatchingSite::play_recorded(nanoseconds t) {
+  vision::BallObservation seen;
+  seen.time = t;
+  seen.verdict = vision::BallVerdict::not_in_left;
+  if (!player_) return seen;
+  seen.flight_phase = vision::FlightPhase::in_flight;
+  seen.throw_start = current_.launched_at;
+  for (const RecordedPoint& p : player_->due(std::chrono::duration<double>(t - current_.launched_at).count())) {
+    update_filter(current_.launched_at + std::chrono::duration_cast<nanoseconds>(std::chrono::duration<double>(p.t_s)),
+                  p.position_m);
+    seen.verdict = vision::BallVerdict::seen;
+    seen.room_p_m = p.position_m;
+  }
+  if (filter_.estimate().valid) controller_.on_ball_estimate(filter_.estimate());
+  return seen;
+}
+
+void CatchingSite::track(const vision::BallObservation& seen) {
+  const auto update = [this](nanoseconds time, const Eigen::Vector3d& p) { update_filter(time, p); };
   if (seen.flight_event == vision::FlightEvent::throw_started) {
     // A new track from the fixes since the launch the vision estimated.
     filter_.reset();
@@ -218,14 +275,20 @@ void CatchingSite::track(const vision::BallObservation& seen) {
 }
 
 void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
-  const vision::BallPath path = [this](nanoseconds at) { return ball_at(at); };
-  const vision::StereoFrame frame = rig_->render_pair(t, path, frame_index_++);
-  const auto began = std::chrono::steady_clock::now();
-  const vision::BallObservation seen = tracker_.process(frame.left, frame.right, t);
-  const auto vision_duration = std::chrono::steady_clock::now() - began;
+  vision::BallObservation seen;
+  std::chrono::steady_clock::duration vision_duration{0};
+  if (!params_.recorded.empty()) {
+    seen = play_recorded(t);
+  } else {
+    const vision::BallPath path = [this](nanoseconds at) { return ball_at(at); };
+    const vision::StereoFrame frame = rig_->render_pair(t, path, frame_index_++);
+    const auto began = std::chrono::steady_clock::now();
+    seen = tracker_.process(frame.left, frame.right, t);
+    vision_duration = std::chrono::steady_clock::now() - began;
+    track(seen);
+  }
   ++counters_.frames;
   if (seen.room_p_m) ++counters_.seen;
-  track(seen);
 
   SiteFrame report;
   report.time = t;

@@ -23,6 +23,7 @@
 
 #include "robot_agent/catching/catch_judge.hpp"
 #include "robot_agent/catching/launcher.hpp"
+#include "robot_agent/catching/recorded_balls.hpp"
 #include "robot_agent/vision/sim_stereo_rig.hpp"
 #include "robot_agent/vision/stereo_ball_tracker.hpp"
 #include "shared/models/arm_controller.hpp"
@@ -35,6 +36,12 @@ struct CatchingSiteParams {
   models::ArmControllerParams controller;
   LauncherParams launcher;
   std::vector<LauncherSetting> pattern;  // one setting per throw, cycled; at least one
+  // Recorded ball measurements (thesis Experiment 1): when given, each throw
+  // plays the next recording, cycled, instead of the launcher and cameras —
+  // its points reach the filter as their time comes, as live ones would,
+  // and the judge takes the recorded path (straight between points) as the
+  // ball's.
+  std::vector<RecordedThrow> recorded;
   std::uint64_t seed = 1;                // launcher scatter and camera noise
 
   vision::StereoCalibration calibration;
@@ -168,6 +175,10 @@ class CatchingSite {
   void fly(std::chrono::nanoseconds t, CatchingSiteObserver& observer);
   void end_throw(std::chrono::nanoseconds t, ThrowOutcome outcome, CatchingSiteObserver& observer);
   void camera_frame(std::chrono::nanoseconds t, CatchingSiteObserver& observer);
+  // Recorded throws: the path's position `elapsed_s` into the recording.
+  [[nodiscard]] Eigen::Vector3d recorded_position(double elapsed_s) const noexcept;
+  [[nodiscard]] vision::BallObservation play_recorded(std::chrono::nanoseconds t);
+  void update_filter(std::chrono::nanoseconds time, const Eigen::Vector3d& p);
   void track(const vision::BallObservation& seen);
   [[nodiscard]] std::optional<Eigen::Vector3d> ball_at(std::chrono::nanoseconds t) const;
 
@@ -200,6 +211,8 @@ class CatchingSite {
   ThrowRecord current_;
   std::optional<ThrowRecord> last_throw_;
   std::uint32_t tracked_throw_ = 0;
+  const RecordedThrow* recording_ = nullptr;  // the throw being played
+  std::optional<RecordedThrowPlayer> player_;
 
   CatchingSiteCounters counters_;
 };

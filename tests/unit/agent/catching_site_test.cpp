@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "shared/core/error.hpp"
+#include "shared/models/ballistics.hpp"
 #include "shared/world/world_map.hpp"
 
 namespace leadtime::agent {
@@ -139,6 +142,50 @@ TEST(CatchingSite, TheNextBallLoadsOnlyAfterTheReload) {
   site.advance(seen.ended[0].ended_at + p.reload + 2ms, seen);
   EXPECT_EQ(site.throws_fired(), 2u);
   EXPECT_TRUE(site.ball_flying());
+}
+
+// A recording of the pattern's first throw without scatter: its points every
+// 20 ms with 3 mm of seeded noise, written as the CSV of docs/catching.md.
+std::string recorded_csv(const CatchingSiteParams& p, int throws) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::string csv = "throw,t_s,x_m,y_m,z_m\n";
+  const Launcher launcher(p.launcher, 1);
+  for (int n = 1; n <= throws; ++n) {
+    models::BallState s = launcher.exact(p.pattern[static_cast<std::size_t>(n - 1)]);
+    for (int k = 0; s.position_m.x() > -0.2; ++k) {
+      char row[160];
+      std::snprintf(row, sizeof row, "%d,%.3f,%.4f,%.4f,%.4f\n", n, 0.02 * k, s.position_m.x() + noise(rng),
+                    s.position_m.y() + noise(rng), s.position_m.z() + noise(rng));
+      csv += row;
+      s = models::propagate(p.filter.ballistics, s, 0.02);
+    }
+  }
+  return csv;
+}
+
+TEST(CatchingSite, RecordedThrowsPlayAsIfLiveAndAreCaught) {
+  CatchingSiteParams p = site_params();
+  p.recorded = parse_recorded_balls(recorded_csv(p, 2), "two.csv");
+  const std::size_t points = p.recorded[0].points.size() + p.recorded[1].points.size();
+  nanoseconds now{0};
+  CatchingSite site(p, now);
+  Frames seen;
+  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+  site.request_throw(2);
+  run_until_ended(site, seen, 2, now);
+  ASSERT_EQ(seen.ended.size(), 2u);
+  for (const auto& r : seen.ended) EXPECT_EQ(r.outcome, ThrowOutcome::caught) << "throw " << r.number;
+  // Each recorded point reached the filter once, at its own time (a caught
+  // throw ends before the recording's last points).
+  EXPECT_GT(site.counters().filter_updates, points / 2);
+  EXPECT_LE(site.counters().filter_updates, points);
+  EXPECT_EQ(site.counters().filter_refused, 0u);
+  std::size_t tracked = 0;
+  for (const auto& f : seen.frames) tracked += f.ball_in_flight && f.throw_number == 2 ? 1 : 0;
+  EXPECT_GE(tracked, 20u);
 }
 
 TEST(CatchingSite, BadSetUpIsRefusedByName) {
