@@ -6,6 +6,8 @@ add_library(leadtime_server STATIC
   storage/recorder.cpp
   predict/correction_channel.cpp
   predict/smith_predictor.cpp
+  predict/arm_predictor.cpp
+  session/catching_link.cpp
   session/session_core.cpp
   session/driving_session.cpp
   session/snapshot_json.cpp
