@@ -119,6 +119,14 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
     assign(c.curvature_samples, k.integer("curvature_samples", 2, 64));
     k.finish();
   }
+  if (const json* c = f.object("catching")) {
+    JsonFields k(*c, where + "catching: ");
+    if (const json* informed = k.any("informed")) {
+      if (!informed->is_boolean()) k.fail("informed", "must be true or false");
+      base.catching.informed = informed->get<bool>();
+    }
+    k.finish();
+  }
   f.finish();
   if (base.http_address.empty()) throw Error(where + "field 'http_address' must not be empty");
   return base;

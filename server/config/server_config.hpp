@@ -29,6 +29,13 @@ struct HapticsConfig {
   int curvature_samples = 40;
 };
 
+// A catching session (a room with an arm, docs/catching.md).
+struct CatchingConfig {
+  // The operator is told when automatic catching moves the arm (the console
+  // turns the can green); false for the thesis's uninformed subjects.
+  bool informed = true;
+};
+
 struct ServerConfig {
   std::string http_address = "127.0.0.1";
   int http_port = 8080;  // 0: any free port (printed at start)
@@ -59,6 +66,7 @@ struct ServerConfig {
   std::chrono::duration<double> odometry_filter{0.10};
   std::chrono::duration<double> laser_filter{0.50};
   HapticsConfig haptics;
+  CatchingConfig catching;
   // The world map of the robot's site (obstacle forces, the console's scene); empty: none.
   std::filesystem::path map_path;
 };

@@ -1,6 +1,7 @@
 #include "server/http/input_message.hpp"
 
 #include <array>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "server/config/json_fields.hpp"
@@ -12,10 +13,59 @@ namespace {
 
 constexpr std::array<std::string_view, 7> input_sources = {"keyboard", "pad",   "gamepad", "xr",
                                                            "haptic",   "touch", "script"};
+constexpr long long max_sequence = 9'007'199'254'740'991LL;  // JavaScript's safe integers
+// A target beyond this is no room's: an error, not something to bound.
+constexpr double max_target_m = 100.0;
+
+std::string source_of(JsonFields& f) {
+  std::string source = f.text("source", 32).value_or("script");
+  bool known = false;
+  for (const auto s : input_sources) known = known || s == source;
+  if (!known) f.fail("source", "must be one of keyboard, pad, gamepad, xr, haptic, touch, script");
+  return source;
+}
+
+OperatorInput drive_input(JsonFields& f) {
+  OperatorInput in;
+  in.sequence = f.required_integer("seq", 0, max_sequence);
+  in.client_time_ms = f.number("client_time_ms", -1e15, 1e15).value_or(0.0);
+  // Out-of-limit values are clamped by the session; absurd ones are errors.
+  in.command.speed_mps = f.required_number("speed_mps", -100.0, 100.0);
+  in.command.curvature_per_m = f.required_number("curvature_per_m", -1000.0, 1000.0);
+  in.source = source_of(f);
+  return in;
+}
+
+Eigen::Vector3d point_of(JsonFields& f, const char* key) {
+  const nlohmann::json* v = f.any(key);
+  if (v == nullptr) f.fail(key, "is required");
+  if (!v->is_array() || v->size() != 3) f.fail(key, "must be an array of 3 numbers [x, y, z] in metres");
+  Eigen::Vector3d p;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& e = (*v)[i];
+    if (!e.is_number()) f.fail(key, "must be an array of 3 numbers [x, y, z] in metres");
+    const double x = e.get<double>();
+    if (!std::isfinite(x) || std::abs(x) > max_target_m) {
+      f.fail(key, "must hold finite numbers within ±" + std::to_string(static_cast<int>(max_target_m)) + " m");
+    }
+    p[static_cast<Eigen::Index>(i)] = x;
+  }
+  return p;
+}
+
+ArmTargetInput arm_target(JsonFields& f) {
+  ArmTargetInput in;
+  in.sequence = f.required_integer("seq", 0, max_sequence);
+  in.client_time_ms = f.number("client_time_ms", -1e15, 1e15).value_or(0.0);
+  // Out-of-reach targets are bounded by the session's virtual walls.
+  in.base_m = point_of(f, "base_m");
+  in.source = source_of(f);
+  return in;
+}
 
 }  // namespace
 
-std::variant<OperatorInput, std::string> parse_input_message(std::string_view text) {
+std::variant<OperatorInput, ArmTargetInput, std::string> parse_input_message(std::string_view text) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -25,19 +75,16 @@ std::variant<OperatorInput, std::string> parse_input_message(std::string_view te
   try {
     JsonFields f(j, "");
     const std::string type = f.required_text("type", 32);
-    if (type != "input") f.fail("type", "must be \"input\" (the only message a console sends)");
-    OperatorInput in;
-    in.sequence = f.required_integer("seq", 0, 9'007'199'254'740'991LL);  // JavaScript's safe integers
-    in.client_time_ms = f.number("client_time_ms", -1e15, 1e15).value_or(0.0);
-    // Out-of-limit values are clamped by the session; absurd ones are errors.
-    in.command.speed_mps = f.required_number("speed_mps", -100.0, 100.0);
-    in.command.curvature_per_m = f.required_number("curvature_per_m", -1000.0, 1000.0);
-    in.source = f.text("source", 32).value_or("script");
-    bool known = false;
-    for (const auto s : input_sources) known = known || s == in.source;
-    if (!known) f.fail("source", "must be one of keyboard, pad, gamepad, xr, haptic, touch, script");
+    std::variant<OperatorInput, ArmTargetInput, std::string> out;
+    if (type == "input") {
+      out = drive_input(f);
+    } else if (type == "arm_target") {
+      out = arm_target(f);
+    } else {
+      f.fail("type", "must be \"input\" or \"arm_target\" (the messages a console sends)");
+    }
     f.finish();
-    return in;
+    return out;
   } catch (const Error& e) {
     return std::string(e.what());
   }

@@ -8,10 +8,13 @@
 
 namespace leadtime::server {
 
-// Parses one operator-input frame from a console:
+// Parses one operator-input frame from a console, a drive input
 //   {"type":"input","seq":7,"client_time_ms":1234.5,"speed_mps":0.8,
 //    "curvature_per_m":-0.5,"source":"keyboard"}
+// or, in a catching room, a target for the can's base (room frame, metres)
+//   {"type":"arm_target","seq":8,"client_time_ms":1240.0,"base_m":[0.5,0.1,1.3],
+//    "source":"pad"}
 // Returns the input, or a message naming what is wrong.
-[[nodiscard]] std::variant<OperatorInput, std::string> parse_input_message(std::string_view text);
+[[nodiscard]] std::variant<OperatorInput, ArmTargetInput, std::string> parse_input_message(std::string_view text);
 
 }  // namespace leadtime::server

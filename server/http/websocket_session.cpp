@@ -71,14 +71,28 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
   } else {
     const std::string text = beast::buffers_to_string(buffer_.data());
     auto parsed = parse_input_message(text);
-    if (auto* input = std::get_if<OperatorInput>(&parsed)) {
-      if (!session_->apply_input(*input)) send_error("the session has ended; input ignored");
+    if (const auto* input = std::get_if<OperatorInput>(&parsed)) {
+      refuse_unless_taken(session_->apply_input(*input), "a drive input");
+    } else if (const auto* target = std::get_if<ArmTargetInput>(&parsed)) {
+      refuse_unless_taken(session_->apply_arm_target(*target), "an arm target");
     } else {
       send_error(std::get<std::string>(parsed));
     }
   }
   buffer_.consume(buffer_.size());
   do_read();
+}
+
+void WebSocketSession::refuse_unless_taken(InputVerdict verdict, const std::string& what) {
+  switch (verdict) {
+    case InputVerdict::taken:
+      return;
+    case InputVerdict::session_ended:
+      return send_error("the session has ended; input ignored");
+    case InputVerdict::wrong_room:
+      return send_error(what + " is not for this session's room: a room with an arm takes \"arm_target\" frames, "
+                        "a driving room \"input\" frames");
+  }
 }
 
 void WebSocketSession::send_error(const std::string& message) {

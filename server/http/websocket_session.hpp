@@ -37,6 +37,8 @@ class WebSocketSession : public StateSink, public std::enable_shared_from_this<W
   void do_write();
   void on_write(const boost::system::error_code& ec, std::size_t bytes);
   void send_error(const std::string& message);
+  // Tells the console why its input was not taken.
+  void refuse_unless_taken(InputVerdict verdict, const std::string& what);
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;

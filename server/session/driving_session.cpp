@@ -19,6 +19,12 @@ std::unique_ptr<link::LinkEmulator> emulator_for(const std::optional<link::LinkP
   return profile ? std::make_unique<link::LinkEmulator>(*profile) : nullptr;
 }
 
+// A room with an arm makes a catching session.
+std::optional<models::ArmPlacement> arm_of(const SiteWorld* world) {
+  if (world == nullptr || !world->map().arm) return std::nullopt;
+  return models::place_arm(*world->map().arm);
+}
+
 }  // namespace
 
 DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
@@ -28,7 +34,7 @@ DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const Se
       config_(config),
       clock_(clock),
       world_(world),
-      core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now()),
+      core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now(), arm_of(world)),
       haptic_loop_(haptic_loop_params(config), *channels_, world != nullptr ? &world->obstacles() : nullptr, clock.now(),
                    config.virtual_delay),
       haptic_thread_(haptic_loop_, *channels_, clock,
@@ -112,8 +118,22 @@ void DrivingSession::on_device_frame(const bridge_wire::DeviceFrame& frame) {
   channels_->device.publish(haptics::DeviceInput{frame, clock_.now(), true});
 }
 
-bool DrivingSession::apply_input(const OperatorInput& input) {
-  return running_ && core_.on_input(clock_.now(), input);
+InputVerdict DrivingSession::apply_input(const OperatorInput& input) {
+  return running_ ? core_.on_input(clock_.now(), input) : InputVerdict::session_ended;
+}
+
+InputVerdict DrivingSession::apply_arm_target(const ArmTargetInput& input) {
+  return running_ ? core_.on_arm_target(clock_.now(), input) : InputVerdict::session_ended;
+}
+
+ThrowAdmission DrivingSession::request_throw() {
+  if (!running_) return {std::nullopt, "session " + std::to_string(info_.id) + " has ended"};
+  if (!core_.catching()) {
+    return {std::nullopt, "session " + std::to_string(info_.id) +
+                              " is in a room without an arm: throws are for a catching room (start the server with "
+                              "a map that has an 'arm' line, such as maps/catching.map)"};
+  }
+  return {core_.request_throw(clock_.now()), ""};
 }
 
 SinkAdmission DrivingSession::add_sink(const std::shared_ptr<StateSink>& sink) {

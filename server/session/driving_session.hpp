@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,12 @@ struct BridgeInfo {
 
 enum class BridgeAdmission : std::uint8_t { attached, busy, session_ended };
 
+// A throw asked for through the API: its number, or why there is none.
+struct ThrowAdmission {
+  std::optional<std::uint32_t> throw_number;
+  std::string refusal;
+};
+
 class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
  public:
   static constexpr std::size_t sink_limit = 32;  // consoles per session
@@ -77,8 +84,10 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   void start();
   void stop();
 
-  // False when the session has ended (the input is ignored).
-  bool apply_input(const OperatorInput& input);
+  InputVerdict apply_input(const OperatorInput& input);
+  InputVerdict apply_arm_target(const ArmTargetInput& input);
+  // A catching room's next throw (POST /api/sessions/{id}/throws).
+  [[nodiscard]] ThrowAdmission request_throw();
   [[nodiscard]] SinkAdmission add_sink(const std::shared_ptr<StateSink>& sink);
 
   // One bridge at a time drives the session's handle.

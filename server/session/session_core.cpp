@@ -18,10 +18,19 @@ constexpr nanoseconds fast_time_sync_period = std::chrono::milliseconds(50);
 constexpr std::size_t fast_time_sync_exchanges = 16;
 constexpr nanoseconds prediction_log_period = std::chrono::milliseconds(10);
 
+CatchingParams catching_params(const ServerConfig& config) {
+  CatchingParams p;
+  // An arm target times out as a drive input does.
+  p.input_timeout = config.input_timeout;
+  p.informed = config.catching.informed;
+  return p;
+}
+
 }  // namespace
 
 SessionCore::SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
-                         storage::RecordSink& records, haptics::HapticChannels& haptics, nanoseconds start)
+                         storage::RecordSink& records, haptics::HapticChannels& haptics, nanoseconds start,
+                         const std::optional<models::ArmPlacement>& arm)
     : session_id_(session_id),
       config_(config),
       records_(records),
@@ -30,6 +39,9 @@ SessionCore::SessionCore(std::uint32_t session_id, const ServerConfig& config, c
       // past the agent's replay window.
       outbox_(key, static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
       haptics_(haptics),
+      catching_(arm ? std::make_unique<CatchingLink>(session_id, *arm, catching_params(config), records, start,
+                                                     config.virtual_delay)
+                    : nullptr),
       virtual_delay_(config.virtual_delay),
       next_command_(start),
       next_time_request_(start),
@@ -107,13 +119,14 @@ void SessionCore::take_handle_command(nanoseconds now) {
   }
 }
 
-bool SessionCore::on_input(nanoseconds now, const OperatorInput& input) {
-  if (stopped_) return false;
+InputVerdict SessionCore::on_input(nanoseconds now, const OperatorInput& input) {
+  if (stopped_) return InputVerdict::session_ended;
+  if (catching_) return InputVerdict::wrong_room;
   if (now < haptic_live_until_) {
     // An engaged haptic device drives; other inputs are kept on record only.
     records_.record(storage::InputRecord{session_id_, input.sequence, now, input.client_time_ms,
                                          input.command.speed_mps, input.command.curvature_per_m, input.source});
-    return true;
+    return InputVerdict::taken;
   }
   input_ = input;
   input_.command.speed_mps = std::clamp(input.command.speed_mps, -config_.robot.max_speed_mps, config_.robot.max_speed_mps);
@@ -126,7 +139,25 @@ bool SessionCore::on_input(nanoseconds now, const OperatorInput& input) {
   }
   records_.record(storage::InputRecord{session_id_, input.sequence, now, input.client_time_ms, input_.command.speed_mps,
                                        input_.command.curvature_per_m, input.source});
-  return true;
+  return InputVerdict::taken;
+}
+
+InputVerdict SessionCore::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
+  if (stopped_) return InputVerdict::session_ended;
+  if (!catching_) return InputVerdict::wrong_room;
+  catching_->on_arm_target(now, input);
+  return InputVerdict::taken;
+}
+
+std::optional<std::uint32_t> SessionCore::request_throw(nanoseconds now) {
+  if (stopped_ || !catching_) return std::nullopt;
+  return catching_->request_throw(now);
+}
+
+void SessionCore::send_catching(nanoseconds now, bool commanding) {
+  const CatchingOutgoing out = catching_->advance(now, virtual_delay_, sync_, commanding);
+  if (out.arm_command) send(now, *out.arm_command);
+  if (out.throw_request) send(now, *out.throw_request);
 }
 
 drive::Command SessionCore::current_command(nanoseconds now) const noexcept {
@@ -185,7 +216,10 @@ void SessionCore::advance(nanoseconds now) {
   if (next_command_ > now + std::chrono::seconds(1)) next_command_ = now;
   // No motion command before the clocks are known, nor (adaptive) before τv
   // is: its execution time would be a guess.
-  if (sync_.synced() && (!config_.adaptive_virtual_delay || virtual_delay_settled_)) {
+  const bool commanding = sync_.synced() && (!config_.adaptive_virtual_delay || virtual_delay_settled_);
+  if (catching_) {
+    send_catching(now, commanding);
+  } else if (commanding) {
     while (next_command_ <= now) {
       send_command(now);
       next_command_ += period_of(config_.command_rate_hz);
@@ -246,7 +280,11 @@ void SessionCore::slew_virtual_delay(nanoseconds now) {
 void SessionCore::stop(nanoseconds now) {
   if (stopped_) return;
   stopped_ = true;
-  send_command(now);  // a stop, so the robot is not left on its last motion
+  if (catching_) {
+    send(now, catching_->home_command(now, virtual_delay_, sync_));  // the arm is not left reaching out
+  } else {
+    send_command(now);  // a stop, so the robot is not left on its last motion
+  }
   record_event(now, "session_ended", "");
 }
 
@@ -312,6 +350,10 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
     }
   } else if (const auto* truth = std::get_if<wire::GroundTruth>(&d.payload)) {
     handle_ground_truth(now, *truth);
+  } else if (const auto* ball = std::get_if<wire::BallEstimateMessage>(&d.payload)) {
+    if (catching_) catching_->on_ball_estimate(now, *ball, sync_);
+  } else if (const auto* arm = std::get_if<wire::ArmState>(&d.payload)) {
+    if (catching_) catching_->on_arm_state(now, *arm, sync_);
   }
 }
 
@@ -396,6 +438,7 @@ SessionSnapshot SessionCore::snapshot(nanoseconds now) const {
   s.link.round_trip = sync_.round_trips();
   s.link.clock_synced = sync_.synced();
   s.link.clock_offset = sync_.offset();
+  if (catching_) s.catching = catching_->snapshot(now, virtual_delay_);
   return s;
 }
 

@@ -7,9 +7,14 @@
 // lock-free channels, and takes the handle's command when a device drives.
 // leadtime-server runs it behind UDP; tests and the prediction benchmark run
 // it, and the haptic loop, on a virtual clock against an AgentCore.
+//
+// In a room with an arm (a catching room) the session sends no drive
+// commands: its CatchingLink commands the arm and asks for throws, and takes
+// the ball estimates and arm states; clock sync and τv are the same.
 
 #include <array>
 #include <chrono>
+#include <memory>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -19,6 +24,7 @@
 #include "server/config/server_config.hpp"
 #include "server/haptics/haptic_channels.hpp"
 #include "server/predict/smith_predictor.hpp"
+#include "server/session/catching_link.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/link/clock_sync.hpp"
 #include "shared/models/diff_drive.hpp"
@@ -35,6 +41,13 @@ struct OperatorInput {
   double client_time_ms = 0.0;
   drive::Command command;
   std::string source;
+};
+
+// What became of an operator input.
+enum class InputVerdict : std::uint8_t {
+  taken,
+  session_ended,
+  wrong_room,  // a drive input in a catching room, or an arm target in a driving room
 };
 
 struct LinkStats {
@@ -75,17 +88,23 @@ struct SessionSnapshot {
   std::chrono::nanoseconds virtual_delay_target{0};  // what adaptive τv is moving toward
   std::chrono::nanoseconds one_way_p99{0};            // server → agent, from clock sync
   LinkStats link;
+  std::optional<CatchingSnapshot> catching;  // a catching room's session only
 };
 
 class SessionCore {
  public:
   static constexpr std::size_t prediction_log_limit = 1024;  // 10 s of predictions every 10 ms
 
+  // With `arm`, a catching session (throws leadtime::Error for an arm it cannot model).
   SessionCore(std::uint32_t session_id, const ServerConfig& config, const wire::LinkKey& key,
-              storage::RecordSink& records, haptics::HapticChannels& haptics, std::chrono::nanoseconds start);
+              storage::RecordSink& records, haptics::HapticChannels& haptics, std::chrono::nanoseconds start,
+              const std::optional<models::ArmPlacement>& arm = std::nullopt);
 
-  // False when the input was refused (session stopped).
-  bool on_input(std::chrono::nanoseconds now, const OperatorInput& input);
+  InputVerdict on_input(std::chrono::nanoseconds now, const OperatorInput& input);
+  [[nodiscard]] InputVerdict on_arm_target(std::chrono::nanoseconds now, const ArmTargetInput& input);
+  // The number of the throw asked for; nullopt in a driving room or once stopped.
+  [[nodiscard]] std::optional<std::uint32_t> request_throw(std::chrono::nanoseconds now);
+  [[nodiscard]] bool catching() const noexcept { return catching_ != nullptr; }
   void on_datagram(std::chrono::nanoseconds now, std::span<const std::byte> bytes);
   // Runs the predictor, and sends commands and time requests when due.
   void advance(std::chrono::nanoseconds now);
@@ -120,6 +139,7 @@ class SessionCore {
   void take_handle_command(std::chrono::nanoseconds now);
   void record_haptic_samples();
   void send_command(std::chrono::nanoseconds now);
+  void send_catching(std::chrono::nanoseconds now, bool commanding);
   void handle_odometry(std::chrono::nanoseconds now, const wire::Header& h, const wire::Odometry& o);
   void handle_ground_truth(std::chrono::nanoseconds now, const wire::GroundTruth& g);
   [[nodiscard]] drive::Command current_command(std::chrono::nanoseconds now) const noexcept;
@@ -133,6 +153,7 @@ class SessionCore {
   wire::Outbox outbox_;
   link::ClockSync sync_;
   haptics::HapticChannels& haptics_;
+  std::unique_ptr<CatchingLink> catching_;  // a catching room only
   predict::Prediction prediction_;
   std::chrono::nanoseconds virtual_delay_;
   std::uint64_t events_dropped_ = 0;

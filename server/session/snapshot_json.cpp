@@ -12,6 +12,83 @@ double ms(std::chrono::nanoseconds d) { return std::chrono::duration<double, std
 
 json pose_json(double x, double y, double heading) { return {{"x_m", x}, {"y_m", y}, {"heading_rad", heading}}; }
 
+json vector_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json joints_json(const models::JointVector& q) {
+  json j = json::array();
+  for (Eigen::Index i = 0; i < q.size(); ++i) j.push_back(q[i]);
+  return j;
+}
+
+const char* arm_mode_name(wire::ArmMode mode) {
+  switch (mode) {
+    case wire::ArmMode::operator_target: return "operator_target";
+    case wire::ArmMode::automatic: return "automatic";
+    case wire::ArmMode::home: return "home";
+  }
+  return "automatic";
+}
+
+json ball_json(const std::optional<BallAhead>& ball) {
+  if (!ball) return nullptr;
+  return {{"position_m", vector_json(ball->estimate.state.position_m)},
+          {"velocity_mps", vector_json(ball->estimate.state.velocity_mps)},
+          {"in_flight", ball->in_flight},
+          {"throw_number", ball->throw_number}};
+}
+
+json trajectory_json(const std::vector<models::FunnelSample>& samples) {
+  if (samples.empty()) return nullptr;
+  json out = json::array();
+  for (const auto& f : samples) {
+    out.push_back({{"t_s", f.t_s},
+                   {"centre_m", vector_json(f.centre_m)},
+                   {"direction", vector_json(f.direction)},
+                   {"ellipse",
+                    {{"semi_axes_m", {f.semi_axes_m[0], f.semi_axes_m[1]}},
+                     {"axis_a", vector_json(f.axis_a)},
+                     {"axis_b", vector_json(f.axis_b)}}}});
+  }
+  return out;
+}
+
+json last_throw_json(const std::optional<ThrowOutcome>& t) {
+  if (!t) return nullptr;
+  return {{"throw_number", t->throw_number}, {"caught", t->caught}, {"closest_m", t->closest_m}};
+}
+
+// docs/console-frames.md, `state.catching`.
+json catching_json(const CatchingSnapshot& c) {
+  const auto& n = c.counters;
+  return {
+      {"arm",
+       {{"joints_rad", joints_json(c.joints_rad)},
+        {"assisted", c.assisted},
+        {"mode", arm_mode_name(c.mode)},
+        {"target_m", c.target_m ? vector_json(*c.target_m) : json()},
+        {"measured_joints_rad", joints_json(c.measured_joints_rad)},
+        {"measured_assisted", c.measured_assisted},
+        {"correction_rad", joints_json(c.correction_rad)}}},
+      {"informed", c.informed},
+      {"ball", ball_json(c.ball)},
+      {"trajectory", trajectory_json(c.trajectory)},
+      {"last_throw", last_throw_json(c.last_throw)},
+      {"link",
+       {{"arm_commands_sent", n.arm_commands_sent},
+        {"throw_requests_sent", n.throw_requests_sent},
+        {"throws_requested", n.throws_requested},
+        {"throws_fired", n.throws_fired},
+        {"ball_estimates_received", n.ball_estimates_received},
+        {"ball_estimates_refused", n.ball_estimates_refused},
+        {"ball_estimates_stale", n.ball_estimates_stale},
+        {"ball_estimates_unsynced", n.ball_estimates_unsynced},
+        {"arm_states_received", n.arm_states_received},
+        {"corrections", n.corrections},
+        {"corrections_missed", n.corrections_missed},
+        {"targets_bounded", n.targets_bounded}}},
+  };
+}
+
 }  // namespace
 
 json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refused, std::uint64_t send_failures,
@@ -96,6 +173,7 @@ json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refuse
     frame["debug_ground_truth"]["collisions"] = g.collisions;
     frame["prediction_error"] = {{"rms_m", s.prediction_rms_error_m}, {"samples", s.prediction_error_samples}};
   }
+  if (s.catching) frame["catching"] = catching_json(*s.catching);
   return frame;
 }
 

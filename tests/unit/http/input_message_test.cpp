@@ -45,5 +45,32 @@ TEST(InputMessage, NamesTheFieldAtFault) {
   EXPECT_NE(error_of("").find("malformed JSON"), std::string::npos);
 }
 
+TEST(InputMessage, AcceptsAnArmTarget) {
+  const auto r = parse_input_message(
+      R"({"type":"arm_target","seq":8,"client_time_ms":1240.0,"base_m":[0.5,-0.1,1.3],"source":"pad"})");
+  ASSERT_TRUE(std::holds_alternative<ArmTargetInput>(r)) << std::get<std::string>(r);
+  const auto& in = std::get<ArmTargetInput>(r);
+  EXPECT_EQ(in.sequence, 8);
+  EXPECT_DOUBLE_EQ(in.client_time_ms, 1240.0);
+  EXPECT_EQ(in.base_m, Eigen::Vector3d(0.5, -0.1, 1.3));
+  EXPECT_EQ(in.source, "pad");
+}
+
+TEST(InputMessage, AnArmTargetNamesItsFieldAtFault) {
+  const auto bad = [](const char* base) {
+    return error_of(std::string(R"({"type":"arm_target","seq":1,"base_m":)") + base + "}");
+  };
+  EXPECT_NE(error_of(R"({"type":"arm_target","seq":1})").find("'base_m' is required"), std::string::npos);
+  EXPECT_NE(bad("[0.5,0.1]").find("'base_m' must be an array of 3 numbers"), std::string::npos);
+  EXPECT_NE(bad("[0.5,0.1,1,2]").find("'base_m' must be an array of 3 numbers"), std::string::npos);
+  EXPECT_NE(bad(R"([0.5,"up",1])").find("'base_m'"), std::string::npos);
+  EXPECT_NE(bad("{"x":1}").find("'base_m'"), std::string::npos);
+  EXPECT_NE(bad("[0.5,0.1,1e400]").find("'base_m' must hold finite numbers"), std::string::npos);
+  EXPECT_NE(bad("[0.5,0.1,1000]").find("'base_m' must hold finite numbers"), std::string::npos);
+  EXPECT_NE(bad("[0.5,0.1,1],"speed_mps":1").find("unknown field 'speed_mps'"), std::string::npos);
+  EXPECT_NE(error_of(R"({"type":"arm_target","base_m":[0,0,1]})").find("'seq'"), std::string::npos);
+  EXPECT_NE(error_of(R"({"type":"throw"})").find("'type' must be \"input\" or \"arm_target\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace leadtime::server

@@ -1,0 +1,245 @@
+#include "server/session/catching_link.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <span>
+
+namespace leadtime::server {
+
+using std::chrono::nanoseconds;
+
+namespace {
+
+// Eigenvalues this far below zero (relative to the largest) are rounding,
+// not a covariance that is wrong.
+constexpr double eigenvalue_tolerance = 1e-9;
+// Up to docs/console-frames.md's limit of samples a frame may carry.
+constexpr std::size_t trajectory_limit = 200;
+// Closer than this a bounded target is the operator's own.
+constexpr double bounded_epsilon_m = 1e-9;
+
+bool positive_semi_definite(const models::BallCovariance& p) noexcept {
+  if ((p.diagonal().array() < 0.0).any()) return false;
+  const Eigen::SelfAdjointEigenSolver<models::BallCovariance> eigen(p, Eigen::EigenvaluesOnly);
+  if (eigen.info() != Eigen::Success) return false;
+  const auto& values = eigen.eigenvalues();
+  return values.minCoeff() >= -eigenvalue_tolerance * std::max(values.cwiseAbs().maxCoeff(), 1e-12);
+}
+
+std::string throw_detail(const ThrowOutcome& t) {
+  char text[96];
+  std::snprintf(text, sizeof text, "throw %u %s, closest %.3f m", static_cast<unsigned>(t.throw_number),
+                t.caught ? "caught" : "missed", t.closest_m);
+  return text;
+}
+
+}  // namespace
+
+std::optional<models::BallEstimate> ball_estimate_from_wire(const wire::BallEstimateMessage& m,
+                                                            nanoseconds server_time) noexcept {
+  models::BallEstimate e;
+  e.time = server_time;
+  e.valid = (m.flags & wire::ball_valid) != 0;
+  if (!e.valid) return e;
+  e.state.position_m = Eigen::Vector3d(m.position_m[0], m.position_m[1], m.position_m[2]);
+  e.state.velocity_mps = Eigen::Vector3d(m.velocity_mps[0], m.velocity_mps[1], m.velocity_mps[2]);
+  // The upper triangle, row by row: symmetric by construction.
+  std::size_t k = 0;
+  for (Eigen::Index i = 0; i < 6; ++i) {
+    for (Eigen::Index j = i; j < 6; ++j) {
+      e.covariance(i, j) = m.covariance[k];
+      e.covariance(j, i) = m.covariance[k];
+      ++k;
+    }
+  }
+  if (!positive_semi_definite(e.covariance)) return std::nullopt;
+  return e;
+}
+
+haptics::VirtualWallsParams place_walls(const models::ArmPlacement& placement, haptics::VirtualWallsParams walls) noexcept {
+  walls.joint2_m = placement.room_T_base * models::shoulder_in_base(*placement.arm);
+  walls.floor_normal = placement.room_T_base.linear() * walls.floor_normal;
+  walls.back_normal = placement.room_T_base.linear() * walls.back_normal;
+  return walls;
+}
+
+CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement& placement,
+                           const CatchingParams& params, storage::RecordSink& records, nanoseconds start,
+                           nanoseconds virtual_delay)
+    : session_id_(session_id),
+      params_(params),
+      records_(records),
+      walls_(place_walls(placement, params.walls)),
+      predictor_(std::make_unique<predict::ArmPredictor>(placement, params.arm, start + virtual_delay)),
+      next_command_(start),
+      next_throw_request_(start) {
+  // The funnel stops half a metre behind the arm's base, as FunnelParams' default does at the room's origin.
+  params_.funnel.stop_x_m = placement.room_T_base.translation().x() + params.funnel.stop_x_m;
+}
+
+void CatchingLink::record_event(nanoseconds now, const std::string& kind, const std::string& detail) {
+  records_.record(storage::EventRecord{session_id_, now, kind, detail});
+}
+
+void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
+  input_ = input;
+  bounded_target_m_ = walls_.project_inside(input.base_m);
+  if ((bounded_target_m_ - input.base_m).norm() > bounded_epsilon_m) ++counters_.targets_bounded;
+  last_input_at_ = now;
+  if (input_timed_out_) {
+    input_timed_out_ = false;
+    record_event(now, "arm_input_live", input.source);
+  }
+}
+
+std::uint32_t CatchingLink::request_throw(nanoseconds now) {
+  const std::uint32_t n = ++counters_.throws_requested;
+  next_throw_request_ = now;  // at once, then every period until it is fired
+  record_event(now, "throw_requested", "throw " + std::to_string(n));
+  return n;
+}
+
+bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }
+
+CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
+                                       bool commanding) noexcept {
+  predictor_->advance_to(now + virtual_delay);
+  if (!input_timed_out_ && !target_live(now)) {
+    input_timed_out_ = true;
+    record_event(now, "arm_input_timeout", "no arm target from the operator: automatic catching");
+  }
+  CatchingOutgoing out;
+  // A wall clock stepped back must not leave commands waiting for the old future.
+  if (next_command_ > now + std::chrono::seconds(1)) next_command_ = now;
+  if (!commanding) {
+    next_command_ = now;
+  } else if (now >= next_command_) {
+    // Each command supersedes the last: after a stall one is sent, not the backlog.
+    out.arm_command = next_command(now, virtual_delay, sync);
+    next_command_ += params_.command_period;
+    if (next_command_ <= now) next_command_ = now + params_.command_period;
+  }
+  out.throw_request = due_throw_request(now);
+  return out;
+}
+
+wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual_delay,
+                                            const link::ClockSync& sync) noexcept {
+  wire::ArmCommand c;
+  c.exec_time = sync.to_agent(now + virtual_delay);
+  c.sequence = ++command_sequence_;
+  mode_ = target_live(now) ? wire::ArmMode::operator_target : wire::ArmMode::automatic;
+  c.mode = mode_;
+  if (mode_ == wire::ArmMode::operator_target) {
+    for (int i = 0; i < 3; ++i) c.target_m[i] = bounded_target_m_[i];
+    predictor_->command(models::ArmControl::target, bounded_target_m_);
+  } else {
+    predictor_->command(models::ArmControl::automatic, Eigen::Vector3d::Zero());
+    feed_ball_to_model(now);
+  }
+  ++counters_.arm_commands_sent;
+  return c;
+}
+
+wire::ArmCommand CatchingLink::home_command(nanoseconds now, nanoseconds virtual_delay,
+                                            const link::ClockSync& sync) noexcept {
+  wire::ArmCommand c;
+  c.exec_time = sync.to_agent(now + virtual_delay);
+  c.sequence = ++command_sequence_;
+  c.mode = mode_ = wire::ArmMode::home;
+  predictor_->command(models::ArmControl::home, Eigen::Vector3d::Zero());
+  ++counters_.arm_commands_sent;
+  return c;
+}
+
+bool CatchingLink::ball_fresh(nanoseconds now) const noexcept {
+  return has_ball_ && ball_.valid && now - ball_received_at_ <= params_.ball_timeout;
+}
+
+void CatchingLink::feed_ball_to_model(nanoseconds now) noexcept {
+  // The model is τv ahead: it sees the ball carried to its own instant.
+  if (ball_fresh(now)) predictor_->on_ball_estimate(models::predict_ball(params_.arm.ball, ball_, predictor_->model_time()));
+}
+
+std::optional<wire::ThrowRequest> CatchingLink::due_throw_request(nanoseconds now) noexcept {
+  if (counters_.throws_fired >= counters_.throws_requested || now < next_throw_request_) return std::nullopt;
+  next_throw_request_ = now + params_.throw_request_period;
+  ++counters_.throw_requests_sent;
+  // The agent fires only the throw after its last: ask for that one.
+  return wire::ThrowRequest{counters_.throws_fired + 1, 0};
+}
+
+void CatchingLink::on_ball_estimate(nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync) {
+  ++counters_.ball_estimates_received;
+  if (!sync.synced()) {
+    ++counters_.ball_estimates_unsynced;
+    return;
+  }
+  const auto estimate = ball_estimate_from_wire(m, sync.to_server(m.estimate_time));
+  if (!estimate) {
+    ++counters_.ball_estimates_refused;
+    return;
+  }
+  if (has_ball_ && estimate->time < ball_.time) {
+    ++counters_.ball_estimates_stale;
+    return;
+  }
+  ball_ = *estimate;
+  has_ball_ = true;
+  ball_received_at_ = now;
+  ball_in_flight_ = (m.flags & wire::ball_in_flight) != 0;
+  ball_throw_number_ = m.throw_number;
+}
+
+void CatchingLink::on_arm_state(nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync) {
+  ++counters_.arm_states_received;
+  counters_.throws_fired = std::max(counters_.throws_fired, s.throws_fired);
+  take_outcome(now, s);
+  if (s.measured_at <= newest_arm_measured_at_) return;  // a late one: its outcome is taken, its pose is old
+  newest_arm_measured_at_ = s.measured_at;
+  for (Eigen::Index i = 0; i < models::JointVector::RowsAtCompileTime; ++i) measured_q_rad_[i] = s.q_rad[i];
+  measured_assisted_ = (s.flags & wire::arm_assisted) != 0;
+  if (!sync.synced()) return;
+  if (predictor_->on_measurement(sync.to_server(s.measured_at), measured_q_rad_)) {
+    ++counters_.corrections;
+  } else {
+    ++counters_.corrections_missed;
+  }
+}
+
+void CatchingLink::take_outcome(nanoseconds now, const wire::ArmState& s) {
+  const std::uint32_t known = last_throw_ ? last_throw_->throw_number : 0;
+  if (s.last_throw_number <= known || s.last_verdict == wire::ThrowVerdict::none) return;
+  last_throw_ = ThrowOutcome{s.last_throw_number, s.last_verdict == wire::ThrowVerdict::caught, s.last_closest_m};
+  record_event(now, "throw_outcome", throw_detail(*last_throw_));
+  predictor_->clear_catch();  // the throw is over for the model too
+}
+
+CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_delay) const {
+  CatchingSnapshot s;
+  s.joints_rad = predictor_->predicted_rad();
+  s.measured_joints_rad = measured_q_rad_;
+  s.correction_rad = predictor_->correction_rad();
+  // The model's word, as the arm τv ahead is; the agent's flag is the delayed one.
+  s.assisted = predictor_->model().assisted();
+  s.measured_assisted = measured_assisted_;
+  s.informed = params_.informed;
+  s.mode = mode_;
+  if (target_live(now)) s.target_m = bounded_target_m_;
+  s.last_throw = last_throw_;
+  s.counters = counters_;
+  if (!ball_fresh(now)) return s;
+  BallAhead ball;
+  ball.estimate = models::predict_ball(params_.arm.ball, ball_, now + virtual_delay);
+  ball.in_flight = ball_in_flight_;
+  ball.throw_number = ball_throw_number_;
+  s.ball = ball;
+  s.trajectory.resize(trajectory_limit);
+  const std::size_t n = models::project_funnel(params_.arm.ball, params_.funnel, ball.estimate, std::span(s.trajectory));
+  s.trajectory.resize(n);
+  return s;
+}
+
+}  // namespace leadtime::server

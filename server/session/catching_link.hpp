@@ -1,0 +1,181 @@
+#pragma once
+
+// The catching session's link (design "Catching"; docs/catching.md, "The
+// catching link"), without sockets or timers, on the clock it is given: the
+// SessionCore of a session in a room with an arm owns one and sends what it
+// hands back. Out: an arm command every 20 ms for τv from now (the
+// operator's target bounded by the virtual walls while it is live, else
+// automatic catching), and a throw request every 50 ms until the agent says
+// it fired. In: the agent's ball estimates and arm states. Between them the
+// arm's Smith predictor (server/predict/arm_predictor.hpp) and the ball
+// carried τv ahead, for the console.
+
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "server/haptics/virtual_walls.hpp"
+#include "server/predict/arm_predictor.hpp"
+#include "server/storage/recorder.hpp"
+#include "shared/link/clock_sync.hpp"
+#include "shared/models/arm_controller.hpp"
+#include "shared/models/ball_filter.hpp"
+#include "shared/models/ball_funnel.hpp"
+#include "shared/protocol/wire.hpp"
+
+namespace leadtime::server {
+
+// One operator target for the can's base (room frame), validated at the
+// WebSocket boundary.
+struct ArmTargetInput {
+  std::int64_t sequence = 0;
+  double client_time_ms = 0.0;
+  Eigen::Vector3d base_m = Eigen::Vector3d::Zero();
+  std::string source;
+};
+
+struct CatchingParams {
+  models::ArmControllerParams arm;
+  models::FunnelParams funnel;
+  // The safe workspace's radii and gains; its centre and wall normals are
+  // placed with the arm (joint 2, the base's up and forward).
+  haptics::VirtualWallsParams walls;
+  std::chrono::nanoseconds command_period{std::chrono::milliseconds(20)};
+  std::chrono::nanoseconds throw_request_period{std::chrono::milliseconds(50)};
+  std::chrono::nanoseconds input_timeout{std::chrono::seconds(1)};
+  // A ball estimate older than this (received) is no longer drawn.
+  std::chrono::nanoseconds ball_timeout{std::chrono::milliseconds(500)};
+  bool informed = true;  // the operator is told when automatic catching moves the arm
+};
+
+// What is due to go to the agent after one tick.
+struct CatchingOutgoing {
+  std::optional<wire::ArmCommand> arm_command;
+  std::optional<wire::ThrowRequest> throw_request;
+};
+
+struct CatchingCounters {
+  std::uint64_t arm_commands_sent = 0;
+  std::uint64_t throw_requests_sent = 0;
+  std::uint32_t throws_requested = 0;
+  std::uint32_t throws_fired = 0;  // as the agent reports
+  std::uint64_t ball_estimates_received = 0;
+  std::uint64_t ball_estimates_refused = 0;  // a covariance no estimate can have
+  std::uint64_t ball_estimates_stale = 0;    // older than one already taken
+  std::uint64_t ball_estimates_unsynced = 0; // before the clocks were synchronised: no server time
+  std::uint64_t arm_states_received = 0;
+  std::uint64_t corrections = 0;         // measured poses compared with the model
+  std::uint64_t corrections_missed = 0;  // measured at an instant the model no longer holds
+  std::uint64_t targets_bounded = 0;     // operator targets moved inside the virtual walls
+};
+
+struct ThrowOutcome {
+  std::uint32_t throw_number = 0;
+  bool caught = false;
+  double closest_m = 0.0;
+};
+
+// The ball τv ahead, as the console draws it.
+struct BallAhead {
+  models::BallEstimate estimate;  // at now + τv, server clock
+  bool in_flight = false;
+  std::uint32_t throw_number = 0;
+};
+
+struct CatchingSnapshot {
+  models::JointVector joints_rad = models::JointVector::Zero();           // τv ahead, corrected
+  models::JointVector measured_joints_rad = models::JointVector::Zero();  // newest measured (delayed)
+  models::JointVector correction_rad = models::JointVector::Zero();       // δ
+  bool assisted = false;           // the model's: automatic catching moves the arm τv ahead
+  bool measured_assisted = false;  // the agent's flag (delayed)
+  bool informed = true;
+  wire::ArmMode mode = wire::ArmMode::automatic;
+  std::optional<Eigen::Vector3d> target_m;  // the bounded operator target, while live
+  std::optional<BallAhead> ball;
+  std::vector<models::FunnelSample> trajectory;  // from the ball τv ahead; empty: none
+  std::optional<ThrowOutcome> last_throw;
+  CatchingCounters counters;
+};
+
+// The agent's ball estimate on the server's clock, or nullopt when its
+// covariance is not one (a negative variance, or not positive semi-definite).
+// An estimate without a track (ball_valid unset) comes back invalid.
+[[nodiscard]] std::optional<models::BallEstimate> ball_estimate_from_wire(const wire::BallEstimateMessage& m,
+                                                                          std::chrono::nanoseconds server_time) noexcept;
+
+// The virtual walls of an arm so placed: centred on its joint 2, the floor
+// plane square to its base's z, the back plane to its x.
+[[nodiscard]] haptics::VirtualWallsParams place_walls(const models::ArmPlacement& placement,
+                                                      haptics::VirtualWallsParams walls) noexcept;
+
+class CatchingLink {
+ public:
+  // Throws leadtime::Error for an arm or walls that cannot be used.
+  CatchingLink(std::uint32_t session_id, const models::ArmPlacement& placement, const CatchingParams& params,
+               storage::RecordSink& records, std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay);
+
+  void on_arm_target(std::chrono::nanoseconds now, const ArmTargetInput& input);
+  // The number of the throw asked for (1, 2, …).
+  std::uint32_t request_throw(std::chrono::nanoseconds now);
+
+  // Steps the arm model to now + τv and says what is due to be sent. Arm
+  // commands need the clocks synchronised (`commanding`); throw requests do not.
+  [[nodiscard]] CatchingOutgoing advance(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
+                                         const link::ClockSync& sync, bool commanding) noexcept;
+  // The last command of a session: the arm goes home.
+  [[nodiscard]] wire::ArmCommand home_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
+                                              const link::ClockSync& sync) noexcept;
+
+  void on_ball_estimate(std::chrono::nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync);
+  void on_arm_state(std::chrono::nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync);
+
+  [[nodiscard]] CatchingSnapshot snapshot(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay) const;
+  [[nodiscard]] const CatchingCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const haptics::VirtualWalls& walls() const noexcept { return walls_; }
+
+ private:
+  [[nodiscard]] wire::ArmCommand next_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
+                                              const link::ClockSync& sync) noexcept;
+  [[nodiscard]] std::optional<wire::ThrowRequest> due_throw_request(std::chrono::nanoseconds now) noexcept;
+  [[nodiscard]] bool target_live(std::chrono::nanoseconds now) const noexcept;
+  [[nodiscard]] bool ball_fresh(std::chrono::nanoseconds now) const noexcept;
+  void feed_ball_to_model(std::chrono::nanoseconds now) noexcept;
+  void take_outcome(std::chrono::nanoseconds now, const wire::ArmState& s);
+  void record_event(std::chrono::nanoseconds now, const std::string& kind, const std::string& detail);
+
+  std::uint32_t session_id_;
+  CatchingParams params_;
+  storage::RecordSink& records_;
+  haptics::VirtualWalls walls_;
+  // Large (its history): on the heap.
+  std::unique_ptr<predict::ArmPredictor> predictor_;
+
+  std::chrono::nanoseconds next_command_;
+  std::chrono::nanoseconds next_throw_request_;
+  std::uint64_t command_sequence_ = 0;
+  wire::ArmMode mode_ = wire::ArmMode::automatic;
+
+  ArmTargetInput input_;
+  Eigen::Vector3d bounded_target_m_ = Eigen::Vector3d::Zero();
+  std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
+  bool input_timed_out_ = true;
+
+  bool has_ball_ = false;
+  models::BallEstimate ball_;  // newest, server clock
+  std::chrono::nanoseconds ball_received_at_{0};
+  bool ball_in_flight_ = false;
+  std::uint32_t ball_throw_number_ = 0;
+
+  std::chrono::nanoseconds newest_arm_measured_at_{std::chrono::nanoseconds::min()};
+  models::JointVector measured_q_rad_ = models::JointVector::Zero();
+  bool measured_assisted_ = false;
+  std::optional<ThrowOutcome> last_throw_;
+  CatchingCounters counters_;
+};
+
+}  // namespace leadtime::server
