@@ -91,6 +91,21 @@ ApiResponse session_route(http::verb method, std::string_view path, std::string_
   return {http::status::ok, *std::move(j), ""};
 }
 
+// POST /api/sessions/{id}/throws: the launcher's next throw, in a catching room.
+ApiResponse throws_route(http::verb method, std::string_view path, std::string_view id_text, AppContext& app) {
+  const auto id = parse_session_id(id_text);
+  if (!id) return error(http::status::not_found, "no session '" + std::string(id_text) + "': ids are positive whole numbers");
+  if (method != http::verb::post) return method_not_allowed(method, path, "POST");
+  const auto session = app.sessions.find_active(*id);
+  if (!session) {
+    if (!app.sessions.session_json(*id)) return error(http::status::not_found, "no session " + std::to_string(*id));
+    return error(http::status::conflict, "session " + std::to_string(*id) + " has ended");
+  }
+  const ThrowAdmission admitted = session->request_throw();
+  if (!admitted.throw_number) return error(http::status::conflict, admitted.refusal);
+  return {http::status::accepted, json{{"throw_number", *admitted.throw_number}}, ""};
+}
+
 }  // namespace
 
 std::optional<std::int64_t> parse_session_id(std::string_view text) noexcept {
@@ -121,9 +136,12 @@ ApiResponse handle_api(http::verb method, std::string_view path, std::string_vie
       return {http::status::ok, app.world->scene(), ""};
     }
     constexpr std::string_view sessions_prefix = "/api/sessions/";
-    if (path.starts_with(sessions_prefix) && path.size() > sessions_prefix.size() &&
-        path.find('/', sessions_prefix.size()) == std::string_view::npos) {
-      return session_route(method, path, path.substr(sessions_prefix.size()), app);
+    constexpr std::string_view throws_suffix = "/throws";
+    if (path.starts_with(sessions_prefix) && path.size() > sessions_prefix.size()) {
+      const std::string_view rest = path.substr(sessions_prefix.size());
+      const auto slash = rest.find('/');
+      if (slash == std::string_view::npos) return session_route(method, path, rest, app);
+      if (rest.substr(slash) == throws_suffix) return throws_route(method, path, rest.substr(0, slash), app);
     }
     return error(http::status::not_found,
                  "no route for " + std::string(http::to_string(method)) + " " + std::string(path));
