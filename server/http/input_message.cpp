@@ -69,7 +69,8 @@ std::variant<OperatorInput, ArmTargetInput, std::string> parse_input_message(std
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // Not only syntax: a number too large for a double (1e400) is out_of_range.
     return std::string("malformed JSON: ") + e.what();
   }
   try {

@@ -104,7 +104,7 @@ std::uint32_t CatchingLink::request_throw(nanoseconds now) {
 bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }
 
 CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
-                                       bool commanding) noexcept {
+                                       bool commanding) {
   predictor_->advance_to(now + virtual_delay);
   if (!input_timed_out_ && !target_live(now)) {
     input_timed_out_ = true;

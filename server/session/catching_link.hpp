@@ -126,7 +126,7 @@ class CatchingLink {
   // Steps the arm model to now + τv and says what is due to be sent. Arm
   // commands need the clocks synchronised (`commanding`); throw requests do not.
   [[nodiscard]] CatchingOutgoing advance(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
-                                         const link::ClockSync& sync, bool commanding) noexcept;
+                                         const link::ClockSync& sync, bool commanding);
   // The last command of a session: the arm goes home.
   [[nodiscard]] wire::ArmCommand home_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
                                               const link::ClockSync& sync) noexcept;

@@ -64,10 +64,11 @@ TEST(InputMessage, AnArmTargetNamesItsFieldAtFault) {
   EXPECT_NE(bad("[0.5,0.1]").find("'base_m' must be an array of 3 numbers"), std::string::npos);
   EXPECT_NE(bad("[0.5,0.1,1,2]").find("'base_m' must be an array of 3 numbers"), std::string::npos);
   EXPECT_NE(bad(R"([0.5,"up",1])").find("'base_m'"), std::string::npos);
-  EXPECT_NE(bad("{"x":1}").find("'base_m'"), std::string::npos);
-  EXPECT_NE(bad("[0.5,0.1,1e400]").find("'base_m' must hold finite numbers"), std::string::npos);
+  EXPECT_NE(bad(R"({"x":1})").find("'base_m'"), std::string::npos);
+  // A number no double holds is refused by the JSON parser itself.
+  EXPECT_NE(bad("[0.5,0.1,1e400]").find("number overflow"), std::string::npos);
   EXPECT_NE(bad("[0.5,0.1,1000]").find("'base_m' must hold finite numbers"), std::string::npos);
-  EXPECT_NE(bad("[0.5,0.1,1],"speed_mps":1").find("unknown field 'speed_mps'"), std::string::npos);
+  EXPECT_NE(bad(R"([0.5,0.1,1],"speed_mps":1)").find("unknown field 'speed_mps'"), std::string::npos);
   EXPECT_NE(error_of(R"({"type":"arm_target","base_m":[0,0,1]})").find("'seq'"), std::string::npos);
   EXPECT_NE(error_of(R"({"type":"throw"})").find("'type' must be \"input\" or \"arm_target\""), std::string::npos);
 }
