@@ -1,0 +1,78 @@
+// End to end in the catching room: a real leadtime-server and a real
+// leadtime-agent running the SIMULATED catching site (launcher, rendered
+// stereo cameras, ball vision, EKF, arm) over loopback. A throw asked for
+// through the API flies, the console's stream shows the ball τv ahead with
+// its funnel and the arm moving under automatic control, and the outcome
+// arrives in the stream and in the recorded events.
+
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+import WebSocket from 'ws';
+import { api, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { query } from '../lib/sqlite.mjs';
+
+const catchingMap = path.join(repoRoot, 'maps', 'catching.map');
+
+describe('catching room, server + agent over loopback', () => {
+  let stack;
+
+  before(async () => {
+    stack = await startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
+  });
+
+  after(async () => {
+    await stack?.stop();
+  });
+
+  test('a requested throw is seen, predicted, caught automatically and recorded', async () => {
+    const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'catching e2e' })).json;
+    await waitFor(async () => {
+      const s = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
+      return s.link.clock.synced && s.catching?.link.arm_commands_sent > 0 && s.catching.arm.measured_joints_rad;
+    }, 10000, 'the clocks to synchronize, arm commands to flow and the arm to report');
+
+    const frames = [];
+    const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    ws.on('message', (data) => {
+      const f = JSON.parse(data.toString());
+      if (f.type === 'state' && f.catching) frames.push({ at: performance.now(), catching: f.catching, delay: f.virtual_delay_ms });
+    });
+    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+
+    const thrown = await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/throws`);
+    assert.equal(thrown.status, 202, thrown.text);
+    assert.equal(thrown.json.throw_number, 1);
+    const outcome = await waitFor(() => frames.find((f) => f.catching.last_throw?.throw_number === 1), 8000,
+      'the throw\'s outcome in the stream');
+    ws.close();
+
+    const flying = frames.filter((f) => f.catching.ball && f.catching.ball.throw_number === 1 && f.catching.ball.in_flight);
+    assert.ok(flying.length >= 10, `the ball was shown in flight in ${flying.length} frames`);
+    // The ball flies from the launcher (x 4.7 m) towards the arm (x ≈ 0.6 m).
+    const xs = flying.map((f) => f.catching.ball.position_m[0]);
+    assert.ok(Math.max(...xs) > 2.5 && Math.min(...xs) < 2.0, `ball x from ${Math.max(...xs)} to ${Math.min(...xs)}`);
+    const withFunnel = flying.filter((f) => f.catching.trajectory && f.catching.trajectory.length >= 5);
+    assert.ok(withFunnel.length >= 5, `${withFunnel.length} frames with a trajectory`);
+    for (const f of withFunnel) {
+      for (const s of f.catching.trajectory) assert.ok(s.ellipse.semi_axes_m.every((a) => a >= 0 && Number.isFinite(a)));
+    }
+    // The automatic catcher moved the arm (τv ahead) away from home while it had it.
+    const assisted = frames.filter((f) => f.catching.arm.assisted);
+    assert.ok(assisted.length >= 3, `${assisted.length} frames with the arm assisted`);
+    const home = frames[0].catching.arm.joints_rad;
+    const moved = Math.max(...frames.map((f) => Math.max(...f.catching.arm.joints_rad.map((q, i) => Math.abs(q - home[i])))));
+    assert.ok(moved > 0.02, `the arm moved ${moved} rad from where it started`);
+
+    const last = outcome.catching.last_throw;
+    assert.equal(typeof last.caught, 'boolean');
+    assert.ok(Number.isFinite(last.closest_m) && last.closest_m >= 0);
+    // Automatic catching on the shipped pattern's first throw: the bench catches 96 % of such throws.
+    assert.equal(last.caught, true, `throw 1 was missed by ${last.closest_m} m`);
+
+    await waitFor(() => query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${session.id} AND kind = 'throw_outcome'`).length === 1,
+      3000, 'the throw outcome event to be committed');
+    const [event] = query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${session.id} AND kind = 'throw_outcome'`);
+    assert.match(event.detail, /^throw 1 caught, closest 0\.0\d\d m/);
+  });
+});
