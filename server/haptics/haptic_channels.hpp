@@ -51,6 +51,8 @@ struct HandleCommand {
   std::chrono::nanoseconds time{};
   bool live = false;  // a device is connected and engaged
   bool rotate_mode = false;
+  bool arm = false;   // a catching room: arm_target is the command, not `command`
+  bridge_wire::Vec3 arm_target_m;  // the can's base, room frame, inside the virtual walls
 };
 
 // Period and duration of the loop, in microseconds: over all cycles so far

@@ -17,8 +17,9 @@ bridge_wire::Vec3 to_wire(const Eigen::Vector3d& v) noexcept { return {v.x(), v.
 }  // namespace
 
 HapticLoop::HapticLoop(const HapticLoopParams& params, HapticChannels& channels, const ObstacleField* obstacles,
-                       nanoseconds start, nanoseconds virtual_delay) noexcept
+                       nanoseconds start, nanoseconds virtual_delay)
     : params_(params), channels_(channels), obstacles_(obstacles), predictor_(params.predictor), last_step_(start) {
+  if (params_.arm) walls_.emplace(params_.arm->walls);
   predictor_.reset(start, virtual_delay, drive::State{});
   last_.prediction = predictor_.prediction();
   last_.time = start;
@@ -55,7 +56,8 @@ void HapticLoop::step(nanoseconds now) noexcept {
   const bool engaged = connected && (device_.frame.flags & bridge_wire::device_engaged) != 0;
 
   // Rotate on the spot (§3.5): while its button is held, entered only once the robot is stopped.
-  const bool rotate_asked = engaged && (device_.frame.buttons & (1U << params_.rotate_button)) != 0;
+  const bool rotate_asked =
+      engaged && !walls_ && (device_.frame.buttons & (1U << params_.rotate_button)) != 0;
   if (!rotate_asked) {
     rotate_mode_ = false;
   } else if (!rotate_mode_ && std::abs(p.simulated.speed_mps) < params_.forces.rotate_entry_speed_mps) {
@@ -70,7 +72,8 @@ void HapticLoop::step(nanoseconds now) noexcept {
   // Obstacles are sampled once per cycle around the handle's command, from the robot as it will be.
   Eigen::Vector2d obstacle = Eigen::Vector2d::Zero();
   std::size_t collision_points = 0;
-  if (obstacles_ != nullptr && !rotate_mode_) {
+  const bool catching = walls_.has_value();
+  if (obstacles_ != nullptr && !rotate_mode_ && !catching) {
     const drive::Command at_handle = handle_command(params_.forces, params_.mapping, params_.predictor.robot,
                                                     handle_position_m_.head<2>(), false);
     const ObstacleForce f =
@@ -89,12 +92,17 @@ void HapticLoop::step(nanoseconds now) noexcept {
   const auto substeps = std::max<nanoseconds::rep>(1, (elapsed + integration_step - nanoseconds{1}) / integration_step);
   const double h = dt_s / static_cast<double>(substeps);
   for (nanoseconds::rep i = 0; i < substeps && dt_s > 0.0; ++i) {
-    driving = driving_forces(params_.forces, params_.mapping, handle_position_m_.head<2>(),
-                             handle_velocity_mps_.head<2>(), felt, rotate_mode_);
-    const Eigen::Vector2d planar = driving.total() + obstacle;
-    environment = {planar.x(), planar.y(),
-                   -params_.z_lock_n_per_m * handle_position_m_.z() -
-                       params_.z_lock_damping_n_s_per_m * handle_velocity_mps_.z()};
+    if (catching) {
+      // The handle moves freely in 3D; only the virtual walls push back.
+      environment = wall_force_on_handle();
+    } else {
+      driving = driving_forces(params_.forces, params_.mapping, handle_position_m_.head<2>(),
+                               handle_velocity_mps_.head<2>(), felt, rotate_mode_);
+      const Eigen::Vector2d planar = driving.total() + obstacle;
+      environment = {planar.x(), planar.y(),
+                     -params_.z_lock_n_per_m * handle_position_m_.z() -
+                         params_.z_lock_damping_n_s_per_m * handle_velocity_mps_.z()};
+    }
     // The device pulls the handle as the handle pulls the device (the bridge renders the opposite).
     coupling = engaged ? Eigen::Vector3d(-coupling_force(params_.coupling, device_position, device_velocity,
                                                          handle_position_m_, handle_velocity_mps_))
@@ -102,9 +110,12 @@ void HapticLoop::step(nanoseconds now) noexcept {
     integrate_handle(environment + coupling, h);
   }
 
-  const drive::Command command = handle_command(params_.forces, params_.mapping, params_.predictor.robot,
-                                                handle_position_m_.head<2>(), rotate_mode_);
-  channels_.command.publish(HandleCommand{command, now, engaged, rotate_mode_});
+  const drive::Command command = catching ? drive::Command{}
+                                          : handle_command(params_.forces, params_.mapping, params_.predictor.robot,
+                                                           handle_position_m_.head<2>(), rotate_mode_);
+  const Eigen::Vector3d target =
+      catching ? walls_->project_inside(arm_target(handle_position_m_)) : Eigen::Vector3d::Zero();
+  channels_.command.publish(HandleCommand{command, now, engaged, rotate_mode_, catching, to_wire(target)});
 
   bridge_wire::HandleFrame frame;
   frame.device_sequence = device_.frame.sequence;
@@ -149,6 +160,18 @@ void HapticLoop::step(nanoseconds now) noexcept {
   last_.device_engaged = engaged;
   last_.rotate_mode = rotate_mode_;
   last_.command = command;
+  last_.arm_target_m = target;
+}
+
+Eigen::Vector3d HapticLoop::arm_target(const Eigen::Vector3d& handle_m) const noexcept {
+  return params_.arm->home_base_m + params_.arm->scale * (params_.arm->room_from_device * handle_m);
+}
+
+Eigen::Vector3d HapticLoop::wall_force_on_handle() const noexcept {
+  const ArmHandleParams& a = *params_.arm;
+  const Eigen::Vector3d target_velocity = a.scale * (a.room_from_device * handle_velocity_mps_);
+  const Eigen::Vector3d on_target = walls_->force_n(arm_target(handle_position_m_), target_velocity);
+  return a.room_from_device.transpose() * on_target / a.scale;
 }
 
 void HapticLoop::integrate_handle(const Eigen::Vector3d& force_n, double dt_s) noexcept {

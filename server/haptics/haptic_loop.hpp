@@ -11,15 +11,30 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 
 #include "server/haptics/force_laws.hpp"
 #include "server/haptics/haptic_channels.hpp"
 #include "server/haptics/handle_mapping.hpp"
 #include "server/haptics/obstacle_field.hpp"
+#include "server/haptics/virtual_walls.hpp"
 #include "server/predict/smith_predictor.hpp"
 #include "shared/haptics/virtual_coupling.hpp"
 
 namespace leadtime::haptics {
+
+// A catching room's handle (thesis §4.2.2, Fig. 4.9): the handle commands
+// the can's base — home plus `scale` times the handle's offset, turned from
+// the device's axes (x right, y away from the operator, z up) into the room
+// — and the virtual walls push back on it where that target leaves the safe
+// workspace. The walls' force on the target divided by the scale is the
+// force on the handle, so their stiffness and damping are felt as given.
+struct ArmHandleParams {
+  VirtualWallsParams walls;  // placed in the room
+  Eigen::Vector3d home_base_m = Eigen::Vector3d::Zero();  // where the centred handle puts the can's base
+  Eigen::Matrix3d room_from_device = Eigen::Matrix3d::Identity();
+  double scale = 2.5;  // room metres per handle metre: ±0.12 m of handle is ±0.30 m, the catching window
+};
 
 struct HapticLoopParams {
   predict::PredictorParams predictor;
@@ -33,6 +48,7 @@ struct HapticLoopParams {
   std::chrono::nanoseconds device_timeout{std::chrono::milliseconds(20)};  // older sample: no device
   std::chrono::nanoseconds max_step{std::chrono::milliseconds(5)};         // longer gaps are not integrated whole
   unsigned rotate_button = 1;                // bit of DeviceFrame::buttons that asks for rotate mode
+  std::optional<ArmHandleParams> arm;        // a catching room: the handle commands the can instead of driving
 };
 
 // What one cycle computed, for tests, benchmarks and the session's view.
@@ -50,13 +66,15 @@ struct CycleResult {
   bool device_engaged = false;
   bool rotate_mode = false;
   drive::Command command;
+  Eigen::Vector3d arm_target_m = Eigen::Vector3d::Zero();  // catching: the can base commanded, inside the walls
 };
 
 class HapticLoop {
  public:
   // `obstacles` may be null (no map): no obstacle force. It must outlive the loop.
+  // Throws leadtime::Error for unusable virtual walls (params.arm).
   HapticLoop(const HapticLoopParams& params, HapticChannels& channels, const ObstacleField* obstacles,
-             std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay) noexcept;
+             std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay);
 
   void step(std::chrono::nanoseconds now) noexcept;
 
@@ -66,11 +84,15 @@ class HapticLoop {
  private:
   void take_predictor_events() noexcept;
   void integrate_handle(const Eigen::Vector3d& force_n, double dt_s) noexcept;
+  // Catching: the can base the handle commands (before the walls bound it).
+  [[nodiscard]] Eigen::Vector3d arm_target(const Eigen::Vector3d& handle_m) const noexcept;
+  [[nodiscard]] Eigen::Vector3d wall_force_on_handle() const noexcept;
 
   HapticLoopParams params_;
   HapticChannels& channels_;
   const ObstacleField* obstacles_;
   predict::SmithPredictor predictor_;
+  std::optional<VirtualWalls> walls_;
   CurvatureFilter curvature_;
   std::chrono::nanoseconds last_step_;
   Eigen::Vector3d handle_position_m_ = Eigen::Vector3d::Zero();

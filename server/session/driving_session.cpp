@@ -35,7 +35,7 @@ DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const Se
       clock_(clock),
       world_(world),
       core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now(), arm_of(world)),
-      haptic_loop_(haptic_loop_params(config), *channels_, world != nullptr ? &world->obstacles() : nullptr, clock.now(),
+      haptic_loop_(haptic_loop_params(config, arm_of(world)), *channels_, world != nullptr ? &world->obstacles() : nullptr, clock.now(),
                    config.virtual_delay),
       haptic_thread_(haptic_loop_, *channels_, clock,
                      haptics::HapticThreadOptions{config.haptics.rate_hz, config.haptics.realtime_priority,

@@ -94,6 +94,17 @@ void SessionCore::record_haptic_samples() {
 void SessionCore::take_handle_command(nanoseconds now) {
   haptics::HandleCommand h;
   if (!haptics_.command.take(h) || stopped_) return;
+  if (catching_) {
+    // The handle commands the can's base while engaged; let go, the target
+    // times out and automatic catching takes the arm back.
+    if (h.live && h.arm) {
+      ArmTargetInput target;
+      target.base_m = Eigen::Vector3d(h.arm_target_m.x, h.arm_target_m.y, h.arm_target_m.z);
+      target.source = "haptic";
+      catching_->on_arm_target(now, target);
+    }
+    return;
+  }
   if (!h.live) {
     haptic_live_until_ = nanoseconds::min();
     // The device let go (dead-man released, bridge gone): a handle that no

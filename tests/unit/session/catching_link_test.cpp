@@ -345,5 +345,34 @@ TEST(CatchingLink, ADrivingRoomIsUnchanged) {
   EXPECT_FALSE(rig.session->snapshot(rig.now).catching);
 }
 
+// The haptic loop's handle, engaged in a catching room, commands the can's
+// base as a console's arm target would; let go, automatic catching returns.
+TEST(CatchingLinkHandle, AnEngagedHandleCommandsTheArmAndLettingGoHandsItBack) {
+  CatchingRig rig;
+  rig.start_synced();
+  const Eigen::Vector3d target(0.40, 0.05, 1.35);
+  haptics::HandleCommand h;
+  h.live = true;
+  h.arm = true;
+  h.arm_target_m = {target.x(), target.y(), target.z()};
+  rig.arm_commands.clear();
+  rig.run(200ms, [&] {
+    h.time = rig.now;
+    rig.channels->command.publish(h);
+  });
+  ASSERT_FALSE(rig.arm_commands.empty());
+  const auto& last = rig.arm_commands.back().message;
+  EXPECT_EQ(last.mode, wire::ArmMode::operator_target);
+  EXPECT_NEAR(last.target_m[0], target.x(), 1e-12);
+  EXPECT_NEAR(last.target_m[1], target.y(), 1e-12);
+  EXPECT_NEAR(last.target_m[2], target.z(), 1e-12);
+  EXPECT_EQ(rig.records.count("arm_input_live"), 1);
+  // Let go: no more targets; after the input timeout the catcher has the arm.
+  h.live = false;
+  rig.run(rig.config.input_timeout + 60ms, [&] { rig.channels->command.publish(h); });
+  EXPECT_EQ(rig.arm_commands.back().message.mode, wire::ArmMode::automatic);
+  EXPECT_TRUE(rig.drive_commands.empty());
+}
+
 }  // namespace
 }  // namespace leadtime
