@@ -38,7 +38,10 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
   if (!has_session_ || d.header.session_id != session_id_) {
     // The receiver has moved to a newer session: its commands number afresh.
     schedule_.reset();
-    if (site_) site_->restart_numbering();
+    if (site_) {
+      site_->restart_numbering();
+      next_auto_throw_ = now + options_.auto_throw_period;  // the arm's commands flow first
+    }
     has_session_ = true;
     session_id_ = d.header.session_id;
     bump(counters_.sessions_seen);
@@ -151,7 +154,7 @@ void AgentCore::handle_arm_command(const wire::ArmCommand& c) noexcept {
 void AgentCore::SiteReporter::on_frame(const SiteFrame& f) {
   if (!core_.has_session_) return;
   wire::BallEstimateMessage b;
-  b.estimate_time = f.estimate.valid ? f.estimate.time : f.time;
+  b.estimate_time = f.estimate.valid && f.ball_in_flight ? f.estimate.time : f.time;
   b.throw_number = f.throw_number;
   b.flags = wire::ball_simulated;
   if (f.estimate.valid && f.ball_in_flight) {

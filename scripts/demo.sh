@@ -5,8 +5,9 @@
 #   LEADTIME_HTTP_PORT   console and API port      (default 8080)
 #   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
 #   LEADTIME_MAP         world map of the robot's room, for both programs (default maps/office.map);
-#                        a catching room (a map with an arm, maps/catching.map) goes to the
-#                        server only: the console shows the room and the arm at home
+#                        a catching room (a map with an arm, maps/catching.map) makes the agent a
+#                        simulated catching site that throws a ball every LEADTIME_THROW_PERIOD
+#                        seconds (default 5) at the arm, caught automatically unless you steer it
 
 #   LEADTIME_BRIDGE      set to a device (sim, joystick, spacenav) to also run the haptic bridge on
 #                        the demo's first session, e.g. LEADTIME_BRIDGE=sim
@@ -21,12 +22,12 @@ build_dir=${LEADTIME_BUILD_DIR:-build}
 http_port=${LEADTIME_HTTP_PORT:-8080}
 agent_port=${LEADTIME_AGENT_PORT:-7100}
 map=${LEADTIME_MAP:-maps/office.map}
-# The agent simulates only the driving robot so far, which starts at the
-# origin; a catching room's origin is the arm's table.
 agent_map=(--map "$map")
+catching=
 if grep -q '^arm ' "$map" 2>/dev/null; then
-  agent_map=()
-  echo "demo: $map is a catching room: the console shows it with the arm at home (no catching simulation yet)"
+  catching=1
+  agent_map+=(--auto-throw-period "${LEADTIME_THROW_PERIOD:-5}")
+  echo "demo: $map is a catching room: the agent simulates the launcher, cameras and arm"
 fi
 mkdir -p var
 # The link key the server and the agent sign every datagram with.
@@ -65,10 +66,12 @@ if [ -n "${LEADTIME_BRIDGE:-}" ]; then
 fi
 echo
 echo "  Leadtime console: http://127.0.0.1:$http_port/"
-if [ ${#agent_map[@]} -gt 0 ]; then
+if [ -z "$catching" ]; then
   echo "  (simulated robot in ${map#maps/}; drive with the arrow keys or WASD, or drag on the pad)"
 else
-  echo "  (the catching room of ${map#maps/}, the arm at home; no ball is thrown yet)"
+  echo "  (simulated catching site of ${map#maps/}: a throw every ${LEADTIME_THROW_PERIOD:-5} s, caught"
+  echo "   automatically; drag on the pad or hold the arrow keys to move the can yourself;"
+  echo "   more throws: curl -X POST http://127.0.0.1:$http_port/api/sessions/ID/throws)"
 fi
 echo "  data: var/leadtime.db   stop: Ctrl-C"
 echo

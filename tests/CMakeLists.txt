@@ -54,6 +54,7 @@ add_executable(leadtime_tsan_tests
   ${CMAKE_SOURCE_DIR}/server/haptics/haptic_loop.cpp
   ${CMAKE_SOURCE_DIR}/server/haptics/haptic_thread.cpp
   ${CMAKE_SOURCE_DIR}/server/haptics/obstacle_field.cpp
+  ${CMAKE_SOURCE_DIR}/server/haptics/virtual_walls.cpp
   ${CMAKE_SOURCE_DIR}/server/predict/smith_predictor.cpp
   ${CMAKE_SOURCE_DIR}/server/predict/correction_channel.cpp
   ${CMAKE_SOURCE_DIR}/shared/models/diff_drive.cpp
