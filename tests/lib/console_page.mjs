@@ -29,16 +29,17 @@ export async function launchBrowser({ args = [] } = {}) {
 }
 
 // Runs in the page before its own scripts: every input message the console
-// sends, and every state frame it receives with its arrival time.
+// sends (drive `input` and `arm_target`), every state frame it receives with
+// its arrival time, and the server's error frames' messages.
 function recordWire() {
-  const wire = { sent: [], frames: [], opened: 0 };
+  const wire = { sent: [], frames: [], errors: [], opened: 0 };
   window.__wire = wire;
   const Native = window.WebSocket;
   const send = Native.prototype.send;
   Native.prototype.send = function recordedSend(data) {
     try {
       const message = JSON.parse(data);
-      if (message.type === 'input') wire.sent.push({ ...message, at: performance.now() });
+      if (message.type === 'input' || message.type === 'arm_target') wire.sent.push({ ...message, at: performance.now() });
     } catch {
       // not JSON: the server will say so
     }
@@ -51,6 +52,7 @@ function recordWire() {
       this.addEventListener('message', (event) => {
         if (typeof event.data !== 'string' || !event.data.startsWith('{"')) return;
         const frame = JSON.parse(event.data);
+        if (frame.type === 'error') wire.errors.push(frame.message);
         if (frame.type !== 'state') return;
         const { robot } = frame;
         wire.frames.push({

@@ -1,6 +1,7 @@
 // A drag pad for speed and curvature (the handle mapping of DESIGN "Driving",
 // eq. 3.1, on a screen): up = forward speed, sideways = curvature, positive to
-// the LEFT. Releasing the pointer returns the command to zero.
+// the LEFT. Releasing the pointer returns the command to zero. In a catching
+// room the knob's offset places the arm's target instead (arm_target.js).
 
 const SPEED_MAX_MPS = 1.0;
 const CURVATURE_MAX_PER_M = 2.0;
@@ -23,6 +24,22 @@ export class CommandPad {
     for (const type of ['pointerup', 'pointercancel', 'lostpointercapture']) {
       element.addEventListener(type, (e) => this.onRelease(e));
     }
+  }
+
+  // The words at the pad's edges and its accessible name: driving (the
+  // default) or, in a catching room, where the arm's target goes.
+  setLabels({ top, bottom, left, right, name }) {
+    const words = { top, bottom, left, right };
+    for (const [edge, text] of Object.entries(words)) {
+      const label = this.element.querySelector(`.pad-${edge}`);
+      if (label) label.textContent = text;
+    }
+    this.element.setAttribute('aria-label', name);
+  }
+
+  // The knob's offset, −1..1 each, +x right, +y up; zero when released.
+  get offsetNow() {
+    return { ...this.offset };
   }
 
   get active() {

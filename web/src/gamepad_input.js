@@ -1,10 +1,13 @@
+import { gamepadArmTarget } from './arm_target.js';
+
 // A game controller through the Gamepad API as a speed-curvature command:
 // left stick up = forward speed, sideways = curvature (positive to the LEFT),
 // with a dead-man button. Only while button 0 (A / cross on a "standard"
 // pad) is held does the stick command anything; let go and the command is
 // zero at once, whatever the stick says, and the pad is not the live input.
 // The API has no events for axes, so the pad is read each time a command
-// is asked for.
+// is asked for. In a catching room the sticks place the arm's target
+// instead (arm_target.js), with the same dead-man rule.
 
 const FORWARD_MAX_MPS = 1.0;
 const REVERSE_MAX_MPS = 0.5;
@@ -76,5 +79,16 @@ export class GamepadInput {
       // Stick right turns right: negative curvature in the robot frame.
       curvature_per_m: 0 - shape(x) * CURVATURE_MAX_PER_M,
     };
+  }
+
+  // The arm target [m, room frame] from `home`: left stick y/z, right stick
+  // vertical x; null without a pad or without the dead-man button.
+  armTarget(home) {
+    const pad = this.read();
+    if (!pad || !pressed(pad.buttons?.[DEAD_MAN_BUTTON])) return null;
+    const axis = (i) => Number(pad.axes?.[i] ?? 0);
+    const sticks = { leftX: shape(axis(0)), leftY: shape(axis(1)), rightY: shape(axis(3)) };
+    if (!Object.values(sticks).every(Number.isFinite)) return null;
+    return gamepadArmTarget(home, sticks);
   }
 }

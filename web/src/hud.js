@@ -1,7 +1,8 @@
 // The heads-up panel: connection status, robot pose and speed, the command the
 // server is executing and which input it comes from, the operator's own input,
 // the haptic loop and device, link counters and delays, and whether the
-// picture is live or stale.
+// picture is live or stale. In a catching room: the arm's target instead of
+// the drive command, and which control has the arm.
 
 const RAD_TO_DEG = 180 / Math.PI;
 
@@ -74,6 +75,30 @@ export function trialText(trial) {
   return `${count}${TRIAL_WORDS[trial.state]}${message}`;
 }
 
+// Which control has the arm, from the server's arm.mode (assisted alone from
+// older servers). Uninformed subjects must not learn of the takeover from
+// the HUD either: for them the arm is theirs or has no target.
+export function armControlText(catching) {
+  const { mode, assisted } = catching.arm;
+  if (mode === undefined) return catching.informed ? (assisted ? 'arm: AUTOMATIC' : 'arm: operator') : null;
+  if (mode === 'operator_target') return 'arm: operator target';
+  if (mode === 'home') return 'arm: going home';
+  if (!catching.informed) return 'arm: no operator target';
+  return assisted ? 'arm: AUTOMATIC' : 'arm: automatic';
+}
+
+function pointText([x, y, z]) {
+  return `x ${signed(x, 2)} y ${signed(y, 2)} z ${signed(z, 2)} m`;
+}
+
+// A catching room's live input: the operator's target the server sends
+// (after its walls), and from which input when known, or none.
+export function liveArmText(catching, source = null) {
+  if (catching.arm.mode !== 'operator_target') return 'none';
+  const from = source ? `${source} target` : 'operator target';
+  return catching.arm.target_m ? `${from} ${pointText(catching.arm.target_m)}` : from;
+}
+
 // The ball, who moves the arm, and the newest throw's result.
 export function catchingText(catching) {
   if (!catching) return '—';
@@ -81,8 +106,8 @@ export function catchingText(catching) {
   const ball = catching.ball;
   if (ball) parts.push(ball.in_flight ? `throw ${ball.throw_number} in flight` : `ball at rest (throw ${ball.throw_number})`);
   else parts.push('no ball seen');
-  // Uninformed subjects must not learn of the takeover from the HUD either.
-  if (catching.informed) parts.push(catching.arm.assisted ? 'arm: AUTOMATIC' : 'arm: operator');
+  const control = armControlText(catching);
+  if (control) parts.push(control);
   const last = catching.last_throw;
   if (last) {
     parts.push(last.caught
@@ -116,6 +141,7 @@ export class Hud {
       error: pick('error'),
     };
     this.status = 'connecting';
+    this.armSource = null; // the input that last placed the arm's target from this console
   }
 
   setSession(session) {
@@ -142,7 +168,11 @@ export class Hud {
     this.write('pose', `x ${signed(robot.x_m, 2)} m  y ${signed(robot.y_m, 2)} m  θ ${signed(robot.heading_rad * RAD_TO_DEG, 1)}°`);
     this.write('speed', `${signed(robot.speed_mps, 2)} m/s  ω ${signed(robot.turn_rate_radps, 2)} rad/s`);
     this.write('command', commandText(command, state.input));
-    if (this.fields.live) {
+    if (this.fields.live && state.catching) {
+      // Drive input is refused in a catching room; the arm's target is the input.
+      this.write('live', liveArmText(state.catching, this.armSource));
+      this.fields.live.dataset.source = state.catching.arm.mode === 'operator_target' ? this.armSource ?? 'operator' : '';
+    } else if (this.fields.live) {
       this.write('live', liveInputText(state.input));
       this.fields.live.dataset.source = state.input && state.input.live !== false ? state.input.source : '';
     }
@@ -168,17 +198,28 @@ export class Hud {
     this.write('trial', trialText(state.trial));
     if (this.fields.trial) this.fields.trial.dataset.state = state.trial ? state.trial.state : '';
     this.write('catching', catchingText(state.catching));
+    if (this.fields.catching) this.fields.catching.dataset.armMode = state.catching?.arm.mode ?? '';
     // The catching row only where there is a catching block.
     for (const el of [this.fields.catching, this.fields.catchingLabel]) if (el) el.hidden = !state.catching;
   }
 
   // gamepad: GamepadInput.status(), when the page reads one; xr:
   // XrControllerInput.status() while a headset presents.
+  // In a catching room input is {base_m, source}: the arm's target, or null.
   showInput(input, gamepad = null, xr = null) {
+    const arm = 'base_m' in input;
+    const verb = arm ? 'move the arm' : 'drive';
     let pad = '';
-    if (gamepad && gamepad.connected) pad = gamepad.deadMan ? ' · gamepad: A held' : ' · gamepad: hold A to drive';
-    if (xr) pad += xr.driving ? ' · VR: trigger held' : ` · VR: ${xr.connected ? 'hold the trigger to drive' : 'no controller'}`;
-    this.write('input', `v ${signed(input.speed_mps, 2)} m/s  κ ${signed(input.curvature_per_m, 2)} 1/m  (${input.source})${pad}`);
+    if (gamepad && gamepad.connected) pad = gamepad.deadMan ? ' · gamepad: A held' : ` · gamepad: hold A to ${verb}`;
+    if (xr) pad += xr.driving ? ' · VR: trigger held' : ` · VR: ${xr.connected ? `hold the trigger to ${verb}` : 'no controller'}`;
+    if (!arm) {
+      this.write('input', `v ${signed(input.speed_mps, 2)} m/s  κ ${signed(input.curvature_per_m, 2)} 1/m  (${input.source})${pad}`);
+      return;
+    }
+    // The source stays named for the live row while this console's target may still be live there.
+    if (input.base_m) this.armSource = input.source;
+    const target = input.base_m ? `target ${pointText(input.base_m)}  (${input.source})` : 'no arm target';
+    this.write('input', `${target}${pad}`);
   }
 
   // How old the drawn state is: ageMs since the newest state frame arrived

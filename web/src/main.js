@@ -1,3 +1,4 @@
+import { homeTarget, offsetTarget, padArmTarget, xrArmTarget } from './arm_target.js';
 import { AudioCues, safeStorage } from './audio_cues.js';
 import { CameraModes } from './camera_rig.js';
 import { CommandPad } from './command_pad.js';
@@ -94,7 +95,13 @@ const page = {
   lastPictureAt: -Infinity,
   wasStale: false,
   session: null,
+  armHome: null, // a catching room's home target for the can's base [m, room frame]
 };
+
+const DRIVE_PAD_LABELS = { top: 'forward', bottom: 'reverse', left: 'left', right: 'right', name: 'speed and curvature pad: drag up to drive forward, sideways to turn' };
+const ARM_PAD_LABELS = { top: 'up', bottom: 'down', left: 'left', right: 'right', name: 'arm target pad: drag to move the can up, down, left and right from home' };
+const DRIVE_HINT = document.getElementById('pad-hint').innerHTML;
+const ARM_HINT = 'drag the pad, or hold <kbd>↑</kbd><kbd>↓</kbd><kbd>←</kbd><kbd>→</kbd> / <kbd>W</kbd><kbd>A</kbd><kbd>S</kbd><kbd>D</kbd> (<kbd>Q</kbd><kbd>E</kbd> / <kbd>PgUp</kbd><kbd>PgDn</kbd> away and back), or hold a gamepad\'s <kbd>A</kbd> and use its sticks, to move the can from home';
 
 // Read-only view of the console for tests and for debugging in devtools.
 Object.defineProperty(window, 'leadtime', {
@@ -118,6 +125,8 @@ Object.defineProperty(window, 'leadtime', {
     get frameAgeMs() { return view.frameAge(); },
     get ghost() { return { enabled: options.ghost, visible: view.ghost.group.visible, x: view.ghost.group.position.x, z: view.ghost.group.position.z }; },
     get cameraMode() { return view.cameraMode; },
+    // A catching room's home target for the can's base [m, room frame], null in a driving room.
+    get armHome() { return page.armHome ? [...page.armHome] : null; },
     get cameraPosition() { return view.camera.position.toArray(); },
     get commandArrow() { return { visible: view.arrow.mesh.visible, ...view.arrow.shown, tip: [...view.arrow.shown.tip] }; },
     get gamepad() { return gamepad.status(); },
@@ -156,7 +165,8 @@ Object.defineProperty(window, 'leadtime', {
 // is the deliberate, analogue input; then a gamepad while its dead-man button
 // is held; then the keyboard. A controller without the trigger, like a
 // gamepad without the button, commands nothing.
-function currentInput() {
+function currentInput(now = performance.now()) {
+  if (page.armHome) return currentArmTarget(now);
   let command;
   if (xrInput.active()) {
     command = xrInput.command();
@@ -172,6 +182,37 @@ function currentInput() {
     if (keyboard.active) page.lastSource = 'keyboard';
   }
   return { ...command, source: page.lastSource };
+}
+
+// A catching room: the same inputs in the same order place the can's base
+// (arm_target.js), each from the home target; with none held there is no
+// target, and the server's automatic catching has the arm.
+function currentArmTarget(now) {
+  const home = page.armHome;
+  let base_m = null;
+  const xrMoved = xrInput.displacement(now);
+  if (xrMoved) {
+    base_m = xrArmTarget(home, xrMoved, view.xrYaw);
+    page.lastSource = 'xr';
+  } else if (pad.active) {
+    base_m = padArmTarget(home, pad.offsetNow);
+    page.lastSource = 'pad';
+  } else if (gamepad.active) {
+    base_m = gamepad.armTarget(home);
+    page.lastSource = 'gamepad';
+  } else if (keyboard.armActive) {
+    base_m = offsetTarget(home, keyboard.armOffset(now));
+    page.lastSource = 'keyboard';
+  }
+  return { base_m, source: page.lastSource };
+}
+
+// The scene says which room this is: with an arm, the inputs place its target.
+function onScene(scene) {
+  view.setWorld(scene);
+  page.armHome = scene?.arm ? homeTarget(scene.arm) : null;
+  pad.setLabels(page.armHome ? ARM_PAD_LABELS : DRIVE_PAD_LABELS);
+  document.getElementById('pad-hint').innerHTML = page.armHome ? ARM_HINT : DRIVE_HINT;
 }
 
 function setStatus(status) {
@@ -232,7 +273,7 @@ function connect(session) {
   const link = new SessionLink({
     sessionId: session.id,
     readInput: currentInput,
-    onScene: (scene) => view.setWorld(scene),
+    onScene,
     onState,
     onStatus: (status) => {
       if (status === Status.connected || status === Status.linkDown) droppedAt = null;

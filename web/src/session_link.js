@@ -1,7 +1,8 @@
 import { FrameError, parseServerFrame } from './state_frame.js';
 
 // The console's WebSocket to /ws/sessions/{id}: receives the scene and state
-// frames, sends operator input, and reconnects with exponential backoff when
+// frames, sends operator input (drive input, or in a catching room the
+// arm's target), and reconnects with exponential backoff when
 // the socket drops.
 
 const INPUT_PERIOD_MS = 33; // ~30 Hz while the operator commands motion
@@ -23,7 +24,8 @@ function isMotion(input) {
 }
 
 export class SessionLink {
-  // readInput() returns {speed_mps, curvature_per_m, source}; the callbacks
+  // readInput(now) returns {speed_mps, curvature_per_m, source} in a driving
+  // room, {base_m: [x, y, z] or null, source} in a catching room; the callbacks
   // report to the page: onScene(scene|null) once per connection (null: the
   // server has no world map), onState(state), onStatus(status),
   // onProblem(message|null), onClosed({code, reason}) after each drop (the
@@ -146,10 +148,16 @@ export class SessionLink {
 
   // Motion is sent every tick; the first zero after motion is sent at once so
   // the robot stops on release; an idle console still sends a zero as keepalive.
+  // Nothing goes before the server has said which room this is (its scene, or
+  // a first state frame without one): a catching room refuses drive input.
   sendInputTick() {
-    if (!this.socket || this.socket.readyState !== WebSocket.OPEN) return;
-    const input = this.readInput();
+    if (!this.socket || this.socket.readyState !== WebSocket.OPEN || !this.sceneSettled) return;
     const now = performance.now();
+    const input = this.readInput(now);
+    if ('base_m' in input) {
+      this.sendArmTarget(input, now);
+      return;
+    }
     const motion = isMotion(input);
     if (!motion && !this.lastSentMotion && now - this.lastSentAt < KEEPALIVE_MS) return;
     this.inputSeq += 1;
@@ -163,6 +171,23 @@ export class SessionLink {
     }));
     this.lastSentAt = now;
     this.lastSentMotion = motion;
+  }
+
+  // A catching room: the target every tick while an input places it. There
+  // is no "released" frame: without targets for the server's input timeout
+  // the arm goes back to automatic catching.
+  sendArmTarget(input, now) {
+    this.lastSentMotion = false;
+    if (!input.base_m) return;
+    this.inputSeq += 1;
+    this.socket.send(JSON.stringify({
+      type: 'arm_target',
+      seq: this.inputSeq,
+      client_time_ms: Math.round(now * 10) / 10,
+      base_m: input.base_m,
+      source: input.source,
+    }));
+    this.lastSentAt = now;
   }
 
   setStatus(status) {

@@ -11,6 +11,8 @@ const ENTITY_KINDS = ['rect', 'circle', 'polygon', 'object'];
 const FOOTPRINT_KINDS = ['circle', 'polygon'];
 const PERCENTILES = ['p50', 'p99', 'max'];
 const ARM_JOINTS = 6;
+// Which control the server sends the arm (docs/console-frames.md).
+export const ARM_MODES = ['automatic', 'operator_target', 'home'];
 const DH_FIELDS = ['a_m', 'alpha_rad', 'd_m', 'theta_offset_rad', 'min_rad', 'max_rad'];
 // Trial states the scheduler reports (docs/console-frames.md).
 export const TRIAL_STATES = ['idle', 'home_required', 'ready', 'go', 'running', 'paused', 'completed', 'aborted'];
@@ -320,7 +322,7 @@ function parseCatching(raw) {
   for (const name of ['ball', 'trajectory', 'last_throw']) {
     if (!(name in catching)) throw new FrameError(`field 'catching.${name}' must be present (null when there is none)`);
   }
-  return {
+  const out = {
     arm: {
       joints_rad: requireJoints(arm.joints_rad, 'catching.arm.joints_rad'),
       assisted: requireBoolean(arm.assisted, 'catching.arm.assisted'),
@@ -330,6 +332,11 @@ function parseCatching(raw) {
     trajectory: parseTrajectory(catching.trajectory),
     last_throw: parseThrowResult(catching.last_throw),
   };
+  // Which control the server sends the arm, and the operator's target after
+  // the virtual walls (null when none is live); older servers send neither.
+  if (arm.mode !== undefined) out.arm.mode = requireOneOf(arm.mode, ARM_MODES, 'catching.arm.mode');
+  if (arm.target_m !== undefined) out.arm.target_m = arm.target_m === null ? null : requireVector3(arm.target_m, 'catching.arm.target_m');
+  return out;
 }
 
 // Where the session's experiment stands (the scheduler's word).

@@ -10,7 +10,8 @@
 // again, and so does a session that stops being visible (headset taken off,
 // system menu) or a frame loop that stops, since nothing else would say the
 // trigger was let go; resuming from the old start would make the robot jump
-// to wherever the hand is now.
+// to wherever the hand is now. In a catching room the same held trigger
+// moves the arm's target 1:1 with the hand instead (displacement()).
 
 export const XR_MAPPING = Object.freeze({
   speedScale_m_per_mps: 0.05, // kv: controller metres forward per m/s
@@ -144,6 +145,14 @@ export class XrControllerInput {
 
   command(now = performance.now()) {
     return this.active(now) ? xrCommand(this.start, this.pose, true, this.mapping) : { ...ZERO };
+  }
+
+  // The controller's displacement [m] since the trigger went down, in the
+  // reference space, while it commands; else null. A catching room places
+  // the arm's target with it (arm_target.js, xrArmTarget).
+  displacement(now = performance.now()) {
+    if (!this.active(now)) return null;
+    return this.pose.position.map((v, i) => v - this.start.position[i]);
   }
 
   // For the HUD and window.leadtime.xr; `pose` is the controller's full pose
