@@ -153,6 +153,13 @@ describe('console inputs', { timeout: 180000 }, () => {
     assertRisingSequence(await sent());
   }));
 
+  test('a driving room gets drive input only, never an arm target, and refuses none', () => withLogs(async () => {
+    requireSetup();
+    const all = await sent();
+    assert.deepEqual(all.filter((m) => m.type !== 'input'), []);
+    assert.deepEqual(await page.evaluate(() => window.__wire.errors), []);
+  }));
+
   test('shows no errors', () => {
     requireSetup();
     assert.deepEqual(errors, []);

@@ -101,7 +101,7 @@ const page = {
 const DRIVE_PAD_LABELS = { top: 'forward', bottom: 'reverse', left: 'left', right: 'right', name: 'speed and curvature pad: drag up to drive forward, sideways to turn' };
 const ARM_PAD_LABELS = { top: 'up', bottom: 'down', left: 'left', right: 'right', name: 'arm target pad: drag to move the can up, down, left and right from home' };
 const DRIVE_HINT = document.getElementById('pad-hint').innerHTML;
-const ARM_HINT = 'drag the pad, or hold <kbd>↑</kbd><kbd>↓</kbd><kbd>←</kbd><kbd>→</kbd> / <kbd>W</kbd><kbd>A</kbd><kbd>S</kbd><kbd>D</kbd> (<kbd>Q</kbd><kbd>E</kbd> / <kbd>PgUp</kbd><kbd>PgDn</kbd> away and back), or hold a gamepad\'s <kbd>A</kbd> and use its sticks, to move the can from home';
+const ARM_HINT = 'drag the pad, or hold <kbd>↑</kbd><kbd>↓</kbd><kbd>←</kbd><kbd>→</kbd> / <kbd>W</kbd><kbd>A</kbd><kbd>S</kbd><kbd>D</kbd>, <kbd>Q</kbd><kbd>E</kbd> for depth, or hold a gamepad\'s <kbd>A</kbd> and use its sticks';
 
 // Read-only view of the console for tests and for debugging in devtools.
 Object.defineProperty(window, 'leadtime', {

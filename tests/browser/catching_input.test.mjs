@@ -1,0 +1,165 @@
+// Browser test of the console's input in a catching room against the real
+// server and agent, both with maps/catching.map (the agent simulates the
+// catching site): a pad drag, held keys and a gamepad (fake: headless
+// Chromium has none) send arm_target frames whose base_m follows the mapping
+// of web/src/arm_target.js by the numbers, never a drive `input` frame; the
+// server takes them (no error frame), reports the operator's target, bounded
+// by its virtual walls, in the session's catching block, and goes back to
+// automatic catching when the input stops.
+
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { describe, test } from 'node:test';
+import { browserFixture } from '../lib/console_page.mjs';
+import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+
+const catchingMap = path.join(repoRoot, 'maps', 'catching.map');
+// The can's base at home (maps/catching.map's arm on its 0.75 m table) and
+// the arm's joint 2, the virtual walls' centre, in the room frame.
+const HOME = [0.45, -0.1, 1.4];
+const JOINT2 = [0, 0, 1.05];
+const OUTER_WALL_M = 0.63;
+const MM = 1e-3;
+const VIEWPORT = { width: 960, height: 540 }; // the pad clear of the view options
+
+const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+function assertNear(actual, expected, tolerance, what) {
+  actual.forEach((v, i) => assert.ok(Math.abs(v - expected[i]) <= tolerance, `${what}: ${JSON.stringify(actual)} not ${JSON.stringify(expected)}`));
+}
+
+describe('console input in a catching room', { timeout: 180000 }, () => {
+  let stack;
+  let page;
+  let sessionId;
+  const fixture = browserFixture(async (f) => {
+    stack = await f.startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
+    page = await f.openConsole(stack.baseUrl, { gamepad: true, world: true, viewport: VIEWPORT });
+    sessionId = await page.evaluate(() => window.leadtime.sessionId);
+    await waitFor(async () => (await session()).catching?.link.arm_commands_sent > 0, 15000, 'arm commands to flow');
+  });
+  const { withLogs, requireSetup, errors } = fixture;
+
+  const session = async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${sessionId}`)).json;
+  const sent = () => page.evaluate(() => window.__wire.sent);
+  const waitArmMode = (mode, timeout = 5000) => waitFor(async () => {
+    const s = await session();
+    return s.catching.arm.mode === mode && s;
+  }, timeout, `the session's arm in mode ${mode}`);
+
+  test('the home target is the drawn arm\'s can base; nothing is sent while no input is held', { timeout: 20000 }, () => withLogs(async () => {
+    requireSetup();
+    assertNear(await page.evaluate(() => window.leadtime.armHome), HOME, 1e-9, 'home target');
+    await page.waitForTimeout(500);
+    assert.deepEqual(await sent(), [], 'an idle console in a catching room sent input');
+    assert.equal((await waitArmMode('automatic')).catching.arm.target_m, null);
+    assert.match(await page.textContent('#pad'), /up[\s\S]*down/);
+  }));
+
+  test('a pad drag to the right edge: arm_target at y − 0.30 m, x and z home; the server bounds it by its walls and has the arm', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const mark = (await sent()).length;
+    const box = await page.locator('#pad').boundingBox();
+    const cx = box.x + box.width / 2;
+    const cy = box.y + box.height / 2;
+    await page.mouse.move(cx, cy);
+    await page.mouse.down();
+    await page.mouse.move(cx + box.width * 0.7, cy, { steps: 5 }); // past the right edge: the knob stops there
+    await page.waitForFunction((n) => window.__wire.sent.length >= n + 10, mark, { timeout: 10000 });
+    const live = await waitArmMode('operator_target');
+    await page.waitForFunction(() => window.leadtime.lastState.catching?.arm.mode === 'operator_target', null, { timeout: 5000 });
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad target'), null, { timeout: 5000 });
+    const hud = await page.evaluate(() => ({ catching: document.querySelector('#catching').textContent, live: document.querySelector('#live-input').textContent, input: document.querySelector('#input').textContent }));
+    await page.mouse.up();
+    const mine = (await sent()).slice(mark);
+    const last = mine.at(-1);
+    console.log(`pad: ${mine.length} arm_target frames, last ${JSON.stringify(last.base_m)}; server target ${JSON.stringify(live.catching.arm.target_m)}, ${live.catching.link.targets_bounded} bounded; HUD "${hud.catching}" / "${hud.live}" / "${hud.input}"`);
+    assert.ok(mine.every((m) => m.type === 'arm_target' && m.source === 'pad'), JSON.stringify(mine.slice(0, 3)));
+    assertNear(last.base_m, [HOME[0], HOME[1] - 0.3, HOME[2]], MM, 'pad at the right edge');
+    // 0.70 m from joint 2 is beyond the outer wall: the server's target is on it.
+    const target = live.catching.arm.target_m;
+    assert.ok(Math.abs(distance(target, JOINT2) - OUTER_WALL_M) < MM, `server target ${JSON.stringify(target)} is ${distance(target, JOINT2).toFixed(4)} m from joint 2`);
+    assert.ok(target[1] < HOME[1] - 0.15, `server target ${JSON.stringify(target)} not to the operator's right`);
+    assert.ok(live.catching.link.targets_bounded > 0);
+    assert.match(hud.catching, /arm: operator target/);
+    assert.match(hud.live, /^pad target x \+0\.\d\d y -0\.\d\d z \+1\.\d\d m$/);
+    assert.match(hud.input, /^target x \+0\.45 y -0\.40 z \+1\.40 m {2}\(pad\)/);
+
+    // Released: nothing more is sent, and after the input timeout the arm is automatic again.
+    const releasedAt = Date.now();
+    const afterRelease = (await sent()).length;
+    const back = await waitArmMode('automatic', 5000);
+    console.log(`pad released: automatic after ${Date.now() - releasedAt} ms`);
+    assert.equal(back.catching.arm.target_m, null);
+    assert.ok((await sent()).length <= afterRelease + 1, 'arm targets sent after the pad was released');
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent === 'none', null, { timeout: 5000 });
+  }));
+
+  test('a held key moves the target at 0.5 m/s from home, up to 0.30 m; x and y stay home', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const mark = (await sent()).length;
+    // When the page saw the key go down, on the clock of client_time_ms.
+    await page.evaluate(() => window.addEventListener('keydown', () => { window.__keyDownAt = performance.now(); }, { once: true }));
+    await page.keyboard.down('ArrowUp');
+    await page.waitForTimeout(1000);
+    await page.waitForFunction((n) => window.__wire.sent.slice(n).some((m) => m.base_m[2] > 1.69), mark, { timeout: 10000 });
+    await waitArmMode('operator_target');
+    await page.keyboard.up('ArrowUp');
+    const mine = (await sent()).slice(mark);
+    assert.ok(mine.every((m) => m.type === 'arm_target' && m.source === 'keyboard'), JSON.stringify(mine.slice(0, 3)));
+    for (const m of mine) assertNear([m.base_m[0], m.base_m[1]], [HOME[0], HOME[1]], 1e-9, 'x and y');
+    const rising = mine.filter((m) => m.base_m[2] - HOME[2] < 0.29);
+    const top = mine.filter((m) => m.base_m[2] - HOME[2] > 0.3 - 1e-9);
+    // 0.6 s of rise: a loaded machine's software rendering may hold the page's timers to a few ticks in it.
+    assert.ok(rising.length >= 2, `only ${rising.length} messages while the target rose`);
+    assert.ok(top.length >= 1, 'the target never reached its 0.30 m reach');
+    const [first, end] = [rising[0], rising.at(-1)];
+    const slope = (end.base_m[2] - first.base_m[2]) / ((end.client_time_ms - first.client_time_ms) / 1000);
+    console.log(`keys: ${mine.length} frames, ${rising.length} rising at ${slope.toFixed(4)} m/s, ${top.length} at the reach`);
+    assert.ok(Math.abs(slope - 0.5) < 0.005, `the target rose at ${slope} m/s`);
+    // Every rising sample on one line: z = z0 + 0.5 m/s · t.
+    for (const m of rising) {
+      const expected = first.base_m[2] + (0.5 * (m.client_time_ms - first.client_time_ms)) / 1000;
+      assert.ok(Math.abs(m.base_m[2] - expected) < MM, `z ${m.base_m[2]} at ${m.client_time_ms} ms, expected ${expected}`);
+    }
+    // From home at the key press: the line back at that instant is at home.
+    const keyDownAt = await page.evaluate(() => window.__keyDownAt);
+    const atPress = first.base_m[2] - (0.5 * (first.client_time_ms - keyDownAt)) / 1000;
+    assert.ok(Math.abs(atPress - HOME[2]) < MM, `the target's line starts at z ${atPress} at the key press, not home ${HOME[2]}`);
+    // At the reach no earlier than the rise allows.
+    const reachedBy = first.client_time_ms + (1000 * (HOME[2] + 0.3 - first.base_m[2])) / 0.5;
+    for (const m of top) {
+      assert.ok(Math.abs(m.base_m[2] - (HOME[2] + 0.3)) < 1e-9);
+      assert.ok(m.client_time_ms >= reachedBy - 0.1, `at the reach at ${m.client_time_ms} ms, before ${reachedBy}`);
+    }
+    await waitArmMode('automatic');
+  }));
+
+  test('a gamepad places the target only while A is held: left stick y/z, right stick x', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const mark = (await sent()).length;
+    await page.evaluate(() => Object.assign(window.__pad, { connected: true, axes: [1, -1, 0, -1], pressed: false }));
+    await page.waitForTimeout(500);
+    assert.equal((await sent()).length, mark, 'the gamepad sent targets without its dead-man button');
+    await page.evaluate(() => { window.__pad.pressed = true; });
+    await page.waitForFunction((n) => window.__wire.sent.length >= n + 5, mark, { timeout: 10000 });
+    await waitArmMode('operator_target');
+    await page.evaluate(() => { window.__pad.pressed = false; });
+    const mine = (await sent()).slice(mark);
+    assert.ok(mine.every((m) => m.type === 'arm_target' && m.source === 'gamepad'));
+    assertNear(mine.at(-1).base_m, [HOME[0] + 0.15, HOME[1] - 0.3, HOME[2] + 0.3], MM, 'full sticks');
+    await page.evaluate(() => { window.__pad.connected = false; });
+    await waitArmMode('automatic');
+  }));
+
+  test('no drive input was sent in the catching room, the server refused nothing, sequence numbers rose', () => {
+    requireSetup();
+    return withLogs(async () => {
+      const all = await sent();
+      assert.deepEqual(all.filter((m) => m.type !== 'arm_target'), []);
+      for (let i = 1; i < all.length; i += 1) assert.equal(all[i].seq, all[i - 1].seq + 1);
+      assert.deepEqual(await page.evaluate(() => window.__wire.errors), []);
+      assert.deepEqual(errors, []);
+    });
+  });
+});
