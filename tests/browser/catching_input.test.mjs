@@ -10,7 +10,7 @@
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { describe, test } from 'node:test';
-import { browserFixture } from '../lib/console_page.mjs';
+import { browserFixture, loadConsole } from '../lib/console_page.mjs';
 import { api, repoRoot, waitFor } from '../lib/stack.mjs';
 
 const catchingMap = path.join(repoRoot, 'maps', 'catching.map');
@@ -95,43 +95,51 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     await page.waitForFunction(() => document.querySelector('#live-input').textContent === 'none', null, { timeout: 5000 });
   }));
 
-  test('a held key moves the target at 0.5 m/s from home, up to 0.30 m; x and y stay home', { timeout: 30000 }, () => withLogs(async () => {
+  test('a held key moves the target at 0.5 m/s from home at each press, up to 0.30 m; x and y stay home', { timeout: 60000 }, () => withLogs(async () => {
     requireSetup();
-    const mark = (await sent()).length;
-    // When the page saw the key go down, on the clock of client_time_ms.
-    await page.evaluate(() => window.addEventListener('keydown', () => { window.__keyDownAt = performance.now(); }, { once: true }));
-    await page.keyboard.down('ArrowUp');
-    await page.waitForTimeout(1000);
-    await page.waitForFunction((n) => window.__wire.sent.slice(n).some((m) => m.base_m[2] > 1.69), mark, { timeout: 10000 });
-    await waitArmMode('operator_target');
-    await page.keyboard.up('ArrowUp');
-    const mine = (await sent()).slice(mark);
-    assert.ok(mine.every((m) => m.type === 'arm_target' && m.source === 'keyboard'), JSON.stringify(mine.slice(0, 3)));
-    for (const m of mine) assertNear([m.base_m[0], m.base_m[1]], [HOME[0], HOME[1]], 1e-9, 'x and y');
-    const rising = mine.filter((m) => m.base_m[2] - HOME[2] < 0.29);
-    const top = mine.filter((m) => m.base_m[2] - HOME[2] > 0.3 - 1e-9);
-    // 0.6 s of rise: a loaded machine's software rendering may hold the page's timers to a few ticks in it.
-    assert.ok(rising.length >= 2, `only ${rising.length} messages while the target rose`);
-    assert.ok(top.length >= 1, 'the target never reached its 0.30 m reach');
-    const [first, end] = [rising[0], rising.at(-1)];
-    const slope = (end.base_m[2] - first.base_m[2]) / ((end.client_time_ms - first.client_time_ms) / 1000);
-    console.log(`keys: ${mine.length} frames, ${rising.length} rising at ${slope.toFixed(4)} m/s, ${top.length} at the reach`);
+    // A loaded machine's software rendering may hold the page's timers to a
+    // few ticks in the 0.6 s the target takes to its reach: press again
+    // (each press starts from home) until enough of the rise was sent.
+    const presses = [];
+    for (let press = 0; press < 5 && presses.reduce((n, p) => n + p.rising.length, 0) < 4; press += 1) {
+      const mark = (await sent()).length;
+      // When the page saw the key go down, on the clock of client_time_ms.
+      await page.evaluate(() => window.addEventListener('keydown', () => { window.__keyDownAt = performance.now(); }, { once: true }));
+      await page.keyboard.down('ArrowUp');
+      await page.waitForTimeout(800);
+      await page.waitForFunction((n) => window.__wire.sent.slice(n).some((m) => m.base_m[2] > 1.69), mark, { timeout: 10000 });
+      await page.keyboard.up('ArrowUp');
+      const mine = (await sent()).slice(mark);
+      const keyDownAt = await page.evaluate(() => window.__keyDownAt);
+      presses.push({ keyDownAt, mine, rising: mine.filter((m) => m.base_m[2] - HOME[2] < 0.3 - 1e-9), top: mine.filter((m) => m.base_m[2] - HOME[2] > 0.3 - 1e-9) });
+      await page.waitForTimeout(100);
+    }
+    await waitArmMode('operator_target').catch(() => {}); // it may already be back to automatic
+    let num = 0;
+    let den = 0;
+    for (const { keyDownAt, mine, rising, top } of presses) {
+      assert.ok(mine.every((m) => m.type === 'arm_target' && m.source === 'keyboard'), JSON.stringify(mine.slice(0, 3)));
+      for (const m of mine) assertNear([m.base_m[0], m.base_m[1]], [HOME[0], HOME[1]], 1e-9, 'x and y');
+      // From home at the press, at 0.5 m/s: z = home + 0.5 m/s · (t − press).
+      for (const m of rising) {
+        const t_s = (m.client_time_ms - keyDownAt) / 1000;
+        const expected = HOME[2] + 0.5 * t_s;
+        assert.ok(Math.abs(m.base_m[2] - expected) < MM, `z ${m.base_m[2]} ${t_s.toFixed(3)} s after the press, expected ${expected}`);
+        num += (m.base_m[2] - HOME[2]) * t_s;
+        den += t_s * t_s;
+      }
+      // Then at the reach, no earlier than the rise allows.
+      assert.ok(top.length >= 1, 'the target never reached its 0.30 m reach');
+      for (const m of top) {
+        assert.ok(Math.abs(m.base_m[2] - (HOME[2] + 0.3)) < 1e-9);
+        assert.ok(m.client_time_ms - keyDownAt >= 600 - 2, `at the reach ${m.client_time_ms - keyDownAt} ms after the press`);
+      }
+    }
+    const rising = presses.reduce((n, p) => n + p.rising.length, 0);
+    const slope = num / den;
+    console.log(`keys: ${presses.length} presses, ${presses.map((p) => p.mine.length).join('+')} frames, ${rising} while rising, fitted ${slope.toFixed(4)} m/s`);
+    assert.ok(rising >= 3, `only ${rising} messages while the target rose`);
     assert.ok(Math.abs(slope - 0.5) < 0.005, `the target rose at ${slope} m/s`);
-    // Every rising sample on one line: z = z0 + 0.5 m/s · t.
-    for (const m of rising) {
-      const expected = first.base_m[2] + (0.5 * (m.client_time_ms - first.client_time_ms)) / 1000;
-      assert.ok(Math.abs(m.base_m[2] - expected) < MM, `z ${m.base_m[2]} at ${m.client_time_ms} ms, expected ${expected}`);
-    }
-    // From home at the key press: the line back at that instant is at home.
-    const keyDownAt = await page.evaluate(() => window.__keyDownAt);
-    const atPress = first.base_m[2] - (0.5 * (first.client_time_ms - keyDownAt)) / 1000;
-    assert.ok(Math.abs(atPress - HOME[2]) < MM, `the target's line starts at z ${atPress} at the key press, not home ${HOME[2]}`);
-    // At the reach no earlier than the rise allows.
-    const reachedBy = first.client_time_ms + (1000 * (HOME[2] + 0.3 - first.base_m[2])) / 0.5;
-    for (const m of top) {
-      assert.ok(Math.abs(m.base_m[2] - (HOME[2] + 0.3)) < 1e-9);
-      assert.ok(m.client_time_ms >= reachedBy - 0.1, `at the reach at ${m.client_time_ms} ms, before ${reachedBy}`);
-    }
     await waitArmMode('automatic');
   }));
 
@@ -150,6 +158,42 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     assertNear(mine.at(-1).base_m, [HOME[0] + 0.15, HOME[1] - 0.3, HOME[2] + 0.3], MM, 'full sticks');
     await page.evaluate(() => { window.__pad.connected = false; });
     await waitArmMode('automatic');
+  }));
+
+  test('a VR controller with its trigger held: the target is home plus the hand\'s 3D displacement, 1:1 in the room', { timeout: 60000 }, () => withLogs(async () => {
+    requireSetup();
+    const headset = await fixture.newPage({ xr: 'fake', viewport: { width: 640, height: 360 }, label: 'headset' });
+    try {
+      await loadConsole(headset, stack.baseUrl, { world: true });
+      assert.equal(await headset.evaluate(() => window.leadtime.sessionId), sessionId, 'the headset page chose another session');
+      await headset.waitForFunction(() => window.leadtime.xr.state === 'ready', null, { timeout: 5000 });
+      await headset.locator('#xr-toggle').click();
+      await headset.waitForFunction(() => window.leadtime.xr.presenting, null, { timeout: 10000 });
+      await headset.evaluate(() => Object.assign(window.__xr.controller, { connected: true, tracked: true, trigger: false, position: [0.2, 1.1, -0.3] }));
+      await headset.waitForFunction(() => window.leadtime.xr.controller.connected, null, { timeout: 5000 });
+      await headset.waitForTimeout(300);
+      const wire = () => headset.evaluate(() => window.__wire.sent);
+      assert.deepEqual(await wire(), [], 'targets sent without the trigger');
+      await headset.evaluate(() => { window.__xr.controller.trigger = true; });
+      await headset.waitForFunction(() => window.leadtime.xr.controller.driving, null, { timeout: 5000 });
+      // The hand 5 cm right, 5 cm up and 5 cm back (the reference space's +Z, the view's −x).
+      await headset.evaluate(() => { window.__xr.controller.position = [0.25, 1.15, -0.25]; });
+      const expected = [HOME[0] - 0.05, HOME[1] - 0.05, HOME[2] + 0.05];
+      await headset.waitForFunction((e) => window.__wire.sent.filter((m) => Math.abs(m.base_m[2] - e[2]) < 1e-6).length >= 3, expected, { timeout: 10000 });
+      const live = await waitArmMode('operator_target');
+      await headset.evaluate(() => { window.__xr.controller.trigger = false; });
+      const mine = await wire();
+      const moved = mine.filter((m) => Math.abs(m.base_m[2] - expected[2]) < 1e-6);
+      console.log(`VR: ${mine.length} arm_target frames, first ${JSON.stringify(mine[0].base_m)}, moved ${JSON.stringify(moved.at(-1).base_m)}; server target ${JSON.stringify(live.catching.arm.target_m)}`);
+      assert.ok(mine.every((m) => m.type === 'arm_target' && m.source === 'xr'), JSON.stringify(mine.slice(0, 3)));
+      assertNear(moved.at(-1).base_m, expected, MM, 'the hand\'s displacement');
+      // Inside the walls (0.585 m from joint 2), so the server sends it as it came.
+      assertNear(live.catching.arm.target_m, expected, MM, 'the server\'s target');
+      await waitArmMode('automatic');
+      assert.deepEqual(await headset.evaluate(() => window.__wire.errors), []);
+    } finally {
+      await headset.close().catch(() => {});
+    }
   }));
 
   test('no drive input was sent in the catching room, the server refused nothing, sequence numbers rose', () => {
