@@ -36,7 +36,7 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   json root;
   try {
     root = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(where + "not valid JSON: " + e.what());
   }
   if (!root.is_object()) throw Error(where + "the top level must be a JSON object");

@@ -59,7 +59,8 @@ ApiResponse create_session(std::string_view body, AppContext& app) {
   if (body.find_first_not_of(" \t\r\n") != std::string_view::npos) {
     try {
       j = json::parse(body);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+      // Also a number JSON allows but a double cannot hold (1e400).
       return error(http::status::bad_request, std::string("malformed JSON body: ") + e.what());
     }
   }

@@ -29,8 +29,8 @@ BridgeInfo parse_hello(const std::string& text) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error&) {
-    throw Error("the hello is not valid JSON");
+  } catch (const json::exception&) {
+    throw Error("the hello is not valid JSON (or holds a number out of range)");
   }
   if (!j.is_object()) throw Error("the hello must be a JSON object");
   JsonFields f(j, "hello: ");

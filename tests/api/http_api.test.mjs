@@ -80,6 +80,7 @@ describe('HTTP API', () => {
   test('bad bodies get 400 naming what is wrong', async () => {
     const cases = [
       ['{"name": ', /malformed JSON/],
+      ['{"name": "x", "agent": 1e400}', /malformed JSON.*number overflow/],
       [[1, 2], /expected a JSON object/],
       [{ agent: 5 }, /field 'agent' must be a string/],
       [{ agent: 'robot.example:1' }, /field 'agent'.*numeric/],
