@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <memory>
 
 #include "server/haptics/haptic_loop.hpp"
@@ -92,6 +93,37 @@ TEST(HapticLoopArm, BeyondTheOuterSphereTheTargetStaysInsideAndTheHandleIsPushed
   EXPECT_GT(depth_m, 0.0);
   EXPECT_NEAR(last.environment_n.norm(), r.params.arm->walls.stiffness_n_per_m * depth_m / 2.5,
               0.05 * last.environment_n.norm());
+}
+
+// How much of the automatic catcher's window an operator can command: the
+// thesis's walls (63 cm around joint 2, nothing below it) leave out the
+// window's upper corners, whatever the window's distance (its bottom edge is
+// at joint 2's height, so a top corner is at least √(0.3² + 0.6²) = 0.67 m
+// from it).
+TEST(HapticLoopArm, TheWallsCoverMostOfTheCatchingWindowButNotItsUpperCorners) {
+  ArmRig r;
+  const VirtualWalls walls(r.params.arm->walls);
+  const models::ArmPlacement arm = catching_arm();
+  const models::CatchWindow w = models::rim_window(*arm.arm);
+  int inside = 0, total = 0;
+  for (int i = 0; i <= 60; ++i) {
+    for (int j = 0; j <= 60; ++j) {
+      const Eigen::Vector3d rim_base(w.plane_x_m, w.centre_y_m - w.half_width_m + 0.01 * i,
+                                     w.centre_z_m - w.half_height_m + 0.01 * j);
+      // The can facing the launcher: its base the can's depth behind the opening.
+      const Eigen::Vector3d base = arm.room_T_base * (rim_base - arm.arm->can_depth_m * Eigen::Vector3d::UnitX());
+      inside += walls.inside(base, 1e-9) ? 1 : 0;
+      ++total;
+    }
+  }
+  const double share = static_cast<double>(inside) / total;
+  std::printf("[ figures ] catching window inside the virtual walls (can facing +x): %.1f %%\n", 100.0 * share);
+  EXPECT_GT(share, 0.55);
+  EXPECT_LT(share, 0.80);
+  const Eigen::Vector3d top_corner = arm.room_T_base * Eigen::Vector3d(w.plane_x_m - arm.arm->can_depth_m,
+                                                                       w.centre_y_m + w.half_width_m,
+                                                                       w.centre_z_m + w.half_height_m);
+  EXPECT_FALSE(walls.inside(top_corner));
 }
 
 TEST(HapticLoopArm, ADrivingRoomKeepsTheDrivingHandle) {
