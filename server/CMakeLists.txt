@@ -1,6 +1,8 @@
 add_library(leadtime_server STATIC
   config/json_fields.cpp
   config/server_config.cpp
+  experiments/latin_square.cpp
+  experiments/protocol.cpp
   storage/database.cpp
   storage/migrations.cpp
   storage/recorder.cpp

@@ -8,7 +8,8 @@ target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
-  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
+  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision"
+  LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols")
 gtest_discover_tests(leadtime_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(leadtime_bench bench/protocol_bench.cpp)
