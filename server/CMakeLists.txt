@@ -3,6 +3,8 @@ add_library(leadtime_server STATIC
   config/server_config.cpp
   experiments/latin_square.cpp
   experiments/protocol.cpp
+  experiments/study_store.cpp
+  http/study_routes.cpp
   storage/database.cpp
   storage/migrations.cpp
   storage/recorder.cpp
@@ -33,6 +35,7 @@ add_library(leadtime_server STATIC
 target_include_directories(leadtime_server PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(leadtime_server PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
+  LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols"
   LEADTIME_WEB_ROOT="${LEADTIME_WEB_ROOT}")
 target_link_libraries(leadtime_server PUBLIC
   leadtime_shared Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)

@@ -11,6 +11,7 @@
 #include "server/http/listener.hpp"
 #include "server/session/session_registry.hpp"
 #include "server/storage/database.hpp"
+#include "server/experiments/study_store.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
@@ -27,11 +28,12 @@ using leadtime::server::ServerConfig;
 struct Flags {
   std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map;
   int http_port = 0;
+  std::string protocols;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
   const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map,
-               http_port] = flags;
+               http_port, protocols] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -41,6 +43,7 @@ ServerConfig configure(const CLI::App& app, const Flags& flags) {
   if (app.count("--agent") > 0) config.agent = leadtime::parse_endpoint(agent, "--agent");
   if (app.count("--web-root") > 0) config.web_root = web_root;
   if (app.count("--migrations") > 0) config.migrations_dir = migrations;
+  if (app.count("--protocols") > 0) config.protocols_dir = protocols;
   if (app.count("--link-key") > 0) config.key_file = link_key;
   if (app.count("--map") > 0) config.map_path = map;
   if (app.count("--virtual-delay") > 0) {
@@ -89,7 +92,10 @@ int serve(const ServerConfig& config) {
   asio::io_context ioc(1);
   leadtime::SystemClock clock;
   leadtime::server::SessionRegistry sessions(ioc, config, clock, key, recorder, db, world.get());
+  leadtime::server::experiments::StudyStore studies(
+      db, leadtime::server::experiments::load_protocol_directory(config.protocols_dir));
   leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
+  app.studies = &studies;
   app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
@@ -143,6 +149,7 @@ int main(int argc, char** argv) {
   f.db = defaults.db_path.string();
   f.web_root = defaults.web_root.string();
   f.migrations = defaults.migrations_dir.string();
+  f.protocols = defaults.protocols_dir.string();
   f.address = defaults.http_address;
   f.http_port = defaults.http_port;
   app.add_option("--config", f.config_file, "JSON config file (see README: Configuration)")->check(CLI::ExistingFile);
@@ -165,6 +172,8 @@ int main(int argc, char** argv) {
                  "format: docs/world-maps.md");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
+  app.add_option("--protocols", f.protocols, "folder of study protocol templates (*.json, docs/protocols.md)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

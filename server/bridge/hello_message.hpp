@@ -4,7 +4,7 @@
 // the bridge sends once after the upgrade, and the server's text answers.
 //   → {"type":"hello","device":"sim","name":"…","force_limit_n":8,"rate_hz":1000,
 //      "workspace_m":{"x":[-0.08,0.08],"y":[-0.08,0.08],"z":[-0.06,0.06]}}
-//   ← {"type":"welcome","session_id":3,"mode":"driving"}
+//   ← {"type":"welcome","session_id":3,"mode":"driving"}   ("catching" in a room with an arm)
 //   ← {"type":"error","error":"another bridge drives this session"}   (at any time)
 
 #include <cstdint>

@@ -26,6 +26,7 @@ ServerConfig default_config() {
   ServerConfig c;
   c.web_root = LEADTIME_WEB_ROOT;
   c.migrations_dir = LEADTIME_MIGRATIONS_DIR;
+  c.protocols_dir = LEADTIME_PROTOCOLS_DIR;
   return c;
 }
 
@@ -48,6 +49,7 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   if (const auto agent = f.text("agent", 255)) base.agent = parse_endpoint(*agent, where + "field 'agent'");
   assign(base.web_root, f.text("web_root"));
   assign(base.migrations_dir, f.text("migrations_dir"));
+  assign(base.protocols_dir, f.text("protocols_dir"));
   assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 200.0));
   assign(base.stream_rate_hz, f.number("stream_rate_hz", 1.0, 240.0));
   assign(base.time_sync_rate_hz, f.number("time_sync_rate_hz", 0.2, 50.0));

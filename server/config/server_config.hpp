@@ -43,6 +43,7 @@ struct ServerConfig {
   Endpoint agent{"127.0.0.1", 7100};
   std::filesystem::path web_root;        // built console (web/dist)
   std::filesystem::path migrations_dir;  // numbered .sql files
+  std::filesystem::path protocols_dir;   // study protocol templates (docs/protocols.md)
   double command_rate_hz = 20.0;
   double stream_rate_hz = 60.0;
   double time_sync_rate_hz = 4.0;

@@ -1,5 +1,7 @@
 #include "server/http/api_router.hpp"
 
+#include "server/http/study_routes.hpp"
+
 #include <charconv>
 
 #include "server/config/json_fields.hpp"
@@ -136,6 +138,7 @@ ApiResponse handle_api(http::verb method, std::string_view path, std::string_vie
       }
       return {http::status::ok, app.world->scene(), ""};
     }
+    if (auto study = handle_study_api(method, path, body, app)) return std::move(*study);
     constexpr std::string_view sessions_prefix = "/api/sessions/";
     constexpr std::string_view throws_suffix = "/throws";
     if (path.starts_with(sessions_prefix) && path.size() > sessions_prefix.size()) {

@@ -7,6 +7,10 @@
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
 
+namespace leadtime::server::experiments {
+class StudyStore;
+}
+
 namespace leadtime::server {
 
 // What every HTTP and WebSocket session of the server shares. Touched only
@@ -17,6 +21,7 @@ struct AppContext {
   storage::Recorder& recorder;
   int schema_version = 0;
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
+  experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

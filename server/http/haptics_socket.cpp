@@ -136,7 +136,7 @@ void HapticsSocket::on_hello(const std::string& text) {
     case BridgeAdmission::session_ended: return refuse(websocket::close_code::going_away, "the session has ended");
   }
   attached_ = true;
-  send_text(json_text(json{{"type", "welcome"}, {"session_id", session_->info().id}, {"mode", "driving"}}));
+  send_text(json_text(json{{"type", "welcome"}, {"session_id", session_->info().id}, {"mode", session_->catching() ? "catching" : "driving"}}));
 }
 
 void HapticsSocket::on_binary() {

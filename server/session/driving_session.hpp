@@ -100,6 +100,8 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return clock_.now(); }
 
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
+  // A room with an arm: the session catches instead of driving.
+  [[nodiscard]] bool catching() const noexcept { return core_.catching(); }
   // Live part of the session object of the API: link, robot, command.
   [[nodiscard]] nlohmann::json live_json();
 

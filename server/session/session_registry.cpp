@@ -35,8 +35,13 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
   }
   storage::Statement insert(db_,
                             "INSERT INTO sessions(name, kind, agent, status, virtual_delay_ms) "
-                            "VALUES (?, 'driving', ?, 'active', ?) RETURNING id, created_at");
-  insert.bind(1, name).bind(2, agent.to_string()).bind(3, static_cast<double>(config_.virtual_delay.count()));
+                            "VALUES (?, ?, ?, 'active', ?) RETURNING id, created_at");
+  // A room with an arm makes every session a catching one.
+  const bool catching = world_ != nullptr && world_->map().arm.has_value();
+  insert.bind(1, name)
+      .bind(2, std::string_view(catching ? "catching" : "driving"))
+      .bind(3, agent.to_string())
+      .bind(4, static_cast<double>(config_.virtual_delay.count()));
   if (!insert.step()) return {nullptr, "", "the database did not return the new session"};
   SessionInfo info{insert.column_int(0), name, agent, insert.column_text(1)};
   insert.reset();

@@ -85,17 +85,32 @@ MigrationResult apply_migrations(Database& db, const std::filesystem::path& fold
                   "' has " + (match == files.end() ? "no file of version " + std::to_string(version) : "'" + match->name + "'"));
     }
   }
-  for (const auto& file : files) {
-    if (file.version <= result.schema_version) continue;
-    const std::string sql = read_file(file.path);
-    Transaction tx(db);
-    db.exec(sql, "migration '" + file.path.string() + "' failed");
-    Statement record(db, "INSERT INTO schema_version(version, name) VALUES (?, ?)");
-    record.bind(1, static_cast<std::int64_t>(file.version)).bind(2, file.name).run();
-    tx.commit();
-    result.schema_version = file.version;
-    result.applied.push_back(file.name);
+  // A migration may rebuild a table others refer to (SQLite's way to change
+  // a constraint): foreign keys are off while it runs, and every reference
+  // is checked before it commits. (The pragma cannot change inside a transaction.)
+  db.exec("PRAGMA foreign_keys=OFF", "migrations");
+  try {
+    for (const auto& file : files) {
+      if (file.version <= result.schema_version) continue;
+      const std::string sql = read_file(file.path);
+      Transaction tx(db);
+      db.exec(sql, "migration '" + file.path.string() + "' failed");
+      Statement dangling(db, "PRAGMA foreign_key_check");
+      if (dangling.step()) {
+        throw Error("migration '" + file.path.string() + "' leaves a row of '" + dangling.column_text(0) +
+                    "' referring to a missing row of '" + dangling.column_text(2) + "'");
+      }
+      Statement record(db, "INSERT INTO schema_version(version, name) VALUES (?, ?)");
+      record.bind(1, static_cast<std::int64_t>(file.version)).bind(2, file.name).run();
+      tx.commit();
+      result.schema_version = file.version;
+      result.applied.push_back(file.name);
+    }
+  } catch (...) {
+    db.exec("PRAGMA foreign_keys=ON", "migrations");
+    throw;
   }
+  db.exec("PRAGMA foreign_keys=ON", "migrations");
   return result;
 }
 

@@ -23,6 +23,7 @@ describe('catching room API', () => {
     const created = await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'catching' });
     assert.equal(created.status, 201, created.text);
     const id = created.json.id;
+    assert.equal((await api(stack.baseUrl, 'GET', `/api/sessions/${id}`)).json.kind, 'catching');
     const first = await api(stack.baseUrl, 'POST', `/api/sessions/${id}/throws`);
     assert.equal(first.status, 202, first.text);
     assert.deepEqual(first.json, { throw_number: 1 });

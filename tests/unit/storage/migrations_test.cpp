@@ -139,3 +139,60 @@ TEST(Migrations, ADatabaseNewerThanTheServerIsRefused) {
 
 }  // namespace
 }  // namespace leadtime::storage
+
+namespace leadtime::storage {
+namespace {
+
+// The shipped migrations up to `version`, copied into a folder of their own.
+void copy_migrations_up_to(const fs::path& to, int version) {
+  for (const auto& f : list_migrations(LEADTIME_MIGRATIONS_DIR)) {
+    if (f.version <= version) fs::copy_file(f.path, to / f.name, fs::copy_options::skip_existing);
+  }
+}
+
+TEST(Migrations, TheExperimentsMigrationRebuildsSessionsKeepingEveryRowAndReference) {
+  TempFolder dir;
+  copy_migrations_up_to(dir.path(), 3);
+  Database db(":memory:");
+  ASSERT_EQ(apply_migrations(db, dir.path()).schema_version, 3);
+  db.exec("INSERT INTO sessions(id, name, kind, agent, status, virtual_delay_ms) VALUES (5, 's', 'driving', 'a', 'ended', 100);"
+          "INSERT INTO events(session_id, at_ns, kind) VALUES (5, 1, 'session_started');"
+          "INSERT INTO commands(session_id, seq, issued_at_ns, exec_at_ns, speed_mps, curvature_per_m) VALUES (5, 1, 1, 2, 0.5, 0);");
+  EXPECT_THROW(db.exec("INSERT INTO sessions(name, kind, agent, status, virtual_delay_ms) VALUES ('c', 'catching', 'a', 'active', 100)"),
+               Error);
+  copy_migrations_up_to(dir.path(), 4);
+  const auto r = apply_migrations(db, dir.path());
+  EXPECT_EQ(r.applied, std::vector<std::string>{"0004_experiments.sql"});
+  EXPECT_EQ(count_rows(db, "sessions"), 1);
+  EXPECT_EQ(count_rows(db, "events"), 1);
+  EXPECT_EQ(count_rows(db, "commands"), 1);
+  // Catching sessions now; the references still hold and are enforced again.
+  db.exec("INSERT INTO sessions(name, kind, agent, status, virtual_delay_ms) VALUES ('c', 'catching', 'a', 'active', 100)");
+  EXPECT_THROW(db.exec("INSERT INTO events(session_id, at_ns, kind) VALUES (999, 1, 'x')"), Error);
+  Statement check(db, "PRAGMA integrity_check");
+  ASSERT_TRUE(check.step());
+  EXPECT_EQ(check.column_text(0), "ok");
+  Statement fk(db, "PRAGMA foreign_key_check");
+  EXPECT_FALSE(fk.step());
+  EXPECT_TRUE(table_exists(db, "subject_identities"));
+}
+
+TEST(Migrations, AMigrationLeavingADanglingReferenceIsRefused) {
+  TempFolder dir;
+  dir.write("0001_a.sql", "CREATE TABLE p (id INTEGER PRIMARY KEY); CREATE TABLE c (p INTEGER REFERENCES p(id));");
+  dir.write("0002_b.sql", "INSERT INTO c VALUES (42);");
+  Database db(":memory:");
+  try {
+    (void)apply_migrations(db, dir.path());
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("0002_b.sql' leaves a row of 'c' referring to a missing row of 'p'"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(schema_version(db), 1);
+  EXPECT_THROW(db.exec("INSERT INTO c VALUES (43)"), Error);  // foreign keys are on again
+}
+
+}  // namespace
+}  // namespace leadtime::storage

@@ -1,0 +1,78 @@
+#pragma once
+
+// Studies and their subjects in the database (migrations/0004_experiments.sql;
+// design "Experiments"): a study runs one protocol, stored whole as it was
+// when the study was made; a subject is a pseudonymous code within a study
+// with the answers the analyses use, and whoever they are (name, contact,
+// consent) is kept in a table of its own that no listing or export reads.
+// Nothing with recorded data is ever deleted: archive it instead.
+//
+// Every input is a JSON body checked field by field; a fault is a
+// StudyError with the HTTP status it means and a message naming the field.
+// Runs on the server's io thread with its own connection (small, rare
+// writes; the recorder keeps the samples).
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "server/experiments/protocol.hpp"
+#include "server/storage/database.hpp"
+
+namespace leadtime::server::experiments {
+
+class StudyError : public std::runtime_error {
+ public:
+  enum class Kind : std::uint8_t { bad_request, not_found, conflict };
+  StudyError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  [[nodiscard]] Kind kind() const noexcept { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+class StudyStore {
+ public:
+  // `protocols`: the templates a study may name (load_protocol_directory).
+  StudyStore(storage::Database& db, std::vector<Protocol> protocols);
+
+  [[nodiscard]] const std::vector<Protocol>& protocols() const noexcept { return protocols_; }
+  [[nodiscard]] nlohmann::json protocols_json() const;
+
+  // {"name", "protocol": a template's name, or "protocol_definition": a
+  // whole protocol object, optional "seed"} → the study.
+  [[nodiscard]] nlohmann::json create_study(const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json list_studies();
+  [[nodiscard]] nlohmann::json study(std::int64_t id);
+  // A study with subjects is refused (archive it); one without is deleted.
+  void delete_study(std::int64_t id);
+  [[nodiscard]] nlohmann::json archive_study(std::int64_t id);
+
+  // {"code", "age", "sex", "handedness", "familiarity": {…}, "stereo": {…},
+  // "identity": {…}} → the subject (without the identity).
+  [[nodiscard]] nlohmann::json create_subject(std::int64_t study_id, const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json list_subjects(std::int64_t study_id);
+  [[nodiscard]] nlohmann::json subject(std::int64_t id);
+  // The same fields as creation, each optional; the code stays.
+  [[nodiscard]] nlohmann::json update_subject(std::int64_t id, const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json identity(std::int64_t subject_id);
+  // A subject with a schedule is refused (archive it); one without is deleted with its identity.
+  void delete_subject(std::int64_t id);
+  [[nodiscard]] nlohmann::json archive_subject(std::int64_t id);
+
+ private:
+  [[nodiscard]] const Protocol* find_protocol(const std::string& name) const noexcept;
+  void require_study(std::int64_t id, bool active);
+  void write_subject_fields(std::int64_t id, const nlohmann::json& body, bool creating);
+
+  storage::Database& db_;
+  std::vector<Protocol> protocols_;
+};
+
+// The protocol as JSON, as the API shows it and a study stores it.
+[[nodiscard]] nlohmann::json protocol_json(const Protocol& p);
+
+}  // namespace leadtime::server::experiments

@@ -1,0 +1,131 @@
+#include "server/http/study_routes.hpp"
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "server/experiments/study_store.hpp"
+
+namespace leadtime::server {
+
+namespace http = boost::beast::http;
+using experiments::StudyError;
+using nlohmann::json;
+
+namespace {
+
+ApiResponse respond(http::status status, json body) { return {status, std::move(body), ""}; }
+
+ApiResponse refusal(const StudyError& e) {
+  const http::status status = e.kind() == StudyError::Kind::not_found  ? http::status::not_found
+                              : e.kind() == StudyError::Kind::conflict ? http::status::conflict
+                                                                       : http::status::bad_request;
+  return respond(status, json{{"error", e.what()}});
+}
+
+ApiResponse not_allowed(http::verb method, std::string_view path, const char* allow) {
+  ApiResponse r = respond(http::status::method_not_allowed,
+                          json{{"error", std::string(http::to_string(method)) + " is not allowed on " +
+                                             std::string(path) + " (allowed: " + allow + ")"}});
+  r.allow = allow;
+  return r;
+}
+
+json body_json(std::string_view body) {
+  if (body.find_first_not_of(" \t\r\n") == std::string_view::npos) return json::object();
+  try {
+    return json::parse(body);
+  } catch (const json::exception& e) {
+    throw StudyError(StudyError::Kind::bad_request, std::string("malformed JSON body: ") + e.what());
+  }
+}
+
+// "/api/studies/12/subjects" with prefix "/api/studies/" → id 12, rest "/subjects".
+struct Parsed {
+  std::int64_t id = 0;
+  std::string_view rest;
+};
+std::optional<Parsed> split_id(std::string_view path, std::string_view prefix) {
+  if (!path.starts_with(prefix)) return std::nullopt;
+  const std::string_view tail = path.substr(prefix.size());
+  const auto slash = tail.find('/');
+  const auto id = parse_session_id(tail.substr(0, slash));
+  if (!id) return std::nullopt;
+  return Parsed{*id, slash == std::string_view::npos ? std::string_view() : tail.substr(slash)};
+}
+
+ApiResponse studies_route(http::verb method, std::string_view path, std::string_view body,
+                          experiments::StudyStore& store) {
+  if (path == "/api/studies") {
+    if (method == http::verb::get) return respond(http::status::ok, store.list_studies());
+    if (method == http::verb::post) return respond(http::status::created, store.create_study(body_json(body)));
+    return not_allowed(method, path, "GET, POST");
+  }
+  const auto p = split_id(path, "/api/studies/");
+  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+  if (p->rest.empty()) {
+    if (method == http::verb::get) return respond(http::status::ok, store.study(p->id));
+    if (method == http::verb::delete_) {
+      store.delete_study(p->id);
+      return respond(http::status::ok, json{{"deleted", p->id}});
+    }
+    return not_allowed(method, path, "GET, DELETE");
+  }
+  if (p->rest == "/archive") {
+    if (method == http::verb::post) return respond(http::status::ok, store.archive_study(p->id));
+    return not_allowed(method, path, "POST");
+  }
+  if (p->rest == "/subjects") {
+    if (method == http::verb::get) return respond(http::status::ok, store.list_subjects(p->id));
+    if (method == http::verb::post) return respond(http::status::created, store.create_subject(p->id, body_json(body)));
+    return not_allowed(method, path, "GET, POST");
+  }
+  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+}
+
+ApiResponse subjects_route(http::verb method, std::string_view path, std::string_view body,
+                           experiments::StudyStore& store) {
+  const auto p = split_id(path, "/api/subjects/");
+  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+  if (p->rest.empty()) {
+    if (method == http::verb::get) return respond(http::status::ok, store.subject(p->id));
+    if (method == http::verb::patch) return respond(http::status::ok, store.update_subject(p->id, body_json(body)));
+    if (method == http::verb::delete_) {
+      store.delete_subject(p->id);
+      return respond(http::status::ok, json{{"deleted", p->id}});
+    }
+    return not_allowed(method, path, "GET, PATCH, DELETE");
+  }
+  if (p->rest == "/identity") {
+    if (method == http::verb::get) return respond(http::status::ok, store.identity(p->id));
+    return not_allowed(method, path, "GET");
+  }
+  if (p->rest == "/archive") {
+    if (method == http::verb::post) return respond(http::status::ok, store.archive_subject(p->id));
+    return not_allowed(method, path, "POST");
+  }
+  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+}
+
+}  // namespace
+
+std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view path, std::string_view body,
+                                            AppContext& app) {
+  const bool ours = path == "/api/protocols" || path == "/api/studies" || path.starts_with("/api/studies/") ||
+                    path.starts_with("/api/subjects/");
+  if (!ours) return std::nullopt;
+  if (app.studies == nullptr) {
+    return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
+  }
+  try {
+    if (path == "/api/protocols") {
+      if (method != http::verb::get) return not_allowed(method, path, "GET");
+      return respond(http::status::ok, app.studies->protocols_json());
+    }
+    if (path.starts_with("/api/subjects/")) return subjects_route(method, path, body, *app.studies);
+    return studies_route(method, path, body, *app.studies);
+  } catch (const StudyError& e) {
+    return refusal(e);
+  }
+}
+
+}  // namespace leadtime::server
