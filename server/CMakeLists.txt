@@ -3,6 +3,7 @@ add_library(leadtime_server STATIC
   config/server_config.cpp
   experiments/latin_square.cpp
   experiments/protocol.cpp
+  experiments/schedule.cpp
   experiments/study_store.cpp
   http/study_routes.cpp
   storage/database.cpp

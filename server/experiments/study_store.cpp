@@ -1,6 +1,10 @@
 #include "server/experiments/study_store.hpp"
 
+#include <limits>
 #include <random>
+
+#include "server/experiments/latin_square.hpp"
+#include "server/experiments/schedule.hpp"
 
 #include "server/config/json_fields.hpp"
 #include "shared/core/error.hpp"
@@ -154,7 +158,20 @@ json protocol_json(const Protocol& p) {
 }
 
 StudyStore::StudyStore(storage::Database& db, std::vector<Protocol> protocols)
-    : db_(db), protocols_(std::move(protocols)) {}
+    : db_(db), protocols_(std::move(protocols)) {
+  recover_interrupted();
+}
+
+void StudyStore::recover_interrupted() {
+  storage::Transaction tx(db_);
+  db_.exec(
+      "INSERT INTO notes(study_session_id, text) SELECT id, 'interrupted: the server stopped while this session ran; "
+      "its running trial was aborted and it resumes at its next trial' FROM study_sessions WHERE state = 'running';"
+      "UPDATE trials SET state = 'aborted' WHERE state = 'running';"
+      "UPDATE study_sessions SET state = 'paused' WHERE state = 'running';",
+      "recovering study sessions left running");
+  tx.commit();
+}
 
 const Protocol* StudyStore::find_protocol(const std::string& name) const noexcept {
   for (const auto& p : protocols_) {
@@ -437,6 +454,242 @@ json StudyStore::archive_subject(std::int64_t id) {
   storage::Statement up(db_, "UPDATE subjects SET status = 'archived' WHERE id = ?");
   up.bind(1, id).run();
   return subject(id);
+}
+
+Protocol StudyStore::study_protocol(std::int64_t study_id) {
+  storage::Statement q(db_, "SELECT protocol_json FROM studies WHERE id = ?");
+  q.bind(1, study_id);
+  if (!q.step()) throw StudyError(Kind::not_found, "no study " + std::to_string(study_id));
+  return parse_protocol(q.column_text(0), "study " + std::to_string(study_id) + "'s protocol");
+}
+
+json StudyStore::schedule_session(std::int64_t study_id, const json& body) {
+  require_study(study_id, true);
+  const std::int64_t subject_id = checked([&] {
+    JsonFields f(body, "");
+    const auto id = f.required_integer("subject_id", 1, std::numeric_limits<std::int64_t>::max());
+    f.finish();
+    return static_cast<std::int64_t>(id);
+  });
+  const json subject_json = subject(subject_id);
+  if (subject_json["study_id"].get<std::int64_t>() != study_id) {
+    throw StudyError(Kind::bad_request, "field 'subject_id' " + std::to_string(subject_id) + " is a subject of study " +
+                                            std::to_string(subject_json["study_id"].get<std::int64_t>()) + ", not " +
+                                            std::to_string(study_id));
+  }
+  if (subject_json["status"] != "active") throw StudyError(Kind::conflict, "subject " + std::to_string(subject_id) + " is archived");
+  const Protocol protocol = study_protocol(study_id);
+  storage::Transaction tx(db_);
+  {
+    storage::Statement open(db_,
+                            "SELECT id, state FROM study_sessions WHERE subject_id = ? AND state IN "
+                            "('scheduled', 'running', 'paused')");
+    open.bind(1, subject_id);
+    if (open.step()) {
+      throw StudyError(Kind::conflict, "subject " + std::to_string(subject_id) + " has study session " +
+                                           std::to_string(open.column_int(0)) + " " + open.column_text(1) +
+                                           " already: finish, abort or cancel it first");
+    }
+  }
+  // How often each row of the square is taken by the study's assignments in force.
+  const std::size_t rows = latin_square_rows(protocol.conditions.size());
+  std::vector<int> uses(rows, 0);
+  {
+    storage::Statement q(db_, "SELECT square_row, COUNT(*) FROM square_assignments WHERE study_id = ? AND status = 'active' GROUP BY square_row");
+    q.bind(1, study_id);
+    while (q.step()) {
+      const auto row = static_cast<std::size_t>(q.column_int(0));
+      if (row < rows) uses[row] = static_cast<int>(q.column_int(1));
+    }
+  }
+  const std::size_t row = protocol.counterbalance ? least_used_row(protocol.conditions.size(), uses) : 0;
+  const SessionPlan plan = plan_session(protocol, row);
+  std::int64_t study_seed = 0;
+  {
+    storage::Statement q(db_, "SELECT seed FROM studies WHERE id = ?");
+    q.bind(1, study_id);
+    if (q.step()) study_seed = q.column_int(0);
+  }
+  const std::int64_t seed = (study_seed * 1000003 + subject_id) & 0x7fffffff;
+  const std::string order = json(plan.order).dump();
+  {
+    storage::Statement a(db_, "INSERT INTO square_assignments(study_id, subject_id, square_row, condition_order) VALUES (?, ?, ?, ?)");
+    a.bind(1, study_id).bind(2, subject_id).bind(3, static_cast<std::int64_t>(plan.square_row)).bind(4, std::string_view(order)).run();
+  }
+  std::int64_t id = 0;
+  {
+    storage::Statement s(db_,
+                         "INSERT INTO study_sessions(study_id, subject_id, square_row, condition_order, seed) "
+                         "VALUES (?, ?, ?, ?, ?) RETURNING id");
+    s.bind(1, study_id).bind(2, subject_id).bind(3, static_cast<std::int64_t>(plan.square_row)).bind(4, std::string_view(order)).bind(5, seed);
+    if (!s.step()) throw Error("the database did not return the new study session");
+    id = s.column_int(0);
+    s.reset();
+  }
+  storage::Statement block(db_,
+                           "INSERT INTO blocks(study_session_id, position, kind, condition, system, interface) "
+                           "VALUES (?, ?, ?, ?, ?, ?) RETURNING id");
+  storage::Statement trial(db_, "INSERT INTO trials(block_id, number, set_number, recorded) VALUES (?, ?, ?, ?)");
+  for (std::size_t i = 0; i < plan.blocks.size(); ++i) {
+    const PlannedBlock& b = plan.blocks[i];
+    block.bind(1, id)
+        .bind(2, static_cast<std::int64_t>(i))
+        .bind(3, std::string_view(b.familiarisation ? "familiarisation" : "condition"))
+        .bind(4, std::string_view(b.condition))
+        .bind(5, std::string_view(b.system))
+        .bind(6, std::string_view(b.interface));
+    if (!block.step()) throw Error("the database did not return the new block");
+    const std::int64_t block_id = block.column_int(0);
+    block.reset();
+    for (const PlannedTrial& t : b.trials) {
+      trial.bind(1, block_id).bind(2, static_cast<std::int64_t>(t.number)).bind(3, static_cast<std::int64_t>(t.set_number))
+          .bind(4, static_cast<std::int64_t>(t.recorded ? 1 : 0)).run();
+    }
+  }
+  tx.commit();
+  return study_session(id);
+}
+
+json StudyStore::list_study_sessions(std::int64_t study_id) {
+  require_study(study_id, false);
+  storage::Statement q(db_, "SELECT id FROM study_sessions WHERE study_id = ? ORDER BY id");
+  q.bind(1, study_id);
+  std::vector<std::int64_t> ids;
+  while (q.step()) ids.push_back(q.column_int(0));
+  json list = json::array();
+  for (const auto id : ids) list.push_back(study_session(id));
+  return json{{"sessions", list}};
+}
+
+json StudyStore::study_session(std::int64_t id) {
+  storage::Statement q(db_,
+                       "SELECT id, study_id, subject_id, state, square_row, condition_order, seed, session_id, created_at, "
+                       "started_at, ended_at FROM study_sessions WHERE id = ?");
+  q.bind(1, id);
+  if (!q.step()) throw StudyError(Kind::not_found, "no study session " + std::to_string(id));
+  json s{{"id", q.column_int(0)},
+         {"study_id", q.column_int(1)},
+         {"subject_id", q.column_int(2)},
+         {"state", q.column_text(3)},
+         {"square_row", q.column_int(4)},
+         {"condition_order", json::parse(q.column_text(5))},
+         {"seed", q.column_int(6)},
+         {"session_id", nullable_int(q, 7)},
+         {"created_at", q.column_text(8)},
+         {"started_at", nullable_text(q, 9)},
+         {"ended_at", nullable_text(q, 10)}};
+  storage::Statement b(db_,
+                       "SELECT b.id, b.position, b.kind, b.condition, b.system, b.interface, "
+                       "SUM(t.state != 'redone'), SUM(t.state = 'completed'), SUM(t.recorded = 1 AND t.state != 'redone'), "
+                       "SUM(t.state = 'redone') "
+                       "FROM blocks b JOIN trials t ON t.block_id = b.id WHERE b.study_session_id = ? "
+                       "GROUP BY b.id ORDER BY b.position");
+  b.bind(1, id);
+  json blocks = json::array();
+  std::int64_t trials = 0, done = 0;
+  while (b.step()) {
+    blocks.push_back(json{{"id", b.column_int(0)},
+                          {"position", b.column_int(1)},
+                          {"kind", b.column_text(2)},
+                          {"condition", b.column_text(3)},
+                          {"system", b.column_text(4)},
+                          {"interface", b.column_text(5)},
+                          {"trials", b.column_int(6)},
+                          {"completed", b.column_int(7)},
+                          {"recorded_trials", b.column_int(8)},
+                          {"redone", b.column_int(9)}});
+    trials += b.column_int(6);
+    done += b.column_int(7);
+  }
+  s["blocks"] = blocks;
+  s["progress"] = json{{"trials", trials}, {"completed", done}};
+  return s;
+}
+
+json StudyStore::change_state(std::int64_t id, std::string_view action) {
+  const std::string state = study_session(id)["state"].get<std::string>();
+  struct Rule {
+    std::string_view action, from1, from2, to;
+  };
+  static constexpr Rule rules[] = {{"start", "scheduled", "", "running"},   {"pause", "running", "", "paused"},
+                                   {"resume", "paused", "", "running"},     {"abort", "running", "paused", "aborted"},
+                                   {"cancel", "scheduled", "", "cancelled"}};
+  const Rule* rule = nullptr;
+  for (const auto& r : rules) {
+    if (r.action == action) rule = &r;
+  }
+  if (rule == nullptr) throw StudyError(Kind::not_found, "no action '" + std::string(action) + "' (start, pause, resume, abort, cancel)");
+  if (state != rule->from1 && state != rule->from2) {
+    std::string from = "a " + std::string(rule->from1) + " one";
+    if (!rule->from2.empty()) from += " or a " + std::string(rule->from2) + " one";
+    throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " is " + state + ": it cannot " +
+                                         std::string(action) + " (only " + from + " can)");
+  }
+  storage::Transaction tx(db_);
+  storage::Statement up(db_,
+                        "UPDATE study_sessions SET state = ?, "
+                        "started_at = CASE WHEN ? = 'start' THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now') ELSE started_at END, "
+                        "ended_at = CASE WHEN ? IN ('abort', 'cancel') THEN strftime('%Y-%m-%dT%H:%M:%fZ', 'now') ELSE ended_at END "
+                        "WHERE id = ?");
+  up.bind(1, rule->to).bind(2, action).bind(3, action).bind(4, id).run();
+  if (action == "abort") {
+    storage::Statement t(db_,
+                         "UPDATE trials SET state = 'aborted' WHERE state = 'running' AND block_id IN "
+                         "(SELECT id FROM blocks WHERE study_session_id = ?)");
+    t.bind(1, id).run();
+  }
+  if (action == "cancel") {
+    // Never run: its row of the square goes back to the study.
+    storage::Statement a(db_,
+                         "UPDATE square_assignments SET status = 'cancelled' WHERE rowid = (SELECT a.rowid FROM "
+                         "square_assignments a JOIN study_sessions s ON s.study_id = a.study_id AND s.subject_id = "
+                         "a.subject_id AND s.square_row = a.square_row WHERE s.id = ? AND a.status = 'active' LIMIT 1)");
+    a.bind(1, id).run();
+  }
+  tx.commit();
+  return study_session(id);
+}
+
+json StudyStore::add_note(std::int64_t study_session_id, const json& body) {
+  (void)study_session(study_session_id);
+  std::string text;
+  std::optional<long long> trial;
+  checked([&] {
+    JsonFields f(body, "");
+    text = f.required_text("text", 10000);
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos) f.fail("text", "must not be blank");
+    trial = f.integer("trial_id", 1, std::numeric_limits<std::int64_t>::max());
+    f.finish();
+    return 0;
+  });
+  if (trial) {
+    storage::Statement q(db_,
+                         "SELECT 1 FROM trials t JOIN blocks b ON b.id = t.block_id WHERE t.id = ? AND "
+                         "b.study_session_id = ?");
+    q.bind(1, static_cast<std::int64_t>(*trial)).bind(2, study_session_id);
+    if (!q.step()) {
+      throw StudyError(Kind::bad_request, "field 'trial_id' " + std::to_string(*trial) + " is not a trial of study session " +
+                                              std::to_string(study_session_id));
+    }
+  }
+  storage::Statement ins(db_, "INSERT INTO notes(study_session_id, trial_id, text) VALUES (?, ?, ?) RETURNING id, written_at");
+  ins.bind(1, study_session_id);
+  bind_optional(ins, 2, trial);
+  ins.bind(3, std::string_view(text));
+  if (!ins.step()) throw Error("the database did not return the new note");
+  return json{{"id", ins.column_int(0)}, {"study_session_id", study_session_id}, {"trial_id", trial ? json(*trial) : json(nullptr)},
+              {"written_at", ins.column_text(1)}, {"text", text}};
+}
+
+json StudyStore::notes(std::int64_t study_session_id) {
+  (void)study_session(study_session_id);
+  storage::Statement q(db_, "SELECT id, trial_id, written_at, text FROM notes WHERE study_session_id = ? ORDER BY id");
+  q.bind(1, study_session_id);
+  json list = json::array();
+  while (q.step()) {
+    list.push_back(json{{"id", q.column_int(0)}, {"trial_id", nullable_int(q, 1)}, {"written_at", q.column_text(2)}, {"text", q.column_text(3)}});
+  }
+  return json{{"notes", list}};
 }
 
 }  // namespace leadtime::server::experiments

@@ -17,6 +17,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "server/experiments/protocol.hpp"
@@ -37,6 +38,8 @@ class StudyError : public std::runtime_error {
 class StudyStore {
  public:
   // `protocols`: the templates a study may name (load_protocol_directory).
+  // A study session left running by a server that stopped is paused, its
+  // running trial aborted (and a note says so): it resumes at its next trial.
   StudyStore(storage::Database& db, std::vector<Protocol> protocols);
 
   [[nodiscard]] const std::vector<Protocol>& protocols() const noexcept { return protocols_; }
@@ -63,10 +66,28 @@ class StudyStore {
   void delete_subject(std::int64_t id);
   [[nodiscard]] nlohmann::json archive_subject(std::int64_t id);
 
+  // {"subject_id"} → a study session for that subject, its conditions in the
+  // order of the balanced Latin square's least-used row (a cancelled
+  // session gave its row back), its blocks and trials planned. One session
+  // per subject at a time.
+  [[nodiscard]] nlohmann::json schedule_session(std::int64_t study_id, const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json list_study_sessions(std::int64_t study_id);
+  // Its state, order and every block with its trials' progress.
+  [[nodiscard]] nlohmann::json study_session(std::int64_t id);
+  // start (scheduled → running), pause (running → paused), resume (paused →
+  // running), abort (running or paused → aborted, a running trial aborted
+  // with it), cancel (scheduled → cancelled, giving its row back).
+  [[nodiscard]] nlohmann::json change_state(std::int64_t id, std::string_view action);
+  // {"text", optional "trial_id"} → the note.
+  [[nodiscard]] nlohmann::json add_note(std::int64_t study_session_id, const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json notes(std::int64_t study_session_id);
+
  private:
   [[nodiscard]] const Protocol* find_protocol(const std::string& name) const noexcept;
   void require_study(std::int64_t id, bool active);
   void write_subject_fields(std::int64_t id, const nlohmann::json& body, bool creating);
+  void recover_interrupted();
+  [[nodiscard]] Protocol study_protocol(std::int64_t study_id);
 
   storage::Database& db_;
   std::vector<Protocol> protocols_;

@@ -74,6 +74,11 @@ ApiResponse studies_route(http::verb method, std::string_view path, std::string_
     if (method == http::verb::post) return respond(http::status::ok, store.archive_study(p->id));
     return not_allowed(method, path, "POST");
   }
+  if (p->rest == "/sessions") {
+    if (method == http::verb::get) return respond(http::status::ok, store.list_study_sessions(p->id));
+    if (method == http::verb::post) return respond(http::status::created, store.schedule_session(p->id, body_json(body)));
+    return not_allowed(method, path, "GET, POST");
+  }
   if (p->rest == "/subjects") {
     if (method == http::verb::get) return respond(http::status::ok, store.list_subjects(p->id));
     if (method == http::verb::post) return respond(http::status::created, store.create_subject(p->id, body_json(body)));
@@ -106,12 +111,34 @@ ApiResponse subjects_route(http::verb method, std::string_view path, std::string
   return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
 }
 
+ApiResponse study_sessions_route(http::verb method, std::string_view path, std::string_view body,
+                                 experiments::StudyStore& store) {
+  const auto p = split_id(path, "/api/study-sessions/");
+  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+  if (p->rest.empty()) {
+    if (method == http::verb::get) return respond(http::status::ok, store.study_session(p->id));
+    return not_allowed(method, path, "GET");
+  }
+  if (p->rest == "/notes") {
+    if (method == http::verb::get) return respond(http::status::ok, store.notes(p->id));
+    if (method == http::verb::post) return respond(http::status::created, store.add_note(p->id, body_json(body)));
+    return not_allowed(method, path, "GET, POST");
+  }
+  for (const std::string_view action : {"start", "pause", "resume", "abort", "cancel"}) {
+    if (p->rest.size() == action.size() + 1 && p->rest.substr(1) == action) {
+      if (method != http::verb::post) return not_allowed(method, path, "POST");
+      return respond(http::status::ok, store.change_state(p->id, action));
+    }
+  }
+  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+}
+
 }  // namespace
 
 std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view path, std::string_view body,
                                             AppContext& app) {
   const bool ours = path == "/api/protocols" || path == "/api/studies" || path.starts_with("/api/studies/") ||
-                    path.starts_with("/api/subjects/");
+                    path.starts_with("/api/subjects/") || path.starts_with("/api/study-sessions/");
   if (!ours) return std::nullopt;
   if (app.studies == nullptr) {
     return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
@@ -122,6 +149,7 @@ std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view 
       return respond(http::status::ok, app.studies->protocols_json());
     }
     if (path.starts_with("/api/subjects/")) return subjects_route(method, path, body, *app.studies);
+    if (path.starts_with("/api/study-sessions/")) return study_sessions_route(method, path, body, *app.studies);
     return studies_route(method, path, body, *app.studies);
   } catch (const StudyError& e) {
     return refusal(e);
