@@ -1,0 +1,68 @@
+// docs/openapi.json and the server's routes in step: every documented path
+// answers each documented method (never "no route" or 405), and answers
+// every other method 405 with an Allow header listing exactly the
+// documented ones — a route added, removed or given another method without
+// the document fails here.
+
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+import { api, repoRoot, startServer } from '../lib/stack.mjs';
+
+const doc = JSON.parse(fs.readFileSync(path.join(repoRoot, 'docs', 'openapi.json'), 'utf8'));
+const verbs = ['get', 'post', 'patch', 'delete', 'put'];
+
+describe('the OpenAPI document', () => {
+  let server;
+  let ids;
+
+  before(async () => {
+    server = await startServer();
+    // Real things for the {id}s, so documented methods reach their handlers.
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'openapi', protocol: 'experiment-4' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const session = (await api(server.baseUrl, 'POST', '/api/sessions', {})).json;
+    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id };
+  });
+
+  after(async () => {
+    await server?.server.stop();
+  });
+
+  const concrete = (p) => p.replace(/^\/api\/([a-z-]+)\/\{id\}/, (_, kind) => `/api/${kind}/${ids[kind]}`);
+
+  test('is OpenAPI 3 with every path under /api', () => {
+    assert.match(doc.openapi, /^3\./);
+    assert.ok(Object.keys(doc.paths).length >= 20);
+    for (const p of Object.keys(doc.paths)) assert.match(p, /^\/api\//);
+  });
+
+  test('every other method is 405 with exactly the documented methods allowed', async () => {
+    for (const [p, item] of Object.entries(doc.paths)) {
+      const documented = verbs.filter((v) => v in item);
+      const allow = documented.map((v) => v.toUpperCase()).sort().join(', ');
+      for (const v of verbs.filter((x) => !documented.includes(x))) {
+        const r = await api(server.baseUrl, v.toUpperCase(), concrete(p));
+        assert.equal(r.status, 405, `${v.toUpperCase()} ${p} -> ${r.status} ${r.text}`);
+        const got = (r.headers.get('allow') || '').split(',').map((s) => s.trim()).sort().join(', ');
+        assert.equal(got, allow, `Allow of ${p}`);
+      }
+    }
+  });
+
+  test('every documented method reaches a handler', async () => {
+    // Read-only methods only on the real ids (the writes are exercised by their own tests);
+    // writes go to an id that does not exist, which a handler answers 404 naming the thing.
+    for (const [p, item] of Object.entries(doc.paths)) {
+      for (const v of verbs.filter((x) => x in item)) {
+        const target = v === 'get' ? concrete(p) : p.replace('{id}', '999999');
+        const r = await api(server.baseUrl, v.toUpperCase(), target, v === 'get' ? undefined : {});
+        assert.notEqual(r.status, 405, `${v.toUpperCase()} ${target}`);
+        assert.ok(!/no route for/.test(r.json?.error ?? ''), `${v.toUpperCase()} ${target}: ${r.text}`);
+        if (v === 'get') assert.equal(r.status, p === '/api/world' ? 404 : 200, `${v.toUpperCase()} ${target}: ${r.text}`);
+      }
+    }
+  });
+});
