@@ -4,6 +4,7 @@ add_library(leadtime_server STATIC
   experiments/latin_square.cpp
   experiments/protocol.cpp
   experiments/schedule.cpp
+  experiments/trial_runner.cpp
   experiments/study_store.cpp
   http/study_routes.cpp
   storage/database.cpp

@@ -1,0 +1,135 @@
+#include "server/experiments/trial_runner.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace leadtime::server::experiments {
+
+using std::chrono::nanoseconds;
+
+namespace {
+
+std::string outcome_json(bool caught, double closest_m, std::uint32_t throw_number) {
+  char text[128];
+  std::snprintf(text, sizeof text, R"({"caught":%s,"closest_m":%.4f,"throw_number":%u})", caught ? "true" : "false",
+                closest_m, static_cast<unsigned>(throw_number));
+  return text;
+}
+
+}  // namespace
+
+TrialRunner::TrialRunner(std::vector<RunnerBlock> blocks, RunnerParams params)
+    : blocks_(std::move(blocks)), params_(params) {
+  // Blocks with nothing left to run (a session resumed after them) are passed over.
+  while (block_ < blocks_.size() && blocks_[block_].trials.empty()) ++block_;
+  if (!finished()) block_total_ = blocks_[block_].trials.back().number;
+}
+
+void TrialRunner::replace_current(std::int64_t new_trial_id) noexcept {
+  if (!finished()) blocks_[block_].trials[trial_].id = new_trial_id;
+}
+
+void TrialRunner::advance(RunnerActions& out, const RunnerInputs& in) {
+  const RunnerTrial done = trial();
+  ++trial_;
+  if (trial_ >= blocks_[block_].trials.size()) {
+    trial_ = 0;
+    ++block_;
+    while (block_ < blocks_.size() && blocks_[block_].trials.empty()) ++block_;
+    if (finished()) {
+      out.finished = true;
+      return;
+    }
+    block_total_ = blocks_[block_].trials.back().number;
+    out.block_changed = true;
+    // Between blocks, as between sets, the operator rests.
+    phase_ = blocks_[block_ - 1].pause_s > 0.0 ? Phase::set_pause : Phase::home_required;
+    since_ = in.now;
+    return;
+  }
+  const bool set_ends = trial().set_number != done.set_number;
+  phase_ = set_ends && blocks_[block_].pause_s > 0.0 ? Phase::set_pause : Phase::home_required;
+  since_ = in.now;
+}
+
+RunnerActions TrialRunner::step(const RunnerInputs& in) {
+  RunnerActions out;
+  if (finished()) return out;
+  switch (phase_) {
+    case Phase::set_pause: {
+      const RunnerBlock& previous = blocks_[block_ > 0 && trial_ == 0 ? block_ - 1 : block_];
+      if (in.now - since_ >= std::chrono::duration_cast<nanoseconds>(std::chrono::duration<double>(previous.pause_s))) {
+        phase_ = Phase::home_required;
+      }
+      break;
+    }
+    case Phase::home_required:
+      if (paused_) break;
+      if (in.at_home) {
+        phase_ = Phase::ready;
+        since_ = in.now;
+      }
+      break;
+    case Phase::ready:
+      if (!in.at_home || paused_) {
+        phase_ = Phase::home_required;
+        break;
+      }
+      if (in.now - since_ >= params_.home_hold) {
+        phase_ = Phase::running;
+        since_ = in.now;
+        expected_throw_ = std::max(in.throws_fired, in.last_throw_number) + 1;
+        out.started = trial().id;
+        out.request_throw = true;
+      }
+      break;
+    case Phase::running:
+      if (in.last_throw_number >= expected_throw_) {
+        const bool redo = params_.redo_missed && !in.last_caught;
+        out.ended = RunnerActions::Ended{trial().id, true, outcome_json(in.last_caught, in.last_closest_m, in.last_throw_number),
+                                         redo};
+        if (redo) {
+          // The same trial again, in a new row (the caller hands its id to replace_current).
+          phase_ = Phase::home_required;
+          since_ = in.now;
+        } else {
+          advance(out, in);
+        }
+      } else if (in.now - since_ > params_.throw_timeout) {
+        out.ended = RunnerActions::Ended{trial().id, false, R"({"aborted":"no throw outcome in time"})", true};
+        phase_ = Phase::home_required;
+        since_ = in.now;
+      }
+      break;
+  }
+  return out;
+}
+
+RunnerView TrialRunner::view() const {
+  RunnerView v;
+  if (finished()) {
+    v.state = "completed";
+    return v;
+  }
+  v.number = trial().number;
+  v.of = block_total_;
+  v.system = blocks_[block_].system;
+  v.condition = blocks_[block_].condition;
+  switch (phase_) {
+    case Phase::set_pause: {
+      v.state = "paused";
+      const RunnerBlock& previous = blocks_[block_ > 0 && trial_ == 0 ? block_ - 1 : block_];
+      v.message = previous.pause_message.empty() ? "Pause" : previous.pause_message;
+      break;
+    }
+    case Phase::home_required:
+      v.state = paused_ ? "paused" : "home_required";
+      if (paused_) v.message = "The experimenter paused the session";
+      break;
+    case Phase::ready: v.state = "ready"; break;
+    case Phase::running: v.state = "running"; break;
+  }
+  return v;
+}
+
+}  // namespace leadtime::server::experiments

@@ -1,0 +1,146 @@
+#include "server/experiments/trial_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace leadtime::server::experiments {
+namespace {
+
+using namespace std::chrono_literals;
+using std::chrono::nanoseconds;
+
+// Two blocks: A with one practice trial and a recorded set of two (pause 2 s
+// after each set), then automatic with one recorded trial.
+std::vector<RunnerBlock> two_blocks() {
+  return {RunnerBlock{"A", "A", 2.0, "Rest", {{1, 1, 0, false}, {2, 2, 1, true}, {3, 3, 1, true}}},
+          RunnerBlock{"automatic", "automatic", 0.0, "", {{4, 1, 1, true}}}};
+}
+
+// A session's side played by the test: the arm at home when `home`, and a
+// throw fired and finished `flight` after each request.
+struct Site {
+  explicit Site(TrialRunner r) : runner(std::move(r)) {}
+  TrialRunner runner;
+  nanoseconds now{0};
+  bool home = true;
+  bool catch_all = true;
+  std::uint32_t fired = 0, finished = 0;
+  nanoseconds throw_done_at{nanoseconds::max()};
+  std::vector<std::int64_t> started;
+  std::vector<RunnerActions::Ended> ended;
+  std::vector<std::string> states;
+  bool finished_all = false;
+  bool answer_throws = true;
+
+  void run(nanoseconds d) {
+    for (const nanoseconds end = now + d; now < end; now += 10ms) {
+      if (now >= throw_done_at) {
+        finished = fired;
+        throw_done_at = nanoseconds::max();
+      }
+      const RunnerActions a = runner.step({now, home, fired, finished, catch_all, catch_all ? 0.002 : 0.2});
+      if (a.started) started.push_back(*a.started);
+      if (a.request_throw && answer_throws) {
+        ++fired;
+        throw_done_at = now + 800ms;
+      }
+      if (a.ended) {
+        ended.push_back(*a.ended);
+        if (a.ended->redo) runner.replace_current(100 + a.ended->trial_id);
+      }
+      if (a.finished) finished_all = true;
+      const std::string s = runner.view().state;
+      if (states.empty() || states.back() != s) states.push_back(s);
+    }
+  }
+};
+
+TEST(TrialRunner, EachTrialWaitsForHomeThenThrowsAndEndsOnItsOutcomeWithPausesBetweenSets) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{}));
+  site.home = false;
+  site.run(1s);
+  EXPECT_TRUE(site.started.empty());  // never at home: nothing starts
+  EXPECT_EQ(site.runner.view().state, "home_required");
+  EXPECT_EQ(site.runner.view().of, 3);
+  site.home = true;
+  site.run(30s);
+  EXPECT_TRUE(site.finished_all);
+  EXPECT_EQ(site.started, (std::vector<std::int64_t>{1, 2, 3, 4}));
+  ASSERT_EQ(site.ended.size(), 4u);
+  for (const auto& e : site.ended) {
+    EXPECT_TRUE(e.completed);
+    EXPECT_FALSE(e.redo);
+    EXPECT_NE(e.outcome_json.find("\"caught\":true"), std::string::npos) << e.outcome_json;
+  }
+  EXPECT_NE(site.ended[2].outcome_json.find("\"throw_number\":3"), std::string::npos);
+  EXPECT_EQ(site.fired, 4u);
+  // home → ready → running, a pause after the practice set and after the recorded set of block A.
+  const std::vector<std::string> expected = {"home_required", "ready", "running", "paused", "home_required", "ready",
+                                             "running", "home_required", "ready", "running", "paused",
+                                             "home_required", "ready", "running", "completed"};
+  EXPECT_EQ(site.states, expected);
+  EXPECT_EQ(site.runner.view().state, "completed");
+}
+
+TEST(TrialRunner, LeavingHomeBeforeTheHoldEndsStartsNothing) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{}));
+  site.run(300ms);  // at home for 0.3 s of the 0.5 s hold
+  site.home = false;
+  site.run(1s);
+  EXPECT_TRUE(site.started.empty());
+  site.home = true;
+  site.run(510ms);
+  EXPECT_EQ(site.started.size(), 1u);
+}
+
+TEST(TrialRunner, AThrowThatNeverComesAbortsTheTrialAndItIsRedone) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{500ms, 2s, false}));
+  site.answer_throws = false;
+  site.run(3100ms);
+  ASSERT_EQ(site.ended.size(), 1u);
+  EXPECT_FALSE(site.ended[0].completed);
+  EXPECT_TRUE(site.ended[0].redo);
+  site.answer_throws = true;
+  site.run(3s);
+  ASSERT_GE(site.started.size(), 2u);
+  EXPECT_EQ(site.started[1], 101);  // the redo's new row
+}
+
+TEST(TrialRunner, MissedThrowsAreRedoneWhenTheProtocolSaysSo) {
+  Site site(TrialRunner({RunnerBlock{"A", "A", 0.0, "", {{1, 1, 1, true}, {2, 2, 1, true}}}}, RunnerParams{500ms, 8s, true}));
+  site.catch_all = false;
+  site.run(1600ms);
+  ASSERT_EQ(site.ended.size(), 1u);
+  EXPECT_TRUE(site.ended[0].redo);
+  EXPECT_NE(site.ended[0].outcome_json.find("\"caught\":false"), std::string::npos);
+  site.catch_all = true;
+  site.run(10s);
+  EXPECT_EQ(site.started, (std::vector<std::int64_t>{1, 101, 2}));
+  EXPECT_TRUE(site.finished_all);
+}
+
+TEST(TrialRunner, TheExperimentersPauseHoldsBeforeTheNextTrial) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{}));
+  site.runner.pause();
+  site.run(2s);
+  EXPECT_TRUE(site.started.empty());
+  EXPECT_EQ(site.runner.view().state, "paused");
+  site.runner.resume();
+  site.run(600ms);
+  EXPECT_EQ(site.started.size(), 1u);
+}
+
+TEST(TrialRunner, AResumedSessionStartsAtItsFirstTrialLeft) {
+  std::vector<RunnerBlock> blocks = two_blocks();
+  blocks[0].trials.clear();  // block A was done before the interruption
+  Site site(TrialRunner(blocks, RunnerParams{}));
+  EXPECT_EQ(site.runner.block()->system, "automatic");
+  site.run(3s);
+  EXPECT_EQ(site.started, (std::vector<std::int64_t>{4}));
+  EXPECT_TRUE(site.finished_all);
+}
+
+}  // namespace
+}  // namespace leadtime::server::experiments
