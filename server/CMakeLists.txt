@@ -6,6 +6,7 @@ add_library(leadtime_server STATIC
   experiments/schedule.cpp
   experiments/trial_runner.cpp
   experiments/study_store.cpp
+  experiments/study_runs.cpp
   http/study_routes.cpp
   storage/database.cpp
   storage/migrations.cpp

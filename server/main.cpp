@@ -11,6 +11,7 @@
 #include "server/http/listener.hpp"
 #include "server/session/session_registry.hpp"
 #include "server/storage/database.hpp"
+#include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
@@ -96,6 +97,8 @@ int serve(const ServerConfig& config) {
       db, leadtime::server::experiments::load_protocol_directory(config.protocols_dir));
   leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
   app.studies = &studies;
+  leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
+  app.runs = &runs;
   app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);

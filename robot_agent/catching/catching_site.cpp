@@ -105,6 +105,17 @@ void CatchingSite::request_throw(std::uint32_t number) noexcept {
 }
 
 void CatchingSite::restart_numbering() noexcept {
+  // A throw of the old session still flying is not the new session's: it is
+  // abandoned, unreported, and the next ball loads after the reload.
+  if (ball_ == BallPhase::flying) {
+    ball_ = BallPhase::gone;
+    reload_at_ = next_step_ + params_.reload;
+    recording_ = nullptr;
+    player_.reset();
+    controller_.clear_catch();
+    filter_.reset();
+    tracker_.reset_flight();
+  }
   queue_size_ = 0;
   any_command_ = false;
   last_sequence_ = 0;
@@ -254,7 +265,7 @@ vision::BallObservation CatchingSite::play_recorded(nanoseconds t) {
     seen.verdict = vision::BallVerdict::seen;
     seen.room_p_m = p.position_m;
   }
-  if (filter_.estimate().valid) controller_.on_ball_estimate(filter_.estimate());
+  if (filter_.estimate().valid && ball_ == BallPhase::flying) controller_.on_ball_estimate(filter_.estimate());
   return seen;
 }
 
@@ -271,7 +282,11 @@ void CatchingSite::track(const vision::BallObservation& seen) {
   } else if (seen.in_flight() && seen.room_p_m) {
     update(seen.time, *seen.room_p_m);
   }
-  if (seen.in_flight() && filter_.estimate().valid) controller_.on_ball_estimate(filter_.estimate());
+  // Once the throw is over (caught, or past the arm) the last estimates are
+  // stale: the catcher goes home instead of chasing them.
+  if (seen.in_flight() && filter_.estimate().valid && ball_ == BallPhase::flying) {
+    controller_.on_ball_estimate(filter_.estimate());
+  }
 }
 
 void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
@@ -295,7 +310,7 @@ void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
   report.seen = seen;
   report.vision_duration = std::chrono::duration_cast<nanoseconds>(vision_duration);
   report.estimate = filter_.estimate();
-  report.ball_in_flight = seen.in_flight();
+  report.ball_in_flight = seen.in_flight() && ball_ == BallPhase::flying;
   report.throw_number = tracked_throw_;
   report.arm = controller_.state();
   report.assisted = controller_.assisted();

@@ -141,7 +141,8 @@ class CatchingSite {
   // Fire throw `number` as soon as a ball is loaded: only the throw after the
   // last one fired is taken (a repeated request is harmless).
   void request_throw(std::uint32_t number) noexcept;
-  // A new session: forget commands and requests, numbering throws afresh.
+  // A new session: forget commands and requests, numbering throws afresh; a
+  // throw still flying is abandoned without an outcome.
   void restart_numbering() noexcept;
 
   // The clock was stepped: carry on from `now` without simulating the gap.

@@ -681,6 +681,73 @@ json StudyStore::add_note(std::int64_t study_session_id, const json& body) {
               {"written_at", ins.column_text(1)}, {"text", text}};
 }
 
+StudyStore::RunPlan StudyStore::run_plan(std::int64_t study_session_id) {
+  const json session = study_session(study_session_id);
+  RunPlan plan{study_protocol(session["study_id"].get<std::int64_t>()), {}};
+  for (const json& b : session["blocks"]) {
+    RunnerBlock block;
+    block.condition = b["condition"].get<std::string>();
+    block.system = b["system"].get<std::string>();
+    const BlockShape* shape = nullptr;
+    if (b["kind"] == "familiarisation") {
+      if (plan.protocol.familiarisation) shape = &*plan.protocol.familiarisation;
+    } else {
+      for (const auto& c : plan.protocol.conditions) {
+        if (c.label() == block.condition) shape = &c.block;
+      }
+    }
+    if (shape != nullptr) {
+      block.pause_s = shape->pause_s;
+      block.pause_message = shape->pause_message;
+    }
+    storage::Statement t(db_, "SELECT id, number, set_number, recorded FROM trials WHERE block_id = ? AND state = 'pending' ORDER BY number, id");
+    t.bind(1, b["id"].get<std::int64_t>());
+    while (t.step()) {
+      block.trials.push_back({t.column_int(0), static_cast<int>(t.column_int(1)), static_cast<int>(t.column_int(2)), t.column_int(3) != 0});
+    }
+    plan.blocks.push_back(std::move(block));
+  }
+  return plan;
+}
+
+void StudyStore::bind_session(std::int64_t study_session_id, std::int64_t session_id) {
+  storage::Statement up(db_, "UPDATE study_sessions SET session_id = ? WHERE id = ?");
+  up.bind(1, session_id).bind(2, study_session_id).run();
+}
+
+void StudyStore::trial_started(std::int64_t trial_id, std::int64_t at_ns) {
+  storage::Statement up(db_, "UPDATE trials SET state = 'running', started_at_ns = ? WHERE id = ?");
+  up.bind(1, at_ns).bind(2, trial_id).run();
+}
+
+std::optional<std::int64_t> StudyStore::trial_ended(std::int64_t trial_id, const RunnerActions::Ended& end, std::int64_t at_ns) {
+  storage::Transaction tx(db_);
+  // A completed trial that must be run again is kept as 'redone'.
+  const std::string_view state = !end.completed ? "aborted" : end.redo ? "redone" : "completed";
+  {
+    storage::Statement up(db_, "UPDATE trials SET state = ?, ended_at_ns = ?, outcome = ? WHERE id = ?");
+    up.bind(1, state).bind(2, at_ns).bind(3, std::string_view(end.outcome_json)).bind(4, trial_id).run();
+  }
+  std::optional<std::int64_t> replacement;
+  if (end.redo) {
+    storage::Statement again(db_,
+                             "INSERT INTO trials(block_id, number, set_number, recorded, redo_of) SELECT block_id, number, "
+                             "set_number, recorded, id FROM trials WHERE id = ? RETURNING id");
+    again.bind(1, trial_id);
+    if (again.step()) replacement = again.column_int(0);
+    again.reset();
+  }
+  tx.commit();
+  return replacement;
+}
+
+void StudyStore::complete_session(std::int64_t study_session_id) {
+  storage::Statement up(db_,
+                        "UPDATE study_sessions SET state = 'completed', ended_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') "
+                        "WHERE id = ? AND state IN ('running', 'paused')");
+  up.bind(1, study_session_id).run();
+}
+
 json StudyStore::notes(std::int64_t study_session_id) {
   (void)study_session(study_session_id);
   storage::Statement q(db_, "SELECT id, trial_id, written_at, text FROM notes WHERE study_session_id = ? ORDER BY id");

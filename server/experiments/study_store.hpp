@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "server/experiments/protocol.hpp"
+#include "server/experiments/trial_runner.hpp"
 #include "server/storage/database.hpp"
 
 namespace leadtime::server::experiments {
@@ -81,6 +82,21 @@ class StudyStore {
   // {"text", optional "trial_id"} → the note.
   [[nodiscard]] nlohmann::json add_note(std::int64_t study_session_id, const nlohmann::json& body);
   [[nodiscard]] nlohmann::json notes(std::int64_t study_session_id);
+
+  // For the trial runner: the session's protocol and its blocks with the
+  // trials still to run (pending ones), in order.
+  struct RunPlan {
+    Protocol protocol;
+    std::vector<RunnerBlock> blocks;
+  };
+  [[nodiscard]] RunPlan run_plan(std::int64_t study_session_id);
+  void bind_session(std::int64_t study_session_id, std::int64_t session_id);
+  void trial_started(std::int64_t trial_id, std::int64_t at_ns);
+  // Writes the end down; a redo adds the same trial again as a new pending
+  // row (the old one kept, marked) and returns its id.
+  [[nodiscard]] std::optional<std::int64_t> trial_ended(std::int64_t trial_id, const RunnerActions::Ended& end,
+                                                        std::int64_t at_ns);
+  void complete_session(std::int64_t study_session_id);
 
  private:
   [[nodiscard]] const Protocol* find_protocol(const std::string& name) const noexcept;

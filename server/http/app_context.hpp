@@ -9,7 +9,8 @@
 
 namespace leadtime::server::experiments {
 class StudyStore;
-}
+class StudyRuns;
+}  // namespace leadtime::server::experiments
 
 namespace leadtime::server {
 
@@ -22,6 +23,7 @@ struct AppContext {
   int schema_version = 0;
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
+  experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
 
 namespace leadtime::server {
@@ -111,8 +112,8 @@ ApiResponse subjects_route(http::verb method, std::string_view path, std::string
   return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
 }
 
-ApiResponse study_sessions_route(http::verb method, std::string_view path, std::string_view body,
-                                 experiments::StudyStore& store) {
+ApiResponse study_sessions_route(http::verb method, std::string_view path, std::string_view body, AppContext& app) {
+  experiments::StudyStore& store = *app.studies;
   const auto p = split_id(path, "/api/study-sessions/");
   if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
   if (p->rest.empty()) {
@@ -127,7 +128,12 @@ ApiResponse study_sessions_route(http::verb method, std::string_view path, std::
   for (const std::string_view action : {"start", "pause", "resume", "abort", "cancel"}) {
     if (p->rest.size() == action.size() + 1 && p->rest.substr(1) == action) {
       if (method != http::verb::post) return not_allowed(method, path, "POST");
-      return respond(http::status::ok, store.change_state(p->id, action));
+      if (app.runs == nullptr || action == "cancel") return respond(http::status::ok, store.change_state(p->id, action));
+      // The runner drives the trials of a running study session.
+      if (action == "start") return respond(http::status::ok, app.runs->start(p->id, body_json(body)));
+      if (action == "resume") return respond(http::status::ok, app.runs->resume(p->id, body_json(body)));
+      if (action == "pause") return respond(http::status::ok, app.runs->pause(p->id));
+      return respond(http::status::ok, app.runs->abort(p->id));
     }
   }
   return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
@@ -149,7 +155,7 @@ std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view 
       return respond(http::status::ok, app.studies->protocols_json());
     }
     if (path.starts_with("/api/subjects/")) return subjects_route(method, path, body, *app.studies);
-    if (path.starts_with("/api/study-sessions/")) return study_sessions_route(method, path, body, *app.studies);
+    if (path.starts_with("/api/study-sessions/")) return study_sessions_route(method, path, body, app);
     return studies_route(method, path, body, *app.studies);
   } catch (const StudyError& e) {
     return refusal(e);

@@ -74,7 +74,8 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
       walls_(place_walls(placement, params.walls)),
       predictor_(std::make_unique<predict::ArmPredictor>(placement, params.arm, start + virtual_delay)),
       next_command_(start),
-      next_throw_request_(start) {
+      next_throw_request_(start),
+      home_rad_(placement.arm->home_rad) {
   // The funnel stops half a metre behind the arm's base, as FunnelParams' default does at the room's origin.
   params_.funnel.stop_x_m = placement.room_T_base.translation().x() + params.funnel.stop_x_m;
 }
@@ -85,6 +86,7 @@ void CatchingLink::record_event(nanoseconds now, const std::string& kind, const 
 
 void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
   input_ = input;
+  any_target_ = true;
   bounded_target_m_ = walls_.project_inside(input.base_m);
   if ((bounded_target_m_ - input.base_m).norm() > bounded_epsilon_m) ++counters_.targets_bounded;
   last_input_at_ = now;
@@ -99,6 +101,10 @@ std::uint32_t CatchingLink::request_throw(nanoseconds now) {
   next_throw_request_ = now;  // at once, then every period until it is fired
   record_event(now, "throw_requested", "throw " + std::to_string(n));
   return n;
+}
+
+bool CatchingLink::arm_at_home(double tolerance_rad) const noexcept {
+  return arm_measured_ && (measured_q_rad_ - home_rad_).cwiseAbs().maxCoeff() <= tolerance_rad;
 }
 
 bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }
@@ -130,9 +136,14 @@ wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual
   wire::ArmCommand c;
   c.exec_time = sync.to_agent(now + virtual_delay);
   c.sequence = ++command_sequence_;
-  mode_ = target_live(now) ? wire::ArmMode::operator_target : wire::ArmMode::automatic;
+  const bool live = target_live(now);
+  mode_ = live || (!automatic_when_idle_ && any_target_) ? wire::ArmMode::operator_target
+          : automatic_when_idle_                         ? wire::ArmMode::automatic
+                                                         : wire::ArmMode::home;
   c.mode = mode_;
-  if (mode_ == wire::ArmMode::operator_target) {
+  if (mode_ == wire::ArmMode::home) {
+    predictor_->command(models::ArmControl::home, Eigen::Vector3d::Zero());
+  } else if (mode_ == wire::ArmMode::operator_target) {
     for (int i = 0; i < 3; ++i) c.target_m[i] = bounded_target_m_[i];
     predictor_->command(models::ArmControl::target, bounded_target_m_);
   } else {
@@ -200,6 +211,7 @@ void CatchingLink::on_arm_state(nanoseconds now, const wire::ArmState& s, const 
   if (s.measured_at <= newest_arm_measured_at_) return;  // a late one: its outcome is taken, its pose is old
   newest_arm_measured_at_ = s.measured_at;
   for (Eigen::Index i = 0; i < models::JointVector::RowsAtCompileTime; ++i) measured_q_rad_[i] = s.q_rad[i];
+  arm_measured_ = true;
   measured_assisted_ = (s.flags & wire::arm_assisted) != 0;
   if (!sync.synced()) return;
   if (predictor_->on_measurement(sync.to_server(s.measured_at), measured_q_rad_)) {

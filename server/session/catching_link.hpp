@@ -120,6 +120,12 @@ class CatchingLink {
                storage::RecordSink& records, std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay);
 
   void on_arm_target(std::chrono::nanoseconds now, const ArmTargetInput& input);
+  // Without a live operator target the arm is caught for automatically
+  // (the default), or (false: a study's system A) held at the operator's
+  // last target — home until there is one.
+  void set_automatic_when_idle(bool automatic) noexcept { automatic_when_idle_ = automatic; }
+  // The measured arm is at its home pose (every joint within `tolerance_rad`).
+  [[nodiscard]] bool arm_at_home(double tolerance_rad = 0.03) const noexcept;
   // The number of the throw asked for (1, 2, …).
   std::uint32_t request_throw(std::chrono::nanoseconds now);
 
@@ -136,6 +142,7 @@ class CatchingLink {
 
   [[nodiscard]] CatchingSnapshot snapshot(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay) const;
   [[nodiscard]] const CatchingCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const std::optional<ThrowOutcome>& last_throw() const noexcept { return last_throw_; }
   [[nodiscard]] const haptics::VirtualWalls& walls() const noexcept { return walls_; }
 
  private:
@@ -164,6 +171,10 @@ class CatchingLink {
   Eigen::Vector3d bounded_target_m_ = Eigen::Vector3d::Zero();
   std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
   bool input_timed_out_ = true;
+  bool automatic_when_idle_ = true;
+  bool any_target_ = false;
+  models::JointVector home_rad_ = models::JointVector::Zero();
+  bool arm_measured_ = false;
 
   bool has_ball_ = false;
   models::BallEstimate ball_;  // newest, server clock

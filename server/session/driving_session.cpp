@@ -206,9 +206,24 @@ void DrivingSession::send_frame() {
   }
 }
 
+std::optional<DrivingSession::CatchingStatus> DrivingSession::catching_status() const {
+  const CatchingLink* link = core_.catching_link();
+  if (link == nullptr) return std::nullopt;
+  CatchingStatus s;
+  s.at_home = link->arm_at_home();
+  s.throws_fired = link->counters().throws_fired;
+  s.last_throw = link->last_throw();
+  return s;
+}
+
+void DrivingSession::set_automatic_when_idle(bool automatic) {
+  if (CatchingLink* link = core_.catching_link()) link->set_automatic_when_idle(automatic);
+}
+
 json DrivingSession::live_json() {
   json j = snapshot_json(core_.snapshot(clock_.now()), core_.receive_counters(), send_failures_, agent_unreachable_);
   j["haptics"] = haptics_json();
+  if (!trial_view_.is_null()) j["trial"] = trial_view_;
   return j;
 }
 

@@ -102,6 +102,18 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
   // A room with an arm: the session catches instead of driving.
   [[nodiscard]] bool catching() const noexcept { return core_.catching(); }
+
+  // For a study's trial runner (io thread). What the catching site reports:
+  struct CatchingStatus {
+    bool at_home = false;  // the measured arm at its home pose
+    std::uint32_t throws_fired = 0;
+    std::optional<ThrowOutcome> last_throw;
+  };
+  [[nodiscard]] std::optional<CatchingStatus> catching_status() const;
+  // Without an operator target: automatic catching (true, the default) or hold.
+  void set_automatic_when_idle(bool automatic);
+  // The trial row every state frame carries (docs/console-frames.md `state.trial`); null: none.
+  void set_trial_view(nlohmann::json trial) { trial_view_ = std::move(trial); }
   // Live part of the session object of the API: link, robot, command.
   [[nodiscard]] nlohmann::json live_json();
 
@@ -140,6 +152,7 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   std::uint64_t agent_unreachable_ = 0;  // ICMP port unreachable seen
   std::uint64_t frame_sequence_ = 0;
   std::vector<std::weak_ptr<StateSink>> sinks_;
+  nlohmann::json trial_view_;  // null until a study runs here
 };
 
 // The session's state as the API and the stream show it.

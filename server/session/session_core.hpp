@@ -105,6 +105,9 @@ class SessionCore {
   // The number of the throw asked for; nullopt in a driving room or once stopped.
   [[nodiscard]] std::optional<std::uint32_t> request_throw(std::chrono::nanoseconds now);
   [[nodiscard]] bool catching() const noexcept { return catching_ != nullptr; }
+  // The catching link, in a catching room (null otherwise).
+  [[nodiscard]] CatchingLink* catching_link() noexcept { return catching_.get(); }
+  [[nodiscard]] const CatchingLink* catching_link() const noexcept { return catching_.get(); }
   void on_datagram(std::chrono::nanoseconds now, std::span<const std::byte> bytes);
   // Runs the predictor, and sends commands and time requests when due.
   void advance(std::chrono::nanoseconds now);

@@ -7,7 +7,9 @@
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { after, before, describe, test } from 'node:test';
-import { api, startServer, tempDir } from '../lib/stack.mjs';
+import path from 'node:path';
+import WebSocket from 'ws';
+import { api, repoRoot, startServer, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 async function studyWithSubjects(baseUrl, name, protocol, count) {
@@ -75,29 +77,81 @@ describe('scheduling study sessions', () => {
     assert.match(del.json.error, /has a schedule: it is kept; archive it instead/);
   });
 
+});
+
+// A catching protocol the runner can run end to end: the automatic catcher
+// catches, so trials flow without an operator.
+const automaticProtocol = (trials, pause_s = 0) => ({
+  format: 'leadtime-protocol 1', name: 'auto', task: 'catching',
+  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  conditions: [{ system: 'automatic', practice_trials: 1, recorded_sets: 1, trials_per_set: trials - 1, pause_s, pause_message: 'Rest' }],
+});
+
+describe('running study sessions in the catching room (server + simulated agent)', () => {
+  let stack;
+  let server;
+  const map = path.join(repoRoot, 'maps', 'catching.map');
+
+  before(async () => {
+    stack = await startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });
+    server = stack;
+  });
+
+  after(async () => {
+    await server?.server.stop();
+    await stack?.agent.agent.stop();
+  });
+
+  async function liveSession() {
+    const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
+    await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
+      10000, 'the arm to report');
+    return session;
+  }
+
   test('states move only as allowed, notes are kept, wrong input is named', async () => {
     const { study, subjects } = await studyWithSubjects(server.baseUrl, 'states', 'experiment-4', 1);
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subjects[0].id })).json;
-    const to = async (action) => api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/${action}`);
+    const to = async (action, body) => api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/${action}`, body);
     const pause = await to('pause');
     assert.equal(pause.status, 409);
     assert.match(pause.json.error, /is scheduled: it cannot pause \(only a running one can\)/);
-    assert.equal((await to('start')).json.state, 'running');
-    assert.ok((await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.started_at);
-    assert.equal((await to('pause')).json.state, 'paused');
-    assert.equal((await to('resume')).json.state, 'running');
-    assert.equal((await to('cancel')).status, 409);
-    const note = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/notes`, { text: 'subject adjusted the chair' });
+    const noSession = await to('start', {});
+    assert.equal(noSession.status, 400);
+    assert.match(noSession.json.error, /field 'session_id' is required/);
+    const live = await liveSession();
+    // Experiment 4 needs system C, which this build cannot run: refused, naming it.
+    const refused = await to('start', { session_id: live.id });
+    assert.equal(refused.status, 409);
+    assert.match(refused.json.error, /system C of block 'C' cannot run yet/);
+    assert.equal((await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state, 'scheduled');
+    assert.equal((await to('cancel')).json.state, 'cancelled');
+
+    const auto = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'auto states', protocol_definition: automaticProtocol(20) })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${auto.id}/subjects`, { code: 'S1' })).json;
+    const r = (await api(server.baseUrl, 'POST', `/api/studies/${auto.id}/sessions`, { subject_id: subject.id })).json;
+    const go = async (action, body) => api(server.baseUrl, 'POST', `/api/study-sessions/${r.id}/${action}`, body);
+    assert.equal((await go('start', { session_id: 999999 })).status, 409);
+    const started = await go('start', { session_id: live.id });
+    assert.equal(started.status, 200, started.text);
+    assert.equal(started.json.state, 'running');
+    assert.equal(started.json.session_id, live.id);
+    assert.ok(started.json.started_at);
+    assert.equal((await go('start', { session_id: live.id })).status, 409);
+    assert.equal((await go('pause')).json.state, 'paused');
+    assert.equal((await go('resume')).json.state, 'running');
+    assert.equal((await go('cancel')).status, 409);
+    const note = await api(server.baseUrl, 'POST', `/api/study-sessions/${r.id}/notes`, { text: 'subject adjusted the chair' });
     assert.equal(note.status, 201, note.text);
-    assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/notes`, { text: '  ' })).status, 400);
-    const badTrial = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/notes`, { text: 'x', trial_id: 999999 });
+    assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${r.id}/notes`, { text: '  ' })).status, 400);
+    const badTrial = await api(server.baseUrl, 'POST', `/api/study-sessions/${r.id}/notes`, { text: 'x', trial_id: 999999 });
     assert.equal(badTrial.status, 400);
     assert.match(badTrial.json.error, /field 'trial_id' 999999 is not a trial of study session/);
-    assert.equal((await to('abort')).json.state, 'aborted');
-    assert.equal((await to('resume')).status, 409);
-    assert.equal((await to('fly')).status, 404);
-    assert.equal((await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}/start`)).status, 405);
-    const notes = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}/notes`)).json.notes;
+    assert.equal((await go('abort')).json.state, 'aborted');
+    assert.equal((await go('resume')).status, 409);
+    assert.equal((await go('fly')).status, 404);
+    assert.equal((await api(server.baseUrl, 'GET', `/api/study-sessions/${r.id}/start`)).status, 405);
+    const notes = (await api(server.baseUrl, 'GET', `/api/study-sessions/${r.id}/notes`)).json.notes;
     assert.deepEqual(notes.map((n) => n.text), ['subject adjusted the chair']);
     const wrong = [
       [{}, 400, /field 'subject_id' is required/],
@@ -105,32 +159,80 @@ describe('scheduling study sessions', () => {
       [{ subject_id: 999999 }, 404, /no subject 999999/],
     ];
     for (const [body, status, pattern] of wrong) {
-      const r = await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, body);
-      assert.equal(r.status, status, r.text);
-      assert.match(r.json.error, pattern);
+      const w = await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, body);
+      assert.equal(w.status, status, w.text);
+      assert.match(w.json.error, pattern);
     }
     const other = await studyWithSubjects(server.baseUrl, 'other', 'experiment-4', 1);
     const cross = await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: other.subjects[0].id });
     assert.equal(cross.status, 400);
     assert.match(cross.json.error, /is a subject of study \d+, not/);
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
   });
 
-  test('a session running when the server is killed is paused on restart, its running trial aborted', async () => {
-    const { study, subjects } = await studyWithSubjects(server.baseUrl, 'crash', 'experiment-4', 1);
-    const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subjects[0].id })).json;
-    await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`);
-    // The trial runner (to come) marks a trial running; here the test does, as it would.
-    execFileSync('sqlite3', [server.dbPath, `UPDATE trials SET state = 'running' WHERE id = (SELECT t.id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY b.position, t.number LIMIT 1)`]);
+  test('a study session runs its trials to the end: home, throw, outcome, pause between sets', async () => {
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'auto run', protocol_definition: automaticProtocol(3, 1) })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const live = await liveSession();
+    const trialStates = new Set();
+    const ws = new WebSocket(`${server.wsUrl}/ws/sessions/${live.id}`);
+    ws.on('message', (data) => {
+      const f = JSON.parse(data.toString());
+      if (f.type === 'state' && f.trial) trialStates.add(f.trial.state);
+    });
+    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+    assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id })).status, 200);
+    const done = await waitFor(async () => {
+      const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
+      return j.state === 'completed' ? j : null;
+    }, 30000, 'the study session to complete');
+    ws.close();
+    assert.deepEqual(done.progress, { trials: 3, completed: 3 });
+    const trials = query(server.dbPath, `SELECT t.number, t.set_number, t.recorded, t.state, t.outcome, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.number`);
+    assert.deepEqual(trials.map((t) => [t.number, t.set_number, t.recorded, t.state]), [[1, 0, 0, 'completed'], [2, 1, 1, 'completed'], [3, 1, 1, 'completed']]);
+    for (const t of trials) {
+      const outcome = JSON.parse(t.outcome);
+      assert.equal(typeof outcome.caught, 'boolean');
+      assert.ok(outcome.throw_number >= 1 && Number.isFinite(outcome.closest_m));
+      assert.ok(t.ended_at_ns > t.started_at_ns, 'a trial lasts');
+    }
+    // Each trial's throw is a different one, in order.
+    const throws = trials.map((t) => JSON.parse(t.outcome).throw_number);
+    assert.deepEqual(throws, [...throws].sort((a, b) => a - b));
+    assert.equal(new Set(throws).size, 3);
+    for (const state of ['home_required', 'ready', 'running', 'paused', 'completed']) {
+      assert.ok(trialStates.has(state), `the console was shown '${state}' (saw ${[...trialStates]})`);
+    }
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
+  });
+
+  test('a session running when the server is killed is paused on restart, its running trial aborted, and resumes', async () => {
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'crash', protocol_definition: automaticProtocol(4) })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const live = await liveSession();
+    await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
+    const trialsOf = () => query(server.dbPath, `SELECT t.id, t.state FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
+    // Killed while its second trial runs: the first is committed, the second is not.
+    await waitFor(() => trialsOf().filter((t) => t.state === 'completed').length === 1 && trialsOf().some((t) => t.state === 'running'),
+      20000, 'the second trial to run');
     server.server.child.kill('SIGKILL');
     await server.server.exited;
-    server = await startServer({ dir });
+    server = await startServer({ dir: stack.tmp, agentAddress: stack.agent.address, args: ['--map', map] });
     const after = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
     assert.equal(after.state, 'paused');
-    const states = query(server.dbPath, `SELECT t.state, COUNT(*) AS n FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} GROUP BY t.state ORDER BY t.state`);
-    assert.deepEqual(states.map((r) => [r.state, r.n]), [['aborted', 1], ['pending', 115]]);
+    const states = trialsOf().map((t) => t.state);
+    assert.deepEqual(states, ['completed', 'aborted', 'pending', 'pending']);
     const notes = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}/notes`)).json.notes;
     assert.match(notes.at(-1).text, /interrupted: the server stopped while this session ran/);
     assert.equal(query(server.dbPath, 'PRAGMA integrity_check')[0].integrity_check, 'ok');
-    assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/resume`)).json.state, 'running');
+    // Resumed in a new teleoperation session: the aborted trial is not run again; the rest are.
+    const again = await liveSession();
+    const resumed = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/resume`, { session_id: again.id });
+    assert.equal(resumed.status, 200, resumed.text);
+    await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed',
+      30000, 'the resumed session to complete');
+    assert.deepEqual(trialsOf().map((t) => t.state), ['completed', 'aborted', 'completed', 'completed']);
   });
 });

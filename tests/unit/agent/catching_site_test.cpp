@@ -212,3 +212,51 @@ TEST(CatchingSite, BadSetUpIsRefusedByName) {
 
 }  // namespace
 }  // namespace leadtime::agent
+
+namespace leadtime::agent {
+namespace {
+
+TEST(CatchingSiteAfterAThrow, TheAutomaticCatcherGoesHomeAndTheBallIsNoLongerReportedInFlight) {
+  nanoseconds now{0};
+  CatchingSite site(site_params(), now);
+  Frames seen;
+  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+  ASSERT_EQ(seen.ended.size(), 1u);
+  const std::size_t at_end = seen.frames.size();
+  now += 1500ms;
+  site.advance(now, seen);
+  for (std::size_t i = at_end; i < seen.frames.size(); ++i) EXPECT_FALSE(seen.frames[i].ball_in_flight) << "frame " << i;
+  EXPECT_FALSE(site.arm().assisted());
+  EXPECT_LT((site.arm().state().q_rad - site.params().placement.arm->home_rad).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace leadtime::agent
+
+namespace leadtime::agent {
+namespace {
+
+TEST(CatchingSiteAfterAThrow, ANewSessionAbandonsAThrowStillFlyingWithoutAnOutcome) {
+  nanoseconds now{0};
+  CatchingSite site(site_params(), now);
+  Frames seen;
+  site.request_throw(1);
+  now += 300ms;
+  site.advance(now, seen);
+  ASSERT_TRUE(site.ball_flying());
+  site.restart_numbering();
+  now += 2s;
+  site.advance(now, seen);
+  EXPECT_TRUE(seen.ended.empty());  // no outcome for the abandoned throw
+  EXPECT_FALSE(seen.frames.back().last_throw.has_value());
+  EXPECT_EQ(seen.frames.back().throws_fired, 0u);
+  site.request_throw(1);  // the new session's first throw
+  run_until_ended(site, seen, 1, now);
+  ASSERT_EQ(seen.ended.size(), 1u);
+  EXPECT_EQ(seen.ended[0].number, 1u);
+}
+
+}  // namespace
+}  // namespace leadtime::agent

@@ -1,0 +1,198 @@
+#include "server/experiments/study_runs.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "server/config/json_fields.hpp"
+#include "server/session/driving_session.hpp"
+#include "server/session/session_registry.hpp"
+#include "shared/core/error.hpp"
+
+namespace leadtime::server::experiments {
+
+using nlohmann::json;
+using Kind = StudyError::Kind;
+
+namespace {
+
+json view_json(const RunnerView& v) {
+  json j{{"state", v.state}};
+  if (v.of > 0) {
+    j["number"] = v.number;
+    j["of"] = v.of;
+  }
+  if (!v.message.empty()) j["message"] = v.message;
+  return j;
+}
+
+// The systems this build can run, and what each needs from the arm when the operator gives no target.
+bool runnable(const std::string& system) { return system == "A" || system == "automatic"; }
+
+}  // namespace
+
+StudyRuns::StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions, const Clock& clock,
+                     RunnerParams params)
+    : store_(store), sessions_(sessions), clock_(clock), params_(params), timer_(ioc, tick_rate_hz) {
+  timer_.start([this] { tick(); });
+}
+
+StudyRuns::Run* StudyRuns::find(std::int64_t id) noexcept {
+  const auto it = std::find_if(runs_.begin(), runs_.end(), [id](const Run& r) { return r.study_session_id == id; });
+  return it == runs_.end() ? nullptr : &*it;
+}
+
+void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
+  std::optional<long long> session_id;
+  try {
+    JsonFields f(body, "");
+    session_id = f.integer("session_id", 1, std::numeric_limits<std::int64_t>::max());
+    f.finish();
+  } catch (const Error& e) {
+    throw StudyError(Kind::bad_request, e.what());
+  }
+  const json current = store_.study_session(id);
+  if (!session_id && resuming && current["session_id"].is_number_integer()) session_id = current["session_id"].get<long long>();
+  if (!session_id) {
+    throw StudyError(Kind::bad_request, "field 'session_id' is required: the teleoperation session the subject operates in");
+  }
+  const auto session = sessions_.find_active(*session_id);
+  if (!session) throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " is not active");
+  StudyStore::RunPlan plan = store_.run_plan(id);
+  if (plan.protocol.task == Task::driving) {
+    throw StudyError(Kind::conflict, "driving-course protocols cannot run yet: the course runner (start, finish, "
+                                     "collisions per run) is not built; this build runs catching protocols");
+  }
+  if (!session->catching()) {
+    throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) +
+                                         " is not in a catching room (start the server with a map that has an arm)");
+  }
+  for (const auto& b : plan.blocks) {
+    if (!runnable(b.system)) {
+      throw StudyError(Kind::conflict, "system " + b.system + " of block '" + b.condition +
+                                           "' cannot run yet: it comes with the operator-intent work (minimum-jerk "
+                                           "prediction); this build runs systems A and automatic");
+    }
+  }
+  for (const auto& r : runs_) {
+    if (r.session.lock() == session) {
+      throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " runs study session " +
+                                           std::to_string(r.study_session_id) + " already");
+    }
+  }
+  RunnerParams params = params_;
+  params.redo_missed = plan.protocol.redo_missed;
+  (void)store_.change_state(id, resuming ? "resume" : "start");
+  store_.bind_session(id, *session_id);
+  runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), ""});
+}
+
+json StudyRuns::start(std::int64_t id, const json& body) {
+  if (find(id) != nullptr) throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " runs already");
+  const std::string state = store_.study_session(id)["state"].get<std::string>();
+  if (state != "scheduled") {
+    throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " is " + state +
+                                         ": it cannot start (only a scheduled one can)");
+  }
+  launch(id, body, false);
+  return store_.study_session(id);
+}
+
+json StudyRuns::resume(std::int64_t id, const json& body) {
+  if (Run* run = find(id)) {
+    json s = store_.change_state(id, "resume");
+    run->runner->resume();
+    return s;
+  }
+  const std::string state = store_.study_session(id)["state"].get<std::string>();
+  if (state != "paused") {
+    throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " is " + state +
+                                         ": it cannot resume (only a paused one can)");
+  }
+  launch(id, body, true);
+  return store_.study_session(id);
+}
+
+json StudyRuns::pause(std::int64_t id) {
+  json s = store_.change_state(id, "pause");
+  if (Run* run = find(id)) run->runner->pause();
+  return s;
+}
+
+json StudyRuns::abort(std::int64_t id) {
+  json s = store_.change_state(id, "abort");
+  drop(id, json{{"state", "aborted"}});
+  return s;
+}
+
+void StudyRuns::drop(std::int64_t id, const json& final_view) {
+  const auto it = std::find_if(runs_.begin(), runs_.end(), [id](const Run& r) { return r.study_session_id == id; });
+  if (it == runs_.end()) return;
+  if (const auto session = it->session.lock()) {
+    session->set_trial_view(final_view);
+    session->set_automatic_when_idle(true);
+  }
+  runs_.erase(it);
+}
+
+void StudyRuns::tick() {
+  const auto now = clock_.now();
+  std::vector<std::pair<std::int64_t, json>> done;
+  for (Run& run : runs_) {
+    const auto session = run.session.lock();
+    if (!session) {
+      // The teleoperation session ended under it: the study session waits, paused, for another.
+      try {
+        (void)store_.change_state(run.study_session_id, "pause");
+        (void)store_.add_note(run.study_session_id,
+                              json{{"text", "paused: its teleoperation session ended; resume it in another"}});
+      } catch (const StudyError&) {
+        // paused already
+      }
+      done.emplace_back(run.study_session_id, json());
+      continue;
+    }
+    const auto status = session->catching_status();
+    if (!status) continue;
+    if (const RunnerBlock* block = run.runner->block(); block != nullptr && block->system != run.system) {
+      run.system = block->system;
+      session->set_automatic_when_idle(run.system == "automatic");
+    }
+    RunnerInputs in;
+    in.now = now;
+    in.at_home = status->at_home;
+    in.throws_fired = status->throws_fired;
+    if (status->last_throw) {
+      in.last_throw_number = status->last_throw->throw_number;
+      in.last_caught = status->last_throw->caught;
+      in.last_closest_m = status->last_throw->closest_m;
+    }
+    const RunnerActions a = run.runner->step(in);
+    try {
+      if (a.started) store_.trial_started(*a.started, now.count());
+      if (a.request_throw) (void)session->request_throw();
+      if (a.ended) {
+        if (const auto again = store_.trial_ended(a.ended->trial_id, *a.ended, now.count())) {
+          run.runner->replace_current(*again);
+        }
+      }
+      if (a.finished) {
+        store_.complete_session(run.study_session_id);
+        done.emplace_back(run.study_session_id, json{{"state", "completed"}});
+        continue;
+      }
+    } catch (const std::exception& e) {
+      // The database refused a write: stop this run rather than lose track of its trials.
+      try {
+        (void)store_.change_state(run.study_session_id, "pause");
+      } catch (const std::exception&) {
+      }
+      done.emplace_back(run.study_session_id, json{{"state", "paused"}, {"message", std::string("stopped: ") + e.what()}});
+      continue;
+    }
+    session->set_trial_view(view_json(run.runner->view()));
+  }
+  for (const auto& [id, view] : done) drop(id, view);
+}
+
+}  // namespace leadtime::server::experiments

@@ -1,0 +1,74 @@
+#pragma once
+
+// The study sessions running now, each driving its trials in a live
+// teleoperation session through a TrialRunner (trial_runner.hpp), on the
+// server's io thread at 20 Hz: it reads what the catching site reports (the
+// arm at home, throws fired, the newest outcome), asks for throws, writes
+// every trial's start and end down as it happens, sets how the arm is
+// driven for the block's system, and puts the trial row in the state frames
+// the operator's console shows.
+//
+// This build runs systems A (the operator's command alone) and automatic
+// (the automatic catcher); B, C and D come with the operator-intent work,
+// and driving courses with the course runner — a protocol needing them is
+// refused at start, naming what is missing.
+
+#include <boost/asio/io_context.hpp>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+#include "server/experiments/study_store.hpp"
+#include "server/experiments/trial_runner.hpp"
+#include "shared/core/clock.hpp"
+#include "shared/core/periodic_timer.hpp"
+
+namespace leadtime::server {
+class SessionRegistry;
+class DrivingSession;
+}  // namespace leadtime::server
+
+namespace leadtime::server::experiments {
+
+class StudyRuns {
+ public:
+  static constexpr double tick_rate_hz = 20.0;
+
+  StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions, const Clock& clock,
+            RunnerParams params = {});
+
+  // start: {"session_id"}: run the scheduled study session's trials in that
+  // active teleoperation session. resume: the same, for a paused one (the
+  // session_id may be left out while its old session is still active).
+  // Throws StudyError naming what is wrong.
+  [[nodiscard]] nlohmann::json start(std::int64_t study_session_id, const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json resume(std::int64_t study_session_id, const nlohmann::json& body);
+  [[nodiscard]] nlohmann::json pause(std::int64_t study_session_id);
+  [[nodiscard]] nlohmann::json abort(std::int64_t study_session_id);
+  [[nodiscard]] std::size_t running() const noexcept { return runs_.size(); }
+
+ private:
+  struct Run {
+    std::int64_t study_session_id = 0;
+    std::weak_ptr<DrivingSession> session;
+    std::unique_ptr<TrialRunner> runner;
+    std::string system;  // the block whose arm policy is set
+  };
+
+  void tick();
+  // The checks and the runner for `study_session_id` on the session the body names.
+  void launch(std::int64_t study_session_id, const nlohmann::json& body, bool resuming);
+  [[nodiscard]] Run* find(std::int64_t study_session_id) noexcept;
+  void drop(std::int64_t study_session_id, const nlohmann::json& final_view);
+
+  StudyStore& store_;
+  SessionRegistry& sessions_;
+  const Clock& clock_;
+  RunnerParams params_;
+  std::vector<Run> runs_;
+  PeriodicTimer timer_;
+};
+
+}  // namespace leadtime::server::experiments
