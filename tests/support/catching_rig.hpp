@@ -17,6 +17,7 @@
 #include "server/session/session_core.hpp"
 #include "shared/link/link_emulator.hpp"
 #include "shared/models/arm_controller.hpp"
+#include "tests/support/catching_arm.hpp"
 #include "shared/protocol/outbox.hpp"
 #include "shared/protocol/secure_link.hpp"
 #include "tests/support/closed_loop.hpp"
@@ -41,13 +42,7 @@ class EventSink final : public storage::RecordSink {
 };
 
 // The catching room's arm (maps/catching.map): on its 0.75 m table at the origin, facing +x.
-inline world::ArmMount catching_room_arm() {
-  world::ArmMount m;
-  m.name = "catcher";
-  m.model = "puma-like";
-  m.base_height_m = 0.75;
-  return m;
-}
+inline world::ArmMount catching_room_arm() { return catching_room_mount(); }
 
 struct CatchingRig {
   using ns = std::chrono::nanoseconds;

@@ -16,6 +16,7 @@
 #include "server/haptics/haptic_loop.hpp"
 #include "server/session/haptic_params.hpp"
 #include "server/session/session_core.hpp"
+#include "tests/support/test_key.hpp"
 #include "shared/link/link_emulator.hpp"
 
 namespace leadtime::testing {
@@ -40,12 +41,6 @@ class CountingSink final : public storage::RecordSink {
   int spin_commands = 0;
   std::vector<std::string> events;
 };
-
-inline wire::LinkKey test_key() {
-  std::array<std::byte, 32> k{};
-  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::byte>(i * 7 + 1);
-  return wire::LinkKey(k);
-}
 
 struct ClosedLoop {
   using ns = std::chrono::nanoseconds;

@@ -7,6 +7,7 @@
 
 #include "robot_agent/agent_core.hpp"
 #include "shared/world/world_map.hpp"
+#include "tests/support/test_key.hpp"
 
 namespace leadtime::agent {
 namespace {
@@ -15,12 +16,7 @@ using namespace std::chrono_literals;
 using std::chrono::nanoseconds;
 
 struct Link {
-  std::array<std::byte, 32> secret = [] {
-    std::array<std::byte, 32> s{};
-    for (std::size_t i = 0; i < s.size(); ++i) s[i] = static_cast<std::byte>(3 * i + 5);
-    return s;
-  }();
-  wire::LinkKey key{secret};
+  wire::LinkKey key = testing::test_key();
 };
 
 AgentCoreOptions catching_room() {

@@ -42,13 +42,18 @@ void run_until_ended(CatchingSite& site, Frames& seen, std::size_t n, nanosecond
   }
 }
 
+// Automatic control from the start, and throw 1 until it ends.
+void automatic_throw(CatchingSite& site, Frames& seen, nanoseconds& now) {
+  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.request_throw(1);
+  run_until_ended(site, seen, 1, now);
+}
+
 TEST(CatchingSite, AutomaticControlCatchesAThrowSeenThroughTheCameras) {
   nanoseconds now{0};
   CatchingSite site(site_params(), now);
   Frames seen;
-  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
-  site.request_throw(1);
-  run_until_ended(site, seen, 1, now);
+  automatic_throw(site, seen, now);
   ASSERT_EQ(seen.ended.size(), 1u);
   const ThrowRecord& r = seen.ended[0];
   EXPECT_EQ(r.number, 1u);
@@ -210,19 +215,12 @@ TEST(CatchingSite, BadSetUpIsRefusedByName) {
   }
 }
 
-}  // namespace
-}  // namespace leadtime::agent
-
-namespace leadtime::agent {
-namespace {
 
 TEST(CatchingSiteAfterAThrow, TheAutomaticCatcherGoesHomeAndTheBallIsNoLongerReportedInFlight) {
   nanoseconds now{0};
   CatchingSite site(site_params(), now);
   Frames seen;
-  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
-  site.request_throw(1);
-  run_until_ended(site, seen, 1, now);
+  automatic_throw(site, seen, now);
   ASSERT_EQ(seen.ended.size(), 1u);
   const std::size_t at_end = seen.frames.size();
   now += 1500ms;
@@ -232,11 +230,6 @@ TEST(CatchingSiteAfterAThrow, TheAutomaticCatcherGoesHomeAndTheBallIsNoLongerRep
   EXPECT_LT((site.arm().state().q_rad - site.params().placement.arm->home_rad).cwiseAbs().maxCoeff(), 1e-9);
 }
 
-}  // namespace
-}  // namespace leadtime::agent
-
-namespace leadtime::agent {
-namespace {
 
 TEST(CatchingSiteAfterAThrow, ANewSessionAbandonsAThrowStillFlyingWithoutAnOutcome) {
   nanoseconds now{0};

@@ -9,6 +9,7 @@
 #include "server/haptics/haptic_loop.hpp"
 #include "server/session/haptic_params.hpp"
 #include "shared/models/arm_kinematics.hpp"
+#include "tests/support/catching_arm.hpp"
 
 namespace leadtime::haptics {
 namespace {
@@ -16,14 +17,7 @@ namespace {
 using namespace std::chrono_literals;
 using std::chrono::nanoseconds;
 
-// maps/catching.map's arm: on a 0.75 m table at the origin, facing +x.
-models::ArmPlacement catching_arm() {
-  world::ArmMount m;
-  m.name = "catcher";
-  m.model = "puma-like";
-  m.base_height_m = 0.75;
-  return models::place_arm(m);
-}
+models::ArmPlacement catching_arm() { return testing::catching_room_placement(); }
 
 struct ArmRig {
   server::ServerConfig config;

@@ -9,20 +9,14 @@
 
 #include "shared/core/error.hpp"
 #include "shared/models/ballistics.hpp"
+#include "tests/support/catching_arm.hpp"
 
 namespace leadtime::models {
 namespace {
 
 using namespace std::chrono_literals;
 
-// maps/catching.map: the arm on a 0.75 m table at the origin, facing +x.
-world::ArmMount catching_room_mount() {
-  world::ArmMount m;
-  m.name = "catcher";
-  m.model = "puma-like";
-  m.base_height_m = 0.75;
-  return m;
-}
+using testing::catching_room_mount;
 
 ArmController controller(const world::ArmMount& mount = catching_room_mount()) {
   return ArmController(place_arm(mount), ArmControllerParams{});

@@ -4,19 +4,15 @@
 
 #include <memory>
 
+#include "tests/support/catching_arm.hpp"
+
 namespace leadtime::predict {
 namespace {
 
 using namespace std::chrono_literals;
 using std::chrono::nanoseconds;
 
-models::ArmPlacement catching_room_arm() {
-  world::ArmMount m;
-  m.name = "catcher";
-  m.model = "puma-like";
-  m.base_height_m = 0.75;
-  return models::place_arm(m);
-}
+models::ArmPlacement catching_room_arm() { return testing::catching_room_placement(); }
 
 // A target in front of the shoulder the arm reaches.
 Eigen::Vector3d reachable_target(const models::ArmPlacement& p) {
