@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <cstdio>
 #include <span>
@@ -80,6 +81,24 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
   params_.funnel.stop_x_m = placement.room_T_base.translation().x() + params.funnel.stop_x_m;
 }
 
+namespace {
+
+std::string_view mode_name(wire::ArmMode m) noexcept {
+  switch (m) {
+    case wire::ArmMode::operator_target: return "operator_target";
+    case wire::ArmMode::automatic: return "automatic";
+    case wire::ArmMode::home: return "home";
+  }
+  return "home";
+}
+
+}  // namespace
+
+void CatchingLink::record_command(std::chrono::nanoseconds now, const wire::ArmCommand& c) {
+  records_.record(storage::ArmCommandRecord{session_id_, c.sequence, now, c.exec_time, mode_name(c.mode),
+                                            {c.target_m[0], c.target_m[1], c.target_m[2]}});
+}
+
 void CatchingLink::record_event(nanoseconds now, const std::string& kind, const std::string& detail) {
   records_.record(storage::EventRecord{session_id_, now, kind, detail});
 }
@@ -151,6 +170,7 @@ wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual
     feed_ball_to_model(now);
   }
   ++counters_.arm_commands_sent;
+  record_command(now, c);
   return c;
 }
 
@@ -162,6 +182,7 @@ wire::ArmCommand CatchingLink::home_command(nanoseconds now, nanoseconds virtual
   c.mode = mode_ = wire::ArmMode::home;
   predictor_->command(models::ArmControl::home, Eigen::Vector3d::Zero());
   ++counters_.arm_commands_sent;
+  record_command(now, c);
   return c;
 }
 
@@ -184,6 +205,18 @@ std::optional<wire::ThrowRequest> CatchingLink::due_throw_request(nanoseconds no
 
 void CatchingLink::on_ball_estimate(nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync) {
   ++counters_.ball_estimates_received;
+  // Every estimate as it came, whatever is made of it below.
+  storage::BallEstimateRecord r;
+  r.session_id = session_id_;
+  r.estimate_at = m.estimate_time;
+  r.received_at = now;
+  r.throw_number = m.throw_number;
+  r.valid = (m.flags & wire::ball_valid) != 0;
+  r.in_flight = (m.flags & wire::ball_in_flight) != 0;
+  std::copy(std::begin(m.position_m), std::end(m.position_m), r.position_m.begin());
+  std::copy(std::begin(m.velocity_mps), std::end(m.velocity_mps), r.velocity_mps.begin());
+  std::copy(std::begin(m.covariance), std::end(m.covariance), r.covariance.begin());
+  records_.record(r);
   if (!sync.synced()) {
     ++counters_.ball_estimates_unsynced;
     return;
@@ -206,6 +239,21 @@ void CatchingLink::on_ball_estimate(nanoseconds now, const wire::BallEstimateMes
 
 void CatchingLink::on_arm_state(nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync) {
   ++counters_.arm_states_received;
+  storage::ArmStateRecord r;
+  r.session_id = session_id_;
+  r.measured_at = s.measured_at;
+  r.received_at = now;
+  std::copy(std::begin(s.q_rad), std::end(s.q_rad), r.q_rad.begin());
+  std::copy(std::begin(s.qd_radps), std::end(s.qd_radps), r.qd_radps.begin());
+  r.last_command_sequence = s.last_command_sequence;
+  r.assisted = (s.flags & wire::arm_assisted) != 0;
+  r.throws_fired = s.throws_fired;
+  r.last_throw_number = s.last_throw_number;
+  r.last_verdict = s.last_verdict == wire::ThrowVerdict::caught   ? "caught"
+                   : s.last_verdict == wire::ThrowVerdict::missed ? "missed"
+                                                                  : "none";
+  r.last_closest_m = s.last_closest_m;
+  records_.record(r);
   counters_.throws_fired = std::max(counters_.throws_fired, s.throws_fired);
   take_outcome(now, s);
   if (s.measured_at <= newest_arm_measured_at_) return;  // a late one: its outcome is taken, its pose is old

@@ -154,6 +154,7 @@ class CatchingLink {
   void feed_ball_to_model(std::chrono::nanoseconds now) noexcept;
   void take_outcome(std::chrono::nanoseconds now, const wire::ArmState& s);
   void record_event(std::chrono::nanoseconds now, const std::string& kind, const std::string& detail);
+  void record_command(std::chrono::nanoseconds now, const wire::ArmCommand& c);
 
   std::uint32_t session_id_;
   CatchingParams params_;

@@ -35,7 +35,20 @@ struct Recorder::Writer {
                       "device_vx_mps, device_vy_mps, device_vz_mps, buttons, engaged, rotate_mode, handle_x_m, "
                       "handle_y_m, handle_z_m, environment_fx_n, environment_fy_n, environment_fz_n, coupling_fx_n, "
                       "coupling_fy_n, coupling_fz_n, obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, "
-                      "curvature_per_m, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)") {}
+                      "curvature_per_m, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+        arm_command(db,
+                    "INSERT OR REPLACE INTO arm_commands(session_id, seq, issued_at_ns, exec_at_ns, mode, target_x_m, "
+                    "target_y_m, target_z_m) VALUES (?,?,?,?,?,?,?,?)"),
+        arm_state(db,
+                  "INSERT INTO arm_states(session_id, measured_at_ns, received_at_ns, q1_rad, q2_rad, q3_rad, q4_rad, "
+                  "q5_rad, q6_rad, qd1_radps, qd2_radps, qd3_radps, qd4_radps, qd5_radps, qd6_radps, last_command_seq, "
+                  "assisted, throws_fired, last_throw_number, last_verdict, last_closest_m) "
+                  "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+        ball_estimate(db,
+                      "INSERT INTO ball_estimates(session_id, estimate_at_ns, received_at_ns, throw_number, valid, "
+                      "in_flight, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, cov_11, cov_12, cov_13, cov_14, cov_15, cov_16, "
+                      "cov_22, cov_23, cov_24, cov_25, cov_26, cov_33, cov_34, cov_35, cov_36, cov_44, cov_45, cov_46, "
+                      "cov_55, cov_56, cov_66) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)") {}
 
   void write(const CommandRecord& r) {
     command.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.issued_at.count());
@@ -90,6 +103,42 @@ struct Recorder::Writer {
     put(r.turn_rate_radps);
     haptic_sample.run();
   }
+  void write(const ArmCommandRecord& r) {
+    arm_command.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.issued_at.count());
+    arm_command.bind(4, r.exec_at.count()).bind(5, r.mode);
+    for (int i = 0; i < 3; ++i) arm_command.bind(6 + i, r.target_m[static_cast<std::size_t>(i)]);
+    arm_command.run();
+  }
+  void write(const ArmStateRecord& r) {
+    int column = 0;
+    const auto put = [&](auto value) { arm_state.bind(++column, value); };
+    put(r.session_id);
+    put(static_cast<std::int64_t>(r.measured_at.count()));
+    put(static_cast<std::int64_t>(r.received_at.count()));
+    for (const double q : r.q_rad) put(q);
+    for (const double qd : r.qd_radps) put(qd);
+    put(static_cast<std::int64_t>(r.last_command_sequence));
+    put(static_cast<std::int64_t>(r.assisted));
+    put(static_cast<std::int64_t>(r.throws_fired));
+    put(static_cast<std::int64_t>(r.last_throw_number));
+    put(r.last_verdict);
+    put(r.last_closest_m);
+    arm_state.run();
+  }
+  void write(const BallEstimateRecord& r) {
+    int column = 0;
+    const auto put = [&](auto value) { ball_estimate.bind(++column, value); };
+    put(r.session_id);
+    put(static_cast<std::int64_t>(r.estimate_at.count()));
+    put(static_cast<std::int64_t>(r.received_at.count()));
+    put(static_cast<std::int64_t>(r.throw_number));
+    put(static_cast<std::int64_t>(r.valid));
+    put(static_cast<std::int64_t>(r.in_flight));
+    for (const double v : r.position_m) put(v);
+    for (const double v : r.velocity_mps) put(v);
+    for (const double v : r.covariance) put(v);
+    ball_estimate.run();
+  }
   void write(const TimeExchangeRecord& r) {
     time_exchange.bind(1, r.session_id).bind(2, r.request_sent.count()).bind(3, r.request_received.count());
     time_exchange.bind(4, r.reply_sent.count()).bind(5, r.reply_received.count()).run();
@@ -104,6 +153,9 @@ struct Recorder::Writer {
     ground_truth.reset();
     time_exchange.reset();
     haptic_sample.reset();
+    arm_command.reset();
+    arm_state.reset();
+    ball_estimate.reset();
   }
 
   Database db;
@@ -115,6 +167,9 @@ struct Recorder::Writer {
   Statement ground_truth;
   Statement time_exchange;
   Statement haptic_sample;
+  Statement arm_command;
+  Statement arm_state;
+  Statement ball_estimate;
 };
 
 namespace {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <variant>
 #include <vector>
@@ -103,8 +104,46 @@ struct TimeExchangeRecord {
   std::chrono::nanoseconds reply_received{0};
 };
 
+// Catching: an arm command sent (issued: server clock, exec: agent clock).
+struct ArmCommandRecord {
+  std::int64_t session_id = 0;
+  std::uint64_t sequence = 0;
+  std::chrono::nanoseconds issued_at{0};
+  std::chrono::nanoseconds exec_at{0};
+  std::string_view mode;  // operator_target, automatic, home (a literal)
+  std::array<double, 3> target_m{};
+};
+
+// Catching: the arm as the agent measured it.
+struct ArmStateRecord {
+  std::int64_t session_id = 0;
+  std::chrono::nanoseconds measured_at{0};  // agent clock
+  std::chrono::nanoseconds received_at{0};
+  std::array<double, 6> q_rad{};
+  std::array<double, 6> qd_radps{};
+  std::uint64_t last_command_sequence = 0;
+  bool assisted = false;
+  std::uint32_t throws_fired = 0;
+  std::uint32_t last_throw_number = 0;
+  std::string_view last_verdict = "none";  // none, caught, missed (a literal)
+  double last_closest_m = 0.0;
+};
+
+// Catching: one ball EKF estimate as the agent sent it.
+struct BallEstimateRecord {
+  std::int64_t session_id = 0;
+  std::chrono::nanoseconds estimate_at{0};  // agent clock
+  std::chrono::nanoseconds received_at{0};
+  std::uint32_t throw_number = 0;
+  bool valid = false;
+  bool in_flight = false;
+  std::array<double, 3> position_m{};
+  std::array<double, 3> velocity_mps{};
+  std::array<double, 21> covariance{};  // upper triangle, row by row
+};
+
 using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord, PoseRecord, TimeExchangeRecord,
-                            HapticSampleRecord>;
+                            HapticSampleRecord, ArmCommandRecord, ArmStateRecord, BallEstimateRecord>;
 
 struct RecorderStats {
   std::uint64_t written = 0;

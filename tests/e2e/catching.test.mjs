@@ -74,5 +74,26 @@ describe('catching room, server + agent over loopback', () => {
       3000, 'the throw outcome event to be committed');
     const [event] = query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${session.id} AND kind = 'throw_outcome'`);
     assert.match(event.detail, /^throw 1 caught, closest 0\.0\d\d m/);
+
+    // Every sample of the catching streams is recorded (50 Hz each way):
+    // end the session, and once its last record is in, everything before it is.
+    await new Promise((r) => setTimeout(r, 1000));
+    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
+    await waitFor(() => query(stack.dbPath, `SELECT 1 FROM events WHERE session_id = ${session.id} AND kind = 'session_ended'`).length === 1,
+      3000, 'the session\'s records to be committed');
+    const count = (table, where = '') => query(stack.dbPath, `SELECT COUNT(*) AS n FROM ${table} WHERE session_id = ${session.id} ${where}`)[0].n;
+    assert.ok(count('ball_estimates', 'AND in_flight = 1 AND throw_number = 1') >= 10);
+    const span = query(stack.dbPath, `SELECT (MAX(issued_at_ns) - MIN(issued_at_ns)) / 1e9 AS s, COUNT(*) AS n FROM arm_commands WHERE session_id = ${session.id}`)[0];
+    assert.ok(Math.abs(span.n / span.s - 50) < 5, `arm commands at ${span.n / span.s} Hz`);
+    assert.ok(count('arm_states') >= 0.8 * span.n, `arm states recorded: ${count('arm_states')} for ${span.n} commands`);
+    assert.ok(span.n >= 80, `${span.n} arm commands in the session`);
+    const modes = query(stack.dbPath, `SELECT mode, COUNT(*) AS n FROM arm_commands WHERE session_id = ${session.id} GROUP BY mode`);
+    // No operator: the catcher had the arm throughout, and the session's end sent it home.
+    assert.deepEqual(modes.map((m) => [m.mode, m.n]), [['automatic', span.n - 1], ['home', 1]]);
+    const recorded = query(stack.dbPath, `SELECT x_m, vx_mps, cov_11, cov_44 FROM ball_estimates WHERE session_id = ${session.id} AND in_flight = 1 AND throw_number = 1 ORDER BY estimate_at_ns`);
+    assert.ok(recorded.every((b) => b.cov_11 > 0 && b.cov_44 > 0 && b.vx_mps < 0), 'flying towards the arm, with a covariance');
+    assert.ok(recorded[0].x_m > recorded.at(-1).x_m);
+    const verdicts = query(stack.dbPath, `SELECT DISTINCT last_verdict FROM arm_states WHERE session_id = ${session.id} AND last_throw_number = 1`);
+    assert.deepEqual(verdicts.map((v) => v.last_verdict), ['caught']);
   });
 });
