@@ -187,6 +187,8 @@ describe('running study sessions in the catching room (server + simulated agent)
       const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
       return j.state === 'completed' ? j : null;
     }, 30000, 'the study session to complete');
+    // The runner's last word reaches the console in the next state frame.
+    await waitFor(() => trialStates.has('completed'), 2000, "the console's trial row to say completed");
     ws.close();
     assert.deepEqual(done.progress, { trials: 3, completed: 3 });
     const trials = query(server.dbPath, `SELECT t.number, t.set_number, t.recorded, t.state, t.outcome, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.number`);
