@@ -150,37 +150,36 @@ CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_dela
   return out;
 }
 
-wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual_delay,
-                                            const link::ClockSync& sync) noexcept {
-  wire::ArmCommand c;
-  c.exec_time = sync.to_agent(now + virtual_delay);
-  c.sequence = ++command_sequence_;
+wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
   const bool live = target_live(now);
-  mode_ = live || (!automatic_when_idle_ && any_target_) ? wire::ArmMode::operator_target
-          : automatic_when_idle_                         ? wire::ArmMode::automatic
-                                                         : wire::ArmMode::home;
-  c.mode = mode_;
-  if (mode_ == wire::ArmMode::home) {
-    predictor_->command(models::ArmControl::home, Eigen::Vector3d::Zero());
-  } else if (mode_ == wire::ArmMode::operator_target) {
-    for (int i = 0; i < 3; ++i) c.target_m[i] = bounded_target_m_[i];
-    predictor_->command(models::ArmControl::target, bounded_target_m_);
-  } else {
-    predictor_->command(models::ArmControl::automatic, Eigen::Vector3d::Zero());
-    feed_ball_to_model(now);
-  }
-  ++counters_.arm_commands_sent;
-  record_command(now, c);
-  return c;
+  const wire::ArmMode mode = live || (!automatic_when_idle_ && any_target_) ? wire::ArmMode::operator_target
+                             : automatic_when_idle_                         ? wire::ArmMode::automatic
+                                                                            : wire::ArmMode::home;
+  return command_for(now, virtual_delay, sync, mode);
 }
 
-wire::ArmCommand CatchingLink::home_command(nanoseconds now, nanoseconds virtual_delay,
-                                            const link::ClockSync& sync) noexcept {
+wire::ArmCommand CatchingLink::home_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
+  return command_for(now, virtual_delay, sync, wire::ArmMode::home);
+}
+
+wire::ArmCommand CatchingLink::command_for(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
+                                           wire::ArmMode mode) {
   wire::ArmCommand c;
   c.exec_time = sync.to_agent(now + virtual_delay);
   c.sequence = ++command_sequence_;
-  c.mode = mode_ = wire::ArmMode::home;
-  predictor_->command(models::ArmControl::home, Eigen::Vector3d::Zero());
+  c.mode = mode_ = mode;
+  // The model takes the command now: it is the arm τv ahead.
+  switch (mode) {
+    case wire::ArmMode::home: predictor_->command(models::ArmControl::home, Eigen::Vector3d::Zero()); break;
+    case wire::ArmMode::operator_target:
+      for (int i = 0; i < 3; ++i) c.target_m[i] = bounded_target_m_[i];
+      predictor_->command(models::ArmControl::target, bounded_target_m_);
+      break;
+    case wire::ArmMode::automatic:
+      predictor_->command(models::ArmControl::automatic, Eigen::Vector3d::Zero());
+      feed_ball_to_model(now);
+      break;
+  }
   ++counters_.arm_commands_sent;
   record_command(now, c);
   return c;

@@ -135,7 +135,7 @@ class CatchingLink {
                                          const link::ClockSync& sync, bool commanding);
   // The last command of a session: the arm goes home.
   [[nodiscard]] wire::ArmCommand home_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
-                                              const link::ClockSync& sync) noexcept;
+                                              const link::ClockSync& sync);
 
   void on_ball_estimate(std::chrono::nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync);
   void on_arm_state(std::chrono::nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync);
@@ -147,7 +147,10 @@ class CatchingLink {
 
  private:
   [[nodiscard]] wire::ArmCommand next_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
-                                              const link::ClockSync& sync) noexcept;
+                                              const link::ClockSync& sync);
+  // The command of `mode`, given to the arm model at once, counted and recorded.
+  [[nodiscard]] wire::ArmCommand command_for(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
+                                             const link::ClockSync& sync, wire::ArmMode mode);
   [[nodiscard]] std::optional<wire::ThrowRequest> due_throw_request(std::chrono::nanoseconds now) noexcept;
   [[nodiscard]] bool target_live(std::chrono::nanoseconds now) const noexcept;
   [[nodiscard]] bool ball_fresh(std::chrono::nanoseconds now) const noexcept;
