@@ -4,8 +4,8 @@
 #
 #   LEADTIME_HTTP_PORT   console and API port      (default 8080)
 #   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
-#   LEADTIME_MAP         world map of the robot's room, for both programs (default maps/office.map);
-#                        a catching room (a map with an arm, maps/catching.map) makes the agent a
+#   LEADTIME_MAP         world map of the robot's room, for both programs (default shared/maps/office.map);
+#                        a catching room (a map with an arm, shared/maps/catching.map) makes the agent a
 #                        simulated catching site that throws a ball every LEADTIME_THROW_PERIOD
 #                        seconds (default 5) at the arm, caught automatically unless you steer it
 
@@ -21,7 +21,7 @@ scripts/setup.sh
 build_dir=${LEADTIME_BUILD_DIR:-build}
 http_port=${LEADTIME_HTTP_PORT:-8080}
 agent_port=${LEADTIME_AGENT_PORT:-7100}
-map=${LEADTIME_MAP:-maps/office.map}
+map=${LEADTIME_MAP:-shared/maps/office.map}
 agent_map=(--map "$map")
 catching=
 if grep -q '^arm ' "$map" 2>/dev/null; then
@@ -67,9 +67,9 @@ fi
 echo
 echo "  Leadtime console: http://127.0.0.1:$http_port/"
 if [ -z "$catching" ]; then
-  echo "  (simulated robot in ${map#maps/}; drive with the arrow keys or WASD, or drag on the pad)"
+  echo "  (simulated robot in ${map#shared/maps/}; drive with the arrow keys or WASD, or drag on the pad)"
 else
-  echo "  (simulated catching site of ${map#maps/}: a throw every ${LEADTIME_THROW_PERIOD:-5} s, caught"
+  echo "  (simulated catching site of ${map#shared/maps/}: a throw every ${LEADTIME_THROW_PERIOD:-5} s, caught"
   echo "   automatically; drag on the pad or hold the arrow keys to move the can yourself;"
   echo "   more throws: curl -X POST http://127.0.0.1:$http_port/api/sessions/ID/throws)"
 fi

@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
                  "τv: milliseconds from issue to execution (default 100), or 'adaptive' (from the measured "
                  "one-way delay, so at most 1 % of commands arrive late)");
   app.add_option("--map", f.map,
-                 "world map of the robot's site (obstacle forces, the console's scene), e.g. maps/office.map; "
+                 "world map of the robot's site (obstacle forces, the console's scene), e.g. shared/maps/office.map; "
                  "format: docs/world-maps.md");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();

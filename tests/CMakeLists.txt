@@ -6,7 +6,7 @@ add_executable(leadtime_unit_tests ${unit_test_sources})
 target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision"
   LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols")
@@ -20,17 +20,17 @@ add_executable(bench_prediction bench/bench_prediction.cpp)
 target_link_libraries(bench_prediction PRIVATE leadtime_server leadtime_agent ${OpenCV_LIBS})
 
 # The obstacle-force benchmark (Google Benchmark, one JSON object per line):
-#   build/tests/bench_haptics [--map maps/office.map]
+#   build/tests/bench_haptics [--map shared/maps/office.map]
 add_executable(bench_haptics bench/bench_haptics.cpp)
 target_link_libraries(bench_haptics PRIVATE leadtime_server benchmark::benchmark)
-target_compile_definitions(bench_haptics PRIVATE LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps")
+target_compile_definitions(bench_haptics PRIVATE LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps")
 
 # The ball vision per stereo pair (Google Benchmark, one JSON object per line):
 #   build/tests/bench_vision
 add_executable(bench_vision bench/bench_vision.cpp)
 target_link_libraries(bench_vision PRIVATE leadtime_vision benchmark::benchmark)
 target_compile_definitions(bench_vision PRIVATE
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
 # Automatic catching on the simulated site, 500 throws (JSON lines):
@@ -38,7 +38,7 @@ target_compile_definitions(bench_vision PRIVATE
 add_executable(bench_catching bench/bench_catching.cpp)
 target_link_libraries(bench_catching PRIVATE leadtime_agent)
 target_compile_definitions(bench_catching PRIVATE
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/maps"
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 

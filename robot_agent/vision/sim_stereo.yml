@@ -1,7 +1,7 @@
 %YAML:1.0
 ---
 # The simulated catching rig's stereo calibration (robot_agent/vision/stereo_calibration.hpp
-# describes the format; room frame of maps/catching.map: x from the arm to the launcher, y left,
+# describes the format; room frame of shared/maps/catching.map: x from the arm to the launcher, y left,
 # z up, metres; camera frames OpenCV's: x right, y down, z forward).
 #
 # Thesis §4.0.1: a 60 cm baseline pair mounted behind the robot, 320x240 at 50 Hz. Here both

@@ -131,7 +131,7 @@ ThrowAdmission DrivingSession::request_throw() {
   if (!core_.catching()) {
     return {std::nullopt, "session " + std::to_string(info_.id) +
                               " is in a room without an arm: throws are for a catching room (start the server with "
-                              "a map that has an 'arm' line, such as maps/catching.map)"};
+                              "a map that has an 'arm' line, such as shared/maps/catching.map)"};
   }
   return {core_.request_throw(clock_.now()), ""};
 }

@@ -90,7 +90,7 @@ const automaticProtocol = (trials, pause_s = 0) => ({
 describe('running study sessions in the catching room (server + simulated agent)', () => {
   let stack;
   let server;
-  const map = path.join(repoRoot, 'maps', 'catching.map');
+  const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
 
   before(async () => {
     stack = await startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });

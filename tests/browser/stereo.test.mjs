@@ -21,7 +21,7 @@ import { browserFixture, decodePixels, framesLater, loadConsole, saveScreenshot 
 import { repoRoot as repo } from '../lib/stack.mjs';
 import { CYAN, LUMA, RED, alignedDifference, bestShift, blockMatch, orangeBlobs, plane, uniformRuns } from '../lib/stereo_pixels.mjs';
 
-const officeMap = path.join(repo, 'maps', 'office.map');
+const officeMap = path.join(repo, 'shared', 'maps', 'office.map');
 
 const CONNECT_MS = 30000;
 // The test's time goes mostly to software rendering (SwiftShader), whose

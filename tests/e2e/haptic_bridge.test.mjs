@@ -12,7 +12,7 @@ import { api, buildDir, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const bridgeBinary = path.join(buildDir, 'server', 'bridge', 'leadtime-bridge');
-const officeMap = path.join(repoRoot, 'maps', 'office.map');
+const officeMap = path.join(repoRoot, 'shared', 'maps', 'office.map');
 
 function jsonLines(text) {
   return text.split('\n').filter((l) => l.startsWith('{')).map((l) => JSON.parse(l));

@@ -23,7 +23,7 @@ using namespace std::chrono_literals;
 
 inline constexpr double gravity_mps2 = 9.81;
 inline const Eigen::Vector3d launcher_mouth_m{4.65, 0.0, 1.15};
-// The arm's table top (maps/catching.map): a ball lower than this near the
+// The arm's table top (shared/maps/catching.map): a ball lower than this near the
 // arm has landed on it.
 inline constexpr double table_top_m = 0.75;
 

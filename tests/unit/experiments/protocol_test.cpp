@@ -65,7 +65,7 @@ TEST(Protocol, TheShippedTemplatesLoadWithTheThesisNumbers) {
 
   const Protocol& d = load_protocol(templates + "/driving-course.json");
   EXPECT_EQ(d.task, Task::driving);
-  EXPECT_EQ(d.course_map, "maps/slalom.map");
+  EXPECT_EQ(d.course_map, "shared/maps/slalom.map");
   EXPECT_EQ(d.conditions[0].system, "forces");
 }
 
@@ -103,7 +103,7 @@ TEST(Protocol, EveryFaultIsNamedWithTheFileAndTheField) {
   EXPECT_NE(error_of(with(R"("balls": "recorded")")).find("field 'recorded_balls' is required"), std::string::npos);
   EXPECT_NE(error_of(with(R"("balls": "recorded", "recorded_balls": "r.csv", "robot": "real")")).find("field 'balls' recorded balls need the simulated robot"),
             std::string::npos);
-  EXPECT_NE(error_of(with(R"("course_map": "maps/slalom.map")")).find("field 'course_map' is for driving"), std::string::npos);
+  EXPECT_NE(error_of(with(R"("course_map": "shared/maps/slalom.map")")).find("field 'course_map' is for driving"), std::string::npos);
   EXPECT_NE(error_of(with(R"("link_emulation": "delay=fast")")).find("field 'link_emulation' is not a link profile"),
             std::string::npos)
       << error_of(with(R"("link_emulation": "delay=fast")"));
