@@ -46,7 +46,7 @@ trap cleanup EXIT INT TERM
 "$build_dir/robot_agent/leadtime-agent" --listen "127.0.0.1:$agent_port" --link-key var/link.key "${agent_map[@]}" ${LEADTIME_AGENT_ARGS:-} &
 pids+=($!)
 "$build_dir/server/leadtime-server" --http-port "$http_port" --db var/leadtime.db \
-  --agent "127.0.0.1:$agent_port" --link-key var/link.key --map "$map" ${LEADTIME_SERVER_ARGS:-} > >(tee var/server.out) &
+  --agent "127.0.0.1:$agent_port" --link-key var/link.key --map "$map" --open-practice ${LEADTIME_SERVER_ARGS:-} > >(tee var/server.out) &
 pids+=($!)
 
 for _ in $(seq 1 100); do
@@ -73,6 +73,8 @@ else
   echo "   automatically; drag on the pad or hold the arrow keys to move the can yourself;"
   echo "   more throws: curl -X POST http://127.0.0.1:$http_port/api/sessions/ID/throws)"
 fi
+echo "  experimenter token (studies, subjects, exports): var/experimenter.token"
+echo "  (the demo is an open practice room: anyone may make and drive sessions; docs/access.md)"
 echo "  data: var/leadtime.db   stop: Ctrl-C"
 echo
 wait -n "${pids[@]}"

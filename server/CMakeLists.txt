@@ -28,6 +28,7 @@ add_library(leadtime_server STATIC
   http/haptics_socket.cpp
   world/scene_json.cpp
   world/site_world.cpp
+  http/access.cpp
   http/api_router.cpp
   http/http_session.cpp
   http/input_message.cpp

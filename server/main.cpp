@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "server/config/server_config.hpp"
+#include "server/http/access.hpp"
 #include "server/http/app_context.hpp"
 #include "server/http/listener.hpp"
 #include "server/session/session_registry.hpp"
@@ -30,11 +31,13 @@ struct Flags {
   std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map;
   int http_port = 0;
   std::string protocols;
+  std::string token_file;
+  bool open_practice = false;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
   const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map,
-               http_port, protocols] = flags;
+               http_port, protocols, token_file, open_practice] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -47,6 +50,11 @@ ServerConfig configure(const CLI::App& app, const Flags& flags) {
   if (app.count("--protocols") > 0) config.protocols_dir = protocols;
   if (app.count("--link-key") > 0) config.key_file = link_key;
   if (app.count("--map") > 0) config.map_path = map;
+  if (app.count("--experimenter-token-file") > 0) config.experimenter_token_file = token_file;
+  if (open_practice) config.open_practice = true;
+  if (config.experimenter_token_file.empty()) {
+    config.experimenter_token_file = config.db_path.parent_path() / "experimenter.token";
+  }
   if (app.count("--virtual-delay") > 0) {
     if (virtual_delay == "adaptive") {
       config.adaptive_virtual_delay = true;
@@ -96,6 +104,8 @@ int serve(const ServerConfig& config) {
   leadtime::server::experiments::StudyStore studies(
       db, leadtime::server::experiments::load_protocol_directory(config.protocols_dir));
   leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
+  bool token_made = false;
+  app.experimenter_token = leadtime::server::load_or_create_token(config.experimenter_token_file, token_made);
   app.studies = &studies;
   leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
   app.runs = &runs;
@@ -124,6 +134,9 @@ int serve(const ServerConfig& config) {
               << "', " << world->map().obstacle_count() << " obstacles, robot radius " << config.robot.radius_m
               << " m\n";
   }
+  std::cerr << "leadtime-server: experimenter token " << (token_made ? "made in " : "in ")
+            << config.experimenter_token_file.string() << " (send it as 'Authorization: Bearer TOKEN')"
+            << (config.open_practice ? "; open practice: anyone may create and operate sessions" : "") << "\n";
   if (config.emulate_to_agent) {
     std::cerr << "leadtime-server: emulating the link to agents: " << config.emulate_to_agent->to_string() << "\n";
   }
@@ -175,6 +188,11 @@ int main(int argc, char** argv) {
                  "format: docs/world-maps.md");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
+  app.add_option("--experimenter-token-file", f.token_file,
+                 "file with the experimenter's API token, made at the first start if missing (default: "
+                 "experimenter.token beside the database; docs/access.md)");
+  app.add_flag("--open-practice", f.open_practice,
+               "anyone may create and operate sessions without tokens (a demo or practice room, never a study)");
   app.add_option("--protocols", f.protocols, "folder of study protocol templates (*.json, docs/protocols.md)")
       ->capture_default_str();
   try {

@@ -81,7 +81,9 @@ class BridgeClient::Connection : public std::enable_shared_from_this<Connection>
       req.set(beast::http::field::user_agent, "leadtime-bridge");
     }));
     const std::string host = client_.config_.server.to_string();
-    ws_.async_handshake(upgrade_response_, host, client_.target(),
+    ws_.async_handshake(upgrade_response_, host,
+                        client_.config_.join_token.empty() ? client_.target()
+                                                           : client_.target() + "?token=" + client_.config_.join_token,
                         [self = shared_from_this()](const boost::system::error_code& e) { self->on_handshake(e); });
   }
 

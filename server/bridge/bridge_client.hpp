@@ -34,6 +34,7 @@ using HandleMailbox = concurrency::LatestValue<ReceivedHandle>;
 struct ClientConfig {
   Endpoint server{"127.0.0.1", 8080};
   std::uint64_t session_id = 0;
+  std::string join_token;  // the session's (docs/access.md); empty in an open practice room
   std::string hello;  // make_hello(...)
   std::chrono::milliseconds connect_timeout{3000};  // TCP connect, WebSocket upgrade, and the welcome
   std::chrono::milliseconds idle_timeout{2000};     // no byte from the server this long: reconnect
@@ -68,6 +69,7 @@ class BridgeClient {
   // From any thread: close the session and make run() return.
   void stop();
 
+  // The socket's path, as printed (without the join token).
   [[nodiscard]] std::string target() const;
 
  private:

@@ -38,6 +38,7 @@ using Clock = std::chrono::steady_clock;
 struct Flags {
   std::string server = "127.0.0.1:8080";
   std::uint64_t session = 0;
+  std::string join_token;
   std::string device = "sim";
   double rate_hz = 1000.0;
   double stale_timeout_ms = 5.0;
@@ -123,6 +124,7 @@ int run_bridge(const Flags& f) {
   bridge::ClientConfig client_config;
   client_config.server = server;
   client_config.session_id = f.session;
+  client_config.join_token = f.join_token;
   client_config.hello = bridge::make_hello(info, core.force_limit_n(), f.rate_hz);
   const bridge::MonotonicClock clock;
   bridge::BridgeClient client(client_config, clock, outgoing, incoming, status);
@@ -247,6 +249,14 @@ int main(int argc, char** argv) {
   app.add_option("--session", f.session, "the session to drive (its number in the API)")
       ->required()
       ->check(CLI::PositiveNumber);
+  app.add_option("--join-token", f.join_token,
+                 "the session's join token (POST /api/sessions gives it); not needed in an open practice room")
+      ->envname("LEADTIME_JOIN_TOKEN")
+      ->check([](const std::string& t) {
+        const bool ok = !t.empty() && t.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                          "0123456789_-") == std::string::npos;
+        return ok ? std::string() : std::string("a join token has only letters, digits, '_' and '-'");
+      });
   app.add_option("--device", f.device, "device backend (see Devices below)")->capture_default_str();
   app.add_option("--rate-hz", f.rate_hz, "device cycles per second")
       ->check(CLI::Range(50.0, 10000.0))

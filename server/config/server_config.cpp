@@ -56,6 +56,11 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   if (const auto s = f.number("odometry_filter_s", 0.0, 10.0)) base.odometry_filter = std::chrono::duration<double>(*s);
   if (const auto s = f.number("laser_filter_s", 0.0, 60.0)) base.laser_filter = std::chrono::duration<double>(*s);
   assign(base.key_file, f.text("key_file"));
+  assign(base.experimenter_token_file, f.text("experimenter_token_file"));
+  if (const json* open = f.any("open_practice")) {
+    if (!open->is_boolean()) f.fail("open_practice", "must be true or false");
+    base.open_practice = open->get<bool>();
+  }
   if (const json* delay = f.any("virtual_delay_ms")) {
     // A number of milliseconds, or "adaptive".
     if (delay->is_string() && delay->get<std::string>() == "adaptive") {

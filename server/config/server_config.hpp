@@ -48,6 +48,12 @@ struct ServerConfig {
   double stream_rate_hz = 60.0;
   double time_sync_rate_hz = 4.0;
   std::filesystem::path key_file;  // the link key shared with the agents (required)
+  // The experimenter's API token (docs/access.md); empty: experimenter.token
+  // beside the database, made at the first start.
+  std::filesystem::path experimenter_token_file;
+  // Anyone may create and operate sessions, without tokens: a demo or a
+  // practice room, never a study.
+  bool open_practice = false;
   // Emulated network, for trying a link without having it: what the server
   // sends, and what it receives (for an agent that cannot emulate its side).
   std::optional<link::LinkProfile> emulate_to_agent;

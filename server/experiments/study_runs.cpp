@@ -119,6 +119,28 @@ json StudyRuns::pause(std::int64_t id) {
   return s;
 }
 
+json StudyRuns::redo(std::int64_t trial_id) {
+  Run* run = nullptr;
+  json made = store_.redo_trial(trial_id, [&](const StudyStore::Redo& r) {
+    run = find(r.study_session_id);
+    if (run == nullptr) return;  // it runs when the session resumes, in its block's turn
+    const RunnerBlock* now = run->runner->block();
+    if (now == nullptr || now->id != r.block_id) {
+      throw StudyError(Kind::conflict, "trial " + std::to_string(trial_id) + " is of another block than the one study "
+                                       "session " + std::to_string(r.study_session_id) +
+                                       " runs now (" + (now ? now->condition : std::string("none")) +
+                                       "): only a trial of the current block can be redone while it runs");
+    }
+  });
+  if (run != nullptr) {
+    const json& t = made["trial"];
+    (void)run->runner->run_next(t["block_id"].get<std::int64_t>(),
+                                RunnerTrial{t["id"].get<std::int64_t>(), static_cast<int>(t["number"].get<std::int64_t>()),
+                                            static_cast<int>(t["set_number"].get<std::int64_t>()), t["recorded"].get<bool>()});
+  }
+  return made;
+}
+
 json StudyRuns::abort(std::int64_t id) {
   json s = store_.change_state(id, "abort");
   drop(id, json{{"state", "aborted"}});

@@ -46,6 +46,10 @@ class StudyRuns {
   [[nodiscard]] nlohmann::json start(std::int64_t study_session_id, const nlohmann::json& body);
   [[nodiscard]] nlohmann::json resume(std::int64_t study_session_id, const nlohmann::json& body);
   [[nodiscard]] nlohmann::json pause(std::int64_t study_session_id);
+  // The experimenter's redo of trial `trial_id` (StudyStore::redo_trial);
+  // in a session running now, only a trial of the block being run, which
+  // then runs next.
+  [[nodiscard]] nlohmann::json redo(std::int64_t trial_id);
   [[nodiscard]] nlohmann::json abort(std::int64_t study_session_id);
   [[nodiscard]] std::size_t running() const noexcept { return runs_.size(); }
 

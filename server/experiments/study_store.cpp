@@ -686,6 +686,7 @@ StudyStore::RunPlan StudyStore::run_plan(std::int64_t study_session_id) {
   RunPlan plan{study_protocol(session["study_id"].get<std::int64_t>()), {}};
   for (const json& b : session["blocks"]) {
     RunnerBlock block;
+    block.id = b["id"].get<std::int64_t>();
     block.condition = b["condition"].get<std::string>();
     block.system = b["system"].get<std::string>();
     const BlockShape* shape = nullptr;
@@ -739,6 +740,61 @@ std::optional<std::int64_t> StudyStore::trial_ended(std::int64_t trial_id, const
   }
   tx.commit();
   return replacement;
+}
+
+json StudyStore::trial(std::int64_t id) {
+  storage::Statement q(db_,
+                       "SELECT t.id, b.study_session_id, t.block_id, b.condition, b.system, t.number, t.set_number, "
+                       "t.recorded, t.state, t.redo_of, t.started_at_ns, t.ended_at_ns, t.outcome, "
+                       "(SELECT r.id FROM trials r WHERE r.redo_of = t.id) "
+                       "FROM trials t JOIN blocks b ON b.id = t.block_id WHERE t.id = ?");
+  q.bind(1, id);
+  if (!q.step()) throw StudyError(Kind::not_found, "no trial " + std::to_string(id));
+  return json{{"id", q.column_int(0)},
+              {"study_session_id", q.column_int(1)},
+              {"block_id", q.column_int(2)},
+              {"condition", q.column_text(3)},
+              {"system", q.column_text(4)},
+              {"number", q.column_int(5)},
+              {"set_number", q.column_int(6)},
+              {"recorded", q.column_int(7) != 0},
+              {"state", q.column_text(8)},
+              {"redo_of", nullable_int(q, 9)},
+              {"started_at_ns", nullable_int(q, 10)},
+              {"ended_at_ns", nullable_int(q, 11)},
+              {"outcome", q.column_is_null(12) ? json(nullptr) : json::parse(q.column_text(12))},
+              {"redone_by", nullable_int(q, 13)}};
+}
+
+json StudyStore::redo_trial(std::int64_t trial_id, const std::function<void(const Redo&)>& check) {
+  const json old = trial(trial_id);
+  const std::string state = old["state"].get<std::string>();
+  if (state != "completed" && state != "aborted") {
+    throw StudyError(Kind::conflict, "trial " + std::to_string(trial_id) + " is " + state +
+                                         ": only a completed or aborted trial can be redone");
+  }
+  const std::int64_t study_session_id = old["study_session_id"].get<std::int64_t>();
+  const std::string session_state = study_session(study_session_id)["state"].get<std::string>();
+  if (session_state != "running" && session_state != "paused") {
+    throw StudyError(Kind::conflict, "study session " + std::to_string(study_session_id) + " is " + session_state +
+                                         ": a trial can be redone only while its session is running or paused");
+  }
+  storage::Transaction tx(db_);
+  storage::Statement again(db_,
+                           "INSERT INTO trials(block_id, number, set_number, recorded, redo_of) SELECT block_id, number, "
+                           "set_number, recorded, id FROM trials WHERE id = ? RETURNING id");
+  again.bind(1, trial_id);
+  if (!again.step()) throw Error("the database did not return the new trial");
+  const std::int64_t new_id = again.column_int(0);
+  again.reset();
+  Redo redo{study_session_id, old["block_id"].get<std::int64_t>(),
+            RunnerTrial{new_id, static_cast<int>(old["number"].get<std::int64_t>()),
+                        static_cast<int>(old["set_number"].get<std::int64_t>()), old["recorded"].get<bool>()}};
+  check(redo);  // a refusal rolls the new row back with the transaction
+  storage::Statement mark(db_, "UPDATE trials SET state = 'redone' WHERE id = ?");
+  mark.bind(1, trial_id).run();
+  tx.commit();
+  return json{{"trial", trial(new_id)}, {"redone", trial(trial_id)}};
 }
 
 void StudyStore::complete_session(std::int64_t study_session_id) {

@@ -13,6 +13,7 @@
 // writes; the recorder keeps the samples).
 
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
@@ -97,6 +98,19 @@ class StudyStore {
   [[nodiscard]] std::optional<std::int64_t> trial_ended(std::int64_t trial_id, const RunnerActions::Ended& end,
                                                         std::int64_t at_ns);
   void complete_session(std::int64_t study_session_id);
+
+  // The experimenter's redo: a completed or aborted trial of a study session
+  // still under way is marked 'redone' and a new pending trial takes its
+  // place (redo_of names the old one). `check` sees the new trial before
+  // anything is written and may refuse it with a StudyError.
+  struct Redo {
+    std::int64_t study_session_id = 0;
+    std::int64_t block_id = 0;
+    RunnerTrial trial;  // the new one
+  };
+  [[nodiscard]] nlohmann::json redo_trial(std::int64_t trial_id, const std::function<void(const Redo&)>& check);
+  // One trial, as the API shows it.
+  [[nodiscard]] nlohmann::json trial(std::int64_t id);
 
  private:
   [[nodiscard]] const Protocol* find_protocol(const std::string& name) const noexcept;

@@ -29,6 +29,15 @@ void TrialRunner::replace_current(std::int64_t new_trial_id) noexcept {
   if (!finished()) blocks_[block_].trials[trial_].id = new_trial_id;
 }
 
+bool TrialRunner::run_next(std::int64_t block_id, const RunnerTrial& t) {
+  if (finished() || blocks_[block_].id != block_id) return false;
+  auto& trials = blocks_[block_].trials;
+  // A trial under way finishes first; one still waiting for home gives way.
+  const std::size_t at = phase_ == Phase::running ? trial_ + 1 : trial_;
+  trials.insert(trials.begin() + static_cast<std::ptrdiff_t>(at), t);
+  return true;
+}
+
 void TrialRunner::advance(RunnerActions& out, const RunnerInputs& in) {
   const RunnerTrial done = trial();
   ++trial_;

@@ -35,6 +35,7 @@ struct RunnerBlock {
   double pause_s = 0.0;
   std::string pause_message;
   std::vector<RunnerTrial> trials;  // those still to run, in order
+  std::int64_t id = 0;               // its row in blocks
 };
 
 struct RunnerParams {
@@ -93,6 +94,10 @@ class TrialRunner {
   [[nodiscard]] const RunnerBlock* block() const noexcept { return finished() ? nullptr : &blocks_[block_]; }
   // A trial redone gets its new row's id here before the next step.
   void replace_current(std::int64_t new_trial_id) noexcept;
+  // The experimenter's redo of a trial of the current block: it runs next
+  // (after the trial now running, if one is). False when `block_id` is not
+  // the block being run.
+  [[nodiscard]] bool run_next(std::int64_t block_id, const RunnerTrial& trial);
 
  private:
   enum class Phase : std::uint8_t { home_required, ready, running, set_pause };

@@ -79,7 +79,12 @@ ApiResponse create_session(std::string_view body, AppContext& app) {
   auto created = app.sessions.create(name, agent);
   if (!created.conflict.empty()) return error(http::status::conflict, created.conflict);
   if (!created.session) return error(http::status::bad_request, "field 'agent': " + created.failure);
-  return {http::status::created, *app.sessions.session_json(created.session->info().id), ""};
+  const SessionInfo& info = created.session->info();
+  json made = *app.sessions.session_json(info.id);
+  // Only its maker learns the join token: it operates the session.
+  made["join_token"] = info.join_token;
+  made["join_url"] = "/?session=" + std::to_string(info.id) + "&token=" + info.join_token;
+  return {http::status::created, std::move(made), ""};
 }
 
 ApiResponse session_route(http::verb method, std::string_view path, std::string_view id_text, AppContext& app) {

@@ -16,6 +16,7 @@ struct ApiResponse {
   boost::beast::http::status status = boost::beast::http::status::ok;
   nlohmann::json body;
   std::string allow;  // methods allowed, for 405
+  bool needs_token = false;  // a 401: asks for a Bearer token (WWW-Authenticate)
 };
 
 [[nodiscard]] ApiResponse handle_api(boost::beast::http::verb method, std::string_view path, std::string_view body,

@@ -21,6 +21,7 @@ struct AppContext {
   SessionRegistry& sessions;
   storage::Recorder& recorder;
   int schema_version = 0;
+  std::string experimenter_token;  // docs/access.md
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials

@@ -4,6 +4,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <cstdio>
 
+#include "server/http/access.hpp"
 #include "server/http/api_router.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
@@ -91,12 +92,27 @@ void HttpSession::upgrade_to_websocket() {
   if (!session) {
     return send_json(http::status::not_found, error_body("no active session '" + std::string(rest) + "'"));
   }
+  // The join token operates the session; a console without one watches.
+  const std::string_view target(req.target().data(), req.target().size());
+  const auto token = query_value(target, "token");
+  if (token && !same_token(*token, session->info().join_token)) {
+    return send_json(http::status::forbidden, error_body("the token is not session " + std::to_string(*id) +
+                                                         "'s join token"));
+  }
+  const bool observe = query_value(target, "observe") == std::string_view("1");
+  const bool operates = !observe && (token.has_value() || app_.config.open_practice);
+  if (haptics && !operates) {
+    return send_json(http::status::unauthorized,
+                     error_body("a haptic bridge operates the session: join with ?token=JOIN_TOKEN (the leadtime-bridge "
+                                "flag --join-token)"));
+  }
   // Once upgraded the connection no longer belongs to this HTTP session.
   stream_.expires_never();
   if (haptics) {
     std::make_shared<HapticsSocket>(stream_.release_socket(), std::move(session))->run(parser_->release());
   } else {
-    std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(session))->run(parser_->release());
+    std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(session), operates)
+        ->run(parser_->release());
   }
 }
 
@@ -104,6 +120,11 @@ void HttpSession::handle_request() {
   const auto& req = parser_->get();
   const std::string_view path = path_of(req.target());
   if (path.starts_with("/api/") || path == "/api") {
+    const auto authorization = req[http::field::authorization];
+    if (auto refused = check_api_access(req.method(), path, {authorization.data(), authorization.size()}, app_)) {
+      return send_json(refused->status, json_text(refused->body), "",
+                       refused->status == http::status::unauthorized);
+    }
     const ApiResponse r = handle_api(req.method(), path, req.body(), app_);
     return send_json(r.status, json_text(r.body), r.allow);
   }
@@ -156,7 +177,8 @@ void HttpSession::serve_static() {
   send(std::move(res));
 }
 
-void HttpSession::send_json(http::status status, const std::string& body, const std::string& allow) {
+void HttpSession::send_json(http::status status, const std::string& body, const std::string& allow,
+                            bool ask_for_token) {
   const unsigned version = parser_ ? parser_->get().version() : 11;
   const bool keep_alive = parser_ && parser_->is_done() ? parser_->get().keep_alive() : false;
   http::response<http::string_body> res{status, version};
@@ -164,6 +186,7 @@ void HttpSession::send_json(http::status status, const std::string& body, const 
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   if (!allow.empty()) res.set(http::field::allow, allow);
+  if (ask_for_token) res.set(http::field::www_authenticate, "Bearer realm=\"leadtime\"");
   res.keep_alive(keep_alive);
   res.body() = body;
   res.prepare_payload();

@@ -27,7 +27,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void upgrade_to_websocket();
   void handle_request();
   void serve_static();
-  void send_json(boost::beast::http::status status, const std::string& body, const std::string& allow = "");
+  void send_json(boost::beast::http::status status, const std::string& body, const std::string& allow = "",
+                 bool ask_for_token = false);
   template <typename Body>
   void send(boost::beast::http::response<Body>&& response);
   void on_write(bool close, const boost::system::error_code& ec);

@@ -139,12 +139,28 @@ ApiResponse study_sessions_route(http::verb method, std::string_view path, std::
   return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
 }
 
+ApiResponse trials_route(http::verb method, std::string_view path, AppContext& app) {
+  const auto p = split_id(path, "/api/trials/");
+  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+  if (p->rest.empty()) {
+    if (method == http::verb::get) return respond(http::status::ok, app.studies->trial(p->id));
+    return not_allowed(method, path, "GET");
+  }
+  if (p->rest == "/redo") {
+    if (method != http::verb::post) return not_allowed(method, path, "POST");
+    if (app.runs != nullptr) return respond(http::status::created, app.runs->redo(p->id));
+    return respond(http::status::created, app.studies->redo_trial(p->id, [](const experiments::StudyStore::Redo&) {}));
+  }
+  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+}
+
 }  // namespace
 
 std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view path, std::string_view body,
                                             AppContext& app) {
   const bool ours = path == "/api/protocols" || path == "/api/studies" || path.starts_with("/api/studies/") ||
-                    path.starts_with("/api/subjects/") || path.starts_with("/api/study-sessions/");
+                    path.starts_with("/api/subjects/") || path.starts_with("/api/study-sessions/") ||
+                    path.starts_with("/api/trials/");
   if (!ours) return std::nullopt;
   if (app.studies == nullptr) {
     return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
@@ -156,6 +172,7 @@ std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view 
     }
     if (path.starts_with("/api/subjects/")) return subjects_route(method, path, body, *app.studies);
     if (path.starts_with("/api/study-sessions/")) return study_sessions_route(method, path, body, app);
+    if (path.starts_with("/api/trials/")) return trials_route(method, path, app);
     return studies_route(method, path, body, *app.studies);
   } catch (const StudyError& e) {
     return refusal(e);

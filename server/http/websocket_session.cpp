@@ -22,8 +22,9 @@ void fail(const boost::system::error_code& ec, const char* what) { report_socket
 
 }  // namespace
 
-WebSocketSession::WebSocketSession(asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session)
-    : ws_(std::move(socket)), session_(std::move(session)) {}
+WebSocketSession::WebSocketSession(asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session,
+                                   bool operates)
+    : ws_(std::move(socket)), session_(std::move(session)), operates_(operates) {}
 
 void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrade) {
   boost::system::error_code ignored;
@@ -43,6 +44,9 @@ void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrad
 void WebSocketSession::on_accept(const boost::system::error_code& ec) {
   if (ec) return fail(ec, "accept");
   open_ = true;
+  // First the console learns whether it operates or watches.
+  const nlohmann::json role = {{"type", "role"}, {"role", operates_ ? "operator" : "observer"}};
+  send_frame(std::make_shared<const std::string>(json_text(role)), FrameKind::message);
   switch (session_->add_sink(shared_from_this())) {
     case SinkAdmission::added: break;
     case SinkAdmission::session_ended: return session_ended();
@@ -71,7 +75,10 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
   } else {
     const std::string text = beast::buffers_to_string(buffer_.data());
     auto parsed = parse_input_message(text);
-    if (const auto* input = std::get_if<OperatorInput>(&parsed)) {
+    if (!operates_ && !std::holds_alternative<std::string>(parsed)) {
+      send_error("this console observes: it joined without session " + std::to_string(session_->info().id) +
+                 "'s join token, so its input is ignored (join with /?session=ID&token=JOIN_TOKEN)");
+    } else if (const auto* input = std::get_if<OperatorInput>(&parsed)) {
       refuse_unless_taken(session_->apply_input(*input), "a drive input");
     } else if (const auto* target = std::get_if<ArmTargetInput>(&parsed)) {
       refuse_unless_taken(session_->apply_arm_target(*target), "an arm target");

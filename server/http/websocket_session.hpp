@@ -24,7 +24,9 @@ class WebSocketSession : public StateSink, public std::enable_shared_from_this<W
   static constexpr std::size_t message_limit = 16 * 1024;  // bytes of one incoming message
   static constexpr int send_buffer_bytes = 32 * 1024;       // about 15 state frames (Linux doubles it)
 
-  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session);
+  // `operates`: joined with the session's join token (or in an open practice
+  // room); otherwise the console watches and its input is refused.
+  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session, bool operates);
 
   void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
   void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) override;
@@ -43,6 +45,7 @@ class WebSocketSession : public StateSink, public std::enable_shared_from_this<W
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
   std::shared_ptr<DrivingSession> session_;
+  bool operates_ = false;
   struct Outgoing {
     std::shared_ptr<const std::string> frame;
     FrameKind kind;

@@ -50,6 +50,7 @@ struct SessionInfo {
   std::string name;
   Endpoint agent;
   std::string created_at;
+  std::string join_token;  // operates the session (docs/access.md); never listed
 };
 
 enum class SinkAdmission : std::uint8_t { added, too_many, session_ended };

@@ -1,5 +1,7 @@
 #include "server/session/session_registry.hpp"
 
+#include "server/http/access.hpp"
+
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -43,7 +45,7 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
       .bind(3, agent.to_string())
       .bind(4, static_cast<double>(config_.virtual_delay.count()));
   if (!insert.step()) return {nullptr, "", "the database did not return the new session"};
-  SessionInfo info{insert.column_int(0), name, agent, insert.column_text(1)};
+  SessionInfo info{insert.column_int(0), name, agent, insert.column_text(1), make_token()};
   insert.reset();
   if (info.name.empty()) {
     info.name = "session " + std::to_string(info.id);

@@ -11,7 +11,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { ChildProcess } from '../lib/processes.mjs';
-import { api, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
+import { api, operatorUrl, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
 import { deviceFrame, parseHandleFrame, HANDLE_ACTIVE } from '../lib/bridge_wire.mjs';
 
 const hello = { type: 'hello', device: 'sim', name: 'test bridge', force_limit_n: 12, rate_hz: 1000 };
@@ -45,7 +45,7 @@ describe('haptic bridge WebSocket', () => {
   });
 
   test('carries over 1000 device/handle exchanges a second, and the handle drives the robot', async () => {
-    const { ws, log } = await openBridge(`${stack.wsUrl}/ws/sessions/${session.id}/haptics`);
+    const { ws, log } = await openBridge(operatorUrl(stack.wsUrl, session, '/haptics'));
     ws.send(JSON.stringify(hello));
     await waitFor(() => log.texts.length > 0, 3000, 'the welcome');
     assert.equal(log.texts[0].type, 'welcome', JSON.stringify(log.texts[0]));
@@ -87,7 +87,7 @@ describe('haptic bridge WebSocket', () => {
     assert.ok(loop.period_us.p50 > 900 && loop.period_us.p50 < 1100, `period p50 ${loop.period_us.p50} µs`);
 
     // A second bridge is turned away while this one drives.
-    const second = await openBridge(`${stack.wsUrl}/ws/sessions/${session.id}/haptics`);
+    const second = await openBridge(operatorUrl(stack.wsUrl, session, '/haptics'));
     second.ws.send(JSON.stringify(hello));
     await waitFor(() => second.log.closed, 3000, 'the second bridge to be closed');
     assert.match(second.log.texts[0].error, /another bridge drives this session/);
@@ -101,7 +101,7 @@ describe('haptic bridge WebSocket', () => {
   });
 
   test('bad hellos and frames are refused with a reason', async () => {
-    const url = `${stack.wsUrl}/ws/sessions/${session.id}/haptics`;
+    const url = operatorUrl(stack.wsUrl, session, '/haptics');
     const cases = [
       [JSON.stringify({ ...hello, force_limit_n: -3 }), /force_limit_n/],
       [JSON.stringify({ type: 'hello', device: 'sim', rate_hz: 1000 }), /force_limit_n' is required/],
@@ -149,7 +149,7 @@ describe('haptics thread without real-time scheduling', () => {
     const key = path.join(dir, 'link.key');
     fs.writeFileSync(key, crypto.randomBytes(32), { mode: 0o644 });
     const server = new ChildProcess('server', 'setpriv', ['--reuid=65534', '--regid=65534', '--clear-groups', serverBinary,
-      '--http-port', '0', '--db', path.join(dir, 'test.db'), '--agent', '127.0.0.1:9', '--link-key', key]);
+      '--http-port', '0', '--db', path.join(dir, 'test.db'), '--agent', '127.0.0.1:9', '--link-key', key, '--open-practice']);
     try {
       const match = await server.waitForLine(/listening on http:\/\/127\.0\.0\.1:(\d+)/, 15000);
       const baseUrl = `http://127.0.0.1:${match[1]}`;

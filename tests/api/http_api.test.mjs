@@ -114,7 +114,9 @@ describe('HTTP API', () => {
   });
 
   test('bytes that are not UTF-8 are answered, never fatal', async () => {
-    const body = await fetch(`${stack.baseUrl}/api/sessions`, { method: 'POST', body: Buffer.from([0xc3, 0xa9, 0xff, 0xfe]) });
+    const body = await fetch(`${stack.baseUrl}/api/sessions`, {
+      method: 'POST', headers: { authorization: `Bearer ${stack.token}` }, body: Buffer.from([0xc3, 0xa9, 0xff, 0xfe]),
+    });
     assert.equal(body.status, 400);
     assert.match((await body.json()).error, /malformed JSON/);
     // A raw request whose path holds bytes 0x80–0xFF.

@@ -9,6 +9,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startServer } from '../lib/stack.mjs';
+import { query } from '../lib/sqlite.mjs';
 
 const doc = JSON.parse(fs.readFileSync(path.join(repoRoot, 'docs', 'openapi.json'), 'utf8'));
 const verbs = ['get', 'post', 'patch', 'delete', 'put'];
@@ -24,7 +25,8 @@ describe('the OpenAPI document', () => {
     const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
     const studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', {})).json;
-    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id };
+    const trial = query(server.dbPath, 'SELECT min(id) AS id FROM trials')[0].id;
+    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id, trials: trial };
   });
 
   after(async () => {
@@ -50,6 +52,21 @@ describe('the OpenAPI document', () => {
         assert.equal(got, allow, `Allow of ${p}`);
       }
     }
+  });
+
+  test('the documented security is the server\'s: each method so marked is 401 without a token, no other is', async () => {
+    let marked = 0;
+    for (const [p, item] of Object.entries(doc.paths)) {
+      for (const v of verbs.filter((x) => x in item)) {
+        const needs = (item[v].security ?? []).some((s) => 'experimenter' in s);
+        for (const scheme of (item[v].security ?? []).flatMap(Object.keys)) assert.ok(scheme in doc.components.securitySchemes, scheme);
+        const target = v === 'get' ? concrete(p) : p.replace('{id}', '999999');
+        const r = await api(server.baseUrl, v.toUpperCase(), target, v === 'get' ? undefined : {}, { token: null });
+        assert.equal(r.status === 401, needs, `${v.toUpperCase()} ${target} without a token: ${r.status} ${r.text}`);
+        if (needs) marked += 1;
+      }
+    }
+    assert.ok(marked >= 19, `${marked} methods need the experimenter's token`);
   });
 
   test('every documented method reaches a handler', async () => {

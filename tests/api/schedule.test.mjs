@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { after, before, describe, test } from 'node:test';
 import path from 'node:path';
 import WebSocket from 'ws';
-import { api, repoRoot, startServer, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { api, operatorUrl, repoRoot, startServer, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 async function studyWithSubjects(baseUrl, name, protocol, count) {
@@ -176,7 +176,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = await liveSession();
     const trialStates = new Set();
-    const ws = new WebSocket(`${server.wsUrl}/ws/sessions/${live.id}`);
+    const ws = new WebSocket(operatorUrl(server.wsUrl, live));
     ws.on('message', (data) => {
       const f = JSON.parse(data.toString());
       if (f.type === 'state' && f.trial) trialStates.add(f.trial.state);
@@ -206,6 +206,44 @@ describe('running study sessions in the catching room (server + simulated agent)
     for (const state of ['home_required', 'ready', 'running', 'paused', 'completed']) {
       assert.ok(trialStates.has(state), `the console was shown '${state}' (saw ${[...trialStates]})`);
     }
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
+  });
+
+  test('the experimenter redoes a trial: the old one kept, marked, a new one run in its place', async () => {
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'redo', protocol_definition: automaticProtocol(3) })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const trialsOf = () => query(server.dbPath, `SELECT t.id, t.number, t.state, t.redo_of, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
+    const [first, , third] = trialsOf();
+    const early = await api(server.baseUrl, 'POST', `/api/trials/${first.id}/redo`);
+    assert.equal(early.status, 409);
+    assert.match(early.json.error, /is pending: only a completed or aborted trial can be redone/);
+    const live = await liveSession();
+    await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
+    await waitFor(() => trialsOf()[0].state === 'completed', 20000, 'the first trial to complete');
+    const redo = await api(server.baseUrl, 'POST', `/api/trials/${first.id}/redo`);
+    assert.equal(redo.status, 201, redo.text);
+    assert.equal(redo.json.redone.state, 'redone');
+    assert.equal(redo.json.redone.redone_by, redo.json.trial.id);
+    assert.equal(redo.json.trial.redo_of, first.id);
+    assert.equal(redo.json.trial.number, 1);
+    assert.equal(redo.json.trial.state, 'pending');
+    assert.equal((await api(server.baseUrl, 'POST', `/api/trials/${first.id}/redo`)).status, 409, 'a redone trial is not redone twice');
+    assert.equal((await api(server.baseUrl, 'POST', `/api/trials/${third.id}/redo`)).status, 409);
+    assert.equal((await api(server.baseUrl, 'POST', '/api/trials/999999/redo')).status, 404);
+    await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed',
+      30000, 'the session to complete');
+    const rows = trialsOf();
+    assert.deepEqual(rows.map((t) => [t.number, t.state, t.redo_of]),
+      [[1, 'redone', null], [2, 'completed', null], [3, 'completed', null], [1, 'completed', first.id]]);
+    // The redo ran next: before trial 3 (after trial 2 only if that had already begun).
+    const again = rows[3];
+    assert.ok(again.started_at_ns > rows[0].ended_at_ns && again.started_at_ns < rows[2].started_at_ns,
+      'the redo ran after the trial it replaces and before the last one');
+    const late = await api(server.baseUrl, 'POST', `/api/trials/${rows[1].id}/redo`);
+    assert.equal(late.status, 409);
+    assert.match(late.json.error, /is completed: a trial can be redone only while its session is running or paused/);
+    assert.equal((await api(server.baseUrl, 'GET', `/api/trials/${again.id}`)).json.outcome.throw_number > 0, true);
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
   });
 

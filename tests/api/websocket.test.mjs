@@ -4,7 +4,7 @@
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, startStack } from '../lib/stack.mjs';
+import { api, operatorUrl, startStack } from '../lib/stack.mjs';
 
 function open(url) {
   return new Promise((resolve, reject) => {
@@ -29,7 +29,7 @@ describe('session WebSocket', () => {
   });
 
   test('streams state frames at 50 Hz or more', async () => {
-    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const ws = await open(operatorUrl(stack.wsUrl, session));
     const frames = [];
     ws.on('message', (data) => frames.push({ at: performance.now(), frame: JSON.parse(data.toString()) }));
     await new Promise((r) => setTimeout(r, 500)); // settle
@@ -53,7 +53,7 @@ describe('session WebSocket', () => {
   });
 
   test('input moves the commanded speed; bad input is answered and ignored', async () => {
-    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const ws = await open(operatorUrl(stack.wsUrl, session));
     const errors = [];
     let latest = null;
     ws.on('message', (data) => {
@@ -84,7 +84,7 @@ describe('session WebSocket', () => {
   });
 
   test('a console that stops reading gets the newest state afterwards, not a backlog', async () => {
-    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const ws = await open(operatorUrl(stack.wsUrl, session));
     const seqs = [];
     ws.on('message', (data) => {
       const m = JSON.parse(data.toString());
@@ -113,7 +113,7 @@ describe('session WebSocket', () => {
   });
 
   test('ending the session closes its sockets', async () => {
-    const ws = await open(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const ws = await open(operatorUrl(stack.wsUrl, session));
     const closed = new Promise((resolve) => ws.once('close', (code, reason) => resolve({ code, reason: reason.toString() })));
     assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
     const c = await closed;

@@ -40,7 +40,7 @@ if (!fs.existsSync(path.join(webRoot, 'bench.html'))) {
   process.exit(2);
 }
 
-const server = await startServer({ args: ['--map', path.join(repoRoot, 'shared', 'maps', catching ? 'catching.map' : 'office.map')] });
+const server = await startServer({ args: ['--open-practice', '--map', path.join(repoRoot, 'shared', 'maps', catching ? 'catching.map' : 'office.map')] });
 const browser = await launchBrowser();
 let code = 0;
 try {

@@ -35,7 +35,9 @@ const MAX_SIDEWAYS_M = 0.1;
 describe('operator console', { timeout: 120000 }, () => {
   let page;
   let baseUrl;
+  let newPage;
   const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
+    newPage = (options) => fixture.newPage(options);
     const dir = fixture.tempDir();
     const agent = await fixture.startAgent({ dir });
     baseUrl = (await fixture.startServer({ agentAddress: agent.address, dir })).baseUrl;
@@ -93,6 +95,22 @@ describe('operator console', { timeout: 120000 }, () => {
     console.log(`drove ${forward.toFixed(3)} m forward, ${sideways.toFixed(3)} m sideways`);
     assert.ok(forward > MIN_FORWARD_M, `robot moved only ${forward.toFixed(3)} m forward (from ${JSON.stringify(start)} to ${JSON.stringify(end)})`);
     assert.ok(Math.abs(sideways) < MAX_SIDEWAYS_M, `robot drifted ${sideways.toFixed(3)} m sideways on a straight command`);
+  }));
+
+  test('a console opened to observe shows it, and sends no input when keys are held', { timeout: 60000 }, () => withLogs(async () => {
+    requireSetup();
+    const sessionId = await page.evaluate(() => window.leadtime.sessionId);
+    const watcher = await newPage({ viewport: VIEWPORT, timeout: CONNECT_MS, label: 'observer' });
+    await loadConsole(watcher, baseUrl, { query: `?session=${sessionId}&observe=1`, timeout: CONNECT_MS });
+    assert.match(await watcher.textContent('#session'), new RegExp(`session ${sessionId}.*observing \\(read-only\\)`));
+    await watcher.keyboard.down('ArrowUp');
+    await watcher.waitForTimeout(1000);
+    await watcher.keyboard.up('ArrowUp');
+    const sent = await watcher.evaluate(() => window.__wire.sent.length);
+    assert.equal(sent, 0, `an observer sent ${sent} input messages`);
+    const speed = await watcher.evaluate(() => window.leadtime.lastState.robot.speed_mps);
+    assert.ok(Math.abs(speed) < 0.02, `the robot moves at ${speed} m/s under an observer's keys`);
+    await watcher.close();
   }));
 
   test('saves a screenshot and shows no errors', { timeout: 20000 }, () => withLogs(async () => {

@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
@@ -33,7 +33,7 @@ describe('catching room, server + agent over loopback', () => {
     }, 10000, 'the clocks to synchronize, arm commands to flow and the arm to report');
 
     const frames = [];
-    const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
     ws.on('message', (data) => {
       const f = JSON.parse(data.toString());
       if (f.type === 'state' && f.catching) frames.push({ at: performance.now(), catching: f.catching, delay: f.virtual_delay_ms });

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, startStack, waitFor } from '../lib/stack.mjs';
+import { api, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -24,7 +24,7 @@ async function openSession(stack, name) {
     const link = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
     return link.state === 'up' && link.odometry_received > 0 && link.clock.synced && link.commands_sent > 0;
   }, 8000, 'the link to come up, the clocks to synchronize and commands to flow');
-  const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
+  const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
   await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
   let seq = 0;
   // Operator input at 20 Hz, as a console would send it.

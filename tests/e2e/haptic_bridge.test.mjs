@@ -36,7 +36,7 @@ describe('haptic bridge end to end', () => {
       8000, 'the clocks to synchronize');
     const port = new URL(stack.baseUrl).port;
     const bridge = new ChildProcess('bridge', bridgeBinary, [
-      '--server', `127.0.0.1:${port}`, '--session', String(session.id), '--device', 'sim', '--script', 'drive-square',
+      '--server', `127.0.0.1:${port}`, '--session', String(session.id), '--join-token', session.join_token, '--device', 'sim', '--script', 'drive-square',
       '--status-interval-s', '0.5',
     ]);
     try {

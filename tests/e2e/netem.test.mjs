@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { test } from 'node:test';
 import WebSocket from 'ws';
-import { agentBinary, api, makeKey, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { agentBinary, api, makeKey, operatorUrl, startServer, tempDir, waitFor } from '../lib/stack.mjs';
 import { ChildProcess } from '../lib/processes.mjs';
 
 const ns = `lt-agent-${process.pid}`;
@@ -75,7 +75,7 @@ test('through tc netem (50 ms each way): clock sync sees the delay and the robot
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'netem' })).json;
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.odometry_received > 20,
       10000, 'odometry through netem');
-    const ws = new WebSocket(`${stack.wsUrl}/ws/sessions/${session.id}`);
+    const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
     let seq = 0;
     const drive = async (speed, ms) => {

@@ -475,14 +475,16 @@ export function browserFixture(setup, { setupTimeout = 60000, browserArgs = [] }
       fixture.track(agent.agent);
       return agent;
     },
-    async startServer(options) {
-      const server = await stack.startServer(options);
+    // The console's tests run an open practice room (docs/access.md): the
+    // console makes and operates its sessions itself, as in the demo.
+    async startServer(options = {}) {
+      const server = await stack.startServer({ ...options, args: ['--open-practice', ...(options.args ?? [])] });
       fixture.track(server.server);
       return server;
     },
     // Undone newest first: the server stops, then the agent, then their folder goes.
-    async startStack(options) {
-      const started = await stack.startStack(options);
+    async startStack(options = {}) {
+      const started = await stack.startStack({ ...options, serverArgs: ['--open-practice', ...(options.serverArgs ?? [])] });
       cleanups.push(() => fs.rmSync(started.tmp, { recursive: true, force: true }));
       fixture.track(started.agent.agent);
       fixture.track(started.server);

@@ -60,7 +60,21 @@ export async function startServer({ agentAddress, args = [], dir = tempDir(), po
     '--web-root', path.join(repoRoot, 'web', 'dist'), ...args,
   ]);
   const match = await started(server, /listening on http:\/\/127\.0\.0\.1:(\d+)/);
-  return { server, baseUrl: `http://127.0.0.1:${match[1]}`, wsUrl: `ws://127.0.0.1:${match[1]}`, dbPath, tmp: dir, keyFile };
+  const baseUrl = `http://127.0.0.1:${match[1]}`;
+  // The server made (or kept) its experimenter token beside the database.
+  const token = fs.readFileSync(path.join(dir, 'experimenter.token'), 'utf8').trim();
+  experimenterTokens.set(baseUrl, token);
+  return { server, baseUrl, wsUrl: `ws://127.0.0.1:${match[1]}`, dbPath, tmp: dir, keyFile, token };
+}
+
+// The experimenter token of each server startServer started, by base URL:
+// api() sends it, so tests act as the experimenter unless they say otherwise.
+const experimenterTokens = new Map();
+
+// The console WebSocket URL that operates `session` (a POST /api/sessions
+// reply, with its join token); `suffix`: '' or '/haptics'.
+export function operatorUrl(wsUrl, session, suffix = '') {
+  return `${wsUrl}/ws/sessions/${session.id}${suffix}?token=${session.join_token}`;
 }
 
 // Resolves when `predicate()` returns a truthy value; polls every `everyMs`.
@@ -74,8 +88,11 @@ export async function waitFor(predicate, timeoutMs, what, everyMs = 50) {
   }
 }
 
-export async function api(baseUrl, method, route, body) {
+// `token`: the Bearer token to send; by default the experimenter's (for a
+// server startServer started); null sends none.
+export async function api(baseUrl, method, route, body, { token = experimenterTokens.get(baseUrl) } = {}) {
   const init = { method, headers: {} };
+  if (token) init.headers.authorization = `Bearer ${token}`;
   if (body !== undefined) {
     init.body = typeof body === 'string' ? body : JSON.stringify(body);
     init.headers['content-type'] = 'application/json';

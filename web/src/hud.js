@@ -147,7 +147,16 @@ export class Hud {
   setSession(session) {
     const label = `session ${session.id}`;
     const name = session.name && session.name !== label ? ` · ${session.name}` : '';
-    this.write('session', `${label}${name}`);
+    this.sessionLabel = `${label}${name}`;
+    this.role = null;
+    this.write('session', this.sessionLabel);
+  }
+
+  // operator, or observer: watching read-only (joined without the join token).
+  setRole(role) {
+    this.role = role;
+    this.write('session', role === 'observer' ? `${this.sessionLabel} · observing (read-only)` : this.sessionLabel);
+    this.root.dataset.role = role;
   }
 
   setStatus(status) {

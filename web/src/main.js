@@ -272,6 +272,9 @@ function connect(session) {
   let droppedAt = null; // when the connection first dropped since it last worked
   const link = new SessionLink({
     sessionId: session.id,
+    joinToken: session.join_token ?? null,
+    observe: new URLSearchParams(location.search).get('observe') === '1',
+    onRole: (role) => hud.setRole(role),
     readInput: currentInput,
     onScene,
     onState,

@@ -54,11 +54,18 @@ export class SessionDirectory {
 
   // `search` is the page's query string; an explicit id is used even if ended,
   // so that the HUD can say so instead of silently driving another session.
+  // The session comes with `join_token` when this page has it: given as
+  // ?token= with ?session=, or from making the session itself.
   async choose(search) {
-    const wanted = new URLSearchParams(search).get('session');
+    const params = new URLSearchParams(search);
+    const wanted = params.get('session');
     if (wanted !== null) {
       if (!/^\d+$/.test(wanted)) throw new ApiError(`?session=${wanted} is not a session number`);
-      return this.get(Number(wanted));
+      const token = params.get('token');
+      if (token !== null && !/^[A-Za-z0-9_-]{32,}$/.test(token)) {
+        throw new ApiError('?token= is not a join token (32 or more letters, digits, _ or -)');
+      }
+      return { ...(await this.get(Number(wanted))), join_token: token };
     }
     const list = await requestJson('GET', '/api/sessions');
     if (!list || !Array.isArray(list.sessions)) throw new ApiError('GET /api/sessions did not return {"sessions": [...]}');

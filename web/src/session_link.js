@@ -30,8 +30,18 @@ export class SessionLink {
   // server has no world map), onState(state), onStatus(status),
   // onProblem(message|null), onClosed({code, reason}) after each drop (the
   // page may call stop() from it).
-  constructor({ sessionId, readInput, onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
-    this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}`;
+  // `joinToken` operates the session (docs/access.md); without one the
+  // server lets this console watch only, and it sends no input.
+  // onRole(role) reports 'operator' or 'observer' once per connection.
+  constructor({ sessionId, joinToken = null, observe = false, readInput, onScene = () => {}, onState, onStatus,
+    onProblem, onClosed, onRole = () => {} }) {
+    const query = new URLSearchParams();
+    if (joinToken) query.set('token', joinToken);
+    if (observe) query.set('observe', '1');
+    const search = query.toString();
+    this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}${search ? `?${search}` : ''}`;
+    this.onRole = onRole;
+    this.role = null; // told by the server when the socket opens
     this.readInput = readInput;
     this.onScene = onScene;
     this.onState = onState;
@@ -82,6 +92,7 @@ export class SessionLink {
     this.lastSentAt = -Infinity;
     this.lastSentMotion = false;
     this.sceneSettled = false;
+    this.role = null;
     this.inputTimer = setInterval(() => this.sendInputTick(), INPUT_PERIOD_MS);
     this.sendInputTick();
   }
@@ -101,6 +112,12 @@ export class SessionLink {
     }
     if (frame.kind === 'error') {
       this.onProblem(`server: ${frame.message}`);
+      return;
+    }
+    if (frame.kind === 'role') {
+      this.role = frame.role;
+      if (frame.role === 'observer') this.stopInput();
+      this.onRole(frame.role);
       return;
     }
     if (frame.kind === 'scene') {
@@ -152,6 +169,7 @@ export class SessionLink {
   // a first state frame without one): a catching room refuses drive input.
   sendInputTick() {
     if (!this.socket || this.socket.readyState !== WebSocket.OPEN || !this.sceneSettled) return;
+    if (this.role !== 'operator') return; // an observer sends nothing; the role comes first
     const now = performance.now();
     const input = this.readInput(now);
     if ('base_m' in input) {

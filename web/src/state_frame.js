@@ -461,7 +461,8 @@ function deepFreeze(value) {
 
 // Parses one server text frame. Returns {kind:'state', state} for a valid state
 // frame, {kind:'scene', scene} for the world map, {kind:'error', message} for
-// the server's error reply, and throws FrameError naming the offending field
+// the server's error reply, {kind:'role', role} (operator or observer: did
+// this console join with the session's join token), and throws FrameError naming the offending field
 // otherwise.
 export function parseServerFrame(text) {
   let raw;
@@ -473,6 +474,12 @@ export function parseServerFrame(text) {
   requireObject(raw, 'frame');
   if (raw.type === 'error') {
     return { kind: 'error', message: typeof raw.message === 'string' ? raw.message : 'unspecified server error' };
+  }
+  if (raw.type === 'role') {
+    if (raw.role !== 'operator' && raw.role !== 'observer') {
+      throw new FrameError(`role: must be "operator" or "observer", not ${JSON.stringify(raw.role)}`);
+    }
+    return { kind: 'role', role: raw.role };
   }
   const parsers = { state: parseState, scene: parseScene };
   if (!Object.hasOwn(parsers, raw.type)) throw new FrameError(`unknown frame type ${JSON.stringify(raw.type)}`);

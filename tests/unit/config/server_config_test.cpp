@@ -37,7 +37,8 @@ std::string error_of(const std::string& text) {
 
 TEST(ServerConfig, ReadsEveryFieldOverTheDefaults) {
   ConfigFile f(R"({"http_port": 9000, "db_path": "x/y.db", "agent": "10.0.0.2:7200", "virtual_delay_ms": 250,
-                  "command_rate_hz": 50, "robot": {"max_speed_mps": 0.8}})");
+                  "command_rate_hz": 50, "robot": {"max_speed_mps": 0.8},
+                  "experimenter_token_file": "t/exp.token", "open_practice": true})");
   const ServerConfig c = load_config_file(f.path(), default_config());
   EXPECT_EQ(c.http_port, 9000);
   EXPECT_EQ(c.db_path, "x/y.db");
@@ -47,6 +48,9 @@ TEST(ServerConfig, ReadsEveryFieldOverTheDefaults) {
   EXPECT_DOUBLE_EQ(c.robot.max_speed_mps, 0.8);
   EXPECT_DOUBLE_EQ(c.robot.max_accel_mps2, drive::Params{}.max_accel_mps2);  // untouched default
   EXPECT_EQ(c.http_address, "127.0.0.1");
+  EXPECT_EQ(c.experimenter_token_file, "t/exp.token");
+  EXPECT_TRUE(c.open_practice);
+  EXPECT_FALSE(default_config().open_practice);
 }
 
 TEST(ServerConfig, ErrorsNameTheFileAndTheField) {
@@ -59,6 +63,7 @@ TEST(ServerConfig, ErrorsNameTheFileAndTheField) {
   EXPECT_NE(error_of(R"({"agent": "somewhere"})").find("field 'agent'"), std::string::npos);
   EXPECT_NE(error_of(R"({"robot": {"max_speed_mps": -1}})").find("robot: field 'max_speed_mps'"), std::string::npos);
   EXPECT_NE(error_of(R"({"robot": {"wheels": 3}})").find("unknown field 'wheels'"), std::string::npos);
+  EXPECT_NE(error_of(R"({"open_practice": 1})").find("field 'open_practice' must be true or false"), std::string::npos);
   EXPECT_NE(error_of(R"([1, 2])").find("top level"), std::string::npos);
   EXPECT_NE(error_of(R"({"http_port": )").find("not valid JSON"), std::string::npos);
 }

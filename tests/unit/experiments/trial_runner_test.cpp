@@ -84,6 +84,31 @@ TEST(TrialRunner, EachTrialWaitsForHomeThenThrowsAndEndsOnItsOutcomeWithPausesBe
   EXPECT_EQ(site.runner.view().state, "completed");
 }
 
+TEST(TrialRunner, AnExperimentersRedoRunsNextInItsBlockAndOnlyThere) {
+  std::vector<RunnerBlock> blocks = two_blocks();
+  blocks[0].id = 11;
+  blocks[1].id = 12;
+  Site site(TrialRunner(std::move(blocks), RunnerParams{}));
+  site.run(1s);  // trial 1 under way (0.5 s hold, then its throw in flight)
+  ASSERT_EQ(site.started, (std::vector<std::int64_t>{1}));
+  EXPECT_FALSE(site.runner.run_next(12, RunnerTrial{50, 1, 1, true})) << "block 12 is not being run";
+  // Trial 1 redone while it flies: it ends first, then its redo (row 50), then trial 2.
+  EXPECT_TRUE(site.runner.run_next(11, RunnerTrial{50, 1, 0, false}));
+  // 1 ends at 1.3 s; 50 runs 1.8–2.6 s; the set's 2 s pause; 2 starts at 5.1 s.
+  site.run(4500ms);
+  EXPECT_EQ(site.started, (std::vector<std::int64_t>{1, 50, 2}));
+  // Between trials (trial 3 waiting for home), a redo goes before the waiting trial.
+  site.home = false;
+  site.run(1s);
+  ASSERT_EQ(site.runner.view().state, "home_required");
+  ASSERT_EQ(site.runner.view().number, 3);
+  EXPECT_TRUE(site.runner.run_next(11, RunnerTrial{51, 2, 1, true}));
+  site.home = true;
+  site.run(30s);
+  EXPECT_TRUE(site.finished_all);
+  EXPECT_EQ(site.started, (std::vector<std::int64_t>{1, 50, 2, 51, 3, 4}));
+}
+
 TEST(TrialRunner, LeavingHomeBeforeTheHoldEndsStartsNothing) {
   Site site(TrialRunner(two_blocks(), RunnerParams{}));
   site.run(300ms);  // at home for 0.3 s of the 0.5 s hold
