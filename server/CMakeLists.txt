@@ -8,9 +8,11 @@ add_library(leadtime_server STATIC
   experiments/study_store.cpp
   experiments/study_runs.cpp
   http/study_routes.cpp
+  http/sample_routes.cpp
   storage/database.cpp
   storage/migrations.cpp
   storage/recorder.cpp
+  storage/streams.cpp
   predict/correction_channel.cpp
   predict/smith_predictor.cpp
   predict/arm_predictor.cpp

@@ -107,6 +107,7 @@ int serve(const ServerConfig& config) {
   bool token_made = false;
   app.experimenter_token = leadtime::server::load_or_create_token(config.experimenter_token_file, token_made);
   app.studies = &studies;
+  app.db = &db;
   leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
   app.runs = &runs;
   app.world = world.get();

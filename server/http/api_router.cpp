@@ -1,5 +1,6 @@
 #include "server/http/api_router.hpp"
 
+#include "server/http/sample_routes.hpp"
 #include "server/http/study_routes.hpp"
 
 #include <charconv>
@@ -123,8 +124,10 @@ std::optional<std::int64_t> parse_session_id(std::string_view text) noexcept {
   return id;
 }
 
-ApiResponse handle_api(http::verb method, std::string_view path, std::string_view body, AppContext& app) {
+ApiResponse handle_api(http::verb method, std::string_view path, std::string_view body, AppContext& app,
+                       std::string_view query) {
   try {
+    if (auto samples = handle_sample_api(method, path, query, app)) return std::move(*samples);
     if (path == "/api/health") {
       return method == http::verb::get ? health(app) : method_not_allowed(method, path, "GET");
     }

@@ -19,8 +19,9 @@ struct ApiResponse {
   bool needs_token = false;  // a 401: asks for a Bearer token (WWW-Authenticate)
 };
 
+// `query`: the request target's query, without its '?'.
 [[nodiscard]] ApiResponse handle_api(boost::beast::http::verb method, std::string_view path, std::string_view body,
-                                     AppContext& app);
+                                     AppContext& app, std::string_view query = {});
 
 // Parses the {id} of /api/sessions/{id} or /ws/sessions/{id}: a positive whole
 // number, or nothing.

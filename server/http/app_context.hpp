@@ -4,6 +4,7 @@
 
 #include "server/config/server_config.hpp"
 #include "server/session/session_registry.hpp"
+#include "server/storage/database.hpp"
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
 
@@ -22,6 +23,7 @@ struct AppContext {
   storage::Recorder& recorder;
   int schema_version = 0;
   std::string experimenter_token;  // docs/access.md
+  storage::Database* db = nullptr;   // the server's connection (io thread), for reading records
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials

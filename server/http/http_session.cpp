@@ -125,7 +125,10 @@ void HttpSession::handle_request() {
       return send_json(refused->status, json_text(refused->body), "",
                        refused->status == http::status::unauthorized);
     }
-    const ApiResponse r = handle_api(req.method(), path, req.body(), app_);
+    const std::string_view target(req.target().data(), req.target().size());
+    const auto q = target.find('?');
+    const ApiResponse r = handle_api(req.method(), path, req.body(), app_,
+                                     q == std::string_view::npos ? std::string_view() : target.substr(q + 1));
     return send_json(r.status, json_text(r.body), r.allow);
   }
   if (req.method() != http::verb::get && req.method() != http::verb::head) {

@@ -90,6 +90,23 @@ std::int64_t Statement::column_int(int index) const noexcept { return sqlite3_co
 double Statement::column_double(int index) const noexcept { return sqlite3_column_double(stmt_, index); }
 bool Statement::column_is_null(int index) const noexcept { return sqlite3_column_type(stmt_, index) == SQLITE_NULL; }
 
+int Statement::column_count() const noexcept { return sqlite3_column_count(stmt_); }
+
+std::string Statement::column_name(int index) const {
+  const char* name = sqlite3_column_name(stmt_, index);
+  return name != nullptr ? std::string(name) : std::string();
+}
+
+Statement::Type Statement::column_type(int index) const noexcept {
+  switch (sqlite3_column_type(stmt_, index)) {
+    case SQLITE_INTEGER: return Type::integer;
+    case SQLITE_FLOAT: return Type::real;
+    case SQLITE_TEXT: return Type::text;
+    case SQLITE_BLOB: return Type::blob;
+    default: return Type::null;
+  }
+}
+
 std::string Statement::column_text(int index) const {
   const auto* text = sqlite3_column_text(stmt_, index);
   return text != nullptr ? std::string(reinterpret_cast<const char*>(text)) : std::string();

@@ -57,6 +57,11 @@ class Statement {
   [[nodiscard]] double column_double(int index) const noexcept;
   [[nodiscard]] std::string column_text(int index) const;
   [[nodiscard]] bool column_is_null(int index) const noexcept;
+  [[nodiscard]] int column_count() const noexcept;
+  [[nodiscard]] std::string column_name(int index) const;
+  // The stored type of this row's value: integer, real, text, blob or null.
+  enum class Type : std::uint8_t { integer, real, text, blob, null };
+  [[nodiscard]] Type column_type(int index) const noexcept;
 
  private:
   Database& db_;

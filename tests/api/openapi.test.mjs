@@ -78,7 +78,9 @@ describe('the OpenAPI document', () => {
         const r = await api(server.baseUrl, v.toUpperCase(), target, v === 'get' ? undefined : {});
         assert.notEqual(r.status, 405, `${v.toUpperCase()} ${target}`);
         assert.ok(!/no route for/.test(r.json?.error ?? ''), `${v.toUpperCase()} ${target}: ${r.text}`);
-        if (v === 'get') assert.equal(r.status, p === '/api/world' ? 404 : 200, `${v.toUpperCase()} ${target}: ${r.text}`);
+        // No world map here; the trial, just scheduled, has not run (nothing recorded).
+        const expected = { '/api/world': 404, '/api/trials/{id}/samples': 409 }[p] ?? 200;
+        if (v === 'get') assert.equal(r.status, expected, `${v.toUpperCase()} ${target}: ${r.text}`);
       }
     }
   });

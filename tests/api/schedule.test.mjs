@@ -109,6 +109,51 @@ describe('running study sessions in the catching room (server + simulated agent)
     return session;
   }
 
+  // A finished trial's recorded streams through the API: its time range only,
+  // paged without a row lost or repeated, bad parameters named.
+  async function checkTrialSamples(studySessionId, liveId) {
+    // The recorder commits its batches every 100 ms: let the trial's last rows land.
+    await new Promise((r) => setTimeout(r, 400));
+    const [trial] = query(server.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySessionId} ORDER BY t.number LIMIT 1`);
+    const list = (await api(server.baseUrl, 'GET', `/api/trials/${trial.id}/samples`)).json;
+    assert.equal(list.session_id, liveId);
+    const counts = Object.fromEntries(list.streams.map((st) => [st.name, st.rows]));
+    const inRange = (table, column) => query(server.dbPath, `SELECT count(*) AS n FROM ${table} WHERE session_id = ${liveId} AND ${column} BETWEEN ${trial.started_at_ns} AND ${trial.ended_at_ns}`)[0].n;
+    assert.equal(counts.arm_states, inRange('arm_states', 'received_at_ns'));
+    const seconds = (trial.ended_at_ns - trial.started_at_ns) / 1e9;
+    // The arm reports at 50 Hz: its rows match the trial's length within 20 %.
+    assert.ok(Math.abs(counts.arm_states - 50 * seconds) <= 0.2 * 50 * seconds + 2, `${counts.arm_states} arm states in ${seconds.toFixed(2)} s`);
+    const rows = [];
+    let next = null;
+    let pages = 0;
+    do {
+      const page = (next ? `&after=${next}` : '');
+      const r = await api(server.baseUrl, 'GET', `/api/trials/${trial.id}/samples?stream=arm_states&limit=7${page}`);
+      assert.equal(r.status, 200, r.text);
+      assert.ok(r.json.rows.length <= 7);
+      const at = r.json.columns.indexOf('received_at_ns');
+      for (const row of r.json.rows) rows.push(row[at]);
+      next = r.json.next;
+      pages += 1;
+    } while (next && pages < 1000);
+    assert.equal(rows.length, counts.arm_states, `${pages} pages`);
+    // (Times beyond 2^53 ns reach JavaScript rounded: compared within a microsecond.)
+    assert.ok(rows.every((t, i) => t >= trial.started_at_ns - 1e3 && t <= trial.ended_at_ns + 1e3 && (i === 0 || t >= rows[i - 1] - 1e3)));
+    const whole = (await api(server.baseUrl, 'GET', `/api/sessions/${liveId}/samples?stream=arm_commands&limit=5`)).json;
+    assert.equal(whole.rows.length, 5);
+    assert.ok(whole.columns.includes('target_x_m'));
+    assert.match(whole.next, /^-?\d+\.\d+$/);
+    for (const [q, pattern] of [['stream=arm_states&limit=0', /'limit' must be a whole number from 1 to 10000, not '0'/],
+      ['stream=nope', /no stream 'nope' \(streams: \[/], ['stream=arm_states&after=3', /'after' must be a page's "next" \(TIME\.ROWID\), not '3'/],
+      ['stream=arm_states&from_ns=x', /'from_ns' must be a whole number/]]) {
+      const bad = await api(server.baseUrl, 'GET', `/api/trials/${trial.id}/samples?${q}`);
+      assert.equal(bad.status, 400, q);
+      assert.match(bad.json.error, pattern);
+    }
+    assert.equal((await api(server.baseUrl, 'GET', '/api/trials/999999/samples')).status, 404);
+    assert.equal((await api(server.baseUrl, 'POST', `/api/trials/${trial.id}/samples`, {})).status, 405);
+  }
+
   test('states move only as allowed, notes are kept, wrong input is named', async () => {
     const { study, subjects } = await studyWithSubjects(server.baseUrl, 'states', 'experiment-4', 1);
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subjects[0].id })).json;
@@ -206,6 +251,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     for (const state of ['home_required', 'ready', 'running', 'paused', 'completed']) {
       assert.ok(trialStates.has(state), `the console was shown '${state}' (saw ${[...trialStates]})`);
     }
+    await checkTrialSamples(s.id, live.id);
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
   });
 

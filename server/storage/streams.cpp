@@ -1,0 +1,97 @@
+#include "server/storage/streams.hpp"
+
+#include <array>
+#include <limits>
+#include <string>
+
+namespace leadtime::storage {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr std::array<Stream, 11> streams{{
+    {"haptic_samples", "at_ns", "every haptic cycle: device, handle, forces, command"},
+    {"operator_inputs", "received_at_ns", "the console's inputs as received"},
+    {"commands", "issued_at_ns", "drive commands sent to the agent"},
+    {"odometry", "received_at_ns", "the robot's odometry as received"},
+    {"localizations", "received_at_ns", "laser localization fixes as received"},
+    {"ground_truth", "measured_at_ns", "the simulated robot's true pose (agent clock)"},
+    {"time_exchanges", "request_sent_ns", "clock synchronisation exchanges"},
+    {"arm_commands", "issued_at_ns", "arm commands sent to the catching site"},
+    {"arm_states", "received_at_ns", "the arm's measured joints and throw outcomes as received"},
+    {"ball_estimates", "received_at_ns", "the ball EKF's estimates as received"},
+    {"events", "at_ns", "session events (collisions, throws, provenance, ...)"},
+}};
+
+json cell(const Statement& s, int i) {
+  switch (s.column_type(i)) {
+    case Statement::Type::integer: return s.column_int(i);
+    case Statement::Type::real: return s.column_double(i);
+    case Statement::Type::text: return s.column_text(i);
+    case Statement::Type::blob:
+    case Statement::Type::null: return nullptr;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::span<const Stream> recorded_streams() noexcept { return streams; }
+
+const Stream* find_stream(std::string_view name) noexcept {
+  for (const Stream& s : streams) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+json read_samples(Database& db, const Stream& stream, const SampleQuery& q) {
+  const std::string t(stream.time_column);
+  // Keyset paging on (time, rowid): a page ends after a row, the next starts
+  // just past it, and rows sharing a time stamp are never lost between pages.
+  const std::string sql = "SELECT *, rowid FROM " + std::string(stream.name) + " WHERE session_id = ?1 AND (" + t +
+                          " > ?2 OR (" + t + " = ?2 AND rowid > ?3)) AND " + t + " <= ?4 ORDER BY " + t +
+                          ", rowid LIMIT ?5";
+  Statement s(db, sql);
+  s.bind(1, q.session_id)
+      .bind(2, q.from_ns.value_or(std::numeric_limits<std::int64_t>::min()))
+      .bind(3, q.after_rowid.value_or(std::numeric_limits<std::int64_t>::min()))
+      .bind(4, q.to_ns.value_or(std::numeric_limits<std::int64_t>::max()))
+      .bind(5, static_cast<std::int64_t>(q.limit) + 1);
+  json columns = json::array();
+  json rows = json::array();
+  int time_index = -1;
+  int fields = 0;
+  json next = nullptr;
+  std::int64_t last_time = 0, last_rowid = 0;
+  while (s.step()) {
+    if (fields == 0) {
+      fields = s.column_count() - 1;  // the last is the rowid
+      for (int i = 0; i < fields; ++i) {
+        columns.push_back(s.column_name(i));
+        if (s.column_name(i) == t) time_index = i;
+      }
+    }
+    if (static_cast<int>(rows.size()) == q.limit) {
+      // A string: a JSON number cannot carry 19 digits to every client.
+      next = std::to_string(last_time) + "." + std::to_string(last_rowid);
+      break;
+    }
+    json row = json::array();
+    for (int i = 0; i < fields; ++i) row.push_back(cell(s, i));
+    rows.push_back(std::move(row));
+    last_time = s.column_int(time_index);
+    last_rowid = s.column_int(fields);
+  }
+  if (columns.empty()) {
+    // No rows: the columns still come from the table.
+    Statement info(db, "SELECT name FROM pragma_table_info(?)");
+    info.bind(1, stream.name);
+    while (info.step()) columns.push_back(info.column_text(0));
+  }
+  return json{{"stream", stream.name}, {"time_column", stream.time_column}, {"columns", columns}, {"rows", rows},
+              {"next", next}};
+}
+
+}  // namespace leadtime::storage
