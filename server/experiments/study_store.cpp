@@ -759,4 +759,43 @@ json StudyStore::notes(std::int64_t study_session_id) {
   return json{{"notes", list}};
 }
 
+json StudyStore::study_trials(std::int64_t study_id) {
+  require_study(study_id, false);
+  storage::Statement q(db_,
+                       "SELECT t.id, b.study_session_id, ss.subject_id, su.code, b.id, b.position, b.kind, b.condition, "
+                       "b.system, b.interface, t.number, t.set_number, t.recorded, t.state, t.redo_of, t.started_at_ns, "
+                       "t.ended_at_ns, t.outcome FROM trials t JOIN blocks b ON b.id = t.block_id "
+                       "JOIN study_sessions ss ON ss.id = b.study_session_id JOIN subjects su ON su.id = ss.subject_id "
+                       "WHERE ss.study_id = ? ORDER BY ss.id, b.position, t.number, t.id");
+  q.bind(1, study_id);
+  json list = json::array();
+  while (q.step()) {
+    json outcome = nullptr;
+    if (!q.column_is_null(17)) {
+      // Written by the runner; a row that does not parse is shown as missing rather than failing the listing.
+      outcome = json::parse(q.column_text(17), nullptr, false);
+      if (outcome.is_discarded() || !outcome.is_object()) outcome = nullptr;
+    }
+    list.push_back(json{{"id", q.column_int(0)},
+                        {"study_session_id", q.column_int(1)},
+                        {"subject_id", q.column_int(2)},
+                        {"subject_code", q.column_text(3)},
+                        {"block_id", q.column_int(4)},
+                        {"block_position", q.column_int(5)},
+                        {"block_kind", q.column_text(6)},
+                        {"condition", q.column_text(7)},
+                        {"system", q.column_text(8)},
+                        {"interface", q.column_text(9)},
+                        {"number", q.column_int(10)},
+                        {"set_number", q.column_int(11)},
+                        {"recorded", q.column_int(12) != 0},
+                        {"state", q.column_text(13)},
+                        {"redo_of", nullable_int(q, 14)},
+                        {"started_at_ns", nullable_int(q, 15)},
+                        {"ended_at_ns", nullable_int(q, 16)},
+                        {"outcome", outcome}});
+  }
+  return json{{"trials", list}};
+}
+
 }  // namespace leadtime::server::experiments

@@ -82,6 +82,13 @@ class StudyStore {
   // {"text", optional "trial_id"} → the note.
   [[nodiscard]] nlohmann::json add_note(std::int64_t study_session_id, const nlohmann::json& body);
   [[nodiscard]] nlohmann::json notes(std::int64_t study_session_id);
+  // Every trial of the study's sessions, in the order run (session, block,
+  // number), each with its subject's code, its block and its outcome:
+  // {"trials": [{"id", "study_session_id", "subject_id", "subject_code",
+  // "block_id", "block_position", "block_kind", "condition", "system",
+  // "interface", "number", "set_number", "recorded", "state", "redo_of",
+  // "started_at_ns", "ended_at_ns", "outcome": object or null}]}.
+  [[nodiscard]] nlohmann::json study_trials(std::int64_t study_id);
 
   // For the trial runner: the session's protocol and its blocks with the
   // trials still to run (pending ones), in order.

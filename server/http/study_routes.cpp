@@ -80,6 +80,10 @@ ApiResponse studies_route(http::verb method, std::string_view path, std::string_
     if (method == http::verb::post) return respond(http::status::created, store.schedule_session(p->id, body_json(body)));
     return not_allowed(method, path, "GET, POST");
   }
+  if (p->rest == "/trials") {
+    if (method == http::verb::get) return respond(http::status::ok, store.study_trials(p->id));
+    return not_allowed(method, path, "GET");
+  }
   if (p->rest == "/subjects") {
     if (method == http::verb::get) return respond(http::status::ok, store.list_subjects(p->id));
     if (method == http::verb::post) return respond(http::status::created, store.create_subject(p->id, body_json(body)));
