@@ -157,6 +157,12 @@ export class Hud {
     this.root.dataset.status = status;
   }
 
+  // An observing console (?observe=1) has no input of its own.
+  setObserving() {
+    this.root.dataset.observing = 'true';
+    this.write('input', 'observing');
+  }
+
   setProblem(message) {
     const el = this.fields.error;
     el.hidden = !message;

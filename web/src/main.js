@@ -23,11 +23,15 @@ const SESSION_RETRY_MS = 2000;
 const UPTIME_SLACK_MS = 1000; // clock and request time between the drop and the health answer
 const HUD_PERIOD_MS = 100; // numbers that change at 60 Hz are unreadable
 
+// ?observe=1: the console only watches (the experimenter pages embed it so):
+// no input source is started, nothing is sent on the link, the HUD says so.
+const observing = new URLSearchParams(location.search).get('observe') === '1';
 const hud = new Hud(document.getElementById('hud'));
 const view = new SceneView(document.getElementById('view'));
-const keyboard = new KeyboardInput(window);
+const keyboard = new KeyboardInput(observing ? new EventTarget() : window);
 const pad = new CommandPad(document.getElementById('pad'));
-const gamepad = new GamepadInput(navigator);
+document.getElementById('pad-panel').hidden = observing;
+const gamepad = new GamepadInput(observing ? null : navigator);
 const xrInput = new XrControllerInput();
 const directory = new SessionDirectory();
 const storage = safeStorage();
@@ -76,6 +80,7 @@ showMuted(audio.muted);
 // A VR headset, when the browser has one: the view follows the head, the
 // controller drives while its trigger is held.
 const xrSession = new XrSessionControl({
+  xr: observing ? null : navigator.xr,
   renderer: view.renderer,
   button: document.getElementById('xr-toggle'),
   onStart: (session) => {
@@ -111,6 +116,7 @@ Object.defineProperty(window, 'leadtime', {
     get framesRendered() { return view.framesRendered; },
     get statesReceived() { return feed.statesReceived; },
     get sessionId() { return page.session ? page.session.id : null; },
+    get observing() { return observing; },
     // The pose drawn in the last frame and how it was found (PoseInterpolator.sample).
     get drawnPose() { return { ...view.drawn }; },
     // The last n renders, oldest first: {frame, time_ms, x_m, y_m, heading_rad, mode, display_ns, from_seq, to_seq, fraction}.
@@ -229,7 +235,7 @@ function onState(state) {
 // again, else at the HUD's rate).
 function onFrame(_frames, xrFrame) {
   if (xrFrame) xrInput.update(xrFrame, view.renderer.xr.getReferenceSpace());
-  hud.showInput(currentInput(), gamepad.supported ? gamepad.status() : null, view.presenting ? xrInput.status() : null);
+  if (!observing) hud.showInput(currentInput(), gamepad.supported ? gamepad.status() : null, view.presenting ? xrInput.status() : null);
   const now = performance.now();
   const stale = view.stale;
   if (stale !== page.wasStale || now - page.lastPictureAt >= HUD_PERIOD_MS) {
@@ -273,6 +279,7 @@ function connect(session) {
   const link = new SessionLink({
     sessionId: session.id,
     readInput: currentInput,
+    sendsInput: !observing,
     onScene,
     onState,
     onStatus: (status) => {
@@ -324,5 +331,6 @@ async function checkSessionStillLive(link, id, droppedAt) {
 }
 
 view.start(onFrame);
+if (observing) hud.setObserving();
 setStatus(Status.connecting);
 chooseSession().then(connect);

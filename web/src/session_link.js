@@ -29,10 +29,12 @@ export class SessionLink {
   // report to the page: onScene(scene|null) once per connection (null: the
   // server has no world map), onState(state), onStatus(status),
   // onProblem(message|null), onClosed({code, reason}) after each drop (the
-  // page may call stop() from it).
-  constructor({ sessionId, readInput, onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
+  // page may call stop() from it). sendsInput false: an observing console,
+  // which receives frames and sends nothing.
+  constructor({ sessionId, readInput, sendsInput = true, onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
     this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}`;
     this.readInput = readInput;
+    this.sendsInput = sendsInput;
     this.onScene = onScene;
     this.onState = onState;
     this.onStatus = onStatus;
@@ -82,6 +84,7 @@ export class SessionLink {
     this.lastSentAt = -Infinity;
     this.lastSentMotion = false;
     this.sceneSettled = false;
+    if (!this.sendsInput) return;
     this.inputTimer = setInterval(() => this.sendInputTick(), INPUT_PERIOD_MS);
     this.sendInputTick();
   }
