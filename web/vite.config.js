@@ -13,11 +13,13 @@ export default defineConfig({
     assetsDir: 'assets',
     // three.js alone is ~700 kB minified; one chunk is fine for a LAN-served console.
     chunkSizeWarningLimit: 1000,
-    // Two pages: the console, and the benchmark of its per-frame JavaScript
-    // (bench.html, run by tests/browser/bench_console.mjs).
+    // Three pages: the console, the experimenter pages, and the benchmark of
+    // the console's per-frame JavaScript (bench.html, run by
+    // tests/browser/bench_console.mjs).
     rolldownOptions: {
       input: {
         main: fileURLToPath(new URL('./index.html', import.meta.url)),
+        experimenter: fileURLToPath(new URL('./experimenter.html', import.meta.url)),
         bench: fileURLToPath(new URL('./bench.html', import.meta.url)),
       },
     },

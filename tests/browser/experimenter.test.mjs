@@ -1,0 +1,346 @@
+// The experimenter pages in Chromium against the real server and the
+// simulated catching agent: the token (and the server refusing it), a study
+// made from a template, a subject registered (a bad age named at its
+// field), a session scheduled and started in a live catching session, its
+// progress in the monitor with the console embedded observing, the trials
+// with their outcomes, the catch-rate bar of the subject, the redo button
+// and the export flow. The redo and export routes land separately: those
+// answers are played by page.route with the shapes the API will have.
+//
+// Run from tests/: node --test --test-concurrency=1 browser/experimenter.test.mjs
+
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { execFileSync } from 'node:child_process';
+import { describe, test } from 'node:test';
+import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
+import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+
+const TOKEN = 'experimenter-token-for-the-browser-test';
+const TRIALS = 3;
+// The automatic catcher catches with nobody at the console, so the trials run by themselves.
+const template = {
+  format: 'leadtime-protocol 1', name: 'browser-auto', title: 'Automatic catching, three throws', task: 'catching',
+  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false, virtual_delay_ms: 100,
+  conditions: [{ system: 'automatic', practice_trials: 0, recorded_sets: 1, trials_per_set: TRIALS, pause_s: 0 }],
+};
+// The embedded console draws with software WebGL on the page's own thread,
+// so the page's updates can lag by seconds on a loaded machine.
+// Counts every message any WebSocket of the page (the embedded console too) sends.
+const countSends = `(() => {
+  const send = WebSocket.prototype.send;
+  window.__sendsAll = 0;
+  WebSocket.prototype.send = function countedSend(data) { window.__sendsAll += 1; return send.call(this, data); };
+})()`;
+const json = (status, body) => ({ status, contentType: 'application/json', body: JSON.stringify(body) });
+
+describe('experimenter pages', { timeout: 90000 }, () => {
+  let page;
+  let baseUrl;
+  let dbPath;
+  let studyId;
+  let subjectId;
+  let studySessionId;
+  const { withLogs, requireSetup, errors } = browserFixture(async (f) => {
+    const protocols = f.tempDir();
+    fs.writeFileSync(path.join(protocols, 'browser-auto.json'), JSON.stringify(template));
+    const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+    const stack = await f.startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map, '--protocols', protocols] });
+    baseUrl = stack.baseUrl;
+    dbPath = stack.dbPath;
+    page = await f.newPage({ viewport: { width: 1280, height: 1400 }, label: 'experimenter', initScripts: [countSends] });
+  });
+
+  const text = async (selector) => (await page.textContent(selector)).trim();
+
+  test('asks for the token, shows an observer the write controls disabled, and keeps the token for the tab', () => withLogs(async () => {
+    requireSetup();
+    await page.goto(`${baseUrl}/experimenter.html`);
+    await page.waitForSelector('#token-form:not([hidden])');
+    assert.equal(await text('#role'), 'observer: read-only');
+    await page.waitForSelector('#study-form button[type=submit]');
+    assert.equal(await page.isDisabled('#study-form button[type=submit]'), true);
+    assert.equal(await page.getAttribute('#study-form button[type=submit]', 'title'), 'observer: read-only');
+    await page.fill('#token-input', TOKEN);
+    await page.click('#token-form button[type=submit]');
+    await page.waitForSelector('#token-form', { state: 'hidden' });
+    assert.equal(await text('#role'), 'experimenter');
+    assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), TOKEN);
+    assert.equal(await page.isDisabled('#study-form button[type=submit]'), false);
+    // Reloaded, the tab keeps it: not asked again.
+    await page.reload();
+    await page.waitForSelector('#study-form');
+    assert.equal(await page.isHidden('#token-form'), true);
+    assert.equal(await text('#role'), 'experimenter');
+  }));
+
+  test('a refused token (403, then 401) brings the form back with the server\'s message', () => withLogs(async () => {
+    requireSetup();
+    const seen = [];
+    let answer = json(403, { error: 'the experimenter token is wrong' });
+    await page.route('**/api/studies', (route) => {
+      if (route.request().method() !== 'POST') return route.fallback();
+      seen.push(route.request().headers().authorization);
+      return route.fulfill(answer);
+    });
+    await page.fill('#study-form [data-field=name]', 'refused');
+    await page.click('#study-form button[type=submit]');
+    await page.waitForSelector('#token-form:not([hidden])');
+    assert.equal(await text('#token-error'), 'token refused: the experimenter token is wrong');
+    assert.equal(await text('#role'), 'observer: read-only');
+    assert.equal(await page.isDisabled('#study-form button[type=submit]'), true);
+    assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), null);
+    // A token given again, and the server wanting one (401).
+    answer = json(401, { error: 'writes need Authorization: Bearer <experimenter token>' });
+    await page.fill('#token-input', 'another-token');
+    await page.click('#token-form button[type=submit]');
+    await page.fill('#study-form [data-field=name]', 'refused');
+    await page.click('#study-form button[type=submit]');
+    await page.waitForSelector('#token-form:not([hidden])');
+    assert.equal(await text('#token-error'), 'token needed: writes need Authorization: Bearer <experimenter token>');
+    assert.deepEqual(seen, [`Bearer ${TOKEN}`, 'Bearer another-token']);
+    await page.unroute('**/api/studies');
+    await page.fill('#token-input', TOKEN);
+    await page.click('#token-form button[type=submit]');
+    await page.waitForSelector('#token-form', { state: 'hidden' });
+    assert.equal((await api(baseUrl, 'GET', '/api/studies')).json.studies.length, 0, 'nothing was made');
+  }));
+
+  test('makes a study from a template; its protocol summary; archived studies are marked', () => withLogs(async () => {
+    requireSetup();
+    // Another study, archived, through the API.
+    const old = (await api(baseUrl, 'POST', '/api/studies', { name: 'old pilot', protocol: 'browser-auto' })).json;
+    assert.equal((await api(baseUrl, 'POST', `/api/studies/${old.id}/archive`)).status, 200);
+    await page.reload();
+    await page.waitForSelector(`li[data-study-id="${old.id}"]`);
+    assert.equal(await text(`li[data-study-id="${old.id}"] .badge-archived`), 'archived');
+    assert.match(await page.textContent('#study-form [data-field=protocol]'), new RegExp(`browser-auto \\(${TRIALS} trials per subject\\)`));
+    await page.fill('#study-form [data-field=name]', 'catching in the browser');
+    await page.selectOption('#study-form [data-field=protocol]', 'browser-auto');
+    await page.fill('#study-form [data-field=seed]', '42');
+    await page.click('#study-form button[type=submit]');
+    await page.waitForSelector('#study-name');
+    assert.equal(await text('#study-name'), 'catching in the browser');
+    const studies = (await api(baseUrl, 'GET', '/api/studies')).json.studies;
+    const made = studies.find((s) => s.name === 'catching in the browser');
+    assert.equal(made.seed, 42);
+    studyId = made.id;
+    assert.equal(await page.evaluate(() => location.hash), `#study=${studyId}`);
+    assert.equal(await text('#protocol-summary dd[data-row="per subject"]'), `${TRIALS} trials, ${TRIALS} recorded`);
+    assert.equal(await text('#protocol-summary dd[data-row="conditions"]'), 'automatic');
+    assert.equal(await text('#protocol-summary dd[data-row="instruction"]'), 'uninformed');
+    assert.equal(await text('#protocol-summary dd[data-row="robot"]'), 'simulated');
+    assert.equal(await text('#protocol-summary dd[data-row="balls"]'), 'live');
+    assert.equal(await text('#blocks-table tr[data-block="automatic"] td:nth-child(3)'), String(TRIALS));
+    // No trials yet: the plots say what is missing.
+    assert.equal(await text('[data-plot=rates]'), 'no catch rate yet: no recorded trial has a throw outcome');
+  }));
+
+  test('registers a subject: a bad age is named at its field, then the subject is listed', () => withLogs(async () => {
+    requireSetup();
+    await page.fill('#subject-form [data-field=code]', 'P01');
+    await page.fill('#subject-form [data-field=age]', '3');
+    await page.selectOption('#subject-form [data-field=handedness]', 'left');
+    await page.fill('#subject-form [data-field="familiarity.ball_sports"]', '3');
+    await page.fill('#subject-form [data-field="identity.full_name"]', 'Ada Example');
+    await page.click('#subject-form button[type=submit]');
+    await page.waitForSelector('[data-error-for=age]:not([hidden])');
+    assert.equal(await text('[data-error-for=age]'), "field 'age' must be a whole number from 5 to 120");
+    assert.equal(await page.getAttribute('#subject-form [data-field=age]', 'aria-invalid'), 'true');
+    assert.equal((await api(baseUrl, 'GET', `/api/studies/${studyId}/subjects`)).json.subjects.length, 0);
+    await page.fill('#subject-form [data-field=age]', '27');
+    await page.click('#subject-form button[type=submit]');
+    await page.waitForSelector('#subjects-table tr[data-code=P01]');
+    const subject = (await api(baseUrl, 'GET', `/api/studies/${studyId}/subjects`)).json.subjects[0];
+    subjectId = subject.id;
+    assert.deepEqual([subject.age, subject.handedness, subject.familiarity.ball_sports], [27, 'left', 3]);
+    assert.equal(await text('#subjects-table tr[data-code=P01] td:nth-child(2)'), '27');
+    // The identity only on request.
+    assert.equal(await page.$(`tr[data-identity-of="${subjectId}"]`), null);
+    await page.click('#subjects-table tr[data-code=P01] button:has-text("identity")');
+    await page.waitForSelector(`tr[data-identity-of="${subjectId}"]`);
+    assert.match(await text(`tr[data-identity-of="${subjectId}"]`), /identity: Ada Example/);
+  }));
+
+  test('schedules a session, starts it in a live session and watches it run to the end', { timeout: 60000 }, () => withLogs(async () => {
+    requireSetup();
+    await page.selectOption('#schedule-form [data-field=subject_id]', String(subjectId));
+    await page.click('#schedule-form button[type=submit]');
+    await page.waitForSelector('#schedule-result');
+    const scheduled = (await api(baseUrl, 'GET', `/api/studies/${studyId}/sessions`)).json.sessions[0];
+    studySessionId = scheduled.id;
+    // The seed the server derives from the study's and the subject's.
+    assert.equal(scheduled.seed, (42 * 1000003 + subjectId) & 0x7fffffff);
+    assert.equal(await text('#schedule-result'),
+      `study session ${studySessionId} for P01: order automatic (Latin square row 0), seed ${scheduled.seed}, ${TRIALS} trials`);
+    const row = `#sessions-table tr[data-study-session-id="${studySessionId}"]`;
+    const enabled = async () => {
+      const out = {};
+      for (const a of ['start', 'pause', 'resume', 'abort', 'cancel']) out[a] = !(await page.isDisabled(`${row} button[data-action=${a}]`));
+      return out;
+    };
+    assert.deepEqual(await enabled(), { start: true, pause: false, resume: false, abort: false, cancel: true });
+
+    await page.click(`${row} button[data-action=start]`);
+    // Paused while a trial before the last runs (through the API, at once:
+    // the page's monitor polls once a second), the session holds after that
+    // trial, so the live view and the numbers stay still while they are checked.
+    const runningTrial = await waitFor(async () => (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials
+      .find((t) => t.state === 'running'), 30000, 'a trial to run', 20);
+    assert.ok(runningTrial.number < TRIALS, `trial ${runningTrial.number} of ${TRIALS} runs already: too late to pause before the last`);
+    assert.equal((await api(baseUrl, 'POST', `/api/study-sessions/${studySessionId}/pause`)).status, 200);
+    await page.waitForSelector('#monitor-progress');
+    const started = (await api(baseUrl, 'GET', `/api/study-sessions/${studySessionId}`)).json;
+    assert.ok(Number.isInteger(started.session_id), 'started in a live session');
+    assert.equal(await page.getAttribute('#monitor-console-link', 'href'), `/?session=${started.session_id}`);
+    assert.equal(await page.getAttribute('#monitor-frame', 'src'), `/?session=${started.session_id}&observe=1`);
+
+    await page.waitForSelector(`${row}[data-state=paused]`, { timeout: 15000 });
+    assert.deepEqual(await enabled(), { start: false, pause: false, resume: true, abort: true, cancel: false });
+    await page.waitForSelector('#monitor-state[data-state=paused]', { timeout: 15000 });
+    // The running trial ended; the next waits for the resume at the home position.
+    await waitFor(async () => (await api(baseUrl, 'GET', `/api/sessions/${started.session_id}`)).json.trial?.message === 'The experimenter paused the session',
+      10000, 'the runner to hold before the next trial');
+    await page.waitForFunction(() => /paused/.test(document.querySelector('#monitor-trial')?.textContent ?? ''), null, { timeout: 15000 });
+    const shown = await page.evaluate(() => {
+      const p = document.querySelector('#monitor-progress');
+      return { completed: Number(p.dataset.completed), text: p.textContent.trim(), value: p.querySelector('progress').value, max: p.querySelector('progress').max };
+    });
+    const k = runningTrial.number;
+    assert.deepEqual(shown, { completed: k, text: `${k} of ${TRIALS} trials (${Math.round((100 * k) / TRIALS)}%)`, value: k, max: TRIALS });
+    assert.equal(await text('#monitor-block'), '1 of 1 · automatic · system automatic · display');
+    assert.equal(await text('#monitor-trial'), `trial ${k + 1} of ${TRIALS} · paused · The experimenter paused the session`);
+    const ended = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials.slice(0, k).reverse();
+    assert.deepEqual(await page.$$eval('#monitor-outcomes li', (els) => els.map((e) => e.textContent)),
+      ended.map((t) => `trial ${t.number} (automatic, set 1): ${t.outcome.caught ? 'caught' : 'missed'}, closest ${(100 * t.outcome.closest_m).toFixed(1)} cm`));
+
+    // The embedded console observes: it receives state frames, sends nothing, and says so.
+    const frame = page.frame({ url: /observe=1/ });
+    await frame.waitForFunction(() => window.leadtime?.statesReceived > 10, null, { timeout: 20000 });
+    assert.equal(await frame.evaluate(() => window.leadtime.observing), true);
+    assert.equal((await frame.textContent('#input')).trim(), 'observing');
+    assert.equal(await frame.evaluate(() => window.__sendsAll), 0);
+    assert.equal(await frame.isHidden('#pad-panel'), true);
+    await saveScreenshot(page, 'experimenter-monitor');
+
+    // Resumed from the page, the session runs to its end; the monitor and the schedule say so.
+    await page.click(`${row} button[data-action=resume]`);
+    await waitFor(async () => (await api(baseUrl, 'GET', `/api/study-sessions/${studySessionId}`)).json.state === 'completed', 30000, 'the study session to complete');
+    await page.waitForSelector('#monitor-state[data-state=completed]', { timeout: 15000 });
+    assert.equal(await text('#monitor-progress'), `${TRIALS} of ${TRIALS} trials (100%)`);
+    await page.waitForSelector(`${row}[data-state=completed]`, { timeout: 15000 });
+    assert.deepEqual(await enabled(), { start: false, pause: false, resume: false, abort: false, cancel: false });
+    // The live view goes with the run.
+    assert.equal(await text('#monitor-view-note'), 'the study session is completed: no live view');
+    assert.equal(await page.$('#monitor-frame'), null);
+  }));
+
+  test('the trial table shows each trial with its outcome, and the plot the subject\'s catch rate', () => withLogs(async () => {
+    requireSetup();
+    const trials = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials;
+    assert.equal(trials.length, TRIALS);
+    await page.waitForFunction((n) => document.querySelectorAll('#trials-table tr[data-state=completed]').length === n, TRIALS, { timeout: 15000 });
+    for (const t of trials) {
+      const r = `#trials-table tr[data-trial-id="${t.id}"]`;
+      assert.equal(await text(`${r} td:nth-child(2)`), 'P01');
+      assert.equal(await text(`${r} td:nth-child(4)`), 'automatic');
+      assert.equal(await text(`${r} td.outcome`), `${t.outcome.caught ? 'caught' : 'missed'}, closest ${(100 * t.outcome.closest_m).toFixed(1)} cm`);
+      assert.equal(await text(`${r} td:nth-child(12)`), `${((t.ended_at_ns - t.started_at_ns) / 1e9).toFixed(2)} s`);
+      assert.equal(await page.getAttribute(`${r} a.replay-link`, 'href'), `/?replay=${t.id}`);
+    }
+    const caught = trials.filter((t) => t.outcome.caught).length;
+    const bar = await page.waitForSelector('[data-plot=rates] rect.bar[data-group=P01][data-key=automatic]');
+    assert.equal(await bar.getAttribute('data-attempts'), String(TRIALS));
+    assert.equal(await bar.getAttribute('data-successes'), String(caught));
+    assert.equal(Number(await bar.getAttribute('data-rate')), Number((caught / TRIALS).toFixed(4)));
+    const counts = await page.$$eval('[data-plot=rates] text.count', (els) => els.map((e) => e.textContent));
+    assert.deepEqual(counts, [`${caught}/${TRIALS}`, `${caught}/${TRIALS}`], 'the subject and all subjects');
+    assert.equal(await text('[data-plot=rates] figcaption'), `catch rate: automatic ${caught} of ${TRIALS} (${Math.round((100 * caught) / TRIALS)}%)`);
+    assert.match(await text('[data-plot=detection]'), /no intent-detection data yet$/);
+    assert.match(await text('[data-plot=inaccuracy]'), /no intent-detection data yet$/);
+
+    // Once the outcomes carry the intent-detection fields, the curves of Figs. 4.19 and 4.20 are drawn from them.
+    const [a, b, c] = trials;
+    execFileSync('sqlite3', [dbPath, `UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 1.25, '$.relative_inaccuracy', 0.4) WHERE id = ${a.id};
+      UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 0.5, '$.relative_inaccuracy', 0.1) WHERE id = ${b.id};
+      UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 0.5) WHERE id = ${c.id};`]);
+    await page.reload();
+    const detection = await page.waitForSelector('[data-plot=detection] path.curve[data-key=automatic]');
+    // At or above 0.5 m: all three; at or above 1.25 m: one in three.
+    assert.deepEqual(JSON.parse(await detection.getAttribute('data-steps')), [[0.5, 1], [1.25, 0.3333]]);
+    const inaccuracy = await page.waitForSelector('[data-plot=inaccuracy] path.curve[data-key=automatic]');
+    assert.deepEqual(JSON.parse(await inaccuracy.getAttribute('data-steps')), [[0.1, 0.5], [0.4, 1]]);
+    assert.equal(await inaccuracy.getAttribute('data-n'), '2');
+    await page.locator('#plots-section').scrollIntoViewIfNeeded();
+    await saveScreenshot(page, 'experimenter-plots');
+  }));
+
+  test('redo asks the server and shows its refusal or the new trial', () => withLogs(async () => {
+    requireSetup();
+    const [first] = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials;
+    let answer = json(409, { error: `trial ${first.id} belongs to a completed study session: it cannot be redone` });
+    const asked = [];
+    await page.route('**/api/trials/*/redo', (route) => {
+      asked.push([route.request().method(), new URL(route.request().url()).pathname, route.request().headers().authorization]);
+      return route.fulfill(answer);
+    });
+    const button = `#trials-table tr[data-trial-id="${first.id}"] button[data-action=redo]`;
+    await page.click(button);
+    await page.waitForSelector('#notice:not([hidden])');
+    assert.equal(await text('#notice'), `redo trial ${first.id}: trial ${first.id} belongs to a completed study session: it cannot be redone`);
+    answer = json(201, { ...first, id: first.id + 100, state: 'pending', redo_of: first.id, outcome: null });
+    await page.click(button);
+    await page.waitForFunction((id) => document.querySelector('#notice').textContent.includes(`as trial ${id}`), first.id + 100);
+    assert.deepEqual(asked, [['POST', `/api/trials/${first.id}/redo`, `Bearer ${TOKEN}`], ['POST', `/api/trials/${first.id}/redo`, `Bearer ${TOKEN}`]]);
+    await page.unroute('**/api/trials/*/redo');
+  }));
+
+  test('exports a study: progress rows done of rows total, then a download with the token', () => withLogs(async () => {
+    requireSetup();
+    const requests = [];
+    let polls = 0;
+    // The export stays at 3 of 12 rows until the test has seen the bar there.
+    let job = { state: 'running', rows_done: 3, rows_total: 12, bytes: 300, error: null };
+    await page.route('**/api/exports**', (route) => {
+      const req = route.request();
+      const where = new URL(req.url()).pathname;
+      requests.push([req.method(), where, req.headers().authorization, req.postData()]);
+      if (req.method() === 'POST' && where === '/api/exports') {
+        return route.fulfill(json(202, { id: 7, state: 'running', url: '/api/exports/7', file: `study-${studyId}.zip` }));
+      }
+      if (where === '/api/exports/7') {
+        polls += 1;
+        return route.fulfill(json(200, job));
+      }
+      if (where === '/api/exports/7/file') return route.fulfill({ status: 200, contentType: 'application/zip', body: 'PK-fake-zip' });
+      return route.fulfill(json(404, { error: 'no such export' }));
+    });
+    const control = `#protocol-section .export[data-export-scope=study][data-export-id="${studyId}"]`;
+    await page.click(`${control} button[data-export-format=csv]`);
+    await page.waitForSelector(`${control} progress[data-rows-done="3"]`);
+    const bar = await page.evaluate((sel) => {
+      const p = document.querySelector(`${sel} progress`);
+      return { value: p.value, max: p.max, text: p.parentElement.textContent.trim() };
+    }, control);
+    assert.deepEqual(bar, { value: 3, max: 12, text: '3 of 12 rows' });
+    const pollsRunning = polls;
+    job = { state: 'done', rows_done: 12, rows_total: 12, bytes: 2048, error: null };
+    await page.waitForSelector(`${control} a.export-download`);
+    assert.equal(await text(`${control} .export-status`), `12 rows, 2048 bytes download study-${studyId}.zip`);
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click(`${control} a.export-download`)]);
+    assert.equal(download.suggestedFilename(), `study-${studyId}.zip`);
+    assert.equal(fs.readFileSync(await download.path(), 'utf8'), 'PK-fake-zip');
+    assert.deepEqual(requests[0], ['POST', '/api/exports', `Bearer ${TOKEN}`, JSON.stringify({ scope: 'study', id: studyId, format: 'csv' })]);
+    assert.equal(polls, pollsRunning + 1, 'polling stops once done');
+    assert.deepEqual(requests.at(-1).slice(0, 3), ['GET', '/api/exports/7/file', `Bearer ${TOKEN}`]);
+    // Study sessions and trials have theirs, in JSON lines too.
+    assert.ok(await page.$(`.export[data-export-scope=study_session][data-export-id="${studySessionId}"] button[data-export-format=jsonl]`));
+    const trialExports = await page.$$('#trials-table .export[data-export-scope=trial]');
+    assert.equal(trialExports.length, TRIALS);
+    await page.unroute('**/api/exports**');
+    await saveScreenshot(page, 'experimenter-study');
+    // The refusals this test asked for (the bad age, the tokens, the redo) are the only errors the page logged.
+    assert.deepEqual(errors.filter((e) => !/status of (400|401|403|409)/.test(e)), []);
+  }));
+});

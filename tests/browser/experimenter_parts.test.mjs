@@ -1,0 +1,136 @@
+// The experimenter pages' pure parts in node: the plots' numbers (rates per
+// subject and system, the empirical cumulative distributions of Figs. 4.19
+// and 4.20, cross-checked against a direct count), the field a server
+// refusal names, the moves each study-session state allows, the protocol
+// summary's trial counts and the trial table's words.
+
+import assert from 'node:assert/strict';
+import { test } from 'node:test';
+import { cumulativeAtLeast, cumulativeBelow, outcomeValues, successRates } from '../../web/src/experimenter/plot_data.js';
+import { fieldOf } from '../../web/src/experimenter/field_error.js';
+import { ACTIONS, allowed } from '../../web/src/experimenter/session_actions.js';
+import { protocolSummary } from '../../web/src/experimenter/protocol_summary.js';
+import { durationText, outcomeText, replacements } from '../../web/src/experimenter/trial_text.js';
+
+let nextId = 1;
+function trial(code, system, outcome, { state = 'completed', recorded = true } = {}) {
+  return { id: nextId++, subject_code: code, system, recorded, state, outcome, redo_of: null };
+}
+
+test('rates count attempts per subject and system, leaving out practice, pending and aborted trials', () => {
+  const trials = [
+    trial('S1', 'A', { caught: true }), trial('S1', 'A', { caught: false }), trial('S1', 'A', { caught: true }),
+    trial('S1', 'B', { caught: false }),
+    trial('S2', 'A', { caught: true }),
+    trial('S2', 'B', { caught: true }), trial('S2', 'B', { caught: false }, { state: 'redone' }),
+    trial('S2', 'A', { caught: true }, { recorded: false }), // practice
+    trial('S2', 'A', null, { state: 'pending' }),
+    trial('S2', 'A', { aborted: 'no throw outcome in time' }, { state: 'aborted' }),
+  ];
+  const r = successRates(trials);
+  assert.deepEqual(r.subjects, ['S1', 'S2']);
+  assert.deepEqual(r.systems, ['A', 'B']);
+  assert.deepEqual(r.cells.S1.A, { successes: 2, attempts: 3, rate: 2 / 3 });
+  assert.deepEqual(r.cells.S1.B, { successes: 0, attempts: 1, rate: 0 });
+  assert.deepEqual(r.cells.S2.A, { successes: 1, attempts: 1, rate: 1 });
+  assert.deepEqual(r.cells.S2.B, { successes: 1, attempts: 2, rate: 0.5 });
+  assert.deepEqual(r.bySystem.A, { successes: 3, attempts: 4, rate: 0.75 });
+  assert.deepEqual(r.bySystem.B, { successes: 1, attempts: 3, rate: 1 / 3 });
+  // With practice: S2's practice catch counts too.
+  assert.deepEqual(successRates(trials, { recordedOnly: false }).cells.S2.A, { successes: 2, attempts: 2, rate: 1 });
+  // A driving course's completion counts the same way.
+  assert.deepEqual(successRates([trial('D1', 'forces', { completed: true, course_time_s: 41.2 }), trial('D1', 'forces', { completed: false })]).cells.D1.forces,
+    { successes: 1, attempts: 2, rate: 0.5 });
+  assert.deepEqual(successRates([]).subjects, []);
+});
+
+// A seeded generator, so the sweep below is the same every run.
+function lcg(seed) {
+  let s = seed >>> 0;
+  return () => ((s = (s * 1664525 + 1013904223) >>> 0) / 2 ** 32);
+}
+
+test('the cumulative proportions match a direct count at every value, ties included', () => {
+  const random = lcg(7);
+  for (let round = 0; round < 200; ++round) {
+    const n = 1 + Math.floor(random() * 30);
+    // Rounded to 0.1 so ties happen.
+    const values = Array.from({ length: n }, () => Math.round(random() * 20) / 10);
+    const below = cumulativeBelow(values);
+    const atLeast = cumulativeAtLeast(values);
+    const distinct = [...new Set(values)].sort((a, b) => a - b);
+    assert.deepEqual(below.map((s) => s.x), distinct);
+    assert.deepEqual(atLeast.map((s) => s.x), distinct);
+    for (const s of below) assert.equal(s.p, values.filter((v) => v <= s.x).length / n);
+    for (const s of atLeast) assert.equal(s.p, values.filter((v) => v >= s.x).length / n);
+    assert.equal(below.at(-1).p, 1);
+    assert.equal(atLeast[0].p, 1);
+  }
+  assert.deepEqual(cumulativeBelow([0.3, 0.1, 0.3, 0.2]), [{ x: 0.1, p: 0.25 }, { x: 0.2, p: 0.5 }, { x: 0.3, p: 1 }]);
+  assert.deepEqual(cumulativeAtLeast([1.5, 0.5, 1.0, 0.5]), [{ x: 0.5, p: 1 }, { x: 1.0, p: 0.5 }, { x: 1.5, p: 0.25 }]);
+  assert.deepEqual(cumulativeBelow([]), []);
+});
+
+test('the intent-detection fields are gathered per system only where present', () => {
+  const trials = [
+    trial('S1', 'C', { caught: true, detection_remaining_m: 1.2, relative_inaccuracy: 0.25 }),
+    trial('S1', 'C', { caught: false, detection_remaining_m: 0.4 }),
+    trial('S1', 'A', { caught: true, relative_inaccuracy: 0.5 }),
+    trial('S1', 'A', { caught: true }),
+    trial('S1', 'C', { caught: true, detection_remaining_m: 2 }, { recorded: false }),
+  ];
+  assert.deepEqual(outcomeValues(trials, 'detection_remaining_m'), { C: [1.2, 0.4] });
+  assert.deepEqual(outcomeValues(trials, 'relative_inaccuracy'), { C: [0.25], A: [0.5] });
+  assert.deepEqual(outcomeValues(trials.slice(3), 'detection_remaining_m'), {});
+});
+
+test('the field a refusal names, nested ones dotted', () => {
+  assert.equal(fieldOf("field 'age' must be a whole number from 5 to 120"), 'age');
+  assert.equal(fieldOf("stereo: field 'mode' must be one of \"mono\", \"anaglyph\""), 'stereo.mode');
+  assert.equal(fieldOf("familiarity: field 'ball_sports' must be a whole number from 0 to 4"), 'familiarity.ball_sports');
+  assert.equal(fieldOf("unknown field 'colour'"), 'colour');
+  assert.equal(fieldOf("study 3 has a subject 'S01' already (id 4)"), null);
+  assert.equal(fieldOf(undefined), null);
+});
+
+test('each state allows exactly the moves the server allows', () => {
+  const table = Object.fromEntries(['scheduled', 'running', 'paused', 'completed', 'aborted', 'cancelled']
+    .map((state) => [state, ACTIONS.filter((a) => allowed(a, state))]));
+  assert.deepEqual(table, {
+    scheduled: ['start', 'cancel'], running: ['pause', 'abort'], paused: ['resume', 'abort'],
+    completed: [], aborted: [], cancelled: [],
+  });
+});
+
+test('the protocol summary counts Experiment 3 as the scheduler plans it', () => {
+  const e3 = {
+    name: 'experiment-3', task: 'catching', robot: 'real', instruction: 'uninformed', balls: 'live', counterbalance: true,
+    virtual_delay_ms: 100, redo_missed: false, familiarisation: { practice_trials: 20 },
+    conditions: ['A', 'B', 'C'].map((system) => ({ system, interface: 'display', practice_trials: 12, recorded_sets: 3, trials_per_set: 12 })),
+  };
+  const s = protocolSummary(e3);
+  // 20 + 3 × (12 + 3 × 12) = 164, 108 recorded: as GET /api/protocols says.
+  assert.equal(s.total, 164);
+  assert.equal(s.recorded, 108);
+  assert.deepEqual(s.blocks.map((b) => [b.name, b.total]), [['familiarisation', 20], ['A', 48], ['B', 48], ['C', 48]]);
+  const row = (label) => s.rows.find((r) => r.label === label).value;
+  assert.equal(row('robot'), 'real');
+  assert.equal(row('instruction'), 'uninformed');
+  assert.equal(row('balls'), 'live');
+  assert.equal(row('per subject'), '164 trials, 108 recorded');
+  const e2 = protocolSummary({ ...e3, familiarisation: undefined, balls: 'recorded', recorded_balls: 'var/r.csv', conditions: [{ system: 'A', interface: 'xr' }] });
+  assert.equal(e2.total, 1);
+  assert.equal(e2.rows.find((r) => r.label === 'conditions').value, 'A/xr');
+  assert.equal(e2.rows.find((r) => r.label === 'balls').value, 'recorded (var/r.csv)');
+});
+
+test('outcomes, durations and replacements in the trial table', () => {
+  assert.equal(outcomeText({ caught: true, closest_m: 0, throw_number: 1 }), 'caught, closest 0.0 cm');
+  assert.equal(outcomeText({ caught: false, closest_m: 0.1234, throw_number: 2 }), 'missed, closest 12.3 cm');
+  assert.equal(outcomeText({ aborted: 'no throw outcome in time' }), 'aborted: no throw outcome in time');
+  assert.equal(outcomeText({ course_time_s: 41.25, collisions: 1 }), 'course 41.25 s, 1 collision');
+  assert.equal(outcomeText(null), '—');
+  assert.equal(durationText(1e9, 3.5e9), '2.50 s');
+  assert.equal(durationText(1e9, null), '—');
+  assert.deepEqual([...replacements([{ id: 5, redo_of: null }, { id: 9, redo_of: 5 }])], [[5, 9]]);
+});

@@ -1,0 +1,103 @@
+// The experimenter pages' HTTP client: JSON in and out, the experimenter
+// token (kept in sessionStorage) on every request, and a refusal as an
+// ApiError with the server's message and the field it names. A 401 or 403
+// also tells the page, which asks for the token again.
+import { fieldOf } from './field_error.js';
+
+export const TOKEN_KEY = 'leadtime.experimenterToken';
+
+export class ApiError extends Error {
+  // status: the HTTP status, 0 when no answer came; field: the body field the message names, or null.
+  constructor(message, status = 0) {
+    super(message);
+    this.status = status;
+    this.field = fieldOf(message);
+  }
+}
+
+function safeSession() {
+  try {
+    return window.sessionStorage;
+  } catch {
+    return null; // storage refused (a sandboxed frame): the token lasts as long as the page
+  }
+}
+
+export class ApiClient {
+  // onRefused(message, status): the server refused the token (401 missing, 403 wrong).
+  constructor({ storage = safeSession(), onRefused = () => {} } = {}) {
+    this.storage = storage;
+    this.memoryToken = null;
+    this.onRefused = onRefused;
+  }
+
+  get token() {
+    return this.storage ? this.storage.getItem(TOKEN_KEY) : this.memoryToken;
+  }
+
+  setToken(token) {
+    const t = token?.trim() || null;
+    if (this.storage) {
+      if (t) this.storage.setItem(TOKEN_KEY, t);
+      else this.storage.removeItem(TOKEN_KEY);
+    } else {
+      this.memoryToken = t;
+    }
+  }
+
+  headers(body) {
+    const headers = {};
+    if (body !== undefined) headers['Content-Type'] = 'application/json';
+    if (this.token) headers.Authorization = `Bearer ${this.token}`;
+    return headers;
+  }
+
+  async send(method, path, body) {
+    try {
+      return await fetch(path, { method, headers: this.headers(body), body: body === undefined ? undefined : JSON.stringify(body) });
+    } catch (err) {
+      throw new ApiError(`${method} ${path}: server unreachable (${err.message})`);
+    }
+  }
+
+  async refusal(method, path, response) {
+    let message = response.statusText;
+    try {
+      const payload = await response.json();
+      if (typeof payload?.error === 'string') message = payload.error;
+    } catch {
+      // not JSON: the status says it
+    }
+    if (response.status === 401 || response.status === 403) this.onRefused(message, response.status);
+    return new ApiError(message, response.status);
+  }
+
+  async request(method, path, body) {
+    const response = await this.send(method, path, body);
+    if (!response.ok) throw await this.refusal(method, path, response);
+    try {
+      return await response.json();
+    } catch {
+      throw new ApiError(`${method} ${path} → ${response.status}: the answer is not JSON`, response.status);
+    }
+  }
+
+  get(path) {
+    return this.request('GET', path);
+  }
+
+  post(path, body = {}) {
+    return this.request('POST', path, body);
+  }
+
+  patch(path, body) {
+    return this.request('PATCH', path, body);
+  }
+
+  // A file the server only gives with the token: fetched, then a Blob.
+  async blob(path) {
+    const response = await this.send('GET', path);
+    if (!response.ok) throw await this.refusal('GET', path, response);
+    return response.blob();
+  }
+}

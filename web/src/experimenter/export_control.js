@@ -1,0 +1,82 @@
+// Export buttons for a study, a study session or a trial: CSV (a zip) or
+// JSON lines. The server builds the file while the page polls its progress
+// (rows done of rows total); when done, the file is fetched with the token
+// and offered through a Blob URL, since a plain link cannot carry the
+// Authorization header.
+import { h } from './dom.js';
+
+const POLL_MS = 500;
+const FORMATS = [['csv', 'CSV (zip)'], ['jsonl', 'JSON lines']];
+
+export class ExportControl {
+  // app: {api, canWrite}; scope: 'study' | 'study_session' | 'trial'; id.
+  constructor(app, { scope, id }) {
+    this.app = app;
+    this.scope = scope;
+    this.id = id;
+    this.timer = null;
+    const write = app.canWrite();
+    this.status = h('span', { class: 'export-status', role: 'status' });
+    this.element = h('span', { class: 'export', dataset: { exportScope: scope, exportId: id } },
+      FORMATS.map(([format, label]) => h('button', {
+        type: 'button', disabled: !write, dataset: { write: '', exportFormat: format },
+        title: write ? `export as ${label}` : 'observer: read-only', on: { click: () => this.start(format) },
+      }, `export ${label}`)),
+      this.status);
+  }
+
+  show(...children) {
+    this.status.replaceChildren(...children);
+  }
+
+  async start(format) {
+    clearTimeout(this.timer);
+    try {
+      const job = await this.app.api.post('/api/exports', { scope: this.scope, id: this.id, format });
+      this.file = job.file;
+      this.show(h('progress', { max: 1, value: 0 }), ' starting');
+      this.poll(job.id);
+    } catch (err) {
+      this.show(h('span', { class: 'error-text' }, `export refused: ${err.message}`));
+    }
+  }
+
+  async poll(jobId) {
+    let job;
+    try {
+      job = await this.app.api.get(`/api/exports/${jobId}`);
+    } catch (err) {
+      this.show(h('span', { class: 'error-text' }, `export ${jobId}: ${err.message}`));
+      return;
+    }
+    if (job.state === 'failed') {
+      this.show(h('span', { class: 'error-text' }, `export failed: ${job.error ?? 'no reason given'}`));
+      return;
+    }
+    const total = job.rows_total > 0 ? job.rows_total : 1;
+    const done = job.state === 'done' ? total : Math.min(job.rows_done, total);
+    const bar = h('progress', { max: total, value: done, dataset: { rowsDone: job.rows_done, rowsTotal: job.rows_total } });
+    if (job.state !== 'done') {
+      this.show(bar, ` ${job.rows_done} of ${job.rows_total} rows`);
+      this.timer = setTimeout(() => this.poll(jobId), POLL_MS);
+      return;
+    }
+    const link = h('a', { href: '#', class: 'export-download', on: { click: (e) => this.download(e, jobId) } }, `download ${this.file ?? `export ${jobId}`}`);
+    this.show(bar, ` ${job.rows_total} rows, ${job.bytes} bytes `, link);
+  }
+
+  async download(event, jobId) {
+    event.preventDefault();
+    try {
+      const blob = await this.app.api.blob(`/api/exports/${jobId}/file`);
+      const url = URL.createObjectURL(blob);
+      const a = h('a', { href: url, download: this.file ?? `export-${jobId}` });
+      document.body.append(a);
+      a.click();
+      a.remove();
+      setTimeout(() => URL.revokeObjectURL(url), 10000);
+    } catch (err) {
+      this.show(h('span', { class: 'error-text' }, `download failed: ${err.message}`));
+    }
+  }
+}

@@ -1,0 +1,101 @@
+// The live monitor of a study session: its progress (n of N trials), the
+// block and system now running, the trial's state as the runner shows it to
+// the operator, the last outcomes, and the operator's view: the console
+// embedded read-only (?observe=1).
+import { clear, h } from './dom.js';
+import { live } from './session_actions.js';
+import { trialText } from '../hud.js';
+import { outcomeText } from './trial_text.js';
+
+const POLL_MS = 1000;
+const LAST_OUTCOMES = 5;
+
+export class MonitorPanel {
+  // app: {api}; study; onProgress(): a trial ended or the session's state changed.
+  constructor(root, app, study, onProgress) {
+    this.root = root;
+    this.app = app;
+    this.study = study;
+    this.onProgress = onProgress;
+    this.id = null;
+    this.timer = null;
+    this.frameFor = null; // the teleoperation session the embedded console shows
+    this.seen = null; // the state and completed count last reported
+  }
+
+  watch(id) {
+    this.stop();
+    this.id = id;
+    this.seen = null;
+    this.frameFor = null;
+    clear(this.root, h('h2', {}, `Monitor: study session ${id}`), h('p', { class: 'muted' }, 'loading…'));
+    this.poll();
+  }
+
+  stop() {
+    clearTimeout(this.timer);
+    this.timer = null;
+  }
+
+  async poll() {
+    const id = this.id;
+    try {
+      const s = await this.app.api.get(`/api/study-sessions/${id}`);
+      // Without the trial table (an older server) the progress still shows.
+      const table = await this.app.api.get(`/api/studies/${this.study.id}/trials`).catch(() => ({ trials: [] }));
+      const trials = table.trials.filter((t) => t.study_session_id === id);
+      let liveTrial = null;
+      if (s.session_id && live(s.state)) {
+        liveTrial = await this.app.api.get(`/api/sessions/${s.session_id}`).then((x) => x.trial ?? null, () => null);
+      }
+      if (id !== this.id) return; // another session is watched now
+      this.render(s, trials, liveTrial);
+      const seen = `${s.state} ${s.progress.completed}`;
+      if (seen !== this.seen) {
+        if (this.seen !== null) this.onProgress();
+        this.seen = seen;
+      }
+      if (live(s.state) || s.state === 'scheduled') this.timer = setTimeout(() => this.poll(), POLL_MS);
+    } catch (err) {
+      if (id !== this.id) return;
+      this.app.notice(`monitor: ${err.message}`);
+      this.timer = setTimeout(() => this.poll(), POLL_MS * 3);
+    }
+  }
+
+  render(s, trials, liveTrial) {
+    const { trials: total, completed } = s.progress;
+    const current = trials.find((t) => t.state === 'running') ?? trials.find((t) => t.state === 'pending') ?? null;
+    const block = current ? s.blocks.find((b) => b.id === current.block_id) : null;
+    const finished = trials.filter((t) => t.ended_at_ns !== null).sort((a, b) => a.ended_at_ns - b.ended_at_ns).slice(-LAST_OUTCOMES).reverse();
+    const info = h('dl', { class: 'monitor-grid' },
+      h('dt', {}, 'state'), h('dd', { id: 'monitor-state', dataset: { state: s.state } }, s.state),
+      h('dt', {}, 'progress'), h('dd', { id: 'monitor-progress', dataset: { completed, trials: total } },
+        h('progress', { max: total, value: completed }), ` ${completed} of ${total} trials (${total ? Math.round((100 * completed) / total) : 0}%)`),
+      h('dt', {}, 'block'), h('dd', { id: 'monitor-block' }, block ? `${block.position + 1} of ${s.blocks.length} · ${block.kind === 'familiarisation' ? 'familiarisation' : block.condition} · system ${block.system} · ${block.interface}` : '—'),
+      h('dt', {}, 'trial'), h('dd', { id: 'monitor-trial', dataset: { state: liveTrial?.state ?? current?.state ?? '' } },
+        liveTrial ? trialText(liveTrial) : current ? `trial ${current.number} ${current.state}` : '—'),
+      h('dt', {}, 'last outcomes'), h('dd', {}, h('ol', { id: 'monitor-outcomes' },
+        finished.map((t) => h('li', { dataset: { trialId: t.id } }, `trial ${t.number} (${t.system}, ${t.set_number === 0 ? 'practice' : `set ${t.set_number}`}): ${outcomeText(t.outcome)}${t.state === 'redone' ? ' · redone' : ''}`)))),
+      h('dt', {}, 'operator console'), h('dd', {}, s.session_id ? h('a', { href: `/?session=${s.session_id}`, target: '_blank', id: 'monitor-console-link' }, `/?session=${s.session_id}`) : 'not started'));
+    if (!this.root.querySelector('.monitor-info')) {
+      clear(this.root, h('h2', {}, `Monitor: study session ${s.id}`), h('div', { class: 'monitor-info' }), h('div', { class: 'monitor-view' }));
+    }
+    clear(this.root.querySelector('.monitor-info'), info);
+    // The console is embedded once per teleoperation session (reloading it
+    // every poll would drop its connection), and only while the study
+    // session runs: a 3D view nobody needs costs the experimenter's machine.
+    if (!live(s.state)) {
+      if (this.frameFor !== 'ended') {
+        this.frameFor = 'ended';
+        clear(this.root.querySelector('.monitor-view'), h('p', { class: 'muted', id: 'monitor-view-note' },
+          s.state === 'scheduled' ? 'the operator\'s view appears once the session starts' : `the study session is ${s.state}: no live view`));
+      }
+    } else if (s.session_id && s.session_id !== this.frameFor) {
+      this.frameFor = s.session_id;
+      clear(this.root.querySelector('.monitor-view'), h('iframe', {
+        id: 'monitor-frame', src: `/?session=${s.session_id}&observe=1`, title: `operator console of session ${s.session_id}, observing`,
+      }));
+    }
+  }
+}

@@ -1,0 +1,120 @@
+// A study's subjects: the table, the form that registers one or edits its
+// answers and stereo settings (the identity only when registering), the
+// identity shown only when asked for, and archiving.
+import { clear, h, writeButton } from './dom.js';
+import { fieldRow, formBody, formError, numberInput, onSubmit, select } from './forms.js';
+
+const SEX = [['', '—'], ['female'], ['male'], ['other'], ['undisclosed']];
+const HANDEDNESS = [['', '—'], ['right'], ['left'], ['ambidextrous']];
+const STEREO_MODES = [['', '—'], ['mono'], ['anaglyph'], ['side-by-side'], ['cross-eyed'], ['top-bottom'], ['xr']];
+const FAMILIARITY = [['ball_sports', 'ball sports'], ['video_games', 'video games'], ['rc_models', 'RC models']];
+
+const dash = (v) => (v === null || v === undefined ? '—' : String(v));
+
+function stereoText(st) {
+  if (!st || st.eye_separation_mm === null) return st?.mode ?? '—';
+  return `${st.mode ?? '—'} · ${st.eye_separation_mm} mm · ${dash(st.zero_parallax_m)} m · ${dash(st.screen_width_m)} m`;
+}
+
+export class SubjectsPanel {
+  // app: {api, canWrite}; study: the study; onChange(): the subjects changed.
+  constructor(root, app, study, onChange) {
+    this.root = root;
+    this.app = app;
+    this.study = study;
+    this.onChange = onChange;
+    this.subjects = [];
+    this.editing = null; // the subject being edited, or null: registering
+    this.identities = new Map(); // subject id → identity, shown on request
+  }
+
+  async load() {
+    this.subjects = (await this.app.api.get(`/api/studies/${this.study.id}/subjects`)).subjects;
+    this.render();
+  }
+
+  render() {
+    const write = this.app.canWrite();
+    const rows = this.subjects.map((s) => {
+      const identity = this.identities.get(s.id);
+      return [h('tr', { dataset: { subjectId: s.id, code: s.code, status: s.status } },
+        h('td', {}, s.code, s.status === 'archived' ? h('span', { class: 'badge-archived' }, 'archived') : null),
+        h('td', {}, dash(s.age)), h('td', {}, dash(s.sex)), h('td', {}, dash(s.handedness)),
+        h('td', {}, FAMILIARITY.map(([k]) => dash(s.familiarity[k])).join(' / ')),
+        h('td', {}, stereoText(s.stereo)),
+        h('td', { class: 'actions' },
+          writeButton(write, 'edit', () => this.edit(s)),
+          h('button', { type: 'button', on: { click: () => this.toggleIdentity(s) } }, identity ? 'hide identity' : 'identity'),
+          writeButton(write && s.status === 'active', 'archive', () => this.archive(s)))),
+      identity ? h('tr', { class: 'identity-row', dataset: { identityOf: s.id } }, h('td', { colSpan: 7 },
+        `identity: ${dash(identity.full_name)} · ${dash(identity.contact)} · consent ${dash(identity.consent_given_at)} (${dash(identity.consent_document)})`)) : null];
+    });
+    const table = h('table', { class: 'data', id: 'subjects-table' },
+      h('thead', {}, h('tr', {}, ['code', 'age', 'sex', 'handedness', 'familiarity (ball / games / RC, 0–4)', 'stereo', ''].map((t) => h('th', {}, t)))),
+      h('tbody', {}, rows));
+    clear(this.root, h('h2', {}, 'Subjects'), this.subjects.length ? table : h('p', { class: 'muted' }, 'no subjects yet'), this.form());
+  }
+
+  form() {
+    const s = this.editing;
+    const write = this.app.canWrite();
+    const val = (v) => (v === null || v === undefined ? '' : String(v));
+    const code = h('input', { type: 'text', value: s ? s.code : '', disabled: Boolean(s), maxLength: 32 });
+    const form = h('form', { id: 'subject-form', class: 'grid-form', noValidate: true },
+      h('h3', {}, s ? `Edit subject ${s.code}` : 'Register a subject'),
+      fieldRow('code', code, 'code'),
+      fieldRow('age', numberInput({ min: 5, max: 120, step: 1, value: val(s?.age) }), 'age'),
+      fieldRow('sex', select(SEX, s?.sex ?? ''), 'sex'),
+      fieldRow('handedness', select(HANDEDNESS, s?.handedness ?? ''), 'handedness'),
+      FAMILIARITY.map(([k, label]) => fieldRow(`familiarity: ${label}`, numberInput({ min: 0, max: 4, step: 1, value: val(s?.familiarity[k]) }), `familiarity.${k}`)),
+      fieldRow('stereo mode', select(STEREO_MODES, s?.stereo.mode ?? ''), 'stereo.mode'),
+      fieldRow('eye separation [mm]', numberInput({ step: 0.1, value: val(s?.stereo.eye_separation_mm) }), 'stereo.eye_separation_mm'),
+      fieldRow('zero parallax [m]', numberInput({ step: 0.01, value: val(s?.stereo.zero_parallax_m) }), 'stereo.zero_parallax_m'),
+      fieldRow('screen width [m]', numberInput({ step: 0.01, value: val(s?.stereo.screen_width_m) }), 'stereo.screen_width_m'),
+      s ? null : [
+        fieldRow('identity: full name', h('input', { type: 'text' }), 'identity.full_name'),
+        fieldRow('identity: contact', h('input', { type: 'text' }), 'identity.contact'),
+        fieldRow('identity: consent given at', h('input', { type: 'text', placeholder: '2026-12-12T09:00:00Z' }), 'identity.consent_given_at'),
+        fieldRow('identity: consent document', h('input', { type: 'text' }), 'identity.consent_document'),
+      ],
+      h('div', { class: 'form-buttons' },
+        writeButton(write, s ? 'save' : 'register', null, { type: 'submit' }),
+        s ? h('button', { type: 'button', on: { click: () => this.edit(null) } }, 'cancel') : null),
+      formError());
+    return onSubmit(form, async () => {
+      const body = formBody(form);
+      if (s) await this.app.api.patch(`/api/subjects/${s.id}`, body);
+      else await this.app.api.post(`/api/studies/${this.study.id}/subjects`, body);
+      this.editing = null;
+      await this.load();
+      this.onChange();
+    });
+  }
+
+  edit(subject) {
+    this.editing = subject;
+    this.render();
+  }
+
+  async toggleIdentity(s) {
+    if (this.identities.has(s.id)) this.identities.delete(s.id);
+    else {
+      try {
+        this.identities.set(s.id, await this.app.api.get(`/api/subjects/${s.id}/identity`));
+      } catch (err) {
+        this.app.notice(err.message);
+      }
+    }
+    this.render();
+  }
+
+  async archive(s) {
+    try {
+      await this.app.api.post(`/api/subjects/${s.id}/archive`);
+      await this.load();
+      this.onChange();
+    } catch (err) {
+      this.app.notice(err.message);
+    }
+  }
+}

@@ -1,0 +1,30 @@
+// A trial's outcome and times in the trial table's words. Pure.
+
+export function outcomeText(outcome) {
+  if (!outcome) return '—';
+  if (typeof outcome.aborted === 'string') return `aborted: ${outcome.aborted}`;
+  if (typeof outcome.caught === 'boolean') {
+    const by = Number.isFinite(outcome.closest_m) ? `, closest ${(100 * outcome.closest_m).toFixed(1)} cm` : '';
+    return `${outcome.caught ? 'caught' : 'missed'}${by}`;
+  }
+  const parts = [];
+  if (Number.isFinite(outcome.course_time_s)) parts.push(`course ${outcome.course_time_s.toFixed(2)} s`);
+  if (Number.isInteger(outcome.collisions)) parts.push(`${outcome.collisions} collision${outcome.collisions === 1 ? '' : 's'}`);
+  return parts.length ? parts.join(', ') : JSON.stringify(outcome);
+}
+
+// Wall-clock time of a nanosecond stamp, and a trial's duration.
+export function timeText(ns) {
+  return ns === null || ns === undefined ? '—' : new Date(ns / 1e6).toISOString().slice(11, 23);
+}
+
+export function durationText(startNs, endNs) {
+  return startNs === null || endNs === null || startNs === undefined || endNs === undefined ? '—' : `${((endNs - startNs) / 1e9).toFixed(2)} s`;
+}
+
+// trial id → the id of the trial that runs it again.
+export function replacements(trials) {
+  const by = new Map();
+  for (const t of trials) if (t.redo_of !== null && t.redo_of !== undefined) by.set(t.redo_of, t.id);
+  return by;
+}
