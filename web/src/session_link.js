@@ -29,11 +29,12 @@ export class SessionLink {
   // report to the page: onScene(scene|null) once per connection (null: the
   // server has no world map), onState(state), onStatus(status),
   // onProblem(message|null), onClosed({code, reason}) after each drop (the
-  // page may call stop() from it).
+  // page may call stop() from it). sendsInput false: an observing console,
+  // which receives frames and sends nothing.
   // `joinToken` operates the session (docs/access.md); without one the
   // server lets this console watch only, and it sends no input.
   // onRole(role) reports 'operator' or 'observer' once per connection.
-  constructor({ sessionId, joinToken = null, observe = false, readInput, onScene = () => {}, onState, onStatus,
+  constructor({ sessionId, joinToken = null, observe = false, readInput, sendsInput = true, onScene = () => {}, onState, onStatus,
     onProblem, onClosed, onRole = () => {} }) {
     const query = new URLSearchParams();
     if (joinToken) query.set('token', joinToken);
@@ -43,6 +44,7 @@ export class SessionLink {
     this.onRole = onRole;
     this.role = null; // told by the server when the socket opens
     this.readInput = readInput;
+    this.sendsInput = sendsInput;
     this.onScene = onScene;
     this.onState = onState;
     this.onStatus = onStatus;
@@ -93,6 +95,7 @@ export class SessionLink {
     this.lastSentMotion = false;
     this.sceneSettled = false;
     this.role = null;
+    if (!this.sendsInput) return;
     this.inputTimer = setInterval(() => this.sendInputTick(), INPUT_PERIOD_MS);
     this.sendInputTick();
   }
