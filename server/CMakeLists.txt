@@ -9,6 +9,8 @@ add_library(leadtime_server STATIC
   experiments/study_runs.cpp
   http/study_routes.cpp
   http/sample_routes.cpp
+  http/replay_socket.cpp
+  experiments/replay.cpp
   storage/database.cpp
   storage/migrations.cpp
   storage/recorder.cpp

@@ -9,7 +9,11 @@
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
 #include "server/http/static_files.hpp"
+#include "server/experiments/study_store.hpp"
 #include "server/http/haptics_socket.hpp"
+#include "server/http/replay_socket.hpp"
+#include "shared/core/error.hpp"
+#include "shared/models/arm_controller.hpp"
 #include "server/http/websocket_session.hpp"
 #include "shared/core/version.hpp"
 
@@ -75,9 +79,91 @@ void HttpSession::on_read(const boost::system::error_code& ec, std::size_t) {
   }
 }
 
+namespace {
+
+// The stretch /ws/replay/trials/{id} or /ws/replay/sessions/{id} names, or
+// why there is none (status and message).
+struct ReplayTarget {
+  experiments::ReplayRange range;
+  json about;
+  http::status refusal = http::status::ok;
+  std::string message;
+};
+
+ReplayTarget replay_target(std::string_view rest, AppContext& app) {
+  ReplayTarget t;
+  const auto refuse = [&](http::status s, std::string m) {
+    t.refusal = s;
+    t.message = std::move(m);
+    return t;
+  };
+  const bool trial = rest.starts_with("trials/");
+  if (!trial && !rest.starts_with("sessions/")) return refuse(http::status::not_found, "no replay route");
+  const auto id = parse_session_id(rest.substr(rest.find('/') + 1));
+  if (!id) return refuse(http::status::not_found, "no replay of '" + std::string(rest) + "': ids are positive whole numbers");
+  if (app.db == nullptr) return refuse(http::status::service_unavailable, "no database on this server");
+  if (trial) {
+    if (app.studies == nullptr) return refuse(http::status::service_unavailable, "no studies on this server");
+    try {
+      const json tr = app.studies->trial(*id);
+      const json ss = app.studies->study_session(tr["study_session_id"].get<std::int64_t>());
+      if (!tr["ended_at_ns"].is_number_integer() || !ss["session_id"].is_number_integer()) {
+        return refuse(http::status::conflict, "trial " + std::to_string(*id) + " is " + tr["state"].get<std::string>() +
+                                                  ": only a trial that has run and ended can be replayed");
+      }
+      // Half a second either side: the arm at home before "go", the ball's end after the outcome.
+      constexpr std::int64_t margin_ns = 500'000'000;
+      const std::int64_t go = tr["started_at_ns"].get<std::int64_t>();
+      t.range = {ss["session_id"].get<std::int64_t>(), go - margin_ns, tr["ended_at_ns"].get<std::int64_t>() + margin_ns};
+      t.about = {{"trial_id", *id}, {"system", tr["system"]}, {"number", tr["number"]}, {"trial_from_s", margin_ns * 1e-9},
+                 {"trial_to_s", static_cast<double>(t.range.to_ns - t.range.from_ns - margin_ns) * 1e-9}};
+      return t;
+    } catch (const experiments::StudyError& e) {
+      return refuse(http::status::not_found, e.what());
+    }
+  }
+  if (!app.sessions.session_json(*id)) return refuse(http::status::not_found, "no session " + std::to_string(*id));
+  // A whole session: from its first recorded sample to its last.
+  storage::Statement span(*app.db,
+                          "SELECT min(lo), max(hi) FROM ("
+                          "SELECT min(received_at_ns) AS lo, max(received_at_ns) AS hi FROM odometry WHERE session_id = ?1 "
+                          "UNION ALL SELECT min(received_at_ns), max(received_at_ns) FROM arm_states WHERE session_id = ?1)");
+  span.bind(1, *id);
+  if (!span.step() || span.column_is_null(0)) {
+    return refuse(http::status::conflict, "session " + std::to_string(*id) + " has nothing recorded to replay");
+  }
+  t.range = {*id, span.column_int(0), span.column_int(1)};
+  t.about = {{"session_id", *id}};
+  return t;
+}
+
+}  // namespace
+
+void HttpSession::upgrade_to_replay(std::string_view rest) {
+  ReplayTarget t = replay_target(rest, app_);
+  if (t.refusal != http::status::ok) return send_json(t.refusal, error_body(t.message));
+  models::FunnelParams funnel;
+  if (app_.world != nullptr && app_.world->map().arm) {
+    // As live: the funnel stops half a metre behind the arm's base.
+    funnel.stop_x_m += models::place_arm(*app_.world->map().arm).room_T_base.translation().x();
+  }
+  std::optional<experiments::Replay> replay;
+  try {
+    replay = experiments::Replay::load(*app_.db, t.range, funnel, models::ArmControllerParams{}.ball);
+  } catch (const Error& e) {
+    return send_json(http::status::conflict, error_body(e.what()));
+  }
+  stream_.expires_never();
+  std::make_shared<ReplaySocket>(stream_.release_socket(), std::move(*replay),
+                                 app_.world != nullptr ? app_.world->scene_frame() : nullptr, std::move(t.about))
+      ->run(parser_->release());
+}
+
 void HttpSession::upgrade_to_websocket() {
   const auto& req = parser_->get();
   const std::string_view path = path_of(req.target());
+  constexpr std::string_view replay_prefix = "/ws/replay/";
+  if (path.starts_with(replay_prefix)) return upgrade_to_replay(path.substr(replay_prefix.size()));
   constexpr std::string_view prefix = "/ws/sessions/";
   if (!path.starts_with(prefix)) {
     return send_json(http::status::not_found, error_body("no WebSocket route " + std::string(path)));

@@ -27,6 +27,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void upgrade_to_websocket();
   void handle_request();
   void serve_static();
+  void upgrade_to_replay(std::string_view rest);
   void send_json(boost::beast::http::status status, const std::string& body, const std::string& allow = "",
                  bool ask_for_token = false);
   template <typename Body>

@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "server/session/driving_session.hpp"
+#include "server/session/frame_json.hpp"
 
 namespace leadtime::server {
 
@@ -37,21 +38,6 @@ json ball_json(const std::optional<BallAhead>& ball) {
           {"throw_number", ball->throw_number}};
 }
 
-json trajectory_json(const std::vector<models::FunnelSample>& samples) {
-  if (samples.empty()) return nullptr;
-  json out = json::array();
-  for (const auto& f : samples) {
-    out.push_back({{"t_s", f.t_s},
-                   {"centre_m", vector_json(f.centre_m)},
-                   {"direction", vector_json(f.direction)},
-                   {"ellipse",
-                    {{"semi_axes_m", {f.semi_axes_m[0], f.semi_axes_m[1]}},
-                     {"axis_a", vector_json(f.axis_a)},
-                     {"axis_b", vector_json(f.axis_b)}}}});
-  }
-  return out;
-}
-
 json last_throw_json(const std::optional<ThrowOutcome>& t) {
   if (!t) return nullptr;
   return {{"throw_number", t->throw_number}, {"caught", t->caught}, {"closest_m", t->closest_m}};
@@ -71,7 +57,7 @@ json catching_json(const CatchingSnapshot& c) {
         {"correction_rad", joints_json(c.correction_rad)}}},
       {"informed", c.informed},
       {"ball", ball_json(c.ball)},
-      {"trajectory", trajectory_json(c.trajectory)},
+      {"trajectory", funnel_json(c.trajectory)},
       {"last_throw", last_throw_json(c.last_throw)},
       {"link",
        {{"arm_commands_sent", n.arm_commands_sent},
@@ -90,6 +76,21 @@ json catching_json(const CatchingSnapshot& c) {
 }
 
 }  // namespace
+
+json funnel_json(std::span<const models::FunnelSample> samples) {
+  if (samples.empty()) return nullptr;
+  json out = json::array();
+  for (const auto& f : samples) {
+    out.push_back({{"t_s", f.t_s},
+                   {"centre_m", vector_json(f.centre_m)},
+                   {"direction", vector_json(f.direction)},
+                   {"ellipse",
+                    {{"semi_axes_m", {f.semi_axes_m[0], f.semi_axes_m[1]}},
+                     {"axis_a", vector_json(f.axis_a)},
+                     {"axis_b", vector_json(f.axis_b)}}}});
+  }
+  return out;
+}
 
 json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refused, std::uint64_t send_failures,
                    std::uint64_t agent_unreachable) {

@@ -154,6 +154,69 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal((await api(server.baseUrl, 'POST', `/api/trials/${trial.id}/samples`, {})).status, 405);
   }
 
+  // A finished trial replayed: the recording's arm and ball as frames, at the
+  // speed asked for, paused, sought; a bad control named.
+  async function checkTrialReplay(studySessionId, liveId) {
+    const [trial] = query(server.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns, t.outcome FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySessionId} ORDER BY t.number LIMIT 1`);
+    // The trial, and half a second either side.
+    const duration = (trial.ended_at_ns - trial.started_at_ns) / 1e9 + 1;
+    const ws = new WebSocket(`${server.wsUrl}/ws/replay/trials/${trial.id}`);
+    const frames = [];
+    ws.on('message', (data) => frames.push({ at: performance.now(), f: JSON.parse(data.toString()) }));
+    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+    const states = () => frames.filter((x) => x.f.type === 'state');
+    await waitFor(() => states().length >= 10, 5000, 'replay frames');
+    assert.deepEqual(frames[0].f, { type: 'role', role: 'observer' });
+    assert.equal(frames[1].f.type, 'scene');
+    const first = states()[0].f;
+    assert.equal(first.session_id, liveId);
+    assert.equal(first.replay.trial_id, trial.id);
+    assert.ok(Math.abs(first.replay.duration_s - duration) < 1e-6, `${first.replay.duration_s} s against ${duration} s`);
+    assert.equal(first.replay.speed, 1);
+    assert.equal(first.replay.trial_from_s, 0.5);
+    assert.ok(Math.abs(first.replay.trial_to_s - (duration - 0.5)) < 1e-6);
+    // At 1× the position follows the wall clock.
+    const rate = (list) => (list.at(-1).f.replay.position_s - list[0].f.replay.position_s) / ((list.at(-1).at - list[0].at) / 1000);
+    await new Promise((r) => setTimeout(r, 500));
+    const oneX = rate(states().slice(-20));
+    assert.ok(oneX > 0.7 && oneX < 1.3, `1x replay advanced at ${oneX.toFixed(2)} s per s`);
+    ws.send(JSON.stringify({ type: 'replay', seek_s: 0, speed: 0.1 }));
+    await new Promise((r) => setTimeout(r, 600));
+    const slow = states().slice(-20);
+    const tenth = rate(slow);
+    assert.ok(slow.at(-1).f.replay.position_s < 0.3, 'sought back to the start');
+    assert.ok(tenth > 0.05 && tenth < 0.15, `0.1x replay advanced at ${tenth.toFixed(3)} s per s`);
+    // The arm in a frame is the recorded arm state at that time.
+    const frame = slow.at(-1).f;
+    const atNs = BigInt(frame.replay.at_ns);
+    const [row] = query(server.dbPath, `SELECT q1_rad, q2_rad, q6_rad FROM arm_states WHERE session_id = ${liveId} AND received_at_ns <= ${atNs} ORDER BY received_at_ns DESC LIMIT 1`);
+    assert.ok(Math.abs(frame.catching.arm.joints_rad[0] - row.q1_rad) < 1e-9 && Math.abs(frame.catching.arm.joints_rad[5] - row.q6_rad) < 1e-9);
+    ws.send(JSON.stringify({ type: 'replay', paused: true }));
+    await new Promise((r) => setTimeout(r, 300));
+    const held = states().slice(-5).map((x) => x.f.replay.position_s);
+    assert.ok(held.every((p) => p === held[0]) && states().at(-1).f.replay.paused, `paused at ${held}`);
+    ws.send(JSON.stringify({ type: 'replay', speed: 9 }));
+    await waitFor(() => frames.some((x) => x.f.type === 'error'), 2000, 'the refusal');
+    assert.match(frames.find((x) => x.f.type === 'error').f.message, /field 'speed'/);
+    // Played through at 4x: the ball flies with its funnel, the outcome is the trial's.
+    ws.send(JSON.stringify({ type: 'replay', seek_s: 0, speed: 4, paused: false }));
+    await waitFor(() => states().at(-1).f.replay.position_s >= duration, (duration / 4) * 1000 + 5000, 'the end of the replay');
+    const flown = states().filter((x) => x.f.catching.ball?.in_flight && x.f.catching.trajectory?.length > 5);
+    assert.ok(flown.length >= 5, `${flown.length} frames of the ball in flight with its funnel`);
+    const outcome = JSON.parse(trial.outcome);
+    const end = states().at(-1).f;
+    assert.equal(end.catching.last_throw.throw_number, outcome.throw_number);
+    assert.equal(end.catching.last_throw.caught, outcome.caught);
+    assert.ok(end.replay.paused, 'the replay waits at its end');
+    ws.close();
+    const refused = await new Promise((resolve) => {
+      const w = new WebSocket(`${server.wsUrl}/ws/replay/trials/999999`);
+      w.once('unexpected-response', (_req, res) => resolve(res.statusCode));
+      w.once('open', () => resolve(101));
+    });
+    assert.equal(refused, 404);
+  }
+
   test('states move only as allowed, notes are kept, wrong input is named', async () => {
     const { study, subjects } = await studyWithSubjects(server.baseUrl, 'states', 'experiment-4', 1);
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subjects[0].id })).json;
@@ -252,6 +315,7 @@ describe('running study sessions in the catching room (server + simulated agent)
       assert.ok(trialStates.has(state), `the console was shown '${state}' (saw ${[...trialStates]})`);
     }
     await checkTrialSamples(s.id, live.id);
+    await checkTrialReplay(s.id, live.id);
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
   });
 

@@ -12,6 +12,7 @@ import { StereoPanel } from './stereo_panel.js';
 import { StereoSettings, pageStorage } from './stereo_settings.js';
 import { StateFeed } from './state_feed.js';
 import { ToggleControl } from './toggle_control.js';
+import { ReplayControls, replayTarget } from './replay_controls.js';
 import { XrControllerInput } from './xr_controller_input.js';
 import { XrSessionControl } from './xr_session.js';
 
@@ -25,7 +26,16 @@ const HUD_PERIOD_MS = 100; // numbers that change at 60 Hz are unreadable
 
 // ?observe=1: the console only watches (the experimenter pages embed it so):
 // no input source is started, nothing is sent on the link, the HUD says so.
-const observing = new URLSearchParams(location.search).get('observe') === '1';
+// ?replay=TRIAL (or ?replay_session=N): a recording played back, watched
+// the same way, with the replay bar and the free camera.
+let replay = null;
+let replayProblem = null;
+try {
+  replay = replayTarget(location.search);
+} catch (err) {
+  replayProblem = err.message;
+}
+const observing = new URLSearchParams(location.search).get('observe') === '1' || replay !== null;
 const hud = new Hud(document.getElementById('hud'));
 const view = new SceneView(document.getElementById('view'));
 const keyboard = new KeyboardInput(observing ? new EventTarget() : window);
@@ -227,7 +237,34 @@ function setStatus(status) {
 }
 
 function onState(state) {
+  if (state.replay && replayControls) replayControls.update(state.replay);
   feed.accept(state, performance.now());
+}
+
+let replayControls = null;
+
+// Plays a recording: the server's replay socket instead of a session's.
+function startReplay(target) {
+  const what = target.kind === 'trials' ? `trial ${target.id}` : `session ${target.id}`;
+  hud.setSession({ id: target.id, name: `replay of ${what}` });
+  view.setCameraMode(CameraModes.orbit); // a free camera, to look from anywhere (§4.3.1)
+  cameraToggle.show(true);
+  const link = new SessionLink({
+    sessionId: target.id,
+    path: `/ws/replay/${target.kind}/${target.id}`,
+    sendsInput: false,
+    readInput: currentInput,
+    onRole: (role) => hud.setRole(role),
+    onScene,
+    onState,
+    onStatus: setStatus,
+    onProblem: (message) => hud.setProblem(message),
+    onClosed: () => {},
+  });
+  replayControls = new ReplayControls(document.getElementById('replay-panel'), (message) => link.send(message));
+  replayControls.show(`replay of ${what}: the recorded arm, ball and robot`);
+  link.start();
+  return link;
 }
 
 // After each render: the VR controller read in this XR frame, the operator's
@@ -336,4 +373,11 @@ async function checkSessionStillLive(link, id, droppedAt) {
 view.start(onFrame);
 if (observing) hud.setObserving();
 setStatus(Status.connecting);
-chooseSession().then(connect);
+if (replayProblem) {
+  setStatus(Status.disconnected);
+  hud.setProblem(replayProblem);
+} else if (replay) {
+  startReplay(replay);
+} else {
+  chooseSession().then(connect);
+}

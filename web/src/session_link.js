@@ -34,13 +34,14 @@ export class SessionLink {
   // `joinToken` operates the session (docs/access.md); without one the
   // server lets this console watch only, and it sends no input.
   // onRole(role) reports 'operator' or 'observer' once per connection.
-  constructor({ sessionId, joinToken = null, observe = false, readInput, sendsInput = true, onScene = () => {}, onState, onStatus,
+  // `path`: another socket than the session's (a replay's, /ws/replay/...).
+  constructor({ sessionId, path = null, joinToken = null, observe = false, readInput, sendsInput = true, onScene = () => {}, onState, onStatus,
     onProblem, onClosed, onRole = () => {} }) {
     const query = new URLSearchParams();
     if (joinToken) query.set('token', joinToken);
     if (observe) query.set('observe', '1');
     const search = query.toString();
-    this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}${search ? `?${search}` : ''}`;
+    this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}${path ?? `/ws/sessions/${sessionId}`}${search ? `?${search}` : ''}`;
     this.onRole = onRole;
     this.role = null; // told by the server when the socket opens
     this.readInput = readInput;
@@ -159,6 +160,13 @@ export class SessionLink {
     this.onClosed({ code: event.code, reason: event.reason });
     if (this.stopped) return;
     this.retryTimer = setTimeout(() => this.open(), delay);
+  }
+
+  // A message of the page's own (a replay control); false when not connected.
+  send(message) {
+    if (!this.socket || this.socket.readyState !== WebSocket.OPEN) return false;
+    this.socket.send(JSON.stringify(message));
+    return true;
   }
 
   stopInput() {

@@ -350,6 +350,19 @@ function parseTrial(raw) {
   return out;
 }
 
+// A replayed frame's place in its recording (the replay socket's).
+function parseReplay(raw) {
+  const replay = requireObject(raw, 'replay');
+  const out = {
+    position_s: requireNumber(replay.position_s, 'replay.position_s'),
+    duration_s: requireNumber(replay.duration_s, 'replay.duration_s'),
+    speed: requireNumber(replay.speed, 'replay.speed'),
+    paused: requireBoolean(replay.paused, 'replay.paused'),
+  };
+  if (replay.trial_id !== undefined) out.trial_id = requireCount(replay.trial_id, 'replay.trial_id');
+  return out;
+}
+
 function parseState(raw) {
   const robotRaw = requireObject(raw.robot, 'robot');
   const robot = pickNumbers(robotRaw, ROBOT_FIELDS, 'robot');
@@ -377,6 +390,7 @@ function parseState(raw) {
   if (raw.debug_ground_truth !== undefined) state.debug_ground_truth = parseGroundTruth(raw.debug_ground_truth);
   if (raw.catching !== undefined) state.catching = parseCatching(raw.catching);
   if (raw.trial !== undefined) state.trial = parseTrial(raw.trial);
+  if (raw.replay !== undefined) state.replay = parseReplay(raw.replay);
   return state;
 }
 

@@ -1,0 +1,111 @@
+// Browser test of the console's replay mode (?replay=TRIAL) against the real
+// server and the simulated catching site: a study trial is run and recorded,
+// then played back through /ws/replay/trials/{id}: the replay bar follows the
+// recording's clock at the speed chosen, pauses and seeks, the camera is the
+// free one, the arm drawn is the recorded arm, and no input is sent.
+
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { describe, test } from 'node:test';
+import { browserFixture, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
+import { query } from '../lib/sqlite.mjs';
+import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+
+const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const protocol = {
+  format: 'leadtime-protocol 1', name: 'replay', task: 'catching',
+  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  conditions: [{ system: 'automatic', practice_trials: 1, recorded_sets: 1, trials_per_set: 1, pause_s: 0, pause_message: 'Rest' }],
+};
+
+describe('console replay', { timeout: 180000 }, () => {
+  let stack;
+  let page;
+  let trial;
+  let newPage;
+  const { withLogs, requireSetup, errors } = browserFixture(async (f) => {
+    newPage = (options) => f.newPage(options);
+    stack = await f.startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
+    const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'replay', protocol_definition: protocol })).json;
+    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const s = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'to replay' })).json;
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad, 10000, 'the arm');
+    await api(stack.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed', 30000, 'the trials');
+    await new Promise((r) => setTimeout(r, 400)); // the recorder's last batch
+    [trial] = query(stack.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.number DESC LIMIT 1`);
+    page = await f.newPage({ viewport: { width: 960, height: 540 }, label: 'replay' });
+  });
+
+  const position = () => page.evaluate(() => window.leadtime.lastState?.replay?.position_s ?? null);
+  // Replay seconds per wall second over `ms`.
+  async function rate(ms) {
+    const p0 = await position();
+    const t0 = Date.now();
+    await page.waitForTimeout(ms);
+    return ((await position()) - p0) / ((Date.now() - t0) / 1000);
+  }
+
+  test('plays a recorded trial: the bar, the speeds, pause and seek, the free camera, the recorded arm', { timeout: 60000 }, () => withLogs(async () => {
+    requireSetup();
+    await loadConsole(page, stack.baseUrl, { query: `?replay=${trial.id}`, world: true });
+    assert.equal(await page.isVisible('#replay-panel'), true);
+    assert.match(await page.textContent('#session'), new RegExp(`replay of trial ${trial.id}.*observing \\(read-only\\)`));
+    assert.equal(await page.evaluate(() => window.leadtime.cameraMode), 'orbit');
+    const duration = (trial.ended_at_ns - trial.started_at_ns) / 1e9 + 1; // half a second either side
+    const shown = await page.evaluate(() => window.leadtime.lastState.replay.duration_s);
+    assert.ok(Math.abs(shown - duration) < 1e-3, `duration ${shown} s, the trial's ${duration} s`);
+
+    await page.selectOption('#replay-speed', '0.25');
+    await page.waitForFunction(() => window.leadtime.lastState.replay.speed === 0.25, null, { timeout: 5000 });
+    await page.evaluate(() => {
+      const slider = document.getElementById('replay-position');
+      slider.value = '0';
+      slider.dispatchEvent(new Event('change'));
+    });
+    await page.waitForFunction(() => window.leadtime.lastState.replay.position_s < 0.2, null, { timeout: 5000 });
+    // At its end a replay waits, paused: play it again from the start.
+    if (await page.evaluate(() => window.leadtime.lastState.replay.paused)) {
+      await page.click('#replay-play');
+      await page.waitForFunction(() => !window.leadtime.lastState.replay.paused, null, { timeout: 5000 });
+    }
+    // The page's clock and a software-rendered page's frame lag blur this;
+    // tests/api/schedule.test.mjs checks the speeds against the socket itself.
+    const quarter = await rate(2500);
+    assert.ok(quarter > 0.1 && quarter < 0.5, `0.25x played at ${quarter.toFixed(3)} s per s`);
+    assert.match(await page.textContent('#replay-time'), new RegExp(`^\\d+\\.\\d / ${duration.toFixed(1)} s$`));
+
+    await page.click('#replay-play');
+    await page.waitForFunction(() => window.leadtime.lastState.replay.paused, null, { timeout: 5000 });
+    assert.equal(await page.textContent('#replay-play'), 'play');
+    const held = await rate(600);
+    assert.equal(held, 0, `paused, the position moved at ${held} s per s`);
+
+    // The arm drawn comes from the recorded arm states at the frame's time.
+    const frame = await page.evaluate(() => ({ at: window.leadtime.lastState.replay, joints: window.leadtime.lastState.catching.arm.joints_rad }));
+    assert.equal(frame.joints.length, 6);
+    const recorded = query(stack.dbPath, `SELECT q1_rad FROM arm_states WHERE received_at_ns BETWEEN ${trial.started_at_ns - 1e9} AND ${trial.ended_at_ns + 1e9}`).map((r) => r.q1_rad);
+    assert.ok(recorded.some((q) => Math.abs(q - frame.joints[0]) < 1e-9), 'the drawn arm is a recorded arm state');
+
+    await page.selectOption('#replay-speed', '4');
+    await page.click('#replay-play');
+    await page.waitForFunction(() => window.leadtime.lastState.replay.paused && window.leadtime.lastState.replay.position_s >= window.leadtime.lastState.replay.duration_s - 1e-9,
+      null, { timeout: (duration / 4) * 1000 + 10000 });
+    const end = await page.evaluate(() => window.leadtime.lastState.catching.last_throw);
+    assert.ok(end && end.throw_number >= 1, 'the throw\'s outcome shows at the end');
+    console.log(`replayed trial ${trial.id}: ${duration.toFixed(2)} s, at 0.25x ${quarter.toFixed(3)} s/s, ended ${end.caught ? 'caught' : 'missed'}`);
+    await saveScreenshot(page, 'replay');
+    assert.equal(await page.evaluate(() => window.__wire.sent.length), 0, 'a replay sends no input');
+  }));
+
+  test('a bad replay number is named on the page', { timeout: 30000 }, () => withLogs(async () => {
+    requireSetup();
+    const bad = await newPage({ viewport: { width: 960, height: 540 }, label: 'bad replay' });
+    await bad.goto(`${stack.baseUrl}/?replay=abc`);
+    await bad.waitForFunction(() => !document.getElementById('error').hidden, null, { timeout: 10000 });
+    assert.match(await bad.textContent('#error'), /\?replay=abc is not a trial number/);
+    await bad.close();
+    assert.deepEqual(errors, []);
+  }));
+});
