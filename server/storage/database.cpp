@@ -4,15 +4,15 @@
 
 namespace leadtime::storage {
 
-Database::Database(const std::string& path) : path_(path) {
+Database::Database(const std::string& path, Threading threading) : path_(path) {
   if (path != ":memory:") {
     const auto parent = std::filesystem::path(path).parent_path();
     std::error_code ec;
     if (!parent.empty()) std::filesystem::create_directories(parent, ec);
     if (ec) throw Error("database '" + path + "': cannot create folder '" + parent.string() + "': " + ec.message());
   }
-  const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                                 nullptr);
+  const int mutex = threading == Threading::serialized ? SQLITE_OPEN_FULLMUTEX : SQLITE_OPEN_NOMUTEX;
+  const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | mutex, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);
@@ -89,6 +89,21 @@ void Statement::reset() noexcept {
 std::int64_t Statement::column_int(int index) const noexcept { return sqlite3_column_int64(stmt_, index); }
 double Statement::column_double(int index) const noexcept { return sqlite3_column_double(stmt_, index); }
 bool Statement::column_is_null(int index) const noexcept { return sqlite3_column_type(stmt_, index) == SQLITE_NULL; }
+
+int Statement::column_count() const noexcept { return sqlite3_column_count(stmt_); }
+int Statement::column_type(int index) const noexcept { return sqlite3_column_type(stmt_, index); }
+
+std::string_view Statement::column_name(int index) const noexcept {
+  const char* name = sqlite3_column_name(stmt_, index);
+  return name != nullptr ? std::string_view(name) : std::string_view();
+}
+
+std::string_view Statement::column_view(int index) const noexcept {
+  const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, index));
+  // Length after the text conversion, as SQLite documents.
+  return text != nullptr ? std::string_view(text, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, index)))
+                         : std::string_view();
+}
 
 std::string Statement::column_text(int index) const {
   const auto* text = sqlite3_column_text(stmt_, index);

@@ -14,10 +14,15 @@ namespace leadtime::storage {
 
 class Database {
  public:
+  // serialized: any thread may use the connection (SQLite locks it on every
+  // call). one_thread: only the thread that uses it, without those locks
+  // (a reader streaming millions of values, as an export does).
+  enum class Threading : std::uint8_t { serialized, one_thread };
+
   // Opens (creating if needed) the database at `path`, ":memory:" for a
   // private in-memory one. Turns on WAL, foreign keys and a busy timeout.
   // Throws leadtime::Error naming the path.
-  explicit Database(const std::string& path);
+  explicit Database(const std::string& path, Threading threading = Threading::serialized);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -57,6 +62,14 @@ class Statement {
   [[nodiscard]] double column_double(int index) const noexcept;
   [[nodiscard]] std::string column_text(int index) const;
   [[nodiscard]] bool column_is_null(int index) const noexcept;
+  // For readers of any table (exports): how many columns a row has, their
+  // names, each value's storage class (SQLITE_INTEGER, SQLITE_FLOAT,
+  // SQLITE_TEXT, SQLITE_BLOB, SQLITE_NULL), and text without a copy (valid
+  // until the next step).
+  [[nodiscard]] int column_count() const noexcept;
+  [[nodiscard]] std::string_view column_name(int index) const noexcept;
+  [[nodiscard]] int column_type(int index) const noexcept;
+  [[nodiscard]] std::string_view column_view(int index) const noexcept;
 
  private:
   Database& db_;
