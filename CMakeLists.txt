@@ -19,6 +19,9 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)  # zip archives of exports (libminizip-dev)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 

@@ -7,6 +7,12 @@ add_library(leadtime_server STATIC
   experiments/trial_runner.cpp
   experiments/study_store.cpp
   experiments/study_runs.cpp
+  export/data_dictionary.cpp
+  export/exporter.cpp
+  export/export_jobs.cpp
+  export/row_format.cpp
+  export/zip_writer.cpp
+  http/export_routes.cpp
   http/study_routes.cpp
   storage/database.cpp
   storage/migrations.cpp
@@ -35,13 +41,19 @@ add_library(leadtime_server STATIC
   http/static_files.cpp
   http/websocket_session.cpp
 )
-target_include_directories(leadtime_server PUBLIC ${CMAKE_SOURCE_DIR})
+# The data dictionary is docs/data_dictionary.csv, built in (one copy of it).
+file(READ ${CMAKE_SOURCE_DIR}/docs/data_dictionary.csv LEADTIME_DATA_DICTIONARY_CSV)
+configure_file(export/data_dictionary_csv.hpp.in ${CMAKE_BINARY_DIR}/generated/server/export/data_dictionary_csv.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/data_dictionary.csv)
+
+target_include_directories(leadtime_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(leadtime_server PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
   LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols"
   LEADTIME_WEB_ROOT="${LEADTIME_WEB_ROOT}")
 target_link_libraries(leadtime_server PUBLIC
-  leadtime_shared Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
+  leadtime_shared Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads PkgConfig::MINIZIP
+  ZLIB::ZLIB)
 
 add_executable(leadtime-server main.cpp)
 target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)

@@ -13,6 +13,7 @@
 #include "server/storage/database.hpp"
 #include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
+#include "server/export/export_jobs.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
@@ -29,12 +30,12 @@ using leadtime::server::ServerConfig;
 struct Flags {
   std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map;
   int http_port = 0;
-  std::string protocols;
+  std::string protocols, exports;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
   const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map,
-               http_port, protocols] = flags;
+               http_port, protocols, exports] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -45,6 +46,10 @@ ServerConfig configure(const CLI::App& app, const Flags& flags) {
   if (app.count("--web-root") > 0) config.web_root = web_root;
   if (app.count("--migrations") > 0) config.migrations_dir = migrations;
   if (app.count("--protocols") > 0) config.protocols_dir = protocols;
+  if (app.count("--exports-dir") > 0) {
+    if (exports.empty()) throw Error("--exports-dir: must not be empty (leave it out for exports/ beside the database)");
+    config.exports_dir = exports;
+  }
   if (app.count("--link-key") > 0) config.key_file = link_key;
   if (app.count("--map") > 0) config.map_path = map;
   if (app.count("--virtual-delay") > 0) {
@@ -99,6 +104,9 @@ int serve(const ServerConfig& config) {
   app.studies = &studies;
   leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
   app.runs = &runs;
+  // Exports read with connections of their own, on threads of their own.
+  leadtime::server::exports::ExportJobs exports(config.db_path.string(), leadtime::server::exports_folder(config));
+  app.exports = &exports;
   app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
@@ -118,7 +126,8 @@ int serve(const ServerConfig& config) {
   }
   std::cerr << "leadtime-server " << leadtime::version_string << ": database " << config.db_path.string()
             << " (schema " << migrated.schema_version << "), default agent udp " << config.agent.to_string()
-            << ", virtual delay " << config.virtual_delay.count() << " ms\n";
+            << ", virtual delay " << config.virtual_delay.count() << " ms, exports in "
+            << exports.folder().string() << "\n";
   if (world) {
     std::cerr << "leadtime-server: world map " << config.map_path.string() << ": room '" << world->map().room.name
               << "', " << world->map().obstacle_count() << " obstacles, robot radius " << config.robot.radius_m
@@ -173,6 +182,8 @@ int main(int argc, char** argv) {
   app.add_option("--map", f.map,
                  "world map of the robot's site (obstacle forces, the console's scene), e.g. shared/maps/office.map; "
                  "format: docs/world-maps.md");
+  app.add_option("--exports-dir", f.exports,
+                 "folder of data exports (docs/export.md); default: exports/ beside the database file");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
   app.add_option("--protocols", f.protocols, "folder of study protocol templates (*.json, docs/protocols.md)")

@@ -30,6 +30,11 @@ ServerConfig default_config() {
   return c;
 }
 
+std::filesystem::path exports_folder(const ServerConfig& config) {
+  if (!config.exports_dir.empty()) return config.exports_dir;
+  return config.db_path.parent_path() / "exports";
+}
+
 ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig base) {
   const std::string where = "config '" + path.string() + "': ";
   std::ifstream in(path);
@@ -50,6 +55,10 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
   assign(base.web_root, f.text("web_root"));
   assign(base.migrations_dir, f.text("migrations_dir"));
   assign(base.protocols_dir, f.text("protocols_dir"));
+  if (const auto dir = f.text("exports_dir")) {
+    if (dir->empty()) f.fail("exports_dir", "must not be empty (leave it out for exports/ beside the database)");
+    base.exports_dir = *dir;
+  }
   assign(base.command_rate_hz, f.number("command_rate_hz", 1.0, 200.0));
   assign(base.stream_rate_hz, f.number("stream_rate_hz", 1.0, 240.0));
   assign(base.time_sync_rate_hz, f.number("time_sync_rate_hz", 0.2, 50.0));

@@ -44,6 +44,7 @@ struct ServerConfig {
   std::filesystem::path web_root;        // built console (web/dist)
   std::filesystem::path migrations_dir;  // numbered .sql files
   std::filesystem::path protocols_dir;   // study protocol templates (docs/protocols.md)
+  std::filesystem::path exports_dir;     // data exports (docs/export.md); empty: exports/ beside the database
   double command_rate_hz = 20.0;
   double stream_rate_hz = 60.0;
   double time_sync_rate_hz = 4.0;
@@ -71,6 +72,9 @@ struct ServerConfig {
   // The world map of the robot's site (obstacle forces, the console's scene); empty: none.
   std::filesystem::path map_path;
 };
+
+// Where exports are written: exports_dir, or exports/ beside the database file.
+[[nodiscard]] std::filesystem::path exports_folder(const ServerConfig& config);
 
 // The defaults, with the folders this build was configured with.
 [[nodiscard]] ServerConfig default_config();

@@ -1,5 +1,6 @@
 #include "server/http/api_router.hpp"
 
+#include "server/http/export_routes.hpp"
 #include "server/http/study_routes.hpp"
 
 #include <charconv>
@@ -14,19 +15,21 @@ namespace leadtime::server {
 namespace http = boost::beast::http;
 using nlohmann::json;
 
-namespace {
-
-ApiResponse error(http::status status, std::string message) {
+ApiResponse api_error(http::status status, std::string message) {
   return {status, json{{"error", std::move(message)}}, ""};
 }
 
 ApiResponse method_not_allowed(http::verb method, std::string_view path, std::string allow) {
-  auto r = error(http::status::method_not_allowed,
-                 std::string(http::to_string(method)) + " is not allowed on " + std::string(path) + " (allowed: " +
-                     allow + ")");
+  auto r = api_error(http::status::method_not_allowed,
+                     std::string(http::to_string(method)) + " is not allowed on " + std::string(path) + " (allowed: " +
+                         allow + ")");
   r.allow = std::move(allow);
   return r;
 }
+
+namespace {
+
+ApiResponse error(http::status status, std::string message) { return api_error(status, std::move(message)); }
 
 ApiResponse health(AppContext& app) {
   const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - app.started).count();
@@ -139,6 +142,7 @@ ApiResponse handle_api(http::verb method, std::string_view path, std::string_vie
       return {http::status::ok, app.world->scene(), ""};
     }
     if (auto study = handle_study_api(method, path, body, app)) return std::move(*study);
+    if (auto exported = handle_export_api(method, path, body, app)) return std::move(*exported);
     constexpr std::string_view sessions_prefix = "/api/sessions/";
     constexpr std::string_view throws_suffix = "/throws";
     if (path.starts_with(sessions_prefix) && path.size() > sessions_prefix.size()) {

@@ -4,7 +4,9 @@
 
 #include <boost/beast/http/status.hpp>
 #include <boost/beast/http/verb.hpp>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -12,11 +14,23 @@
 
 namespace leadtime::server {
 
+// A file on disk sent as the response's body instead of JSON (an export).
+struct FileReply {
+  std::filesystem::path path;
+  std::string content_type;
+  std::string download_name;  // Content-Disposition: attachment; filename="…"
+};
+
 struct ApiResponse {
   boost::beast::http::status status = boost::beast::http::status::ok;
   nlohmann::json body;
   std::string allow;  // methods allowed, for 405
+  std::optional<FileReply> file = std::nullopt;
 };
+
+// {"error": message} with `status`; 405 naming the methods allowed (and Allow).
+[[nodiscard]] ApiResponse api_error(boost::beast::http::status status, std::string message);
+[[nodiscard]] ApiResponse method_not_allowed(boost::beast::http::verb method, std::string_view path, std::string allow);
 
 [[nodiscard]] ApiResponse handle_api(boost::beast::http::verb method, std::string_view path, std::string_view body,
                                      AppContext& app);

@@ -7,6 +7,10 @@
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
 
+namespace leadtime::server::exports {
+class ExportJobs;
+}  // namespace leadtime::server::exports
+
 namespace leadtime::server::experiments {
 class StudyStore;
 class StudyRuns;
@@ -24,6 +28,7 @@ struct AppContext {
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials
+  exports::ExportJobs* exports = nullptr;      // data exports; null in tests that need none
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

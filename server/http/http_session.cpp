@@ -105,6 +105,7 @@ void HttpSession::handle_request() {
   const std::string_view path = path_of(req.target());
   if (path.starts_with("/api/") || path == "/api") {
     const ApiResponse r = handle_api(req.method(), path, req.body(), app_);
+    if (r.file) return send_download(*r.file);
     return send_json(r.status, json_text(r.body), r.allow);
   }
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
@@ -151,6 +152,27 @@ void HttpSession::serve_static() {
   res.set(http::field::content_type, std::string(mime_type(*file)));
   // Vite names built assets by content hash, so they never change.
   res.set(http::field::cache_control, path.starts_with("/assets/") ? "public, max-age=31536000, immutable" : "no-cache");
+  res.content_length(size);
+  res.keep_alive(req.keep_alive());
+  send(std::move(res));
+}
+
+// Beast reads the file as it sends it: an export of any size costs a buffer.
+void HttpSession::send_download(const FileReply& file) {
+  const auto& req = parser_->get();
+  beast::error_code ec;
+  http::file_body::value_type body;
+  body.open(file.path.c_str(), beast::file_mode::scan, ec);
+  if (ec) {
+    return send_json(http::status::gone, error_body("the file " + file.download_name + " is gone: " + ec.message()));
+  }
+  const auto size = body.size();
+  http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
+                                      std::make_tuple(http::status::ok, req.version())};
+  res.set(http::field::server, std::string("leadtime/") + version_string);
+  res.set(http::field::content_type, file.content_type);
+  res.set(http::field::content_disposition, "attachment; filename=\"" + file.download_name + "\"");
+  res.set(http::field::cache_control, "no-store");
   res.content_length(size);
   res.keep_alive(req.keep_alive());
   send(std::move(res));

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 
+#include "server/http/api_router.hpp"
 #include "server/http/app_context.hpp"
 
 namespace leadtime::server {
@@ -28,6 +29,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void handle_request();
   void serve_static();
   void send_json(boost::beast::http::status status, const std::string& body, const std::string& allow = "");
+  void send_download(const FileReply& file);
   template <typename Body>
   void send(boost::beast::http::response<Body>&& response);
   void on_write(bool close, const boost::system::error_code& ec);

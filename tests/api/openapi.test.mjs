@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, repoRoot, startServer } from '../lib/stack.mjs';
+import { api, repoRoot, startServer, waitFor } from '../lib/stack.mjs';
 
 const doc = JSON.parse(fs.readFileSync(path.join(repoRoot, 'docs', 'openapi.json'), 'utf8'));
 const verbs = ['get', 'post', 'patch', 'delete', 'put'];
@@ -24,7 +24,11 @@ describe('the OpenAPI document', () => {
     const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
     const studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', {})).json;
-    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id };
+    // A finished export, so its file is there to fetch.
+    const exported = (await api(server.baseUrl, 'POST', '/api/exports', { scope: 'study', id: study.id })).json;
+    await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/exports/${exported.id}`)).json?.state === 'done',
+      10000, 'the export to finish');
+    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id, exports: exported.id };
   });
 
   after(async () => {

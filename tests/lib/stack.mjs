@@ -81,14 +81,16 @@ export async function api(baseUrl, method, route, body) {
     init.headers['content-type'] = 'application/json';
   }
   const res = await fetch(baseUrl + route, init);
-  const text = await res.text();
+  // The body's bytes too, for a download (an export's zip).
+  const bytes = Buffer.from(await res.arrayBuffer());
+  const text = bytes.toString('utf8');
   let json = null;
   try {
     json = JSON.parse(text);
   } catch {
     // left null: the caller asserts on it
   }
-  return { status: res.status, headers: res.headers, json, text };
+  return { status: res.status, headers: res.headers, json, text, bytes };
 }
 
 // An agent and a server driving it; stop() ends both.

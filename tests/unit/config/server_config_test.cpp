@@ -63,6 +63,17 @@ TEST(ServerConfig, ErrorsNameTheFileAndTheField) {
   EXPECT_NE(error_of(R"({"http_port": )").find("not valid JSON"), std::string::npos);
 }
 
+TEST(ServerConfig, ExportsGoBesideTheDatabaseUnlessAFolderIsGiven) {
+  ServerConfig c = default_config();
+  c.db_path = "var/x/leadtime.db";
+  EXPECT_EQ(exports_folder(c), fs::path("var/x/exports"));
+  ConfigFile f(R"({"exports_dir": "/srv/leadtime-exports"})");
+  c = load_config_file(f.path(), c);
+  EXPECT_EQ(exports_folder(c), fs::path("/srv/leadtime-exports"));
+  EXPECT_NE(error_of(R"({"exports_dir": ""})").find("field 'exports_dir' must not be empty"), std::string::npos);
+  EXPECT_NE(error_of(R"({"exports_dir": 3})").find("field 'exports_dir' must be a string"), std::string::npos);
+}
+
 TEST(ServerConfig, AMissingFileIsNamed) {
   try {
     (void)load_config_file("/nonexistent/leadtime.json", default_config());
