@@ -42,6 +42,13 @@ target_compile_definitions(bench_catching PRIVATE
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
+# Exporting 1,000,000 haptic samples to zipped CSV, against the sqlite3
+# shell's CSV of the same rows (JSON lines; needs sqlite3 on the PATH):
+#   build/tests/bench_export [--rows N]
+add_executable(bench_export bench/bench_export.cpp)
+target_link_libraries(bench_export PRIVATE leadtime_server)
+target_compile_definitions(bench_export PRIVATE LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}")
+
 # The lock-free queues' stress tests and the haptics thread against a link
 # played by the test, again under ThreadSanitizer: a data race between the
 # threads fails the run. The haptic loop's sources are built into it with the

@@ -107,6 +107,10 @@ json ExportJobs::start(const ExportRequest& request) {
     throw ExportError(ExportError::Kind::not_found,
                       "no " + std::string(scope_name(request.scope)) + " " + std::to_string(request.id));
   }
+  // A finished export's thread has returned: joining it frees it at once.
+  for (auto& j : jobs_) {
+    if (j->state.load() != State::running && j->thread.joinable()) j->thread.join();
+  }
   const auto running = std::count_if(jobs_.begin(), jobs_.end(),
                                      [](const auto& j) { return j->state.load() == State::running; });
   if (static_cast<std::size_t>(running) >= running_limit) {
