@@ -10,11 +10,11 @@
 namespace leadtime::server::exports {
 
 struct DictionaryEntry {
-  std::string file;    // the table or file name without extension, e.g. haptic_samples
+  std::string file;  // the table or file name without extension, e.g. haptic_samples
   std::string column;
-  std::string type;    // INTEGER, REAL, TEXT
-  std::string unit;    // e.g. m, N, ns since the Unix epoch; empty for none
-  std::string clock;   // server, agent or console for times; empty otherwise
+  std::string type;   // INTEGER, REAL, TEXT
+  std::string unit;   // e.g. m, N, ns since the Unix epoch; empty for none
+  std::string clock;  // server, agent or console for times; empty otherwise
   std::string meaning;
 };
 

@@ -34,7 +34,8 @@ std::optional<json> read_manifest(const std::filesystem::path& zip) {
     std::string text;
     char buf[8192];
     int n = 0;
-    while ((n = unzReadCurrentFile(uf, buf, sizeof buf)) > 0 && text.size() < limit) text.append(buf, static_cast<std::size_t>(n));
+    while ((n = unzReadCurrentFile(uf, buf, sizeof buf)) > 0 && text.size() < limit)
+      text.append(buf, static_cast<std::size_t>(n));
     if (unzCloseCurrentFile(uf) == UNZ_OK && n == 0) {
       try {
         manifest = json::parse(text);
@@ -91,8 +92,7 @@ void ExportJobs::scan() {
       job->progress.bytes.store(entry.file_size(ec));
       job->state.store(State::done);
     } else {
-      std::fprintf(stderr, "leadtime-server: exports: %s is not a readable export; left alone\n",
-                   entry.path().c_str());
+      std::fprintf(stderr, "leadtime-server: exports: %s is not a readable export; left alone\n", entry.path().c_str());
       continue;
     }
     next_id_ = std::max(next_id_, job->id + 1);
@@ -111,11 +111,11 @@ json ExportJobs::start(const ExportRequest& request) {
   for (auto& j : jobs_) {
     if (j->state.load() != State::running && j->thread.joinable()) j->thread.join();
   }
-  const auto running = std::count_if(jobs_.begin(), jobs_.end(),
-                                     [](const auto& j) { return j->state.load() == State::running; });
+  const auto running =
+      std::count_if(jobs_.begin(), jobs_.end(), [](const auto& j) { return j->state.load() == State::running; });
   if (static_cast<std::size_t>(running) >= running_limit) {
-    throw ExportError(ExportError::Kind::busy, std::to_string(running) +
-                                                   " exports are running, the most at once; try again when one is done");
+    throw ExportError(ExportError::Kind::busy,
+                      std::to_string(running) + " exports are running, the most at once; try again when one is done");
   }
   auto job = std::make_unique<Job>();
   job->id = next_id_++;
@@ -152,7 +152,9 @@ json ExportJobs::view(const Job& job) const {
          {"scope", scope_name(job.request.scope)},
          {"scope_id", job.request.id},
          {"format", format_name(job.request.format)},
-         {"state", state == State::running ? "running" : state == State::done ? "done" : "failed"},
+         {"state", state == State::running ? "running"
+                   : state == State::done  ? "done"
+                                           : "failed"},
          {"rows_done", job.progress.rows_done.load()},
          {"rows_total", job.progress.rows_total.load()},
          {"bytes", job.progress.bytes.load()},

@@ -84,7 +84,8 @@ void add_unique(std::vector<std::int64_t>& v, std::int64_t id) {
 
 Part simple_part(const std::string& table, const std::string& where, const std::string& order) {
   return Part{"SELECT * FROM " + table + " WHERE " + where + " ORDER BY " + order,
-              "SELECT count(*) FROM " + table + " WHERE " + where, {}};
+              "SELECT count(*) FROM " + table + " WHERE " + where,
+              {}};
 }
 
 // A study session's teleoperation session, and who ran it.
@@ -100,9 +101,10 @@ void add_study_session(storage::Database& db, Plan& plan, std::int64_t study_ses
 
 std::int64_t agent_offset_ns(storage::Database& db, std::int64_t session_id) {
   // NTP's offset ((t2 - t1) + (t3 - t4)) / 2, averaged over the session.
-  storage::Statement q(db,
-                       "SELECT CAST(avg(((request_received_ns - request_sent_ns) + (reply_sent_ns - reply_received_ns)) "
-                       "/ 2.0) AS INTEGER) FROM time_exchanges WHERE session_id = ?");
+  storage::Statement q(
+      db,
+      "SELECT CAST(avg(((request_received_ns - request_sent_ns) + (reply_sent_ns - reply_received_ns)) "
+      "/ 2.0) AS INTEGER) FROM time_exchanges WHERE session_id = ?");
   q.bind(1, session_id);
   return q.step() && !q.column_is_null(0) ? q.column_int(0) : 0;
 }
@@ -166,8 +168,8 @@ bool has_column(storage::Database& db, const std::string& table, std::string_vie
 // The trials with their block, study session, subject and study, and the
 // outcome's fields as columns: those the dictionary knows, then any other.
 Part trials_part(storage::Database& db, const Plan& plan) {
-  const std::string where =
-      plan.trial ? "t.id = " + std::to_string(*plan.trial) : "b.study_session_id IN (" + id_list(plan.study_sessions) + ")";
+  const std::string where = plan.trial ? "t.id = " + std::to_string(*plan.trial)
+                                       : "b.study_session_id IN (" + id_list(plan.study_sessions) + ")";
   const std::string from =
       " FROM trials t JOIN blocks b ON b.id = t.block_id JOIN study_sessions ss ON ss.id = b.study_session_id "
       "JOIN studies st ON st.id = ss.study_id JOIN subjects sj ON sj.id = ss.subject_id WHERE " +
@@ -176,10 +178,11 @@ Part trials_part(storage::Database& db, const Plan& plan) {
   for (const auto& e : data_dictionary()) {
     if (e.file == "trials" && e.column.starts_with("outcome_")) keys.push_back(e.column.substr(8));
   }
-  storage::Statement found(db,
-                           "SELECT DISTINCT j.key FROM trials t JOIN blocks b ON b.id = t.block_id, json_each(CASE WHEN "
-                           "json_valid(t.outcome) AND json_type(t.outcome) = 'object' THEN t.outcome END) j WHERE " +
-                               where + " ORDER BY j.key");
+  storage::Statement found(
+      db,
+      "SELECT DISTINCT j.key FROM trials t JOIN blocks b ON b.id = t.block_id, json_each(CASE WHEN "
+      "json_valid(t.outcome) AND json_type(t.outcome) = 'object' THEN t.outcome END) j WHERE " +
+          where + " ORDER BY j.key");
   while (found.step()) {
     const std::string key(found.column_view(0));
     const bool plain = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
@@ -207,15 +210,17 @@ std::vector<FileSpec> file_specs(storage::Database& db, const Plan& plan) {
   files.push_back({"studies", {simple_part("studies", "id IN (" + id_list(plan.studies) + ")", "id")}});
   files.push_back({"subjects", {simple_part("subjects", "id IN (" + id_list(plan.subjects) + ")", "id")}});
   files.push_back({"study_sessions", {simple_part("study_sessions", "id IN (" + study_sessions + ")", "id")}});
-  files.push_back({"blocks", {simple_part("blocks",
-                                          plan.block ? "id = " + std::to_string(*plan.block)
-                                                     : "study_session_id IN (" + study_sessions + ")",
-                                          "study_session_id, position")}});
+  files.push_back(
+      {"blocks",
+       {simple_part("blocks",
+                    plan.block ? "id = " + std::to_string(*plan.block) : "study_session_id IN (" + study_sessions + ")",
+                    "study_session_id, position")}});
   files.push_back({"trials", {trials_part(db, plan)}});
-  files.push_back({"notes", {simple_part("notes",
-                                         plan.trial ? "trial_id = " + std::to_string(*plan.trial)
-                                                    : "study_session_id IN (" + study_sessions + ")",
-                                         "id")}});
+  files.push_back({"notes",
+                   {simple_part("notes",
+                                plan.trial ? "trial_id = " + std::to_string(*plan.trial)
+                                           : "study_session_id IN (" + study_sessions + ")",
+                                "id")}});
   const std::string sessions = id_list(plan.sessions);
   files.push_back({"sessions", {simple_part("sessions", "id IN (" + sessions + ")", "id")}});
   // A newer schema's provenance of each session, whatever its columns.
@@ -246,6 +251,12 @@ std::vector<FileSpec> file_specs(storage::Database& db, const Plan& plan) {
     files.push_back(std::move(spec));
   }
   return files;
+}
+
+std::vector<std::string> column_names(const storage::Statement& s) {
+  std::vector<std::string> names;
+  for (int i = 0; i < s.column_count(); ++i) names.emplace_back(s.column_name(i));
+  return names;
 }
 
 void bind_all(storage::Statement& s, const Part& part) {
@@ -366,9 +377,7 @@ ExportSummary write_export(const std::string& db_path, const ExportRequest& requ
       storage::Statement s(db, part.select_sql);
       bind_all(s, part);
       if (!format) {
-        std::vector<std::string> names;
-        for (int i = 0; i < s.column_count(); ++i) names.emplace_back(s.column_name(i));
-        format.emplace(request.format, std::move(names));
+        format.emplace(request.format, column_names(s));
         format->append_header(zip.out());
       }
       while (s.step()) {
@@ -385,10 +394,8 @@ ExportSummary write_export(const std::string& db_path, const ExportRequest& requ
     }
     if (!format) {
       // A stream with no session to read: the header from the table itself.
-      storage::Statement s(db, "SELECT * FROM " + f.name + " LIMIT 0");
-      std::vector<std::string> names;
-      for (int i = 0; i < s.column_count(); ++i) names.emplace_back(s.column_name(i));
-      format.emplace(request.format, std::move(names));
+      const storage::Statement s(db, "SELECT * FROM " + f.name + " LIMIT 0");
+      format.emplace(request.format, column_names(s));
       format->append_header(zip.out());
     }
     zip.end_entry();
@@ -409,9 +416,10 @@ ExportSummary write_export(const std::string& db_path, const ExportRequest& requ
                 {"sessions", plan.sessions},
                 {"files", json::array()}};
   if (plan.time_range) {
-    manifest["time_range_ns"] = {{"from", plan.time_range->first},
-                                 {"to", plan.time_range->second == no_end ? json(nullptr) : json(plan.time_range->second)},
-                                 {"clock", "server"}};
+    manifest["time_range_ns"] = {
+        {"from", plan.time_range->first},
+        {"to", plan.time_range->second == no_end ? json(nullptr) : json(plan.time_range->second)},
+        {"clock", "server"}};
   }
   for (const auto& [name, rows] : summary.files) manifest["files"].push_back(json{{"name", name}, {"rows", rows}});
   zip.begin_entry("manifest.json");

@@ -5,8 +5,12 @@
 
 namespace leadtime::server::exports {
 
-std::string_view format_name(Format f) noexcept { return f == Format::csv ? "csv" : "jsonl"; }
-std::string_view file_extension(Format f) noexcept { return f == Format::csv ? ".csv" : ".jsonl"; }
+std::string_view format_name(Format f) noexcept {
+  return f == Format::csv ? "csv" : "jsonl";
+}
+std::string_view file_extension(Format f) noexcept {
+  return f == Format::csv ? ".csv" : ".jsonl";
+}
 
 void append_number(std::string& out, std::int64_t value) {
   char buf[24];

@@ -16,8 +16,8 @@ namespace leadtime::server::exports {
 
 enum class Format : std::uint8_t { csv, jsonl };
 
-[[nodiscard]] std::string_view format_name(Format f) noexcept;      // "csv", "jsonl"
-[[nodiscard]] std::string_view file_extension(Format f) noexcept;   // ".csv", ".jsonl"
+[[nodiscard]] std::string_view format_name(Format f) noexcept;     // "csv", "jsonl"
+[[nodiscard]] std::string_view file_extension(Format f) noexcept;  // ".csv", ".jsonl"
 
 // How a query's rows are written: its column names, and for JSON lines each
 // column's key already escaped ({"name": for the first, ,"name": after).

@@ -12,7 +12,9 @@ namespace {
 
 static_assert(ZipOptions{}.strategy == Z_HUFFMAN_ONLY);
 
-zipFile as_zip(void* z) noexcept { return static_cast<zipFile>(z); }
+zipFile as_zip(void* z) noexcept {
+  return static_cast<zipFile>(z);
+}
 
 zip_fileinfo file_info_now() noexcept {
   const std::time_t t = std::time(nullptr);
@@ -62,9 +64,9 @@ void ZipWriter::begin_entry(const std::string& name) {
   const zip_fileinfo info = file_info_now();
   // Raw: the deflate data comes from the compressors; ZIP64 since a stream
   // may pass 4 GiB.
-  const int rc = zipOpenNewFileInZip4_64(as_zip(zip_), name.c_str(), &info, nullptr, 0, nullptr, 0, nullptr, Z_DEFLATED,
-                                         options_.level, 1, -MAX_WBITS, DEF_MEM_LEVEL, Z_DEFAULT_STRATEGY, nullptr, 0,
-                                         0, 0, 1);
+  const int rc =
+      zipOpenNewFileInZip4_64(as_zip(zip_), name.c_str(), &info, nullptr, 0, nullptr, 0, nullptr, Z_DEFLATED,
+                              options_.level, 1, -MAX_WBITS, DEF_MEM_LEVEL, Z_DEFAULT_STRATEGY, nullptr, 0, 0, 0, 1);
   if (rc != ZIP_OK) throw Error("export file '" + path_.string() + "': cannot start entry " + name);
   in_entry_ = true;
   entry_size_ = 0;
@@ -129,8 +131,7 @@ void ZipWriter::write_finished(bool wait) {
     wait = false;
     if (c->failed) throw Error("export file '" + path_.string() + "': compression failed");
     write_raw(c->out.data(), c->out_size);
-    entry_crc_ = static_cast<std::uint32_t>(
-        crc32_combine(entry_crc_, c->crc, static_cast<z_off_t>(c->in.size())));
+    entry_crc_ = static_cast<std::uint32_t>(crc32_combine(entry_crc_, c->crc, static_cast<z_off_t>(c->in.size())));
     entry_size_ += c->in.size();
     c->in.clear();
     const std::lock_guard lock(mutex_);

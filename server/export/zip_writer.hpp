@@ -22,7 +22,7 @@
 namespace leadtime::server::exports {
 
 struct ZipOptions {
-  int level = 1;        // zlib level: 1 is the fastest deflate
+  int level = 1;  // zlib level: 1 is the fastest deflate
   // zlib strategy. Huffman codes alone (no LZ77 matches) are what a CSV of
   // numbers gains most from: 5 % larger than level 1's matching, 1.5 × faster.
   int strategy = 2;     // Z_HUFFMAN_ONLY
@@ -91,8 +91,8 @@ class ZipWriter {
   mutable std::mutex mutex_;
   std::condition_variable work_ready_;
   std::condition_variable chunk_done_;
-  std::deque<Chunk*> work_;     // waiting for a compressor
-  std::deque<Chunk*> order_;    // submitted, in the order they are written
+  std::deque<Chunk*> work_;   // waiting for a compressor
+  std::deque<Chunk*> order_;  // submitted, in the order they are written
   std::vector<Chunk*> free_;
   bool stopping_ = false;
   std::vector<std::thread> threads_;

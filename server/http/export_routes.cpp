@@ -52,8 +52,9 @@ ApiResponse start(std::string_view body, ExportJobs& jobs) {
   try {
     return {http::status::accepted, jobs.start(request), ""};
   } catch (const ExportError& e) {
-    return api_error(e.kind() == ExportError::Kind::not_found ? http::status::not_found : http::status::service_unavailable,
-                     e.what());
+    return api_error(
+        e.kind() == ExportError::Kind::not_found ? http::status::not_found : http::status::service_unavailable,
+        e.what());
   }
 }
 

@@ -8,9 +8,9 @@
 // (getrusage of the child) is the export's alone. Targets: export ≤ 3 s and
 // ≤ 1.5 × the sqlite3 shell's time, zip included.
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -40,7 +40,7 @@ using leadtime::storage::Database;
 using leadtime::storage::Statement;
 
 constexpr std::int64_t t0_ns = 1'765'550'000'000'000'000;  // a December 2025 afternoon
-constexpr std::int64_t period_ns = 1'000'000;               // 1 kHz
+constexpr std::int64_t period_ns = 1'000'000;              // 1 kHz
 
 // One operator's hand on the device, seeded: slow sweeps with a tremor and
 // sensor noise; a virtual handle lagging it through the coupling; the
@@ -49,22 +49,25 @@ void fill_database(const std::string& path, std::int64_t rows) {
   Database db(path);
   (void)leadtime::storage::apply_migrations(db, LEADTIME_MIGRATIONS_DIR);
   const std::int64_t end_ns = t0_ns + (rows - 1) * period_ns;
-  db.exec("INSERT INTO sessions(id, name, kind, agent, status, virtual_delay_ms) VALUES (1, 'bench', 'driving', "
-          "'127.0.0.1:7100', 'ended', 100);"
-          "INSERT INTO studies(id, name, protocol_name, protocol_json, seed) VALUES (1, 'bench', 'driving', '{}', 1);"
-          "INSERT INTO subjects(id, study_id, code) VALUES (1, 1, 'B01');"
-          "INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id) "
-          "VALUES (1, 1, 1, 'completed', 0, '[\"forces\"]', 1, 1);"
-          "INSERT INTO blocks(id, study_session_id, position, kind, condition, system, interface) VALUES "
-          "(1, 1, 0, 'condition', 'forces', 'forces', 'haptic');");
+  db.exec(
+      "INSERT INTO sessions(id, name, kind, agent, status, virtual_delay_ms) VALUES (1, 'bench', 'driving', "
+      "'127.0.0.1:7100', 'ended', 100);"
+      "INSERT INTO studies(id, name, protocol_name, protocol_json, seed) VALUES (1, 'bench', 'driving', '{}', 1);"
+      "INSERT INTO subjects(id, study_id, code) VALUES (1, 1, 'B01');"
+      "INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id) "
+      "VALUES (1, 1, 1, 'completed', 0, '[\"forces\"]', 1, 1);"
+      "INSERT INTO blocks(id, study_session_id, position, kind, condition, system, interface) VALUES "
+      "(1, 1, 0, 'condition', 'forces', 'forces', 'haptic');");
   {
-    Statement trial(db, "INSERT INTO trials(id, block_id, number, set_number, recorded, state, started_at_ns, "
-                        "ended_at_ns, outcome) VALUES (1, 1, 1, 1, 1, 'completed', ?, ?, '{\"completion_s\":1000}')");
+    Statement trial(db,
+                    "INSERT INTO trials(id, block_id, number, set_number, recorded, state, started_at_ns, "
+                    "ended_at_ns, outcome) VALUES (1, 1, 1, 1, 1, 'completed', ?, ?, '{\"completion_s\":1000}')");
     trial.bind(1, t0_ns).bind(2, end_ns).run();
   }
   leadtime::storage::Transaction tx(db);
-  Statement h(db, "INSERT INTO haptic_samples VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                  "?, ?, ?, ?, ?, ?)");
+  Statement h(db,
+              "INSERT INTO haptic_samples VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 0, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+              "?, ?, ?, ?, ?, ?)");
   std::mt19937_64 rng(42);
   std::normal_distribution<double> noise(0.0, 2e-5);  // [m] sensor noise
   constexpr double dt = 1e-3;
@@ -226,15 +229,18 @@ int main(int argc, char** argv) {
     std::snprintf(text, sizeof text, "%s%.3f", runs.empty() ? "" : ",", v);
     runs += text;
   }
-  std::printf("{\"bench\":\"export_csv_zip\",\"rows\":%llu,\"export_s\":%.3f,\"export_s_runs\":[%s],\"cpu_s\":%.3f,"
-              "\"peak_rss_mb\":%.1f,\"zip_bytes\":%llu,\"target_s\":3.0,\"meets_target\":%s}\n",
-              static_cast<unsigned long long>(exported_rows), export_s, runs.c_str(), median(cpu), peak, static_cast<unsigned long long>(zip_bytes), export_s <= 3.0 ? "true" : "false");
+  std::printf(
+      "{\"bench\":\"export_csv_zip\",\"rows\":%llu,\"export_s\":%.3f,\"export_s_runs\":[%s],\"cpu_s\":%.3f,"
+      "\"peak_rss_mb\":%.1f,\"zip_bytes\":%llu,\"target_s\":3.0,\"meets_target\":%s}\n",
+      static_cast<unsigned long long>(exported_rows), export_s, runs.c_str(), median(cpu), peak,
+      static_cast<unsigned long long>(zip_bytes), export_s <= 3.0 ? "true" : "false");
   std::printf("{\"bench\":\"sqlite3_csv\",\"rows\":%lld,\"sqlite3_s\":%.3f,\"cpu_s\":%.3f,\"csv_bytes\":%llu}\n",
               static_cast<long long>(rows), sqlite_s, median(their_cpu), static_cast<unsigned long long>(csv_bytes));
   // The CPU ratio does not depend on what else the machine is running.
-  std::printf("{\"bench\":\"export_vs_sqlite3\",\"ratio\":%.3f,\"cpu_ratio\":%.3f,\"target_ratio\":1.5,"
-              "\"meets_target\":%s,\"load_average\":%.2f}\n",
-              ratio, median(cpu) / median(their_cpu), ratio <= 1.5 ? "true" : "false", load_at_start);
+  std::printf(
+      "{\"bench\":\"export_vs_sqlite3\",\"ratio\":%.3f,\"cpu_ratio\":%.3f,\"target_ratio\":1.5,"
+      "\"meets_target\":%s,\"load_average\":%.2f}\n",
+      ratio, median(cpu) / median(their_cpu), ratio <= 1.5 ? "true" : "false", load_at_start);
   fs::remove_all(dir);
   return exported_rows == static_cast<std::uint64_t>(rows) ? 0 : 1;
 }

@@ -77,11 +77,12 @@ line'), (1, 3500, 'link_down', ''), (2, 1500, 'session_started', 'other');
       h.run();
     }
     // The other session's samples must never be in session 1's exports.
-    db.exec("INSERT INTO haptic_samples SELECT 2, at_ns, device_seq, device_x_m, device_y_m, device_z_m, device_vx_mps, "
-            "device_vy_mps, device_vz_mps, buttons, engaged, rotate_mode, handle_x_m, handle_y_m, handle_z_m, "
-            "environment_fx_n, environment_fy_n, environment_fz_n, coupling_fx_n, coupling_fy_n, coupling_fz_n, "
-            "obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, curvature_per_m, turn_rate_radps "
-            "FROM haptic_samples WHERE session_id = 1");
+    db.exec(
+        "INSERT INTO haptic_samples SELECT 2, at_ns, device_seq, device_x_m, device_y_m, device_z_m, device_vx_mps, "
+        "device_vy_mps, device_vz_mps, buttons, engaged, rotate_mode, handle_x_m, handle_y_m, handle_z_m, "
+        "environment_fx_n, environment_fy_n, environment_fz_n, coupling_fx_n, coupling_fy_n, coupling_fz_n, "
+        "obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, curvature_per_m, turn_rate_radps "
+        "FROM haptic_samples WHERE session_id = 1");
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -91,7 +92,8 @@ line'), (1, 3500, 'link_down', ''), (2, 1500, 'session_started', 'other');
   }
 
   fs::path run_export(Scope scope, std::int64_t id, Format format = Format::csv) {
-    const fs::path zip = dir_ / (std::string(scope_name(scope)) + std::to_string(id) + std::string(format_name(format)) + ".zip");
+    const fs::path zip =
+        dir_ / (std::string(scope_name(scope)) + std::to_string(id) + std::string(format_name(format)) + ".zip");
     ExportProgress progress;
     (void)write_export(db_path_, ExportRequest{scope, id, format}, zip, progress);
     EXPECT_EQ(progress.rows_done.load(), progress.rows_total.load());
@@ -292,8 +294,9 @@ TEST_F(ExporterTest, JsonLinesHoldTheSameValuesAsTypedJson) {
 TEST_F(ExporterTest, ASessionProvenanceTableIsExportedWithWhateverColumnsItHas) {
   {
     storage::Database db(db_path_);
-    db.exec("CREATE TABLE session_provenance (session_id INTEGER, server_version TEXT, config_json TEXT);"
-            "INSERT INTO session_provenance VALUES (1, '0.1.0', '{\"a\": 1}'), (2, '0.1.0', '{}');");
+    db.exec(
+        "CREATE TABLE session_provenance (session_id INTEGER, server_version TEXT, config_json TEXT);"
+        "INSERT INTO session_provenance VALUES (1, '0.1.0', '{\"a\": 1}'), (2, '0.1.0', '{}');");
   }
   test::ZipReader zip(run_export(Scope::study_session, 1));
   const Rows rows = csv(zip, "session_provenance.csv");
