@@ -88,6 +88,8 @@ int serve(const ServerConfig& config) {
   // The map before the database: a bad one is refused before anything is written.
   std::unique_ptr<leadtime::server::SiteWorld> world;
   if (!config.map_path.empty()) world = leadtime::server::SiteWorld::load(config.map_path, config);
+  // Likewise the exports folder.
+  leadtime::server::exports::ExportJobs::prepare_folder(leadtime::server::exports_folder(config));
   leadtime::storage::Database db(config.db_path.string());
   const auto migrated = leadtime::storage::apply_migrations(db, config.migrations_dir);
   for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";

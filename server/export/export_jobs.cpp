@@ -52,12 +52,16 @@ std::optional<json> read_manifest(const std::filesystem::path& zip) {
 
 ExportJobs::ExportJobs(std::string db_path, std::filesystem::path exports_dir, ZipOptions options)
     : db_path_(std::move(db_path)), dir_(std::move(exports_dir)), options_(options), db_(db_path_) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec || !std::filesystem::is_directory(dir_)) {
-    throw Error("exports folder '" + dir_.string() + "': cannot create it" + (ec ? ": " + ec.message() : ""));
-  }
+  prepare_folder(dir_);
   scan();
+}
+
+void ExportJobs::prepare_folder(const std::filesystem::path& exports_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(exports_dir, ec);
+  if (ec || !std::filesystem::is_directory(exports_dir)) {
+    throw Error("exports folder '" + exports_dir.string() + "': cannot create it" + (ec ? ": " + ec.message() : ""));
+  }
 }
 
 ExportJobs::~ExportJobs() {

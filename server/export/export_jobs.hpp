@@ -41,6 +41,9 @@ class ExportJobs {
   // Creates `exports_dir` if needed and lists what it holds; throws
   // leadtime::Error naming the folder if it cannot.
   ExportJobs(std::string db_path, std::filesystem::path exports_dir, ZipOptions options = {});
+  // Creates the folder if needed; throws leadtime::Error naming it if it
+  // cannot (the server checks it before it writes anything).
+  static void prepare_folder(const std::filesystem::path& exports_dir);
   // Cancels the exports still running and waits for their threads.
   ~ExportJobs();
   ExportJobs(const ExportJobs&) = delete;
