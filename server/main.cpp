@@ -14,6 +14,7 @@
 #include "server/storage/database.hpp"
 #include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
+#include "server/export/export_jobs.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
@@ -30,14 +31,14 @@ using leadtime::server::ServerConfig;
 struct Flags {
   std::string config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map;
   int http_port = 0;
-  std::string protocols;
+  std::string protocols, exports;
   std::string token_file;
   bool open_practice = false;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
   const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map,
-               http_port, protocols, token_file, open_practice] = flags;
+               http_port, protocols, exports, token_file, open_practice] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -48,6 +49,10 @@ ServerConfig configure(const CLI::App& app, const Flags& flags) {
   if (app.count("--web-root") > 0) config.web_root = web_root;
   if (app.count("--migrations") > 0) config.migrations_dir = migrations;
   if (app.count("--protocols") > 0) config.protocols_dir = protocols;
+  if (app.count("--exports-dir") > 0) {
+    if (exports.empty()) throw Error("--exports-dir: must not be empty (leave it out for exports/ beside the database)");
+    config.exports_dir = exports;
+  }
   if (app.count("--link-key") > 0) config.key_file = link_key;
   if (app.count("--map") > 0) config.map_path = map;
   if (app.count("--experimenter-token-file") > 0) config.experimenter_token_file = token_file;
@@ -91,6 +96,8 @@ int serve(const ServerConfig& config) {
   // The map before the database: a bad one is refused before anything is written.
   std::unique_ptr<leadtime::server::SiteWorld> world;
   if (!config.map_path.empty()) world = leadtime::server::SiteWorld::load(config.map_path, config);
+  // Likewise the exports folder.
+  leadtime::server::exports::ExportJobs::prepare_folder(leadtime::server::exports_folder(config));
   leadtime::storage::Database db(config.db_path.string());
   const auto migrated = leadtime::storage::apply_migrations(db, config.migrations_dir);
   for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
@@ -110,6 +117,9 @@ int serve(const ServerConfig& config) {
   app.db = &db;
   leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
   app.runs = &runs;
+  // Exports read with connections of their own, on threads of their own.
+  leadtime::server::exports::ExportJobs exports(config.db_path.string(), leadtime::server::exports_folder(config));
+  app.exports = &exports;
   app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
@@ -129,7 +139,8 @@ int serve(const ServerConfig& config) {
   }
   std::cerr << "leadtime-server " << leadtime::version_string << ": database " << config.db_path.string()
             << " (schema " << migrated.schema_version << "), default agent udp " << config.agent.to_string()
-            << ", virtual delay " << config.virtual_delay.count() << " ms\n";
+            << ", virtual delay " << config.virtual_delay.count() << " ms, exports in "
+            << exports.folder().string() << "\n";
   if (world) {
     std::cerr << "leadtime-server: world map " << config.map_path.string() << ": room '" << world->map().room.name
               << "', " << world->map().obstacle_count() << " obstacles, robot radius " << config.robot.radius_m
@@ -187,6 +198,8 @@ int main(int argc, char** argv) {
   app.add_option("--map", f.map,
                  "world map of the robot's site (obstacle forces, the console's scene), e.g. shared/maps/office.map; "
                  "format: docs/world-maps.md");
+  app.add_option("--exports-dir", f.exports,
+                 "folder of data exports (docs/export.md); default: exports/ beside the database file");
   app.add_option("--web-root", f.web_root, "folder of the built console")->capture_default_str();
   app.add_option("--migrations", f.migrations, "folder of numbered .sql migrations")->capture_default_str();
   app.add_option("--experimenter-token-file", f.token_file,

@@ -1,5 +1,7 @@
 #include "server/storage/streams.hpp"
 
+#include <sqlite3.h>
+
 #include <array>
 #include <limits>
 #include <string>
@@ -26,13 +28,11 @@ constexpr std::array<Stream, 11> streams{{
 
 json cell(const Statement& s, int i) {
   switch (s.column_type(i)) {
-    case Statement::Type::integer: return s.column_int(i);
-    case Statement::Type::real: return s.column_double(i);
-    case Statement::Type::text: return s.column_text(i);
-    case Statement::Type::blob:
-    case Statement::Type::null: return nullptr;
+    case SQLITE_INTEGER: return s.column_int(i);
+    case SQLITE_FLOAT: return s.column_double(i);
+    case SQLITE_TEXT: return s.column_text(i);
+    default: return nullptr;  // a blob (none is recorded) or null
   }
-  return nullptr;
 }
 
 }  // namespace

@@ -68,7 +68,8 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     await page.waitForSelector('#token-form', { state: 'hidden' });
     assert.equal(await text('#role'), 'experimenter');
     assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), TOKEN);
-    assert.equal(await page.isDisabled('#study-form button[type=submit]'), false);
+    // The forms are drawn again with their write controls on once the page has the token.
+    await page.waitForSelector('#study-form button[type=submit]:not([disabled])', { timeout: 5000 });
     // Reloaded, the tab keeps it: not asked again.
     await page.reload();
     await page.waitForSelector('#study-form');
@@ -309,13 +310,15 @@ describe('experimenter pages', { timeout: 90000 }, () => {
       const where = new URL(req.url()).pathname;
       requests.push([req.method(), where, req.headers().authorization, req.postData()]);
       if (req.method() === 'POST' && where === '/api/exports') {
-        return route.fulfill(json(202, { id: 7, state: 'running', url: '/api/exports/7', file: `study-${studyId}.zip` }));
+        return route.fulfill(json(202, { id: 7, state: 'running', url: '/api/exports/7', file: '/api/exports/7/file' }));
       }
       if (where === '/api/exports/7') {
         polls += 1;
         return route.fulfill(json(200, job));
       }
-      if (where === '/api/exports/7/file') return route.fulfill({ status: 200, contentType: 'application/zip', body: 'PK-fake-zip' });
+      if (where === '/api/exports/7/file') {
+        return route.fulfill({ status: 200, contentType: 'application/zip', headers: { 'content-disposition': `attachment; filename="leadtime-study-${studyId}.zip"` }, body: 'PK-fake-zip' });
+      }
       return route.fulfill(json(404, { error: 'no such export' }));
     });
     const control = `#protocol-section .export[data-export-scope=study][data-export-id="${studyId}"]`;
@@ -329,9 +332,9 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     const pollsRunning = polls;
     job = { state: 'done', rows_done: 12, rows_total: 12, bytes: 2048, error: null };
     await page.waitForSelector(`${control} a.export-download`);
-    assert.equal(await text(`${control} .export-status`), `12 rows, 2048 bytes download study-${studyId}.zip`);
+    assert.equal(await text(`${control} .export-status`), '12 rows, 2048 bytes download export 7');
     const [download] = await Promise.all([page.waitForEvent('download'), page.click(`${control} a.export-download`)]);
-    assert.equal(download.suggestedFilename(), `study-${studyId}.zip`);
+    assert.equal(download.suggestedFilename(), `leadtime-study-${studyId}.zip`, 'the name the server gave it');
     assert.equal(fs.readFileSync(await download.path(), 'utf8'), 'PK-fake-zip');
     assert.deepEqual(requests[0], ['POST', '/api/exports', `Bearer ${TOKEN}`, JSON.stringify({ scope: 'study', id: studyId, format: 'csv' })]);
     assert.equal(polls, pollsRunning + 1, 'polling stops once done');

@@ -95,9 +95,12 @@ export class ApiClient {
   }
 
   // A file the server only gives with the token: fetched, then a Blob.
-  async blob(path) {
+  // A file: its bytes and the name the server gives it (Content-Disposition).
+  async file(path) {
     const response = await this.send('GET', path);
     if (!response.ok) throw await this.refusal('GET', path, response);
-    return response.blob();
+    const disposition = response.headers.get('content-disposition') ?? '';
+    const name = /filename="([^"]+)"/.exec(disposition)?.[1] ?? null;
+    return { blob: await response.blob(), name };
   }
 }

@@ -33,7 +33,6 @@ export class ExportControl {
     clearTimeout(this.timer);
     try {
       const job = await this.app.api.post('/api/exports', { scope: this.scope, id: this.id, format });
-      this.file = job.file;
       this.show(h('progress', { max: 1, value: 0 }), ' starting');
       this.poll(job.id);
     } catch (err) {
@@ -61,16 +60,16 @@ export class ExportControl {
       this.timer = setTimeout(() => this.poll(jobId), POLL_MS);
       return;
     }
-    const link = h('a', { href: '#', class: 'export-download', on: { click: (e) => this.download(e, jobId) } }, `download ${this.file ?? `export ${jobId}`}`);
+    const link = h('a', { href: '#', class: 'export-download', on: { click: (e) => this.download(e, jobId) } }, `download export ${jobId}`);
     this.show(bar, ` ${job.rows_total} rows, ${job.bytes} bytes `, link);
   }
 
   async download(event, jobId) {
     event.preventDefault();
     try {
-      const blob = await this.app.api.blob(`/api/exports/${jobId}/file`);
+      const { blob, name } = await this.app.api.file(`/api/exports/${jobId}/file`);
       const url = URL.createObjectURL(blob);
-      const a = h('a', { href: url, download: this.file ?? `export-${jobId}` });
+      const a = h('a', { href: url, download: name ?? `leadtime-export-${jobId}.zip` });
       document.body.append(a);
       a.click();
       a.remove();
