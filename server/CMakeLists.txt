@@ -1,6 +1,7 @@
 add_library(leadtime_server STATIC
   config/json_fields.cpp
   config/server_config.cpp
+  config/config_digest.cpp
   experiments/latin_square.cpp
   experiments/protocol.cpp
   experiments/schedule.cpp
@@ -11,6 +12,7 @@ add_library(leadtime_server STATIC
   storage/database.cpp
   storage/migrations.cpp
   storage/recorder.cpp
+  storage/provenance_row.cpp
   predict/correction_channel.cpp
   predict/smith_predictor.cpp
   predict/arm_predictor.cpp
@@ -20,6 +22,7 @@ add_library(leadtime_server STATIC
   session/snapshot_json.cpp
   session/session_registry.cpp
   session/haptic_params.cpp
+  session/session_provenance.cpp
   haptics/force_laws.cpp
   haptics/virtual_walls.cpp
   haptics/haptic_loop.cpp

@@ -88,6 +88,8 @@ int serve(const ServerConfig& config) {
   for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
 
   leadtime::storage::Recorder recorder(config.db_path.string());
+  // The recorder checkpoints the WAL on a thread of its own; a commit on the io thread must not.
+  db.exec("PRAGMA wal_autocheckpoint=0", "database '" + config.db_path.string() + "': setting pragmas");
   // One thread runs every network session and timer, so they share state
   // without locks; the recorder has its own thread.
   asio::io_context ioc(1);
@@ -97,7 +99,7 @@ int serve(const ServerConfig& config) {
       db, leadtime::server::experiments::load_protocol_directory(config.protocols_dir));
   leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
   app.studies = &studies;
-  leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
+  leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, recorder, clock);
   app.runs = &runs;
   app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(

@@ -42,6 +42,13 @@ target_compile_definitions(bench_catching PRIVATE
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
+# Ten sessions recording at once through the recorder, and plain SQLite's
+# ceiling on this machine (JSON lines, about 15 s):
+#   build/tests/bench_recorder [--sessions N] [--seconds S] [--speedup K]
+add_executable(bench_recorder bench/bench_recorder.cpp)
+target_link_libraries(bench_recorder PRIVATE leadtime_server)
+target_compile_definitions(bench_recorder PRIVATE LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}")
+
 # The lock-free queues' stress tests and the haptics thread against a link
 # played by the test, again under ThreadSanitizer: a data race between the
 # threads fails the run. The haptic loop's sources are built into it with the

@@ -1,3 +1,4 @@
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vite';
 
@@ -5,8 +6,12 @@ import { defineConfig } from 'vite';
 // state WebSocket to a running leadtime-server (LEADTIME_SERVER, default :8080).
 const server = process.env.LEADTIME_SERVER ?? 'http://127.0.0.1:8080';
 
+// The console tells the server its version (client_info, docs/console-frames.md).
+const { version } = JSON.parse(readFileSync(new URL('./package.json', import.meta.url), 'utf8'));
+
 export default defineConfig({
   base: '/',
+  define: { __CONSOLE_VERSION__: JSON.stringify(version) },
   build: {
     outDir: 'dist',
     emptyOutDir: true,

@@ -7,6 +7,7 @@
 #include "server/config/json_fields.hpp"
 #include "server/session/driving_session.hpp"
 #include "server/session/session_registry.hpp"
+#include "server/storage/recorder.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server::experiments {
@@ -31,9 +32,14 @@ bool runnable(const std::string& system) { return system == "A" || system == "au
 
 }  // namespace
 
-StudyRuns::StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions, const Clock& clock,
-                     RunnerParams params)
-    : store_(store), sessions_(sessions), clock_(clock), params_(params), timer_(ioc, tick_rate_hz) {
+StudyRuns::StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions,
+                     storage::Recorder& recorder, const Clock& clock, RunnerParams params)
+    : store_(store),
+      sessions_(sessions),
+      recorder_(recorder),
+      clock_(clock),
+      params_(params),
+      timer_(ioc, tick_rate_hz) {
   timer_.start([this] { tick(); });
 }
 
@@ -135,6 +141,14 @@ void StudyRuns::drop(std::int64_t id, const json& final_view) {
   runs_.erase(it);
 }
 
+std::uint64_t StudyRuns::trials_durable() const {
+  const std::uint64_t through = recorder_.durable_through();
+  auto it = durable_tickets_.begin();
+  for (; it != durable_tickets_.end() && it->first <= through; ++it) trials_durable_ = it->second;
+  durable_tickets_.erase(durable_tickets_.begin(), it);
+  return trials_durable_;
+}
+
 void StudyRuns::tick() {
   const auto now = clock_.now();
   std::vector<std::pair<std::int64_t, json>> done;
@@ -172,9 +186,11 @@ void StudyRuns::tick() {
       if (a.started) store_.trial_started(*a.started, now.count());
       if (a.request_throw) (void)session->request_throw();
       if (a.ended) {
-        if (const auto again = store_.trial_ended(a.ended->trial_id, *a.ended, now.count())) {
-          run.runner->replace_current(*again);
-        }
+        const auto again = store_.trial_ended(a.ended->trial_id, *a.ended, now.count());
+        // The trial's row and its samples reach the disk together, in the recorder's thread.
+        ++trials_ended_;
+        durable_tickets_.emplace_back(recorder_.request_durable_flush(), trials_ended_);
+        if (again) run.runner->replace_current(*again);
       }
       if (a.finished) {
         store_.complete_session(run.study_session_id);

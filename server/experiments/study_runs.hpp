@@ -8,6 +8,11 @@
 // driven for the block's system, and puts the trial row in the state frames
 // the operator's console shows.
 //
+// A trial's end is durable: its row is committed on the store's connection,
+// then the recorder is asked for a durable commit (recorder.hpp), which
+// syncs the WAL holding that row together with every sample the session
+// queued before it; the io thread never waits on the disk for it.
+//
 // This build runs systems A (the operator's command alone) and automatic
 // (the automatic catcher); B, C and D come with the operator-intent work,
 // and driving courses with the course runner — a protocol needing them is
@@ -25,6 +30,10 @@
 #include "shared/core/clock.hpp"
 #include "shared/core/periodic_timer.hpp"
 
+namespace leadtime::storage {
+class Recorder;
+}  // namespace leadtime::storage
+
 namespace leadtime::server {
 class SessionRegistry;
 class DrivingSession;
@@ -36,8 +45,8 @@ class StudyRuns {
  public:
   static constexpr double tick_rate_hz = 20.0;
 
-  StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions, const Clock& clock,
-            RunnerParams params = {});
+  StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions, storage::Recorder& recorder,
+            const Clock& clock, RunnerParams params = {});
 
   // start: {"session_id"}: run the scheduled study session's trials in that
   // active teleoperation session. resume: the same, for a paused one (the
@@ -48,6 +57,9 @@ class StudyRuns {
   [[nodiscard]] nlohmann::json pause(std::int64_t study_session_id);
   [[nodiscard]] nlohmann::json abort(std::int64_t study_session_id);
   [[nodiscard]] std::size_t running() const noexcept { return runs_.size(); }
+  // Trials ended, and of those how many the recorder has confirmed on disk.
+  [[nodiscard]] std::uint64_t trials_ended() const noexcept { return trials_ended_; }
+  [[nodiscard]] std::uint64_t trials_durable() const;
 
  private:
   struct Run {
@@ -65,9 +77,14 @@ class StudyRuns {
 
   StudyStore& store_;
   SessionRegistry& sessions_;
+  storage::Recorder& recorder_;
   const Clock& clock_;
   RunnerParams params_;
   std::vector<Run> runs_;
+  std::uint64_t trials_ended_ = 0;
+  // (recorder ticket, trials ended when it was asked for), oldest first.
+  mutable std::vector<std::pair<std::uint64_t, std::uint64_t>> durable_tickets_;
+  mutable std::uint64_t trials_durable_ = 0;
   PeriodicTimer timer_;
 };
 

@@ -5,6 +5,7 @@
 #include <charconv>
 
 #include "server/config/json_fields.hpp"
+#include "server/experiments/study_runs.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/version.hpp"
 #include "shared/protocol/wire.hpp"
@@ -32,18 +33,28 @@ ApiResponse health(AppContext& app) {
   const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - app.started).count();
   const auto rec = app.recorder.stats();
   const bool recorder_ok = rec.failed_commits == 0 && rec.dropped == 0;
+  const auto in_ms = [](std::chrono::nanoseconds d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  json recorder = {{"written", rec.written},
+                   {"pending", rec.pending},
+                   {"dropped", rec.dropped},
+                   {"failed_commits", rec.failed_commits},
+                   {"commits", rec.commits},
+                   {"durable_commits", rec.durable_commits},
+                   {"commit_p50_ms", in_ms(rec.commit_times.percentile(0.5))},
+                   {"commit_p99_ms", in_ms(rec.commit_times.percentile(0.99))},
+                   {"commit_max_ms", in_ms(rec.commit_times.max)},
+                   {"last_error", rec.last_error}};
+  if (app.runs != nullptr) {
+    recorder["trials_ended"] = app.runs->trials_ended();
+    recorder["trials_durable"] = app.runs->trials_durable();
+  }
   return {http::status::ok,
           json{{"status", "ok"},
                {"version", version_string},
                {"uptime_s", uptime},
                {"sessions_active", app.sessions.active_count()},
                {"database", recorder_ok ? "ok" : "degraded"},
-               {"recorder",
-                {{"written", rec.written},
-                 {"pending", rec.pending},
-                 {"dropped", rec.dropped},
-                 {"failed_commits", rec.failed_commits},
-                 {"last_error", rec.last_error}}}},
+               {"recorder", recorder}},
           ""};
 }
 

@@ -63,9 +63,32 @@ ArmTargetInput arm_target(JsonFields& f) {
   return in;
 }
 
+// A short name or version: letters, digits and . _ + -, nothing a log or a query would trip on.
+std::string label_of(JsonFields& f, const char* key, const char* what) {
+  const std::string value = f.required_text(key, 32);
+  bool plain = !value.empty();
+  for (const char c : value) {
+    plain = plain && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                      c == '_' || c == '+' || c == '-');
+  }
+  if (!plain) f.fail(key, std::string("must be ") + what + ": 1 to 32 letters, digits or . _ + -");
+  return value;
+}
+
+ClientInfo client_info(JsonFields& f) {
+  ClientInfo info;
+  info.stereo_mode = f.required_text("stereo_mode", 32);
+  bool known = false;
+  for (const auto m : stereo_modes) known = known || m == info.stereo_mode;
+  if (!known) f.fail("stereo_mode", "must be one of mono, anaglyph, side-by-side, cross-eyed, top-bottom, xr");
+  info.client = label_of(f, "client", "the client's name, e.g. \"console\"");
+  info.version = label_of(f, "version", "the client's version, e.g. \"0.1.0\"");
+  return info;
+}
+
 }  // namespace
 
-std::variant<OperatorInput, ArmTargetInput, std::string> parse_input_message(std::string_view text) {
+InputMessage parse_input_message(std::string_view text) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -76,13 +99,15 @@ std::variant<OperatorInput, ArmTargetInput, std::string> parse_input_message(std
   try {
     JsonFields f(j, "");
     const std::string type = f.required_text("type", 32);
-    std::variant<OperatorInput, ArmTargetInput, std::string> out;
+    InputMessage out;
     if (type == "input") {
       out = drive_input(f);
     } else if (type == "arm_target") {
       out = arm_target(f);
+    } else if (type == "client_info") {
+      out = client_info(f);
     } else {
-      f.fail("type", "must be \"input\" or \"arm_target\" (the messages a console sends)");
+      f.fail("type", "must be \"input\", \"arm_target\" or \"client_info\" (the messages a console sends)");
     }
     f.finish();
     return out;

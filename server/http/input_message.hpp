@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "server/session/session_core.hpp"
+#include "server/session/session_provenance.hpp"
 
 namespace leadtime::server {
 
@@ -14,7 +15,10 @@ namespace leadtime::server {
 // or, in a catching room, a target for the can's base (room frame, metres)
 //   {"type":"arm_target","seq":8,"client_time_ms":1240.0,"base_m":[0.5,0.1,1.3],
 //    "source":"pad"}
-// Returns the input, or a message naming what is wrong.
-[[nodiscard]] std::variant<OperatorInput, ArmTargetInput, std::string> parse_input_message(std::string_view text);
+// or what the console is, sent on connect and whenever its display changes
+//   {"type":"client_info","stereo_mode":"anaglyph","client":"console","version":"0.1.0"}
+// Returns the message, or a message naming what is wrong.
+using InputMessage = std::variant<OperatorInput, ArmTargetInput, ClientInfo, std::string>;
+[[nodiscard]] InputMessage parse_input_message(std::string_view text);
 
 }  // namespace leadtime::server

@@ -75,6 +75,8 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
       refuse_unless_taken(session_->apply_input(*input), "a drive input");
     } else if (const auto* target = std::get_if<ArmTargetInput>(&parsed)) {
       refuse_unless_taken(session_->apply_arm_target(*target), "an arm target");
+    } else if (const auto* info = std::get_if<ClientInfo>(&parsed)) {
+      refuse_unless_taken(session_->apply_client_info(*info), "client_info");
     } else {
       send_error(std::get<std::string>(parsed));
     }

@@ -35,6 +35,7 @@ DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const Se
       clock_(clock),
       world_(world),
       core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now(), arm_of(world)),
+      provenance_(info_.id, config, info_.agent, recorder),
       haptic_loop_(haptic_loop_params(config, arm_of(world)), *channels_, world != nullptr ? &world->obstacles() : nullptr, clock.now(),
                    config.virtual_delay),
       haptic_thread_(haptic_loop_, *channels_, clock,
@@ -64,6 +65,7 @@ void DrivingSession::start() {
   if (config_.emulate_to_agent) detail += ", emulated link to agent: " + config_.emulate_to_agent->to_string();
   if (config_.emulate_from_agent) detail += ", emulated link from agent: " + config_.emulate_from_agent->to_string();
   core_.record_event(clock_.now(), "session_started", detail);
+  provenance_.record_start(clock_.now());
   do_receive();
   haptic_thread_.start();
   // The timers live in this object; they call back only while it exists.
@@ -99,6 +101,7 @@ BridgeAdmission DrivingSession::attach_bridge(const BridgeInfo& bridge) {
   ++bridges_attached_;
   core_.record_event(clock_.now(), "bridge_attached",
                      bridge.device + " (" + bridge.name + "), force limit " + std::to_string(bridge.force_limit_n) + " N");
+  provenance_.note_input_device(clock_.now(), bridge.device, "bridge");
   return BridgeAdmission::attached;
 }
 
@@ -119,11 +122,23 @@ void DrivingSession::on_device_frame(const bridge_wire::DeviceFrame& frame) {
 }
 
 InputVerdict DrivingSession::apply_input(const OperatorInput& input) {
-  return running_ ? core_.on_input(clock_.now(), input) : InputVerdict::session_ended;
+  if (!running_) return InputVerdict::session_ended;
+  const auto now = clock_.now();
+  provenance_.note_input_device(now, input.source, "console");
+  return core_.on_input(now, input);
 }
 
 InputVerdict DrivingSession::apply_arm_target(const ArmTargetInput& input) {
-  return running_ ? core_.on_arm_target(clock_.now(), input) : InputVerdict::session_ended;
+  if (!running_) return InputVerdict::session_ended;
+  const auto now = clock_.now();
+  provenance_.note_input_device(now, input.source, "console");
+  return core_.on_arm_target(now, input);
+}
+
+InputVerdict DrivingSession::apply_client_info(const ClientInfo& info) {
+  if (!running_) return InputVerdict::session_ended;
+  provenance_.note_client(clock_.now(), info);
+  return InputVerdict::taken;
 }
 
 ThrowAdmission DrivingSession::request_throw() {

@@ -23,6 +23,7 @@
 #include "server/haptics/haptic_loop.hpp"
 #include "server/haptics/haptic_thread.hpp"
 #include "server/session/session_core.hpp"
+#include "server/session/session_provenance.hpp"
 #include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/core/clock.hpp"
@@ -86,6 +87,10 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
 
   InputVerdict apply_input(const OperatorInput& input);
   InputVerdict apply_arm_target(const ArmTargetInput& input);
+  // A console's client_info: its stereo mode goes into the provenance.
+  InputVerdict apply_client_info(const ClientInfo& info);
+  // The provenance row as it stands now, for whoever writes the first one.
+  [[nodiscard]] storage::ProvenanceRecord provenance_row() const { return provenance_.row(clock_.now()); }
   // A catching room's next throw (POST /api/sessions/{id}/throws).
   [[nodiscard]] ThrowAdmission request_throw();
   [[nodiscard]] SinkAdmission add_sink(const std::shared_ptr<StateSink>& sink);
@@ -134,6 +139,7 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   // Aligned to cache lines, hence on the heap; shared by the threads below.
   std::unique_ptr<haptics::HapticChannels> channels_ = std::make_unique<haptics::HapticChannels>();
   SessionCore core_;
+  SessionProvenance provenance_;
   haptics::HapticLoop haptic_loop_;
   haptics::HapticThread haptic_thread_;
   haptics::LoopStatistics loop_stats_;

@@ -1,5 +1,6 @@
 #include "server/session/session_registry.hpp"
 
+#include "server/storage/provenance_row.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -59,6 +60,8 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
     remove.bind(1, info.id).run();
     return {nullptr, "", e.what()};
   }
+  // The first provenance row now, on this connection, so the session is never without one.
+  storage::ProvenanceWriter(db_).write(session->provenance_row());
   session->start();
   active_.emplace(info.id, session);
   return {session, "", ""};
@@ -109,7 +112,26 @@ std::optional<json> SessionRegistry::session_json(std::int64_t id) const {
   storage::Statement q(db_, std::string(select_columns) + " WHERE id = ?");
   q.bind(1, id);
   if (!q.step()) return std::nullopt;
-  return row_json(q);
+  json j = row_json(q);
+  j["provenance"] = provenance_json(id);
+  return j;
+}
+
+// The row as last committed (a change reaches it with the recorder's next batch); null for a session made before it existed.
+json SessionRegistry::provenance_json(std::int64_t id) const {
+  storage::Statement q(db_,
+                       "SELECT server_version, config_sha256, tau_v_ms, link, input_device, stereo_mode, recorded_at "
+                       "FROM session_provenance WHERE session_id = ?");
+  q.bind(1, id);
+  if (!q.step()) return json();
+  const auto text_or_null = [&](int column) { return q.column_is_null(column) ? json() : json(q.column_text(column)); };
+  return json{{"server_version", q.column_text(0)},
+              {"config_sha256", q.column_text(1)},
+              {"tau_v_ms", q.column_double(2)},
+              {"link", json::parse(q.column_text(3), nullptr, false)},
+              {"input_device", text_or_null(4)},
+              {"stereo_mode", text_or_null(5)},
+              {"recorded_at", q.column_text(6)}};
 }
 
 json SessionRegistry::list_json() const {

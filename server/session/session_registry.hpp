@@ -46,6 +46,7 @@ class SessionRegistry {
 
  private:
   [[nodiscard]] nlohmann::json row_json(storage::Statement& row) const;
+  [[nodiscard]] nlohmann::json provenance_json(std::int64_t id) const;
 
   boost::asio::io_context& ioc_;
   const ServerConfig& config_;

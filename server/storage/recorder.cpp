@@ -1,16 +1,28 @@
 #include "server/storage/recorder.hpp"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdio>
+#include <utility>
 
 #include "server/storage/database.hpp"
+#include "server/storage/provenance_row.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::storage {
+
+const char* const haptic_sample_insert_sql =
+    "INSERT INTO haptic_samples(session_id, at_ns, device_seq, device_x_m, device_y_m, device_z_m, "
+    "device_vx_mps, device_vy_mps, device_vz_mps, buttons, engaged, rotate_mode, handle_x_m, "
+    "handle_y_m, handle_z_m, environment_fx_n, environment_fy_n, environment_fz_n, coupling_fx_n, "
+    "coupling_fy_n, coupling_fz_n, obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, "
+    "curvature_per_m, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 
 // Prepared once per connection and reused for every batch.
 struct Recorder::Writer {
   explicit Writer(const std::string& path)
       : db(path),
+        checkpoint_db(path),
         command(db,
                 "INSERT OR REPLACE INTO commands(session_id, seq, issued_at_ns, exec_at_ns, speed_mps, "
                 "curvature_per_m, mode, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?)"),
@@ -30,12 +42,7 @@ struct Recorder::Writer {
         time_exchange(db,
                       "INSERT INTO time_exchanges(session_id, request_sent_ns, request_received_ns, reply_sent_ns, "
                       "reply_received_ns) VALUES (?,?,?,?,?)"),
-        haptic_sample(db,
-                      "INSERT INTO haptic_samples(session_id, at_ns, device_seq, device_x_m, device_y_m, device_z_m, "
-                      "device_vx_mps, device_vy_mps, device_vz_mps, buttons, engaged, rotate_mode, handle_x_m, "
-                      "handle_y_m, handle_z_m, environment_fx_n, environment_fy_n, environment_fz_n, coupling_fx_n, "
-                      "coupling_fy_n, coupling_fz_n, obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, "
-                      "curvature_per_m, turn_rate_radps) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+        haptic_sample(db, haptic_sample_insert_sql),
         arm_command(db,
                     "INSERT OR REPLACE INTO arm_commands(session_id, seq, issued_at_ns, exec_at_ns, mode, target_x_m, "
                     "target_y_m, target_z_m) VALUES (?,?,?,?,?,?,?,?)"),
@@ -48,7 +55,12 @@ struct Recorder::Writer {
                       "INSERT INTO ball_estimates(session_id, estimate_at_ns, received_at_ns, throw_number, valid, "
                       "in_flight, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, cov_11, cov_12, cov_13, cov_14, cov_15, cov_16, "
                       "cov_22, cov_23, cov_24, cov_25, cov_26, cov_33, cov_34, cov_35, cov_36, cov_44, cov_45, cov_46, "
-                      "cov_55, cov_56, cov_66) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)") {}
+                      "cov_55, cov_56, cov_66) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+        provenance(db),
+        synchronous_full(db, "PRAGMA synchronous=FULL"),
+        synchronous_normal(db, "PRAGMA synchronous=NORMAL") {
+    db.exec(connection_pragmas, "database '" + path + "': setting the recorder's pragmas");
+  }
 
   void write(const CommandRecord& r) {
     command.bind(1, r.session_id).bind(2, static_cast<std::int64_t>(r.sequence)).bind(3, r.issued_at.count());
@@ -139,6 +151,7 @@ struct Recorder::Writer {
     for (const double v : r.covariance) put(v);
     ball_estimate.run();
   }
+  void write(const ProvenanceRecord& r) { provenance.write(r); }
   void write(const TimeExchangeRecord& r) {
     time_exchange.bind(1, r.session_id).bind(2, r.request_sent.count()).bind(3, r.request_received.count());
     time_exchange.bind(4, r.reply_sent.count()).bind(5, r.reply_received.count()).run();
@@ -156,9 +169,11 @@ struct Recorder::Writer {
     arm_command.reset();
     arm_state.reset();
     ball_estimate.reset();
+    provenance.reset();
   }
 
   Database db;
+  Database checkpoint_db;  // the checkpoint thread's
   Statement command;
   Statement odometry;
   Statement input;
@@ -170,6 +185,9 @@ struct Recorder::Writer {
   Statement arm_command;
   Statement arm_state;
   Statement ball_estimate;
+  ProvenanceWriter provenance;
+  Statement synchronous_full;
+  Statement synchronous_normal;
 };
 
 namespace {
@@ -187,6 +205,7 @@ Recorder::Recorder(const std::string& db_path, std::chrono::milliseconds flush_i
     // Opened and prepared here so a bad database fails the caller, not the thread.
     : writer_(std::make_unique<Writer>(checked_file_path(db_path))), flush_interval_(flush_interval) {
   thread_ = std::thread([this] { run(); });
+  checkpointer_ = std::thread([this] { checkpoint_loop(); });
 }
 
 Recorder::~Recorder() {
@@ -195,7 +214,24 @@ Recorder::~Recorder() {
     stopping_ = true;
   }
   wake_.notify_all();
+  checkpoint_wake_.notify_all();
   thread_.join();
+  checkpointer_.join();
+}
+
+// PASSIVE: copies what no reader still needs, never waits for the writer,
+// and syncs the WAL before and the database after (synchronous=NORMAL).
+void Recorder::checkpoint_loop() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    checkpoint_wake_.wait_for(lock, checkpoint_interval, [&] { return stopping_; });
+    if (stopping_) return;
+    lock.unlock();
+    const int rc = sqlite3_wal_checkpoint_v2(writer_->checkpoint_db.handle(), nullptr, SQLITE_CHECKPOINT_PASSIVE,
+                                             nullptr, nullptr);
+    lock.lock();
+    if (rc == SQLITE_OK) ++stats_.checkpoints;  // busy (a durable flush's checkpoint): next time
+  }
 }
 
 bool Recorder::record(Record r) {
@@ -216,6 +252,22 @@ void Recorder::request_flush() {
   wake_.notify_all();
 }
 
+std::uint64_t Recorder::request_durable_flush() {
+  std::uint64_t ticket = 0;
+  {
+    std::lock_guard lock(mutex_);
+    ticket = ++durable_requested_;
+    flush_requested_ = true;
+  }
+  wake_.notify_all();
+  return ticket;
+}
+
+std::uint64_t Recorder::durable_through() const {
+  std::lock_guard lock(mutex_);
+  return durable_done_;
+}
+
 void Recorder::flush() {
   std::unique_lock lock(mutex_);
   // The next cycle to start takes every record queued so far.
@@ -232,41 +284,92 @@ RecorderStats Recorder::stats() const {
   return s;
 }
 
+// One write cycle takes the whole queue and commits it in transactions of at
+// most transaction_limit records, so that a backlog never makes one commit
+// long; a durable request makes the last of them durable.
 void Recorder::run() {
   Writer& w = *writer_;
   std::vector<Record> batch;
   for (;;) {
     bool stop = false;
     std::uint64_t cycle = 0;
+    std::uint64_t durable_ticket = 0;  // 0: ordinary commits only
     {
       std::unique_lock lock(mutex_);
       wake_.wait_for(lock, flush_interval_, [&] { return stopping_ || flush_requested_; });
       stop = stopping_;
       flush_requested_ = false;
       cycle = ++cycles_started_;
-      // Records of a failed batch stay in `batch` and go first next time.
-      for (auto& r : queue_) batch.push_back(std::move(r));
-      queue_.clear();
+      if (durable_requested_ > durable_done_) durable_ticket = durable_requested_;
+      // Records of a failed batch stay in `batch` and go first next time;
+      // otherwise the buffers trade places, so neither side reallocates.
+      if (batch.empty()) {
+        batch.swap(queue_);
+      } else {
+        for (auto& r : queue_) batch.push_back(std::move(r));
+        queue_.clear();
+      }
       backlog_ = batch.size();
     }
     std::string error;
-    if (!batch.empty()) {
+    std::size_t committed = 0;  // records of `batch` on disk
+    std::uint64_t transactions = 0;
+    CommitTimes times;          // this cycle's, merged under the lock
+    bool synced = false;
+    try {
+      while (committed < batch.size() || (durable_ticket != 0 && !synced)) {
+        const std::size_t end = std::min(batch.size(), committed + transaction_limit);
+        const bool last = end == batch.size();
+        // The safety level cannot change inside a transaction: set it around.
+        if (last && durable_ticket != 0) w.synchronous_full.run();
+        const auto began = std::chrono::steady_clock::now();
+        if (end > committed) {
+          Transaction tx(w.db);
+          for (std::size_t i = committed; i < end; ++i) std::visit([&](const auto& rec) { w.write(rec); }, batch[i]);
+          tx.commit();
+          times.add(std::chrono::steady_clock::now() - began);
+          ++transactions;
+        } else {
+          // Nothing to commit: a checkpoint syncs the WAL others wrote. Busy
+          // means the checkpoint thread runs one: wait for it and run ours.
+          int rc = SQLITE_BUSY;
+          for (int attempt = 0; attempt < 1000 && rc == SQLITE_BUSY; ++attempt) {
+            rc = sqlite3_wal_checkpoint_v2(w.db.handle(), nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+            if (rc == SQLITE_BUSY) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          }
+          if (rc != SQLITE_OK) {
+            throw Error(std::string("checkpoint for a durable flush: ") + sqlite3_errmsg(w.db.handle()));
+          }
+        }
+        committed = end;
+        if (last && durable_ticket != 0) {
+          w.synchronous_normal.run();
+          synced = true;
+        }
+      }
+    } catch (const Error& e) {
+      error = e.what();
+      w.reset_all();
       try {
-        Transaction tx(w.db);
-        for (const auto& r : batch) std::visit([&](const auto& rec) { w.write(rec); }, r);
-        tx.commit();
-      } catch (const Error& e) {
-        error = e.what();
-        w.reset_all();
+        w.synchronous_normal.run();
+      } catch (const Error&) {
+        // Left at FULL: slower, never less safe.
       }
     }
+    // What failed goes first next cycle; what was committed goes.
+    batch.erase(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(committed));
     {
       std::lock_guard lock(mutex_);
       cycles_done_ = cycle;
+      stats_.written += committed;
+      stats_.commits += transactions;
+      stats_.commit_times.merge(times);
+      backlog_ = batch.size();
       if (error.empty()) {
-        stats_.written += batch.size();
-        batch.clear();
-        backlog_ = 0;
+        if (durable_ticket != 0) {
+          ++stats_.durable_commits;
+          durable_done_ = durable_ticket;
+        }
       } else {
         ++stats_.failed_commits;
         stats_.last_error = error;
@@ -277,6 +380,7 @@ void Recorder::run() {
           stats_.dropped += batch.size();
           std::fprintf(stderr, "leadtime-server: recorder: %zu records could not be written at shutdown\n",
                        batch.size());
+          batch.clear();
         }
       }
     }

@@ -16,6 +16,8 @@
 #include <variant>
 #include <vector>
 
+#include "server/storage/commit_times.hpp"
+
 namespace leadtime::storage {
 
 struct CommandRecord {
@@ -142,14 +144,34 @@ struct BallEstimateRecord {
   std::array<double, 21> covariance{};  // upper triangle, row by row
 };
 
+// A session's provenance as it stands after a change (migration 0007): the
+// whole row, written over the one before (the change itself is an event).
+struct ProvenanceRecord {
+  std::int64_t session_id = 0;
+  std::chrono::nanoseconds at{0};  // server clock, since the Unix epoch
+  std::string server_version;
+  std::string config_sha256;  // hex, of the effective configuration as canonical JSON
+  double tau_v_ms = 0.0;
+  std::string link_json;      // the link settings, a JSON object
+  std::string input_device;   // empty: none seen yet
+  std::string stereo_mode;    // empty: no console has said
+};
+
 using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord, PoseRecord, TimeExchangeRecord,
-                            HapticSampleRecord, ArmCommandRecord, ArmStateRecord, BallEstimateRecord>;
+                            HapticSampleRecord, ArmCommandRecord, ArmStateRecord, BallEstimateRecord, ProvenanceRecord>;
+
+// The statement each haptic sample runs (bench_recorder's plain-SQLite ceiling runs it too).
+extern const char* const haptic_sample_insert_sql;
 
 struct RecorderStats {
   std::uint64_t written = 0;
   std::uint64_t pending = 0;
   std::uint64_t dropped = 0;         // refused because the queue was full
   std::uint64_t failed_commits = 0;  // retried later; nothing is thrown away
+  std::uint64_t commits = 0;         // batches committed
+  std::uint64_t durable_commits = 0; // of which synced to disk before the recorder went on
+  std::uint64_t checkpoints = 0;     // WAL checkpoints, run beside the commits
+  CommitTimes commit_times;          // BEGIN to COMMIT of each committed batch
   std::string last_error;
 };
 
@@ -166,6 +188,12 @@ class Recorder final : public RecordSink {
   // Records waiting to be written; past this a stuck disk would exhaust
   // memory, so further records are refused and counted.
   static constexpr std::size_t queue_limit = 500'000;
+  // Records in one transaction at most: a backlog is written as several, so
+  // no commit grows long (about 10 ms at the rate plain SQLite manages here).
+  static constexpr std::size_t transaction_limit = 2048;
+  // The WAL is checkpointed this often on a thread and connection of the
+  // recorder's own, never inside a commit (see connection_pragmas).
+  static constexpr std::chrono::milliseconds checkpoint_interval{250};
 
   // Opens its own connection to `db_path` (a migrated database file) and
   // prepares its statements; throws leadtime::Error if it cannot.
@@ -181,11 +209,26 @@ class Recorder final : public RecordSink {
   void flush();
   // Asks for the queue to be written now, without waiting for it.
   void request_flush();
+  // Asks for the queue to be written now in a durable commit, without
+  // waiting for it: synchronous=FULL for that transaction, so the WAL is
+  // synced before the recorder goes on, and with it every transaction any
+  // connection to the database committed before (they share the one WAL
+  // file). With nothing queued, a checkpoint does the syncing. Returns a
+  // ticket: durable_through() reaches it once that commit is on disk.
+  std::uint64_t request_durable_flush();
+  [[nodiscard]] std::uint64_t durable_through() const;
   [[nodiscard]] RecorderStats stats() const;
 
+  // Set on the recorder's connection besides the Database defaults (WAL,
+  // synchronous=NORMAL): a page cache that holds a batch's index pages, and
+  // no automatic checkpoint, which would copy pages and sync the files
+  // inside whichever commit crosses the threshold.
+  static constexpr const char* connection_pragmas = "PRAGMA cache_size=-32768; PRAGMA wal_autocheckpoint=0;";
+
  private:
-  struct Writer;  // the connection and its prepared statements
+  struct Writer;  // the connections and the prepared statements
   void run();
+  void checkpoint_loop();
 
   std::unique_ptr<Writer> writer_;
   std::chrono::milliseconds flush_interval_;
@@ -198,9 +241,13 @@ class Recorder final : public RecordSink {
   std::uint64_t cycles_started_ = 0;
   std::uint64_t cycles_done_ = 0;
   bool flush_requested_ = false;
+  std::uint64_t durable_requested_ = 0;  // tickets handed out
+  std::uint64_t durable_done_ = 0;       // tickets whose commit is on disk
   RecorderStats stats_;
   bool stopping_ = false;
+  std::condition_variable checkpoint_wake_;
   std::thread thread_;
+  std::thread checkpointer_;
 };
 
 }  // namespace leadtime::storage

@@ -182,6 +182,7 @@ describe('running study sessions in the catching room (server + simulated agent)
       if (f.type === 'state' && f.trial) trialStates.add(f.trial.state);
     });
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+    const recorderBefore = (await api(server.baseUrl, 'GET', '/api/health')).json.recorder;
     assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id })).status, 200);
     const done = await waitFor(async () => {
       const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
@@ -191,6 +192,14 @@ describe('running study sessions in the catching room (server + simulated agent)
     await waitFor(() => trialStates.has('completed'), 2000, "the console's trial row to say completed");
     ws.close();
     assert.deepEqual(done.progress, { trials: 3, completed: 3 });
+    // Each trial's end asked the recorder for a durable commit, and it confirmed them all.
+    const recorder = await waitFor(async () => {
+      const r = (await api(server.baseUrl, 'GET', '/api/health')).json.recorder;
+      return r.trials_durable === r.trials_ended ? r : null;
+    }, 3000, 'every ended trial confirmed on disk');
+    assert.equal(recorder.trials_ended - recorderBefore.trials_ended, 3);
+    const durable = recorder.durable_commits - recorderBefore.durable_commits;
+    assert.ok(durable >= 1 && durable <= 3, `${durable} durable commits for 3 trial ends`);
     const trials = query(server.dbPath, `SELECT t.number, t.set_number, t.recorded, t.state, t.outcome, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.number`);
     assert.deepEqual(trials.map((t) => [t.number, t.set_number, t.recorded, t.state]), [[1, 0, 0, 'completed'], [2, 1, 1, 'completed'], [3, 1, 1, 'completed']]);
     for (const t of trials) {

@@ -14,14 +14,17 @@
 // tests/node_modules).
 
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
 import path from 'node:path';
 import { describe, test } from 'node:test';
 import * as THREE from '../../web/node_modules/three/build/three.module.js';
 import { browserFixture, decodePixels, framesLater, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
-import { repoRoot as repo } from '../lib/stack.mjs';
+import { query } from '../lib/sqlite.mjs';
+import { api, repoRoot as repo, waitFor } from '../lib/stack.mjs';
 import { CYAN, LUMA, RED, alignedDifference, bestShift, blockMatch, orangeBlobs, plane, uniformRuns } from '../lib/stereo_pixels.mjs';
 
 const officeMap = path.join(repo, 'shared', 'maps', 'office.map');
+const consoleVersion = JSON.parse(fs.readFileSync(path.join(repo, 'web', 'package.json'), 'utf8')).version;
 
 const CONNECT_MS = 30000;
 // The test's time goes mostly to software rendering (SwiftShader), whose
@@ -460,6 +463,15 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     await p.selectOption('#stereo-mode', 'top-bottom');
     await p.waitForFunction(() => window.leadtime.stereo.mode === 'top-bottom', null, { timeout: FRAMES_MS, polling: 100 });
     assert.equal(await p.textContent('#stereo-mode-label'), 'top-bottom');
+    // The console tells the server (client_info): the session's provenance
+    // has the mode shown, and its history the change from mono.
+    const sessionId = await p.evaluate(() => window.leadtime.sessionId);
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${sessionId}`)).json.provenance?.stereo_mode === 'top-bottom',
+      10000, 'the session provenance to say top-bottom');
+    const modes = query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${sessionId} AND kind = 'provenance' ORDER BY rowid`)
+      .map((e) => JSON.parse(e.detail)).filter((d) => d.change === 'stereo_mode');
+    const last = modes.at(-1);
+    assert.deepEqual([last.stereo_mode, last.previous, last.client, last.client_version], ['top-bottom', 'mono', 'console', consoleVersion]);
 
     await setField(p, 'stereo-eye', 0.5);
     assert.equal(await p.getAttribute('#stereo-eye', 'aria-invalid'), 'true');

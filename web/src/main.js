@@ -38,7 +38,10 @@ const feed = new StateFeed({ view, hud, audio, hudPeriodMs: HUD_PERIOD_MS });
 const stereo = new StereoSettings({ storage: pageStorage(), search: location.search });
 new StereoPanel(document.getElementById('stereo-panel'), stereo, window);
 view.output.configure(stereo.values);
-stereo.onChange((values) => view.output.configure(values));
+stereo.onChange((values) => {
+  view.output.configure(values);
+  page.link?.sendClientInfo();
+});
 
 // View and sound options: G the ghost, C the orbit camera, M mute (the
 // ghost and mute choices are remembered).
@@ -81,10 +84,14 @@ const xrSession = new XrSessionControl({
   onStart: (session) => {
     view.enterXr();
     xrInput.attach(session);
+    page.inXr = true;
+    page.link?.sendClientInfo();
   },
   onEnd: () => {
     xrInput.detach();
     view.leaveXr();
+    page.inXr = false;
+    page.link?.sendClientInfo();
   },
   onProblem: (message) => hud.setProblem(message),
 });
@@ -95,6 +102,8 @@ const page = {
   lastPictureAt: -Infinity,
   wasStale: false,
   session: null,
+  link: null, // the open SessionLink
+  inXr: false, // presenting in a headset: the stereo mode the server is told is 'xr'
   armHome: null, // a catching room's home target for the can's base [m, room frame]
 };
 
@@ -273,6 +282,7 @@ function connect(session) {
   const link = new SessionLink({
     sessionId: session.id,
     readInput: currentInput,
+    readStereoMode: () => (page.inXr ? 'xr' : stereo.values.mode),
     onScene,
     onState,
     onStatus: (status) => {
@@ -285,6 +295,7 @@ function connect(session) {
       checkSessionStillLive(link, session.id, droppedAt);
     },
   });
+  page.link = link;
   link.start();
   return link;
 }

@@ -9,6 +9,10 @@ const INPUT_PERIOD_MS = 33; // ~30 Hz while the operator commands motion
 const KEEPALIVE_MS = 200; // the server hears from an idle console at least this often
 const BACKOFF_FIRST_MS = 250;
 const BACKOFF_MAX_MS = 5000;
+// Who this console is, in its client_info message; the version is
+// web/package.json's (vite.config.js defines it for the build).
+const CLIENT_NAME = 'console';
+const CONSOLE_VERSION = typeof __CONSOLE_VERSION__ === 'string' ? __CONSOLE_VERSION__ : 'dev';
 
 // Status strings shown in the HUD and exposed to tests as window.leadtime.status.
 export const Status = Object.freeze({
@@ -29,10 +33,12 @@ export class SessionLink {
   // report to the page: onScene(scene|null) once per connection (null: the
   // server has no world map), onState(state), onStatus(status),
   // onProblem(message|null), onClosed({code, reason}) after each drop (the
-  // page may call stop() from it).
-  constructor({ sessionId, readInput, onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
+  // page may call stop() from it). readStereoMode() returns the stereo mode
+  // shown now; the server keeps it in the session's provenance.
+  constructor({ sessionId, readInput, readStereoMode = () => 'mono', onScene = () => {}, onState, onStatus, onProblem, onClosed }) {
     this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws/sessions/${sessionId}`;
     this.readInput = readInput;
+    this.readStereoMode = readStereoMode;
     this.onScene = onScene;
     this.onState = onState;
     this.onStatus = onStatus;
@@ -82,6 +88,7 @@ export class SessionLink {
     this.lastSentAt = -Infinity;
     this.lastSentMotion = false;
     this.sceneSettled = false;
+    this.sendClientInfo();
     this.inputTimer = setInterval(() => this.sendInputTick(), INPUT_PERIOD_MS);
     this.sendInputTick();
   }
@@ -188,6 +195,19 @@ export class SessionLink {
       source: input.source,
     }));
     this.lastSentAt = now;
+  }
+
+  // What this console shows, on connect and whenever the page changes it
+  // (a new stereo mode, a headset entered or left); unsent while closed,
+  // since every connection starts with it.
+  sendClientInfo() {
+    if (!this.socket || this.socket.readyState !== WebSocket.OPEN) return;
+    this.socket.send(JSON.stringify({
+      type: 'client_info',
+      stereo_mode: this.readStereoMode(),
+      client: CLIENT_NAME,
+      version: CONSOLE_VERSION,
+    }));
   }
 
   setStatus(status) {

@@ -70,7 +70,43 @@ TEST(InputMessage, AnArmTargetNamesItsFieldAtFault) {
   EXPECT_NE(bad("[0.5,0.1,1000]").find("'base_m' must hold finite numbers"), std::string::npos);
   EXPECT_NE(bad(R"([0.5,0.1,1],"speed_mps":1)").find("unknown field 'speed_mps'"), std::string::npos);
   EXPECT_NE(error_of(R"({"type":"arm_target","base_m":[0,0,1]})").find("'seq'"), std::string::npos);
-  EXPECT_NE(error_of(R"({"type":"throw"})").find("'type' must be \"input\" or \"arm_target\""), std::string::npos);
+  EXPECT_NE(error_of(R"({"type":"throw"})").find("'type' must be \"input\", \"arm_target\" or \"client_info\""),
+            std::string::npos);
+}
+
+TEST(InputMessage, AcceptsClientInfoInEveryStereoMode) {
+  for (const auto mode : stereo_modes) {
+    const std::string text = std::string(R"({"type":"client_info","stereo_mode":")") + std::string(mode) +
+                             R"(","client":"console","version":"0.1.0"})";
+    const auto r = parse_input_message(text);
+    ASSERT_TRUE(std::holds_alternative<ClientInfo>(r)) << text << ": " << std::get<std::string>(r);
+    const auto& info = std::get<ClientInfo>(r);
+    EXPECT_EQ(info.stereo_mode, mode);
+    EXPECT_EQ(info.client, "console");
+    EXPECT_EQ(info.version, "0.1.0");
+  }
+  EXPECT_EQ(stereo_modes.size(), 6u);
+}
+
+TEST(InputMessage, ClientInfoNamesEveryBadField) {
+  const auto info = [](const std::string& fields) { return error_of(R"({"type":"client_info",)" + fields + "}"); };
+  const std::string ok_rest = R"("client":"console","version":"0.1.0")";
+  EXPECT_NE(info(ok_rest).find("'stereo_mode' is required"), std::string::npos) << info(ok_rest);
+  EXPECT_NE(info(R"("stereo_mode":"3d",)" + ok_rest).find("'stereo_mode' must be one of mono, anaglyph"),
+            std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":1,)" + ok_rest).find("'stereo_mode'"), std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"Mono",)" + ok_rest).find("'stereo_mode'"), std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono","version":"0.1.0")").find("'client' is required"), std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono","client":"my console","version":"0.1.0")").find("'client' must be"),
+            std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono","client":"","version":"0.1.0")").find("'client'"), std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono","client":"console")").find("'version' is required"), std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono","client":"console","version":7)").find("'version'"), std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono","client":"console","version":")" + std::string(33, '1') + "\"")
+                .find("'version'"),
+            std::string::npos);
+  EXPECT_NE(info(R"("stereo_mode":"mono",)" + ok_rest + R"(,"seq":1)").find("unknown field 'seq'"),
+            std::string::npos);
 }
 
 }  // namespace
