@@ -189,8 +189,9 @@ class Recorder final : public RecordSink {
   // memory, so further records are refused and counted.
   static constexpr std::size_t queue_limit = 500'000;
   // Records in one transaction at most: a backlog is written as several, so
-  // no commit grows long (about 10 ms at the rate plain SQLite manages here).
-  static constexpr std::size_t transaction_limit = 2048;
+  // no commit grows long (a few milliseconds at the rate plain SQLite
+  // manages here; under load a preempted commit takes several times that).
+  static constexpr std::size_t transaction_limit = 1024;
   // The WAL is checkpointed this often on a thread and connection of the
   // recorder's own, never inside a commit (see connection_pragmas).
   static constexpr std::chrono::milliseconds checkpoint_interval{250};

@@ -49,6 +49,15 @@ describe('haptic bridge end to end', () => {
         return s.input.source === 'haptic' && Math.hypot(s.robot.x_m, s.robot.y_m) > 0.5 ? s : null;
       }, 8000, 'the handle to drive the robot half a metre');
       assert.equal(driven.haptics.bridge.device, 'sim');
+      // The session's provenance has the bridge's device from its hello.
+      const provenance = await waitFor(async () => {
+        const p = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.provenance;
+        return p.input_device === 'sim' ? p : null;
+      }, 3000, "the provenance to name the bridge's device");
+      assert.match(provenance.config_sha256, /^[0-9a-f]{64}$/);
+      const changes = query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${session.id} AND kind = 'provenance' ORDER BY rowid`)
+        .map((e) => JSON.parse(e.detail)).filter((d) => d.change === 'input_device');
+      assert.deepEqual(changes.map((d) => [d.input_device, d.via]), [['sim', 'bridge']]);
       assert.ok(driven.haptics.loop.rate_hz >= 500, `server haptic loop at ${driven.haptics.loop.rate_hz} Hz`);
       await waitFor(() => jsonLines(bridge.stdout).filter((l) => l.type === 'status').length >= 3, 5000, 'status lines');
       const status = jsonLines(bridge.stdout).filter((l) => l.type === 'status').at(-1);
