@@ -103,6 +103,8 @@ int serve(const ServerConfig& config) {
   for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
 
   leadtime::storage::Recorder recorder(config.db_path.string());
+  // The recorder checkpoints the WAL on a thread of its own; a commit on the io thread must not.
+  db.exec("PRAGMA wal_autocheckpoint=0", "database '" + config.db_path.string() + "': setting pragmas");
   // One thread runs every network session and timer, so they share state
   // without locks; the recorder has its own thread.
   asio::io_context ioc(1);
@@ -115,7 +117,7 @@ int serve(const ServerConfig& config) {
   app.experimenter_token = leadtime::server::load_or_create_token(config.experimenter_token_file, token_made);
   app.studies = &studies;
   app.db = &db;
-  leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, clock);
+  leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, recorder, clock);
   app.runs = &runs;
   // Exports read with connections of their own, on threads of their own.
   leadtime::server::exports::ExportJobs exports(config.db_path.string(), leadtime::server::exports_folder(config));

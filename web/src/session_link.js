@@ -9,6 +9,10 @@ const INPUT_PERIOD_MS = 33; // ~30 Hz while the operator commands motion
 const KEEPALIVE_MS = 200; // the server hears from an idle console at least this often
 const BACKOFF_FIRST_MS = 250;
 const BACKOFF_MAX_MS = 5000;
+// Who this console is, in its client_info message; the version is
+// web/package.json's (vite.config.js defines it for the build).
+const CLIENT_NAME = 'console';
+const CONSOLE_VERSION = typeof __CONSOLE_VERSION__ === 'string' ? __CONSOLE_VERSION__ : 'dev';
 
 // Status strings shown in the HUD and exposed to tests as window.leadtime.status.
 export const Status = Object.freeze({
@@ -34,8 +38,10 @@ export class SessionLink {
   // `joinToken` operates the session (docs/access.md); without one the
   // server lets this console watch only, and it sends no input.
   // onRole(role) reports 'operator' or 'observer' once per connection.
+  // readStereoMode() returns the stereo mode shown now; the server keeps it
+  // in the session's provenance (sent once the server says this console operates).
   // `path`: another socket than the session's (a replay's, /ws/replay/...).
-  constructor({ sessionId, path = null, joinToken = null, observe = false, readInput, sendsInput = true, onScene = () => {}, onState, onStatus,
+  constructor({ sessionId, path = null, joinToken = null, observe = false, readInput, readStereoMode = () => 'mono', sendsInput = true, onScene = () => {}, onState, onStatus,
     onProblem, onClosed, onRole = () => {} }) {
     const query = new URLSearchParams();
     if (joinToken) query.set('token', joinToken);
@@ -46,6 +52,7 @@ export class SessionLink {
     this.role = null; // told by the server when the socket opens
     this.readInput = readInput;
     this.sendsInput = sendsInput;
+    this.readStereoMode = readStereoMode;
     this.onScene = onScene;
     this.onState = onState;
     this.onStatus = onStatus;
@@ -121,6 +128,7 @@ export class SessionLink {
     if (frame.kind === 'role') {
       this.role = frame.role;
       if (frame.role === 'observer') this.stopInput();
+      else if (this.sendsInput) this.sendClientInfo();
       this.onRole(frame.role);
       return;
     }
@@ -217,6 +225,19 @@ export class SessionLink {
       source: input.source,
     }));
     this.lastSentAt = now;
+  }
+
+  // What this console shows, on connect and whenever the page changes it
+  // (a new stereo mode, a headset entered or left); unsent while closed,
+  // since every connection starts with it.
+  sendClientInfo() {
+    if (!this.socket || this.socket.readyState !== WebSocket.OPEN || this.role !== 'operator' || !this.sendsInput) return;
+    this.socket.send(JSON.stringify({
+      type: 'client_info',
+      stereo_mode: this.readStereoMode(),
+      client: CLIENT_NAME,
+      version: CONSOLE_VERSION,
+    }));
   }
 
   setStatus(status) {

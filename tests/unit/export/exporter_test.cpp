@@ -291,21 +291,29 @@ TEST_F(ExporterTest, JsonLinesHoldTheSameValuesAsTypedJson) {
   EXPECT_EQ(nlohmann::json::parse(events.substr(0, events.find('\n')))["detail"], "a, \"quoted\"\nline");
 }
 
-TEST_F(ExporterTest, ASessionProvenanceTableIsExportedWithWhateverColumnsItHas) {
+TEST_F(ExporterTest, EachSessionsProvenanceIsExportedAndDescribed) {
   {
     storage::Database db(db_path_);
     db.exec(
-        "CREATE TABLE session_provenance (session_id INTEGER, server_version TEXT, config_json TEXT);"
-        "INSERT INTO session_provenance VALUES (1, '0.1.0', '{\"a\": 1}'), (2, '0.1.0', '{}');");
+        "INSERT INTO session_provenance(session_id, server_version, config_sha256, tau_v_ms, link, input_device, "
+        "stereo_mode, recorded_at) VALUES "
+        "(1, '0.1.0', printf('%064d', 1), 100.0, '{\"agent\":\"127.0.0.1:7100\"}', 'haptic', 'anaglyph', '2026-12-12T10:00:00Z'),"
+        "(2, '0.1.0', printf('%064d', 2), 250.0, '{}', NULL, NULL, '2026-12-12T11:00:00Z');");
   }
   test::ZipReader zip(run_export(Scope::study_session, 1));
   const Rows rows = csv(zip, "session_provenance.csv");
   ASSERT_EQ(rows.size(), 2u);  // session 1's row only
-  EXPECT_EQ(rows[0], (std::vector<std::string>{"session_id", "server_version", "config_json"}));
-  EXPECT_EQ(rows[1][2], "{\"a\": 1}");
+  EXPECT_EQ(rows[0], table_columns("session_provenance"));
+  EXPECT_EQ(rows[1][3], "100");
+  EXPECT_EQ(rows[1][4], "{\"agent\":\"127.0.0.1:7100\"}");
+  EXPECT_EQ(rows[1][6], "anaglyph");
   std::size_t described = 0;
-  for (const auto& row : csv(zip, "data_dictionary.csv")) described += row.at(0) == "session_provenance" ? 1 : 0;
-  EXPECT_EQ(described, 3u);
+  for (const auto& row : csv(zip, "data_dictionary.csv")) {
+    if (row.at(0) != "session_provenance") continue;
+    EXPECT_FALSE(row.at(5).starts_with("not described")) << row.at(1);
+    ++described;
+  }
+  EXPECT_EQ(described, 8u);
 }
 
 TEST_F(ExporterTest, AMissingScopeIsAnErrorNamingIt) {
