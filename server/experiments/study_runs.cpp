@@ -17,14 +17,25 @@ using Kind = StudyError::Kind;
 
 namespace {
 
-json view_json(const RunnerView& v) {
+json view_json(const RunnerView& v, const json& subject) {
   json j{{"state", v.state}};
   if (v.of > 0) {
     j["number"] = v.number;
     j["of"] = v.of;
   }
   if (!v.message.empty()) j["message"] = v.message;
+  if (!subject.is_null()) j["subject"] = subject;
   return j;
+}
+
+// The subject as the console needs it: the code, and the stereo settings the
+// subject has (those left unset are left out: the console keeps its own).
+json subject_view(const json& subject) {
+  json stereo = json::object();
+  for (const auto& [key, value] : subject["stereo"].items()) {
+    if (!value.is_null()) stereo[key] = value;
+  }
+  return json{{"code", subject["code"]}, {"stereo", stereo}};
 }
 
 // The systems this build can run, and what each needs from the arm when the operator gives no target.
@@ -90,7 +101,8 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
   params.redo_missed = plan.protocol.redo_missed;
   (void)store_.change_state(id, resuming ? "resume" : "start");
   store_.bind_session(id, *session_id);
-  runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), ""});
+  runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), "",
+                      subject_view(store_.subject(current["subject_id"].get<std::int64_t>()))});
 }
 
 json StudyRuns::start(std::int64_t id, const json& body) {
@@ -228,7 +240,7 @@ void StudyRuns::tick() {
       done.emplace_back(run.study_session_id, json{{"state", "paused"}, {"message", std::string("stopped: ") + e.what()}});
       continue;
     }
-    session->set_trial_view(view_json(run.runner->view()));
+    session->set_trial_view(view_json(run.runner->view(), run.subject));
   }
   for (const auto& [id, view] : done) drop(id, view);
 }

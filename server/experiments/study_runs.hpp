@@ -71,6 +71,9 @@ class StudyRuns {
     std::weak_ptr<DrivingSession> session;
     std::unique_ptr<TrialRunner> runner;
     std::string system;  // the block whose arm policy is set
+    // The subject's code and personal stereo settings, for the console
+    // (state.trial.subject, docs/console-frames.md).
+    nlohmann::json subject = nullptr;
   };
 
   void tick();

@@ -1,4 +1,5 @@
-// Browser test of the console's replay mode (?replay=TRIAL) against the real
+// Browser test of a study subject's console and of the replay mode
+// (?replay=TRIAL) against the real
 // server and the simulated catching site: a study trial is run and recorded,
 // then played back through /ws/replay/trials/{id}: the replay bar follows the
 // recording's clock at the speed chosen, pauses and seeks, the camera is the
@@ -27,16 +28,34 @@ describe('console replay', { timeout: 180000 }, () => {
     newPage = (options) => f.newPage(options);
     stack = await f.startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'replay', protocol_definition: protocol })).json;
-    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
-    const s = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
-    const live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'to replay' })).json;
+    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`,
+      { code: 'S1', stereo: { mode: 'anaglyph', eye_separation_mm: 58, zero_parallax_m: 2.5 } })).json;
+    studySession = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'to replay' })).json;
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad, 10000, 'the arm');
-    await api(stack.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
-    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed', 30000, 'the trials');
-    await new Promise((r) => setTimeout(r, 400)); // the recorder's last batch
-    [trial] = query(stack.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.number DESC LIMIT 1`);
+    // Started and paused at once: it holds before its first trial while the subject's console is checked.
+    await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/start`, { session_id: live.id });
+    await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/pause`);
     page = await f.newPage({ viewport: { width: 960, height: 540 }, label: 'replay' });
   });
+  let studySession;
+  let live;
+
+  test('a study subject\'s console takes their stereo settings for the page, leaving its own stored ones', { timeout: 40000 }, () => withLogs(async () => {
+    requireSetup();
+    await loadConsole(page, stack.baseUrl, { query: `?session=${live.id}&token=${live.join_token}`, world: true });
+    await page.waitForFunction(() => window.leadtime.subjectStereo === 'S1', null, { timeout: 10000 });
+    const used = await page.evaluate(() => window.leadtime.stereo);
+    assert.equal(used.mode, 'anaglyph');
+    assert.ok(Math.abs(used.eyeSeparation_m - 0.058) < 1e-12, `eye separation ${used.eyeSeparation_m} m`);
+    assert.equal(used.zeroParallax_m, 2.5);
+    assert.equal(used.screenWidth_m, 0.5, 'a setting the subject has not keeps the console\'s');
+    assert.equal(await page.evaluate(() => localStorage.getItem('leadtime.stereo')), null, 'the console\'s stored settings are untouched');
+    await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/resume`, {});
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed', 30000, 'the trials');
+    await new Promise((r) => setTimeout(r, 400)); // the recorder's last batch
+    [trial] = query(stack.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySession.id} ORDER BY t.number DESC LIMIT 1`);
+  }));
 
   const position = () => page.evaluate(() => window.leadtime.lastState?.replay?.position_s ?? null);
   // Replay seconds per wall second over `ms`.

@@ -113,6 +113,8 @@ const xrSession = new XrSessionControl({
 
 const page = {
   status: Status.connecting,
+  subjectStereo: null, // the subject whose stereo settings this page uses
+  subjectStereoKey: null,
   lastSource: 'keyboard',
   lastPictureAt: -Infinity,
   wasStale: false,
@@ -179,6 +181,7 @@ Object.defineProperty(window, 'leadtime', {
     get worldSource() { return view.worldSource; },
     // {mode, eyeSeparation_m, zeroParallax_m, screenWidth_m}
     get stereo() { return stereo.values; },
+    get subjectStereo() { return page.subjectStereo; },
     // The last frame's eye cameras: projection and world matrices, frustums, viewports.
     stereoDebug: () => view.output.debug(),
   }),
@@ -247,10 +250,25 @@ function setStatus(status) {
 
 function onState(state) {
   if (state.replay && replayControls) replayControls.update(state.replay);
+  if (state.trial?.subject) useSubjectStereo(state.trial.subject);
   feed.accept(state, performance.now());
 }
 
 let replayControls = null;
+
+// A study session's subject brings their own stereo settings: used for this
+// page as soon as the server says whose session it is (once per subject).
+function useSubjectStereo(subject) {
+  const key = `${subject.code} ${JSON.stringify(subject.stereo)}`;
+  if (page.subjectStereoKey === key) return;
+  page.subjectStereoKey = key;
+  try {
+    stereo.useSubjectSettings(subject.stereo);
+    page.subjectStereo = subject.code;
+  } catch (err) {
+    hud.setProblem(`subject ${subject.code}'s stereo settings: ${err.message}`);
+  }
+}
 
 // Plays a recording: the server's replay socket instead of a session's.
 function startReplay(target) {

@@ -347,6 +347,20 @@ function parseTrial(raw) {
     if (trial[name] !== undefined && trial[name] !== null) out[name] = requireCount(trial[name], `trial.${name}`);
   }
   if (trial.message !== undefined && trial.message !== null) out.message = requireString(trial.message, 'trial.message');
+  if (trial.subject !== undefined) out.subject = parseSubject(trial.subject);
+  return out;
+}
+
+// The study's subject at this console: their code and personal stereo
+// settings (each optional: the console keeps its own for those left out).
+function parseSubject(raw) {
+  const subject = requireObject(raw, 'trial.subject');
+  const stereo = requireObject(subject.stereo, 'trial.subject.stereo');
+  const out = { code: requireString(subject.code, 'trial.subject.code'), stereo: {} };
+  for (const name of ['eye_separation_mm', 'zero_parallax_m', 'screen_width_m']) {
+    if (stereo[name] !== undefined) out.stereo[name] = requirePositive(stereo[name], `trial.subject.stereo.${name}`);
+  }
+  if (stereo.mode !== undefined) out.stereo.mode = requireString(stereo.mode, 'trial.subject.stereo.mode');
   return out;
 }
 

@@ -144,6 +144,23 @@ export class StereoSettings {
     return this.snapshot;
   }
 
+  // A study subject's own settings (state.trial.subject.stereo: millimetres
+  // of eye separation, metres, a mode), for this page only: the stored
+  // settings stay the console's. 'xr' (a headset) is not a screen mode and
+  // is left to the headset button. Throws StereoSettingsError like set().
+  useSubjectSettings(stereo) {
+    const changes = {};
+    if (stereo.eye_separation_mm !== undefined) changes.eyeSeparation_m = stereo.eye_separation_mm / 1000;
+    if (stereo.zero_parallax_m !== undefined) changes.zeroParallax_m = stereo.zero_parallax_m;
+    if (stereo.screen_width_m !== undefined) changes.screenWidth_m = stereo.screen_width_m;
+    if (stereo.mode !== undefined && stereo.mode !== 'xr') changes.mode = stereo.mode;
+    const checked = checkStereoSettings(changes);
+    Object.assign(this.current, checked);
+    this.snapshot = Object.freeze({ ...this.current });
+    for (const listener of this.listeners) listener(this.snapshot);
+    return this.snapshot;
+  }
+
   onChange(listener) {
     this.listeners.push(listener);
   }
