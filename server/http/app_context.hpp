@@ -26,7 +26,7 @@ struct AppContext {
   SessionRegistry& sessions;
   storage::Recorder& recorder;
   int schema_version = 0;
-  std::string experimenter_token;  // docs/access.md
+  std::string experimenter_token{};  // docs/access.md
   storage::Database* db = nullptr;   // the server's connection (io thread), for reading records
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none

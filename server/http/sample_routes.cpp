@@ -121,7 +121,8 @@ std::optional<std::int64_t> id_before_samples(std::string_view path, std::string
 std::optional<ApiResponse> handle_sample_api(http::verb method, std::string_view path, std::string_view query,
                                              AppContext& app) {
   const auto trial_id = id_before_samples(path, "/api/trials/");
-  const auto session_id = trial_id ? std::nullopt : id_before_samples(path, "/api/sessions/");
+  std::optional<std::int64_t> session_id;
+  if (!trial_id) session_id = id_before_samples(path, "/api/sessions/");
   if (!trial_id && !session_id) return std::nullopt;
   if (method != http::verb::get) {
     ApiResponse r = respond(http::status::method_not_allowed,

@@ -61,7 +61,8 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     await page.waitForSelector('#token-form:not([hidden])');
     assert.equal(await text('#role'), 'observer: read-only');
     await page.waitForSelector('#study-form button[type=submit]');
-    assert.equal(await page.isDisabled('#study-form button[type=submit]'), true);
+    // The page draws its forms again when its role changes: wait for the observer's.
+    await page.waitForSelector('#study-form button[type=submit][disabled]', { timeout: 5000 });
     assert.equal(await page.getAttribute('#study-form button[type=submit]', 'title'), 'observer: read-only');
     await page.fill('#token-input', TOKEN);
     await page.click('#token-form button[type=submit]');
@@ -91,7 +92,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     await page.waitForSelector('#token-form:not([hidden])');
     assert.equal(await text('#token-error'), 'token refused: the experimenter token is wrong');
     assert.equal(await text('#role'), 'observer: read-only');
-    assert.equal(await page.isDisabled('#study-form button[type=submit]'), true);
+    await page.waitForSelector('#study-form button[type=submit][disabled]', { timeout: 5000 });
     assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), null);
     // A token given again, and the server wanting one (401).
     answer = json(401, { error: 'writes need Authorization: Bearer <experimenter token>' });
