@@ -103,6 +103,10 @@ describe('running study sessions in the catching room (server + simulated agent)
   });
 
   async function liveSession() {
+    // One agent: a session an earlier test left active (it failed before ending it) is ended first.
+    for (const old of (await api(server.baseUrl, 'GET', '/api/sessions')).json.sessions.filter((x) => x.status === 'active')) {
+      await api(server.baseUrl, 'DELETE', `/api/sessions/${old.id}`);
+    }
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
       10000, 'the arm to report');
@@ -200,7 +204,8 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.match(frames.find((x) => x.f.type === 'error').f.message, /field 'speed'/);
     // Played through at 4x: the ball flies with its funnel, the outcome is the trial's.
     ws.send(JSON.stringify({ type: 'replay', seek_s: 0, speed: 4, paused: false }));
-    await waitFor(() => states().at(-1).f.replay.position_s >= duration, (duration / 4) * 1000 + 5000, 'the end of the replay');
+    // (The server's duration: the test's, from rounded ns stamps, may be a hair longer.)
+    await waitFor(() => states().at(-1).f.replay.position_s >= first.replay.duration_s, (duration / 4) * 1000 + 5000, 'the end of the replay');
     const flown = states().filter((x) => x.f.catching.ball?.in_flight && x.f.catching.trajectory?.length > 5);
     assert.ok(flown.length >= 5, `${flown.length} frames of the ball in flight with its funnel`);
     const outcome = JSON.parse(trial.outcome);

@@ -207,6 +207,9 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     await waitFor(async () => (await api(baseUrl, 'GET', `/api/sessions/${started.session_id}`)).json.trial?.message === 'The experimenter paused the session',
       10000, 'the runner to hold before the next trial');
     await page.waitForFunction(() => /paused/.test(document.querySelector('#monitor-trial')?.textContent ?? ''), null, { timeout: 15000 });
+    // The monitor polls the study session and the live session apart: one poll
+    // may see the trial view paused before the trial's end is counted.
+    await page.waitForFunction((k) => Number(document.querySelector('#monitor-progress')?.dataset.completed) === k, runningTrial.number, { timeout: 5000 });
     const shown = await page.evaluate(() => {
       const p = document.querySelector('#monitor-progress');
       return { completed: Number(p.dataset.completed), text: p.textContent.trim(), value: p.querySelector('progress').value, max: p.querySelector('progress').max };
