@@ -6,6 +6,7 @@ add_library(leadtime_server STATIC
   experiments/protocol.cpp
   experiments/schedule.cpp
   experiments/trial_runner.cpp
+  experiments/course_monitor.cpp
   experiments/study_store.cpp
   experiments/study_runs.cpp
   export/data_dictionary.cpp

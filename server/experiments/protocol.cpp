@@ -158,6 +158,8 @@ Protocol parse_protocol(std::string_view json_text, std::string_view source) {
   p.launcher_pattern = f.text("launcher_pattern", 1000).value_or("");
   p.recorded_balls = f.text("recorded_balls", 1000).value_or("");
   p.course_map = f.text("course_map", 1000).value_or("");
+  const bool time_limit_given = f.any("course_time_limit_s") != nullptr;
+  p.course_time_limit_s = f.number("course_time_limit_s", 5.0, 3600.0).value_or(p.course_time_limit_s);
   p.virtual_delay_ms = f.number("virtual_delay_ms", 0.0, 5000.0).value_or(p.virtual_delay_ms);
   p.link_emulation = f.text("link_emulation", 500).value_or("");
   if (!p.link_emulation.empty()) {
@@ -195,6 +197,7 @@ Protocol parse_protocol(std::string_view json_text, std::string_view source) {
     }
   }
   check_sources(f, p);
+  if (time_limit_given && p.task != Task::driving) f.fail("course_time_limit_s", "is for driving protocols");
   f.finish();
   return p;
 }

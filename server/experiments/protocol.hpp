@@ -74,7 +74,8 @@ struct Protocol {
   std::string recorded_balls;    // recorded balls: a recording (docs/catching.md)
   ArmDynamics arm_dynamics = ArmDynamics::limited;
   // Driving.
-  std::string course_map;  // a world map with the course
+  std::string course_map;  // a world map with the course (its `course` line, docs/world-maps.md)
+  double course_time_limit_s = 180.0;  // a run not over by then ends incomplete
   // Both.
   double virtual_delay_ms = 100.0;
   std::string link_emulation;  // e.g. "delay=100ms" both ways; empty: the link as it is

@@ -1,12 +1,14 @@
 #include "server/experiments/study_runs.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <limits>
 #include <string>
 
 #include "server/config/json_fields.hpp"
 #include "server/session/driving_session.hpp"
 #include "server/session/session_registry.hpp"
+#include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/core/error.hpp"
 
@@ -17,13 +19,17 @@ using Kind = StudyError::Kind;
 
 namespace {
 
-json view_json(const RunnerView& v, const json& subject) {
+json view_json(const RunnerView& v, const json& subject, bool driving) {
   json j{{"state", v.state}};
   if (v.of > 0) {
     j["number"] = v.number;
     j["of"] = v.of;
   }
-  if (!v.message.empty()) j["message"] = v.message;
+  if (!v.message.empty()) {
+    j["message"] = v.message;
+  } else if (driving && v.state == "home_required") {
+    j["message"] = "drive to the start and stop there";
+  }
   if (!subject.is_null()) j["subject"] = subject;
   return j;
 }
@@ -38,8 +44,44 @@ json subject_view(const json& subject) {
   return json{{"code", subject["code"]}, {"stereo", stereo}};
 }
 
-// The systems this build can run, and what each needs from the arm when the operator gives no target.
-bool runnable(const std::string& system) { return system == "A" || system == "automatic"; }
+// The systems this build can run.
+bool runnable(const std::string& system) {
+  return system == "A" || system == "automatic" || system == "forces" || system == "no_forces";
+}
+
+// The same file, or (when the protocol's path does not resolve from here) the same file name.
+bool same_map(const std::string& protocol_map, const std::string& server_map) {
+  std::error_code ec;
+  const bool same = std::filesystem::equivalent(protocol_map, server_map, ec);
+  if (!ec) return same;
+  return std::filesystem::path(protocol_map).filename() == std::filesystem::path(server_map).filename();
+}
+
+// The course a driving protocol runs in `session`'s room, or why it cannot.
+std::unique_ptr<CourseMonitor> course_for(const Protocol& protocol, const DrivingSession& session) {
+  const std::string which = "session " + std::to_string(session.info().id);
+  if (session.catching()) throw StudyError(Kind::conflict, which + " is in a catching room: a driving protocol needs a driving room");
+  const SiteWorld* world = session.world();
+  if (world == nullptr) {
+    throw StudyError(Kind::conflict, which + " has no map: start the server with --map " + protocol.course_map);
+  }
+  if (!same_map(protocol.course_map, world->map().source)) {
+    throw StudyError(Kind::conflict, "the protocol's course map is " + protocol.course_map + " but the server runs " +
+                                         world->map().source + ": start the server with --map " + protocol.course_map);
+  }
+  if (!world->map().course) {
+    throw StudyError(Kind::conflict, "map " + world->map().source +
+                                         " has no course (a 'course' line with its start and finish, docs/world-maps.md)");
+  }
+  CourseParams params;
+  params.time_limit = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(protocol.course_time_limit_s));
+  return std::make_unique<CourseMonitor>(*world->map().course, world->collision(), params);
+}
+
+CoursePose course_pose(const ReportedPose& p) {
+  return CoursePose{p.measured_at, p.x_m, p.y_m, p.heading_rad, p.speed_mps, p.ground_truth, p.collisions};
+}
 
 }  // namespace
 
@@ -76,11 +118,10 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
   const auto session = sessions_.find_active(*session_id);
   if (!session) throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " is not active");
   StudyStore::RunPlan plan = store_.run_plan(id);
+  std::unique_ptr<CourseMonitor> course;
   if (plan.protocol.task == Task::driving) {
-    throw StudyError(Kind::conflict, "driving-course protocols cannot run yet: the course runner (start, finish, "
-                                     "collisions per run) is not built; this build runs catching protocols");
-  }
-  if (!session->catching()) {
+    course = course_for(plan.protocol, *session);
+  } else if (!session->catching()) {
     throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) +
                                          " is not in a catching room (start the server with a map that has an arm)");
   }
@@ -99,10 +140,16 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
   }
   RunnerParams params = params_;
   params.redo_missed = plan.protocol.redo_missed;
+  if (course) {
+    // The monitor ends a run at its time limit; the runner's own limit is a backstop.
+    params.throw_timeout = course->params().time_limit + std::chrono::seconds(10);
+    session->keep_poses(true);
+  }
   (void)store_.change_state(id, resuming ? "resume" : "start");
   store_.bind_session(id, *session_id);
   runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), "",
-                      subject_view(store_.subject(current["subject_id"].get<std::int64_t>()))});
+                      subject_view(store_.subject(current["subject_id"].get<std::int64_t>())), std::move(course),
+                      std::nullopt});
 }
 
 json StudyRuns::start(std::int64_t id, const json& body) {
@@ -170,7 +217,12 @@ void StudyRuns::drop(std::int64_t id, const json& final_view) {
   if (it == runs_.end()) return;
   if (const auto session = it->session.lock()) {
     session->set_trial_view(final_view);
-    session->set_automatic_when_idle(true);
+    if (it->course) {
+      session->keep_poses(false);
+      session->set_obstacle_forces(true);
+    } else {
+      session->set_automatic_when_idle(true);
+    }
   }
   runs_.erase(it);
 }
@@ -181,6 +233,32 @@ std::uint64_t StudyRuns::trials_durable() const {
   for (; it != durable_tickets_.end() && it->first <= through; ++it) trials_durable_ = it->second;
   durable_tickets_.erase(durable_tickets_.begin(), it);
   return trials_durable_;
+}
+
+bool StudyRuns::gather(Run& run, DrivingSession& session, RunnerInputs& in) {
+  if (!run.course) {
+    const auto status = session.catching_status();
+    if (!status) return false;
+    in.at_home = status->at_home;
+    in.throws_fired = status->throws_fired;
+    if (status->last_throw) {
+      in.last_throw_number = status->last_throw->throw_number;
+      in.last_caught = status->last_throw->caught;
+      in.last_closest_m = status->last_throw->closest_m;
+    }
+    return true;
+  }
+  CourseMonitor& course = *run.course;
+  std::optional<CourseResult> result;
+  for (const ReportedPose& reported : session.take_poses()) {
+    const CoursePose p = course_pose(reported);
+    if (course.running() && !result) result = course.update(p, in.now);
+    run.last_pose = p;
+  }
+  if (course.running() && !result) result = course.check_time(in.now);
+  if (result) in.run_result_json = result->outcome_json();
+  in.at_home = !course.running() && run.last_pose && course.at_start(*run.last_pose);
+  return true;
 }
 
 void StudyRuns::tick() {
@@ -200,25 +278,24 @@ void StudyRuns::tick() {
       done.emplace_back(run.study_session_id, json());
       continue;
     }
-    const auto status = session->catching_status();
-    if (!status) continue;
     if (const RunnerBlock* block = run.runner->block(); block != nullptr && block->system != run.system) {
       run.system = block->system;
-      session->set_automatic_when_idle(run.system == "automatic");
+      if (run.course) {
+        session->set_obstacle_forces(run.system != "no_forces");
+      } else {
+        session->set_automatic_when_idle(run.system == "automatic");
+      }
     }
     RunnerInputs in;
     in.now = now;
-    in.at_home = status->at_home;
-    in.throws_fired = status->throws_fired;
-    if (status->last_throw) {
-      in.last_throw_number = status->last_throw->throw_number;
-      in.last_caught = status->last_throw->caught;
-      in.last_closest_m = status->last_throw->closest_m;
-    }
+    if (!gather(run, *session, in)) continue;
     const RunnerActions a = run.runner->step(in);
     try {
-      if (a.started) store_.trial_started(*a.started, now.count());
-      if (a.request_throw) (void)session->request_throw();
+      if (a.started) {
+        store_.trial_started(*a.started, now.count());
+        if (run.course) run.course->begin(now);
+      }
+      if (a.request_throw && !run.course) (void)session->request_throw();
       if (a.ended) {
         const auto again = store_.trial_ended(a.ended->trial_id, *a.ended, now.count());
         // The trial's row and its samples reach the disk together, in the recorder's thread.
@@ -240,7 +317,7 @@ void StudyRuns::tick() {
       done.emplace_back(run.study_session_id, json{{"state", "paused"}, {"message", std::string("stopped: ") + e.what()}});
       continue;
     }
-    session->set_trial_view(view_json(run.runner->view(), run.subject));
+    session->set_trial_view(view_json(run.runner->view(), run.subject, run.course != nullptr));
   }
   for (const auto& [id, view] : done) drop(id, view);
 }

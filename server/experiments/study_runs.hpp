@@ -13,10 +13,17 @@
 // syncs the WAL holding that row together with every sample the session
 // queued before it; the io thread never waits on the disk for it.
 //
+// A driving study runs in a session in a room with a course (the server's
+// map must be the protocol's course map): before each run the robot must
+// stand stopped at the course's start, then "go" starts the run, which a
+// CourseMonitor follows through every pose the site reports until the
+// robot crosses the finish line (course_monitor.hpp); the block's system
+// turns the obstacle force on ("forces") or off ("no_forces").
+//
 // This build runs systems A (the operator's command alone) and automatic
-// (the automatic catcher); B, C and D come with the operator-intent work,
-// and driving courses with the course runner — a protocol needing them is
-// refused at start, naming what is missing.
+// (the automatic catcher) for catching, forces and no_forces for driving;
+// B, C and D come with the operator-intent work — a protocol needing them
+// is refused at start, naming what is missing.
 
 #include <boost/asio/io_context.hpp>
 #include <cstdint>
@@ -25,6 +32,7 @@
 #include <optional>
 #include <vector>
 
+#include "server/experiments/course_monitor.hpp"
 #include "server/experiments/study_store.hpp"
 #include "server/experiments/trial_runner.hpp"
 #include "shared/core/clock.hpp"
@@ -74,9 +82,15 @@ class StudyRuns {
     // The subject's code and personal stereo settings, for the console
     // (state.trial.subject, docs/console-frames.md).
     nlohmann::json subject = nullptr;
+    // A driving study: the course's runs, and the newest pose seen.
+    std::unique_ptr<CourseMonitor> course;
+    std::optional<CoursePose> last_pose;
   };
 
   void tick();
+  // One run's inputs for its runner this tick: catching or driving. False
+  // when the session has nothing to report yet.
+  [[nodiscard]] bool gather(Run& run, DrivingSession& session, RunnerInputs& in);
   // The checks and the runner for `study_session_id` on the session the body names.
   void launch(std::int64_t study_session_id, const nlohmann::json& body, bool resuming);
   [[nodiscard]] Run* find(std::int64_t study_session_id) noexcept;

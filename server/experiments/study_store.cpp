@@ -144,6 +144,7 @@ json protocol_json(const Protocol& p) {
     if (!p.recorded_balls.empty()) j["recorded_balls"] = p.recorded_balls;
   } else {
     j["course_map"] = p.course_map;
+    j["course_time_limit_s"] = p.course_time_limit_s;
   }
   if (p.familiarisation) j["familiarisation"] = block_json(*p.familiarisation);
   json conditions = json::array();

@@ -93,7 +93,10 @@ RunnerActions TrialRunner::step(const RunnerInputs& in) {
       }
       break;
     case Phase::running:
-      if (in.last_throw_number >= expected_throw_) {
+      if (in.run_result_json) {
+        out.ended = RunnerActions::Ended{trial().id, true, *in.run_result_json, false};
+        advance(out, in);
+      } else if (in.last_throw_number >= expected_throw_) {
         const bool redo = params_.redo_missed && !in.last_caught;
         out.ended = RunnerActions::Ended{trial().id, true, outcome_json(in.last_caught, in.last_closest_m, in.last_throw_number),
                                          redo};

@@ -4,7 +4,10 @@
 // thesis §4.6: "a home position that the end-effector must be brought to
 // before each throw"): for each trial the robot must first be at its home
 // position for a moment, then the trial goes — a throw is asked for — and
-// it ends when that throw's outcome arrives. After each set the operator
+// it ends when that throw's outcome arrives. A driving course's run goes the
+// same way: the robot stopped at the course's start is "at home", "go"
+// starts the run (there is no throw to ask for), and the run ends with the
+// result the course monitor (course_monitor.hpp) gives. After each set the operator
 // gets the protocol's pause; the experimenter may pause between trials at
 // any time. A trial whose throw never comes is aborted and redone; with
 // `redo_missed` (Experiment 1) a missed throw is redone too. The old trial
@@ -40,7 +43,7 @@ struct RunnerBlock {
 
 struct RunnerParams {
   std::chrono::nanoseconds home_hold{std::chrono::milliseconds(500)};  // at home this long before "go"
-  std::chrono::nanoseconds throw_timeout{std::chrono::seconds(8)};     // from "go" to the outcome
+  std::chrono::nanoseconds throw_timeout{std::chrono::seconds(8)};     // from "go" to the outcome (a course run: its result)
   bool redo_missed = false;
 };
 
@@ -52,12 +55,14 @@ struct RunnerInputs {
   std::uint32_t last_throw_number = 0;  // newest finished throw (0: none)
   bool last_caught = false;
   double last_closest_m = 0.0;
+  // A driving course: the run's result once it is over (its outcome JSON).
+  std::optional<std::string> run_result_json;
 };
 
 // What a tick asks of the caller.
 struct RunnerActions {
   std::optional<std::int64_t> started;  // this trial runs now: write it down
-  bool request_throw = false;
+  bool request_throw = false;  // a catching trial's go (a course run's go needs nothing asked)
   struct Ended {
     std::int64_t trial_id = 0;
     bool completed = false;  // false: aborted (no outcome in time)

@@ -10,6 +10,7 @@
 //   haptics → bridge handle            the virtual handle, for the bridge's coupling
 //   haptics → API    loop              the loop's period statistics
 //   haptics → link   samples           every cycle with a device, for the recorder (a ring)
+//   API → haptics    obstacle_forces   a driving study's block turns the obstacle force off (an atomic flag)
 
 #include <atomic>
 #include <chrono>
@@ -101,6 +102,9 @@ struct HapticChannels {
   concurrency::SpscRing<HapticSample, sample_queue_limit> samples;  // haptics → link, for the recorder
   std::atomic<std::uint64_t> events_dropped{0};   // the ring was full: the haptics thread is stalled
   std::atomic<std::uint64_t> samples_dropped{0};  // the link did not drain the samples in time
+  // API → haptics: the obstacle force on (the default) or off, as a driving
+  // study's block asks (its systems "forces" and "no_forces").
+  std::atomic<bool> obstacle_forces{true};
 };
 
 }  // namespace leadtime::haptics

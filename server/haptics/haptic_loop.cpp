@@ -73,7 +73,8 @@ void HapticLoop::step(nanoseconds now) noexcept {
   Eigen::Vector2d obstacle = Eigen::Vector2d::Zero();
   std::size_t collision_points = 0;
   const bool catching = walls_.has_value();
-  if (obstacles_ != nullptr && !rotate_mode_ && !catching) {
+  if (obstacles_ != nullptr && !rotate_mode_ && !catching &&
+      channels_.obstacle_forces.load(std::memory_order_relaxed)) {
     const drive::Command at_handle = handle_command(params_.forces, params_.mapping, params_.predictor.robot,
                                                     handle_position_m_.head<2>(), false);
     const ObstacleForce f =

@@ -267,6 +267,7 @@ json DrivingSession::haptics_json() {
           {"bridge", bridge},
           {"bridges_attached", bridges_attached_},
           {"rotate_mode", (h.flags & bridge_wire::handle_rotate_mode) != 0},
+          {"obstacle_forces", obstacle_forces()},
           {"handle_m", {h.position_m.x, h.position_m.y, h.position_m.z}},
           {"environment_force_n", {h.environment_force_n.x, h.environment_force_n.y, h.environment_force_n.z}},
           {"predictor_events_dropped", core_.predictor_events_dropped()},

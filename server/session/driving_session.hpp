@@ -108,6 +108,8 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
   // A room with an arm: the session catches instead of driving.
   [[nodiscard]] bool catching() const noexcept { return core_.catching(); }
+  // The room (null: the server runs without a map).
+  [[nodiscard]] const SiteWorld* world() const noexcept { return world_; }
 
   // For a study's trial runner (io thread). What the catching site reports:
   struct CatchingStatus {
@@ -118,6 +120,13 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   [[nodiscard]] std::optional<CatchingStatus> catching_status() const;
   // Without an operator target: automatic catching (true, the default) or hold.
   void set_automatic_when_idle(bool automatic);
+  // For a driving study's course runner (io thread): the poses the site
+  // reported since the last take (SessionCore::keep_poses), and the
+  // obstacle force on or off.
+  void keep_poses(bool on) { core_.keep_poses(on); }
+  [[nodiscard]] std::vector<ReportedPose> take_poses() { return core_.take_poses(); }
+  void set_obstacle_forces(bool on) noexcept { channels_->obstacle_forces.store(on, std::memory_order_relaxed); }
+  [[nodiscard]] bool obstacle_forces() const noexcept { return channels_->obstacle_forces.load(std::memory_order_relaxed); }
   // The trial row every state frame carries (docs/console-frames.md `state.trial`); null: none.
   void set_trial_view(nlohmann::json trial) { trial_view_ = std::move(trial); }
   // Live part of the session object of the API: link, robot, command.

@@ -375,6 +375,7 @@ void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const 
   if (h.sequence <= newest_odometry_sequence_) return;  // a late one: recorded, not used
   newest_odometry_sequence_ = h.sequence;
   measured_ = o;
+  if (!has_truth_) keep_pose(ReportedPose{o.measured_at, o.x_m, o.y_m, o.heading_rad, o.speed_mps, false, 0});
   stats_.watchdog_stop = (o.flags & wire::odometry_watchdog_stop) != 0;
   stats_.late_command_rate =
       o.commands_received > 0 ? static_cast<double>(o.commands_late) / static_cast<double>(o.commands_received) : 0.0;
@@ -387,9 +388,38 @@ void SessionCore::handle_odometry(nanoseconds now, const wire::Header& h, const 
   }
 }
 
+void SessionCore::keep_poses(bool on) {
+  keep_poses_ = on;
+  poses_.clear();
+  if (on) poses_.reserve(pose_log_limit);
+}
+
+void SessionCore::keep_pose(const ReportedPose& p) {
+  if (!keep_poses_) return;
+  if (poses_.size() >= pose_log_limit) poses_.erase(poses_.begin());
+  poses_.push_back(p);
+}
+
+std::vector<ReportedPose> SessionCore::take_poses() {
+  std::vector<ReportedPose> taken;
+  taken.swap(poses_);
+  if (keep_poses_) poses_.reserve(pose_log_limit);
+  return taken;
+}
+
 void SessionCore::handle_ground_truth(nanoseconds now, const wire::GroundTruth& g) {
   records_.record(storage::PoseRecord{storage::PoseRecord::Kind::ground_truth, session_id_, 0, g.measured_at, now,
                                       g.x_m, g.y_m, g.heading_rad, g.collisions});
+  if (keep_poses_) {
+    double speed = 0.0;
+    if (has_truth_ && g.measured_at > truth_.measured_at) {
+      speed = std::hypot(g.x_m - truth_.x_m, g.y_m - truth_.y_m) /
+              std::chrono::duration<double>(g.measured_at - truth_.measured_at).count();
+    }
+    if (!has_truth_ || g.measured_at > truth_.measured_at) {
+      keep_pose(ReportedPose{g.measured_at, g.x_m, g.y_m, g.heading_rad, speed, true, g.collisions});
+    }
+  }
   truth_ = g;
   has_truth_ = true;
   if (!sync_.synced() || predictions_size_ == 0) return;

@@ -17,6 +17,7 @@
 #include <memory>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 #include <optional>
 #include <span>
 #include <string>
@@ -91,8 +92,22 @@ struct SessionSnapshot {
   std::optional<CatchingSnapshot> catching;  // a catching room's session only
 };
 
+// A pose the robot site reported (driving): its ground truth when it is a
+// simulation that sends one, else its odometry.
+struct ReportedPose {
+  std::chrono::nanoseconds measured_at{0};  // the site's clock
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  double speed_mps = 0.0;
+  bool ground_truth = false;
+  std::uint32_t collisions = 0;  // ground truth: the site's count
+};
+
 class SessionCore {
  public:
+  static constexpr std::size_t pose_log_limit = 2048;  // 100 s of poses at 20 Hz
+
   static constexpr std::size_t prediction_log_limit = 1024;  // 10 s of predictions every 10 ms
 
   // With `arm`, a catching session (throws leadtime::Error for an arm it cannot model).
@@ -129,6 +144,11 @@ class SessionCore {
   // Predictor events the haptic loop had no room for (it is stalled).
   [[nodiscard]] std::uint64_t predictor_events_dropped() const noexcept { return events_dropped_; }
   [[nodiscard]] const link::ClockSync& clock_sync() const noexcept { return sync_; }
+  // Keep every pose the site reports (a driving-course run follows them),
+  // ground truth once any has come, odometry before; at most pose_log_limit
+  // between takes (the oldest go). Off: none kept, and the kept ones dropped.
+  void keep_poses(bool on);
+  [[nodiscard]] std::vector<ReportedPose> take_poses();
 
  private:
   struct LoggedPrediction {
@@ -199,6 +219,9 @@ class SessionCore {
   bool has_truth_ = false;
   wire::GroundTruth truth_;
   LinkStats stats_;
+  bool keep_poses_ = false;
+  std::vector<ReportedPose> poses_;
+  void keep_pose(const ReportedPose& p);
 
   std::array<LoggedPrediction, prediction_log_limit> predictions_{};
   std::size_t predictions_next_ = 0;

@@ -175,13 +175,20 @@ double radians(double degrees) {
   return degrees * std::numbers::pi / 180.0;
 }
 
+// X Y HEADING_DEG.
+Pose2 read_pose(LineReader& r) {
+  Pose2 p;
+  p.x_m = r.number("x");
+  p.y_m = r.number("y");
+  p.heading_rad = radians(r.number("heading_deg"));
+  return p;
+}
+
 void read_object(LineReader& r, Entity& e) {
   r.keyword("model");
   e.model = std::string(r.name("model"));
   r.keyword("pose");
-  e.pose.x_m = r.number("x");
-  e.pose.y_m = r.number("y");
-  e.pose.heading_rad = radians(r.number("heading_deg"));
+  e.pose = read_pose(r);
   r.keyword("footprint");
   const std::string_view shape = r.word("footprint shape");
   if (shape == "none") {
@@ -252,15 +259,48 @@ ArmMount read_arm(LineReader& r) {
            std::string(models::known_arm_models()) + ")");
   }
   r.keyword("pose");
-  arm.pose.x_m = r.number("x");
-  arm.pose.y_m = r.number("y");
-  arm.pose.heading_rad = radians(r.number("heading_deg"));
+  arm.pose = read_pose(r);
   r.keyword("base-height");
   const std::string_view height_word = r.peek();
   arm.base_height_m = r.number("base-height");
   if (arm.base_height_m < 0.0) r.fail("base-height must not be negative, got " + std::string(height_word));
   if (r.more()) r.fail("unexpected " + in_quotes(r.word("end of line")) + " after base-height");
   return arm;
+}
+
+Course read_course(LineReader& r) {
+  Course c;
+  c.line = r.line();
+  c.name = std::string(r.name("name"));
+  r.name_the_thing("course " + in_quotes(c.name));
+  r.keyword("start");
+  c.start = read_pose(r);
+  r.keyword("finish");
+  c.finish_a.x_m = r.number("x1");
+  c.finish_a.y_m = r.number("y1");
+  c.finish_b.x_m = r.number("x2");
+  c.finish_b.y_m = r.number("y2");
+  if (r.more()) r.fail("unexpected " + in_quotes(r.word("end of line")) + " after the finish line");
+  const double dx = c.finish_b.x_m - c.finish_a.x_m;
+  const double dy = c.finish_b.y_m - c.finish_a.y_m;
+  if (!(std::hypot(dx, dy) >= 0.1)) r.fail("the finish line must be at least 0.1 m long");
+  const double side = dx * (c.start.y_m - c.finish_a.y_m) - dy * (c.start.x_m - c.finish_a.x_m);
+  if (!(std::abs(side) / std::hypot(dx, dy) >= 0.1)) {
+    r.fail("the start lies on the finish line (it must be at least 0.1 m to one side of it)");
+  }
+  return c;
+}
+
+// A thing a map has at most one of, into its `slot`; a second is refused naming the first. Its name.
+template <typename Thing>
+std::string take_single(LineReader& r, std::optional<Thing>& slot, Thing thing, const char* what) {
+  if (slot) {
+    r.fail("a map has at most one " + std::string(what) + "; it is " + in_quotes(slot->name) + " (line " +
+           std::to_string(slot->line) + ")");
+  }
+  std::string name = thing.name;
+  slot = std::move(thing);
+  return name;
 }
 
 // The reason `e` does not lie inside the room, or empty when it does.
@@ -362,15 +402,12 @@ WorldMap parse_world_map(std::string_view text, std::string_view source_name) {
       map.entities.push_back(read_entity(r, keyword));
       name = map.entities.back().name;
     } else if (keyword == "arm") {
-      ArmMount arm = read_arm(r);
-      if (map.arm) {
-        r.fail("a map has at most one arm; it is " + in_quotes(map.arm->name) + " (line " +
-               std::to_string(map.arm->line) + ")");
-      }
-      name = arm.name;
-      map.arm = std::move(arm);
+      name = take_single(r, map.arm, read_arm(r), "arm");
+    } else if (keyword == "course") {
+      name = take_single(r, map.course, read_course(r), "course");
     } else {
-      r.fail("unknown keyword " + in_quotes(keyword) + " (expected room, rect, circle, polygon, object or arm)");
+      r.fail("unknown keyword " + in_quotes(keyword) +
+             " (expected room, rect, circle, polygon, object, arm or course)");
     }
     if (const auto it = names.find(name); it != names.end()) {
       r.fail("duplicate name (first defined at line " + std::to_string(it->second) + ")");
@@ -384,6 +421,17 @@ WorldMap parse_world_map(std::string_view text, std::string_view source_name) {
   if (map.arm && !inside_polygon({map.arm->pose.x_m, map.arm->pose.y_m}, map.room.outline)) {
     throw Error(map.source + ":" + std::to_string(map.arm->line) + ": arm " + in_quotes(map.arm->name) +
                 ": lies outside room " + in_quotes(map.room.name) + " (line " + std::to_string(map.room.line) + ")");
+  }
+  if (map.course) {
+    const Course& c = *map.course;
+    const std::pair<const char*, Point2> points[] = {
+        {"start", {c.start.x_m, c.start.y_m}}, {"finish line's first end", c.finish_a}, {"finish line's second end", c.finish_b}};
+    for (const auto& [what, p] : points) {
+      if (!inside_polygon(p, map.room.outline) && distance_to_outline(p, map.room.outline) > room_tolerance_m) {
+        throw Error(map.source + ":" + std::to_string(c.line) + ": course " + in_quotes(c.name) + ": its " + what +
+                    " lies outside room " + in_quotes(map.room.name) + " (line " + std::to_string(map.room.line) + ")");
+      }
+    }
   }
   for (const Entity& e : map.entities) {
     if (const std::string reason = outside_reason(e, map.room); !reason.empty()) {

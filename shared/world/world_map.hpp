@@ -65,11 +65,23 @@ struct ArmMount {
   double base_height_m = 0.0;
 };
 
+// A driving course (a study's runs, thesis §3.6): a run begins with the
+// robot stopped at the start pose and ends when its centre crosses the
+// finish line, the segment from `finish_a` to `finish_b`, from the start's side.
+struct Course {
+  std::string name;
+  std::size_t line = 0;
+  Pose2 start;
+  Point2 finish_a;
+  Point2 finish_b;
+};
+
 struct WorldMap {
   std::string source;  // file name (or the name given to parse_world_map)
   Room room;
   std::vector<Entity> entities;  // in file order
   std::optional<ArmMount> arm;
+  std::optional<Course> course;
 
   [[nodiscard]] const Entity* find(std::string_view name) const noexcept;
   [[nodiscard]] std::size_t obstacle_count() const noexcept;
@@ -78,7 +90,9 @@ struct WorldMap {
 // Parses a map. Throws leadtime::Error "source:line: reason" on the first
 // fault: unknown keyword, missing, extra or bad number, non-positive size,
 // degenerate or self-intersecting polygon, duplicate name, no room, a
-// thing outside the room, a second arm or an arm model this build lacks.
+// thing outside the room, a second arm or an arm model this build lacks,
+// a second course, or a course whose start or finish is outside the room or
+// whose start lies on its finish line.
 [[nodiscard]] WorldMap parse_world_map(std::string_view text, std::string_view source_name);
 
 // Reads and parses a map file; an unreadable file is an Error too.

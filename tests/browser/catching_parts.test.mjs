@@ -135,6 +135,8 @@ describe('catching and trial blocks of a state frame', () => {
   test('the HUD words', () => {
     assert.equal(trialText({ state: 'home_required', number: 4, of: 36 }), 'trial 4 of 36 · bring the robot to the home position');
     assert.equal(trialText({ state: 'paused', message: 'pause between sets' }), 'paused · pause between sets');
+    assert.equal(trialText({ state: 'home_required', number: 2, of: 6, message: 'drive to the start and stop there' }),
+      'trial 2 of 6 · drive to the start and stop there');
     assert.equal(trialText(undefined), '—');
     const flying = parseServerFrame(stateFrame({ catching: catchingBlock(0.2, { throwNumber: 5, assisted: true }) })).state.catching;
     assert.equal(catchingText(flying), 'throw 5 in flight · arm: AUTOMATIC');

@@ -129,6 +129,10 @@ test('outcomes, durations and replacements in the trial table', () => {
   assert.equal(outcomeText({ caught: false, closest_m: 0.1234, throw_number: 2 }), 'missed, closest 12.3 cm');
   assert.equal(outcomeText({ aborted: 'no throw outcome in time' }), 'aborted: no throw outcome in time');
   assert.equal(outcomeText({ course_time_s: 41.25, collisions: 1 }), 'course 41.25 s, 1 collision');
+  assert.equal(outcomeText({ completed: true, course_time_s: 2.3456, collisions: 0, closest_m: 0.3512, closest_to: 'post' }),
+    'course 2.35 s, 0 collisions, closest 35.1 cm to post');
+  assert.equal(outcomeText({ completed: false, course_time_s: null, collisions: 2, reason: 'did not cross the finish line within 30 s' }),
+    'not finished (did not cross the finish line within 30 s), 2 collisions');
   assert.equal(outcomeText(null), '—');
   assert.equal(durationText(1e9, 3.5e9), '2.50 s');
   assert.equal(durationText(1e9, null), '—');

@@ -71,6 +71,8 @@ const TRIAL_WORDS = {
 export function trialText(trial) {
   if (!trial) return '—';
   const count = trial.number === undefined ? '' : `trial ${trial.number}${trial.of === undefined ? '' : ` of ${trial.of}`} · `;
+  // A driving course says where its start is instead of the arm's home position.
+  if (trial.state === 'home_required' && trial.message) return `${count}${trial.message}`;
   const message = trial.message ? ` · ${trial.message}` : '';
   return `${count}${TRIAL_WORDS[trial.state]}${message}`;
 }

@@ -54,7 +54,9 @@ TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
       c.mode = wire::ArmMode::automatic;
       ASSERT_TRUE(server.push(1, t, c));
       // The server repeats its request until the agent says it fired.
-      if (r.last_arm.throws_fired < 1) ASSERT_TRUE(server.push(1, t, wire::ThrowRequest{1}));
+      if (r.last_arm.throws_fired < 1) {
+        ASSERT_TRUE(server.push(1, t, wire::ThrowRequest{1}));
+      }
       server.drain([&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(t, bytes)); });
     }
     agent.advance(t);

@@ -67,6 +67,23 @@ TEST(Protocol, TheShippedTemplatesLoadWithTheThesisNumbers) {
   EXPECT_EQ(d.task, Task::driving);
   EXPECT_EQ(d.course_map, "shared/maps/slalom.map");
   EXPECT_EQ(d.conditions[0].system, "forces");
+  EXPECT_DOUBLE_EQ(d.course_time_limit_s, 180.0);
+}
+
+TEST(Protocol, ACourseTimeLimitIsForDrivingAndWithinItsRange) {
+  const std::string driving = R"({"format": "leadtime-protocol 1", "name": "d", "task": "driving",
+    "course_map": "shared/maps/slalom.map", "conditions": [{"system": "forces"}]})";
+  const auto limit = [&](const std::string& value) {
+    std::string s = driving;
+    s.insert(1, "\"course_time_limit_s\": " + value + ", ");
+    return s;
+  };
+  EXPECT_DOUBLE_EQ(parse_protocol(limit("60"), "p.json").course_time_limit_s, 60.0);
+  EXPECT_NE(error_of(limit("2")).find("field 'course_time_limit_s'"), std::string::npos) << error_of(limit("2"));
+  EXPECT_NE(error_of(limit("\"long\"")).find("field 'course_time_limit_s'"), std::string::npos);
+  EXPECT_NE(error_of(with(R"("course_time_limit_s": 60)")).find("field 'course_time_limit_s' is for driving protocols"),
+            std::string::npos)
+      << error_of(with(R"("course_time_limit_s": 60)"));
 }
 
 TEST(Protocol, DefaultsFillEachConditionAndAConditionMayOverride) {

@@ -40,7 +40,7 @@ struct Site {
         finished = fired;
         throw_done_at = nanoseconds::max();
       }
-      const RunnerActions a = runner.step({now, home, fired, finished, catch_all, catch_all ? 0.002 : 0.2});
+      const RunnerActions a = runner.step({now, home, fired, finished, catch_all, catch_all ? 0.002 : 0.2, std::nullopt});
       if (a.started) started.push_back(*a.started);
       if (a.request_throw && answer_throws) {
         ++fired;
@@ -165,6 +165,39 @@ TEST(TrialRunner, AResumedSessionStartsAtItsFirstTrialLeft) {
   site.run(3s);
   EXPECT_EQ(site.started, (std::vector<std::int64_t>{4}));
   EXPECT_TRUE(site.finished_all);
+}
+
+}  // namespace
+}  // namespace leadtime::server::experiments
+
+namespace leadtime::server::experiments {
+namespace {
+
+TEST(TrialRunnerCourse, ACourseRunEndsOnTheMonitorsResultAndIsNeverRedone) {
+  TrialRunner runner({RunnerBlock{"forces", "forces", 0.0, "", {{1, 1, 1, true}, {2, 2, 1, true}}}}, RunnerParams{});
+  RunnerInputs in;
+  in.at_home = true;
+  (void)runner.step(in);  // at the start
+  in.now = 600ms;
+  const RunnerActions go = runner.step(in);
+  ASSERT_TRUE(go.started.has_value());
+  EXPECT_EQ(*go.started, 1);
+  EXPECT_EQ(runner.view().state, "running");
+  in.at_home = false;
+  for (int i = 1; i <= 100; ++i) {  // driving: no throw ever finishes, and none ends the run
+    in.now = 600ms + i * 50ms;
+    EXPECT_FALSE(runner.step(in).ended.has_value());
+  }
+  in.run_result_json = R"({"completed":false,"reason":"did not cross the finish line within 5 s"})";
+  const RunnerActions end = runner.step(in);
+  ASSERT_TRUE(end.ended.has_value());
+  EXPECT_EQ(end.ended->trial_id, 1);
+  EXPECT_TRUE(end.ended->completed);  // the trial happened: an incomplete run is a result
+  EXPECT_FALSE(end.ended->redo);
+  EXPECT_EQ(end.ended->outcome_json, *in.run_result_json);
+  in.run_result_json.reset();
+  EXPECT_EQ(runner.view().state, "home_required");
+  EXPECT_EQ(runner.view().number, 2);
 }
 
 }  // namespace

@@ -159,3 +159,37 @@ TEST(HapticLoop, RotateModeOnlyFromStandstillAndThenTurnsOnTheSpot) {
 
 }  // namespace
 }  // namespace leadtime::haptics
+
+#include "server/haptics/obstacle_field.hpp"
+#include "shared/world/collision_world.hpp"
+#include "shared/world/world_map.hpp"
+
+namespace leadtime::haptics {
+namespace {
+
+// A driving study's "no_forces" block turns the obstacle force off through
+// the channels; the spring and damping laws stay.
+TEST(HapticLoopObstacleSwitch, TheObstacleForceGoesOffAndOnWithItsChannelFlag) {
+  // A wall 0.45 m ahead of the robot at the origin (0.2 m beyond its disc): pushing the handle forward asks for a speed it could not stop from.
+  const world::CollisionWorld hall(
+      world::parse_world_map("leadtime-map 1\nroom hall -2 -5 0.45 -5 0.45 5 -2 5\n", "wall.map"), 0.25);
+  const ObstacleField field(hall, ObstacleFieldParams{});
+  Rig rig;
+  rig.loop = std::make_unique<HapticLoop>(rig.params, *rig.channels, &field, rig.now, rig.tau);
+  rig.hold_device(0.0, 0.06);
+  rig.run(200ms);
+  const CycleResult on = rig.loop->last();
+  ASSERT_GT(on.collision_points, 0u);
+  EXPECT_LT(on.obstacle_n.y(), -0.05);  // pushed back, away from the wall
+  rig.channels->obstacle_forces.store(false);
+  rig.run(20ms);
+  EXPECT_EQ(rig.loop->last().collision_points, 0u);
+  EXPECT_EQ(rig.loop->last().obstacle_n.norm(), 0.0);
+  rig.channels->obstacle_forces.store(true);
+  rig.run(20ms);
+  EXPECT_GT(rig.loop->last().collision_points, 0u);
+  EXPECT_LT(rig.loop->last().obstacle_n.y(), -0.05);
+}
+
+}  // namespace
+}  // namespace leadtime::haptics

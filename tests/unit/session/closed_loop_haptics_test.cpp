@@ -76,7 +76,7 @@ TEST(ClosedLoopHaptics, AnEngagedDeviceKeepsTheCommandEvenWhenItsNewestCycleIsNo
   // arrives after it, and the link's next ticks find nothing newer from the
   // haptics thread (it runs on its own clock): the handle still drives.
   drive::Command go{1.0, 0.0};
-  loop.channels->command.publish(haptics::HandleCommand{go, loop.now, true, false});
+  loop.channels->command.publish(haptics::HandleCommand{go, loop.now, true, false, false, {}});
   loop.session->advance(loop.now);
   loop.input(0.0, 0.0);
   for (int i = 0; i < 60; ++i) {

@@ -189,9 +189,9 @@ INSTANTIATE_TEST_SUITE_P(
 INSTANTIATE_TEST_SUITE_P(
     Keywords, WorldMapRefuses,
     ::testing::Values(
-        Bad{head + "box b 1 1 1\n", "t.map:3: unknown keyword 'box' (expected room, rect, circle, polygon, object or arm)"},
+        Bad{head + "box b 1 1 1\n", "t.map:3: unknown keyword 'box' (expected room, rect, circle, polygon, object, arm or course)"},
         Bad{head + "\n# comment\n\nRect d 1 1 1 1 0\n",
-            "t.map:6: unknown keyword 'Rect' (expected room, rect, circle, polygon, object or arm)"},
+            "t.map:6: unknown keyword 'Rect' (expected room, rect, circle, polygon, object, arm or course)"},
         Bad{head + "rect\n", "t.map:3: missing name"},
         Bad{head + "rect 9lives 1 1 1 1 0\n",
             "t.map:3: name '9lives' is not a valid name (a letter, then letters, digits, '-', '_' or '.', at most 64 "
@@ -320,6 +320,54 @@ TEST(WorldMapLoad, AMissingFileIsNamed) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "/nonexistent/dir/none.map: cannot open the map file");
   }
+}
+
+}  // namespace
+}  // namespace leadtime::world
+
+namespace leadtime::world {
+namespace {
+
+TEST(WorldMapCourse, TheSlalomsCourseRunsFromTheOriginThroughTheFinishGate) {
+  const WorldMap map = load_world_map(std::filesystem::path(LEADTIME_MAPS_DIR) / "slalom.map");
+  ASSERT_TRUE(map.course.has_value());
+  EXPECT_EQ(map.course->name, "slalom");
+  EXPECT_DOUBLE_EQ(map.course->start.x_m, 0.0);
+  EXPECT_DOUBLE_EQ(map.course->start.heading_rad, 0.0);
+  EXPECT_DOUBLE_EQ(map.course->finish_a.x_m, 27.0);
+  EXPECT_DOUBLE_EQ(map.course->finish_a.y_m, -1.3);
+  EXPECT_DOUBLE_EQ(map.course->finish_b.y_m, 1.3);
+  // The gate's poles stand at the line's ends.
+  EXPECT_DOUBLE_EQ(map.find("finish-left")->pose.y_m, map.course->finish_b.y_m);
+  EXPECT_FALSE(load_world_map(std::filesystem::path(LEADTIME_MAPS_DIR) / "office.map").course.has_value());
+}
+
+std::string course_refusal(const std::string& lines) {
+  try {
+    (void)parse_world_map("leadtime-map 1\nroom r 0 0 10 0 10 8 0 8\n" + lines, "t.map");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(WorldMapCourse, ABadCourseIsRefusedNamingItsLineAndWhy) {
+  EXPECT_EQ(course_refusal("course c start 1 1 90 finish 5 1 5 7\n"), "");
+  EXPECT_EQ(course_refusal("course c start 1 1 90 finish 5 1 5 7\ncourse d start 1 1 90 finish 5 1 5 7\n"),
+            "t.map:4: course 'd': a map has at most one course; it is 'c' (line 3)");
+  EXPECT_EQ(course_refusal("course c start 5 4 0 finish 5 1 5 7\n"),
+            "t.map:3: course 'c': the start lies on the finish line (it must be at least 0.1 m to one side of it)");
+  EXPECT_EQ(course_refusal("course c start 1 1 0 finish 5 1 5.05 1\n"),
+            "t.map:3: course 'c': the finish line must be at least 0.1 m long");
+  EXPECT_EQ(course_refusal("course c start 1 1 0 finish 5 1 5 9\n"),
+            "t.map:3: course 'c': its finish line's second end lies outside room 'r' (line 2)");
+  EXPECT_EQ(course_refusal("course c start -1 1 0 finish 5 1 5 7\n"),
+            "t.map:3: course 'c': its start lies outside room 'r' (line 2)");
+  EXPECT_NE(course_refusal("course c start 1 1 0 finish 5 1 5\n").find("t.map:3: course 'c': missing y2"),
+            std::string::npos);
+  EXPECT_NE(course_refusal("course c start 1 1 0 finish 5 1 5 7 8\n").find("unexpected '8' after the finish line"),
+            std::string::npos);
+  EXPECT_NE(course_refusal("course c begin 1 1 0\n").find("expected 'start'"), std::string::npos);
 }
 
 }  // namespace

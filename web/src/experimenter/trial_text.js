@@ -8,8 +8,12 @@ export function outcomeText(outcome) {
     return `${outcome.caught ? 'caught' : 'missed'}${by}`;
   }
   const parts = [];
+  if (outcome.completed === false) parts.push(`not finished${typeof outcome.reason === 'string' ? ` (${outcome.reason})` : ''}`);
   if (Number.isFinite(outcome.course_time_s)) parts.push(`course ${outcome.course_time_s.toFixed(2)} s`);
   if (Number.isInteger(outcome.collisions)) parts.push(`${outcome.collisions} collision${outcome.collisions === 1 ? '' : 's'}`);
+  if (Number.isFinite(outcome.closest_m) && typeof outcome.closest_to === 'string') {
+    parts.push(`closest ${(100 * outcome.closest_m).toFixed(1)} cm to ${outcome.closest_to}`);
+  }
   return parts.length ? parts.join(', ') : JSON.stringify(outcome);
 }
 
