@@ -718,7 +718,11 @@ void StudyStore::bind_session(std::int64_t study_session_id, std::int64_t sessio
 }
 
 void StudyStore::trial_started(std::int64_t trial_id, std::int64_t at_ns) {
-  storage::Statement up(db_, "UPDATE trials SET state = 'running', started_at_ns = ? WHERE id = ?");
+  // In the teleoperation session its study session runs in now.
+  storage::Statement up(db_,
+                        "UPDATE trials SET state = 'running', started_at_ns = ?, session_id = (SELECT ss.session_id FROM "
+                        "blocks b JOIN study_sessions ss ON ss.id = b.study_session_id WHERE b.id = trials.block_id) "
+                        "WHERE id = ?");
   up.bind(1, at_ns).bind(2, trial_id).run();
 }
 
@@ -747,7 +751,7 @@ json StudyStore::trial(std::int64_t id) {
   storage::Statement q(db_,
                        "SELECT t.id, b.study_session_id, t.block_id, b.condition, b.system, t.number, t.set_number, "
                        "t.recorded, t.state, t.redo_of, t.started_at_ns, t.ended_at_ns, t.outcome, "
-                       "(SELECT r.id FROM trials r WHERE r.redo_of = t.id) "
+                       "(SELECT r.id FROM trials r WHERE r.redo_of = t.id), t.session_id "
                        "FROM trials t JOIN blocks b ON b.id = t.block_id WHERE t.id = ?");
   q.bind(1, id);
   if (!q.step()) throw StudyError(Kind::not_found, "no trial " + std::to_string(id));
@@ -764,7 +768,8 @@ json StudyStore::trial(std::int64_t id) {
               {"started_at_ns", nullable_int(q, 10)},
               {"ended_at_ns", nullable_int(q, 11)},
               {"outcome", q.column_is_null(12) ? json(nullptr) : json::parse(q.column_text(12))},
-              {"redone_by", nullable_int(q, 13)}};
+              {"redone_by", nullable_int(q, 13)},
+              {"session_id", nullable_int(q, 14)}};
 }
 
 json StudyStore::redo_trial(std::int64_t trial_id, const std::function<void(const Redo&)>& check) {

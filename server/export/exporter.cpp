@@ -88,7 +88,19 @@ Part simple_part(const std::string& table, const std::string& where, const std::
               {}};
 }
 
-// A study session's teleoperation session, and who ran it.
+bool table_exists(storage::Database& db, const char* name) {
+  storage::Statement q(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
+  q.bind(1, std::string_view(name));
+  return q.step();
+}
+
+bool has_column(storage::Database& db, const std::string& table, std::string_view column) {
+  storage::Statement q(db, "SELECT 1 FROM pragma_table_info(?) WHERE name = ?");
+  q.bind(1, std::string_view(table)).bind(2, column);
+  return q.step();
+}
+
+// A study session's teleoperation sessions, and who ran it.
 void add_study_session(storage::Database& db, Plan& plan, std::int64_t study_session_id) {
   storage::Statement q(db, "SELECT study_id, subject_id, session_id FROM study_sessions WHERE id = ?");
   q.bind(1, study_session_id);
@@ -96,6 +108,14 @@ void add_study_session(storage::Database& db, Plan& plan, std::int64_t study_ses
   add_unique(plan.studies, q.column_int(0));
   add_unique(plan.subjects, q.column_int(1));
   add_unique(plan.study_sessions, study_session_id);
+  // Every session its trials ran in (a study session resumed after an interruption runs on in another), then its latest.
+  if (has_column(db, "trials", "session_id")) {
+    storage::Statement ran(db,
+                           "SELECT DISTINCT t.session_id FROM trials t JOIN blocks b ON b.id = t.block_id "
+                           "WHERE b.study_session_id = ? AND t.session_id IS NOT NULL ORDER BY t.session_id");
+    ran.bind(1, study_session_id);
+    while (ran.step()) add_unique(plan.sessions, ran.column_int(0));
+  }
   if (!q.column_is_null(2)) add_unique(plan.sessions, q.column_int(2));
 }
 
@@ -129,9 +149,11 @@ Plan make_plan(storage::Database& db, const ExportRequest& request) {
   } else if (request.scope == Scope::study_session) {
     add_study_session(db, plan, request.id);
   } else {
+    const bool per_trial = has_column(db, "trials", "session_id");
     storage::Statement t(db,
-                         "SELECT b.study_session_id, t.block_id, t.started_at_ns, t.ended_at_ns FROM trials t "
-                         "JOIN blocks b ON b.id = t.block_id WHERE t.id = ?");
+                         std::string("SELECT b.study_session_id, t.block_id, t.started_at_ns, t.ended_at_ns, ") +
+                             (per_trial ? "t.session_id" : "NULL") +
+                             " FROM trials t JOIN blocks b ON b.id = t.block_id WHERE t.id = ?");
     t.bind(1, request.id);
     if (!t.step()) throw Error(what + " does not exist");
     plan.trial = request.id;
@@ -140,6 +162,8 @@ Plan make_plan(storage::Database& db, const ExportRequest& request) {
     const std::int64_t from = started ? t.column_int(2) : 0;
     const std::int64_t to = t.column_is_null(3) ? no_end : t.column_int(3);
     add_study_session(db, plan, t.column_int(0));
+    // The trial's samples are in the session it ran in.
+    if (!t.column_is_null(4)) plan.sessions = {t.column_int(4)};
     for (const auto session : plan.sessions) {
       SessionSpan span{session, false, from, to, agent_offset_ns(db, session)};
       // A trial not yet started has no samples.
@@ -151,18 +175,6 @@ Plan make_plan(storage::Database& db, const ExportRequest& request) {
   }
   for (const auto session : plan.sessions) plan.spans.push_back(SessionSpan{session});
   return plan;
-}
-
-bool table_exists(storage::Database& db, const char* name) {
-  storage::Statement q(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
-  q.bind(1, std::string_view(name));
-  return q.step();
-}
-
-bool has_column(storage::Database& db, const std::string& table, std::string_view column) {
-  storage::Statement q(db, "SELECT 1 FROM pragma_table_info(?) WHERE name = ?");
-  q.bind(1, std::string_view(table)).bind(2, column);
-  return q.step();
 }
 
 // The trials with their block, study session, subject and study, and the
@@ -193,7 +205,8 @@ Part trials_part(storage::Database& db, const Plan& plan) {
   }
   std::string select =
       "SELECT t.id AS trial_id, st.id AS study_id, st.name AS study_name, ss.subject_id, sj.code AS subject_code, "
-      "ss.id AS study_session_id, ss.session_id, b.id AS block_id, b.position AS block_position, b.kind AS block_kind, "
+      "ss.id AS study_session_id, " + std::string(has_column(db, "trials", "session_id") ? "COALESCE(t.session_id, ss.session_id)" : "ss.session_id") +
+      " AS session_id, b.id AS block_id, b.position AS block_position, b.kind AS block_kind, "
       "b.condition, b.system, b.interface, t.number, t.set_number, t.recorded, t.state, t.redo_of, t.started_at_ns, "
       "t.ended_at_ns, (t.ended_at_ns - t.started_at_ns) / 1e9 AS duration_s";
   for (const auto& key : keys) {

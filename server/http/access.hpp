@@ -22,9 +22,6 @@ namespace leadtime::server {
 struct AppContext;
 struct ApiResponse;
 
-// 32 random bytes, hex.
-[[nodiscard]] std::string make_token();
-
 // Reads the experimenter token from `file`, or makes one there (mode 0600)
 // when there is no such file. Throws leadtime::Error naming the file when it
 // cannot, or when the file holds no usable token (at least 32 characters of

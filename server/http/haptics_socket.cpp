@@ -9,6 +9,7 @@
 #include "server/config/json_fields.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
+#include "server/http/socket_timeouts.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -83,7 +84,7 @@ void HapticsSocket::detach() {
 void HapticsSocket::run(beast::http::request<beast::http::string_body> upgrade) {
   boost::system::error_code ignored;
   beast::get_lowest_layer(ws_).socket().set_option(asio::ip::tcp::no_delay(true), ignored);
-  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(socket_timeouts());
   ws_.read_message_max(message_limit);
   auto self = shared_from_this();
   auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));

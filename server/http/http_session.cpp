@@ -106,15 +106,14 @@ ReplayTarget replay_target(std::string_view rest, AppContext& app) {
     if (app.studies == nullptr) return refuse(http::status::service_unavailable, "no studies on this server");
     try {
       const json tr = app.studies->trial(*id);
-      const json ss = app.studies->study_session(tr["study_session_id"].get<std::int64_t>());
-      if (!tr["ended_at_ns"].is_number_integer() || !ss["session_id"].is_number_integer()) {
+      if (!tr["ended_at_ns"].is_number_integer() || !tr["session_id"].is_number_integer()) {
         return refuse(http::status::conflict, "trial " + std::to_string(*id) + " is " + tr["state"].get<std::string>() +
                                                   ": only a trial that has run and ended can be replayed");
       }
       // Half a second either side: the arm at home before "go", the ball's end after the outcome.
       constexpr std::int64_t margin_ns = 500'000'000;
       const std::int64_t go = tr["started_at_ns"].get<std::int64_t>();
-      t.range = {ss["session_id"].get<std::int64_t>(), go - margin_ns, tr["ended_at_ns"].get<std::int64_t>() + margin_ns};
+      t.range = {tr["session_id"].get<std::int64_t>(), go - margin_ns, tr["ended_at_ns"].get<std::int64_t>() + margin_ns};
       t.about = {{"trial_id", *id}, {"system", tr["system"]}, {"number", tr["number"]}, {"trial_from_s", margin_ns * 1e-9},
                  {"trial_to_s", static_cast<double>(t.range.to_ns - t.range.from_ns - margin_ns) * 1e-9}};
       return t;

@@ -8,6 +8,7 @@
 #include "server/config/json_fields.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
+#include "server/http/socket_timeouts.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -64,7 +65,7 @@ ReplaySocket::ReplaySocket(asio::ip::tcp::socket&& socket, experiments::Replay r
 void ReplaySocket::run(beast::http::request<beast::http::string_body> upgrade) {
   boost::system::error_code ignored;
   beast::get_lowest_layer(ws_).socket().set_option(asio::ip::tcp::no_delay(true), ignored);
-  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(socket_timeouts());
   ws_.read_message_max(message_limit);
   auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));
   ws_.async_accept(*req, [self = shared_from_this(), req](const boost::system::error_code& ec) { self->on_accept(ec); });

@@ -145,13 +145,12 @@ std::optional<ApiResponse> handle_sample_api(http::verb method, std::string_view
       return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
     }
     const json trial = app.studies->trial(*trial_id);
-    const json study_session = app.studies->study_session(trial["study_session_id"].get<std::int64_t>());
-    if (!trial["started_at_ns"].is_number_integer() || !study_session["session_id"].is_number_integer()) {
+    if (!trial["started_at_ns"].is_number_integer() || !trial["session_id"].is_number_integer()) {
       return respond(http::status::conflict, json{{"error", "trial " + std::to_string(*trial_id) + " is " +
                                                                 trial["state"].get<std::string>() +
                                                                 ": it has not run, so nothing was recorded for it"}});
     }
-    const std::int64_t live = study_session["session_id"].get<std::int64_t>();
+    const std::int64_t live = trial["session_id"].get<std::int64_t>();  // the session it ran in
     const std::optional<std::int64_t> end =
         trial["ended_at_ns"].is_number_integer() ? std::optional(trial["ended_at_ns"].get<std::int64_t>()) : std::nullopt;
     return samples(query, *app.db, live, trial["started_at_ns"].get<std::int64_t>(), end,

@@ -9,6 +9,7 @@
 #include "server/http/input_message.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
+#include "server/http/socket_timeouts.hpp"
 
 namespace leadtime::server {
 
@@ -34,7 +35,7 @@ void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrad
   // seconds of old state from there either: the frames wait here, where a
   // newer one replaces them.
   socket.set_option(asio::socket_base::send_buffer_size(send_buffer_bytes), ignored);
-  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(socket_timeouts());
   ws_.read_message_max(message_limit);
   auto self = shared_from_this();
   auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));

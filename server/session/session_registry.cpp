@@ -1,8 +1,8 @@
 #include "server/session/session_registry.hpp"
 
-#include "server/http/access.hpp"
 #include "server/storage/provenance_row.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/random_token.hpp"
 
 namespace leadtime::server {
 

@@ -224,3 +224,51 @@ describe('exports', () => {
     assert.ok(fs.existsSync(path.join(stack.tmp, 'exports', `${again[0].id}-${again[0].scope}-${again[0].scope_id}.zip`)));
   });
 });
+
+describe('a large export', () => {
+  let server;
+
+  before(async () => {
+    server = await startServer();
+  });
+
+  after(async () => {
+    await server?.server.stop();
+  });
+
+  test('its file is 409 while it runs, its progress grows, and it is whole when done', async () => {
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'large', protocol_definition: automaticProtocol })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'L1' })).json;
+    const scheduled = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'large' })).json;
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
+    // 600,000 odometry rows in the session the study session is bound to, written beside the server.
+    const rows = 600000;
+    execFileSync('sqlite3', [server.dbPath, `PRAGMA busy_timeout = 5000;
+      UPDATE study_sessions SET session_id = ${live.id} WHERE id = ${scheduled.id};
+      WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < ${rows})
+      INSERT INTO odometry SELECT ${live.id}, i, i * 50000000, i * 50000000 + 1000000, i * 0.001, 0, 0, 1, 0, i FROM n;`]);
+    const started = await api(server.baseUrl, 'POST', '/api/exports', { scope: 'study_session', id: scheduled.id, format: 'csv' });
+    assert.equal(started.status, 202, started.text);
+    const early = await api(server.baseUrl, 'GET', started.json.file);
+    assert.equal(early.status, 409, `the file while the export runs: ${early.status}`);
+    assert.equal(early.json.error, `export ${started.json.id} is still running`);
+    const progress = [];
+    const done = await waitFor(async () => {
+      const j = (await api(server.baseUrl, 'GET', started.json.url)).json;
+      progress.push(j.rows_done);
+      return j.state !== 'running' ? j : null;
+    }, 60000, 'the large export to finish', 100);
+    assert.equal(done.state, 'done', JSON.stringify(done));
+    assert.ok(done.rows_total >= rows, `${done.rows_total} rows`);
+    assert.ok(progress.some((p) => p > 0 && p < done.rows_total), `progress seen while running: ${progress.slice(0, 5)}…`);
+    assert.ok(progress.every((p, i) => i === 0 || p >= progress[i - 1]), 'progress never goes back');
+    const file = await api(server.baseUrl, 'GET', done.file);
+    assert.equal(file.status, 200);
+    const local = path.join(server.tmp, 'large.zip');
+    fs.writeFileSync(local, file.bytes);
+    const odometry = dataLines(unzip(local, 'odometry.csv'));
+    assert.equal(odometry.length, rows);
+    assert.match(odometry.at(-1), new RegExp(`^${live.id},${rows},`));
+  });
+});

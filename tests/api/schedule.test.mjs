@@ -6,6 +6,7 @@
 
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
 import path from 'node:path';
 import WebSocket from 'ws';
@@ -398,5 +399,25 @@ describe('running study sessions in the catching room (server + simulated agent)
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed',
       30000, 'the resumed session to complete');
     assert.deepEqual(trialsOf().map((t) => t.state), ['completed', 'aborted', 'completed', 'completed']);
+    // Each trial keeps the session it ran in; its samples come from there.
+    const ran = query(server.dbPath, `SELECT t.id, t.session_id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
+    assert.deepEqual(ran.map((t) => t.session_id), [live.id, live.id, again.id, again.id]);
+    const first = (await api(server.baseUrl, 'GET', `/api/trials/${ran[0].id}`)).json;
+    assert.equal(first.session_id, live.id);
+    const samples = (await api(server.baseUrl, 'GET', `/api/trials/${ran[0].id}/samples`)).json;
+    assert.equal(samples.session_id, live.id);
+    assert.ok(samples.streams.find((st) => st.name === 'arm_states').rows > 10, 'the first trial has its arm states');
+    // The study session's export holds the streams of both sessions.
+    const job = (await api(server.baseUrl, 'POST', '/api/exports', { scope: 'study_session', id: s.id, format: 'csv' })).json;
+    const done = await waitFor(async () => {
+      const j = (await api(server.baseUrl, 'GET', `/api/exports/${job.id}`)).json;
+      return j.state !== 'running' ? j : null;
+    }, 20000, 'the export');
+    assert.equal(done.state, 'done');
+    const zip = path.join(server.tmp, 'resumed.zip');
+    fs.writeFileSync(zip, (await api(server.baseUrl, 'GET', done.file)).bytes);
+    const sessionsIn = new Set(execFileSync('unzip', ['-p', zip, 'arm_states.csv'], { encoding: 'utf8', maxBuffer: 1 << 28 })
+      .trim().split('\n').slice(1).map((line) => Number(line.split(',')[0])));
+    assert.deepEqual([...sessionsIn].sort((a, b) => a - b), [live.id, again.id]);
   });
 });

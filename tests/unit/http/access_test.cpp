@@ -9,6 +9,7 @@
 #include <set>
 
 #include "shared/core/error.hpp"
+#include "shared/core/random_token.hpp"
 
 namespace fs = std::filesystem;
 using namespace leadtime::server;
@@ -35,7 +36,7 @@ class TokenFile : public ::testing::Test {
 TEST(Tokens, AreSixtyFourHexDigitsAndDiffer) {
   std::set<std::string> seen;
   for (int i = 0; i < 100; ++i) {
-    const std::string t = make_token();
+    const std::string t = leadtime::make_token();
     ASSERT_EQ(t.size(), 64u);
     EXPECT_EQ(t.find_first_not_of("0123456789abcdef"), std::string::npos) << t;
     seen.insert(t);
