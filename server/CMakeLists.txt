@@ -63,6 +63,8 @@ target_link_libraries(leadtime_server PUBLIC
   leadtime_shared Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads PkgConfig::MINIZIP
   ZLIB::ZLIB)
 
+add_subdirectory(intent)
+
 add_executable(leadtime-server main.cpp)
 target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)
 add_subdirectory(bridge)

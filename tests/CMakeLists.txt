@@ -3,7 +3,7 @@ include(GoogleTest)
 # Every tests/unit/<area>/<name>_test.cpp is part of the suite.
 file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(leadtime_unit_tests ${unit_test_sources})
-target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge GTest::gtest_main)
+target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge leadtime_intent GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
@@ -41,6 +41,13 @@ target_compile_definitions(bench_catching PRIVATE
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
+
+# Operator intent on 1,000 synthetic expert reaches at 1 kHz and at 90 Hz:
+# prediction time gain, classification 200 ms before impact, time per
+# update (JSON lines, a few seconds):
+#   build/tests/bench_intent [--throws N] [--seed S]
+add_executable(bench_intent bench/bench_intent.cpp)
+target_link_libraries(bench_intent PRIVATE leadtime_intent)
 
 # Exporting 1,000,000 haptic samples to zipped CSV, against the sqlite3
 # shell's CSV of the same rows (JSON lines; needs sqlite3 on the PATH):

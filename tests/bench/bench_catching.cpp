@@ -26,6 +26,7 @@
 #include "shared/core/error.hpp"
 #include "shared/models/ballistics.hpp"
 #include "shared/world/world_map.hpp"
+#include "tests/bench/bench_args.hpp"
 
 namespace {
 
@@ -33,14 +34,7 @@ using namespace leadtime;
 using namespace std::chrono_literals;
 using std::chrono::nanoseconds;
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double rank = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(rank));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
+using benchmarks::percentile;
 
 // Where the estimate says the ball crosses the window's plane (room frame,
 // no clamping to the window): the impact point predicted from it.
@@ -77,23 +71,12 @@ struct Options {
 };
 
 Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if ((a == "--throws" || a == "--seed") && i + 1 < argc) {
-      char* end = nullptr;
-      const long long v = std::strtoll(argv[++i], &end, 10);
-      if (*end != '\0' || v <= 0) throw Error(a + " must be a positive whole number");
-      if (a == "--throws") o.throws = static_cast<int>(v);
-      else o.seed = static_cast<std::uint64_t>(v);
-    } else if (a == "--help") {
-      std::puts("bench_catching [--throws N (500)] [--seed S (1)]: automatic catching on the simulated site, JSON lines");
-      std::exit(0);
-    } else {
-      throw Error("unknown argument '" + a + "' (try --help)");
-    }
-  }
-  return o;
+  long long throws = 500, seed = 1;
+  benchmarks::parse_flags(argc, argv,
+                          "bench_catching [--throws N (500)] [--seed S (1)]: automatic catching on the simulated site, "
+                          "JSON lines",
+                          {{"--throws", &throws}, {"--seed", &seed}});
+  return Options{static_cast<int>(throws), static_cast<std::uint64_t>(seed)};
 }
 
 }  // namespace

@@ -51,22 +51,8 @@
 #include "shared/world/collision_world.hpp"
 #include "shared/world/geometry.hpp"
 #include "shared/world/world_map.hpp"
+#include "tests/bench/allocation_counter.hpp"  // counts heap allocations: the haptic-cycle code makes none
 
-// Counts heap allocations, to show the haptic-cycle code makes none.
-namespace {
-std::atomic<std::uint64_t> allocations{0};
-}
-void* operator new(std::size_t n) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -430,9 +416,9 @@ int main(int argc, char** argv) {
       b.cases, 5, [&](const Case& c) { benchmark::DoNotOptimize(b.naive->compute(c.robot, c.handle, scratch)); });
 
   // Allocations inside the haptic-cycle call.
-  const std::uint64_t before = allocations.load();
+  const std::uint64_t before = benchmarks::allocations.load();
   for (const Case& c : b.cases) benchmark::DoNotOptimize(b.field->compute(c.robot, c.handle));
-  const std::uint64_t allocated = allocations.load() - before;
+  const std::uint64_t allocated = benchmarks::allocations.load() - before;
 
   // Verdicts over every sample within the limits, and the points each walk finds.
   std::uint64_t samples = 0, both_collide = 0, both_free = 0, swept_only = 0, stop_only = 0;
@@ -495,7 +481,7 @@ int main(int argc, char** argv) {
     std::vector<double> us;
     us.reserve(20000);
     std::size_t points = 0;
-    const std::uint64_t cycle_allocations_before = allocations.load();
+    const std::uint64_t cycle_allocations_before = benchmarks::allocations.load();
     for (int i = 0; i < 20000; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       rig.cycle();
@@ -503,7 +489,7 @@ int main(int argc, char** argv) {
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       points += rig.loop->last().collision_points;
     }
-    const std::uint64_t cycle_allocations = allocations.load() - cycle_allocations_before;
+    const std::uint64_t cycle_allocations = benchmarks::allocations.load() - cycle_allocations_before;
     const Spread cs = spread_of(us);
     std::snprintf(extra, sizeof extra,
                   ",\"target_median_us\":50,\"met\":%s,\"cycles\":%zu,\"collision_points_mean\":%.1f,"
