@@ -15,28 +15,40 @@ void require(bool ok, const char* field, const std::string& why) {
 }
 
 // The MJ speed profile normalised to a peak of 1, as a function of τ.
-double bell(double tau) noexcept { return mj_shape_rate(tau) / mj_peak_speed_factor; }
+double bell(double tau) noexcept {
+  return mj_shape_rate(tau) / mj_peak_speed_factor;
+}
 
 }  // namespace
 
 const char* to_string(PredictionStatus status) noexcept {
   switch (status) {
-    case PredictionStatus::available: return "available";
-    case PredictionStatus::too_few_samples: return "too few samples";
-    case PredictionStatus::no_movement: return "no movement";
-    case PredictionStatus::before_peak: return "before the speed peak";
-    case PredictionStatus::time_not_increasing: return "time stamp not increasing";
-    case PredictionStatus::position_not_finite: return "position not finite";
-    case PredictionStatus::position_absurd: return "position absurd";
+    case PredictionStatus::available:
+      return "available";
+    case PredictionStatus::too_few_samples:
+      return "too few samples";
+    case PredictionStatus::no_movement:
+      return "no movement";
+    case PredictionStatus::before_peak:
+      return "before the speed peak";
+    case PredictionStatus::time_not_increasing:
+      return "time stamp not increasing";
+    case PredictionStatus::position_not_finite:
+      return "position not finite";
+    case PredictionStatus::position_absurd:
+      return "position absurd";
   }
   return "?";
 }
 
 const char* to_string(MotionPhase phase) noexcept {
   switch (phase) {
-    case MotionPhase::idle: return "idle";
-    case MotionPhase::accelerating: return "accelerating";
-    case MotionPhase::decelerating: return "decelerating";
+    case MotionPhase::idle:
+      return "idle";
+    case MotionPhase::accelerating:
+      return "accelerating";
+    case MotionPhase::decelerating:
+      return "decelerating";
   }
   return "?";
 }
@@ -65,7 +77,8 @@ void validate(const EndpointPredictorParams& p) {
   require(p.min_duration_s > 0.0, "min_duration_s", "must be > 0");
   require(p.max_duration_s > p.min_duration_s, "max_duration_s", "must be > min_duration_s");
   require(p.refit_interval_s > 0.0, "refit_interval_s", "must be > 0");
-  require(p.peak_search_s >= 0.0 && p.peak_search_s < p.max_duration_s, "peak_search_s", "must be in [0, max_duration_s)");
+  require(p.peak_search_s >= 0.0 && p.peak_search_s < p.max_duration_s, "peak_search_s",
+          "must be in [0, max_duration_s)");
   require(p.correction_onset_speed_mps > 0.0, "correction_onset_speed_mps", "must be > 0");
   require(p.min_submovement_spacing_s >= 0.0, "min_submovement_spacing_s", "must be ≥ 0");
   require(p.max_prediction_reach_m > 0.0, "max_prediction_reach_m", "must be > 0");
@@ -142,7 +155,9 @@ EndpointPrediction EndpointPredictor::update(const HandSample& s) noexcept {
   return result(moving_ ? PredictionStatus::before_peak : PredictionStatus::no_movement, true);
 }
 
-KinematicPoint EndpointPredictor::base_at(double t_s) const noexcept { return frozen_.evaluate(t_s); }
+KinematicPoint EndpointPredictor::base_at(double t_s) const noexcept {
+  return frozen_.evaluate(t_s);
+}
 
 void EndpointPredictor::begin_sub_movement(double onset_s) noexcept {
   phase_ = MotionPhase::accelerating;
@@ -243,10 +258,10 @@ void EndpointPredictor::track_movement(double t) noexcept {
   }
   Eigen::Vector3d explained = base.velocity_mps;
   if (current_fitted_) {
-    explained += evaluate(MinimumJerk{Eigen::Vector3d::Zero(), current_.displacement_m, current_.start_s,
-                                      current_.duration_s},
-                          t)
-                     .velocity_mps;
+    explained +=
+        evaluate(MinimumJerk{Eigen::Vector3d::Zero(), current_.displacement_m, current_.start_s, current_.duration_s},
+                 t)
+            .velocity_mps;
   }
   const double residual = (st.velocity_mps() - explained).norm();
   if (residual > correction_speed && t - peak_time_s_ >= params_.min_submovement_spacing_s) {

@@ -60,10 +60,10 @@ struct EndpointPrediction {
   PredictionStatus status = PredictionStatus::too_few_samples;
   MotionPhase phase = MotionPhase::idle;
   bool sample_accepted = false;
-  Eigen::Vector3d endpoint_m = Eigen::Vector3d::Zero();  // valid when available()
-  double end_time_s = 0.0;                               // when the reach will end; valid when available()
-  bool from_predicted_peak = false;  // made before the current sub-movement's peak was seen
-  std::size_t sub_movements = 0;     // MJ components summed into the endpoint
+  Eigen::Vector3d endpoint_m = Eigen::Vector3d::Zero();    // valid when available()
+  double end_time_s = 0.0;                                 // when the reach will end; valid when available()
+  bool from_predicted_peak = false;                        // made before the current sub-movement's peak was seen
+  std::size_t sub_movements = 0;                           // MJ components summed into the endpoint
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();  // the filter's, after this sample
 
   [[nodiscard]] bool available() const noexcept { return status == PredictionStatus::available; }
@@ -77,15 +77,15 @@ struct EndpointPredictorParams {
   double max_gap_s = 0.25;              // a longer silence restarts the filter
 
   // Refusal of absurd samples.
-  double workspace_radius_m = 5.0;   // |position| beyond this is refused
-  double max_hand_speed_mps = 8.0;   // a jump faster than this (plus the tolerance) is refused
+  double workspace_radius_m = 5.0;  // |position| beyond this is refused
+  double max_hand_speed_mps = 8.0;  // a jump faster than this (plus the tolerance) is refused
   double jump_tolerance_m = 0.05;
   std::size_t restart_after_jumps = 20;  // that many jumps in a row: the device was moved, start over there
 
   // Movement detection (on the filtered speed).
   double onset_speed_mps = 0.08;
-  double onset_confirm_s = 0.015;  // the speed must stay above onset this long
-  double pre_onset_s = 0.15;       // history before the onset that the fits see
+  double onset_confirm_s = 0.015;    // the speed must stay above onset this long
+  double pre_onset_s = 0.15;         // history before the onset that the fits see
   double peak_drop_fraction = 0.03;  // the peak is confirmed once the speed fell this far below its maximum
   double min_peak_speed_mps = 0.15;  // a smaller bump is not a sub-movement
   double rest_speed_mps = 0.04;
@@ -138,7 +138,7 @@ class EndpointPredictor {
   };
   struct FitPoint {
     double time_s;
-    double speed_mps;             // residual tangential speed
+    double speed_mps;            // residual tangential speed
     Eigen::Vector3d position_m;  // residual position
   };
 
@@ -154,9 +154,9 @@ class EndpointPredictor {
 
   EndpointPredictorParams params_;
   HandFilter filter_;
-  std::vector<Stored> history_;   // ring, history_capacity
+  std::vector<Stored> history_;       // ring, history_capacity
   std::vector<FitPoint> fit_points_;  // workspace, fit_sample_limit
-  std::size_t head_ = 0;          // next slot
+  std::size_t head_ = 0;              // next slot
   std::size_t stored_ = 0;
   std::size_t accepted_since_start_ = 0;
   std::size_t jumps_in_a_row_ = 0;
@@ -165,11 +165,11 @@ class EndpointPredictor {
 
   // The movement.
   bool moving_ = false;
-  bool has_model_ = false;       // a fit was made in this movement
-  bool ended_ = false;           // the movement came to rest; the endpoint is where it stopped
+  bool has_model_ = false;  // a fit was made in this movement
+  bool ended_ = false;      // the movement came to rest; the endpoint is where it stopped
   Eigen::Vector3d rest_position_m_ = Eigen::Vector3d::Zero();
   double rest_time_s_ = 0.0;
-  MinimumJerkSum frozen_;        // sub-movements before the current one, on the fitted start point
+  MinimumJerkSum frozen_;  // sub-movements before the current one, on the fitted start point
   MinimumJerkSum::Component current_{};
   bool current_fitted_ = false;
   bool current_early_ = false;

@@ -21,8 +21,8 @@ void HandFilter::update(double dt_s, const Eigen::Vector3d& position_m) noexcept
   const double t = dt_s, t2 = t * t, t3 = t2 * t;
   Eigen::Matrix4d f;
   f << 1.0, t, t2 / 2.0, t3 / 6.0,  //
-      0.0, 1.0, t, t2 / 2.0,          //
-      0.0, 0.0, 1.0, t,               //
+      0.0, 1.0, t, t2 / 2.0,        //
+      0.0, 0.0, 1.0, t,             //
       0.0, 0.0, 0.0, 1.0;
   // Q = q ∫₀ᵗ φ(s)φ(s)ᵀ ds with φ(s) = (s³/6, s²/2, s, 1): white snap.
   const double q = params_.snap_psd, t4 = t3 * t, t5 = t4 * t, t6 = t5 * t, t7 = t6 * t;
@@ -43,7 +43,9 @@ void HandFilter::update(double dt_s, const Eigen::Vector3d& position_m) noexcept
   covariance_ = 0.5 * (covariance_ + covariance_.transpose());  // stays symmetric over millions of steps
 }
 
-double HandFilter::velocity_sigma_mps() const noexcept { return std::sqrt(std::max(covariance_(1, 1), 0.0)); }
+double HandFilter::velocity_sigma_mps() const noexcept {
+  return std::sqrt(std::max(covariance_(1, 1), 0.0));
+}
 
 double time_to_speed_peak_s(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& j,
                             double horizon_s) noexcept {

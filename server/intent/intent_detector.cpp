@@ -55,7 +55,9 @@ void validate(const IntentParams& params) {
                 std::to_string(params.threshold_m) + ")");
 }
 
-IntentDetector::IntentDetector(const IntentParams& params) : params_(params) { validate(params_); }
+IntentDetector::IntentDetector(const IntentParams& params) : params_(params) {
+  validate(params_);
+}
 
 IntentDecision IntentDetector::update(const EndpointPrediction& prediction, std::span<const TimedPoint> trajectory,
                                       double now_s) noexcept {

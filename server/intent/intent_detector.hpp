@@ -23,7 +23,7 @@ struct TimedPoint {
 
 // Where the rest of a trajectory passes closest to a point.
 struct TrajectoryProximity {
-  bool valid = false;  // false: fewer than 2 points, or the trajectory ends before now
+  bool valid = false;       // false: fewer than 2 points, or the trajectory ends before now
   double distance_m = 0.0;  // from the point to the closest point of the trajectory
   Eigen::Vector3d closest_m = Eigen::Vector3d::Zero();
   double closest_time_s = 0.0;
@@ -44,8 +44,8 @@ struct IntentParams {
 void validate(const IntentParams& params);
 
 struct IntentDecision {
-  bool catch_attempt = false;  // latched from the first detection until reset()
-  double detected_at_s = 0.0;  // valid when catch_attempt
+  bool catch_attempt = false;        // latched from the first detection until reset()
+  double detected_at_s = 0.0;        // valid when catch_attempt
   TrajectoryProximity at_detection;  // the proximity that fired
   TrajectoryProximity now;           // this update's (invalid without a prediction)
 };

@@ -55,7 +55,8 @@ KinematicPoint MinimumJerkSum::evaluate(double t_s) const noexcept {
   sum.position_m = start_m_;
   for (std::size_t i = 0; i < size_; ++i) {
     const Component& c = components_[i];
-    const KinematicPoint k = intent::evaluate(MinimumJerk{Eigen::Vector3d::Zero(), c.displacement_m, c.start_s, c.duration_s}, t_s);
+    const KinematicPoint k =
+        intent::evaluate(MinimumJerk{Eigen::Vector3d::Zero(), c.displacement_m, c.start_s, c.duration_s}, t_s);
     sum.position_m += k.position_m;
     sum.velocity_mps += k.velocity_mps;
     sum.acceleration_mps2 += k.acceleration_mps2;

@@ -25,10 +25,10 @@ inline constexpr double mj_peak_speed_factor = 1.875;
 
 // The normalised MJ shape and its τ-derivatives, clamped to [0, 1] (zero
 // derivatives outside the movement).
-[[nodiscard]] double mj_shape(double tau) noexcept;          // s(τ) = 10τ³ − 15τ⁴ + 6τ⁵
-[[nodiscard]] double mj_shape_rate(double tau) noexcept;     // s'(τ) = 30τ² − 60τ³ + 30τ⁴
-[[nodiscard]] double mj_shape_accel(double tau) noexcept;    // s''(τ) = 60τ − 180τ² + 120τ³
-[[nodiscard]] double mj_shape_jerk(double tau) noexcept;     // s'''(τ) = 60 − 360τ + 360τ²
+[[nodiscard]] double mj_shape(double tau) noexcept;        // s(τ) = 10τ³ − 15τ⁴ + 6τ⁵
+[[nodiscard]] double mj_shape_rate(double tau) noexcept;   // s'(τ) = 30τ² − 60τ³ + 30τ⁴
+[[nodiscard]] double mj_shape_accel(double tau) noexcept;  // s''(τ) = 60τ − 180τ² + 120τ³
+[[nodiscard]] double mj_shape_jerk(double tau) noexcept;   // s'''(τ) = 60 − 360τ + 360τ²
 
 struct KinematicPoint {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();

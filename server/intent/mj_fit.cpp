@@ -11,8 +11,12 @@ namespace leadtime::intent {
 
 namespace {
 
-double bell(double tau) noexcept { return mj_shape_rate(tau) / mj_peak_speed_factor; }
-double bell_slope(double tau) noexcept { return mj_shape_accel(tau) / mj_peak_speed_factor; }
+double bell(double tau) noexcept {
+  return mj_shape_rate(tau) / mj_peak_speed_factor;
+}
+double bell_slope(double tau) noexcept {
+  return mj_shape_accel(tau) / mj_peak_speed_factor;
+}
 
 void sort_by_start(std::vector<SpeedComponent>& c) {
   std::sort(c.begin(), c.end(), [](const SpeedComponent& a, const SpeedComponent& b) { return a.start_s < b.start_s; });
@@ -62,14 +66,16 @@ SpeedFit fit_speed_profile(std::span<const double> times_s, std::span<const doub
   const std::size_t n = initial.size();
   if (speeds_mps.size() != m) throw Error("MJ fit: times_s and speeds_mps differ in length");
   if (n == 0) throw Error("MJ fit: no initial components");
-  if (m < 3 * n) throw Error("MJ fit: " + std::to_string(m) + " samples are too few for " + std::to_string(n) +
-                             " components (3 unknowns each)");
+  if (m < 3 * n)
+    throw Error("MJ fit: " + std::to_string(m) + " samples are too few for " + std::to_string(n) +
+                " components (3 unknowns each)");
   for (std::size_t k = 0; k < n; ++k)
     if (!valid(initial[k], options.min_duration_s))
       throw Error("MJ fit: initial component " + std::to_string(k) + " has no positive duration or a negative peak");
 
   const auto residuals = [&](const std::vector<SpeedComponent>& c, Eigen::VectorXd& r) {
-    for (std::size_t i = 0; i < m; ++i) r[static_cast<Eigen::Index>(i)] = speed_profile_mps(c, times_s[i]) - speeds_mps[i];
+    for (std::size_t i = 0; i < m; ++i)
+      r[static_cast<Eigen::Index>(i)] = speed_profile_mps(c, times_s[i]) - speeds_mps[i];
     return r.squaredNorm();
   };
   Eigen::VectorXd r(static_cast<Eigen::Index>(m)), trial_r(static_cast<Eigen::Index>(m));
@@ -149,8 +155,8 @@ double relative_inaccuracy(double closest_distance_m, double initial_distance_m)
 namespace {
 
 Eigen::Vector3d position_at(std::span<const HandSample> samples, double t_s) {
-  const auto it = std::lower_bound(samples.begin(), samples.end(), t_s,
-                                   [](const HandSample& s, double t) { return s.time_s < t; });
+  const auto it =
+      std::lower_bound(samples.begin(), samples.end(), t_s, [](const HandSample& s, double t) { return s.time_s < t; });
   if (it == samples.begin()) return it->position_m;
   if (it == samples.end()) return samples.back().position_m;
   const HandSample& b = *it;

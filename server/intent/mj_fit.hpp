@@ -74,16 +74,15 @@ struct SpeedFit {
 // to start + α·duration.
 struct ExtrapolationErrors {
   bool mj_available = false;  // the predictor had a prediction at that time
-  double mj_m = 0.0;       // the endpoint predictor's endpoint
-  double zeroth_m = 0.0;   // the hand's position then
-  double first_m = 0.0;    // + velocity × time left
-  double second_m = 0.0;   // + ½ acceleration × (time left)²
+  double mj_m = 0.0;          // the endpoint predictor's endpoint
+  double zeroth_m = 0.0;      // the hand's position then
+  double first_m = 0.0;       // + velocity × time left
+  double second_m = 0.0;      // + ½ acceleration × (time left)²
 };
 
 // Samples in time order; throws leadtime::Error for fewer than 2 samples,
 // α outside (0, 1], or a component outside the samples' time span.
-[[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples,
-                                                       const SpeedComponent& first, double alpha,
-                                                       const EndpointPredictorParams& predictor = {});
+[[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first,
+                                                       double alpha, const EndpointPredictorParams& predictor = {});
 
 }  // namespace leadtime::intent

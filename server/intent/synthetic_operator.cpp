@@ -21,7 +21,8 @@ void require(bool ok, const char* field, const std::string& why) {
 SyntheticOperatorParams SyntheticOperatorParams::for_skill(Skill skill) noexcept {
   SyntheticOperatorParams p;  // expert
   switch (skill) {
-    case Skill::expert: break;
+    case Skill::expert:
+      break;
     case Skill::intermediate:
       p.reaction_mean_s = 0.26;
       p.reaction_sigma_s = 0.05;
@@ -66,12 +67,13 @@ void validate(const SyntheticOperatorParams& p) {
   require(p.min_duration_s > 0.0, "min_duration_s", "must be > 0");
   require(p.end_before_arrival_sigma_s >= 0.0, "end_before_arrival_sigma_s", "must be ≥ 0");
   require(p.perception_sigma_m >= 0.0, "perception_sigma_m", "must be ≥ 0");
-  require(p.wrong_direction_probability >= 0.0 && p.wrong_direction_probability <= 1.0,
-          "wrong_direction_probability", "must be in [0, 1]");
+  require(p.wrong_direction_probability >= 0.0 && p.wrong_direction_probability <= 1.0, "wrong_direction_probability",
+          "must be in [0, 1]");
   require(p.max_corrections < MinimumJerkSum::component_limit, "max_corrections",
           "must be < " + std::to_string(MinimumJerkSum::component_limit));
   require(p.correction_threshold_m >= 0.0, "correction_threshold_m", "must be ≥ 0");
-  require(p.correction_spacing_min_s >= 0.1, "correction_spacing_min_s", "must be ≥ 0.1 s (sub-movements come ≥ 100 ms apart)");
+  require(p.correction_spacing_min_s >= 0.1, "correction_spacing_min_s",
+          "must be ≥ 0.1 s (sub-movements come ≥ 100 ms apart)");
   require(p.correction_spacing_max_s >= p.correction_spacing_min_s, "correction_spacing_max_s",
           "must be ≥ correction_spacing_min_s");
   require(p.correction_duration_s > 0.0, "correction_duration_s", "must be > 0");

@@ -79,15 +79,15 @@ void validate(const SyntheticOperatorParams& params);
 struct ThrowCue {
   Eigen::Vector3d hand_start_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d catch_point_m = Eigen::Vector3d::Zero();  // where the ball can be caught
-  double go_s = 0.0;       // the "go" (throw detected)
-  double arrival_s = 0.8;  // the ball at the catch point, after go
+  double go_s = 0.0;                                        // the "go" (throw detected)
+  double arrival_s = 0.8;                                   // the ball at the catch point, after go
 };
 
 struct SyntheticReach {
-  std::vector<HandSample> samples;  // from go_s for the recording's duration
-  MinimumJerkSum motion;            // the hand's true motion (no tremor, no noise)
-  double reaction_s = 0.0;          // the reaction time drawn: the earliest start − go
-  double start_s = 0.0;             // when the first reach starts (≥ go + reaction)
+  std::vector<HandSample> samples;                              // from go_s for the recording's duration
+  MinimumJerkSum motion;                                        // the hand's true motion (no tremor, no noise)
+  double reaction_s = 0.0;                                      // the reaction time drawn: the earliest start − go
+  double start_s = 0.0;                                         // when the first reach starts (≥ go + reaction)
   Eigen::Vector3d perceived_point_m = Eigen::Vector3d::Zero();  // the first reach's goal
   bool wrong_direction = false;
 };

@@ -38,7 +38,6 @@
 #include "tests/bench/allocation_counter.hpp"  // counts heap allocations: update() makes none
 #include "tests/bench/bench_args.hpp"
 
-
 namespace {
 
 using namespace leadtime;
@@ -121,7 +120,7 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
   pp.filter.position_noise_m = config.filter_noise_m;
   EndpointPredictor predictor(pp);
 
-  constexpr double near_m = 0.06;       // thesis Fig. 4.14
+  constexpr double near_m = 0.06;        // thesis Fig. 4.14
   constexpr double classify_at_s = 0.2;  // before impact
   std::vector<double> gain_ms, update_us, reach_m, own_distance;
   std::vector<Eigen::Vector3d> endpoints(throws.size());
@@ -149,23 +148,29 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
       if (!p.sample_accepted) ++refused;
       const bool raw_near = (s.position_m - final_m).norm() <= near_m;
       const bool pred_near = p.available() && (p.endpoint_m - final_m).norm() <= near_m;
-      if (!raw_near) raw_since = -1.0;
-      else if (raw_since < 0.0) raw_since = s.time_s;
-      if (!pred_near) pred_since = -1.0;
-      else if (pred_since < 0.0) pred_since = s.time_s;
+      if (!raw_near)
+        raw_since = -1.0;
+      else if (raw_since < 0.0)
+        raw_since = s.time_s;
+      if (!pred_near)
+        pred_since = -1.0;
+      else if (pred_since < 0.0)
+        pred_since = s.time_s;
       if (!classified && s.time_s >= th.arrival_s - classify_at_s) {
         classified = true;
         has_endpoint[i] = p.available();
         endpoints[i] = p.endpoint_m;
       }
     }
-    if (raw_since < 0.0 || pred_since < 0.0) ++never_near;
-    else gain_ms.push_back(1000.0 * (raw_since - pred_since));
+    if (raw_since < 0.0 || pred_since < 0.0)
+      ++never_near;
+    else
+      gain_ms.push_back(1000.0 * (raw_since - pred_since));
   }
 
   // Classification: hand i against ball j, each 200 ms before its own impact.
-  const std::vector<double> thresholds = {0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10, 0.11,
-                                          0.12, 0.13, 0.14, 0.16, 0.18, 0.20};
+  const std::vector<double> thresholds = {0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10,
+                                          0.11, 0.12, 0.13, 0.14, 0.16, 0.18, 0.20};
   std::vector<std::size_t> fp(thresholds.size(), 0), fn(thresholds.size(), 0);
   const std::size_t n = throws.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -216,10 +221,11 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
       "\"update_median_us\":%.3f,\"update_p99_us\":%.3f,\"update_max_us\":%.1f,\"update_target_median_us\":20,"
       "\"updates\":%zu,\"allocations_in_update\":%llu,\"refused_samples\":%zu}\n",
       config.name, config.rate_hz, config.sensor_noise_m, n, percentile(reach_m, 0.5), percentile(gain_ms, 0.5),
-      percentile(gain_ms, 0.15), percentile(gain_ms, 0.85), never_near, percentile(own_distance, 0.5),
-      thresholds[best], best_fp, best_fn, meeting_targets.c_str(),
-      static_cast<std::size_t>(std::count(has_endpoint.begin(), has_endpoint.end(), false)), percentile(update_us, 0.5), percentile(update_us, 0.99),
-      percentile(update_us, 1.0), update_us.size(), static_cast<unsigned long long>(update_allocations), refused);
+      percentile(gain_ms, 0.15), percentile(gain_ms, 0.85), never_near, percentile(own_distance, 0.5), thresholds[best],
+      best_fp, best_fn, meeting_targets.c_str(),
+      static_cast<std::size_t>(std::count(has_endpoint.begin(), has_endpoint.end(), false)), percentile(update_us, 0.5),
+      percentile(update_us, 0.99), percentile(update_us, 1.0), update_us.size(),
+      static_cast<unsigned long long>(update_allocations), refused);
   std::fflush(stdout);
 }
 

@@ -20,7 +20,8 @@ TEST(HandFilter, FollowsAnMjReachsVelocityAt1kHz) {
   double worst_mps = 0.0;
   for (int k = 1; k <= 800; ++k) {
     const double t = 0.001 * k;
-    const Eigen::Vector3d measured = evaluate(reach, t).position_m + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const Eigen::Vector3d measured =
+        evaluate(reach, t).position_m + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     f.update(0.001, measured);
     if (t > 0.05) worst_mps = std::max(worst_mps, (f.state().velocity_mps() - evaluate(reach, t).velocity_mps).norm());
   }

@@ -54,7 +54,7 @@ TEST(ClosestApproach, OnlyThePathStillAheadCounts) {
 
 TEST(IntentDetector, FiresWithinTheThresholdAndLatches) {
   const std::vector<TimedPoint> path = straight_path();
-  IntentDetector d;  // 10 cm
+  IntentDetector d;                                                                                // 10 cm
   EXPECT_FALSE(d.update(predicted(Eigen::Vector3d(0.45, 0.02, 1.35)), path, 0.55).catch_attempt);  // 12 cm off
   const IntentDecision hit = d.update(predicted(Eigen::Vector3d(0.45, -0.02, 1.35)), path, 0.56);  // 8 cm
   ASSERT_TRUE(hit.catch_attempt);

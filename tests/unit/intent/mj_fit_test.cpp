@@ -84,7 +84,7 @@ TEST(MjFit, BadInputIsRefusedNamingWhatIsWrong) {
   std::vector<double> t = {0.0, 0.1, 0.2}, v = {0.0, 1.0};
   EXPECT_THROW((void)fit_speed_profile(t, v, {{0.0, 0.2, 1.0}}), Error);
   v.push_back(0.0);
-  EXPECT_THROW((void)fit_speed_profile(t, v, {{0.2, 0.1, 1.0}}), Error);  // ends before it starts
+  EXPECT_THROW((void)fit_speed_profile(t, v, {{0.2, 0.1, 1.0}}), Error);                   // ends before it starts
   EXPECT_THROW((void)fit_speed_profile(t, v, {{0.0, 0.1, 1.0}, {0.1, 0.2, 1.0}}), Error);  // 3 samples, 6 unknowns
 }
 

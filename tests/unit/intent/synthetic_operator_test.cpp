@@ -27,7 +27,8 @@ TEST(SyntheticOperator, FirstReachIsAnMjAfterTheConfiguredReactionTime) {
   const MinimumJerk first{cue.hand_start_m, r.perceived_point_m, r.motion[0].start_s, r.motion[0].duration_s};
   // Every sample is eq. 4.3.
   double worst = 0.0;
-  for (const HandSample& s : r.samples) worst = std::max(worst, (s.position_m - evaluate(first, s.time_s).position_m).norm());
+  for (const HandSample& s : r.samples)
+    worst = std::max(worst, (s.position_m - evaluate(first, s.time_s).position_m).norm());
   EXPECT_LT(worst, 1e-12);
   // The hand has not moved before go + reaction, and has after.
   for (const HandSample& s : r.samples) {
@@ -61,7 +62,8 @@ TEST(SyntheticOperator, CorrectionsAreAtLeast100msApartAndHeadForTheTruePoint) {
   double closer = 0.0;
   for (int seed = 1; seed <= 200; ++seed) {
     const SyntheticReach r = synthesize_reach(p, cue, 100.0, 1.5, static_cast<std::uint64_t>(seed));
-    for (std::size_t i = 1; i < r.motion.size(); ++i) EXPECT_GE(r.motion[i].start_s - r.motion[i - 1].start_s, 0.1 - 1e-12);
+    for (std::size_t i = 1; i < r.motion.size(); ++i)
+      EXPECT_GE(r.motion[i].start_s - r.motion[i - 1].start_s, 0.1 - 1e-12);
     EXPECT_LE(r.motion.size(), 1 + p.max_corrections);
     if (r.motion.size() > 1) {
       ++corrected;
@@ -69,9 +71,9 @@ TEST(SyntheticOperator, CorrectionsAreAtLeast100msApartAndHeadForTheTruePoint) {
     }
     if (r.wrong_direction) ++wrong_way;
   }
-  EXPECT_GT(corrected, 100u);             // novices err by 9 cm per axis: most correct
-  EXPECT_GT(closer / corrected, 0.05);    // and the corrections bring them closer
-  EXPECT_GT(wrong_way, 10u);              // 15 % start the wrong way
+  EXPECT_GT(corrected, 100u);           // novices err by 9 cm per axis: most correct
+  EXPECT_GT(closer / corrected, 0.05);  // and the corrections bring them closer
+  EXPECT_GT(wrong_way, 10u);            // 15 % start the wrong way
   EXPECT_LT(wrong_way, 50u);
 }
 
@@ -103,7 +105,8 @@ TEST(SyntheticOperator, TremorAndNoiseAreSmall) {
   p.max_corrections = 0;
   const SyntheticReach r = synthesize_reach(p, cue, 1000.0, 1.2, 5);
   double worst = 0.0;
-  for (const HandSample& s : r.samples) worst = std::max(worst, (s.position_m - r.motion.evaluate(s.time_s).position_m).norm());
+  for (const HandSample& s : r.samples)
+    worst = std::max(worst, (s.position_m - r.motion.evaluate(s.time_s).position_m).norm());
   EXPECT_GT(worst, 1e-4);
   EXPECT_LT(worst, std::sqrt(3.0) * p.tremor_amplitude_m + 5.0 * std::sqrt(3.0) * p.sensor_noise_m);
 }
