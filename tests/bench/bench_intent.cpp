@@ -122,7 +122,7 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
 
   constexpr double near_m = 0.06;        // thesis Fig. 4.14
   constexpr double classify_at_s = 0.2;  // before impact
-  std::vector<double> gain_ms, update_us, reach_m, own_distance;
+  std::vector<double> gain_ms, update_us, moving_update_us, reach_m, own_distance;
   std::vector<Eigen::Vector3d> endpoints(throws.size());
   std::vector<bool> has_endpoint(throws.size(), false);
   std::size_t never_near = 0, refused = 0;
@@ -145,6 +145,7 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
       const auto t1 = std::chrono::steady_clock::now();
       update_allocations += allocations.load(std::memory_order_relaxed) - allocated;
       update_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      if (p.phase != MotionPhase::idle) moving_update_us.push_back(update_us.back());
       if (!p.sample_accepted) ++refused;
       const bool raw_near = (s.position_m - final_m).norm() <= near_m;
       const bool pred_near = p.available() && (p.endpoint_m - final_m).norm() <= near_m;
@@ -218,14 +219,15 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
       "\"best_threshold_m\":%.2f,\"best_false_positive_rate\":%.4f,\"best_false_negative_rate\":%.4f,"
       "\"classification_targets\":{\"false_positive_rate\":0.10,\"false_negative_rate\":0.20},"
       "\"threshold_meeting_targets_m\":%s,\"no_prediction_200ms_before\":%zu,"
-      "\"update_median_us\":%.3f,\"update_p99_us\":%.3f,\"update_max_us\":%.1f,\"update_target_median_us\":20,"
+      "\"update_median_us\":%.3f,\"update_p99_us\":%.3f,\"moving_update_median_us\":%.3f,\"moving_update_p99_us\":%.3f,"
+      "\"update_max_us\":%.1f,\"update_target_median_us\":20,"
       "\"updates\":%zu,\"allocations_in_update\":%llu,\"refused_samples\":%zu}\n",
       config.name, config.rate_hz, config.sensor_noise_m, n, percentile(reach_m, 0.5), percentile(gain_ms, 0.5),
       percentile(gain_ms, 0.15), percentile(gain_ms, 0.85), never_near, percentile(own_distance, 0.5), thresholds[best],
       best_fp, best_fn, meeting_targets.c_str(),
       static_cast<std::size_t>(std::count(has_endpoint.begin(), has_endpoint.end(), false)), percentile(update_us, 0.5),
-      percentile(update_us, 0.99), percentile(update_us, 1.0), update_us.size(),
-      static_cast<unsigned long long>(update_allocations), refused);
+      percentile(update_us, 0.99), percentile(moving_update_us, 0.5), percentile(moving_update_us, 0.99),
+      percentile(update_us, 1.0), update_us.size(), static_cast<unsigned long long>(update_allocations), refused);
   std::fflush(stdout);
 }
 
