@@ -16,7 +16,9 @@
 //   - after a prediction, a new rise of the speed left unexplained by the
 //     sub-movements found so far starts a corrective sub-movement, fitted
 //     the same way to that residual; its displacement adds to the previous
-//     goal (Flash–Henis superposition, MinimumJerkSum).
+//     goal (Flash–Henis superposition, MinimumJerkSum);
+//   - once the hand has come to rest after a reach, the endpoint is where it
+//     stopped, until the next reach begins.
 //
 // update() is noexcept, never allocates, locks or waits: the sample history
 // and the fit's workspace are fixed-capacity buffers sized at construction.
@@ -125,7 +127,8 @@ class EndpointPredictor {
   // Forgets everything (the next sample starts the filter).
   void reset() noexcept;
 
-  // The sub-movements found so far (on the start point the first fit found).
+  // The sub-movements found so far, on the start point the first fit found
+  // (no components before the first fit).
   [[nodiscard]] MinimumJerkSum model() const noexcept;
   [[nodiscard]] const HandState& filter_state() const noexcept { return filter_.state(); }
   [[nodiscard]] const EndpointPredictorParams& params() const noexcept { return params_; }
