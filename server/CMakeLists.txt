@@ -1,3 +1,5 @@
+add_subdirectory(intent)
+
 add_library(leadtime_server STATIC
   config/json_fields.cpp
   config/server_config.cpp
@@ -28,6 +30,7 @@ add_library(leadtime_server STATIC
   predict/smith_predictor.cpp
   predict/arm_predictor.cpp
   session/catching_link.cpp
+  session/assistance.cpp
   session/session_core.cpp
   session/driving_session.cpp
   session/snapshot_json.cpp
@@ -61,10 +64,8 @@ target_compile_definitions(leadtime_server PRIVATE
   LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols"
   LEADTIME_WEB_ROOT="${LEADTIME_WEB_ROOT}")
 target_link_libraries(leadtime_server PUBLIC
-  leadtime_shared Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads PkgConfig::MINIZIP
-  ZLIB::ZLIB)
-
-add_subdirectory(intent)
+  leadtime_shared leadtime_intent Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads
+  PkgConfig::MINIZIP ZLIB::ZLIB)
 
 add_executable(leadtime-server main.cpp)
 target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)

@@ -46,7 +46,7 @@ json subject_view(const json& subject) {
 
 // The systems this build can run.
 bool runnable(const std::string& system) {
-  return system == "A" || system == "automatic" || system == "forces" || system == "no_forces";
+  return system == "A" || system == "B" || system == "automatic" || system == "forces" || system == "no_forces";
 }
 
 // The same file, or (when the protocol's path does not resolve from here) the same file name.
@@ -129,7 +129,8 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
     if (!runnable(b.system)) {
       throw StudyError(Kind::conflict, "system " + b.system + " of block '" + b.condition +
                                            "' cannot run yet: it comes with the operator-intent work (minimum-jerk "
-                                           "prediction); this build runs systems A and automatic");
+                                           "prediction and automatic takeover); this build runs catching systems A, B "
+                                           "and automatic");
     }
   }
   for (const auto& r : runs_) {
@@ -222,6 +223,7 @@ void StudyRuns::drop(std::int64_t id, const json& final_view) {
       session->set_obstacle_forces(true);
     } else {
       session->set_automatic_when_idle(true);
+      session->set_assist_system(AssistSystem::A);
     }
   }
   runs_.erase(it);
@@ -246,6 +248,9 @@ bool StudyRuns::gather(Run& run, DrivingSession& session, RunnerInputs& in) {
       in.last_caught = status->last_throw->caught;
       in.last_closest_m = status->last_throw->closest_m;
     }
+    in.catch_attempt = status->assistance.catch_attempt;
+    in.detection_remaining_m = status->assistance.remaining_ball_m;
+    in.detection_remaining_s = status->assistance.remaining_ball_s;
     return true;
   }
   CourseMonitor& course = *run.course;
@@ -284,6 +289,7 @@ void StudyRuns::tick() {
         session->set_obstacle_forces(run.system != "no_forces");
       } else {
         session->set_automatic_when_idle(run.system == "automatic");
+        session->set_assist_system(assist_system(run.system).value_or(AssistSystem::A));
       }
     }
     RunnerInputs in;

@@ -9,10 +9,18 @@ using std::chrono::nanoseconds;
 
 namespace {
 
-std::string outcome_json(bool caught, double closest_m, std::uint32_t throw_number) {
-  char text[128];
-  std::snprintf(text, sizeof text, R"({"caught":%s,"closest_m":%.4f,"throw_number":%u})", caught ? "true" : "false",
-                closest_m, static_cast<unsigned>(throw_number));
+// The throw's outcome, and where the operator-intent stage detected a catch attempt: the ball's remaining way then.
+std::string outcome_json(const RunnerInputs& in) {
+  char text[256];
+  int n = std::snprintf(text, sizeof text, R"({"caught":%s,"closest_m":%.4f,"throw_number":%u,"catch_attempt":%s)",
+                        in.last_caught ? "true" : "false", in.last_closest_m,
+                        static_cast<unsigned>(in.last_throw_number), in.catch_attempt ? "true" : "false");
+  if (in.catch_attempt) {
+    n += std::snprintf(text + n, sizeof text - static_cast<std::size_t>(n),
+                       R"(,"detection_remaining_m":%.4f,"detection_remaining_s":%.4f)", in.detection_remaining_m,
+                       in.detection_remaining_s);
+  }
+  std::snprintf(text + n, sizeof text - static_cast<std::size_t>(n), "}");
   return text;
 }
 
@@ -98,7 +106,7 @@ RunnerActions TrialRunner::step(const RunnerInputs& in) {
         advance(out, in);
       } else if (in.last_throw_number >= expected_throw_) {
         const bool redo = params_.redo_missed && !in.last_caught;
-        out.ended = RunnerActions::Ended{trial().id, true, outcome_json(in.last_caught, in.last_closest_m, in.last_throw_number),
+        out.ended = RunnerActions::Ended{trial().id, true, outcome_json(in),
                                          redo};
         if (redo) {
           // The same trial again, in a new row (the caller hands its id to replace_current).

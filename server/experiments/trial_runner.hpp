@@ -55,6 +55,10 @@ struct RunnerInputs {
   std::uint32_t last_throw_number = 0;  // newest finished throw (0: none)
   bool last_caught = false;
   double last_closest_m = 0.0;
+  // The operator-intent stage's detected catch attempt for the newest throw, if any.
+  bool catch_attempt = false;
+  double detection_remaining_m = 0.0;
+  double detection_remaining_s = 0.0;
   // A driving course: the run's result once it is over (its outcome JSON).
   std::optional<std::string> run_result_json;
 };

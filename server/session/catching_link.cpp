@@ -74,6 +74,8 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
       records_(records),
       walls_(place_walls(placement, params.walls)),
       predictor_(std::make_unique<predict::ArmPredictor>(placement, params.arm, start + virtual_delay)),
+      assistance_(std::make_unique<Assistance>(params.assistance, params.arm.ball, start)),
+      virtual_delay_(virtual_delay),
       next_command_(start),
       next_throw_request_(start),
       home_rad_(placement.arm->home_rad) {
@@ -106,7 +108,18 @@ void CatchingLink::record_event(nanoseconds now, const std::string& kind, const 
 void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
   input_ = input;
   any_target_ = true;
-  bounded_target_m_ = walls_.project_inside(input.base_m);
+  // On the time the command acts at (now + τv): the ball the operator sees is the ball then.
+  if (const auto attempt = assistance_->on_target(now + virtual_delay_, input.base_m)) {
+    char detail[200];
+    std::snprintf(detail, sizeof detail,
+                  R"({"throw_number":%u,"system":"%s","endpoint_m":[%.4f,%.4f,%.4f],"distance_m":%.4f,)"
+                  R"("remaining_ball_m":%.4f,"remaining_ball_s":%.4f})",
+                  static_cast<unsigned>(ball_throw_number_), to_string(assistance_->system()).data(),
+                  attempt->endpoint_m.x(), attempt->endpoint_m.y(), attempt->endpoint_m.z(), attempt->distance_m,
+                  attempt->remaining_ball_m, attempt->remaining_ball_s);
+    record_event(now, "catch_intent", detail);
+  }
+  bounded_target_m_ = walls_.project_inside(assistance_->setpoint(input.base_m));
   if ((bounded_target_m_ - input.base_m).norm() > bounded_epsilon_m) ++counters_.targets_bounded;
   last_input_at_ = now;
   if (input_timed_out_) {
@@ -130,6 +143,7 @@ bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - la
 
 CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
                                        bool commanding) {
+  virtual_delay_ = virtual_delay;
   predictor_->advance_to(now + virtual_delay);
   if (!input_timed_out_ && !target_live(now)) {
     input_timed_out_ = true;
@@ -234,6 +248,7 @@ void CatchingLink::on_ball_estimate(nanoseconds now, const wire::BallEstimateMes
   ball_received_at_ = now;
   ball_in_flight_ = (m.flags & wire::ball_in_flight) != 0;
   ball_throw_number_ = m.throw_number;
+  assistance_->on_ball(ball_, ball_in_flight_, ball_throw_number_);
 }
 
 void CatchingLink::on_arm_state(nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync) {
@@ -289,6 +304,7 @@ CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_del
   if (target_live(now)) s.target_m = bounded_target_m_;
   s.last_throw = last_throw_;
   s.counters = counters_;
+  s.assistance = assistance_->view();
   if (!ball_fresh(now)) return s;
   BallAhead ball;
   ball.estimate = models::predict_ball(params_.arm.ball, ball_, now + virtual_delay);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "server/haptics/virtual_walls.hpp"
+#include "server/session/assistance.hpp"
 #include "server/predict/arm_predictor.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/link/clock_sync.hpp"
@@ -51,6 +52,7 @@ struct CatchingParams {
   // A ball estimate older than this (received) is no longer drawn.
   std::chrono::nanoseconds ball_timeout{std::chrono::milliseconds(500)};
   bool informed = true;  // the operator is told when automatic catching moves the arm
+  AssistanceParams assistance;  // the operator-intent stage (systems A, B)
 };
 
 // What is due to go to the agent after one tick.
@@ -100,6 +102,7 @@ struct CatchingSnapshot {
   std::vector<models::FunnelSample> trajectory;  // from the ball τv ahead; empty: none
   std::optional<ThrowOutcome> last_throw;
   CatchingCounters counters;
+  AssistanceView assistance;  // the operator-intent stage after the newest target
 };
 
 // The agent's ball estimate on the server's clock, or nullopt when its
@@ -124,6 +127,9 @@ class CatchingLink {
   // (the default), or (false: a study's system A) held at the operator's
   // last target — home until there is one.
   void set_automatic_when_idle(bool automatic) noexcept { automatic_when_idle_ = automatic; }
+  // Which system transforms the operator's targets (assistance.hpp): A, the
+  // default, sends them as they are; B sends the predicted endpoint.
+  void set_assist_system(AssistSystem system) noexcept { assistance_->set_system(system); }
   // The measured arm is at its home pose (every joint within `tolerance_rad`).
   [[nodiscard]] bool arm_at_home(double tolerance_rad = 0.03) const noexcept;
   // The number of the throw asked for (1, 2, …).
@@ -144,6 +150,7 @@ class CatchingLink {
   [[nodiscard]] const CatchingCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const std::optional<ThrowOutcome>& last_throw() const noexcept { return last_throw_; }
   [[nodiscard]] const haptics::VirtualWalls& walls() const noexcept { return walls_; }
+  [[nodiscard]] const AssistanceView& assistance() const noexcept { return assistance_->view(); }
 
  private:
   [[nodiscard]] wire::ArmCommand next_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
@@ -165,6 +172,8 @@ class CatchingLink {
   haptics::VirtualWalls walls_;
   // Large (its history): on the heap.
   std::unique_ptr<predict::ArmPredictor> predictor_;
+  std::unique_ptr<Assistance> assistance_;
+  std::chrono::nanoseconds virtual_delay_;  // as of the last advance
 
   std::chrono::nanoseconds next_command_;
   std::chrono::nanoseconds next_throw_request_;

@@ -228,7 +228,12 @@ std::optional<DrivingSession::CatchingStatus> DrivingSession::catching_status() 
   s.at_home = link->arm_at_home();
   s.throws_fired = link->counters().throws_fired;
   s.last_throw = link->last_throw();
+  s.assistance = link->assistance();
   return s;
+}
+
+void DrivingSession::set_assist_system(AssistSystem system) {
+  if (CatchingLink* link = core_.catching_link()) link->set_assist_system(system);
 }
 
 void DrivingSession::set_automatic_when_idle(bool automatic) {

@@ -116,10 +116,13 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
     bool at_home = false;  // the measured arm at its home pose
     std::uint32_t throws_fired = 0;
     std::optional<ThrowOutcome> last_throw;
+    AssistanceView assistance;  // the operator-intent stage: the prediction, a detected attempt
   };
   [[nodiscard]] std::optional<CatchingStatus> catching_status() const;
   // Without an operator target: automatic catching (true, the default) or hold.
   void set_automatic_when_idle(bool automatic);
+  // Which system transforms the operator's arm targets (assistance.hpp).
+  void set_assist_system(AssistSystem system);
   // For a driving study's course runner (io thread): the poses the site
   // reported since the last take (SessionCore::keep_poses), and the
   // obstacle force on or off.

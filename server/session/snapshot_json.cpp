@@ -43,6 +43,22 @@ json last_throw_json(const std::optional<ThrowOutcome>& t) {
   return {{"throw_number", t->throw_number}, {"caught", t->caught}, {"closest_m", t->closest_m}};
 }
 
+// The operator-intent stage (docs/console-frames.md, `catching.intent`).
+json intent_json(const AssistanceView& a) {
+  json j{{"system", to_string(a.system)},
+         {"prediction", intent::to_string(a.prediction.status)},
+         {"phase", intent::to_string(a.prediction.phase)},
+         {"endpoint_m", a.prediction.available() ? vector_json(a.prediction.endpoint_m) : json()},
+         {"catch_attempt", a.catch_attempt},
+         {"targets", a.targets},
+         {"refused", a.refused}};
+  if (a.catch_attempt) {
+    j["remaining_ball_m"] = a.remaining_ball_m;
+    j["remaining_ball_s"] = a.remaining_ball_s;
+  }
+  return j;
+}
+
 // docs/console-frames.md, `state.catching`.
 json catching_json(const CatchingSnapshot& c) {
   const auto& n = c.counters;
@@ -59,6 +75,7 @@ json catching_json(const CatchingSnapshot& c) {
       {"ball", ball_json(c.ball)},
       {"trajectory", funnel_json(c.trajectory)},
       {"last_throw", last_throw_json(c.last_throw)},
+      {"intent", intent_json(c.assistance)},
       {"link",
        {{"arm_commands_sent", n.arm_commands_sent},
         {"throw_requests_sent", n.throw_requests_sent},

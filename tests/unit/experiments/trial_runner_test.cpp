@@ -40,7 +40,14 @@ struct Site {
         finished = fired;
         throw_done_at = nanoseconds::max();
       }
-      const RunnerActions a = runner.step({now, home, fired, finished, catch_all, catch_all ? 0.002 : 0.2, std::nullopt});
+      RunnerInputs in;
+      in.now = now;
+      in.at_home = home;
+      in.throws_fired = fired;
+      in.last_throw_number = finished;
+      in.last_caught = catch_all;
+      in.last_closest_m = catch_all ? 0.002 : 0.2;
+      const RunnerActions a = runner.step(in);
       if (a.started) started.push_back(*a.started);
       if (a.request_throw && answer_throws) {
         ++fired;
@@ -198,6 +205,36 @@ TEST(TrialRunnerCourse, ACourseRunEndsOnTheMonitorsResultAndIsNeverRedone) {
   in.run_result_json.reset();
   EXPECT_EQ(runner.view().state, "home_required");
   EXPECT_EQ(runner.view().number, 2);
+}
+
+}  // namespace
+}  // namespace leadtime::server::experiments
+
+namespace leadtime::server::experiments {
+namespace {
+
+TEST(TrialRunnerIntent, AThrowsOutcomeSaysWhetherACatchAttemptWasDetectedAndTheBallsWayLeftThen) {
+  TrialRunner runner({RunnerBlock{"B", "B", 0.0, "", {{1, 1, 1, true}, {2, 2, 1, true}}}}, RunnerParams{});
+  const auto run_one = [&](std::int64_t start_ns, bool attempt) {
+    RunnerInputs in;
+    in.now = nanoseconds(start_ns);
+    in.at_home = true;
+    (void)runner.step(in);
+    in.now += 600ms;
+    EXPECT_TRUE(runner.step(in).request_throw);
+    in.throws_fired = in.last_throw_number = static_cast<std::uint32_t>(start_ns / 10'000'000'000 + 1);
+    in.catch_attempt = attempt;
+    in.detection_remaining_m = 2.3456;
+    in.detection_remaining_s = 0.41;
+    in.now += 1s;
+    const RunnerActions a = runner.step(in);
+    EXPECT_TRUE(a.ended.has_value());
+    return a.ended ? a.ended->outcome_json : std::string();
+  };
+  EXPECT_EQ(run_one(0, true),
+            R"({"caught":false,"closest_m":0.0000,"throw_number":1,"catch_attempt":true,"detection_remaining_m":2.3456,)"
+            R"("detection_remaining_s":0.4100})");
+  EXPECT_EQ(run_one(10'000'000'000, false), R"({"caught":false,"closest_m":0.0000,"throw_number":2,"catch_attempt":false})");
 }
 
 }  // namespace

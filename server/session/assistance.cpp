@@ -1,0 +1,67 @@
+#include "server/session/assistance.hpp"
+
+#include <algorithm>
+#include <span>
+
+#include "shared/core/error.hpp"
+
+namespace leadtime::server {
+
+using std::chrono::nanoseconds;
+
+std::optional<AssistSystem> assist_system(std::string_view name) noexcept {
+  if (name == "A") return AssistSystem::A;
+  if (name == "B") return AssistSystem::B;
+  return std::nullopt;
+}
+
+std::string_view to_string(AssistSystem s) noexcept { return s == AssistSystem::A ? "A" : "B"; }
+
+Assistance::Assistance(const AssistanceParams& params, const models::BallFilterParams& ball, nanoseconds start)
+    : params_(params), ball_params_(ball), start_(start), predictor_(params.predictor), detector_(params.intent) {
+  if (params_.trajectory_points < 2 || params_.trajectory_points > trajectory_.size()) {
+    throw Error("assistance: trajectory_points must be 2 to " + std::to_string(trajectory_.size()));
+  }
+  if (params_.trajectory_step <= nanoseconds(0)) throw Error("assistance: trajectory_step must be positive");
+}
+
+double Assistance::seconds(nanoseconds t) const noexcept { return std::chrono::duration<double>(t - start_).count(); }
+
+std::optional<CatchAttempt> Assistance::on_target(nanoseconds now, const Eigen::Vector3d& target_m) noexcept {
+  ++view_.targets;
+  view_.prediction = predictor_.update(intent::HandSample{seconds(now), target_m});
+  if (!view_.prediction.sample_accepted) ++view_.refused;
+  if (!ball_in_flight_ || trajectory_size_ < 2 || view_.catch_attempt) return std::nullopt;
+  const intent::IntentDecision d =
+      detector_.update(view_.prediction, std::span(trajectory_.data(), trajectory_size_), seconds(now));
+  if (!d.catch_attempt) return std::nullopt;
+  view_.catch_attempt = true;
+  view_.detected_at = now;
+  view_.remaining_ball_m = d.at_detection.remaining_distance_m;
+  view_.remaining_ball_s = d.at_detection.remaining_time_s;
+  return CatchAttempt{now, view_.prediction.endpoint_m, d.at_detection.distance_m, d.at_detection.remaining_distance_m,
+                      d.at_detection.remaining_time_s};
+}
+
+void Assistance::on_ball(const models::BallEstimate& estimate, bool in_flight, std::uint32_t throw_number) noexcept {
+  if (throw_number != throw_number_) {
+    throw_number_ = throw_number;
+    detector_.reset();
+    view_.catch_attempt = false;
+  }
+  ball_in_flight_ = in_flight && estimate.valid;
+  trajectory_size_ = 0;
+  if (!ball_in_flight_) return;
+  for (std::size_t k = 0; k < params_.trajectory_points; ++k) {
+    const nanoseconds t = estimate.time + static_cast<std::int64_t>(k) * params_.trajectory_step;
+    trajectory_[k] = intent::TimedPoint{seconds(t), models::predict_ball(ball_params_, estimate, t).state.position_m};
+  }
+  trajectory_size_ = params_.trajectory_points;
+}
+
+Eigen::Vector3d Assistance::setpoint(const Eigen::Vector3d& target_m) const noexcept {
+  if (view_.system == AssistSystem::B && view_.prediction.available()) return view_.prediction.endpoint_m;
+  return target_m;
+}
+
+}  // namespace leadtime::server

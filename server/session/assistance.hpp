@@ -1,0 +1,102 @@
+#pragma once
+
+// The command-transform stage of a catching session (design "Catching",
+// thesis §4.6), between the operator's input and the arm's command: every
+// operator target feeds the on-line minimum-jerk endpoint predictor
+// (server/intent/endpoint_predictor.hpp), and its prediction is compared with
+// the ball's expected trajectory to detect a catch attempt
+// (intent_detector.hpp). What the arm is then sent depends on the system:
+//   A  the operator's own target; the prediction and the detection are
+//      computed and recorded only;
+//   B  the predicted endpoint, once there is one, instead of the target.
+// (C and D, which hand the arm to automatic catching on a detected attempt,
+// are not built yet.)
+//
+// Runs on the session's io thread with every operator target; update() is
+// noexcept and allocates nothing (the predictor's and the trajectory's
+// buffers are sized at construction).
+
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "server/intent/endpoint_predictor.hpp"
+#include "server/intent/intent_detector.hpp"
+#include "shared/models/ball_filter.hpp"
+
+namespace leadtime::server {
+
+enum class AssistSystem : std::uint8_t { A, B };
+
+// "A" or "B"; nullopt for any other name.
+[[nodiscard]] std::optional<AssistSystem> assist_system(std::string_view name) noexcept;
+[[nodiscard]] std::string_view to_string(AssistSystem s) noexcept;
+
+struct AssistanceParams {
+  intent::EndpointPredictorParams predictor;
+  intent::IntentParams intent;
+  std::chrono::nanoseconds trajectory_step{std::chrono::milliseconds(20)};  // the expected trajectory's sampling
+  std::size_t trajectory_points = 75;                                        // 1.5 s of it
+};
+
+// What the stage knows after the newest target.
+struct AssistanceView {
+  AssistSystem system = AssistSystem::A;
+  intent::EndpointPrediction prediction;
+  bool catch_attempt = false;           // detected for the ball in flight
+  std::chrono::nanoseconds detected_at{0};
+  double remaining_ball_m = 0.0;        // at the detection: the ball's way to the closest point
+  double remaining_ball_s = 0.0;
+  std::uint64_t targets = 0;            // operator targets seen
+  std::uint64_t refused = 0;            // of those, samples the predictor refused
+};
+
+// A first detection, for the session's record.
+struct CatchAttempt {
+  std::chrono::nanoseconds detected_at{0};
+  Eigen::Vector3d endpoint_m = Eigen::Vector3d::Zero();
+  double distance_m = 0.0;  // endpoint to the trajectory
+  double remaining_ball_m = 0.0;
+  double remaining_ball_s = 0.0;
+};
+
+class Assistance {
+ public:
+  // `start` anchors the predictor's seconds (steady, server clock). Throws
+  // leadtime::Error for parameters that cannot be used.
+  Assistance(const AssistanceParams& params, const models::BallFilterParams& ball, std::chrono::nanoseconds start);
+
+  void set_system(AssistSystem s) noexcept { view_.system = s; }
+  [[nodiscard]] AssistSystem system() const noexcept { return view_.system; }
+
+  // One operator target (room frame, before the walls) received at `now`.
+  // A first catch-attempt detection for the ball in flight is handed back.
+  [[nodiscard]] std::optional<CatchAttempt> on_target(std::chrono::nanoseconds now, const Eigen::Vector3d& target_m) noexcept;
+  // The newest ball estimate (server clock) and whether that ball flies;
+  // a new throw number starts a new detection.
+  void on_ball(const models::BallEstimate& estimate, bool in_flight, std::uint32_t throw_number) noexcept;
+
+  // What the arm is sent for the operator's target `target_m`.
+  [[nodiscard]] Eigen::Vector3d setpoint(const Eigen::Vector3d& target_m) const noexcept;
+  [[nodiscard]] const AssistanceView& view() const noexcept { return view_; }
+
+ private:
+  [[nodiscard]] double seconds(std::chrono::nanoseconds t) const noexcept;
+
+  AssistanceParams params_;
+  models::BallFilterParams ball_params_;
+  std::chrono::nanoseconds start_;
+  intent::EndpointPredictor predictor_;
+  intent::IntentDetector detector_;
+  std::array<intent::TimedPoint, 128> trajectory_{};
+  std::size_t trajectory_size_ = 0;
+  bool ball_in_flight_ = false;
+  std::uint32_t throw_number_ = 0;
+  AssistanceView view_;
+};
+
+}  // namespace leadtime::server

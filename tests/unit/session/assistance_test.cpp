@@ -1,0 +1,128 @@
+#include "server/session/assistance.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "server/intent/minimum_jerk.hpp"
+#include "shared/core/error.hpp"
+
+namespace leadtime::server {
+namespace {
+
+using std::chrono::nanoseconds;
+
+nanoseconds at(double s) { return nanoseconds(static_cast<std::int64_t>(std::llround(s * 1e9))); }
+
+const Eigen::Vector3d home(0.57, -0.10, 1.40);
+const Eigen::Vector3d goal(0.57, 0.15, 1.55);
+// One clean reach from home to the goal, 0.2–0.6 s.
+const intent::MinimumJerk reach{home, goal, 0.2, 0.4};
+
+// A ball without gravity or drag: a straight path at 5 m/s along −x, through
+// the goal shifted by `offset`, at 1.05 s.
+models::BallEstimate ball_at(double t_s, const Eigen::Vector3d& offset) {
+  models::BallEstimate e;
+  e.state.velocity_mps = Eigen::Vector3d(-5.0, 0.0, 0.0);
+  e.state.position_m = goal + offset - e.state.velocity_mps * (1.05 - t_s);
+  e.covariance = models::BallCovariance::Identity() * 1e-6;
+  e.time = at(t_s);
+  e.valid = true;
+  return e;
+}
+
+models::BallFilterParams straight_ball() {
+  models::BallFilterParams p;
+  p.ballistics.gravity_mps2 = Eigen::Vector3d::Zero();
+  p.ballistics.drag_per_m = 0.0;
+  return p;
+}
+
+struct Reach {
+  std::optional<CatchAttempt> attempt;
+  Eigen::Vector3d setpoint_at_046 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_at_046 = Eigen::Vector3d::Zero();
+};
+
+// Targets at 1 kHz along the reach until 1 s; the ball estimate at 0.45 s.
+Reach drive(Assistance& a, const Eigen::Vector3d& ball_offset) {
+  Reach r;
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = 0.001 * i;
+    if (i == 450) a.on_ball(ball_at(t, ball_offset), true, 1);
+    const Eigen::Vector3d target = intent::evaluate(reach, t).position_m;
+    if (auto hit = a.on_target(at(t), target); hit && !r.attempt) r.attempt = hit;
+    if (i == 460) {
+      r.setpoint_at_046 = a.setpoint(target);
+      r.target_at_046 = target;
+    }
+  }
+  return r;
+}
+
+TEST(Assistance, SystemASendsTheOperatorsTargetAndOnlyPredicts) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  const Reach r = drive(a, Eigen::Vector3d::Zero());
+  EXPECT_EQ((r.setpoint_at_046 - r.target_at_046).norm(), 0.0);
+  ASSERT_TRUE(a.view().prediction.available());
+  EXPECT_LT((a.view().prediction.endpoint_m - goal).norm(), 0.01);
+  EXPECT_EQ(a.view().targets, 1001u);
+  EXPECT_EQ(a.view().refused, 0u);
+}
+
+TEST(Assistance, SystemBSendsThePredictedEndpointBeforeTheHandGetsThere) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  a.set_system(AssistSystem::B);
+  const Reach r = drive(a, Eigen::Vector3d::Zero());
+  // At 0.46 s (65 % of the reach time) the hand is still 6 cm short; the setpoint is the goal within 1 cm.
+  EXPECT_GT((r.target_at_046 - goal).norm(), 0.06);
+  EXPECT_LT((r.setpoint_at_046 - goal).norm(), 0.01);
+  // Before any prediction, the target itself.
+  Assistance idle(AssistanceParams{}, straight_ball(), at(0.0));
+  idle.set_system(AssistSystem::B);
+  (void)idle.on_target(at(0.0), home);
+  EXPECT_EQ((idle.setpoint(home) - home).norm(), 0.0);
+}
+
+TEST(Assistance, AReachEndingOnTheBallsPathIsACatchAttemptWithTheBallsWayToGo) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  const Reach r = drive(a, Eigen::Vector3d::Zero());
+  ASSERT_TRUE(r.attempt.has_value());
+  const double t = std::chrono::duration<double>(r.attempt->detected_at).count();
+  EXPECT_GE(t, 0.45);  // once the ball is seen
+  EXPECT_LT(t, 0.6);   // before the hand stops
+  EXPECT_LT(r.attempt->distance_m, 0.10);
+  EXPECT_NEAR(r.attempt->remaining_ball_s, 1.05 - t, 0.03);
+  EXPECT_NEAR(r.attempt->remaining_ball_m, 5.0 * (1.05 - t), 0.15);
+  EXPECT_TRUE(a.view().catch_attempt);
+  // The next throw starts a new detection.
+  a.on_ball(ball_at(1.2, Eigen::Vector3d(0.0, 0.3, 0.0)), true, 2);
+  EXPECT_FALSE(a.view().catch_attempt);
+}
+
+TEST(Assistance, AReachBesideTheBallsPathIsNone) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  EXPECT_FALSE(drive(a, Eigen::Vector3d(0.0, 0.3, 0.0)).attempt.has_value());
+  EXPECT_FALSE(a.view().catch_attempt);
+  // Nor without a ball in flight.
+  Assistance b(AssistanceParams{}, straight_ball(), at(0.0));
+  for (int i = 0; i <= 1000; ++i) {
+    EXPECT_FALSE(b.on_target(at(0.001 * i), intent::evaluate(reach, 0.001 * i).position_m).has_value());
+  }
+}
+
+TEST(Assistance, BadParametersAreNamed) {
+  AssistanceParams p;
+  p.trajectory_points = 1;
+  EXPECT_THROW(Assistance(p, straight_ball(), at(0.0)), Error);
+  p = AssistanceParams{};
+  p.intent.threshold_m = -1.0;
+  EXPECT_THROW(Assistance(p, straight_ball(), at(0.0)), Error);
+  EXPECT_EQ(assist_system("B"), AssistSystem::B);
+  EXPECT_FALSE(assist_system("C").has_value());
+}
+
+}  // namespace
+}  // namespace leadtime::server
