@@ -91,14 +91,21 @@ export class ChildProcess {
     });
   }
 
-  // SIGTERM, then SIGKILL if the process has not gone within graceMs.
+  // SIGTERM, then SIGKILL if the process has not gone within graceMs. The
+  // grace timer is cleared once the process has gone: left running, it would
+  // keep the test file's process alive for the rest of graceMs.
   async stop(graceMs = 3000) {
     if (this.exit) return this.exit;
     this.child.kill('SIGTERM');
-    const timeout = new Promise((resolve) => setTimeout(resolve, graceMs, 'timeout'));
-    if ((await Promise.race([this.exited, timeout])) === 'timeout') {
-      this.child.kill('SIGKILL');
-      await this.exited;
+    let timer;
+    const timeout = new Promise((resolve) => { timer = setTimeout(resolve, graceMs, 'timeout'); });
+    try {
+      if ((await Promise.race([this.exited, timeout])) === 'timeout') {
+        this.child.kill('SIGKILL');
+        await this.exited;
+      }
+    } finally {
+      clearTimeout(timer);
     }
     return this.exit;
   }
