@@ -19,7 +19,7 @@ done
 
 say() { printf '\033[1m[setup]\033[0m %s\n' "$*"; }
 
-packages=(build-essential cmake pkg-config ccache curl
+packages=(build-essential cmake ninja-build pkg-config ccache curl
   libboost-dev libeigen3-dev libopencv-dev nlohmann-json3-dev libssl-dev libsqlite3-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libsdl2-dev libspnav-dev libminizip-dev zlib1g-dev)
 [ "$want_test_deps" = 1 ] && packages+=(chromium sqlite3 iproute2)
@@ -58,9 +58,13 @@ npm_install web
 build_dir=${LEADTIME_BUILD_DIR:-build}
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# Ninja compiles a target's sources while the libraries it links are still
+# being built; make waits for each library, leaving a core idle at the ends.
+generator=()
+command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
   say "configuring the build in $build_dir/"
-  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
+  cmake -S . -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
 fi
 say "building (2 jobs)"
 cmake --build "$build_dir" -j2

@@ -8,6 +8,15 @@ scripts/setup.sh --test
 build_dir=$(realpath -m "${LEADTIME_BUILD_DIR:-build}")
 echo "== unit tests (ctest)"
 ctest --test-dir "$build_dir" --output-on-failure -j2
-echo "== API, end-to-end and browser tests (node --test)"
 cd tests
-LEADTIME_BUILD_DIR="$build_dir" node --test --test-concurrency=1 api/ e2e/ browser/
+export LEADTIME_BUILD_DIR="$build_dir"
+# Two API and end-to-end files at a time (each starts programs of its own on
+# ports the kernel picks); the browser files one at a time, as two pages
+# rendering in software at once would slow each other's frames past their
+# waits. Both suites run even when the first fails.
+status=0
+echo "== API and end-to-end tests (node --test)"
+node --test --test-concurrency=2 api/ e2e/ || status=$?
+echo "== browser tests (node --test)"
+node --test --test-concurrency=1 browser/ || status=$?
+exit "$status"

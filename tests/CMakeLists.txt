@@ -1,5 +1,3 @@
-include(GoogleTest)
-
 # Every tests/unit/<area>/<name>_test.cpp is part of the suite.
 file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(leadtime_unit_tests ${unit_test_sources})
@@ -10,7 +8,17 @@ target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision"
   LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols")
-gtest_discover_tests(leadtime_unit_tests DISCOVERY_TIMEOUT 60)
+# CTest runs the suite as a few GoogleTest shards, each test in exactly one.
+# One process per test would load the binary's ~270 shared libraries (OpenCV
+# and what it links) once per test: 0.15-0.3 s each, more than most tests take.
+# One test alone: build/tests/leadtime_unit_tests --gtest_filter='Suite.Name'.
+set(unit_test_shards 4)
+math(EXPR last_unit_test_shard "${unit_test_shards} - 1")
+foreach(shard RANGE ${last_unit_test_shard})
+  add_test(NAME unit_tests_shard_${shard}_of_${unit_test_shards} COMMAND leadtime_unit_tests)
+  set_tests_properties(unit_tests_shard_${shard}_of_${unit_test_shards} PROPERTIES
+    ENVIRONMENT "GTEST_TOTAL_SHARDS=${unit_test_shards};GTEST_SHARD_INDEX=${shard}")
+endforeach()
 
 add_executable(leadtime_bench bench/protocol_bench.cpp)
 target_link_libraries(leadtime_bench PRIVATE leadtime_shared benchmark::benchmark)
