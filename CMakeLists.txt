@@ -24,6 +24,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)  # zip archives of exports (libminizip-dev)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# lld, where installed, links the programs with their debug information in
+# about a third of the time GNU ld takes (leadtime-server: 1.8 s of CPU
+# against 5.3 s).
+find_program(LEADTIME_LLD ld.lld)
+if(LEADTIME_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
 
 # Where the running programs find the migrations and the built console unless
 # told otherwise by config or flag.
