@@ -48,8 +48,11 @@ describe('session WebSocket', () => {
       assert.equal(typeof last.robot[key], 'number', key);
     }
     assert.ok(['up', 'down'].includes(last.link.state));
-    // Frame sequence numbers only grow.
-    for (let i = 1; i < frames.length; ++i) assert.ok(frames[i].frame.seq > frames[i - 1].frame.seq);
+    // State frames' sequence numbers only grow (the role message that opens
+    // the socket has none, and is recorded when it comes apart from the upgrade).
+    const states = frames.filter((f) => f.frame.type === 'state');
+    assert.ok(states.length >= frames.length - 1, `${frames.length - states.length} frames are not state frames`);
+    for (let i = 1; i < states.length; ++i) assert.ok(states[i].frame.seq > states[i - 1].frame.seq);
   });
 
   test('input moves the commanded speed; bad input is answered and ignored', async () => {
