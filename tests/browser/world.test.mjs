@@ -134,10 +134,11 @@ describe('console world and haptics', { timeout: 180000 }, () => {
   test('the world changes what the canvas shows', { timeout: 120000 }, () => withLogs(async () => {
     requireSetup();
     const pages = [withMap.page, withoutMap.page];
+    // Enough frames for the camera to settle behind the resting robot, on
+    // both pages: they render at once, so their frames are counted at once.
+    const frames = await Promise.all(pages.map((page) => page.evaluate(() => window.leadtime.framesRendered)));
+    await Promise.all(pages.map((page, i) => page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames[i], { timeout: 60000 })));
     for (const page of pages) {
-      const frames = await page.evaluate(() => window.leadtime.framesRendered);
-      // Enough frames for the camera to settle behind the resting robot.
-      await page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames, { timeout: 60000 });
       const robot = await page.evaluate(() => window.leadtime.lastState.robot);
       assert.ok(Math.hypot(robot.x_m, robot.y_m) < 0.01 && Math.abs(robot.heading_rad) < 0.01, `robot not at rest at the origin: ${JSON.stringify(robot)}`);
     }
