@@ -44,11 +44,6 @@ json subject_view(const json& subject) {
   return json{{"code", subject["code"]}, {"stereo", stereo}};
 }
 
-// The systems this build can run.
-bool runnable(const std::string& system) {
-  return system == "A" || system == "B" || system == "automatic" || system == "forces" || system == "no_forces";
-}
-
 // The same file, or (when the protocol's path does not resolve from here) the same file name.
 bool same_map(const std::string& protocol_map, const std::string& server_map) {
   std::error_code ec;
@@ -125,14 +120,6 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
     throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) +
                                          " is not in a catching room (start the server with a map that has an arm)");
   }
-  for (const auto& b : plan.blocks) {
-    if (!runnable(b.system)) {
-      throw StudyError(Kind::conflict, "system " + b.system + " of block '" + b.condition +
-                                           "' cannot run yet: it comes with the operator-intent work (minimum-jerk "
-                                           "prediction and automatic takeover); this build runs catching systems A, B "
-                                           "and automatic");
-    }
-  }
   for (const auto& r : runs_) {
     if (r.session.lock() == session) {
       throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " runs study session " +
@@ -145,6 +132,8 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
     // The monitor ends a run at its time limit; the runner's own limit is a backstop.
     params.throw_timeout = course->params().time_limit + std::chrono::seconds(10);
     session->keep_poses(true);
+  } else {
+    session->set_informed(plan.protocol.instruction == Instruction::informed);
   }
   (void)store_.change_state(id, resuming ? "resume" : "start");
   store_.bind_session(id, *session_id);
@@ -224,6 +213,7 @@ void StudyRuns::drop(std::int64_t id, const json& final_view) {
     } else {
       session->set_automatic_when_idle(true);
       session->set_assist_system(AssistSystem::A);
+      session->set_informed(true);
     }
   }
   runs_.erase(it);

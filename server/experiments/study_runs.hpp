@@ -20,10 +20,9 @@
 // robot crosses the finish line (course_monitor.hpp); the block's system
 // turns the obstacle force on ("forces") or off ("no_forces").
 //
-// This build runs systems A (the operator's command alone) and automatic
-// (the automatic catcher) for catching, forces and no_forces for driving;
-// B, C and D come with the operator-intent work — a protocol needing them
-// is refused at start, naming what is missing.
+// A catching block's system sets how the session's operator-intent stage
+// transforms the arm targets (server/session/assistance.hpp: A, B, C, D), or
+// `automatic` (the automatic catcher when the operator gives no target).
 
 #include <boost/asio/io_context.hpp>
 #include <cstdint>

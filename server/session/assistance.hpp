@@ -8,9 +8,15 @@
 // (intent_detector.hpp). What the arm is then sent depends on the system:
 //   A  the operator's own target; the prediction and the detection are
 //      computed and recorded only;
-//   B  the predicted endpoint, once there is one, instead of the target.
-// (C and D, which hand the arm to automatic catching on a detected attempt,
-// are not built yet.)
+//   B  the predicted endpoint, once there is one, instead of the target;
+//   C  semi-automatic: from a detected attempt until the ball has passed,
+//      the stage has the arm: its setpoint is the point of the ball's
+//      expected path closest to the can's present rim, chosen again with
+//      every command as the estimate improves (takeover_point); then the
+//      operator has it back. In informed mode the console colours the can;
+//   D  as C for the arm, but the console is shown the arm the operator's own
+//      targets would have moved (the session runs a second, uncorrected
+//      model for that).
 //
 // Runs on the session's io thread with every operator target; update() is
 // noexcept and allocates nothing (the predictor's and the trajectory's
@@ -30,9 +36,9 @@
 
 namespace leadtime::server {
 
-enum class AssistSystem : std::uint8_t { A, B };
+enum class AssistSystem : std::uint8_t { A, B, C, D };
 
-// "A" or "B"; nullopt for any other name.
+// "A" … "D"; nullopt for any other name.
 [[nodiscard]] std::optional<AssistSystem> assist_system(std::string_view name) noexcept;
 [[nodiscard]] std::string_view to_string(AssistSystem s) noexcept;
 
@@ -41,6 +47,11 @@ struct AssistanceParams {
   intent::IntentParams intent;
   std::chrono::nanoseconds trajectory_step{std::chrono::milliseconds(20)};  // the expected trajectory's sampling
   std::size_t trajectory_points = 75;                                        // 1.5 s of it
+  // C, D: the operator has the arm back once the ball has passed the can
+  // (its path's nearest point to the rim is where the ball already is), at
+  // the latest this long after it passed the predicted endpoint, or at once
+  // when the throw is over.
+  std::chrono::nanoseconds release_after{std::chrono::milliseconds(150)};
 };
 
 // What the stage knows after the newest target.
@@ -53,6 +64,8 @@ struct AssistanceView {
   double remaining_ball_s = 0.0;
   std::uint64_t targets = 0;            // operator targets seen
   std::uint64_t refused = 0;            // of those, samples the predictor refused
+  bool in_control = false;              // C, D: the stage has the arm
+  std::uint64_t takeovers = 0;
 };
 
 // A first detection, for the session's record.
@@ -71,6 +84,10 @@ class Assistance {
   Assistance(const AssistanceParams& params, const models::BallFilterParams& ball, std::chrono::nanoseconds start);
 
   void set_system(AssistSystem s) noexcept { view_.system = s; }
+  // Targets are for the can's base; the ball is caught at its rim, this far
+  // from the base (room frame, the can as a target holds it). The detection
+  // compares the predicted endpoint plus this with the ball's path.
+  void set_rim_offset(const Eigen::Vector3d& offset_m) noexcept { rim_offset_m_ = offset_m; }
   [[nodiscard]] AssistSystem system() const noexcept { return view_.system; }
 
   // One operator target (room frame, before the walls) received at `now`.
@@ -80,12 +97,21 @@ class Assistance {
   // a new throw number starts a new detection.
   void on_ball(const models::BallEstimate& estimate, bool in_flight, std::uint32_t throw_number) noexcept;
 
-  // What the arm is sent for the operator's target `target_m`.
+  // What the arm is sent for the operator's target `target_m` (A, B; and C,
+  // D while the operator has the arm).
   [[nodiscard]] Eigen::Vector3d setpoint(const Eigen::Vector3d& target_m) const noexcept;
+  // C, D, at `now` (the command's time): whether the stage has the arm, and
+  // then the point of the ball's expected path nearest `rim_m`, the can's
+  // rim now. Releases the arm once the ball has passed. Null: the operator has it.
+  [[nodiscard]] std::optional<Eigen::Vector3d> takeover_point(std::chrono::nanoseconds now, const Eigen::Vector3d& rim_m) noexcept;
+  // The throw is over (its outcome came): the operator has the arm back.
+  void throw_over() noexcept { release(); }
   [[nodiscard]] const AssistanceView& view() const noexcept { return view_; }
 
  private:
   [[nodiscard]] double seconds(std::chrono::nanoseconds t) const noexcept;
+  [[nodiscard]] bool takes_over() const noexcept { return view_.system == AssistSystem::C || view_.system == AssistSystem::D; }
+  void release() noexcept { view_.in_control = false; }
 
   AssistanceParams params_;
   models::BallFilterParams ball_params_;
@@ -96,6 +122,9 @@ class Assistance {
   std::size_t trajectory_size_ = 0;
   bool ball_in_flight_ = false;
   std::uint32_t throw_number_ = 0;
+  double passed_at_s_ = 0.0;   // C, D: when the ball passes the predicted endpoint
+  double release_at_s_ = 0.0;  // and the latest the operator has the arm back
+  Eigen::Vector3d rim_offset_m_ = Eigen::Vector3d::Zero();
   AssistanceView view_;
 };
 

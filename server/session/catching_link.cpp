@@ -76,9 +76,14 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
       predictor_(std::make_unique<predict::ArmPredictor>(placement, params.arm, start + virtual_delay)),
       assistance_(std::make_unique<Assistance>(params.assistance, params.arm.ball, start)),
       virtual_delay_(virtual_delay),
+      placement_(placement),
+      shown_(std::make_unique<predict::ArmPredictor>(placement, params.arm, start + virtual_delay)),
       next_command_(start),
       next_throw_request_(start),
       home_rad_(placement.arm->home_rad) {
+  // The operator's targets place the can's base; the ball is caught at its rim, as the can stands at home.
+  const models::CanPose home = models::can_pose(placement, placement.arm->home_rad);
+  assistance_->set_rim_offset(placement.arm->can_depth_m * home.axis);
   // The funnel stops half a metre behind the arm's base, as FunnelParams' default does at the room's origin.
   params_.funnel.stop_x_m = placement.room_T_base.translation().x() + params.funnel.stop_x_m;
 }
@@ -119,7 +124,8 @@ void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
                   attempt->remaining_ball_m, attempt->remaining_ball_s);
     record_event(now, "catch_intent", detail);
   }
-  bounded_target_m_ = walls_.project_inside(assistance_->setpoint(input.base_m));
+  operator_bounded_m_ = walls_.project_inside(assistance_->setpoint(input.base_m));
+  if (!assisted_target_) bounded_target_m_ = operator_bounded_m_;
   if ((bounded_target_m_ - input.base_m).norm() > bounded_epsilon_m) ++counters_.targets_bounded;
   last_input_at_ = now;
   if (input_timed_out_) {
@@ -145,6 +151,7 @@ CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_dela
                                        bool commanding) {
   virtual_delay_ = virtual_delay;
   predictor_->advance_to(now + virtual_delay);
+  shown_->advance_to(now + virtual_delay);
   if (!input_timed_out_ && !target_live(now)) {
     input_timed_out_ = true;
     record_event(now, "arm_input_timeout", "no arm target from the operator: automatic catching");
@@ -166,6 +173,21 @@ CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_dela
 
 wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
   const bool live = target_live(now);
+  // C, D: from a detected attempt until the ball has passed, the nearest point of its path to the can τv ahead.
+  const bool was_assisted = assisted_target_;
+  assisted_target_ = false;
+  if (live) {
+    const models::CanPose can = models::can_pose(placement_, predictor_->predicted_rad());
+    if (const auto point = assistance_->takeover_point(now + virtual_delay, can.rim_centre_m)) {
+      assisted_target_ = true;
+      bounded_target_m_ = walls_.project_inside(*point - placement_.arm->can_depth_m * can.axis);
+    }
+  }
+  if (!assisted_target_) bounded_target_m_ = operator_bounded_m_;
+  if (assisted_target_ != was_assisted) {
+    record_event(now, assisted_target_ ? "assist_takeover" : "assist_release",
+                 "system " + std::string(to_string(assistance_->system())) + ", throw " + std::to_string(ball_throw_number_));
+  }
   const wire::ArmMode mode = live || (!automatic_when_idle_ && any_target_) ? wire::ArmMode::operator_target
                              : automatic_when_idle_                         ? wire::ArmMode::automatic
                                                                             : wire::ArmMode::home;
@@ -192,6 +214,14 @@ wire::ArmCommand CatchingLink::command_for(nanoseconds now, nanoseconds virtual_
     case wire::ArmMode::automatic:
       predictor_->command(models::ArmControl::automatic, Eigen::Vector3d::Zero());
       feed_ball_to_model(now);
+      break;
+  }
+  switch (mode) {
+    case wire::ArmMode::home: shown_->command(models::ArmControl::home, Eigen::Vector3d::Zero()); break;
+    case wire::ArmMode::operator_target: shown_->command(models::ArmControl::target, operator_bounded_m_); break;
+    case wire::ArmMode::automatic:
+      shown_->command(models::ArmControl::automatic, Eigen::Vector3d::Zero());
+      if (ball_fresh(now)) shown_->on_ball_estimate(models::predict_ball(params_.arm.ball, ball_, shown_->model_time()));
       break;
   }
   ++counters_.arm_commands_sent;
@@ -289,6 +319,8 @@ void CatchingLink::take_outcome(nanoseconds now, const wire::ArmState& s) {
   last_throw_ = ThrowOutcome{s.last_throw_number, s.last_verdict == wire::ThrowVerdict::caught, s.last_closest_m};
   record_event(now, "throw_outcome", throw_detail(*last_throw_));
   predictor_->clear_catch();  // the throw is over for the model too
+  shown_->clear_catch();
+  assistance_->throw_over();
 }
 
 CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_delay) const {
@@ -297,7 +329,12 @@ CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_del
   s.measured_joints_rad = measured_q_rad_;
   s.correction_rad = predictor_->correction_rad();
   // The model's word, as the arm τv ahead is; the agent's flag is the delayed one.
-  s.assisted = predictor_->model().assisted();
+  s.assisted = predictor_->model().assisted() || assisted_target_;
+  if (assistance_->system() == AssistSystem::D) {
+    // D: the console is shown the arm the operator's own targets move, never a takeover.
+    s.joints_rad = shown_->predicted_rad();
+    s.assisted = shown_->model().assisted();
+  }
   s.measured_assisted = measured_assisted_;
   s.informed = params_.informed;
   s.mode = mode_;

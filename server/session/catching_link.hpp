@@ -128,8 +128,11 @@ class CatchingLink {
   // last target — home until there is one.
   void set_automatic_when_idle(bool automatic) noexcept { automatic_when_idle_ = automatic; }
   // Which system transforms the operator's targets (assistance.hpp): A, the
-  // default, sends them as they are; B sends the predicted endpoint.
+  // default, sends them as they are; B sends the predicted endpoint; C and D
+  // take the arm from a detected attempt until the ball has passed.
   void set_assist_system(AssistSystem system) noexcept { assistance_->set_system(system); }
+  // Whether the operator is told (the console colours the can) when the arm is not theirs.
+  void set_informed(bool informed) noexcept { params_.informed = informed; }
   // The measured arm is at its home pose (every joint within `tolerance_rad`).
   [[nodiscard]] bool arm_at_home(double tolerance_rad = 0.03) const noexcept;
   // The number of the throw asked for (1, 2, …).
@@ -174,6 +177,11 @@ class CatchingLink {
   std::unique_ptr<predict::ArmPredictor> predictor_;
   std::unique_ptr<Assistance> assistance_;
   std::chrono::nanoseconds virtual_delay_;  // as of the last advance
+  models::ArmPlacement placement_;
+  // System D: the arm the operator's own targets would move, uncorrected, for the console.
+  std::unique_ptr<predict::ArmPredictor> shown_;
+  Eigen::Vector3d operator_bounded_m_ = Eigen::Vector3d::Zero();  // the operator's setpoint inside the walls
+  bool assisted_target_ = false;  // C, D: the target now is the stage's
 
   std::chrono::nanoseconds next_command_;
   std::chrono::nanoseconds next_throw_request_;

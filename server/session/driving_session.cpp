@@ -232,6 +232,10 @@ std::optional<DrivingSession::CatchingStatus> DrivingSession::catching_status() 
   return s;
 }
 
+void DrivingSession::set_informed(bool informed) {
+  if (CatchingLink* link = core_.catching_link()) link->set_informed(informed);
+}
+
 void DrivingSession::set_assist_system(AssistSystem system) {
   if (CatchingLink* link = core_.catching_link()) link->set_assist_system(system);
 }

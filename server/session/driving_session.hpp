@@ -123,6 +123,8 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   void set_automatic_when_idle(bool automatic);
   // Which system transforms the operator's arm targets (assistance.hpp).
   void set_assist_system(AssistSystem system);
+  // A study's instruction: informed subjects see the takeover (the can coloured).
+  void set_informed(bool informed);
   // For a driving study's course runner (io thread): the poses the site
   // reported since the last take (SessionCore::keep_poses), and the
   // obstacle force on or off.

@@ -51,7 +51,9 @@ json intent_json(const AssistanceView& a) {
          {"endpoint_m", a.prediction.available() ? vector_json(a.prediction.endpoint_m) : json()},
          {"catch_attempt", a.catch_attempt},
          {"targets", a.targets},
-         {"refused", a.refused}};
+         {"refused", a.refused},
+         {"in_control", a.in_control},
+         {"takeovers", a.takeovers}};
   if (a.catch_attempt) {
     j["remaining_ball_m"] = a.remaining_ball_m;
     j["remaining_ball_s"] = a.remaining_ball_s;

@@ -234,11 +234,13 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal(noSession.status, 400);
     assert.match(noSession.json.error, /field 'session_id' is required/);
     const live = await liveSession();
-    // Experiment 4 needs system C, which this build cannot run: refused, naming it.
-    const refused = await to('start', { session_id: live.id });
+    // A driving protocol in this catching room: refused, naming why.
+    const driving = await studyWithSubjects(server.baseUrl, 'wrong room', 'driving-course', 1);
+    const d = (await api(server.baseUrl, 'POST', `/api/studies/${driving.study.id}/sessions`, { subject_id: driving.subjects[0].id })).json;
+    const refused = await api(server.baseUrl, 'POST', `/api/study-sessions/${d.id}/start`, { session_id: live.id });
     assert.equal(refused.status, 409);
-    assert.match(refused.json.error, /system C of block 'C' cannot run yet/);
-    assert.equal((await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state, 'scheduled');
+    assert.match(refused.json.error, /is in a catching room: a driving protocol needs a driving room/);
+    assert.equal((await api(server.baseUrl, 'GET', `/api/study-sessions/${d.id}`)).json.state, 'scheduled');
     assert.equal((await to('cancel')).json.state, 'cancelled');
 
     const auto = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'auto states', protocol_definition: automaticProtocol(20) })).json;

@@ -121,7 +121,66 @@ TEST(Assistance, BadParametersAreNamed) {
   p.intent.threshold_m = -1.0;
   EXPECT_THROW(Assistance(p, straight_ball(), at(0.0)), Error);
   EXPECT_EQ(assist_system("B"), AssistSystem::B);
-  EXPECT_FALSE(assist_system("C").has_value());
+  EXPECT_EQ(assist_system("D"), AssistSystem::D);
+  EXPECT_EQ(to_string(AssistSystem::C), "C");
+  EXPECT_FALSE(assist_system("automatic").has_value());
+}
+
+TEST(Assistance, SystemCTakesTheArmAtADetectedAttemptToTheBallsPathNearestTheCanUntilTheBallHasPassed) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  a.set_system(AssistSystem::C);
+  EXPECT_FALSE(a.takeover_point(at(0.3), home).has_value());  // nothing detected yet
+  const Reach r = drive(a, Eigen::Vector3d::Zero());
+  ASSERT_TRUE(r.attempt.has_value());
+  EXPECT_TRUE(a.view().in_control);
+  EXPECT_EQ(a.view().takeovers, 1u);
+  // The path runs along x at the goal's y and z: its point nearest a rim at (0.6, 0.0, 1.5) is (0.6, 0.15, 1.55).
+  const auto p = a.takeover_point(at(1.0), Eigen::Vector3d(0.6, 0.0, 1.5));
+  ASSERT_TRUE(p.has_value());
+  EXPECT_LT((*p - Eigen::Vector3d(0.6, goal.y(), goal.z())).norm(), 1e-6);
+  // While it has the arm the operator's own setpoint is still the target (for when it gives the arm back).
+  EXPECT_EQ((a.setpoint(home) - home).norm(), 0.0);
+  // The ball is at the goal at 1.05 s: with the rim there, the stage has the arm until the ball has passed it.
+  EXPECT_TRUE(a.takeover_point(at(1.04), goal).has_value());
+  EXPECT_FALSE(a.takeover_point(at(1.06), goal).has_value());
+  EXPECT_FALSE(a.view().in_control);
+  EXPECT_FALSE(a.takeover_point(at(1.04), goal).has_value());  // given back for good
+}
+
+TEST(Assistance, SystemCGivesTheArmBackAtTheLatest150msAfterTheBallPassedThePredictedEndpoint) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  a.set_system(AssistSystem::C);
+  ASSERT_TRUE(drive(a, Eigen::Vector3d::Zero()).attempt.has_value());
+  // A rim far up the path (the ball still coming to it) keeps the arm only until 1.05 + 0.15 s.
+  const Eigen::Vector3d up_the_path = goal + Eigen::Vector3d(-2.0, 0.0, 0.0);
+  EXPECT_TRUE(a.takeover_point(at(1.19), up_the_path).has_value());
+  EXPECT_FALSE(a.takeover_point(at(1.21), up_the_path).has_value());
+}
+
+TEST(Assistance, SystemCGivesTheArmBackWhenTheThrowIsOverOrANewOneFlies) {
+  for (const bool new_throw : {false, true}) {
+    Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+    a.set_system(AssistSystem::D);  // the same takeover as C; only the console's arm differs
+    ASSERT_TRUE(drive(a, Eigen::Vector3d::Zero()).attempt.has_value());
+    ASSERT_TRUE(a.view().in_control);
+    if (new_throw) {
+      a.on_ball(ball_at(1.0, Eigen::Vector3d::Zero()), true, 2);
+    } else {
+      a.throw_over();
+    }
+    EXPECT_FALSE(a.view().in_control);
+    EXPECT_FALSE(a.takeover_point(at(1.0), goal).has_value());
+  }
+}
+
+TEST(Assistance, SystemsAAndBNeverTakeTheArm) {
+  for (const AssistSystem s : {AssistSystem::A, AssistSystem::B}) {
+    Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+    a.set_system(s);
+    ASSERT_TRUE(drive(a, Eigen::Vector3d::Zero()).attempt.has_value());  // detected and recorded all the same
+    EXPECT_FALSE(a.view().in_control);
+    EXPECT_FALSE(a.takeover_point(at(0.9), goal).has_value());
+  }
 }
 
 }  // namespace
