@@ -103,14 +103,15 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     const presses = [];
     for (let press = 0; press < 5 && presses.reduce((n, p) => n + p.rising.length, 0) < 4; press += 1) {
       const mark = (await sent()).length;
-      // When the page saw the key go down, on the clock of client_time_ms.
-      await page.evaluate(() => window.addEventListener('keydown', () => { window.__keyDownAt = performance.now(); }, { once: true }));
       await page.keyboard.down('ArrowUp');
+      // When the console took the press, on the clock of client_time_ms (a listener of the
+      // test's own would run after the console's, later by however long that took).
+      const keyDownAt = await page.evaluate(() => window.leadtime.keysHeldSince.forward);
+      assert.ok(Number.isFinite(keyDownAt), 'the console holds the key');
       await page.waitForTimeout(800);
       await page.waitForFunction((n) => window.__wire.sent.slice(n).some((m) => m.base_m[2] > 1.69), mark, { timeout: 10000 });
       await page.keyboard.up('ArrowUp');
       const mine = (await sent()).slice(mark);
-      const keyDownAt = await page.evaluate(() => window.__keyDownAt);
       presses.push({ keyDownAt, mine, rising: mine.filter((m) => m.base_m[2] - HOME[2] < 0.3 - 1e-9), top: mine.filter((m) => m.base_m[2] - HOME[2] > 0.3 - 1e-9) });
       await page.waitForTimeout(100);
     }

@@ -138,6 +138,8 @@ Object.defineProperty(window, 'leadtime', {
     get statesReceived() { return feed.statesReceived; },
     get sessionId() { return page.session ? page.session.id : null; },
     get observing() { return observing; },
+    // Each held key's role and when the console took its press (performance.now()).
+    get keysHeldSince() { return Object.fromEntries(keyboard.heldSince); },
     // The pose drawn in the last frame and how it was found (PoseInterpolator.sample).
     get drawnPose() { return { ...view.drawn }; },
     // The last n renders, oldest first: {frame, time_ms, x_m, y_m, heading_rad, mode, display_ns, from_seq, to_seq, fraction}.
