@@ -77,7 +77,7 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
       assistance_(std::make_unique<Assistance>(params.assistance, params.arm.ball, start)),
       virtual_delay_(virtual_delay),
       placement_(placement),
-      shown_(std::make_unique<predict::ArmPredictor>(placement, params.arm, start + virtual_delay)),
+      model_time_(start + virtual_delay),
       next_command_(start),
       next_throw_request_(start),
       home_rad_(placement.arm->home_rad) {
@@ -151,7 +151,8 @@ CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_dela
                                        bool commanding) {
   virtual_delay_ = virtual_delay;
   predictor_->advance_to(now + virtual_delay);
-  shown_->advance_to(now + virtual_delay);
+  model_time_ = now + virtual_delay;
+  if (shown_) shown_->advance_to(model_time_);
   if (!input_timed_out_ && !target_live(now)) {
     input_timed_out_ = true;
     record_event(now, "arm_input_timeout", "no arm target from the operator: automatic catching");
@@ -176,7 +177,7 @@ wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual
   // C, D: from a detected attempt until the ball has passed, the nearest point of its path to the can τv ahead.
   const bool was_assisted = assisted_target_;
   assisted_target_ = false;
-  if (live) {
+  if (live && assistance_->view().in_control) {
     const models::CanPose can = models::can_pose(placement_, predictor_->predicted_rad());
     if (const auto point = assistance_->takeover_point(now + virtual_delay, can.rim_centre_m)) {
       assisted_target_ = true;
@@ -216,6 +217,13 @@ wire::ArmCommand CatchingLink::command_for(nanoseconds now, nanoseconds virtual_
       feed_ball_to_model(now);
       break;
   }
+  if (shown_) show_command(now, mode);
+  ++counters_.arm_commands_sent;
+  record_command(now, c);
+  return c;
+}
+
+void CatchingLink::show_command(nanoseconds now, wire::ArmMode mode) noexcept {
   switch (mode) {
     case wire::ArmMode::home: shown_->command(models::ArmControl::home, Eigen::Vector3d::Zero()); break;
     case wire::ArmMode::operator_target: shown_->command(models::ArmControl::target, operator_bounded_m_); break;
@@ -224,9 +232,15 @@ wire::ArmCommand CatchingLink::command_for(nanoseconds now, nanoseconds virtual_
       if (ball_fresh(now)) shown_->on_ball_estimate(models::predict_ball(params_.arm.ball, ball_, shown_->model_time()));
       break;
   }
-  ++counters_.arm_commands_sent;
-  record_command(now, c);
-  return c;
+}
+
+void CatchingLink::set_assist_system(AssistSystem system) {
+  assistance_->set_system(system);
+  if (system != AssistSystem::D) {
+    shown_.reset();
+  } else if (!shown_) {
+    shown_ = std::make_unique<predict::ArmPredictor>(placement_, params_.arm, model_time_);
+  }
 }
 
 bool CatchingLink::ball_fresh(nanoseconds now) const noexcept {
@@ -319,7 +333,7 @@ void CatchingLink::take_outcome(nanoseconds now, const wire::ArmState& s) {
   last_throw_ = ThrowOutcome{s.last_throw_number, s.last_verdict == wire::ThrowVerdict::caught, s.last_closest_m};
   record_event(now, "throw_outcome", throw_detail(*last_throw_));
   predictor_->clear_catch();  // the throw is over for the model too
-  shown_->clear_catch();
+  if (shown_) shown_->clear_catch();
   assistance_->throw_over();
 }
 
@@ -330,7 +344,7 @@ CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_del
   s.correction_rad = predictor_->correction_rad();
   // The model's word, as the arm τv ahead is; the agent's flag is the delayed one.
   s.assisted = predictor_->model().assisted() || assisted_target_;
-  if (assistance_->system() == AssistSystem::D) {
+  if (shown_) {
     // D: the console is shown the arm the operator's own targets move, never a takeover.
     s.joints_rad = shown_->predicted_rad();
     s.assisted = shown_->model().assisted();

@@ -130,7 +130,7 @@ class CatchingLink {
   // Which system transforms the operator's targets (assistance.hpp): A, the
   // default, sends them as they are; B sends the predicted endpoint; C and D
   // take the arm from a detected attempt until the ball has passed.
-  void set_assist_system(AssistSystem system) noexcept { assistance_->set_system(system); }
+  void set_assist_system(AssistSystem system);
   // Whether the operator is told (the console colours the can) when the arm is not theirs.
   void set_informed(bool informed) noexcept { params_.informed = informed; }
   // The measured arm is at its home pose (every joint within `tolerance_rad`).
@@ -161,6 +161,8 @@ class CatchingLink {
   // The command of `mode`, given to the arm model at once, counted and recorded.
   [[nodiscard]] wire::ArmCommand command_for(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
                                              const link::ClockSync& sync, wire::ArmMode mode);
+  // System D: the same command to the shown arm, with the operator's own setpoint.
+  void show_command(std::chrono::nanoseconds now, wire::ArmMode mode) noexcept;
   [[nodiscard]] std::optional<wire::ThrowRequest> due_throw_request(std::chrono::nanoseconds now) noexcept;
   [[nodiscard]] bool target_live(std::chrono::nanoseconds now) const noexcept;
   [[nodiscard]] bool ball_fresh(std::chrono::nanoseconds now) const noexcept;
@@ -178,8 +180,10 @@ class CatchingLink {
   std::unique_ptr<Assistance> assistance_;
   std::chrono::nanoseconds virtual_delay_;  // as of the last advance
   models::ArmPlacement placement_;
-  // System D: the arm the operator's own targets would move, uncorrected, for the console.
+  // System D only: the arm the operator's own targets would move, uncorrected,
+  // for the console; made when D is chosen, from home (a block starts there).
   std::unique_ptr<predict::ArmPredictor> shown_;
+  std::chrono::nanoseconds model_time_;  // now + τv as of the last advance
   Eigen::Vector3d operator_bounded_m_ = Eigen::Vector3d::Zero();  // the operator's setpoint inside the walls
   bool assisted_target_ = false;  // C, D: the target now is the stage's
 
