@@ -53,6 +53,13 @@ const char* to_string(MotionPhase phase) noexcept {
   return "?";
 }
 
+EndpointPredictorParams EndpointPredictorParams::for_xr_controller() noexcept {
+  EndpointPredictorParams p;
+  p.filter.position_noise_m = 0.0015;
+  p.filter.snap_psd = 3.0e7;
+  return p;
+}
+
 void validate(const EndpointPredictorParams& p) {
   require(p.filter.position_noise_m > 0.0, "filter.position_noise_m", "must be > 0");
   require(p.filter.snap_psd > 0.0, "filter.snap_psd", "must be > 0");

@@ -114,6 +114,12 @@ struct EndpointPredictorParams {
 
   // A fit whose endpoint is farther than this from the hand is not offered.
   double max_prediction_reach_m = 1.5;
+
+  // The defaults are for a haptic device sampled every cycle (1 kHz,
+  // 0.3 mm). An XR controller (72–90 Hz, about 1.5 mm of jitter) needs the
+  // filter to trust each of its fewer samples more, or the peak and the
+  // prediction come late: 1.5 mm and a snap PSD of 3·10⁷.
+  [[nodiscard]] static EndpointPredictorParams for_xr_controller() noexcept;
 };
 
 // Throws leadtime::Error naming the field at fault.

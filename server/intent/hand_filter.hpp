@@ -22,8 +22,12 @@ struct HandFilterParams {
   // is nearer 1.5 mm).
   double position_noise_m = 0.0003;
   // Power spectral density of the snap driving the model [(m/s⁴)²/Hz]:
-  // larger follows sharper reaches, smaller smooths more.
-  double snap_psd = 2.0e5;
+  // larger follows sharper reaches, smaller smooths more. Chosen on
+  // bench_intent's synthetic expert reaches (tests/bench/bench_intent.cpp):
+  // at 1 kHz, 3·10⁶ keeps the time gain of 2·10⁵ and detects more of the
+  // attempts 200 ms before impact; at an XR controller's 90 Hz, 3·10⁷
+  // (EndpointPredictorParams::for_xr_controller()).
+  double snap_psd = 3.0e6;
   double initial_velocity_sigma_mps = 1.0;
   double initial_acceleration_sigma_mps2 = 20.0;
   double initial_jerk_sigma_mps3 = 500.0;

@@ -27,8 +27,17 @@ std::string_view to_string(AssistSystem s) noexcept {
   return "A";
 }
 
+HandInput hand_input_of(std::string_view source) noexcept { return source == "xr" ? HandInput::xr : HandInput::device; }
+
+std::string_view to_string(HandInput input) noexcept { return input == HandInput::xr ? "xr" : "device"; }
+
 Assistance::Assistance(const AssistanceParams& params, const models::BallFilterParams& ball, nanoseconds start)
-    : params_(params), ball_params_(ball), start_(start), predictor_(params.predictor), detector_(params.intent) {
+    : params_(params),
+      ball_params_(ball),
+      start_(start),
+      predictor_(params.predictor),
+      xr_predictor_(params.xr_predictor),
+      detector_(params.intent) {
   if (params_.trajectory_points < 2 || params_.trajectory_points > trajectory_.size()) {
     throw Error("assistance: trajectory_points must be 2 to " + std::to_string(trajectory_.size()));
   }
@@ -37,9 +46,15 @@ Assistance::Assistance(const AssistanceParams& params, const models::BallFilterP
 
 double Assistance::seconds(nanoseconds t) const noexcept { return std::chrono::duration<double>(t - start_).count(); }
 
-std::optional<CatchAttempt> Assistance::on_target(nanoseconds now, const Eigen::Vector3d& target_m) noexcept {
+std::optional<CatchAttempt> Assistance::on_target(nanoseconds now, const Eigen::Vector3d& target_m,
+                                                  HandInput input) noexcept {
   ++view_.targets;
-  view_.prediction = predictor_.update(intent::HandSample{seconds(now), target_m});
+  intent::EndpointPredictor& predictor = input == HandInput::xr ? xr_predictor_ : predictor_;
+  if (input != view_.input) {
+    predictor.reset();  // its samples, if any, are from before the other input's
+    view_.input = input;
+  }
+  view_.prediction = predictor.update(intent::HandSample{seconds(now), target_m});
   if (!view_.prediction.sample_accepted) ++view_.refused;
   if (!ball_in_flight_ || trajectory_size_ < 2 || view_.catch_attempt) return std::nullopt;
   intent::EndpointPrediction at_rim = view_.prediction;

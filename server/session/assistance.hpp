@@ -38,12 +38,22 @@ namespace leadtime::server {
 
 enum class AssistSystem : std::uint8_t { A, B, C, D };
 
+// What the operator's targets come from, for the predictor's noise model:
+// a hand-held device sampled fast (a haptic device, and every console
+// input), or an XR controller (its own 72–90 Hz, about 1.5 mm of jitter).
+enum class HandInput : std::uint8_t { device, xr };
+
+// `xr` for the input source "xr", `device` for every other.
+[[nodiscard]] HandInput hand_input_of(std::string_view source) noexcept;
+[[nodiscard]] std::string_view to_string(HandInput input) noexcept;
+
 // "A" … "D"; nullopt for any other name.
 [[nodiscard]] std::optional<AssistSystem> assist_system(std::string_view name) noexcept;
 [[nodiscard]] std::string_view to_string(AssistSystem s) noexcept;
 
 struct AssistanceParams {
-  intent::EndpointPredictorParams predictor;
+  intent::EndpointPredictorParams predictor;                                                    // HandInput::device
+  intent::EndpointPredictorParams xr_predictor = intent::EndpointPredictorParams::for_xr_controller();  // HandInput::xr
   intent::IntentParams intent;
   std::chrono::nanoseconds trajectory_step{std::chrono::milliseconds(20)};  // the expected trajectory's sampling
   std::size_t trajectory_points = 75;                                        // 1.5 s of it
@@ -57,6 +67,7 @@ struct AssistanceParams {
 // What the stage knows after the newest target.
 struct AssistanceView {
   AssistSystem system = AssistSystem::A;
+  HandInput input = HandInput::device;  // the newest target's, whose predictor made `prediction`
   intent::EndpointPrediction prediction;
   bool catch_attempt = false;           // detected for the ball in flight
   std::chrono::nanoseconds detected_at{0};
@@ -90,9 +101,13 @@ class Assistance {
   void set_rim_offset(const Eigen::Vector3d& offset_m) noexcept { rim_offset_m_ = offset_m; }
   [[nodiscard]] AssistSystem system() const noexcept { return view_.system; }
 
-  // One operator target (room frame, before the walls) received at `now`.
-  // A first catch-attempt detection for the ball in flight is handed back.
-  [[nodiscard]] std::optional<CatchAttempt> on_target(std::chrono::nanoseconds now, const Eigen::Vector3d& target_m) noexcept;
+  // One operator target (room frame, before the walls) received at `now`,
+  // from `input`. Each kind of input has a predictor of its own, tuned to
+  // its rate and noise; a target from the other kind starts that one
+  // afresh. A first catch-attempt detection for the ball in flight is
+  // handed back.
+  [[nodiscard]] std::optional<CatchAttempt> on_target(std::chrono::nanoseconds now, const Eigen::Vector3d& target_m,
+                                                      HandInput input = HandInput::device) noexcept;
   // The newest ball estimate (server clock) and whether that ball flies;
   // a new throw number starts a new detection.
   void on_ball(const models::BallEstimate& estimate, bool in_flight, std::uint32_t throw_number) noexcept;
@@ -116,7 +131,8 @@ class Assistance {
   AssistanceParams params_;
   models::BallFilterParams ball_params_;
   std::chrono::nanoseconds start_;
-  intent::EndpointPredictor predictor_;
+  intent::EndpointPredictor predictor_;     // HandInput::device
+  intent::EndpointPredictor xr_predictor_;  // HandInput::xr
   intent::IntentDetector detector_;
   std::array<intent::TimedPoint, 128> trajectory_{};
   std::size_t trajectory_size_ = 0;

@@ -114,7 +114,7 @@ void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
   input_ = input;
   any_target_ = true;
   // On the time the command acts at (now + τv): the ball the operator sees is the ball then.
-  if (const auto attempt = assistance_->on_target(now + virtual_delay_, input.base_m)) {
+  if (const auto attempt = assistance_->on_target(now + virtual_delay_, input.base_m, hand_input_of(input.source))) {
     char detail[200];
     std::snprintf(detail, sizeof detail,
                   R"({"throw_number":%u,"system":"%s","endpoint_m":[%.4f,%.4f,%.4f],"distance_m":%.4f,)"

@@ -46,6 +46,7 @@ json last_throw_json(const std::optional<ThrowOutcome>& t) {
 // The operator-intent stage (docs/console-frames.md, `catching.intent`).
 json intent_json(const AssistanceView& a) {
   json j{{"system", to_string(a.system)},
+         {"input", to_string(a.input)},
          {"prediction", intent::to_string(a.prediction.status)},
          {"phase", intent::to_string(a.prediction.phase)},
          {"endpoint_m", a.prediction.available() ? vector_json(a.prediction.endpoint_m) : json()},

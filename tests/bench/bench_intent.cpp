@@ -108,7 +108,7 @@ struct Config {
   const char* name;
   double rate_hz;
   double sensor_noise_m;
-  double filter_noise_m;
+  EndpointPredictorParams predictor;  // as the session's operator-intent stage picks it for this input
 };
 
 void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t seed) {
@@ -116,9 +116,7 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
                              models::CatchWindow{}.centre_z_m);
   SyntheticOperatorParams op = SyntheticOperatorParams::for_skill(Skill::expert);
   op.sensor_noise_m = config.sensor_noise_m;
-  EndpointPredictorParams pp;
-  pp.filter.position_noise_m = config.filter_noise_m;
-  EndpointPredictor predictor(pp);
+  EndpointPredictor predictor(config.predictor);
 
   constexpr double near_m = 0.06;        // thesis Fig. 4.14
   constexpr double classify_at_s = 0.2;  // before impact
@@ -239,8 +237,8 @@ int main(int argc, char** argv) try {
   std::vector<Throw> throws;
   for (int i = 0; i < options.throws; ++i) throws.push_back(make_throw(rng));
   // A haptic device: 1 kHz, 0.2 mm noise; an XR controller: 90 Hz, 1.5 mm.
-  run(Config{"haptic_1khz", 1000.0, 0.0002, 0.0003}, throws, options.seed);
-  run(Config{"xr_90hz", 90.0, 0.0015, 0.0015}, throws, options.seed);
+  run(Config{"haptic_1khz", 1000.0, 0.0002, EndpointPredictorParams{}}, throws, options.seed);
+  run(Config{"xr_90hz", 90.0, 0.0015, EndpointPredictorParams::for_xr_controller()}, throws, options.seed);
   return 0;
 } catch (const leadtime::Error& e) {
   std::fprintf(stderr, "bench_intent: %s\n", e.what());

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "server/intent/minimum_jerk.hpp"
@@ -17,16 +18,24 @@ TEST(HandFilter, FollowsAnMjReachsVelocityAt1kHz) {
   f.reset(reach.start_m);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.0003);
-  double worst_mps = 0.0;
+  double worst_mps = 0.0, squares = 0.0;
+  int counted = 0;
   for (int k = 1; k <= 800; ++k) {
     const double t = 0.001 * k;
     const Eigen::Vector3d measured =
         evaluate(reach, t).position_m + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     f.update(0.001, measured);
-    if (t > 0.05) worst_mps = std::max(worst_mps, (f.state().velocity_mps() - evaluate(reach, t).velocity_mps).norm());
+    if (t <= 0.05) continue;
+    const double error = (f.state().velocity_mps() - evaluate(reach, t).velocity_mps).norm();
+    worst_mps = std::max(worst_mps, error);
+    squares += error * error;
+    ++counted;
   }
-  // Peak speed 1.9 m/s: the velocity is off by under 4 % of it anywhere.
-  EXPECT_LT(worst_mps, 0.075);
+  // Peak speed 1.9 m/s: the velocity is off by about 2 % of it (rms) and
+  // under 5 % anywhere (the default snap PSD follows sharp reaches closely,
+  // so some of the noise gets through).
+  EXPECT_LT(std::sqrt(squares / counted), 0.045);
+  EXPECT_LT(worst_mps, 0.095);
   EXPECT_LT((f.state().position_m() - reach.goal_m).norm(), 0.001);
   EXPECT_GT(f.velocity_sigma_mps(), 0.0);
 }

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <vector>
 #include <cmath>
 #include <optional>
+#include <random>
 
 #include "server/intent/minimum_jerk.hpp"
 #include "shared/core/error.hpp"
@@ -111,6 +114,57 @@ TEST(Assistance, AReachBesideTheBallsPathIsNone) {
   for (int i = 0; i <= 1000; ++i) {
     EXPECT_FALSE(b.on_target(at(0.001 * i), intent::evaluate(reach, 0.001 * i).position_m).has_value());
   }
+}
+
+// The reach above as an XR controller samples it: 90 Hz, 1.5 mm of jitter
+// per axis. When, within 6 cm, the prediction settles on the goal (s; 1 if never).
+double settles_near_goal_s(HandInput input, std::uint64_t seed) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> jitter(0.0, 0.0015);
+  double since = 1.0;
+  for (int i = 0; i <= 90; ++i) {
+    const double t = i / 90.0;
+    const Eigen::Vector3d target =
+        intent::evaluate(reach, t).position_m + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+    (void)a.on_target(at(t), target, input);
+    EXPECT_EQ(a.view().input, input);
+    const bool near = a.view().prediction.available() && (a.view().prediction.endpoint_m - goal).norm() <= 0.06;
+    if (!near)
+      since = 1.0;
+    else if (since == 1.0)
+      since = t;
+  }
+  return since;
+}
+
+TEST(Assistance, AnXrControllersTargetsHaveAPredictorTunedToTheirRateAndNoise) {
+  // Over 21 noisy reaches, the XR predictor settles on the goal earlier
+  // than the 1 kHz device's would on the same samples.
+  std::vector<double> xr, device;
+  for (std::uint64_t seed = 1; seed <= 21; ++seed) {
+    xr.push_back(settles_near_goal_s(HandInput::xr, seed));
+    device.push_back(settles_near_goal_s(HandInput::device, seed));
+  }
+  std::sort(xr.begin(), xr.end());
+  std::sort(device.begin(), device.end());
+  // Median (seen: 0.40 s against 0.58 s; the hand arrives at 0.6 s).
+  EXPECT_LT(xr[10], 0.45);
+  EXPECT_LT(xr[10], device[10] - 0.1);
+  EXPECT_EQ(hand_input_of("xr"), HandInput::xr);
+  EXPECT_EQ(hand_input_of("haptic"), HandInput::device);
+  EXPECT_EQ(hand_input_of("pad"), HandInput::device);
+}
+
+TEST(Assistance, ASwitchOfInputStartsThatInputsPredictorAfresh) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  for (int i = 0; i <= 1000; ++i) (void)a.on_target(at(0.001 * i), intent::evaluate(reach, 0.001 * i).position_m);
+  ASSERT_TRUE(a.view().prediction.available());
+  // The first XR sample: that predictor has seen nothing yet.
+  (void)a.on_target(at(1.01), goal, HandInput::xr);
+  EXPECT_EQ(a.view().input, HandInput::xr);
+  EXPECT_EQ(a.view().prediction.status, intent::PredictionStatus::too_few_samples);
+  EXPECT_EQ(a.view().targets, 1002u);
 }
 
 TEST(Assistance, BadParametersAreNamed) {
