@@ -83,7 +83,8 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
       home_rad_(placement.arm->home_rad) {
   // The operator's targets place the can's base; the ball is caught at its rim, as the can stands at home.
   const models::CanPose home = models::can_pose(placement, placement.arm->home_rad);
-  assistance_->set_rim_offset(placement.arm->can_depth_m * home.axis);
+  rim_offset_m_ = placement.arm->can_depth_m * home.axis;
+  assistance_->set_rim_offset(rim_offset_m_);
   // The funnel stops half a metre behind the arm's base, as FunnelParams' default does at the room's origin.
   params_.funnel.stop_x_m = placement.room_T_base.translation().x() + params.funnel.stop_x_m;
 }
@@ -113,6 +114,10 @@ void CatchingLink::record_event(nanoseconds now, const std::string& kind, const 
 void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
   input_ = input;
   any_target_ = true;
+  const Eigen::Vector3d rim_m = input.base_m + rim_offset_m_;
+  records_.record(storage::ArmTargetRecord{session_id_, input.sequence, now, input.client_time_ms,
+                                           {input.base_m.x(), input.base_m.y(), input.base_m.z()},
+                                           {rim_m.x(), rim_m.y(), rim_m.z()}, input.source});
   // On the time the command acts at (now + τv): the ball the operator sees is the ball then.
   if (const auto attempt = assistance_->on_target(now + virtual_delay_, input.base_m)) {
     char detail[200];
@@ -141,8 +146,12 @@ std::uint32_t CatchingLink::request_throw(nanoseconds now) {
   return n;
 }
 
-bool CatchingLink::arm_at_home(double tolerance_rad) const noexcept {
-  return arm_measured_ && (measured_q_rad_ - home_rad_).cwiseAbs().maxCoeff() <= tolerance_rad;
+bool CatchingLink::arm_at_home(double tolerance_m, double tolerance_rad) const noexcept {
+  if (!arm_measured_) return false;
+  const models::CanPose now = models::can_pose(placement_, measured_q_rad_);
+  const models::CanPose home = models::can_pose(placement_, home_rad_);
+  return (now.rim_centre_m - home.rim_centre_m).norm() <= tolerance_m &&
+         now.axis.dot(home.axis) >= std::cos(tolerance_rad);
 }
 
 bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }

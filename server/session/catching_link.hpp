@@ -133,8 +133,11 @@ class CatchingLink {
   void set_assist_system(AssistSystem system);
   // Whether the operator is told (the console colours the can) when the arm is not theirs.
   void set_informed(bool informed) noexcept { params_.informed = informed; }
-  // The measured arm is at its home pose (every joint within `tolerance_rad`).
-  [[nodiscard]] bool arm_at_home(double tolerance_rad = 0.03) const noexcept;
+  // The measured arm holds the can as at home: its rim within `tolerance_m`
+  // and its axis within `tolerance_rad` of home. The can's roll about its own
+  // axis is free: at the home pose (q5 = 0) q4 and q6 turn about the same
+  // axis, and a target back at home keeps whatever roll a reach left.
+  [[nodiscard]] bool arm_at_home(double tolerance_m = 0.01, double tolerance_rad = 0.03) const noexcept;
   // The number of the throw asked for (1, 2, …).
   std::uint32_t request_throw(std::chrono::nanoseconds now);
 
@@ -193,6 +196,7 @@ class CatchingLink {
   wire::ArmMode mode_ = wire::ArmMode::automatic;
 
   ArmTargetInput input_;
+  Eigen::Vector3d rim_offset_m_ = Eigen::Vector3d::Zero();  // base to rim, the can as at home (room frame)
   Eigen::Vector3d bounded_target_m_ = Eigen::Vector3d::Zero();
   std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
   bool input_timed_out_ = true;

@@ -46,6 +46,9 @@ struct Recorder::Writer {
         arm_command(db,
                     "INSERT OR REPLACE INTO arm_commands(session_id, seq, issued_at_ns, exec_at_ns, mode, target_x_m, "
                     "target_y_m, target_z_m) VALUES (?,?,?,?,?,?,?,?)"),
+        arm_target(db,
+                   "INSERT INTO arm_targets(session_id, client_seq, received_at_ns, client_time_ms, base_x_m, base_y_m, "
+                   "base_z_m, rim_x_m, rim_y_m, rim_z_m, source) VALUES (?,?,?,?,?,?,?,?,?,?,?)"),
         arm_state(db,
                   "INSERT INTO arm_states(session_id, measured_at_ns, received_at_ns, q1_rad, q2_rad, q3_rad, q4_rad, "
                   "q5_rad, q6_rad, qd1_radps, qd2_radps, qd3_radps, qd4_radps, qd5_radps, qd6_radps, last_command_seq, "
@@ -121,6 +124,14 @@ struct Recorder::Writer {
     for (int i = 0; i < 3; ++i) arm_command.bind(6 + i, r.target_m[static_cast<std::size_t>(i)]);
     arm_command.run();
   }
+  void write(const ArmTargetRecord& r) {
+    arm_target.bind(1, r.session_id).bind(2, r.client_sequence).bind(3, r.received_at.count()).bind(4, r.client_time_ms);
+    for (int i = 0; i < 3; ++i) {
+      arm_target.bind(5 + i, r.base_m[static_cast<std::size_t>(i)]);
+      arm_target.bind(8 + i, r.rim_m[static_cast<std::size_t>(i)]);
+    }
+    arm_target.bind(11, r.source).run();
+  }
   void write(const ArmStateRecord& r) {
     int column = 0;
     const auto put = [&](auto value) { arm_state.bind(++column, value); };
@@ -167,6 +178,7 @@ struct Recorder::Writer {
     time_exchange.reset();
     haptic_sample.reset();
     arm_command.reset();
+    arm_target.reset();
     arm_state.reset();
     ball_estimate.reset();
     provenance.reset();
@@ -183,6 +195,7 @@ struct Recorder::Writer {
   Statement time_exchange;
   Statement haptic_sample;
   Statement arm_command;
+  Statement arm_target;
   Statement arm_state;
   Statement ball_estimate;
   ProvenanceWriter provenance;

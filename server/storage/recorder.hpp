@@ -116,6 +116,18 @@ struct ArmCommandRecord {
   std::array<double, 3> target_m{};
 };
 
+// Catching: one operator target as received (before the intent stage and
+// the walls), and the can's rim there with the can as at home.
+struct ArmTargetRecord {
+  std::int64_t session_id = 0;
+  std::int64_t client_sequence = 0;
+  std::chrono::nanoseconds received_at{0};
+  double client_time_ms = 0.0;
+  std::array<double, 3> base_m{};
+  std::array<double, 3> rim_m{};
+  std::string source;
+};
+
 // Catching: the arm as the agent measured it.
 struct ArmStateRecord {
   std::int64_t session_id = 0;
@@ -158,7 +170,8 @@ struct ProvenanceRecord {
 };
 
 using Record = std::variant<CommandRecord, OdometryRecord, InputRecord, EventRecord, PoseRecord, TimeExchangeRecord,
-                            HapticSampleRecord, ArmCommandRecord, ArmStateRecord, BallEstimateRecord, ProvenanceRecord>;
+                            HapticSampleRecord, ArmCommandRecord, ArmStateRecord, BallEstimateRecord, ProvenanceRecord,
+                            ArmTargetRecord>;
 
 // The statement each haptic sample runs (bench_recorder's plain-SQLite ceiling runs it too).
 extern const char* const haptic_sample_insert_sql;

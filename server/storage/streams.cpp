@@ -12,7 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<Stream, 11> streams{{
+constexpr std::array<Stream, 12> streams{{
     {"haptic_samples", "at_ns", "every haptic cycle: device, handle, forces, command"},
     {"operator_inputs", "received_at_ns", "the console's inputs as received"},
     {"commands", "issued_at_ns", "drive commands sent to the agent"},
@@ -21,6 +21,7 @@ constexpr std::array<Stream, 11> streams{{
     {"ground_truth", "measured_at_ns", "the simulated robot's true pose (agent clock)"},
     {"time_exchanges", "request_sent_ns", "clock synchronisation exchanges"},
     {"arm_commands", "issued_at_ns", "arm commands sent to the catching site"},
+    {"arm_targets", "received_at_ns", "the operator's arm targets as received (can base and rim)"},
     {"arm_states", "received_at_ns", "the arm's measured joints and throw outcomes as received"},
     {"ball_estimates", "received_at_ns", "the ball EKF's estimates as received"},
     {"events", "at_ns", "session events (collisions, throws, provenance, ...)"},

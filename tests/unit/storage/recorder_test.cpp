@@ -194,5 +194,25 @@ TEST_F(RecorderTest, AProvenanceRecordReplacesTheSessionsRow) {
   EXPECT_EQ(q.column_text(3), "2023-11-14T22:13:21.500Z");
 }
 
+TEST_F(RecorderTest, AnArmTargetIsWrittenWithItsBaseRimAndSource) {
+  Recorder recorder(path_.string(), 10s);
+  ASSERT_TRUE(recorder.record(ArmTargetRecord{1, 42, std::chrono::nanoseconds(1'700'000'000'123'456'789), 812.5,
+                                              {0.45, -0.1, 1.4}, {0.45, -0.1, 1.55}, "script"}));
+  recorder.flush();
+  Database reader(path_.string());
+  Statement q(reader,
+              "SELECT client_seq, received_at_ns, client_time_ms, base_x_m, base_y_m, base_z_m, rim_x_m, rim_y_m, "
+              "rim_z_m, source FROM arm_targets WHERE session_id = 1");
+  ASSERT_TRUE(q.step());
+  EXPECT_EQ(q.column_int(0), 42);
+  EXPECT_EQ(q.column_int(1), 1'700'000'000'123'456'789);
+  EXPECT_DOUBLE_EQ(q.column_double(2), 812.5);
+  EXPECT_DOUBLE_EQ(q.column_double(4), -0.1);
+  EXPECT_DOUBLE_EQ(q.column_double(5), 1.4);
+  EXPECT_DOUBLE_EQ(q.column_double(8), 1.55);
+  EXPECT_EQ(q.column_text(9), "script");
+  EXPECT_FALSE(q.step());
+}
+
 }  // namespace
 }  // namespace leadtime::storage
