@@ -11,6 +11,9 @@ add_library(leadtime_server STATIC
   experiments/course_monitor.cpp
   experiments/study_store.cpp
   experiments/study_runs.cpp
+  experiments/intent_analysis.cpp
+  experiments/analysis_report.cpp
+  http/analysis_routes.cpp
   export/data_dictionary.cpp
   export/exporter.cpp
   export/export_jobs.cpp

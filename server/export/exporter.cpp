@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "server/experiments/analysis_report.hpp"
 #include "server/export/data_dictionary.hpp"
 #include "server/storage/migrations.hpp"
 #include "shared/core/error.hpp"
@@ -36,6 +37,7 @@ constexpr StreamTable stream_tables[] = {
     {"time_exchanges", "request_sent_ns", false, "request_sent_ns"},
     {"haptic_samples", "at_ns", false, "at_ns"},
     {"arm_commands", "issued_at_ns", false, "seq"},
+    {"arm_targets", "received_at_ns", false, "received_at_ns"},
     {"arm_states", "received_at_ns", false, "measured_at_ns"},
     {"ball_estimates", "received_at_ns", false, "estimate_at_ns"},
 };
@@ -321,6 +323,37 @@ void write_dictionary(ZipWriter& zip, const std::vector<std::pair<std::string, s
   zip.end_entry();
 }
 
+// One table of the intent analyses, in the export's format.
+void write_table(ZipWriter& zip, Format format, const experiments::AnalysisTable& t) {
+  const RowFormat header(format, t.columns);
+  header.append_header(zip.out());
+  for (const auto& row : t.rows) {
+    std::string& out = zip.out();
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (format == Format::csv) {
+        if (i > 0) out.push_back(',');
+      } else {
+        out += i == 0 ? "{" : ",";
+        append_json_string(out, t.columns[i]);
+        out.push_back(':');
+      }
+      const experiments::Cell& c = row[i];
+      if (const auto* v = std::get_if<std::int64_t>(&c)) {
+        append_number(out, *v);
+      } else if (const auto* d = std::get_if<double>(&c)) {
+        append_number(out, *d);
+      } else if (const auto* s = std::get_if<std::string>(&c)) {
+        if (format == Format::csv) append_csv_field(out, *s);
+        else append_json_string(out, *s);
+      } else if (format == Format::jsonl) {
+        out += "null";
+      }
+    }
+    out += format == Format::csv ? "\n" : "}\n";
+    zip.flush_if_full();
+  }
+}
+
 }  // namespace
 
 std::string_view scope_name(Scope s) noexcept {
@@ -417,6 +450,23 @@ ExportSummary write_export(const std::string& db_path, const ExportRequest& requ
     columns.emplace_back(f.name, format->columns());
   }
   progress.rows_done.fetch_add(unreported);
+  if (request.scope == Scope::study) {
+    // The study's intent analyses (docs/analyses.md): the route's JSON, and its tables.
+    const experiments::AnalysisParams params;
+    const auto analysis = experiments::analyze_study(experiments::load_trials(db, request.id, {}), params);
+    zip.begin_entry("analyses.json");
+    zip.write(experiments::analysis_json(analysis, params).dump());
+    zip.write("\n");
+    zip.end_entry();
+    summary.files.emplace_back("analyses.json", 1);
+    for (const experiments::AnalysisTable& t : experiments::analysis_tables(analysis)) {
+      zip.begin_entry(t.name + extension);
+      write_table(zip, request.format, t);
+      zip.end_entry();
+      summary.files.emplace_back(t.name + extension, t.rows.size());
+      columns.emplace_back(t.name, t.columns);
+    }
+  }
   write_dictionary(zip, columns);
 
   json manifest{{"scope", scope_name(request.scope)},

@@ -1,5 +1,6 @@
 #include "server/http/api_router.hpp"
 
+#include "server/http/analysis_routes.hpp"
 #include "server/http/export_routes.hpp"
 #include "server/http/sample_routes.hpp"
 #include "server/http/study_routes.hpp"
@@ -160,6 +161,7 @@ ApiResponse handle_api(http::verb method, std::string_view path, std::string_vie
       }
       return {http::status::ok, app.world->scene(), ""};
     }
+    if (auto analyses = handle_analysis_api(method, path, query, app)) return std::move(*analyses);
     if (auto study = handle_study_api(method, path, body, app)) return std::move(*study);
     if (auto exported = handle_export_api(method, path, body, app)) return std::move(*exported);
     constexpr std::string_view sessions_prefix = "/api/sessions/";

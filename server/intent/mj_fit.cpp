@@ -152,9 +152,8 @@ double relative_inaccuracy(double closest_distance_m, double initial_distance_m)
   return closest_distance_m / initial_distance_m;
 }
 
-namespace {
-
 Eigen::Vector3d position_at(std::span<const HandSample> samples, double t_s) {
+  if (samples.empty()) throw Error("position at a time: no samples");
   const auto it =
       std::lower_bound(samples.begin(), samples.end(), t_s, [](const HandSample& s, double t) { return s.time_s < t; });
   if (it == samples.begin()) return it->position_m;
@@ -165,10 +164,14 @@ Eigen::Vector3d position_at(std::span<const HandSample> samples, double t_s) {
   return a.position_m + f * (b.position_m - a.position_m);
 }
 
-}  // namespace
-
 ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first, double alpha,
                                          const EndpointPredictorParams& predictor_params) {
+  if (samples.size() < 2) throw Error("extrapolation errors: at least 2 samples needed");
+  return extrapolation_errors(samples, first, alpha, position_at(samples, first.end_s), predictor_params);
+}
+
+ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first, double alpha,
+                                         const Eigen::Vector3d& truth, const EndpointPredictorParams& predictor_params) {
   if (samples.size() < 2) throw Error("extrapolation errors: at least 2 samples needed");
   if (!(alpha > 0.0 && alpha <= 1.0)) throw Error("extrapolation errors: alpha must be in (0, 1]");
   if (first.start_s < samples.front().time_s || first.end_s > samples.back().time_s || !(first.duration_s() > 0.0))
@@ -176,7 +179,6 @@ ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, co
 
   const double at_s = first.start_s + alpha * first.duration_s();
   const double left_s = first.end_s - at_s;
-  const Eigen::Vector3d truth = position_at(samples, first.end_s);
 
   EndpointPredictor predictor(predictor_params);
   EndpointPrediction last;

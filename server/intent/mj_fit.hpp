@@ -70,6 +70,10 @@ struct SpeedFit {
 // the initial distance. d_i must be > 0.
 [[nodiscard]] double relative_inaccuracy(double closest_distance_m, double initial_distance_m);
 
+// The hand at t_s, interpolated linearly between samples in time order (the
+// first or last sample outside their span); throws leadtime::Error for none.
+[[nodiscard]] Eigen::Vector3d position_at(std::span<const HandSample> samples, double t_s);
+
 // Predicting the hand's position at the first MJ's end from the samples up
 // to start + α·duration.
 struct ExtrapolationErrors {
@@ -84,5 +88,11 @@ struct ExtrapolationErrors {
 // α outside (0, 1], or a component outside the samples' time span.
 [[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first,
                                                        double alpha, const EndpointPredictorParams& predictor = {});
+// The same predictions measured from reference_m instead (thesis Fig. 4.18:
+// the hand where the ball was caught or passed); the time left is still
+// the first MJ's end − (start + α·duration) for every model.
+[[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first,
+                                                       double alpha, const Eigen::Vector3d& reference_m,
+                                                       const EndpointPredictorParams& predictor = {});
 
 }  // namespace leadtime::intent

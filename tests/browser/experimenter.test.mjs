@@ -265,20 +265,26 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.deepEqual(counts, [`${caught}/${TRIALS}`, `${caught}/${TRIALS}`], 'the subject and all subjects');
     assert.equal(await text('[data-plot=rates] figcaption'), `catch rate: automatic ${caught} of ${TRIALS} (${Math.round((100 * caught) / TRIALS)}%)`);
     assert.match(await text('[data-plot=detection]'), /no intent-detection data yet$/);
-    assert.match(await text('[data-plot=inaccuracy]'), /no intent-detection data yet$/);
+    // The intent analyses have no reach to analyse: nobody sent arm targets (the automatic catcher caught),
+    // and they say so; their catch table counts the throws all the same.
+    await page.waitForSelector('[data-plot=analysis-counts]', { timeout: 15000 });
+    assert.match(await text('[data-plot=analysis-counts]'),
+      new RegExp(`^intent analyses: 0 of ${TRIALS} trials analysed; skipped: ${TRIALS} × 0 usable operator targets in the trial, at least 10 needed`));
+    assert.match(await text('[data-plot=inaccuracy]'), /^Fig\. 4\.20: .*: no analysed trial has a relative inaccuracy/);
+    assert.match(await text('[data-plot=table-4-1]'), /^Table 4\.1: no first MJ yet/);
+    const all = '[data-plot=catch-table] tr[data-subject=all] td[data-system=automatic]';
+    assert.equal(await page.getAttribute(all, 'data-caught'), String(caught));
+    assert.equal(await page.getAttribute(all, 'data-throws'), String(TRIALS));
 
-    // Once the outcomes carry the intent-detection fields, the curves of Figs. 4.19 and 4.20 are drawn from them.
+    // Once the outcomes carry the detection's remaining distance, the curve of Fig. 4.19 is drawn from them.
     const [a, b, c] = trials;
-    execFileSync('sqlite3', [dbPath, `UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 1.25, '$.relative_inaccuracy', 0.4) WHERE id = ${a.id};
-      UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 0.5, '$.relative_inaccuracy', 0.1) WHERE id = ${b.id};
+    execFileSync('sqlite3', [dbPath, `UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 1.25) WHERE id = ${a.id};
+      UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 0.5) WHERE id = ${b.id};
       UPDATE trials SET outcome = json_set(outcome, '$.detection_remaining_m', 0.5) WHERE id = ${c.id};`]);
     await page.reload();
     const detection = await page.waitForSelector('[data-plot=detection] path.curve[data-key=automatic]');
     // At or above 0.5 m: all three; at or above 1.25 m: one in three.
     assert.deepEqual(JSON.parse(await detection.getAttribute('data-steps')), [[0.5, 1], [1.25, 0.3333]]);
-    const inaccuracy = await page.waitForSelector('[data-plot=inaccuracy] path.curve[data-key=automatic]');
-    assert.deepEqual(JSON.parse(await inaccuracy.getAttribute('data-steps')), [[0.1, 0.5], [0.4, 1]]);
-    assert.equal(await inaccuracy.getAttribute('data-n'), '2');
     await page.locator('#plots-section').scrollIntoViewIfNeeded();
     await saveScreenshot(page, 'experimenter-plots');
   }));

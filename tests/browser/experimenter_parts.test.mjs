@@ -2,11 +2,15 @@
 // subject and system, the empirical cumulative distributions of Figs. 4.19
 // and 4.20, cross-checked against a direct count), the field a server
 // refusal names, the moves each study-session state allows, the protocol
-// summary's trial counts and the trial table's words.
+// summary's trial counts and the trial table's words; the intent analyses'
+// series from an answer of GET /api/studies/{id}/analyses.
 
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import { cumulativeAtLeast, cumulativeBelow, outcomeValues, successRates } from '../../web/src/experimenter/plot_data.js';
+import {
+  alphaByModel, bestThreshold, classificationSeries, kOf, outsideSeries, rOf, skippedReasons, trialValuesBySystem,
+} from '../../web/src/experimenter/analysis_data.js';
 import { fieldOf } from '../../web/src/experimenter/field_error.js';
 import { ACTIONS, allowed } from '../../web/src/experimenter/session_actions.js';
 import { protocolSummary } from '../../web/src/experimenter/protocol_summary.js';
@@ -137,4 +141,36 @@ test('outcomes, durations and replacements in the trial table', () => {
   assert.equal(durationText(1e9, 3.5e9), '2.50 s');
   assert.equal(durationText(1e9, null), '—');
   assert.deepEqual([...replacements([{ id: 5, redo_of: null }, { id: 9, redo_of: 5 }])], [[5, 9]]);
+});
+
+test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.14, 4.16 and 4.18', () => {
+  const cell = (threshold, fp, fn) => ({ threshold_m: threshold, false_positives: fp, other_pairs: 6, false_positive_rate: fp / 6, false_negatives: fn, own: 3, false_negative_rate: fn / 3 });
+  const a = {
+    trials: [
+      { system: 'A', skipped: null, k_peak: { k: 0.5 }, relative_inaccuracy: 0.2 },
+      { system: 'A', skipped: null, k_peak: null, relative_inaccuracy: null },
+      { system: 'C', skipped: null, k_peak: { k: -0.25 }, relative_inaccuracy: 0.4 },
+      { system: 'C', skipped: '3 usable operator targets in the trial, at least 10 needed' },
+      { system: 'C', skipped: '3 usable operator targets in the trial, at least 10 needed' },
+      { system: 'A', skipped: 'no throw outcome' },
+    ],
+    fig_4_14: { points: [{ before_impact_s: 0, trials: 3, proportion_predicted: 0, proportion_hand: 0 }, { before_impact_s: 0.005, trials: 2, proportion_predicted: 0.5, proportion_hand: 1 }, { before_impact_s: 0.01, trials: 0, proportion_predicted: null, proportion_hand: null }] },
+    fig_4_16: { curves: [{ before_impact_s: 0.2, cells: [cell(0.01, 0, 3), cell(0.02, 1, 1), cell(0.03, 4, 0)] }, { before_impact_s: 0.3, cells: [] }] },
+    fig_4_18: [{ system: 'A', points: [] }, { system: null, points: [{ alpha: 0.5, trials: 3, mj_trials: 2, mj_m: 0.05, zeroth_m: 0.1, first_m: 0.07, second_m: 0.09 }] }],
+  };
+  assert.deepEqual(trialValuesBySystem(a, kOf), { A: [0.5], C: [-0.25] });
+  assert.deepEqual(trialValuesBySystem(a, rOf), { A: [0.2], C: [0.4] });
+  assert.deepEqual(skippedReasons(a), [{ reason: '3 usable operator targets in the trial, at least 10 needed', n: 2 }, { reason: 'no throw outcome', n: 1 }]);
+  assert.deepEqual(outsideSeries(a), [
+    { key: 'prediction', n: 3, points: [[0, 0], [0.005, 0.5]] },
+    { key: 'hand (no prediction)', n: 3, points: [[0, 0], [0.005, 1]] }]);
+  const series = classificationSeries(a);
+  assert.equal(series.length, 1);  // the curve without cells is left out
+  assert.deepEqual(series[0].points, [[0, 1], [1 / 6, 1 / 3], [4 / 6, 0]]);
+  assert.equal(series[0].key, '200 ms before impact');
+  // 2 cm: 1/6 + 1/3 = 0.5 beats 1 (1 cm) and 0.67 (3 cm).
+  assert.equal(bestThreshold(a, 0.2).threshold_m, 0.02);
+  assert.equal(bestThreshold(a, 0.1), null);
+  assert.deepEqual(alphaByModel(a).map((c) => [c.key, c.n, c.points]), [
+    ['MJ', 3, [[0.5, 0.05]]], ['zeroth order', 3, [[0.5, 0.1]]], ['first order', 3, [[0.5, 0.07]]], ['second order', 3, [[0.5, 0.09]]]]);
 });

@@ -1,8 +1,11 @@
-// A study's plots from its trial table: the catch (or course completion)
-// rate per subject and system, and once intent detection writes its
-// outcome fields, the cumulative distributions of thesis Figs. 4.19 and 4.20.
+// A study's plots: from its trial table the catch (or course completion)
+// rate per subject and system and, from the detections' outcome fields, the
+// cumulative distribution of thesis Fig. 4.19; for a catching study, the
+// intent analyses (GET /api/studies/{id}/analyses: Table 4.1, Tables
+// 4.2–4.3, K, R and Fig. 4.20, Figs. 4.14, 4.16, 4.17–4.18).
+import { analysisFigures } from './analysis_plots.js';
 import { clear, h } from './dom.js';
-import { cumulativeAtLeast, cumulativeBelow, outcomeValues, successRates } from './plot_data.js';
+import { cumulativeAtLeast, outcomeValues, successRates } from './plot_data.js';
 import { groupedBars, stepCurves } from './svg_plots.js';
 
 function curves(bySystem, cumulative) {
@@ -10,16 +13,44 @@ function curves(bySystem, cumulative) {
 }
 
 export class PlotsPanel {
-  constructor(root, study) {
+  // api: the page's ApiClient (analyses are fetched with it); null draws the trial-table plots only.
+  constructor(root, study, api = null) {
     this.root = root;
     this.study = study;
+    this.api = api;
     this.recordedOnly = true;
     this.trials = [];
+    this.analyses = null;
+    this.analysesError = null;
+    this.asked = 0;  // the newest analyses request: an older answer is dropped
   }
 
   show(trials) {
     this.trials = trials;
     this.render();
+    this.loadAnalyses();
+  }
+
+  async loadAnalyses() {
+    if (!this.api || this.study.protocol.task !== 'catching') return;
+    const ask = ++this.asked;
+    try {
+      const analyses = await this.api.get(`/api/studies/${this.study.id}/analyses?recorded=${this.recordedOnly}`);
+      if (ask !== this.asked) return;
+      this.analyses = analyses;
+      this.analysesError = null;
+    } catch (err) {
+      if (ask !== this.asked) return;
+      this.analyses = null;
+      this.analysesError = err.message;
+    }
+    this.render();
+  }
+
+  analysisSection() {
+    if (this.analysesError) return h('p', { class: 'empty-plot muted', dataset: { plot: 'analyses' } }, `intent analyses unavailable: ${this.analysesError}`);
+    if (!this.analyses) return h('p', { class: 'muted', dataset: { plot: 'analyses' } }, 'intent analyses: computing…');
+    return h('div', { id: 'analyses', dataset: { plot: 'analyses', analysed: String(this.analyses.counts.analysed) } }, analysisFigures(this.analyses));
   }
 
   render() {
@@ -28,7 +59,7 @@ export class PlotsPanel {
     const options = { recordedOnly: this.recordedOnly };
     const rates = successRates(this.trials, options);
     const toggle = h('label', { class: 'toggle' },
-      h('input', { type: 'checkbox', checked: this.recordedOnly, on: { change: (e) => { this.recordedOnly = e.target.checked; this.render(); } } }),
+      h('input', { type: 'checkbox', checked: this.recordedOnly, on: { change: (e) => { this.recordedOnly = e.target.checked; this.analyses = null; this.render(); this.loadAnalyses(); } } }),
       ' recorded trials only');
     const rateFigure = rates.subjects.length === 0
       ? h('p', { class: 'empty-plot muted', dataset: { plot: 'rates' } },
@@ -42,7 +73,6 @@ export class PlotsPanel {
         }),
         h('figcaption', {}, `${what}: ${rates.systems.map((s) => `${s} ${rates.bySystem[s].successes} of ${rates.bySystem[s].attempts} (${Math.round(100 * rates.bySystem[s].rate)}%)`).join(' · ')}`));
     const detection = outcomeValues(this.trials, 'detection_remaining_m', options);
-    const inaccuracy = outcomeValues(this.trials, 'relative_inaccuracy', options);
     const cdf = (plot, bySystem, figure) => (Object.keys(bySystem).length === 0
       ? h('p', { class: 'empty-plot muted', dataset: { plot } }, `${figure.caption}: no intent-detection data yet`)
       : h('figure', { dataset: { plot } }, stepCurves({ title: figure.caption, series: curves(bySystem, figure.cumulative), xLabel: figure.x, yLabel: 'proportion' }),
@@ -52,9 +82,6 @@ export class PlotsPanel {
         caption: 'Fig. 4.19: proportion of catch attempts detected with at least this ball distance remaining',
         x: 'remaining ball distance at detection [m]', cumulative: cumulativeAtLeast,
       }) : null,
-      catching ? cdf('inaccuracy', inaccuracy, {
-        caption: 'Fig. 4.20: proportion of catch attempts with relative inaccuracy below x',
-        x: 'relative inaccuracy R (eq. 4.5)', cumulative: cumulativeBelow,
-      }) : null);
+      catching && this.api ? this.analysisSection() : null);
   }
 }

@@ -38,7 +38,7 @@ export class StudyPage {
     this.monitor = new MonitorPanel(sections.monitor, this.app, this.study, () => this.progressed());
     this.monitorSection = sections.monitor;
     this.trials = new TrialsPanel(sections.trials, this.app, this.study, () => this.progressed());
-    this.plots = new PlotsPanel(sections.plots, this.study);
+    this.plots = new PlotsPanel(sections.plots, this.study, this.app.api);
     await this.subjects.load();
     await this.schedule.load();
     await this.refreshTrials();

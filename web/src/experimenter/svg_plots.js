@@ -112,3 +112,53 @@ export function stepCurves({ title, series, xLabel, yLabel }) {
   legend(svg, series.map((c) => `${c.key} (n ${c.n})`), a);
   return svg;
 }
+
+// A value axis from 0 to top, labelled with `format`.
+function valueAxis(svg, a, top, label, format) {
+  for (const f of [0, 0.25, 0.5, 0.75, 1]) {
+    const y = a.y0 + (a.y1 - a.y0) * f;
+    svg.append(s('line', { x1: a.x0, x2: a.x1, y1: y, y2: y, class: 'grid' }));
+    svg.append(s('text', { x: a.x0 - 6, y: y + 4, 'text-anchor': 'end', class: 'tick' }, format(f * top)));
+  }
+  svg.append(s('text', { x: 12, y: (a.y0 + a.y1) / 2, transform: `rotate(-90 12 ${(a.y0 + a.y1) / 2})`, 'text-anchor': 'middle', class: 'axis-label' }, label));
+}
+
+// series: [{key, n, points: [[x, y], …]}], joined by straight lines (a
+// point with a null y breaks the line). yMax: the top of the y axis (1
+// with percent ticks when proportion is set); xMax: the right end (the
+// largest x by default); xReversed: x grows to the left (time before impact).
+export function lineCurves({ title, series, xLabel, yLabel, proportion = false, yMax, xMax, xReversed = false }) {
+  const svg = frame(title);
+  const a = plotArea();
+  const ys = series.flatMap((c) => c.points.map((p) => p[1])).filter((y) => Number.isFinite(y));
+  const top = proportion ? 1 : (yMax ?? Math.max(1e-9, ...ys) * 1.1);
+  if (proportion) proportionAxis(svg, a, yLabel);
+  else valueAxis(svg, a, top, yLabel, (v) => (top < 0.1 ? `${(v * 100).toFixed(1)} cm` : v.toFixed(2)));
+  const xs = series.flatMap((c) => c.points.map((p) => p[0]));
+  const lo = Math.min(0, ...xs);
+  const hi = xMax ?? Math.max(lo + 1e-9, ...xs);
+  const px = (x) => (xReversed ? a.x1 - ((x - lo) / (hi - lo)) * (a.x1 - a.x0) : a.x0 + ((x - lo) / (hi - lo)) * (a.x1 - a.x0));
+  const py = (y) => a.y0 + (a.y1 - a.y0) * Math.min(1, y / top);
+  for (const t of [lo, (lo + hi) / 2, hi]) {
+    svg.append(s('text', { x: px(t), y: a.y0 + 16, 'text-anchor': 'middle', class: 'tick' }, t.toFixed(2)));
+  }
+  svg.append(s('text', { x: (a.x0 + a.x1) / 2, y: a.y0 + 30, 'text-anchor': 'middle', class: 'axis-label' }, xLabel));
+  series.forEach((c, i) => {
+    let d = '';
+    let pen = false;
+    for (const [x, y] of c.points) {
+      if (!Number.isFinite(y)) {
+        pen = false;
+        continue;
+      }
+      d += `${pen ? 'L' : 'M'}${px(x).toFixed(2)},${py(y).toFixed(2)}`;
+      pen = true;
+    }
+    svg.append(s('path', {
+      d: d || 'M0,0', fill: 'none', stroke: colourOf(i), 'stroke-width': 2, class: 'curve',
+      'data-key': c.key, 'data-n': c.n ?? c.points.length, 'data-points': JSON.stringify(c.points),
+    }));
+  });
+  legend(svg, series.map((c) => (c.n === undefined ? c.key : `${c.key} (n ${c.n})`)), a);
+  return svg;
+}

@@ -1,0 +1,513 @@
+#include "server/experiments/intent_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <span>
+
+#include "shared/core/error.hpp"
+
+namespace leadtime::server::experiments {
+
+using intent::HandSample;
+using intent::position_at;
+using intent::TimedPoint;
+
+namespace {
+
+std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char text[256];
+  std::snprintf(text, sizeof text, pattern, a, b, c, d);
+  return text;
+}
+
+// The closest distance from a point to the whole of a ball path.
+double distance_to_path(std::span<const TimedPoint> ball, const Eigen::Vector3d& p) noexcept {
+  const auto c = intent::closest_approach(ball, p, ball.front().time_s);
+  return c.valid ? c.distance_m : std::numeric_limits<double>::infinity();
+}
+
+// The on-line predictor's output after each sample, for the replay.
+struct Replayed {
+  double time_s;
+  bool available;
+  bool before_peak;  // made from the filter's forecast of the peak, before it came
+  Eigen::Vector3d endpoint_m;
+  double end_time_s;
+};
+
+std::vector<Replayed> replay(std::span<const HandSample> hand, const intent::EndpointPredictorParams& params) {
+  intent::EndpointPredictor predictor(params);
+  std::vector<Replayed> out;
+  out.reserve(hand.size());
+  for (const HandSample& s : hand) {
+    const intent::EndpointPrediction p = predictor.update(s);
+    out.push_back({s.time_s, p.available(), p.from_predicted_peak, p.endpoint_m, p.end_time_s});
+  }
+  return out;
+}
+
+// What the prediction says at t: the endpoint of the newest prediction, or
+// the hand's position while there is none (as system B sends it); empty
+// before the first sample.
+std::optional<Eigen::Vector3d> predicted_at(std::span<const HandSample> hand, const std::vector<Replayed>& r,
+                                            double t_s) {
+  if (r.empty() || t_s < r.front().time_s) return std::nullopt;
+  const auto it = std::upper_bound(r.begin(), r.end(), t_s, [](double t, const Replayed& x) { return t < x.time_s; });
+  const Replayed& last = *(it - 1);
+  if (last.available) return last.endpoint_m;
+  return position_at(hand, t_s);
+}
+
+// Eq. 4.4 for the prediction p: the end point is the hand at the predicted end time.
+ImprovementAt improvement_at(std::span<const HandSample> hand, const Replayed& p, double impact_s,
+                             double min_distance_m) {
+  const Eigen::Vector3d end = position_at(hand, p.end_time_s);
+  ImprovementAt k;
+  k.at_s = p.time_s;
+  k.before_impact_s = impact_s - p.time_s;
+  k.distance_m = (position_at(hand, p.time_s) - end).norm();
+  k.prediction_error_m = (p.endpoint_m - end).norm();
+  if (k.distance_m >= min_distance_m) k.k = intent::improvement_factor(k.distance_m, k.prediction_error_m);
+  return k;
+}
+
+void fit_speed(TrialAnalysis& a, const AnalysisParams& params) {
+  if (a.speeds_mps.size() < 3 * params.components) {
+    a.fit_missing = "too few speed samples to fit: " + std::to_string(a.speeds_mps.size()) + ", at least " +
+                    std::to_string(3 * params.components) + " needed";
+    return;
+  }
+  if (a.peak_speed_mps < params.min_reach_speed_mps) {
+    a.fit_missing = format("no reach to fit: the hand's speed peaked at %.3f m/s, below %.2f m/s", a.peak_speed_mps,
+                           params.min_reach_speed_mps);
+    return;
+  }
+  try {
+    std::optional<intent::SpeedFit> best;
+    for (std::size_t n = 1; n <= params.components; ++n) {
+      if (best && best->rms_residual_mps <= params.good_fit_fraction * a.peak_speed_mps) break;
+      // Starts: the peaks one after another, and (overlapping sub-movements merge into one hump)
+      // the previous fit with its last component split into an earlier and a later half.
+      std::vector<std::vector<intent::SpeedComponent>> starts{intent::initial_guess(a.speed_times_s, a.speeds_mps, n)};
+      if (best && best->components.size() + 1 == n) {
+        for (const double share : {0.5, 0.7}) {
+          std::vector<intent::SpeedComponent> split = best->components;
+          const intent::SpeedComponent last = split.back();
+          const double t = last.duration_s();
+          split.back() = {last.start_s, last.start_s + share * t + 0.2 * t, last.peak_speed_mps * share};
+          split.push_back({last.start_s + share * t - 0.2 * t, last.end_s, last.peak_speed_mps * (1.0 - share)});
+          starts.push_back(std::move(split));
+        }
+      }
+      std::optional<intent::SpeedFit> fit;
+      for (auto& start : starts) {
+        if (start.size() < n) continue;
+        intent::SpeedFit f = intent::fit_speed_profile(a.speed_times_s, a.speeds_mps, std::move(start));
+        if (!fit || f.rms_residual_mps < fit->rms_residual_mps) fit = std::move(f);
+      }
+      if (!fit) break;
+      if (!best || fit->rms_residual_mps < params.extra_component_gain * best->rms_residual_mps) best = std::move(fit);
+      else break;
+    }
+    if (!best) {
+      a.fit_missing = "no speed peak to start the fit from";
+      return;
+    }
+    const intent::SpeedFit& fit = *best;
+    a.components = fit.components;
+    a.fit_rms_mps = fit.rms_residual_mps;
+    double largest = 0.0;
+    for (const auto& c : fit.components) largest = std::max(largest, c.peak_speed_mps);
+    for (const auto& c : fit.components) {  // ordered by start
+      if (c.peak_speed_mps >= params.min_component_fraction * largest) {
+        a.first = c;
+        break;
+      }
+    }
+  } catch (const Error& e) {
+    a.components.clear();
+    a.fit_missing = e.what();
+  }
+}
+
+void alpha_errors(TrialAnalysis& a, std::span<const HandSample> hand, const AnalysisParams& params) {
+  if (!a.first || a.first->start_s < hand.front().time_s || a.first->end_s > hand.back().time_s) return;
+  for (const double alpha : params.alphas) {
+    AlphaErrors e;
+    e.alpha = alpha;
+    e.to_first_end = intent::extrapolation_errors(hand, *a.first, alpha, params.predictor);
+    e.to_impact = intent::extrapolation_errors(hand, *a.first, alpha, a.catch_position_m, params.predictor);
+    a.alpha_errors.push_back(e);
+  }
+}
+
+void improvements(TrialAnalysis& a, std::span<const HandSample> hand, std::span<const TimedPoint> ball,
+                  const std::vector<Replayed>& r, const AnalysisParams& params) {
+  for (const Replayed& p : r) {
+    if (p.time_s < a.go_s || p.time_s > a.impact_s || !p.available) continue;
+    if (!a.k_peak && !p.before_peak) a.k_peak = improvement_at(hand, p, a.impact_s, params.min_distance_m);
+    const auto near = intent::closest_approach(ball, p.endpoint_m, p.time_s);
+    if (!a.k_detection && near.valid && near.distance_m <= params.intent.threshold_m) {
+      a.k_detection = improvement_at(hand, p, a.impact_s, params.min_distance_m);
+      a.detection_remaining_ball_m = near.remaining_distance_m;
+    }
+    if (a.k_peak && a.k_detection) break;
+  }
+  if (!a.k_peak) a.k_missing = "the on-line predictor made no prediction at a speed peak between go and impact";
+}
+
+// How long before impact a series came within the radius and stayed: the
+// longest run of "inside" from impact back; empty if outside at impact.
+std::optional<double> within_for(const std::vector<std::optional<bool>>& outside, double step_s) {
+  if (outside.empty() || !outside[0].has_value() || *outside[0]) return std::nullopt;
+  std::size_t i = 0;
+  while (i + 1 < outside.size() && outside[i + 1].has_value() && !*outside[i + 1]) ++i;
+  return static_cast<double>(i) * step_s;
+}
+
+void outside_radius(TrialAnalysis& a, std::span<const HandSample> hand, const std::vector<Replayed>& r,
+                    const AnalysisParams& params) {
+  const auto steps = static_cast<std::size_t>(std::lround(params.before_impact_max_s / params.before_impact_step_s));
+  for (std::size_t i = 0; i <= steps; ++i) {
+    const double t = a.impact_s - static_cast<double>(i) * params.before_impact_step_s;
+    const auto predicted = predicted_at(hand, r, t);
+    if (!predicted) {
+      a.outside_predicted.emplace_back();
+      a.outside_hand.emplace_back();
+      continue;
+    }
+    a.outside_predicted.emplace_back((*predicted - a.catch_position_m).norm() > params.outside_radius_m);
+    a.outside_hand.emplace_back((position_at(hand, t) - a.catch_position_m).norm() > params.outside_radius_m);
+  }
+  bool inside = (position_at(hand, a.go_s) - a.catch_position_m).norm() <= params.outside_radius_m;
+  for (const HandSample& s : hand) {
+    if (s.time_s >= a.go_s && s.time_s <= a.impact_s)
+      inside = inside && (s.position_m - a.catch_position_m).norm() <= params.outside_radius_m;
+  }
+  a.within_radius_throughout = inside;
+  a.within_predicted_s = within_for(a.outside_predicted, params.before_impact_step_s);
+  a.within_hand_s = within_for(a.outside_hand, params.before_impact_step_s);
+  for (const double before : params.classification_times_s)
+    a.endpoint_before_impact.push_back(predicted_at(hand, r, a.impact_s - before));
+}
+
+}  // namespace
+
+void validate(const AnalysisParams& p) {
+  const auto positive = [](double v, const char* field) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw Error(std::string("analysis parameters: ") + field + " must be > 0");
+  };
+  positive(p.speed_step_s, "speed_step_s");
+  positive(p.outside_radius_m, "outside_radius_m");
+  positive(p.before_impact_step_s, "before_impact_step_s");
+  positive(p.before_impact_max_s, "before_impact_max_s");
+  positive(p.threshold_step_m, "threshold_step_m");
+  positive(p.threshold_max_m, "threshold_max_m");
+  if (p.speed_half_window_steps < 1) throw Error("analysis parameters: speed_half_window_steps must be ≥ 1");
+  if (p.components < 1) throw Error("analysis parameters: components must be ≥ 1");
+  if (!(p.extra_component_gain > 0.0 && p.extra_component_gain <= 1.0))
+    throw Error("analysis parameters: extra_component_gain must be in (0, 1]");
+  if (!(p.good_fit_fraction >= 0.0)) throw Error("analysis parameters: good_fit_fraction must be ≥ 0");
+  if (p.min_hand_samples < 2) throw Error("analysis parameters: min_hand_samples must be ≥ 2");
+  if (p.min_ball_points < 2) throw Error("analysis parameters: min_ball_points must be ≥ 2");
+  for (const double a : p.alphas)
+    if (!(a > 0.0 && a <= 1.0)) throw Error("analysis parameters: every alpha must be in (0, 1]");
+  for (const double t : p.classification_times_s)
+    if (!(t >= 0.0) || !std::isfinite(t)) throw Error("analysis parameters: classification_times_s must be ≥ 0");
+  intent::validate(p.predictor);
+  intent::validate(p.intent);
+}
+
+TrialAnalysis analyze_trial(const RecordedTrial& trial, const AnalysisParams& params) {
+  TrialAnalysis a;
+  a.trial_id = trial.trial_id;
+  a.subject_id = trial.subject_id;
+  a.subject_code = trial.subject_code;
+  a.system = trial.system;
+  a.caught = trial.caught;
+  // Usable samples only: finite, in increasing time.
+  std::vector<HandSample> hand;
+  hand.reserve(trial.hand.size());
+  for (const HandSample& s : trial.hand) {
+    if (std::isfinite(s.time_s) && s.position_m.allFinite() && (hand.empty() || s.time_s > hand.back().time_s))
+      hand.push_back(s);
+  }
+  std::vector<TimedPoint> ball;
+  for (const TimedPoint& b : trial.ball) {
+    if (std::isfinite(b.time_s) && b.position_m.allFinite() && (ball.empty() || b.time_s > ball.back().time_s))
+      ball.push_back(b);
+  }
+  a.hand_samples = hand.size();
+  a.ball_points = ball.size();
+  if (!trial.caught) {
+    a.skipped = "no throw outcome";
+    return a;
+  }
+  if (hand.size() < params.min_hand_samples) {
+    a.skipped = std::to_string(hand.size()) + " usable operator targets in the trial, at least " +
+                std::to_string(params.min_hand_samples) + " needed";
+    return a;
+  }
+  if (ball.size() < params.min_ball_points) {
+    a.skipped = std::to_string(ball.size()) + " ball estimates in flight for the throw, at least " +
+                std::to_string(params.min_ball_points) + " needed";
+    return a;
+  }
+  a.go_s = ball.front().time_s;
+
+  // Impact: the ball closest to the hand, at the same time.
+  double best = std::numeric_limits<double>::infinity();
+  for (const TimedPoint& b : ball) {
+    if (b.time_s < hand.front().time_s || b.time_s > hand.back().time_s) continue;
+    const double d = (b.position_m - position_at(hand, b.time_s)).norm();
+    if (d < best) {
+      best = d;
+      a.impact_s = b.time_s;
+    }
+  }
+  if (!std::isfinite(best)) {
+    a.skipped = format("the operator's targets (%.3f to %.3f s) do not overlap the ball's flight (%.3f to %.3f s)",
+                       hand.front().time_s, hand.back().time_s, ball.front().time_s, ball.back().time_s);
+    return a;
+  }
+  a.impact_distance_m = best;
+  a.catch_position_m = position_at(hand, a.impact_s);
+
+  // The tangential speed on a regular grid, by central differences.
+  const double lo = std::max(hand.front().time_s, a.go_s - params.before_go_s);
+  const double hi = std::min(hand.back().time_s, a.impact_s + params.after_impact_s);
+  std::vector<Eigen::Vector3d> grid;
+  for (double t = lo; t <= hi + 1e-9; t += params.speed_step_s) grid.push_back(position_at(hand, t));
+  const auto w = static_cast<std::size_t>(params.speed_half_window_steps);
+  for (std::size_t k = w; k + w < grid.size(); ++k) {
+    const double v = (grid[k + w] - grid[k - w]).norm() / (2.0 * static_cast<double>(w) * params.speed_step_s);
+    a.speed_times_s.push_back(lo + static_cast<double>(k) * params.speed_step_s);
+    a.speeds_mps.push_back(v);
+    a.peak_speed_mps = std::max(a.peak_speed_mps, v);
+  }
+
+  // R (eq. 4.5).
+  a.initial_distance_m = distance_to_path(ball, position_at(hand, a.go_s));
+  a.closest_distance_m = std::min(a.initial_distance_m, distance_to_path(ball, a.catch_position_m));
+  for (const HandSample& s : hand) {
+    if (s.time_s >= a.go_s && s.time_s <= a.impact_s)
+      a.closest_distance_m = std::min(a.closest_distance_m, distance_to_path(ball, s.position_m));
+  }
+  if (a.initial_distance_m >= params.min_distance_m) {
+    a.r = intent::relative_inaccuracy(a.closest_distance_m, a.initial_distance_m);
+  } else {
+    a.r_missing = format("the hand started %.3f m from the ball's path, under %.2f m: no reach was needed",
+                         a.initial_distance_m, params.min_distance_m);
+  }
+
+  fit_speed(a, params);
+  alpha_errors(a, hand, params);
+  const std::vector<Replayed> r = replay(hand, params.predictor);
+  improvements(a, hand, ball, r, params);
+  outside_radius(a, hand, r, params);
+  return a;
+}
+
+Stats stats_of(const std::vector<double>& values) noexcept {
+  Stats s;
+  s.n = values.size();
+  if (s.n == 0) return s;
+  for (const double v : values) s.mean += v;
+  s.mean /= static_cast<double>(s.n);
+  if (s.n < 2) return s;
+  double sum2 = 0.0;
+  for (const double v : values) sum2 += (v - s.mean) * (v - s.mean);
+  s.sd = std::sqrt(sum2 / static_cast<double>(s.n - 1));
+  return s;
+}
+
+double quantile(std::vector<double> values, double p) {
+  if (values.empty()) throw Error("quantile of no values");
+  std::sort(values.begin(), values.end());
+  const double at = std::clamp(p, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(at));
+  const std::size_t j = std::min(i + 1, values.size() - 1);
+  return values[i] + (at - static_cast<double>(i)) * (values[j] - values[i]);
+}
+
+namespace {
+
+// Keys in the order first seen.
+template <typename T>
+T& slot(std::vector<std::pair<std::string, T>>& list, const std::string& key) {
+  for (auto& [k, v] : list)
+    if (k == key) return v;
+  list.emplace_back(key, T{});
+  return list.back().second;
+}
+
+void count(Rate& r, bool caught) {
+  ++r.throws;
+  if (caught) ++r.caught;
+}
+
+std::vector<AlphaMeans> alpha_means(const std::vector<const TrialAnalysis*>& trials, const AnalysisParams& params,
+                                    bool to_impact) {
+  std::vector<AlphaMeans> out;
+  for (std::size_t i = 0; i < params.alphas.size(); ++i) {
+    AlphaMeans m;
+    m.alpha = params.alphas[i];
+    for (const TrialAnalysis* t : trials) {
+      if (t->alpha_errors.size() <= i) continue;
+      const intent::ExtrapolationErrors& e = to_impact ? t->alpha_errors[i].to_impact : t->alpha_errors[i].to_first_end;
+      ++m.trials;
+      m.zeroth_m += e.zeroth_m;
+      m.first_m += e.first_m;
+      m.second_m += e.second_m;
+      if (e.mj_available) {
+        ++m.mj_trials;
+        m.mj_m += e.mj_m;
+      }
+    }
+    if (m.trials > 0) {
+      const auto n = static_cast<double>(m.trials);
+      m.zeroth_m /= n;
+      m.first_m /= n;
+      m.second_m /= n;
+    }
+    if (m.mj_trials > 0) m.mj_m /= static_cast<double>(m.mj_trials);
+    out.push_back(m);
+  }
+  return out;
+}
+
+SystemSummary summarize(const std::string& system, const std::vector<const TrialAnalysis*>& trials, bool total) {
+  SystemSummary s;
+  s.system = system;
+  s.total = total;
+  std::vector<double> k_peak, k_detection, r;
+  std::size_t above_25 = 0, above_50 = 0;
+  for (const TrialAnalysis* t : trials) {
+    if (t->caught) count(s.catches, *t->caught);
+    if (t->k_peak && t->k_peak->k) {
+      k_peak.push_back(*t->k_peak->k);
+      above_25 += *t->k_peak->k > 0.25 ? 1 : 0;
+      above_50 += *t->k_peak->k > 0.50 ? 1 : 0;
+    }
+    if (t->k_detection && t->k_detection->k) k_detection.push_back(*t->k_detection->k);
+    if (t->r) r.push_back(*t->r);
+  }
+  s.k_peak = stats_of(k_peak);
+  s.k_detection = stats_of(k_detection);
+  s.r = stats_of(r);
+  if (!k_peak.empty()) {
+    s.k_peak_above_25 = static_cast<double>(above_25) / static_cast<double>(k_peak.size());
+    s.k_peak_above_50 = static_cast<double>(above_50) / static_cast<double>(k_peak.size());
+  }
+  return s;
+}
+
+SubjectMotion motion_of(const std::string& code, const std::vector<const TrialAnalysis*>& trials, bool total) {
+  SubjectMotion m;
+  m.subject_code = code;
+  m.total = total;
+  std::vector<double> durations, extents;
+  for (const TrialAnalysis* t : trials) {
+    if (t->caught) count(m.catches, *t->caught);
+    if (!t->first) continue;
+    durations.push_back(t->first->duration_s());
+    extents.push_back(t->first->extent_m());
+  }
+  m.duration_s = stats_of(durations);
+  m.extent_m = stats_of(extents);
+  return m;
+}
+
+std::vector<ClassificationCurve> classify(const std::vector<RecordedTrial>& recorded,
+                                          const std::vector<TrialAnalysis>& analyses, const AnalysisParams& params) {
+  std::vector<std::size_t> eligible;
+  for (std::size_t i = 0; i < analyses.size(); ++i)
+    if (analyses[i].skipped.empty()) eligible.push_back(i);
+  const auto thresholds = static_cast<std::size_t>(std::lround(params.threshold_max_m / params.threshold_step_m));
+  std::vector<ClassificationCurve> out;
+  for (std::size_t c = 0; c < params.classification_times_s.size(); ++c) {
+    ClassificationCurve curve;
+    curve.before_impact_s = params.classification_times_s[c];
+    // Distances from each trial's endpoint then to its own and every other ball path.
+    std::vector<double> own, other;
+    for (const std::size_t i : eligible) {
+      const auto& e = analyses[i].endpoint_before_impact[c];
+      if (!e) continue;
+      for (const std::size_t j : eligible) {
+        const double d = distance_to_path(recorded[j].ball, *e);
+        (i == j ? own : other).push_back(d);
+      }
+    }
+    for (std::size_t k = 1; k <= thresholds; ++k) {
+      ClassificationCell cell;
+      cell.threshold_m = static_cast<double>(k) * params.threshold_step_m;
+      cell.own = own.size();
+      cell.other_pairs = other.size();
+      for (const double d : own) cell.false_negatives += d > cell.threshold_m ? 1 : 0;
+      for (const double d : other) cell.false_positives += d <= cell.threshold_m ? 1 : 0;
+      curve.cells.push_back(cell);
+    }
+    out.push_back(std::move(curve));
+  }
+  return out;
+}
+
+}  // namespace
+
+StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const AnalysisParams& params) {
+  validate(params);
+  StudyAnalysis out;
+  out.trials.reserve(trials.size());
+  for (const RecordedTrial& t : trials) out.trials.push_back(analyze_trial(t, params));
+
+  std::vector<std::pair<std::string, std::vector<const TrialAnalysis*>>> by_subject, by_system;
+  std::vector<const TrialAnalysis*> all;
+  for (const TrialAnalysis& a : out.trials) {
+    if (a.caught) {
+      count(slot(out.catch_by_system, a.system), *a.caught);
+      bool found = false;
+      for (auto& [key, rate] : out.catch_by_subject_system) {
+        if (key.first == a.subject_code && key.second == a.system) {
+          count(rate, *a.caught);
+          found = true;
+        }
+      }
+      if (!found) {
+        out.catch_by_subject_system.push_back({{a.subject_code, a.system}, Rate{}});
+        count(out.catch_by_subject_system.back().second, *a.caught);
+      }
+    }
+    slot(by_subject, a.subject_code).push_back(&a);
+    slot(by_system, a.system).push_back(&a);
+    all.push_back(&a);
+  }
+  for (const auto& [code, list] : by_subject) out.table_4_1.push_back(motion_of(code, list, false));
+  out.table_4_1.push_back(motion_of("", all, true));
+  for (const auto& [system, list] : by_system) out.systems.push_back(summarize(system, list, false));
+  out.systems.push_back(summarize("", all, true));
+
+  // Fig. 4.14, over the trials the hand left the radius in.
+  const auto steps = static_cast<std::size_t>(std::lround(params.before_impact_max_s / params.before_impact_step_s));
+  out.fig_4_14.resize(steps + 1);
+  for (std::size_t i = 0; i <= steps; ++i) out.fig_4_14[i].before_impact_s = static_cast<double>(i) * params.before_impact_step_s;
+  for (const TrialAnalysis& a : out.trials) {
+    if (!a.skipped.empty() || a.within_radius_throughout) continue;
+    for (std::size_t i = 0; i <= steps && i < a.outside_predicted.size(); ++i) {
+      if (!a.outside_predicted[i]) continue;
+      ++out.fig_4_14[i].trials;
+      out.fig_4_14[i].outside_predicted += *a.outside_predicted[i] ? 1 : 0;
+      out.fig_4_14[i].outside_hand += *a.outside_hand[i] ? 1 : 0;
+    }
+    if (a.within_predicted_s && a.within_hand_s) out.time_gains_s.push_back(*a.within_predicted_s - *a.within_hand_s);
+  }
+  out.fig_4_16 = classify(trials, out.trials, params);
+  for (const auto& [code, list] : by_subject) out.fig_4_17.emplace_back(code, alpha_means(list, params, false));
+  for (const auto& [system, list] : by_system) out.fig_4_18.emplace_back(system, alpha_means(list, params, true));
+  out.fig_4_18.emplace_back("", alpha_means(all, params, true));
+  return out;
+}
+
+}  // namespace leadtime::server::experiments

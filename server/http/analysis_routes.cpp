@@ -1,0 +1,130 @@
+#include "server/http/analysis_routes.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <string>
+
+#include "server/experiments/analysis_report.hpp"
+#include "server/experiments/study_store.hpp"
+
+namespace leadtime::server {
+
+namespace http = boost::beast::http;
+using nlohmann::json;
+
+namespace {
+
+struct BadQuery {
+  std::string message;
+};
+
+// %XX and '+' decoded; a malformed escape is refused.
+std::string decoded(std::string_view name, std::string_view text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '+') {
+      out.push_back(' ');
+    } else if (text[i] == '%') {
+      const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
+      if (i + 2 >= text.size() || !hex(text[i + 1]) || !hex(text[i + 2]))
+        throw BadQuery{"query parameter '" + std::string(name) + "' has a malformed %-escape"};
+      out.push_back(static_cast<char>(std::stoi(std::string(text.substr(i + 1, 2)), nullptr, 16)));
+      i += 2;
+    } else {
+      out.push_back(text[i]);
+    }
+  }
+  return out;
+}
+
+experiments::AnalysisFilter parse_filter(std::string_view query, storage::Database& db, std::int64_t study_id) {
+  experiments::AnalysisFilter f;
+  std::size_t begin = 0;
+  while (begin < query.size()) {
+    const std::size_t end = std::min(query.find('&', begin), query.size());
+    const std::string_view pair = query.substr(begin, end - begin);
+    begin = end + 1;
+    if (pair.empty()) continue;
+    const std::size_t eq = pair.find('=');
+    const std::string_view key = pair.substr(0, eq);
+    const std::string value = decoded(key, eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1));
+    if (key == "token" || key == "observe") continue;  // access (docs/access.md)
+    if (key == "subject") {
+      storage::Statement q(db, "SELECT 1 FROM subjects WHERE study_id = ? AND code = ?");
+      q.bind(1, study_id).bind(2, std::string_view(value));
+      if (!q.step())
+        throw BadQuery{"query parameter 'subject': study " + std::to_string(study_id) + " has no subject '" + value + "'"};
+      f.subject_code = value;
+    } else if (key == "system") {
+      storage::Statement q(db,
+                           "SELECT group_concat(system, ', ') FROM (SELECT DISTINCT b.system FROM blocks b JOIN "
+                           "study_sessions ss ON ss.id = b.study_session_id WHERE ss.study_id = ? ORDER BY b.system)");
+      q.bind(1, study_id);
+      const std::string systems = q.step() && !q.column_is_null(0) ? q.column_text(0) : "";
+      bool known = false;
+      for (std::size_t at = 0; at <= systems.size();) {
+        const std::size_t comma = std::min(systems.find(", ", at), systems.size());
+        known = known || systems.substr(at, comma - at) == value;
+        at = comma + 2;
+      }
+      if (!known || value.empty())
+        throw BadQuery{"query parameter 'system': study " + std::to_string(study_id) + " has no block of system '" +
+                       value + "'" + (systems.empty() ? " (it has no blocks yet)" : " (its systems: " + systems + ")")};
+      f.system = value;
+    } else if (key == "recorded") {
+      if (value != "true" && value != "false")
+        throw BadQuery{"query parameter 'recorded' must be true or false, not '" + value + "'"};
+      f.recorded_only = value == "true";
+    } else {
+      throw BadQuery{"unknown query parameter '" + std::string(key) + "' (known: subject, system, recorded)"};
+    }
+  }
+  return f;
+}
+
+ApiResponse respond(http::status status, json body) { return {status, std::move(body), ""}; }
+
+}  // namespace
+
+std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_view path, std::string_view query,
+                                               AppContext& app) {
+  constexpr std::string_view prefix = "/api/studies/";
+  constexpr std::string_view suffix = "/analyses";
+  if (!path.starts_with(prefix) || !path.ends_with(suffix) || path.size() <= prefix.size() + suffix.size())
+    return std::nullopt;
+  const auto id = parse_session_id(path.substr(prefix.size(), path.size() - prefix.size() - suffix.size()));
+  if (!id) return std::nullopt;
+  if (method != http::verb::get) {
+    ApiResponse r = respond(http::status::method_not_allowed,
+                            json{{"error", std::string(http::to_string(method)) + " is not allowed on " +
+                                               std::string(path) + " (allowed: GET)"}});
+    r.allow = "GET";
+    return r;
+  }
+  if (app.db == nullptr || app.studies == nullptr)
+    return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
+  try {
+    const json study = app.studies->study(*id);  // 404 for none
+    const auto started = std::chrono::steady_clock::now();
+    const experiments::AnalysisFilter filter = parse_filter(query, *app.db, *id);
+    const experiments::AnalysisParams params;
+    const auto trials = experiments::load_trials(*app.db, *id, filter);
+    json body = experiments::analysis_json(experiments::analyze_study(trials, params), params);
+    body["study_id"] = *id;
+    body["filter"] = json{{"subject", filter.subject_code ? json(*filter.subject_code) : json(nullptr)},
+                          {"system", filter.system ? json(*filter.system) : json(nullptr)},
+                          {"recorded", filter.recorded_only}};
+    body["computed_in_ms"] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    return respond(http::status::ok, std::move(body));
+  } catch (const BadQuery& e) {
+    return respond(http::status::bad_request, json{{"error", e.message}});
+  } catch (const experiments::StudyError& e) {
+    return respond(e.kind() == experiments::StudyError::Kind::not_found ? http::status::not_found
+                                                                          : http::status::bad_request,
+                   json{{"error", e.what()}});
+  }
+}
+
+}  // namespace leadtime::server
