@@ -4,8 +4,10 @@
 // for GET /api/studies/{id}/analyses and the export: the catching trials
 // loaded from the database, and the results as JSON (docs/analyses.md) and
 // as tidy tables (analysis_*.csv in the export, described in
-// docs/data_dictionary.csv). Computed on request: a study of a few hundred
-// trials takes well under a second (the predictor's replays dominate).
+// docs/data_dictionary.csv). Computed on request, nothing cached: 300
+// synthetic trials take about 0.8 s with targets at a console's 60 Hz and
+// about 3 s at a haptic device's 1 kHz (the predictor's replays and Fig.
+// 4.16's pairs dominate; docs/analyses.md).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,7 @@
 #include "server/experiments/intent_analysis.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -23,10 +24,19 @@ std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0
   return text;
 }
 
-// The closest distance from a point to the whole of a ball path.
+// The closest distance from a point to the whole of a ball path (the
+// polyline; Fig. 4.16 asks this for every pair of trials, so squared
+// distances, one root at the end).
 double distance_to_path(std::span<const TimedPoint> ball, const Eigen::Vector3d& p) noexcept {
-  const auto c = intent::closest_approach(ball, p, ball.front().time_s);
-  return c.valid ? c.distance_m : std::numeric_limits<double>::infinity();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < ball.size(); ++i) {
+    const Eigen::Vector3d a = ball[i - 1].position_m;
+    const Eigen::Vector3d d = ball[i].position_m - a;
+    const double len2 = d.squaredNorm();
+    const double f = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (p - a - f * d).squaredNorm());
+  }
+  return std::sqrt(best);
 }
 
 // The on-line predictor's output after each sample, for the replay.
@@ -135,13 +145,10 @@ void fit_speed(TrialAnalysis& a, const AnalysisParams& params) {
 
 void alpha_errors(TrialAnalysis& a, std::span<const HandSample> hand, const AnalysisParams& params) {
   if (!a.first || a.first->start_s < hand.front().time_s || a.first->end_s > hand.back().time_s) return;
-  for (const double alpha : params.alphas) {
-    AlphaErrors e;
-    e.alpha = alpha;
-    e.to_first_end = intent::extrapolation_errors(hand, *a.first, alpha, params.predictor);
-    e.to_impact = intent::extrapolation_errors(hand, *a.first, alpha, a.catch_position_m, params.predictor);
-    a.alpha_errors.push_back(e);
-  }
+  const std::array<Eigen::Vector3d, 2> references{position_at(hand, a.first->end_s), a.catch_position_m};
+  const auto errors = intent::extrapolation_sweep(hand, *a.first, params.alphas, references, params.predictor);
+  for (std::size_t i = 0; i < params.alphas.size(); ++i)
+    a.alpha_errors.push_back({params.alphas[i], errors[i][0], errors[i][1]});
 }
 
 void improvements(TrialAnalysis& a, std::span<const HandSample> hand, std::span<const TimedPoint> ball,
@@ -213,8 +220,10 @@ void validate(const AnalysisParams& p) {
   if (!(p.good_fit_fraction >= 0.0)) throw Error("analysis parameters: good_fit_fraction must be ≥ 0");
   if (p.min_hand_samples < 2) throw Error("analysis parameters: min_hand_samples must be ≥ 2");
   if (p.min_ball_points < 2) throw Error("analysis parameters: min_ball_points must be ≥ 2");
-  for (const double a : p.alphas)
-    if (!(a > 0.0 && a <= 1.0)) throw Error("analysis parameters: every alpha must be in (0, 1]");
+  for (std::size_t i = 0; i < p.alphas.size(); ++i) {
+    if (!(p.alphas[i] > 0.0 && p.alphas[i] <= 1.0)) throw Error("analysis parameters: every alpha must be in (0, 1]");
+    if (i > 0 && !(p.alphas[i] > p.alphas[i - 1])) throw Error("analysis parameters: alphas must increase");
+  }
   for (const double t : p.classification_times_s)
     if (!(t >= 0.0) || !std::isfinite(t)) throw Error("analysis parameters: classification_times_s must be ≥ 0");
   intent::validate(p.predictor);

@@ -7,6 +7,7 @@
 
 #include "server/experiments/analysis_report.hpp"
 #include "server/experiments/study_store.hpp"
+#include "server/http/route_replies.hpp"
 
 namespace leadtime::server {
 
@@ -14,10 +15,6 @@ namespace http = boost::beast::http;
 using nlohmann::json;
 
 namespace {
-
-struct BadQuery {
-  std::string message;
-};
 
 // %XX and '+' decoded; a malformed escape is refused.
 std::string decoded(std::string_view name, std::string_view text) {
@@ -83,8 +80,6 @@ experiments::AnalysisFilter parse_filter(std::string_view query, storage::Databa
   return f;
 }
 
-ApiResponse respond(http::status status, json body) { return {status, std::move(body), ""}; }
-
 }  // namespace
 
 std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_view path, std::string_view query,
@@ -95,15 +90,9 @@ std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_vi
     return std::nullopt;
   const auto id = parse_session_id(path.substr(prefix.size(), path.size() - prefix.size() - suffix.size()));
   if (!id) return std::nullopt;
-  if (method != http::verb::get) {
-    ApiResponse r = respond(http::status::method_not_allowed,
-                            json{{"error", std::string(http::to_string(method)) + " is not allowed on " +
-                                               std::string(path) + " (allowed: GET)"}});
-    r.allow = "GET";
-    return r;
-  }
+  if (auto refused = refuse_unless_get(method, path)) return refused;
   if (app.db == nullptr || app.studies == nullptr)
-    return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
+    return reply(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
   try {
     const json study = app.studies->study(*id);  // 404 for none
     const auto started = std::chrono::steady_clock::now();
@@ -117,13 +106,11 @@ std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_vi
                           {"recorded", filter.recorded_only}};
     body["computed_in_ms"] =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-    return respond(http::status::ok, std::move(body));
+    return reply(http::status::ok, std::move(body));
   } catch (const BadQuery& e) {
-    return respond(http::status::bad_request, json{{"error", e.message}});
+    return bad_query(e);
   } catch (const experiments::StudyError& e) {
-    return respond(e.kind() == experiments::StudyError::Kind::not_found ? http::status::not_found
-                                                                          : http::status::bad_request,
-                   json{{"error", e.what()}});
+    return study_refusal(e);
   }
 }
 

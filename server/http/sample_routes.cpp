@@ -6,6 +6,7 @@
 
 #include "server/experiments/study_store.hpp"
 #include "server/http/access.hpp"
+#include "server/http/route_replies.hpp"
 #include "server/storage/streams.hpp"
 
 namespace leadtime::server {
@@ -15,11 +16,7 @@ using nlohmann::json;
 
 namespace {
 
-struct BadQuery {
-  std::string message;
-};
-
-ApiResponse respond(http::status status, json body) { return {status, std::move(body), ""}; }
+ApiResponse respond(http::status status, json body) { return reply(status, std::move(body)); }
 
 // `target`: "?" and the query, as query_value reads it.
 std::optional<std::int64_t> integer_parameter(const std::string& target, std::string_view name, std::int64_t lo,
@@ -124,13 +121,7 @@ std::optional<ApiResponse> handle_sample_api(http::verb method, std::string_view
   std::optional<std::int64_t> session_id;
   if (!trial_id) session_id = id_before_samples(path, "/api/sessions/");
   if (!trial_id && !session_id) return std::nullopt;
-  if (method != http::verb::get) {
-    ApiResponse r = respond(http::status::method_not_allowed,
-                            json{{"error", std::string(http::to_string(method)) + " is not allowed on " +
-                                               std::string(path) + " (allowed: GET)"}});
-    r.allow = "GET";
-    return r;
-  }
+  if (auto refused = refuse_unless_get(method, path)) return refused;
   if (app.db == nullptr) {
     return respond(http::status::service_unavailable, json{{"error", "no database on this server"}});
   }
@@ -157,11 +148,9 @@ std::optional<ApiResponse> handle_sample_api(http::verb method, std::string_view
                    json{{"trial_id", *trial_id}, {"session_id", live}, {"started_at_ns", trial["started_at_ns"]},
                         {"ended_at_ns", trial["ended_at_ns"]}});
   } catch (const BadQuery& e) {
-    return respond(http::status::bad_request, json{{"error", e.message}});
+    return bad_query(e);
   } catch (const experiments::StudyError& e) {
-    return respond(e.kind() == experiments::StudyError::Kind::not_found ? http::status::not_found
-                                                                          : http::status::bad_request,
-                   json{{"error", e.what()}});
+    return study_refusal(e);
   }
 }
 

@@ -167,36 +167,54 @@ Eigen::Vector3d position_at(std::span<const HandSample> samples, double t_s) {
 ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first, double alpha,
                                          const EndpointPredictorParams& predictor_params) {
   if (samples.size() < 2) throw Error("extrapolation errors: at least 2 samples needed");
-  return extrapolation_errors(samples, first, alpha, position_at(samples, first.end_s), predictor_params);
+  const Eigen::Vector3d truth = position_at(samples, first.end_s);
+  return extrapolation_sweep(samples, first, std::span(&alpha, 1), std::span(&truth, 1), predictor_params)[0][0];
 }
 
-ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first, double alpha,
-                                         const Eigen::Vector3d& truth, const EndpointPredictorParams& predictor_params) {
+std::vector<std::vector<ExtrapolationErrors>> extrapolation_sweep(std::span<const HandSample> samples,
+                                                                 const SpeedComponent& first,
+                                                                 std::span<const double> alphas,
+                                                                 std::span<const Eigen::Vector3d> references_m,
+                                                                 const EndpointPredictorParams& predictor_params) {
   if (samples.size() < 2) throw Error("extrapolation errors: at least 2 samples needed");
-  if (!(alpha > 0.0 && alpha <= 1.0)) throw Error("extrapolation errors: alpha must be in (0, 1]");
+  for (std::size_t k = 0; k < alphas.size(); ++k) {
+    if (!(alphas[k] > 0.0 && alphas[k] <= 1.0)) throw Error("extrapolation errors: alpha must be in (0, 1]");
+    if (k > 0 && !(alphas[k] > alphas[k - 1])) throw Error("extrapolation errors: alphas must increase");
+  }
   if (first.start_s < samples.front().time_s || first.end_s > samples.back().time_s || !(first.duration_s() > 0.0))
     throw Error("extrapolation errors: the first MJ must lie within the samples' time span");
 
-  const double at_s = first.start_s + alpha * first.duration_s();
-  const double left_s = first.end_s - at_s;
-
+  // One replay: the predictor and the hand as they stand at each α's time.
   EndpointPredictor predictor(predictor_params);
   EndpointPrediction last;
   Eigen::Vector3d hand = samples.front().position_m;
+  std::size_t next = 0;
+  std::vector<std::vector<ExtrapolationErrors>> out;
+  const auto take = [&](double alpha) {
+    const double left_s = first.end_s - (first.start_s + alpha * first.duration_s());
+    const HandState& st = predictor.filter_state();
+    const Eigen::Vector3d first_order = hand + st.velocity_mps() * left_s;
+    const Eigen::Vector3d second_order = first_order + 0.5 * st.acceleration_mps2() * left_s * left_s;
+    std::vector<ExtrapolationErrors> row;
+    for (const Eigen::Vector3d& truth : references_m) {
+      ExtrapolationErrors e;
+      e.mj_available = last.available();
+      e.mj_m = e.mj_available ? (last.endpoint_m - truth).norm() : 0.0;
+      e.zeroth_m = (hand - truth).norm();
+      e.first_m = (first_order - truth).norm();
+      e.second_m = (second_order - truth).norm();
+      row.push_back(e);
+    }
+    out.push_back(std::move(row));
+  };
   for (const HandSample& s : samples) {
-    if (s.time_s > at_s) break;
+    while (next < alphas.size() && s.time_s > first.start_s + alphas[next] * first.duration_s()) take(alphas[next++]);
+    if (next == alphas.size()) break;
     last = predictor.update(s);
     hand = s.position_m;
   }
-  const HandState& st = predictor.filter_state();
-  ExtrapolationErrors e;
-  e.mj_available = last.available();
-  e.mj_m = e.mj_available ? (last.endpoint_m - truth).norm() : 0.0;
-  e.zeroth_m = (hand - truth).norm();
-  const Eigen::Vector3d first_order = hand + st.velocity_mps() * left_s;
-  e.first_m = (first_order - truth).norm();
-  e.second_m = (first_order + 0.5 * st.acceleration_mps2() * left_s * left_s - truth).norm();
-  return e;
+  while (next < alphas.size()) take(alphas[next++]);
+  return out;
 }
 
 }  // namespace leadtime::intent

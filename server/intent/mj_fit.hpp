@@ -88,11 +88,12 @@ struct ExtrapolationErrors {
 // α outside (0, 1], or a component outside the samples' time span.
 [[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first,
                                                        double alpha, const EndpointPredictorParams& predictor = {});
-// The same predictions measured from reference_m instead (thesis Fig. 4.18:
-// the hand where the ball was caught or passed); the time left is still
-// the first MJ's end − (start + α·duration) for every model.
-[[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first,
-                                                       double alpha, const Eigen::Vector3d& reference_m,
-                                                       const EndpointPredictorParams& predictor = {});
+// The same for every α of `alphas` (increasing), measured from each of
+// references_m (thesis Fig. 4.18: also the hand where the ball was caught
+// or passed), in one replay of the predictor: [α][reference]. The time
+// left is the first MJ's end − (start + α·duration) for every reference.
+[[nodiscard]] std::vector<std::vector<ExtrapolationErrors>> extrapolation_sweep(
+    std::span<const HandSample> samples, const SpeedComponent& first, std::span<const double> alphas,
+    std::span<const Eigen::Vector3d> references_m, const EndpointPredictorParams& predictor = {});
 
 }  // namespace leadtime::intent

@@ -155,6 +155,22 @@ TEST(IntentAnalysis, ExtrapolationErrorsFollowTheMinimumJerkShape) {
   }
 }
 
+TEST(IntentAnalysis, OneReplayForEveryAlphaGivesWhatEachAlphaAloneGives) {
+  SyntheticOperatorParams p = SyntheticOperatorParams::for_skill(intent::Skill::intermediate);
+  const Made m = make_trial(8, "S1", "A", true, p, cue, from_front, 17);
+  const TrialAnalysis a = analyze_trial(m.trial, AnalysisParams{});
+  ASSERT_TRUE(a.first.has_value()) << a.fit_missing;
+  ASSERT_EQ(a.alpha_errors.size(), 10u);
+  for (const AlphaErrors& e : a.alpha_errors) {
+    const intent::ExtrapolationErrors alone = intent::extrapolation_errors(m.trial.hand, *a.first, e.alpha);
+    EXPECT_EQ(e.to_first_end.mj_available, alone.mj_available) << e.alpha;
+    EXPECT_DOUBLE_EQ(e.to_first_end.mj_m, alone.mj_m) << e.alpha;
+    EXPECT_DOUBLE_EQ(e.to_first_end.zeroth_m, alone.zeroth_m) << e.alpha;
+    EXPECT_DOUBLE_EQ(e.to_first_end.first_m, alone.first_m) << e.alpha;
+    EXPECT_DOUBLE_EQ(e.to_first_end.second_m, alone.second_m) << e.alpha;
+  }
+}
+
 TEST(IntentAnalysis, PredictionReachesSixCentimetresBeforeTheHandDoes) {
   const Made m = make_trial(4, "S1", "A", true, exact_expert(), cue, from_front, 11);
   const AnalysisParams params;
