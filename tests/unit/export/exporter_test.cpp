@@ -241,8 +241,9 @@ TEST_F(ExporterTest, TheDictionaryDescribesEveryColumnOfEveryExportedTable) {
   }
   std::size_t checked = 0;
   for (const auto& file : exported) {
-    // A table's columns from the schema; the trials file's from its header.
-    const auto columns = file == "trials" ? csv(zip, "trials.csv").at(0) : table_columns(file);
+    // A table's columns from the schema; the trials file's and the analyses' (a study's export) from their header.
+    const bool from_header = file == "trials" || file.starts_with("analysis_");
+    const auto columns = from_header ? csv(zip, file + ".csv").at(0) : table_columns(file);
     ASSERT_FALSE(columns.empty()) << file;
     EXPECT_EQ(csv(zip, file + ".csv").at(0), columns) << file;
     for (const auto& column : columns) {
@@ -258,7 +259,8 @@ TEST_F(ExporterTest, TheDictionaryDescribesEveryColumnOfEveryExportedTable) {
   EXPECT_GT(checked, 200u);
   // Nothing in the dictionary names a column that is not there.
   for (const auto& e : data_dictionary()) {
-    const auto columns = e.file == "trials" ? csv(zip, "trials.csv").at(0) : table_columns(e.file);
+    const bool from_header = e.file == "trials" || e.file.starts_with("analysis_");
+    const auto columns = from_header ? csv(zip, e.file + ".csv").at(0) : table_columns(e.file);
     EXPECT_NE(std::find(columns.begin(), columns.end(), e.column), columns.end()) << e.file << "." << e.column;
   }
   // The zip's copy: one row per exported column, the unknown outcome key marked.
