@@ -70,6 +70,10 @@ struct SpeedFit {
 // the initial distance. d_i must be > 0.
 [[nodiscard]] double relative_inaccuracy(double closest_distance_m, double initial_distance_m);
 
+// The hand at t_s, interpolated linearly between samples in time order (the
+// first or last sample outside their span); throws leadtime::Error for none.
+[[nodiscard]] Eigen::Vector3d position_at(std::span<const HandSample> samples, double t_s);
+
 // Predicting the hand's position at the first MJ's end from the samples up
 // to start + α·duration.
 struct ExtrapolationErrors {
@@ -84,5 +88,12 @@ struct ExtrapolationErrors {
 // α outside (0, 1], or a component outside the samples' time span.
 [[nodiscard]] ExtrapolationErrors extrapolation_errors(std::span<const HandSample> samples, const SpeedComponent& first,
                                                        double alpha, const EndpointPredictorParams& predictor = {});
+// The same for every α of `alphas` (increasing), measured from each of
+// references_m (thesis Fig. 4.18: also the hand where the ball was caught
+// or passed), in one replay of the predictor: [α][reference]. The time
+// left is the first MJ's end − (start + α·duration) for every reference.
+[[nodiscard]] std::vector<std::vector<ExtrapolationErrors>> extrapolation_sweep(
+    std::span<const HandSample> samples, const SpeedComponent& first, std::span<const double> alphas,
+    std::span<const Eigen::Vector3d> references_m, const EndpointPredictorParams& predictor = {});
 
 }  // namespace leadtime::intent
