@@ -58,6 +58,7 @@ json trial_json(const TrialAnalysis& t) {
          {"caught", t.caught ? json(*t.caught) : json(nullptr)},
          {"skipped", text_or_null(t.skipped)},
          {"hand_samples", t.hand_samples},
+         {"hand_input", t.xr_input ? "xr" : "device"},
          {"ball_points", t.ball_points}};
   if (!t.skipped.empty()) return j;
   json components = json::array();
@@ -180,7 +181,7 @@ std::vector<RecordedTrial> load_trials(storage::Database& db, std::int64_t study
   std::optional<storage::Statement> targets;
   if (have_targets) {
     targets.emplace(db,
-                    "SELECT received_at_ns, rim_x_m, rim_y_m, rim_z_m FROM arm_targets WHERE session_id = ? AND "
+                    "SELECT received_at_ns, rim_x_m, rim_y_m, rim_z_m, source FROM arm_targets WHERE session_id = ? AND "
                     "received_at_ns BETWEEN ? AND ? ORDER BY received_at_ns, rowid");
   }
   storage::Statement balls(db,
@@ -194,11 +195,14 @@ std::vector<RecordedTrial> load_trials(storage::Database& db, std::int64_t study
     if (targets) {
       targets->reset();
       targets->bind(1, s.session).bind(2, s.from).bind(3, s.to);
+      std::size_t from_xr = 0;
       while (targets->step()) {
         out[i].hand.push_back({seconds(targets->column_int(0)) + s.delay_s,
                                Eigen::Vector3d(targets->column_double(1), targets->column_double(2),
                                                targets->column_double(3))});
+        from_xr += targets->column_text(4) == "xr";
       }
+      out[i].xr_input = 2 * from_xr > out[i].hand.size();
     }
     balls.reset();
     balls.bind(1, s.session).bind(2, s.from).bind(3, s.to).bind(4, s.throw_number);

@@ -143,10 +143,11 @@ void fit_speed(TrialAnalysis& a, const AnalysisParams& params) {
   }
 }
 
-void alpha_errors(TrialAnalysis& a, std::span<const HandSample> hand, const AnalysisParams& params) {
+void alpha_errors(TrialAnalysis& a, std::span<const HandSample> hand, const AnalysisParams& params,
+                  const intent::EndpointPredictorParams& predictor) {
   if (!a.first || a.first->start_s < hand.front().time_s || a.first->end_s > hand.back().time_s) return;
   const std::array<Eigen::Vector3d, 2> references{position_at(hand, a.first->end_s), a.catch_position_m};
-  const auto errors = intent::extrapolation_sweep(hand, *a.first, params.alphas, references, params.predictor);
+  const auto errors = intent::extrapolation_sweep(hand, *a.first, params.alphas, references, predictor);
   for (std::size_t i = 0; i < params.alphas.size(); ++i)
     a.alpha_errors.push_back({params.alphas[i], errors[i][0], errors[i][1]});
 }
@@ -227,6 +228,7 @@ void validate(const AnalysisParams& p) {
   for (const double t : p.classification_times_s)
     if (!(t >= 0.0) || !std::isfinite(t)) throw Error("analysis parameters: classification_times_s must be ≥ 0");
   intent::validate(p.predictor);
+  intent::validate(p.xr_predictor);
   intent::validate(p.intent);
 }
 
@@ -237,6 +239,7 @@ TrialAnalysis analyze_trial(const RecordedTrial& trial, const AnalysisParams& pa
   a.subject_code = trial.subject_code;
   a.system = trial.system;
   a.caught = trial.caught;
+  a.xr_input = trial.xr_input;
   // Usable samples only: finite, in increasing time.
   std::vector<HandSample> hand;
   hand.reserve(trial.hand.size());
@@ -313,8 +316,9 @@ TrialAnalysis analyze_trial(const RecordedTrial& trial, const AnalysisParams& pa
   }
 
   fit_speed(a, params);
-  alpha_errors(a, hand, params);
-  const std::vector<Replayed> r = replay(hand, params.predictor);
+  const intent::EndpointPredictorParams& predictor = trial.xr_input ? params.xr_predictor : params.predictor;
+  alpha_errors(a, hand, params, predictor);
+  const std::vector<Replayed> r = replay(hand, predictor);
   improvements(a, hand, ball, r, params);
   outside_radius(a, hand, r, params);
   return a;

@@ -54,6 +54,7 @@ struct RecordedTrial {
   std::optional<bool> caught;                // empty: no throw outcome
   std::vector<intent::HandSample> hand;      // in time order
   std::vector<intent::TimedPoint> ball;      // the throw's estimates in flight, in time order
+  bool xr_input = false;                     // most of the hand samples came from an XR controller
 };
 
 struct AnalysisParams {
@@ -79,7 +80,10 @@ struct AnalysisParams {
   std::vector<double> classification_times_s{0.0, 0.1, 0.2, 0.3};  // Fig. 4.16, before impact
   double threshold_max_m = 0.30;         // Fig. 4.16's thresholds: step … max
   double threshold_step_m = 0.01;
+  // The replays use the predictor the session's operator-intent stage used
+  // for the trial's input (server/session/assistance.hpp).
   intent::EndpointPredictorParams predictor;
+  intent::EndpointPredictorParams xr_predictor = intent::EndpointPredictorParams::for_xr_controller();
   intent::IntentParams intent;           // the detection threshold K is taken at
 };
 
@@ -110,6 +114,7 @@ struct TrialAnalysis {
 
   std::size_t hand_samples = 0;
   std::size_t ball_points = 0;
+  bool xr_input = false;  // replayed with the XR controller's predictor
   double go_s = 0.0;
   double impact_s = 0.0;
   Eigen::Vector3d catch_position_m = Eigen::Vector3d::Zero();
