@@ -40,6 +40,7 @@ void validate(const SubjectParams& p) {
   require(p.rate_hz >= 1.0 && p.rate_hz <= 1000.0, "rate_hz", "must be in [1, 1000]");
   require(p.home_base_m.allFinite() && p.home_rim_m.allFinite(), "home_base_m/home_rim_m", "must be finite");
   require(p.reach_m > 0.0, "reach_m", "must be > 0");
+  require(p.arm_lead_s >= 0.0 && p.arm_lead_s <= 1.0, "arm_lead_s", "must be in [0, 1]");
   require(p.reaim_threshold_m > 0.0, "reaim_threshold_m", "must be > 0");
   require(p.reaim_duration_s > 0.0, "reaim_duration_s", "must be > 0");
   require(p.pass_hold_s >= 0.0 && p.home_hold_s >= 0.0, "pass_hold_s/home_hold_s", "must be ≥ 0");
@@ -61,6 +62,7 @@ std::string_view to_string(SubjectPhase phase) noexcept {
 SubjectModel::SubjectModel(SubjectParams params)
     : params_(params), operator_(SyntheticOperatorParams::for_skill(params.skill)) {
   validate(params_);
+  operator_.end_before_arrival_mean_s += params_.arm_lead_s;
   validate(operator_);
   base_from_rim_m_ = params_.home_base_m - params_.home_rim_m;
 }
@@ -81,15 +83,19 @@ std::optional<SubjectModel::Perceived> SubjectModel::perceive(const ConsoleView&
   return Perceived{params_.home_rim_m + offset, view.time_s + std::clamp(nearest->t_s, 0.0, max_flight_s)};
 }
 
-void SubjectModel::begin_throw(const ConsoleView& view, std::uint32_t number, const Perceived& p) {
-  const double go_s = go_seen_s_.value_or(view.time_s);
+SyntheticReach SubjectModel::plan(double go_s, std::uint32_t number, const Perceived& p) const {
   ThrowCue cue;
   cue.hand_start_m = params_.home_base_m;
   cue.catch_point_m = p.rim_m + base_from_rim_m_;
   cue.go_s = go_s;
   cue.arrival_s = std::max(p.at_s - go_s, 1e-3);
   const double recording_s = std::min(cue.arrival_s + params_.pass_hold_s + 0.1, 60.0);
-  reach_ = synthesize_reach(operator_, cue, params_.rate_hz, recording_s, throw_seed(params_.seed, number));
+  return synthesize_reach(operator_, cue, params_.rate_hz, recording_s, throw_seed(params_.seed, number));
+}
+
+void SubjectModel::begin_throw(const ConsoleView& view, std::uint32_t number, const Perceived& p) {
+  const double go_s = go_seen_s_.value_or(view.time_s);
+  reach_ = plan(go_s, number, p);
   offset_.clear(Eigen::Vector3d::Zero());
   SubjectThrow t;
   t.throw_number = number;
@@ -98,7 +104,7 @@ void SubjectModel::begin_throw(const ConsoleView& view, std::uint32_t number, co
   t.reaction_s = reach_.reaction_s;
   t.reach_start_s = reach_.start_s;
   t.catch_point_m = p.rim_m;
-  t.aimed_base_m = cue.catch_point_m;
+  t.aimed_base_m = p.rim_m + base_from_rim_m_;
   t.wrong_direction = reach_.wrong_direction;
   throw_ = t;
   last_submovement_s_ = go_s + reach_.reaction_s - min_spacing_s;
@@ -110,9 +116,23 @@ void SubjectModel::reaim(const ConsoleView& view, const Perceived& p) {
   SubjectThrow& t = *throw_;
   const Eigen::Vector3d aim = p.rim_m + base_from_rim_m_;
   const double now = view.time_s;
-  // Only while the hand is on the control and the ball still to come, and sub-movements apart.
-  if (now < t.go_s + t.reaction_s || now >= t.arrival_s - min_spacing_s || now < last_submovement_s_ + min_spacing_s) return;
-  if ((aim - t.aimed_base_m).norm() <= params_.reaim_threshold_m) return;
+  if (now >= t.arrival_s - min_spacing_s || (aim - t.aimed_base_m).norm() <= params_.reaim_threshold_m) return;
+  // Not moving yet: the reach is planned afresh for the newer point, from the same draws (the
+  // same reaction, perception error and timing), unless it would have had to start already.
+  if (now < t.reach_start_s) {
+    SyntheticReach again = plan(t.go_s, t.throw_number, p);
+    if (again.start_s > now) {
+      reach_ = std::move(again);
+      t.arrival_s = p.at_s;
+      t.reach_start_s = reach_.start_s;
+      t.aimed_base_m = aim;
+      t.wrong_direction = reach_.wrong_direction;
+      ++t.reaims;
+      return;
+    }
+  }
+  // Moving: a corrective sub-movement superposed on the reach (Flash–Henis), ≥ 100 ms after the last.
+  if (now < t.reach_start_s || now < last_submovement_s_ + min_spacing_s) return;
   const Eigen::Vector3d first_aim = t.aimed_base_m - offset_.goal_m();
   if (!offset_.retarget(aim - first_aim, now, params_.reaim_duration_s)) return;
   t.aimed_base_m = aim;

@@ -11,8 +11,9 @@
 //   - after its reaction time takes the control and reaches there
 //     (synthesize_reach: first MJ reach off by the perception error, the
 //     novice's wrong first direction, corrections ≥ 100 ms apart, tremor,
-//     sensor noise), re-aiming with one more sub-movement whenever the
-//     newer trajectory moves the point by more than a threshold;
+//     sensor noise); whenever a newer trajectory moves the point by more
+//     than a threshold it re-aims: before the reach starts by planning it
+//     afresh from the same draws, once moving by one more sub-movement;
 //   - once the ball has passed, brings the hand home on an MJ path, holds it
 //     there, and lets go (no more targets) until the next throw.
 // Pure: no clock, no I/O. The caller hands it views as they arrive and asks
@@ -62,6 +63,9 @@ struct SubjectParams {
   Eigen::Vector3d home_rim_m = Eigen::Vector3d::UnitZ();
   // How far from the rim at home the subject will reach for the ball.
   double reach_m = 0.6;
+  // A practised subject ends the reach this much earlier than it would with its own hand: the
+  // arm follows its targets with a lag, which the console's arm (τv ahead) shows.
+  double arm_lead_s = 0.12;
   // A newer trajectory that moves the perceived point by more than this
   // brings a re-aiming sub-movement (≥ min_spacing_s after the last).
   double reaim_threshold_m = 0.03;
@@ -123,6 +127,7 @@ class SubjectModel {
     double at_s;
   };
   [[nodiscard]] std::optional<Perceived> perceive(const ConsoleView& view) const;
+  [[nodiscard]] SyntheticReach plan(double go_s, std::uint32_t number, const Perceived& p) const;
   void begin_throw(const ConsoleView& view, std::uint32_t number, const Perceived& p);
   void reaim(const ConsoleView& view, const Perceived& p);
   [[nodiscard]] Eigen::Vector3d hand_at(double t_s) const;

@@ -248,6 +248,12 @@ TEST(SubjectModel, ANewerTrajectoryReaimsTheHand) {
   }
   const SubjectThrow& t = *m.current_throw();
   EXPECT_GE(t.reaims, 1u);
+  // Planned afresh before it started: the hand leaves home only at the reach's start.
+  for (const Sent& s : sent) {
+    if (s.t_s < t.reach_start_s) {
+      EXPECT_LT((s.target.base_m - home_base).norm(), 0.005) << "at " << s.t_s << " s";
+    }
+  }
   const Eigen::Vector3d aim = nearest_on_path(truth) + home_base - home_rim;
   EXPECT_LT((t.aimed_base_m - aim).norm(), 0.035);
   // The hand at arrival is nearer the true point than the early one would have had it.
@@ -256,6 +262,30 @@ TEST(SubjectModel, ANewerTrajectoryReaimsTheHand) {
       EXPECT_LT((s.target.base_m - aim).norm(), 0.08);
     }
   }
+}
+
+TEST(SubjectModel, OnceMovingItReaimsWithASubMovementAndNoJump) {
+  // The trajectory shown moves the ball's path 12 cm sideways 0.6 s into the flight, when the reach is under way.
+  const ShownThrow first;
+  ShownThrow later = first;
+  later.through = first.through + Eigen::Vector3d(0.0, 0.12, 0.0);
+  SubjectModel m(params(Skill::expert, 8));
+  Console console;
+  std::vector<Sent> sent;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.01 * k;
+    if (k % 2 == 0) m.observe(console.show(t < first.launch_s + 0.6 ? first : later, t));
+    if (const auto target = m.target_at(t)) sent.push_back({t, *target});
+  }
+  const SubjectThrow& t = *m.current_throw();
+  ASSERT_LT(t.reach_start_s, first.launch_s + 0.6) << "the reach was under way";
+  EXPECT_EQ(t.reaims, 1u);
+  EXPECT_LT((t.aimed_base_m - (nearest_on_path(later) + home_base - home_rim)).norm(), 0.035);
+  // Consecutive targets 10 ms apart never jump more than a fast hand moves (3 m/s).
+  double worst_m = 0.0;
+  for (std::size_t i = 1; i < sent.size(); ++i)
+    worst_m = std::max(worst_m, (sent[i].target.base_m - sent[i - 1].target.base_m).norm());
+  EXPECT_LT(worst_m, 0.03);
 }
 
 TEST(SubjectModel, SameSeedSameTargetsAnotherSeedOthers) {
