@@ -70,3 +70,4 @@ target_link_libraries(leadtime_server PUBLIC
 add_executable(leadtime-server main.cpp)
 target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)
 add_subdirectory(bridge)
+add_subdirectory(subject)

@@ -1,7 +1,7 @@
 # Every tests/unit/<area>/<name>_test.cpp is part of the suite.
 file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(leadtime_unit_tests ${unit_test_sources})
-target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge leadtime_intent GTest::gtest_main)
+target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge leadtime_subject leadtime_intent GTest::gtest_main)
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"

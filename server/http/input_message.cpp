@@ -11,8 +11,9 @@ namespace leadtime::server {
 
 namespace {
 
-constexpr std::array<std::string_view, 7> input_sources = {"keyboard", "pad",   "gamepad", "xr",
-                                                           "haptic",   "touch", "script"};
+// "synthetic": leadtime-subject, a simulated operator (the recorded data say so).
+constexpr std::array<std::string_view, 8> input_sources = {"keyboard", "pad",    "gamepad", "xr",
+                                                           "haptic",   "touch",  "script",  "synthetic"};
 constexpr long long max_sequence = 9'007'199'254'740'991LL;  // JavaScript's safe integers
 // A target beyond this is no room's: an error, not something to bound.
 constexpr double max_target_m = 100.0;
@@ -21,7 +22,7 @@ std::string source_of(JsonFields& f) {
   std::string source = f.text("source", 32).value_or("script");
   bool known = false;
   for (const auto s : input_sources) known = known || s == source;
-  if (!known) f.fail("source", "must be one of keyboard, pad, gamepad, xr, haptic, touch, script");
+  if (!known) f.fail("source", "must be one of keyboard, pad, gamepad, xr, haptic, touch, script, synthetic");
   return source;
 }
 
