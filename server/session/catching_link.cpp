@@ -141,8 +141,13 @@ std::uint32_t CatchingLink::request_throw(nanoseconds now) {
   return n;
 }
 
-bool CatchingLink::arm_at_home(double tolerance_rad) const noexcept {
-  return arm_measured_ && (measured_q_rad_ - home_rad_).cwiseAbs().maxCoeff() <= tolerance_rad;
+bool CatchingLink::arm_at_home(double tolerance_m, double tolerance_rad) const noexcept {
+  if (!arm_measured_) return false;
+  // The can, not the joints: at the wrist's singularity the IK may turn joints 4 and 6 about the can's own axis.
+  const models::CanPose home = models::can_pose(placement_, home_rad_);
+  const models::CanPose can = models::can_pose(placement_, measured_q_rad_);
+  return (can.rim_centre_m - home.rim_centre_m).norm() <= tolerance_m &&
+         can.axis.dot(home.axis) >= std::cos(tolerance_rad);
 }
 
 bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }

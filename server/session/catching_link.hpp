@@ -133,8 +133,9 @@ class CatchingLink {
   void set_assist_system(AssistSystem system);
   // Whether the operator is told (the console colours the can) when the arm is not theirs.
   void set_informed(bool informed) noexcept { params_.informed = informed; }
-  // The measured arm is at its home pose (every joint within `tolerance_rad`).
-  [[nodiscard]] bool arm_at_home(double tolerance_rad = 0.03) const noexcept;
+  // The measured can is at its home pose: the rim's centre within `tolerance_m`, the axis within
+  // `tolerance_rad`. The can is round, so a wrist turned about its axis still counts as home.
+  [[nodiscard]] bool arm_at_home(double tolerance_m = 0.015, double tolerance_rad = 0.03) const noexcept;
   // The number of the throw asked for (1, 2, …).
   std::uint32_t request_throw(std::chrono::nanoseconds now);
 

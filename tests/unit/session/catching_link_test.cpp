@@ -247,6 +247,42 @@ TEST(CatchingLink, PredictedJointsConvergeToTheMeasuredArmOnceItReportsItsPose) 
   EXPECT_NEAR((s.catching->joints_rad - rig.agent_arm->state().q_rad).norm(), 0.0, 1e-9);
 }
 
+// The runner's "at home" is the can's pose: the IK may leave the wrist turned about the can's axis.
+TEST(CatchingLink, TheArmIsAtHomeWhenItsCanIsThereWhateverTheWristsTurnAboutTheCansAxis) {
+  CatchingRig rig;
+  rig.start_synced();
+  const models::ArmPlacement& arm = *rig.arm;
+  const models::JointVector home = arm.arm->home_rad;
+  const auto reported = [&](const models::JointVector& q) {
+    wire::ArmState s;
+    s.measured_at = rig.agent_now();
+    for (int i = 0; i < 6; ++i) s.q_rad[i] = q[i];
+    s.flags |= wire::arm_simulated;
+    rig.agent_send(s);
+    rig.run(40ms);
+    return rig.session->catching_link()->arm_at_home();
+  };
+  const auto rim_moved_m = [&](const models::JointVector& q) {
+    return (models::can_pose(arm, q).rim_centre_m - models::can_pose(arm, home).rim_centre_m).norm();
+  };
+  EXPECT_FALSE(rig.session->catching_link()->arm_at_home()) << "no arm state yet";
+  EXPECT_TRUE(reported(home));
+  // Joint 4 at −1.19 rad with joint 5 at 0 (what the IK chose coming back from a reach): the same can.
+  models::JointVector turned = home;
+  turned[3] = -1.19;
+  ASSERT_LT(rim_moved_m(turned), 1e-9);
+  EXPECT_TRUE(reported(turned));
+  // The shoulder 0.1 rad off moves the rim by more than 1.5 cm; the wrist bent 0.05 rad tilts the can.
+  models::JointVector shoulder = home;
+  shoulder[1] += 0.1;
+  ASSERT_GT(rim_moved_m(shoulder), 0.015);
+  EXPECT_FALSE(reported(shoulder));
+  models::JointVector bent = home;
+  bent[4] += 0.05;
+  EXPECT_FALSE(reported(bent));
+  EXPECT_TRUE(reported(home));
+}
+
 // Moving: what the session shows now is where the agent's arm is τv later.
 TEST(CatchingLink, WhileTheArmMovesThePredictionIsTheArmTauVLater) {
   CatchingRig rig;
