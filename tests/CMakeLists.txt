@@ -52,10 +52,15 @@ target_compile_definitions(bench_catching PRIVATE
 
 # Operator intent on 1,000 synthetic expert reaches at 1 kHz and at 90 Hz:
 # prediction time gain, classification 200 ms before impact, time per
-# update (JSON lines, a few seconds):
-#   build/tests/bench_intent [--throws N] [--seed S]
+# update; then a simulated study of synthetic subjects through the session
+# and the simulated catching site (JSON lines):
+#   build/tests/bench_intent [--throws N] [--seed S] [--study-throws N]
 add_executable(bench_intent bench/bench_intent.cpp)
-target_link_libraries(bench_intent PRIVATE leadtime_intent)
+target_link_libraries(bench_intent PRIVATE leadtime_server leadtime_agent leadtime_intent)
+target_compile_definitions(bench_intent PRIVATE
+  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
+  LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
+  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
 # Exporting 1,000,000 haptic samples to zipped CSV, against the sqlite3
 # shell's CSV of the same rows (JSON lines; needs sqlite3 on the PATH):

@@ -15,10 +15,18 @@
 //       heap allocations made inside update() (must be 0: it runs in the
 //       haptic loop).
 //
-//   build/tests/bench_intent [--throws N (1000)] [--seed S (1)]
+// Then (d) a simulated study (tests/bench/simulated_study.hpp): 10
+// synthetic subjects (3 novice, 4 intermediate, 3 expert) catch the launcher
+// pattern's throws under systems A, B and C with 0 and 200 ms each way,
+// closed-loop through the real session and the agent's simulated catching
+// site on a virtual clock: the catch rate per system and delay.
+//
+//   build/tests/bench_intent [--throws N (1000)] [--seed S (1)] [--study-throws N (6; 0: no study)]
 //
 // Prints JSON lines: per configuration one "thresholds" line per threshold
-// and a "summary" line.
+// and a "summary" line; then one "study_condition" line per subject, system
+// and delay, "study_rate" lines (per system and delay, and per skill too),
+// and "study_time".
 
 #include <algorithm>
 #include <chrono>
@@ -37,6 +45,8 @@
 #include "shared/models/catch_point.hpp"
 #include "tests/bench/allocation_counter.hpp"  // counts heap allocations: update() makes none
 #include "tests/bench/bench_args.hpp"
+#include "tests/bench/simulated_study.hpp"
+#include "shared/world/world_map.hpp"
 
 namespace {
 
@@ -49,15 +59,17 @@ using benchmarks::percentile;
 struct Options {
   int throws = 1000;
   std::uint64_t seed = 1;
+  int study_throws = 6;
 };
 
 Options parse(int argc, char** argv) {
-  long long throws = 1000, seed = 1;
+  long long throws = 1000, seed = 1, study_throws = 6;
   benchmarks::parse_flags(argc, argv,
-                          "bench_intent [--throws N (1000)] [--seed S (1)]: operator-intent prediction and detection, "
+                          "bench_intent [--throws N (1000)] [--seed S (1)] [--study-throws N (6; 0: no study)]: "
+                          "operator-intent prediction and detection, and a simulated study of synthetic subjects, "
                           "JSON lines",
-                          {{"--throws", &throws, 2}, {"--seed", &seed}});
-  return Options{static_cast<int>(throws), static_cast<std::uint64_t>(seed)};
+                          {{"--throws", &throws, 2}, {"--seed", &seed}, {"--study-throws", &study_throws, 0}});
+  return Options{static_cast<int>(throws), static_cast<std::uint64_t>(seed), static_cast<int>(study_throws)};
 }
 
 struct Throw {
@@ -233,6 +245,82 @@ void run(const Config& config, const std::vector<Throw>& throws, std::uint64_t s
 
 }  // namespace
 
+const char* skill_name(Skill s) {
+  return s == Skill::novice ? "novice" : s == Skill::intermediate ? "intermediate" : "expert";
+}
+
+// (d): every subject under every system and delay; the catch rates.
+void run_study(int throws, std::uint64_t seed) {
+  using benchmarks::StudyCondition;
+  using server::AssistSystem;
+  const auto started = std::chrono::steady_clock::now();
+  const world::WorldMap map = world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map");
+  const benchmarks::StudyRig rig = benchmarks::study_rig(map, std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
+                                                         std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml");
+  std::vector<benchmarks::StudySubject> subjects;
+  const Skill skills[] = {Skill::novice, Skill::novice, Skill::novice, Skill::intermediate, Skill::intermediate,
+                          Skill::intermediate, Skill::intermediate, Skill::expert, Skill::expert, Skill::expert};
+  for (int i = 0; i < 10; ++i) {
+    char code[8];
+    std::snprintf(code, sizeof code, "S%02d", i + 1);
+    subjects.push_back({code, skills[i], seed * 1000 + static_cast<std::uint64_t>(i) + 1});
+  }
+  const AssistSystem systems[] = {AssistSystem::A, AssistSystem::B, AssistSystem::C};
+  const int delays_ms[] = {0, 200};
+  struct Tally {
+    int throws = 0, catches = 0;
+  };
+  // [system][delay] and [skill][system][delay]
+  Tally overall[3][2]{};
+  Tally by_skill[3][3][2]{};
+  std::uint64_t targets = 0;
+  for (std::size_t si = 0; si < subjects.size(); ++si) {
+    const auto& subject = subjects[si];
+    for (int s = 0; s < 3; ++s) {
+      for (int d = 0; d < 2; ++d) {
+        const StudyCondition condition{systems[s], delays_ms[d]};
+        const benchmarks::ConditionResult r =
+            benchmarks::run_condition(rig, subject, condition, throws, seed * 100 + si + 1);
+        std::printf(
+            R"({"type":"study_condition","subject":"%s","skill":"%s","system":"%s","one_way_delay_ms":%d,)"
+            R"("virtual_delay_ms":%.1f,"throws":%d,"catches":%d,"no_outcome":%d,"catch_intents":%d,)"
+            R"("assist_takeovers":%d,"closest_mean_m":%.4f,"targets":%llu})"
+            "\n",
+            subject.code.c_str(), skill_name(subject.skill), std::string(server::to_string(systems[s])).c_str(),
+            delays_ms[d], r.virtual_delay_ms, r.throws, r.catches, r.no_outcome, r.attempts, r.takeovers,
+            r.closest_mean_m, static_cast<unsigned long long>(r.targets));
+        std::fflush(stdout);
+        overall[s][d].throws += r.throws;
+        overall[s][d].catches += r.catches;
+        auto& k = by_skill[static_cast<int>(subject.skill)][s][d];
+        k.throws += r.throws;
+        k.catches += r.catches;
+        targets += r.targets;
+      }
+    }
+  }
+  const auto rate = [](const Tally& t) { return t.throws > 0 ? static_cast<double>(t.catches) / t.throws : 0.0; };
+  for (int s = 0; s < 3; ++s) {
+    for (int d = 0; d < 2; ++d) {
+      std::printf(R"({"type":"study_rate","skill":"all","system":"%s","one_way_delay_ms":%d,"throws":%d,"catches":%d,"catch_rate":%.3f})"
+                  "\n",
+                  std::string(server::to_string(systems[s])).c_str(), delays_ms[d], overall[s][d].throws,
+                  overall[s][d].catches, rate(overall[s][d]));
+      for (const Skill skill : {Skill::novice, Skill::intermediate, Skill::expert}) {
+        const Tally& t = by_skill[static_cast<int>(skill)][s][d];
+        std::printf(R"({"type":"study_rate","skill":"%s","system":"%s","one_way_delay_ms":%d,"throws":%d,"catches":%d,"catch_rate":%.3f})"
+                    "\n",
+                    skill_name(skill), std::string(server::to_string(systems[s])).c_str(), delays_ms[d], t.throws,
+                    t.catches, rate(t));
+      }
+    }
+  }
+  std::printf(R"({"type":"study_time","subjects":10,"throws_per_condition":%d,"targets":%llu,"wall_s":%.1f})"
+              "\n",
+              throws, static_cast<unsigned long long>(targets),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+}
+
 int main(int argc, char** argv) try {
   const Options options = parse(argc, argv);
   std::mt19937_64 rng(options.seed);
@@ -241,6 +329,7 @@ int main(int argc, char** argv) try {
   // A haptic device: 1 kHz, 0.2 mm noise; an XR controller: 90 Hz, 1.5 mm.
   run(Config{"haptic_1khz", 1000.0, 0.0002, 0.0003}, throws, options.seed);
   run(Config{"xr_90hz", 90.0, 0.0015, 0.0015}, throws, options.seed);
+  if (options.study_throws > 0) run_study(options.study_throws, options.seed);
   return 0;
 } catch (const leadtime::Error& e) {
   std::fprintf(stderr, "bench_intent: %s\n", e.what());

@@ -1,10 +1,15 @@
 #pragma once
 
-// A catching session's SessionCore on a virtual clock, with the agent played
-// by the test: hand-made datagrams, signed with the link key, over two
-// emulated links of fixed delay. The agent answers clock sync by itself, can
-// run the arm controller on its (simulated) arm executing the session's arm
-// commands at their execution times, and keeps everything the session sent.
+// A catching session's SessionCore on a virtual clock, joined by two
+// emulated links to an agent that is either
+//   - played by the caller (the default): hand-made datagrams, signed with
+//     the link key; it answers clock sync by itself, can run the arm
+//     controller on its (simulated) arm executing the session's arm commands
+//     at their execution times, and keeps everything the session sent; or
+//   - the real agent core running the SIMULATED catching site
+//     (use_simulated_site(): launcher, ball flight, cameras, vision, EKF,
+//     arm, judge), as leadtime-agent runs it.
+// No GoogleTest in here: the unit tests and the benchmarks share it.
 
 #include <chrono>
 #include <cstdint>
@@ -14,7 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "robot_agent/agent_core.hpp"
 #include "server/session/session_core.hpp"
+#include "shared/core/error.hpp"
 #include "shared/link/link_emulator.hpp"
 #include "shared/models/arm_controller.hpp"
 #include "tests/support/catching_arm.hpp"
@@ -75,6 +82,9 @@ struct CatchingRig {
   std::vector<Received<wire::ThrowRequest>> throw_requests;
   std::vector<Received<wire::DriveCommand>> drive_commands;
 
+  // The real agent core with the simulated catching site, when used (use_simulated_site()).
+  std::unique_ptr<agent::AgentCore> site_agent;
+
   // The agent's simulated arm, when the test runs one (simulate_arm()).
   std::unique_ptr<models::ArmController> agent_arm;
   std::deque<wire::ArmCommand> pending;  // received, waiting for their execution time
@@ -93,6 +103,13 @@ struct CatchingRig {
     agent_out = std::make_unique<wire::Outbox>(key, 1);
   }
 
+  // From now on the agent is the real agent core running this simulated catching site.
+  void use_simulated_site(agent::CatchingSiteParams site) {
+    agent::AgentCoreOptions options;
+    options.catching = std::move(site);
+    site_agent = std::make_unique<agent::AgentCore>(options, key, agent_now());
+  }
+
   // The agent runs the arm controller on its arm, from `start` (home by default).
   void simulate_arm(const std::optional<models::JointState>& start_state = std::nullopt) {
     agent_arm = std::make_unique<models::ArmController>(*arm, models::ArmControllerParams{});
@@ -100,7 +117,9 @@ struct CatchingRig {
     next_arm_state = agent_now();
   }
 
-  void agent_send(const wire::Payload& p) { ASSERT_TRUE(agent_out->push(session_id, agent_now(), p)); }
+  void agent_send(const wire::Payload& p) {
+    if (!agent_out->push(session_id, agent_now(), p)) throw Error("catching rig: the agent's outbox is full");
+  }
 
   wire::ArmState arm_state() const {
     wire::ArmState s;
@@ -155,9 +174,15 @@ struct CatchingRig {
       if (each) each();
       session->advance(now);
       session->drain([&](std::span<const std::byte> b) { up->submit(now, b); });
-      up->deliver_due(now, [&](std::span<const std::byte> b) { on_agent_datagram(b); });
-      step_agent_arm();
-      agent_out->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
+      if (site_agent) {
+        up->deliver_due(now, [&](std::span<const std::byte> b) { (void)site_agent->on_datagram(agent_now(), b); });
+        site_agent->advance(agent_now());
+        site_agent->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
+      } else {
+        up->deliver_due(now, [&](std::span<const std::byte> b) { on_agent_datagram(b); });
+        step_agent_arm();
+        agent_out->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
+      }
       down->deliver_due(now, [&](std::span<const std::byte> b) { session->on_datagram(now, b); });
     }
   }
