@@ -19,9 +19,11 @@
 // synthetic subjects (3 novice, 4 intermediate, 3 expert) catch the launcher
 // pattern's throws under systems A, B and C with 0 and 200 ms each way,
 // closed-loop through the real session and the agent's simulated catching
-// site on a virtual clock: the catch rate per system and delay.
+// site (balls flown from the pattern with the launcher's scatter, seen
+// without the cameras) on a virtual clock: the catch rate per system and
+// delay.
 //
-//   build/tests/bench_intent [--throws N (1000)] [--seed S (1)] [--study-throws N (6; 0: no study)]
+//   build/tests/bench_intent [--throws N (1000)] [--seed S (1)] [--study-throws N (9; 0: no study)]
 //
 // Prints JSON lines: per configuration one "thresholds" line per threshold
 // and a "summary" line; then one "study_condition" line per subject, system
@@ -59,13 +61,13 @@ using benchmarks::percentile;
 struct Options {
   int throws = 1000;
   std::uint64_t seed = 1;
-  int study_throws = 6;
+  int study_throws = 9;
 };
 
 Options parse(int argc, char** argv) {
-  long long throws = 1000, seed = 1, study_throws = 6;
+  long long throws = 1000, seed = 1, study_throws = 9;
   benchmarks::parse_flags(argc, argv,
-                          "bench_intent [--throws N (1000)] [--seed S (1)] [--study-throws N (6; 0: no study)]: "
+                          "bench_intent [--throws N (1000)] [--seed S (1)] [--study-throws N (9; 0: no study)]: "
                           "operator-intent prediction and detection, and a simulated study of synthetic subjects, "
                           "JSON lines",
                           {{"--throws", &throws, 2}, {"--seed", &seed}, {"--study-throws", &study_throws, 0}});

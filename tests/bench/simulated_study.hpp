@@ -6,8 +6,11 @@
 // and 200 ms each way, closed-loop on a virtual clock through the real
 // session (tests/support/catching_rig.hpp: SessionCore with its catching
 // link, predictor and operator-intent stage) and the real agent core on the
-// SIMULATED catching site (launcher scatter, ball flight, rendered cameras,
-// vision, EKF, arm, judge). Each subject reads the session's snapshot at the
+// SIMULATED catching site (ball EKF, arm, judge). The balls come from the
+// launcher pattern with the launcher's scatter, flown with the site's drag
+// model; to keep the study fast the cameras are left out: the site plays
+// each flight as a recording, its true positions every 20 ms with 2 mm of
+// noise (the vision's own accuracy is bench_catching's). Each subject reads the session's snapshot at the
 // console's stream rate, as a console would show it, and sends arm targets
 // at 100 Hz with source "synthetic". Trials run as the study runner runs
 // them: the arm at home for 500 ms, a throw asked for, its outcome awaited.
@@ -17,10 +20,13 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "robot_agent/catching/catching_site.hpp"
+#include "robot_agent/catching/launcher.hpp"
+#include "shared/models/ballistics.hpp"
 #include "server/intent/subject_model.hpp"
 #include "server/session/assistance.hpp"
 #include "server/session/catching_link.hpp"
@@ -58,6 +64,31 @@ struct StudyRig {
   Eigen::Vector3d home_rim_m = Eigen::Vector3d::Zero();
 };
 
+// `throws` flights of the site's pattern (cycled), each fired with the launcher's scatter and
+// flown until it is past the arm, as the site would play a recording of them.
+inline std::vector<agent::RecordedThrow> launched_flights(const agent::CatchingSiteParams& site, int throws,
+                                                          std::uint64_t seed) {
+  agent::Launcher launcher(site.launcher, static_cast<unsigned>(seed));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<agent::RecordedThrow> flights;
+  const double dt = 0.001;
+  for (int i = 0; i < throws; ++i) {
+    agent::RecordedThrow flight;
+    flight.number = i + 1;
+    models::BallState ball = launcher.fire(site.pattern[static_cast<std::size_t>(i) % site.pattern.size()]);
+    for (int k = 0; k <= 2000 && ball.position_m.x() > -1.0 && ball.position_m.z() > site.ball_radius_m; ++k) {
+      if (k % 20 == 0) {
+        const Eigen::Vector3d seen = ball.position_m + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+        flight.points.push_back({k * dt, seen});
+      }
+      ball = models::ballistic_step(site.filter.ballistics, ball, dt);
+    }
+    flights.push_back(std::move(flight));
+  }
+  return flights;
+}
+
 inline StudyRig study_rig(const world::WorldMap& map, const std::string& pattern, const std::string& calibration) {
   StudyRig r;
   r.site = agent::simulated_catching_site(map, pattern, calibration, 1);
@@ -81,7 +112,7 @@ inline ConditionResult run_condition(const StudyRig& study, const StudySubject& 
   rig.down_profile = link::LinkProfile::parse(delay);
   rig.start();
   agent::CatchingSiteParams site = study.site;
-  site.seed = site_seed;  // the same launcher scatter for the subject under every condition
+  site.recorded = launched_flights(site, throws, site_seed);  // the same throws for the subject under every condition
   rig.use_simulated_site(site);
   rig.run(2s);  // clock sync, τv settled, the arm at home
   server::CatchingLink& link = *rig.session->catching_link();
