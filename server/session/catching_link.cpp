@@ -148,10 +148,11 @@ std::uint32_t CatchingLink::request_throw(nanoseconds now) {
 
 bool CatchingLink::arm_at_home(double tolerance_m, double tolerance_rad) const noexcept {
   if (!arm_measured_) return false;
-  const models::CanPose now = models::can_pose(placement_, measured_q_rad_);
+  // The can, not the joints: at the wrist's singularity the IK may turn joints 4 and 6 about the can's own axis.
   const models::CanPose home = models::can_pose(placement_, home_rad_);
-  return (now.rim_centre_m - home.rim_centre_m).norm() <= tolerance_m &&
-         now.axis.dot(home.axis) >= std::cos(tolerance_rad);
+  const models::CanPose can = models::can_pose(placement_, measured_q_rad_);
+  return (can.rim_centre_m - home.rim_centre_m).norm() <= tolerance_m &&
+         can.axis.dot(home.axis) >= std::cos(tolerance_rad);
 }
 
 bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }

@@ -137,7 +137,7 @@ class CatchingLink {
   // and its axis within `tolerance_rad` of home. The can's roll about its own
   // axis is free: at the home pose (q5 = 0) q4 and q6 turn about the same
   // axis, and a target back at home keeps whatever roll a reach left.
-  [[nodiscard]] bool arm_at_home(double tolerance_m = 0.01, double tolerance_rad = 0.03) const noexcept;
+  [[nodiscard]] bool arm_at_home(double tolerance_m = 0.015, double tolerance_rad = 0.03) const noexcept;
   // The number of the throw asked for (1, 2, …).
   std::uint32_t request_throw(std::chrono::nanoseconds now);
 
