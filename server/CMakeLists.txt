@@ -52,6 +52,7 @@ add_library(leadtime_server STATIC
   http/listener.cpp
   http/static_files.cpp
   http/websocket_session.cpp
+  http/websocket_io.cpp
 )
 # The data dictionary is docs/data_dictionary.csv, built in (one copy of it).
 file(READ ${CMAKE_SOURCE_DIR}/docs/data_dictionary.csv LEADTIME_DATA_DICTIONARY_CSV)

@@ -2,7 +2,6 @@
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/buffers_to_string.hpp>
-#include <boost/beast/websocket.hpp>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +9,7 @@
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
 #include "server/http/socket_timeouts.hpp"
+#include "server/http/websocket_io.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -86,9 +86,8 @@ void HapticsSocket::run(beast::http::request<beast::http::string_body> upgrade) 
   beast::get_lowest_layer(ws_).socket().set_option(asio::ip::tcp::no_delay(true), ignored);
   ws_.set_option(socket_timeouts());
   ws_.read_message_max(message_limit);
-  auto self = shared_from_this();
-  auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));
-  ws_.async_accept(*req, [self, req](const boost::system::error_code& ec) { self->on_accept(ec); });
+  websocket_io::async_accept(ws_, std::make_shared<const websocket_io::Request>(std::move(upgrade)),
+                             {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t) { s.on_accept(ec); }});
 }
 
 void HapticsSocket::on_accept(const boost::system::error_code& ec) {
@@ -97,9 +96,8 @@ void HapticsSocket::on_accept(const boost::system::error_code& ec) {
 }
 
 void HapticsSocket::do_read() {
-  ws_.async_read(buffer_, [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-    self->on_read(ec, n);
-  });
+  websocket_io::async_read(ws_, buffer_,
+                           {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t n) { s.on_read(ec, n); }});
 }
 
 void HapticsSocket::on_read(const boost::system::error_code& ec, std::size_t) {
@@ -177,15 +175,13 @@ void HapticsSocket::do_write() {
   if (!texts_.empty()) {
     writing_ = true;
     ws_.text(true);
-    ws_.async_write(asio::buffer(texts_.front()),
-                    [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
-                      self->on_write(ec, true);
-                    });
+    websocket_io::async_write(ws_, asio::buffer(texts_.front()),
+                              {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t) { s.on_write(ec, true); }});
     return;
   }
   if (closing_) {
     close_sent_ = true;
-    ws_.async_close(close_reason_, [self = shared_from_this()](const boost::system::error_code&) {});
+    websocket_io::async_close(ws_, close_reason_, {shared_from_this(), [](HapticsSocket&, const auto&, std::size_t) {}});
     return;
   }
   if (!handle_pending_) return;
@@ -195,10 +191,8 @@ void HapticsSocket::do_write() {
   if (n == 0) return;
   writing_ = true;
   ws_.binary(true);
-  ws_.async_write(asio::buffer(frame_out_.data(), n),
-                  [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
-                    self->on_write(ec, false);
-                  });
+  websocket_io::async_write(ws_, asio::buffer(frame_out_.data(), n),
+                            {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t) { s.on_write(ec, false); }});
 }
 
 void HapticsSocket::on_write(const boost::system::error_code& ec, bool was_text) {

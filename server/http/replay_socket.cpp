@@ -2,13 +2,13 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/beast/core/buffers_to_string.hpp>
-#include <boost/beast/websocket.hpp>
 #include <cmath>
 
 #include "server/config/json_fields.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
 #include "server/http/socket_timeouts.hpp"
+#include "server/http/websocket_io.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -67,8 +67,8 @@ void ReplaySocket::run(beast::http::request<beast::http::string_body> upgrade) {
   beast::get_lowest_layer(ws_).socket().set_option(asio::ip::tcp::no_delay(true), ignored);
   ws_.set_option(socket_timeouts());
   ws_.read_message_max(message_limit);
-  auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));
-  ws_.async_accept(*req, [self = shared_from_this(), req](const boost::system::error_code& ec) { self->on_accept(ec); });
+  websocket_io::async_accept(ws_, std::make_shared<const websocket_io::Request>(std::move(upgrade)),
+                             {shared_from_this(), [](ReplaySocket& s, const auto& ec, std::size_t) { s.on_accept(ec); }});
 }
 
 void ReplaySocket::on_accept(const boost::system::error_code& ec) {
@@ -82,9 +82,8 @@ void ReplaySocket::on_accept(const boost::system::error_code& ec) {
 }
 
 void ReplaySocket::do_read() {
-  ws_.async_read(buffer_, [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-    self->on_read(ec, n);
-  });
+  websocket_io::async_read(ws_, buffer_,
+                           {shared_from_this(), [](ReplaySocket& s, const auto& ec, std::size_t n) { s.on_read(ec, n); }});
 }
 
 void ReplaySocket::on_read(const boost::system::error_code& ec, std::size_t) {
@@ -133,17 +132,17 @@ void ReplaySocket::send(std::shared_ptr<const std::string> frame, bool state) {
 
 void ReplaySocket::do_write() {
   ws_.text(true);
-  ws_.async_write(asio::buffer(*queue_.front().first),
-                  [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
-                    if (ec) {
-                      self->open_ = false;
-                      self->queue_.clear();
-                      self->timer_.cancel();
-                      return report_socket_failure("replay", ec, "write");
-                    }
-                    self->queue_.pop_front();
-                    if (!self->queue_.empty()) self->do_write();
-                  });
+  websocket_io::async_write(ws_, asio::buffer(*queue_.front().first),
+                            {shared_from_this(), [](ReplaySocket& self, const auto& ec, std::size_t) {
+                               if (ec) {
+                                 self.open_ = false;
+                                 self.queue_.clear();
+                                 self.timer_.cancel();
+                                 return report_socket_failure("replay", ec, "write");
+                               }
+                               self.queue_.pop_front();
+                               if (!self.queue_.empty()) self.do_write();
+                             }});
 }
 
 }  // namespace leadtime::server

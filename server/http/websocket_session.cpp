@@ -2,7 +2,6 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/beast/core/buffers_to_string.hpp>
-#include <boost/beast/websocket.hpp>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +9,7 @@
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
 #include "server/http/socket_timeouts.hpp"
+#include "server/http/websocket_io.hpp"
 
 namespace leadtime::server {
 
@@ -37,9 +37,8 @@ void WebSocketSession::run(beast::http::request<beast::http::string_body> upgrad
   socket.set_option(asio::socket_base::send_buffer_size(send_buffer_bytes), ignored);
   ws_.set_option(socket_timeouts());
   ws_.read_message_max(message_limit);
-  auto self = shared_from_this();
-  auto req = std::make_shared<beast::http::request<beast::http::string_body>>(std::move(upgrade));
-  ws_.async_accept(*req, [self, req](const boost::system::error_code& ec) { self->on_accept(ec); });
+  websocket_io::async_accept(ws_, std::make_shared<const websocket_io::Request>(std::move(upgrade)),
+                             {shared_from_this(), [](WebSocketSession& s, const auto& ec, std::size_t) { s.on_accept(ec); }});
 }
 
 void WebSocketSession::on_accept(const boost::system::error_code& ec) {
@@ -53,17 +52,16 @@ void WebSocketSession::on_accept(const boost::system::error_code& ec) {
     case SinkAdmission::session_ended: return session_ended();
     case SinkAdmission::too_many:
       closing_ = true;
-      ws_.async_close(websocket::close_reason(websocket::close_code::try_again_later, "too many consoles"),
-                      [self = shared_from_this()](const boost::system::error_code&) {});
+      websocket_io::async_close(ws_, websocket::close_reason(websocket::close_code::try_again_later, "too many consoles"),
+                                {shared_from_this(), [](WebSocketSession&, const auto&, std::size_t) {}});
       return;
   }
   do_read();
 }
 
 void WebSocketSession::do_read() {
-  ws_.async_read(buffer_, [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-    self->on_read(ec, n);
-  });
+  websocket_io::async_read(ws_, buffer_,
+                           {shared_from_this(), [](WebSocketSession& s, const auto& ec, std::size_t n) { s.on_read(ec, n); }});
 }
 
 void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t) {
@@ -132,16 +130,14 @@ void WebSocketSession::send_frame(std::shared_ptr<const std::string> frame, Fram
 void WebSocketSession::session_ended() {
   if (!open_ || closing_) return;
   closing_ = true;
-  ws_.async_close(websocket::close_reason(websocket::close_code::normal, "session ended"),
-                  [self = shared_from_this()](const boost::system::error_code&) {});
+  websocket_io::async_close(ws_, websocket::close_reason(websocket::close_code::normal, "session ended"),
+                            {shared_from_this(), [](WebSocketSession&, const auto&, std::size_t) {}});
 }
 
 void WebSocketSession::do_write() {
   ws_.text(true);
-  ws_.async_write(asio::buffer(*queue_.front().frame),
-                  [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
-                    self->on_write(ec, n);
-                  });
+  websocket_io::async_write(ws_, asio::buffer(*queue_.front().frame),
+                            {shared_from_this(), [](WebSocketSession& s, const auto& ec, std::size_t n) { s.on_write(ec, n); }});
 }
 
 void WebSocketSession::on_write(const boost::system::error_code& ec, std::size_t) {
