@@ -41,6 +41,9 @@ add_subdirectory(shared)
 add_subdirectory(server)
 add_subdirectory(robot_agent)
 
+option(LEADTIME_BENCHMARKS "Build the benchmark programs (tests/bench/)" ON)
+option(LEADTIME_UNITY_TESTS "Compile the unit tests eight files to a compiler run (unity build)" ON)
+
 include(CTest)
 if(BUILD_TESTING)
   enable_testing()

@@ -62,9 +62,18 @@ command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=cca
 # being built; make waits for each library, leaving a core idle at the ends.
 generator=()
 command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
+# A build with debug information, for a debugger (RelWithDebInfo: -O2 -g).
+# Under CI (CI set, as CI services do) the same optimisation without debug
+# information, which takes about a quarter less compile time, and without the
+# benchmark programs, which CI does not run.
+build_options=(-DCMAKE_BUILD_TYPE=RelWithDebInfo)
+case "${CI:-}" in
+  ''|0|false) ;;
+  *) build_options=(-DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" -DLEADTIME_BENCHMARKS=OFF) ;;
+esac
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
-  say "configuring the build in $build_dir/"
-  cmake -S . -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
+  say "configuring the build in $build_dir/ (${build_options[*]})"
+  cmake -S . -B "$build_dir" "${generator[@]}" "${build_options[@]}" "${launcher[@]}" >/dev/null
 fi
 say "building (2 jobs)"
 cmake --build "$build_dir" -j2

@@ -2,6 +2,28 @@
 file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(leadtime_unit_tests ${unit_test_sources})
 target_link_libraries(leadtime_unit_tests PRIVATE leadtime_server leadtime_agent leadtime_bridge leadtime_intent GTest::gtest_main)
+# The test files of one folder (tests/unit/<area>/) are compiled together, in
+# one compiler run (a unity build), sharing the parsing of GoogleTest, Eigen
+# and nlohmann/json: about 40 % less compile time for the suite. So names in
+# a test file's anonymous namespace must differ from those of the other files
+# in its folder. -DLEADTIME_UNITY_TESTS=OFF compiles each file alone.
+# These define a helper of the same name as another file of their folder
+# does, and are compiled alone.
+set(unit_tests_compiled_alone
+  agent/agent_core_test.cpp agent/recorded_balls_test.cpp
+  experiments/schedule_test.cpp
+  models/arm_kinematics_test.cpp models/catch_point_test.cpp models/joint_trajectory_test.cpp
+  protocol/signing_test.cpp protocol/wire_test.cpp
+  session/closed_loop_test.cpp
+  vision/stereo_ball_tracker_test.cpp)
+set_target_properties(leadtime_unit_tests PROPERTIES UNITY_BUILD ${LEADTIME_UNITY_TESTS} UNITY_BUILD_MODE GROUP)
+foreach(source IN LISTS unit_test_sources)
+  cmake_path(RELATIVE_PATH source BASE_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/unit OUTPUT_VARIABLE relative)
+  if(NOT relative IN_LIST unit_tests_compiled_alone)
+    cmake_path(GET relative PARENT_PATH area)
+    set_source_files_properties(${source} PROPERTIES UNITY_GROUP ${area})
+  endif()
+endforeach()
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
@@ -20,6 +42,9 @@ foreach(shard RANGE ${last_unit_test_shard})
     ENVIRONMENT "GTEST_TOTAL_SHARDS=${unit_test_shards};GTEST_SHARD_INDEX=${shard}")
 endforeach()
 
+# The benchmark programs: built by default, not under CI (scripts/setup.sh
+# turns LEADTIME_BENCHMARKS off there), which does not run them.
+if(LEADTIME_BENCHMARKS)
 add_executable(leadtime_bench bench/protocol_bench.cpp)
 target_link_libraries(leadtime_bench PRIVATE leadtime_shared benchmark::benchmark)
 
@@ -70,6 +95,7 @@ target_compile_definitions(bench_export PRIVATE LEADTIME_MIGRATIONS_DIR="${LEADT
 add_executable(bench_recorder bench/bench_recorder.cpp)
 target_link_libraries(bench_recorder PRIVATE leadtime_server)
 target_compile_definitions(bench_recorder PRIVATE LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}")
+endif()
 
 # The lock-free queues' stress tests and the haptics thread against a link
 # played by the test, again under ThreadSanitizer: a data race between the
@@ -92,7 +118,10 @@ add_executable(leadtime_tsan_tests
   ${CMAKE_SOURCE_DIR}/shared/core/clock.cpp
   ${CMAKE_SOURCE_DIR}/shared/core/text_lines.cpp
   ${tsan_world_sources})
-target_compile_options(leadtime_tsan_tests PRIVATE -fsanitize=thread -O1 -g)
+# -g1: line tables only, enough for the file and line of each frame in a race
+# report. Its sources compile in one compiler run (14 s of CPU instead of 39).
+target_compile_options(leadtime_tsan_tests PRIVATE -fsanitize=thread -O1 -g1)
+set_target_properties(leadtime_tsan_tests PROPERTIES UNITY_BUILD ${LEADTIME_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
 target_link_options(leadtime_tsan_tests PRIVATE -fsanitize=thread)
 target_include_directories(leadtime_tsan_tests PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(leadtime_tsan_tests PRIVATE GTest::gtest_main Threads::Threads Eigen3::Eigen)
