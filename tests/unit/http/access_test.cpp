@@ -31,8 +31,6 @@ class TokenFile : public ::testing::Test {
   fs::path dir_;
 };
 
-}  // namespace
-
 TEST(Tokens, AreSixtyFourHexDigitsAndDiffer) {
   std::set<std::string> seen;
   for (int i = 0; i < 100; ++i) {
@@ -102,3 +100,5 @@ TEST_F(TokenFile, ABadTokenIsRefusedNamingTheFile) {
   write("0123456789abcdef0123456789abcdef\nsecond line\n");
   EXPECT_THROW((void)load_or_create_token(file(), created), leadtime::Error);
 }
+
+}  // namespace

@@ -118,20 +118,20 @@ TEST(SubjectModel, GoIsTheFirstViewOfTheBallFlyingAndNothingIsSentBeforeTheReact
 
 TEST(SubjectModel, PerceivesTheTrajectorysPointNearestTheCanAndReachesThere) {
   const ShownThrow b;
-  const Eigen::Vector3d truth = nearest_on_path(b);
+  const Eigen::Vector3d nearest = nearest_on_path(b);
   double worst_end_m = 0.0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     SubjectModel m(params(Skill::expert, seed));
     const std::vector<Sent> sent = run(m, b);
     const SubjectThrow& t = *m.current_throw();
     // The 10 ms samples put the nearest within half a sample (≤ 3.5 cm at 7 m/s) of the true nearest point.
-    EXPECT_LT((t.catch_point_m - truth).norm(), 0.035);
+    EXPECT_LT((t.catch_point_m - nearest).norm(), 0.035);
     // Arrival: when the path is nearest, 0.8 s after the launch within a sample.
     EXPECT_NEAR(t.arrival_s, b.launch_s + b.flight_s, 0.02);
     // At arrival an expert's can base is near the point (perception σ 2 cm per axis, corrected).
     for (const Sent& s : sent) {
       if (std::abs(s.t_s - t.arrival_s) < 0.005) {
-        worst_end_m = std::max(worst_end_m, (s.target.base_m - (truth + home_base - home_rim)).norm());
+        worst_end_m = std::max(worst_end_m, (s.target.base_m - (nearest + home_base - home_rim)).norm());
       }
     }
   }
@@ -230,18 +230,18 @@ TEST(SubjectModel, OutcomeInEndsTheReach) {
 TEST(SubjectModel, ANewerTrajectoryReaimsTheHand) {
   // The first trajectories say the ball comes 15 cm lower than it does (an early,
   // uncertain estimate); from 0.3 s into the flight the console shows the true path.
-  const ShownThrow truth;
-  ShownThrow early = truth;
-  early.through = truth.through - Eigen::Vector3d(0.0, 0.0, 0.15);
+  const ShownThrow shown_throw;
+  ShownThrow early = shown_throw;
+  early.through = shown_throw.through - Eigen::Vector3d(0.0, 0.0, 0.15);
   SubjectModel m(params(Skill::expert, 4));
   Console console;
   std::vector<Sent> sent;
   for (int k = 0; k <= 400; ++k) {
     const double t = 0.01 * k;
-    const ShownThrow& shown = t < truth.launch_s + 0.3 ? early : truth;
+    const ShownThrow& shown = t < shown_throw.launch_s + 0.3 ? early : shown_throw;
     if (k % 2 == 0) {
       ConsoleView v = console.show(shown, t);
-      if (v.ball && v.ball->in_flight) v.ball->position_m = truth.at(t);
+      if (v.ball && v.ball->in_flight) v.ball->position_m = shown_throw.at(t);
       m.observe(v);
     }
     if (const auto target = m.target_at(t)) sent.push_back({t, *target});
@@ -254,7 +254,7 @@ TEST(SubjectModel, ANewerTrajectoryReaimsTheHand) {
       EXPECT_LT((s.target.base_m - home_base).norm(), 0.005) << "at " << s.t_s << " s";
     }
   }
-  const Eigen::Vector3d aim = nearest_on_path(truth) + home_base - home_rim;
+  const Eigen::Vector3d aim = nearest_on_path(shown_throw) + home_base - home_rim;
   EXPECT_LT((t.aimed_base_m - aim).norm(), 0.035);
   // The hand at arrival is nearer the true point than the early one would have had it.
   for (const Sent& s : sent) {

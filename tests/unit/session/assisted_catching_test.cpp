@@ -41,8 +41,8 @@ Outcome throw_and_reach(AssistSystem system) {
   CatchingLink& link = *rig.session->catching_link();
   link.set_assist_system(system);
   const models::ArmPlacement& arm = *rig.arm;
-  const models::CanPose home = models::can_pose(arm, arm.arm->home_rad);
-  const Eigen::Vector3d home_base = home.rim_centre_m - arm.arm->can_depth_m * home.axis;
+  const models::CanPose can_home = models::can_pose(arm, arm.arm->home_rad);
+  const Eigen::Vector3d home_base = can_home.rim_centre_m - arm.arm->can_depth_m * can_home.axis;
 
   // The operator holds home for a second, the arm settles there.
   const auto hold = [&](const Eigen::Vector3d& base) {
@@ -54,7 +54,7 @@ Outcome throw_and_reach(AssistSystem system) {
   // to the side of and 5 cm above the rim's home position 0.8 s later; it flies
   // with the session's own drag and gravity.
   const models::BallFilterParams ball_params;
-  const Eigen::Vector3d through = home.rim_centre_m + Eigen::Vector3d(0.0, 0.05, 0.05);
+  const Eigen::Vector3d through = can_home.rim_centre_m + Eigen::Vector3d(0.0, 0.05, 0.05);
   const Eigen::Vector3d mouth(4.65, 0.0, 1.15);
   models::BallEstimate truth;
   truth.state.position_m = mouth;
@@ -67,17 +67,17 @@ Outcome throw_and_reach(AssistSystem system) {
   const auto ball_at = [&](nanoseconds t) { return models::predict_ball(ball_params, truth, t).state.position_m; };
   // Drag slows it: where it really crosses the rim's plane.
   nanoseconds crossing = launch;
-  while (ball_at(crossing).x() > home.rim_centre_m.x()) crossing += 1ms;
+  while (ball_at(crossing).x() > can_home.rim_centre_m.x()) crossing += 1ms;
   const Eigen::Vector3d crossed = ball_at(crossing);
 
   // The operator: 0.15 s after the launch, a 0.4 s reach that ends with the rim 8 cm beside the ball's path.
   const Eigen::Vector3d aside = crossed + Eigen::Vector3d(0.0, 0.08, 0.0);
-  const intent::MinimumJerk reach{home_base, aside - arm.arm->can_depth_m * home.axis, 0.15, 0.40};
+  const intent::MinimumJerk operator_reach{home_base, aside - arm.arm->can_depth_m * can_home.axis, 0.15, 0.40};
   nanoseconds next_estimate = rig.now;
   Outcome out;
   rig.run(1500ms, [&] {
     const double t = std::chrono::duration<double>(rig.now - launch).count();
-    hold(intent::evaluate(reach, t).position_m);
+    hold(intent::evaluate(operator_reach, t).position_m);
     if (rig.now >= next_estimate && t < 1.0) {
       // The agent's estimate of the ball now, every 20 ms.
       const models::BallEstimate e = models::predict_ball(ball_params, truth, rig.now);

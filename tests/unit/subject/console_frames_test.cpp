@@ -72,7 +72,8 @@ TEST(ConsoleFrames, ReadsTheCatchingPartsOfAStateFrame) {
   empty["catching"]["ball"] = nullptr;
   empty["catching"]["trajectory"] = nullptr;
   empty["catching"]["last_throw"] = nullptr;
-  const auto& e = std::get<StateFrame>(parse_console_frame(empty.dump()));
+  const ConsoleFrame empty_frame = parse_console_frame(empty.dump());
+  const auto& e = std::get<StateFrame>(empty_frame);
   EXPECT_FALSE(e.ball);
   EXPECT_TRUE(e.trajectory.empty());
   EXPECT_FALSE(e.last_throw);
