@@ -13,6 +13,7 @@ add_library(leadtime_server STATIC
   experiments/study_runs.cpp
   experiments/intent_analysis.cpp
   experiments/analysis_report.cpp
+  experiments/analysis_worker.cpp
   http/analysis_routes.cpp
   export/data_dictionary.cpp
   export/exporter.cpp

@@ -12,6 +12,7 @@
 #include "server/http/listener.hpp"
 #include "server/session/session_registry.hpp"
 #include "server/storage/database.hpp"
+#include "server/experiments/analysis_worker.hpp"
 #include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
 #include "server/export/export_jobs.hpp"
@@ -122,6 +123,9 @@ int serve(const ServerConfig& config) {
   // Exports read with connections of their own, on threads of their own.
   leadtime::server::exports::ExportJobs exports(config.db_path.string(), leadtime::server::exports_folder(config));
   app.exports = &exports;
+  // The intent analyses on a thread of their own, with a connection of their own.
+  leadtime::server::experiments::AnalysisWorker analyses(ioc.get_executor(), config.db_path.string());
+  app.analyses = &analyses;
   app.world = world.get();
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);

@@ -87,6 +87,12 @@ target_compile_definitions(bench_intent PRIVATE
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
 
+# A study's intent analyses: from nothing, with every trial's analysis kept,
+# and after one more trial (JSON lines):
+#   build/tests/bench_analyses [--trials N] [--seed S] [--repeats R]
+add_executable(bench_analyses bench/bench_analyses.cpp)
+target_link_libraries(bench_analyses PRIVATE leadtime_server leadtime_intent)
+
 # Exporting 1,000,000 haptic samples to zipped CSV, against the sqlite3
 # shell's CSV of the same rows (JSON lines; needs sqlite3 on the PATH):
 #   build/tests/bench_export [--rows N]

@@ -1,5 +1,6 @@
 #include "server/experiments/analysis_report.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -129,6 +130,7 @@ json definitions(const AnalysisParams& p) {
       {"k_detection", "eq. 4.4 at the replayed detection: the first prediction within the intent threshold of the ball's path still to come"},
       {"alpha_errors", "Figs. 4.17-4.18: predicting after start + alpha * duration of the first MJ, the error of the MJ predictor, of holding the hand (zeroth order), of constant velocity (first) and constant acceleration (second) over the time left to the first MJ's end; to_first_end measured from the hand at that end (Fig. 4.17), to_impact from the catch position (Fig. 4.18)"},
       {"fig_4_14", std::string("the share of trials whose prediction (the hand's position while there is none) is farther than ") + radius + " from the catch position, each time before impact; trials the hand never left that radius in are left out, as the thesis did"},
+      {"fig_4_15", "the median over the same trials of the distance from the catch position of the prediction (the hand's position while there is none) and of the hand, each time before impact"},
       {"time_gain", std::string("how much earlier the prediction than the hand came within ") + radius + " of the catch position and stayed there until impact [s]"},
       {"fig_4_16", "the prediction at a time before impact against every analysed trial's ball path: its own farther than the threshold is a false negative, another's within it a false positive; rates over the trials and over the ordered pairs of different trials"},
       {"catch_rates", "throws with an outcome: caught / throws"}};
@@ -252,6 +254,13 @@ json analysis_json(const StudyAnalysis& a, const AnalysisParams& params) {
                            {"proportion_predicted", p.trials > 0 ? num(share(p.outside_predicted, p.trials)) : json(nullptr)},
                            {"proportion_hand", p.trials > 0 ? num(share(p.outside_hand, p.trials)) : json(nullptr)}});
   }
+  json medians = json::array();
+  for (const OutsidePoint& p : a.fig_4_14) {
+    medians.push_back(json{{"before_impact_s", num(p.before_impact_s)},
+                           {"trials", p.trials},
+                           {"median_predicted_m", p.trials > 0 ? num(p.median_predicted_m) : json(nullptr)},
+                           {"median_hand_m", p.trials > 0 ? num(p.median_hand_m) : json(nullptr)}});
+  }
   json gain{{"n", a.time_gains_s.size()}};
   if (!a.time_gains_s.empty()) {
     gain["mean_s"] = num(stats_of(a.time_gains_s).mean);
@@ -303,10 +312,25 @@ json analysis_json(const StudyAnalysis& a, const AnalysisParams& params) {
               {"systems", systems},
               {"fig_4_14", json{{"radius_m", params.outside_radius_m}, {"excluded_within_radius", excluded},
                                 {"points", outside}, {"time_gain", gain}}},
+              {"fig_4_15", json{{"excluded_within_radius", excluded}, {"points", medians}}},
               {"fig_4_16", json{{"curves", curves}}},
               {"fig_4_17", fig17},
               {"fig_4_18", fig18},
               {"catch_rates", json{{"by_system", by_system}, {"by_subject_system", by_cell}}}};
+}
+
+json analyses_answer(storage::Database& db, const AnalysisRequest& request, const AnalysisParams& params,
+                     TrialAnalysisCache* cache) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto trials = load_trials(db, request.study_id, request.filter);
+  json body = analysis_json(analyze_study(trials, params, cache), params);
+  const AnalysisFilter& f = request.filter;
+  body["study_id"] = request.study_id;
+  body["filter"] = json{{"subject", f.subject_code ? json(*f.subject_code) : json(nullptr)},
+                        {"system", f.system ? json(*f.system) : json(nullptr)},
+                        {"recorded", f.recorded_only}};
+  body["computed_in_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  return body;
 }
 
 namespace {
@@ -384,6 +408,13 @@ std::vector<AnalysisTable> analysis_tables(const StudyAnalysis& a) {
   for (const OutsidePoint& p : a.fig_4_14)
     outside.rows.push_back({cell(p.before_impact_s), cell(p.trials), cell(p.outside_predicted), cell(p.outside_hand)});
   out.push_back(std::move(outside));
+
+  AnalysisTable medians{"analysis_fig_4_15", {"before_impact_s", "trials", "median_predicted_m", "median_hand_m"}, {}};
+  for (const OutsidePoint& p : a.fig_4_14) {
+    medians.rows.push_back({cell(p.before_impact_s), cell(p.trials), p.trials > 0 ? cell(p.median_predicted_m) : Cell(),
+                            p.trials > 0 ? cell(p.median_hand_m) : Cell()});
+  }
+  out.push_back(std::move(medians));
 
   AnalysisTable classes{"analysis_fig_4_16",
                         {"before_impact_s", "threshold_m", "false_positives", "other_pairs", "false_negatives", "own"},

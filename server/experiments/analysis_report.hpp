@@ -4,10 +4,11 @@
 // for GET /api/studies/{id}/analyses and the export: the catching trials
 // loaded from the database, and the results as JSON (docs/analyses.md) and
 // as tidy tables (analysis_*.csv in the export, described in
-// docs/data_dictionary.csv). Computed on request, nothing cached: 300
+// docs/data_dictionary.csv). Computed on request (analysis_worker.hpp runs
+// the route's off the io thread and keeps each trial's analysis): 300
 // synthetic trials take about 0.8 s with targets at a console's 60 Hz and
-// about 3 s at a haptic device's 1 kHz (the predictor's replays and Fig.
-// 4.16's pairs dominate; docs/analyses.md).
+// about 3 s at a haptic device's 1 kHz when none is kept (the predictor's
+// replays and Fig. 4.16's pairs dominate; docs/analyses.md).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -16,16 +17,12 @@
 #include <variant>
 #include <vector>
 
+#include "server/experiments/analysis_filter.hpp"
 #include "server/experiments/intent_analysis.hpp"
 #include "server/storage/database.hpp"
 
 namespace leadtime::server::experiments {
 
-struct AnalysisFilter {
-  std::optional<std::string> subject_code;
-  std::optional<std::string> system;
-  bool recorded_only = true;  // practice trials left out, as the thesis's analyses do
-};
 
 // The study's catching trials that ran to a throw outcome (completed, or
 // redone after it), in the order run. Hand times are seconds from each
@@ -35,6 +32,13 @@ struct AnalysisFilter {
                                                      const AnalysisFilter& filter);
 
 [[nodiscard]] nlohmann::json analysis_json(const StudyAnalysis& analysis, const AnalysisParams& params);
+
+// The route's whole answer: the request's trials loaded and analysed
+// (through `cache` when given), analysis_json with the study id, the
+// filter and computed_in_ms. Throws leadtime::Error when the database
+// cannot be read.
+[[nodiscard]] nlohmann::json analyses_answer(storage::Database& db, const AnalysisRequest& request,
+                                             const AnalysisParams& params, TrialAnalysisCache* cache = nullptr);
 
 // One tidy table of the results: a column per name, a row per entry.
 using Cell = std::variant<std::monostate, std::int64_t, double, std::string>;

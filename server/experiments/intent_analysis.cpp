@@ -183,12 +183,18 @@ void outside_radius(TrialAnalysis& a, std::span<const HandSample> hand, const st
     const double t = a.impact_s - static_cast<double>(i) * params.before_impact_step_s;
     const auto predicted = predicted_at(hand, r, t);
     if (!predicted) {
+      a.deviation_predicted_m.emplace_back();
+      a.deviation_hand_m.emplace_back();
       a.outside_predicted.emplace_back();
       a.outside_hand.emplace_back();
       continue;
     }
-    a.outside_predicted.emplace_back((*predicted - a.catch_position_m).norm() > params.outside_radius_m);
-    a.outside_hand.emplace_back((position_at(hand, t) - a.catch_position_m).norm() > params.outside_radius_m);
+    const double from_prediction = (*predicted - a.catch_position_m).norm();
+    const double from_hand = (position_at(hand, t) - a.catch_position_m).norm();
+    a.deviation_predicted_m.emplace_back(from_prediction);
+    a.deviation_hand_m.emplace_back(from_hand);
+    a.outside_predicted.emplace_back(from_prediction > params.outside_radius_m);
+    a.outside_hand.emplace_back(from_hand > params.outside_radius_m);
   }
   bool inside = (position_at(hand, a.go_s) - a.catch_position_m).norm() <= params.outside_radius_m;
   for (const HandSample& s : hand) {
@@ -440,6 +446,40 @@ std::vector<ClassificationCurve> classify(const std::vector<RecordedTrial>& reco
   for (std::size_t i = 0; i < analyses.size(); ++i)
     if (analyses[i].skipped.empty()) eligible.push_back(i);
   const auto thresholds = static_cast<std::size_t>(std::lround(params.threshold_max_m / params.threshold_step_m));
+  const double largest_threshold_m = static_cast<double>(thresholds) * params.threshold_step_m;
+  // Each ball path's segments in runs of 8, with the bounding box of each
+  // run: a run whose box is farther from the point than every threshold (or
+  // than a segment already measured) cannot hold the nearest point within
+  // them, so it is not measured; a distance beyond every threshold counts as
+  // beyond them all. Most of a large study's pairs are decided by the boxes.
+  constexpr std::size_t run_segments = 8;
+  struct Run {
+    std::size_t first = 0;  // segments first … first + run_segments − 1 (ending at point first + run_segments)
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<std::vector<Run>> runs(recorded.size());
+  for (const std::size_t j : eligible) {
+    const auto& ball = recorded[j].ball;
+    for (std::size_t first = 0; first + 1 < ball.size(); first += run_segments) {
+      Run r{first, ball[first].position_m, ball[first].position_m};
+      for (std::size_t k = first + 1; k <= std::min(first + run_segments, ball.size() - 1); ++k) {
+        r.lo = r.lo.cwiseMin(ball[k].position_m);
+        r.hi = r.hi.cwiseMax(ball[k].position_m);
+      }
+      runs[j].push_back(r);
+    }
+  }
+  const auto distance = [&](std::size_t j, const Eigen::Vector3d& p) {
+    const auto& ball = recorded[j].ball;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Run& r : runs[j]) {
+      const double to_box = (r.lo - p).cwiseMax(p - r.hi).cwiseMax(0.0).norm();
+      if (to_box > std::min(best, largest_threshold_m)) continue;
+      const std::size_t last = std::min(r.first + run_segments, ball.size() - 1);
+      best = std::min(best, distance_to_path(std::span(ball).subspan(r.first, last - r.first + 1), p));
+    }
+    return best <= largest_threshold_m ? best : std::numeric_limits<double>::infinity();
+  };
   std::vector<ClassificationCurve> out;
   for (std::size_t c = 0; c < params.classification_times_s.size(); ++c) {
     ClassificationCurve curve;
@@ -450,7 +490,7 @@ std::vector<ClassificationCurve> classify(const std::vector<RecordedTrial>& reco
       const auto& e = analyses[i].endpoint_before_impact[c];
       if (!e) continue;
       for (const std::size_t j : eligible) {
-        const double d = distance_to_path(recorded[j].ball, *e);
+        const double d = distance(j, *e);
         (i == j ? own : other).push_back(d);
       }
     }
@@ -470,11 +510,54 @@ std::vector<ClassificationCurve> classify(const std::vector<RecordedTrial>& reco
 
 }  // namespace
 
-StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const AnalysisParams& params) {
+namespace {
+
+TrialAnalysisCache::Recording recording_of(const RecordedTrial& t) {
+  TrialAnalysisCache::Recording r;
+  r.subject_id = t.subject_id;
+  r.system = t.system;
+  r.caught = t.caught;
+  r.xr_input = t.xr_input;
+  r.hand_samples = t.hand.size();
+  r.ball_points = t.ball.size();
+  if (!t.hand.empty()) {
+    r.last_hand_s = t.hand.back().time_s;
+    r.last_hand_m = t.hand.back().position_m;
+  }
+  if (!t.ball.empty()) r.last_ball_s = t.ball.back().time_s;
+  return r;
+}
+
+}  // namespace
+
+const TrialAnalysis* TrialAnalysisCache::find(const RecordedTrial& trial) const {
+  const auto it = entries_.find(trial.trial_id);
+  if (it == entries_.end() || !(it->second.recording == recording_of(trial))) {
+    ++misses_;
+    return nullptr;
+  }
+  ++hits_;
+  return &it->second.analysis;
+}
+
+void TrialAnalysisCache::store(const RecordedTrial& trial, const TrialAnalysis& analysis) {
+  if (entries_.size() >= limit_ && !entries_.contains(trial.trial_id)) entries_.clear();
+  entries_.insert_or_assign(trial.trial_id, Entry{recording_of(trial), analysis});
+}
+
+StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const AnalysisParams& params,
+                            TrialAnalysisCache* cache) {
   validate(params);
   StudyAnalysis out;
   out.trials.reserve(trials.size());
-  for (const RecordedTrial& t : trials) out.trials.push_back(analyze_trial(t, params));
+  for (const RecordedTrial& t : trials) {
+    if (const TrialAnalysis* known = cache != nullptr ? cache->find(t) : nullptr) {
+      out.trials.push_back(*known);
+      continue;
+    }
+    out.trials.push_back(analyze_trial(t, params));
+    if (cache != nullptr) cache->store(t, out.trials.back());
+  }
 
   std::vector<std::pair<std::string, std::vector<const TrialAnalysis*>>> by_subject, by_system;
   std::vector<const TrialAnalysis*> all;
@@ -502,9 +585,10 @@ StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const Anal
   for (const auto& [system, list] : by_system) out.systems.push_back(summarize(system, list, false));
   out.systems.push_back(summarize("", all, true));
 
-  // Fig. 4.14, over the trials the hand left the radius in.
+  // Figs. 4.14–4.15, over the trials the hand left the radius in.
   const auto steps = static_cast<std::size_t>(std::lround(params.before_impact_max_s / params.before_impact_step_s));
   out.fig_4_14.resize(steps + 1);
+  std::vector<std::vector<double>> from_prediction(steps + 1), from_hand(steps + 1);
   for (std::size_t i = 0; i <= steps; ++i) out.fig_4_14[i].before_impact_s = static_cast<double>(i) * params.before_impact_step_s;
   for (const TrialAnalysis& a : out.trials) {
     if (!a.skipped.empty() || a.within_radius_throughout) continue;
@@ -513,8 +597,15 @@ StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const Anal
       ++out.fig_4_14[i].trials;
       out.fig_4_14[i].outside_predicted += *a.outside_predicted[i] ? 1 : 0;
       out.fig_4_14[i].outside_hand += *a.outside_hand[i] ? 1 : 0;
+      from_prediction[i].push_back(*a.deviation_predicted_m[i]);
+      from_hand[i].push_back(*a.deviation_hand_m[i]);
     }
     if (a.within_predicted_s && a.within_hand_s) out.time_gains_s.push_back(*a.within_predicted_s - *a.within_hand_s);
+  }
+  for (std::size_t i = 0; i <= steps; ++i) {
+    if (from_prediction[i].empty()) continue;
+    out.fig_4_14[i].median_predicted_m = quantile(std::move(from_prediction[i]), 0.5);
+    out.fig_4_14[i].median_hand_m = quantile(std::move(from_hand[i]), 0.5);
   }
   out.fig_4_16 = classify(trials, out.trials, params);
   for (const auto& [code, list] : by_subject) out.fig_4_17.emplace_back(code, alpha_means(list, params, false));

@@ -10,7 +10,8 @@
 //   (Figs. 4.14, 4.16);
 //   per study — Table 4.1 per subject, K and R per system, the proportion
 //   of predictions outside 6 cm before impact and the prediction time gain
-//   (Fig. 4.14), the classification against every trial's ball path
+//   (Fig. 4.14), the median deviation of the prediction and of the hand
+//   from the catch position (Fig. 4.15), the classification against every trial's ball path
 //   (Fig. 4.16) and the catch rates (Tables 4.2–4.3).
 //
 // "The hand" is the can's rim at the operator's targets (the point the
@@ -37,6 +38,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "server/intent/endpoint_predictor.hpp"
@@ -146,11 +148,13 @@ struct TrialAnalysis {
   // Figs. 4.17–4.18 (empty without a first MJ inside the samples).
   std::vector<AlphaErrors> alpha_errors;
 
-  // Fig. 4.14 on params.before_impact grid (index i: i·step before impact);
-  // empty entries where the hand's samples do not reach back that far.
+  // Figs. 4.14–4.15 on params.before_impact grid (index i: i·step before
+  // impact); empty entries where the hand's samples do not reach back that far.
+  std::vector<std::optional<double>> deviation_predicted_m;  // the prediction to the catch position
+  std::vector<std::optional<double>> deviation_hand_m;       // the hand to the catch position
   std::vector<std::optional<bool>> outside_predicted;
   std::vector<std::optional<bool>> outside_hand;
-  bool within_radius_throughout = false;  // left out of Fig. 4.14, as the thesis did
+  bool within_radius_throughout = false;  // left out of Figs. 4.14–4.15, as the thesis did
   std::optional<double> within_predicted_s;  // how long before impact each came within 6 cm for good
   std::optional<double> within_hand_s;
 
@@ -195,12 +199,14 @@ struct SystemSummary {
   Rate catches;
 };
 
-// Fig. 4.14: one point of the time axis.
+// Figs. 4.14–4.15: one point of the time axis.
 struct OutsidePoint {
   double before_impact_s = 0.0;
   std::size_t trials = 0;  // with samples that far back
   std::size_t outside_predicted = 0;
   std::size_t outside_hand = 0;
+  double median_predicted_m = 0.0;  // Fig. 4.15: the median deviation from the catch position (trials > 0)
+  double median_hand_m = 0.0;
 };
 
 // Fig. 4.16: one (time, threshold) cell.
@@ -228,7 +234,7 @@ struct StudyAnalysis {
   std::vector<TrialAnalysis> trials;
   std::vector<SubjectMotion> table_4_1;  // first-MJ duration and extent per subject, then the total
   std::vector<SystemSummary> systems;    // K, R, catches per system, then the total
-  std::vector<OutsidePoint> fig_4_14;
+  std::vector<OutsidePoint> fig_4_14;   // with Fig. 4.15's medians
   std::vector<double> time_gains_s;      // per trial with both times (Fig. 4.14's gain)
   std::vector<ClassificationCurve> fig_4_16;
   // Fig. 4.17 per subject (to the first MJ's end), Fig. 4.18 per system (to the catch position), each
@@ -240,6 +246,49 @@ struct StudyAnalysis {
   std::vector<std::pair<std::pair<std::string, std::string>, Rate>> catch_by_subject_system;
 };
 
-[[nodiscard]] StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const AnalysisParams& params);
+// The analyses of trials already analysed, by trial id, for one set of
+// parameters (analysis_worker.hpp keeps one across requests). An entry is
+// used only while its trial's recording is as it was when analysed — the
+// same subject, system, outcome, input, numbers of samples and last samples —
+// so a trial recorded further or redone is analysed again. Past `limit`
+// trials it starts again empty.
+class TrialAnalysisCache {
+ public:
+  explicit TrialAnalysisCache(std::size_t limit = 20000) : limit_(limit) {}
+  [[nodiscard]] const TrialAnalysis* find(const RecordedTrial& trial) const;
+  void store(const RecordedTrial& trial, const TrialAnalysis& analysis);
+  [[nodiscard]] std::size_t size() const noexcept { return entries_.size(); }
+  [[nodiscard]] std::uint64_t hits() const noexcept { return hits_; }
+  [[nodiscard]] std::uint64_t misses() const noexcept { return misses_; }
+
+  // Which of its recording a cached analysis was made from.
+  struct Recording {
+    std::int64_t subject_id = 0;
+    std::string system;
+    std::optional<bool> caught;
+    bool xr_input = false;
+    std::size_t hand_samples = 0;
+    std::size_t ball_points = 0;
+    double last_hand_s = 0.0;
+    Eigen::Vector3d last_hand_m = Eigen::Vector3d::Zero();
+    double last_ball_s = 0.0;
+    bool operator==(const Recording&) const = default;
+  };
+
+ private:
+  struct Entry {
+    Recording recording;
+    TrialAnalysis analysis;
+  };
+  std::size_t limit_;
+  std::unordered_map<std::int64_t, Entry> entries_;
+  mutable std::uint64_t hits_ = 0;
+  mutable std::uint64_t misses_ = 0;
+};
+
+// `cache`, when given, supplies the analyses of trials it holds and keeps
+// those it did not.
+[[nodiscard]] StudyAnalysis analyze_study(const std::vector<RecordedTrial>& trials, const AnalysisParams& params,
+                                          TrialAnalysisCache* cache = nullptr);
 
 }  // namespace leadtime::server::experiments

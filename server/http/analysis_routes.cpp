@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <chrono>
 #include <string>
 
 #include "server/experiments/analysis_report.hpp"
@@ -95,18 +94,13 @@ std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_vi
     return reply(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
   try {
     const json study = app.studies->study(*id);  // 404 for none
-    const auto started = std::chrono::steady_clock::now();
-    const experiments::AnalysisFilter filter = parse_filter(query, *app.db, *id);
-    const experiments::AnalysisParams params;
-    const auto trials = experiments::load_trials(*app.db, *id, filter);
-    json body = experiments::analysis_json(experiments::analyze_study(trials, params), params);
-    body["study_id"] = *id;
-    body["filter"] = json{{"subject", filter.subject_code ? json(*filter.subject_code) : json(nullptr)},
-                          {"system", filter.system ? json(*filter.system) : json(nullptr)},
-                          {"recorded", filter.recorded_only}};
-    body["computed_in_ms"] =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-    return reply(http::status::ok, std::move(body));
+    experiments::AnalysisRequest request{*id, parse_filter(query, *app.db, *id)};
+    if (app.analyses != nullptr) {
+      ApiResponse later;
+      later.analyses = std::move(request);
+      return later;
+    }
+    return reply(http::status::ok, experiments::analyses_answer(*app.db, request, experiments::AnalysisParams{}));
   } catch (const BadQuery& e) {
     return bad_query(e);
   } catch (const experiments::StudyError& e) {

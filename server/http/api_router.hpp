@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/experiments/analysis_filter.hpp"
 #include "server/http/app_context.hpp"
 
 namespace leadtime::server {
@@ -26,6 +27,9 @@ struct ApiResponse {
   nlohmann::json body;
   std::string allow;  // methods allowed, for 405
   std::optional<FileReply> file = std::nullopt;
+  // Set instead of a body: the answer comes from the analysis worker
+  // (app.analyses) once computed, off the io thread.
+  std::optional<experiments::AnalysisRequest> analyses = std::nullopt;
 };
 
 // {"error": message} with `status`; 405 naming the methods allowed (and Allow).

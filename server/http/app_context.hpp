@@ -15,6 +15,7 @@ class ExportJobs;
 namespace leadtime::server::experiments {
 class StudyStore;
 class StudyRuns;
+class AnalysisWorker;
 }  // namespace leadtime::server::experiments
 
 namespace leadtime::server {
@@ -32,6 +33,7 @@ struct AppContext {
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials
   exports::ExportJobs* exports = nullptr;      // data exports; null in tests that need none
+  experiments::AnalysisWorker* analyses = nullptr;  // intent analyses off the io thread; null: computed in place
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

@@ -9,6 +9,7 @@
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
 #include "server/http/static_files.hpp"
+#include "server/experiments/analysis_worker.hpp"
 #include "server/experiments/study_store.hpp"
 #include "server/http/haptics_socket.hpp"
 #include "server/http/replay_socket.hpp"
@@ -215,6 +216,7 @@ void HttpSession::handle_request() {
     const ApiResponse r = handle_api(req.method(), path, req.body(), app_,
                                      q == std::string_view::npos ? std::string_view() : target.substr(q + 1));
     if (r.file) return send_download(*r.file);
+    if (r.analyses) return answer_analyses(std::move(*r.analyses));
     return send_json(r.status, json_text(r.body), r.allow);
   }
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
@@ -264,6 +266,24 @@ void HttpSession::serve_static() {
   res.content_length(size);
   res.keep_alive(req.keep_alive());
   send(std::move(res));
+}
+
+// The connection waits for the worker's answer with its timer off (a study
+// of thousands of trials takes a while the first time) and reads nothing
+// more until it has sent it.
+void HttpSession::answer_analyses(experiments::AnalysisRequest request) {
+  stream_.expires_never();
+  const auto answered = [self = shared_from_this()](experiments::AnalysisWorker::Answer a) {
+    if (!a.error.empty()) {
+      return self->send_json(http::status::internal_server_error, error_body("the analyses failed: " + a.error));
+    }
+    self->send_json(http::status::ok, a.text);
+  };
+  if (!app_.analyses->submit(std::move(request), answered)) {
+    send_json(http::status::service_unavailable,
+              error_body(std::to_string(experiments::AnalysisWorker::queue_limit) +
+                         " analyses requests are already waiting or being computed: ask again once one is answered"));
+  }
 }
 
 // Beast reads the file as it sends it: an export of any size costs a buffer.

@@ -32,6 +32,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void send_json(boost::beast::http::status status, const std::string& body, const std::string& allow = "",
                  bool ask_for_token = false);
   void send_download(const FileReply& file);
+  void answer_analyses(experiments::AnalysisRequest request);
   template <typename Body>
   void send(boost::beast::http::response<Body>&& response);
   void on_write(bool close, const boost::system::error_code& ec);

@@ -163,6 +163,13 @@ describe('intent analyses of recorded catching trials', () => {
     // Fig. 4.14: at impact, the hand is at the catch position: never outside.
     assert.equal(a.fig_4_14.points[0].before_impact_s, 0);
     assert.equal(a.fig_4_14.points[0].outside_hand, 0);
+    // Fig. 4.15: the same time axis and trials; at impact the hand is the catch position, so its median is 0.
+    assert.deepEqual(a.fig_4_15.points.map((p) => [p.before_impact_s, p.trials]), a.fig_4_14.points.map((p) => [p.before_impact_s, p.trials]));
+    if (a.fig_4_15.points[0].trials > 0) assert.ok(a.fig_4_15.points[0].median_hand_m < 1e-9, JSON.stringify(a.fig_4_15.points[0]));
+    for (const p of a.fig_4_15.points) {
+      if (p.trials === 0) assert.equal(p.median_predicted_m, null);
+      else assert.ok(p.median_predicted_m >= 0 && p.median_predicted_m < 2, JSON.stringify(p));
+    }
     assert.ok(typeof a.computed_in_ms === 'number');
   });
 
@@ -214,7 +221,7 @@ describe('intent analyses of recorded catching trials', () => {
     for (const column of header) assert.match(dictionary, new RegExp(`^analysis_trials,${column},`, 'm'));
     assert.doesNotMatch(dictionary, /not described/);
     assert.match(unzip('analysis_catch_rates.csv'), /^\(all\),A,\d+,3$/m);
-    for (const name of ['analysis_table_4_1.csv', 'analysis_systems.csv', 'analysis_fig_4_14.csv', 'analysis_fig_4_16.csv', 'analysis_alpha_errors.csv', 'arm_targets.csv']) {
+    for (const name of ['analysis_table_4_1.csv', 'analysis_systems.csv', 'analysis_fig_4_14.csv', 'analysis_fig_4_15.csv', 'analysis_fig_4_16.csv', 'analysis_alpha_errors.csv', 'arm_targets.csv']) {
       assert.ok(unzip(name).length > 0, name);
     }
   });

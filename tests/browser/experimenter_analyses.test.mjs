@@ -80,6 +80,11 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     const n14 = Math.max(...a.fig_4_14.points.map((p) => p.trials));
     assert.deepEqual(fig14, [['prediction', String(n14)], ['hand (no prediction)', String(n14)]]);
     assert.equal(await attr('[data-plot=fig-4-14]', 'data-gain-n'), String(a.fig_4_14.time_gain.n));
+    // Fig. 4.15: the medians of the same trials, drawn point for point.
+    const fig15 = await page.$$eval('[data-plot=fig-4-15] path.curve', (els) => els.map((e) => [e.dataset.key, e.dataset.n]));
+    assert.deepEqual(fig15, [['prediction', String(n14)], ['hand (no prediction)', String(n14)]]);
+    const medians = JSON.parse(await attr('[data-plot=fig-4-15] path.curve[data-key=prediction]', 'data-points'));
+    assert.deepEqual(medians, a.fig_4_15.points.filter((p) => p.trials > 0).map((p) => [p.before_impact_s, p.median_predicted_m]));
     // Fig. 4.16: four times before impact, each over the analysed trials.
     const fig16 = await page.$$eval('[data-plot=fig-4-16] path.curve', (els) => els.map((e) => [e.dataset.key, e.dataset.n, JSON.parse(e.dataset.points).length]));
     assert.deepEqual(fig16, [0, 100, 200, 300].map((ms) => [`${ms} ms before impact`, String(a.counts.analysed), 30]));

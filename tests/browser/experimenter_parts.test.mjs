@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import { cumulativeAtLeast, cumulativeBelow, outcomeValues, successRates } from '../../web/src/experimenter/plot_data.js';
 import {
-  alphaByModel, bestThreshold, classificationSeries, kOf, outsideSeries, rOf, skippedReasons, trialValuesBySystem,
+  alphaByModel, bestThreshold, classificationSeries, kOf, medianDeviationSeries, outsideSeries, rOf, skippedReasons, trialValuesBySystem,
 } from '../../web/src/experimenter/analysis_data.js';
 import { fieldOf } from '../../web/src/experimenter/field_error.js';
 import { ACTIONS, allowed } from '../../web/src/experimenter/session_actions.js';
@@ -143,7 +143,7 @@ test('outcomes, durations and replacements in the trial table', () => {
   assert.deepEqual([...replacements([{ id: 5, redo_of: null }, { id: 9, redo_of: 5 }])], [[5, 9]]);
 });
 
-test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.14, 4.16 and 4.18', () => {
+test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.14, 4.15, 4.16 and 4.18', () => {
   const cell = (threshold, fp, fn) => ({ threshold_m: threshold, false_positives: fp, other_pairs: 6, false_positive_rate: fp / 6, false_negatives: fn, own: 3, false_negative_rate: fn / 3 });
   const a = {
     trials: [
@@ -155,6 +155,7 @@ test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.
       { system: 'A', skipped: 'no throw outcome' },
     ],
     fig_4_14: { points: [{ before_impact_s: 0, trials: 3, proportion_predicted: 0, proportion_hand: 0 }, { before_impact_s: 0.005, trials: 2, proportion_predicted: 0.5, proportion_hand: 1 }, { before_impact_s: 0.01, trials: 0, proportion_predicted: null, proportion_hand: null }] },
+    fig_4_15: { points: [{ before_impact_s: 0, trials: 3, median_predicted_m: 0.01, median_hand_m: 0 }, { before_impact_s: 0.005, trials: 2, median_predicted_m: 0.04, median_hand_m: 0.09 }, { before_impact_s: 0.01, trials: 0, median_predicted_m: null, median_hand_m: null }] },
     fig_4_16: { curves: [{ before_impact_s: 0.2, cells: [cell(0.01, 0, 3), cell(0.02, 1, 1), cell(0.03, 4, 0)] }, { before_impact_s: 0.3, cells: [] }] },
     fig_4_18: [{ system: 'A', points: [] }, { system: null, points: [{ alpha: 0.5, trials: 3, mj_trials: 2, mj_m: 0.05, zeroth_m: 0.1, first_m: 0.07, second_m: 0.09 }] }],
   };
@@ -164,6 +165,10 @@ test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.
   assert.deepEqual(outsideSeries(a), [
     { key: 'prediction', n: 3, points: [[0, 0], [0.005, 0.5]] },
     { key: 'hand (no prediction)', n: 3, points: [[0, 0], [0.005, 1]] }]);
+  assert.deepEqual(medianDeviationSeries(a), [
+    { key: 'prediction', n: 3, points: [[0, 0.01], [0.005, 0.04]] },
+    { key: 'hand (no prediction)', n: 3, points: [[0, 0], [0.005, 0.09]] }]);
+  assert.deepEqual(medianDeviationSeries({}), []);
   const series = classificationSeries(a);
   assert.equal(series.length, 1);  // the curve without cells is left out
   assert.deepEqual(series[0].points, [[0, 1], [1 / 6, 1 / 3], [4 / 6, 0]]);

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "server/intent/synthetic_operator.hpp"
 
@@ -187,6 +189,34 @@ TEST(IntentAnalysis, PredictionReachesSixCentimetresBeforeTheHandDoes) {
   EXPECT_EQ(a.outside_hand[100], std::optional<bool>(true));
 }
 
+TEST(IntentAnalysis, Fig415IsTheMedianDeviationOverTheTrialsOfFig414) {
+  const SyntheticOperatorParams p = SyntheticOperatorParams::for_skill(intent::Skill::expert);
+  std::vector<RecordedTrial> trials;
+  for (int i = 0; i < 5; ++i)
+    trials.push_back(make_trial(20 + i, "S1", "B", i % 2 == 0, p, cue, from_front, 300 + static_cast<std::uint64_t>(i)).trial);
+  const StudyAnalysis s = analyze_study(trials, AnalysisParams{});
+  const std::size_t at_200ms = 40;  // 5 ms steps
+  ASSERT_GT(s.fig_4_14.size(), at_200ms);
+  ASSERT_EQ(s.fig_4_14[at_200ms].trials, 5u);
+  std::vector<double> predicted, hand;
+  for (const TrialAnalysis& a : s.trials) {
+    ASSERT_TRUE(a.deviation_predicted_m[at_200ms] && a.deviation_hand_m[at_200ms]);
+    predicted.push_back(*a.deviation_predicted_m[at_200ms]);
+    hand.push_back(*a.deviation_hand_m[at_200ms]);
+    // The deviation and Fig. 4.14's outside flag are one measurement.
+    EXPECT_EQ(*a.outside_predicted[at_200ms], predicted.back() > 0.06);
+    // At impact the hand is the catch position.
+    EXPECT_LT(*a.deviation_hand_m[0], 1e-9);
+  }
+  std::sort(predicted.begin(), predicted.end());
+  std::sort(hand.begin(), hand.end());
+  EXPECT_DOUBLE_EQ(s.fig_4_14[at_200ms].median_predicted_m, predicted[2]);
+  EXPECT_DOUBLE_EQ(s.fig_4_14[at_200ms].median_hand_m, hand[2]);
+  // 200 ms before impact these reaches are under way: the prediction is already nearer the end than the hand.
+  EXPECT_LT(s.fig_4_14[at_200ms].median_predicted_m, 0.5 * s.fig_4_14[at_200ms].median_hand_m);
+  EXPECT_GT(s.fig_4_14[at_200ms].median_hand_m, 0.06);
+}
+
 TEST(IntentAnalysis, TooFewSamplesOrNoOutcomeAreSkippedWithTheReason) {
   Made m = make_trial(5, "S1", "A", true, exact_expert(), cue, from_front, 1);
   RecordedTrial few = m.trial;
@@ -311,6 +341,52 @@ TEST(IntentAnalysis, ClassificationAgainstOwnAndOtherBallPaths) {
       EXPECT_LE(c.cells[k].false_negatives, c.cells[k - 1].false_negatives);
     }
   }
+}
+
+// The distance from a point to a polyline, measured on every segment.
+double brute_distance(const std::vector<intent::TimedPoint>& path, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Eigen::Vector3d a = path[i - 1].position_m;
+    const Eigen::Vector3d d = path[i].position_m - a;
+    const double f = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - a - f * d).norm());
+  }
+  return best;
+}
+
+TEST(IntentAnalysis, ClassificationCountsEveryPairAsMeasuringEachWould) {
+  // Twelve throws through points spread over a 60 × 60 cm window, from 3 m away and sideways, so that some
+  // pairs are within the thresholds and most are not.
+  std::vector<RecordedTrial> trials;
+  for (int i = 0; i < 12; ++i) {
+    ThrowCue c = cue;
+    c.catch_point_m = Eigen::Vector3d(0.35, -0.30 + 0.055 * i, 1.0 + 0.6 * ((i * 5) % 12) / 11.0);
+    const Eigen::Vector3d from(3.0, 0.4 * ((i % 3) - 1), 0.3);
+    trials.push_back(make_trial(40 + i, "S1", "A", true, SyntheticOperatorParams::for_skill(intent::Skill::intermediate),
+                                c, from, static_cast<std::uint64_t>(70 + i)).trial);
+  }
+  const AnalysisParams params;
+  const StudyAnalysis s = analyze_study(trials, params);
+  std::size_t some_within = 0;
+  for (std::size_t c = 0; c < s.fig_4_16.size(); ++c) {
+    std::vector<double> own, other;
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+      const auto& e = s.trials[i].endpoint_before_impact[c];
+      if (!e) continue;
+      for (std::size_t j = 0; j < trials.size(); ++j) (i == j ? own : other).push_back(brute_distance(trials[j].ball, *e));
+    }
+    for (const ClassificationCell& cell : s.fig_4_16[c].cells) {
+      std::size_t fp = 0, fn = 0;
+      for (const double d : other) fp += d <= cell.threshold_m ? 1 : 0;
+      for (const double d : own) fn += d > cell.threshold_m ? 1 : 0;
+      EXPECT_EQ(cell.false_positives, fp) << c << " " << cell.threshold_m;
+      EXPECT_EQ(cell.false_negatives, fn) << c << " " << cell.threshold_m;
+      EXPECT_EQ(cell.other_pairs, other.size());
+      some_within += fp;
+    }
+  }
+  EXPECT_GT(some_within, 0u);
 }
 
 TEST(IntentAnalysis, StatsAndQuantiles) {

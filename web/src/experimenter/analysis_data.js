@@ -24,15 +24,26 @@ export function skippedReasons(analyses) {
   return [...counts].map(([reason, n]) => ({ reason, n })).sort((a, b) => b.n - a.n);
 }
 
+// A prediction curve and a hand curve against time before impact, from two fields of a figure's points
+// (the points without trials left out).
+function predictionAndHand(points, predicted, hand) {
+  const kept = (points ?? []).filter((p) => p.trials > 0);
+  if (kept.length === 0) return [];
+  const n = Math.max(...kept.map((p) => p.trials));
+  return [
+    { key: 'prediction', n, points: kept.map((p) => [p.before_impact_s, p[predicted]]) },
+    { key: 'hand (no prediction)', n, points: kept.map((p) => [p.before_impact_s, p[hand]]) },
+  ];
+}
+
 // Fig. 4.14: the share outside the radius against time before impact, with the prediction and with the hand.
 export function outsideSeries(analyses) {
-  const points = (analyses?.fig_4_14?.points ?? []).filter((p) => p.trials > 0);
-  if (points.length === 0) return [];
-  const n = Math.max(...points.map((p) => p.trials));
-  return [
-    { key: 'prediction', n, points: points.map((p) => [p.before_impact_s, p.proportion_predicted]) },
-    { key: 'hand (no prediction)', n, points: points.map((p) => [p.before_impact_s, p.proportion_hand]) },
-  ];
+  return predictionAndHand(analyses?.fig_4_14?.points, 'proportion_predicted', 'proportion_hand');
+}
+
+// Fig. 4.15: the median distance from the catch position against time before impact, of the prediction and of the hand.
+export function medianDeviationSeries(analyses) {
+  return predictionAndHand(analyses?.fig_4_15?.points, 'median_predicted_m', 'median_hand_m');
 }
 
 // Fig. 4.16: per time before impact, false negatives against false positives over the thresholds.

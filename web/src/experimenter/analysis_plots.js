@@ -1,10 +1,11 @@
 // The intent-analysis figures of a catching study's plots section, from GET
 // /api/studies/{id}/analyses: Table 4.1, the catch-rate tables (4.2–4.3), the
 // distributions of K (eq. 4.4) and R (eq. 4.5, Fig. 4.20), Figs. 4.14,
-// 4.16, 4.17 and 4.18. Each says what data it lacks when it has none.
+// 4.15, 4.16, 4.17 and 4.18. Each says what data it lacks when it has none.
 import { h } from './dom.js';
 import {
-  alphaByModel, alphaBySubject, bestThreshold, classificationSeries, kOf, outsideSeries, rOf, skippedReasons, trialValuesBySystem,
+  alphaByModel, alphaBySubject, bestThreshold, classificationSeries, kOf, medianDeviationSeries, outsideSeries, rOf, skippedReasons,
+  trialValuesBySystem,
 } from './analysis_data.js';
 import { cumulativeBelow } from './plot_data.js';
 import { lineCurves, stepCurves } from './svg_plots.js';
@@ -71,6 +72,19 @@ function fig414(a) {
     h('figcaption', {}, `${caption}; ${gain}; ${a.fig_4_14.excluded_within_radius} trials never left it and are left out`));
 }
 
+function fig415(a) {
+  const series = medianDeviationSeries(a);
+  const caption = 'Fig. 4.15: median distance of the prediction from the catch position [m]';
+  if (series.length === 0) return empty('fig-4-15', `${caption}: no analysed trial in which the hand left ${Math.round(a.fig_4_14.radius_m * 100)} cm of it`);
+  const atImpact = a.fig_4_15.points.find((p) => p.trials > 0 && Math.abs(p.before_impact_s - 0.2) < 1e-9);
+  const at200 = atImpact
+    ? `; 200 ms before impact: prediction ${Math.round(atImpact.median_predicted_m * 100)} cm, hand ${Math.round(atImpact.median_hand_m * 100)} cm`
+    : '';
+  return h('figure', { dataset: { plot: 'fig-4-15', n: String(series[0].n) } },
+    lineCurves({ title: caption, series, xLabel: 'time before impact [s]', yLabel: 'median distance [m]', xReversed: true }),
+    h('figcaption', {}, `${caption}, over the trials of Fig. 4.14${at200}`));
+}
+
 function fig416(a) {
   const series = classificationSeries(a);
   const caption = 'Fig. 4.16: catch-attempt classification, false negatives against false positives per threshold';
@@ -103,6 +117,7 @@ export function analysisFigures(a) {
     cdf('inaccuracy', trialValuesBySystem(a, rOf), 'Fig. 4.20: proportion of catch attempts with relative inaccuracy below x',
       'relative inaccuracy R (eq. 4.5)', 'no analysed trial has a relative inaccuracy (it needs operator targets and the ball\'s path)'),
     fig414(a),
+    fig415(a),
     fig416(a),
     alphaFigure('fig-4-17', alphaBySubject(a), 'Fig. 4.17: MJ prediction error after fraction α of the first MJ, to its end, per subject [m]',
       'no analysed trial has an MJ prediction within its first MJ'),

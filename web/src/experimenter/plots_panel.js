@@ -2,7 +2,7 @@
 // rate per subject and system and, from the detections' outcome fields, the
 // cumulative distribution of thesis Fig. 4.19; for a catching study, the
 // intent analyses (GET /api/studies/{id}/analyses: Table 4.1, Tables
-// 4.2–4.3, K, R and Fig. 4.20, Figs. 4.14, 4.16, 4.17–4.18).
+// 4.2–4.3, K, R and Fig. 4.20, Figs. 4.14–4.18).
 import { analysisFigures } from './analysis_plots.js';
 import { clear, h } from './dom.js';
 import { cumulativeAtLeast, outcomeValues, successRates } from './plot_data.js';
