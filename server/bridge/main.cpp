@@ -26,6 +26,7 @@
 #include "server/bridge/monotonic_clock.hpp"
 #include "shared/core/endpoint.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/random_token.hpp"
 #include "shared/core/version.hpp"
 
 namespace {
@@ -252,11 +253,7 @@ int main(int argc, char** argv) {
   app.add_option("--join-token", f.join_token,
                  "the session's join token (POST /api/sessions gives it); not needed in an open practice room")
       ->envname("LEADTIME_JOIN_TOKEN")
-      ->check([](const std::string& t) {
-        const bool ok = !t.empty() && t.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                          "0123456789_-") == std::string::npos;
-        return ok ? std::string() : std::string("a join token has only letters, digits, '_' and '-'");
-      });
+      ->check([](const std::string& t) { return leadtime::join_token_problem(t); });
   app.add_option("--device", f.device, "device backend (see Devices below)")->capture_default_str();
   app.add_option("--rate-hz", f.rate_hz, "device cycles per second")
       ->check(CLI::Range(50.0, 10000.0))

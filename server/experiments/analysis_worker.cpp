@@ -11,9 +11,23 @@
 
 namespace leadtime::server::experiments {
 
+namespace {
+
+AnalysisWorker::Compute analyses_of(AnalysisParams params) {
+  validate(params);
+  return [params = std::move(params)](storage::Database& db, const AnalysisRequest& request, TrialAnalysisCache& cache) {
+    // Bytes a client sent (a subject code in the filter) need not be UTF-8: replaced, not thrown on.
+    return analyses_answer(db, request, params, &cache).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  };
+}
+
+}  // namespace
+
 AnalysisWorker::AnalysisWorker(boost::asio::any_io_executor io, std::string db_path, AnalysisParams params)
-    : io_(std::move(io)), db_path_(std::move(db_path)), params_(std::move(params)) {
-  validate(params_);
+    : AnalysisWorker(std::move(io), std::move(db_path), analyses_of(std::move(params))) {}
+
+AnalysisWorker::AnalysisWorker(boost::asio::any_io_executor io, std::string db_path, Compute compute)
+    : io_(std::move(io)), db_path_(std::move(db_path)), compute_(std::move(compute)) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -68,9 +82,7 @@ void AnalysisWorker::run() {
       const std::uint64_t hits = cache.hits();
       const std::uint64_t misses = cache.misses();
       try {
-        // Bytes a client sent (a subject code in the filter) need not be UTF-8: replaced, not thrown on.
-        answer.text = analyses_answer(*db, job->request, params_, &cache)
-                          .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+        answer.text = compute_(*db, job->request, cache);
       } catch (const std::exception& e) {
         answer.error = e.what();
       }

@@ -22,6 +22,7 @@
 
 #include "server/experiments/analysis_filter.hpp"
 #include "server/experiments/intent_analysis.hpp"
+#include "server/storage/database.hpp"
 
 namespace leadtime::server::experiments {
 
@@ -35,11 +36,16 @@ class AnalysisWorker {
     std::string error;  // why the analyses could not be computed; text is empty then
   };
   using Done = std::function<void(Answer)>;
+  // What the thread computes for a request, as JSON text; what it throws is
+  // the answer's error.
+  using Compute = std::function<std::string(storage::Database&, const AnalysisRequest&, TrialAnalysisCache&)>;
 
   // Starts the thread, which opens its own connection to the database file
   // `db_path` (the server's, which exists by then): no such file, or a
-  // failure to open it, is every answer's error.
+  // failure to open it, is every answer's error. It computes analyses_answer
+  // with `params`, or `compute` (a test's).
   AnalysisWorker(boost::asio::any_io_executor io, std::string db_path, AnalysisParams params = {});
+  AnalysisWorker(boost::asio::any_io_executor io, std::string db_path, Compute compute);
   // Finishes the request being computed (its answer is posted), drops the
   // waiting ones without calling them, and joins the thread.
   ~AnalysisWorker();
@@ -65,7 +71,7 @@ class AnalysisWorker {
 
   boost::asio::any_io_executor io_;
   std::string db_path_;
-  AnalysisParams params_;
+  Compute compute_;
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Job> jobs_;     // guarded by mutex_

@@ -451,7 +451,8 @@ std::vector<ClassificationCurve> classify(const std::vector<RecordedTrial>& reco
   // run: a run whose box is farther from the point than every threshold (or
   // than a segment already measured) cannot hold the nearest point within
   // them, so it is not measured; a distance beyond every threshold counts as
-  // beyond them all. Most of a large study's pairs are decided by the boxes.
+  // beyond them all. Most runs of a 3 m path are far from the catching
+  // window the predictions lie in, so most segments are never measured.
   constexpr std::size_t run_segments = 8;
   struct Run {
     std::size_t first = 0;  // segments first … first + run_segments − 1 (ending at point first + run_segments)

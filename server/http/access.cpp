@@ -20,10 +20,6 @@ namespace {
 
 constexpr std::size_t min_token_size = 32;
 
-bool token_char(char c) noexcept {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
-}
-
 }  // namespace
 
 std::string load_or_create_token(const std::filesystem::path& file, bool& created) {
@@ -56,7 +52,7 @@ std::string load_or_create_token(const std::filesystem::path& file, bool& create
                 std::to_string(token.size()) + "); delete the file to have a new one made");
   }
   for (const char c : token) {
-    if (!token_char(c)) throw Error(where + "the token may hold only letters, digits, '_' and '-'");
+    if (!is_token_char(c)) throw Error(where + "the token may hold only letters, digits, '_' and '-'");
   }
   return token;
 }

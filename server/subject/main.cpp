@@ -18,6 +18,7 @@
 #include "server/subject/subject_client.hpp"
 #include "shared/core/endpoint.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/random_token.hpp"
 #include "shared/core/version.hpp"
 
 namespace {
@@ -141,11 +142,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--join-token", f.join_token, "the session's join token (POST /api/sessions gives it)")
       ->envname("LEADTIME_JOIN_TOKEN")
-      ->check([](const std::string& t) {
-        const bool ok = !t.empty() && t.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                          "0123456789_-") == std::string::npos;
-        return ok ? std::string() : std::string("a join token has only letters, digits, '_' and '-'");
-      });
+      ->check([](const std::string& t) { return leadtime::join_token_problem(t); });
   app.add_option("--skill", f.skill, "novice, intermediate or expert")
       ->check(CLI::IsMember({"novice", "intermediate", "expert"}))
       ->capture_default_str();

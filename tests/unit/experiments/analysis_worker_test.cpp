@@ -5,7 +5,9 @@
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
+#include <atomic>
 #include <filesystem>
+#include <future>
 #include <thread>
 
 #include "server/experiments/analysis_report.hpp"
@@ -160,6 +162,35 @@ TEST_F(AnalysisWorkerTest, ATrialWhoseRecordingChangedIsAnalysedAgain) {
   EXPECT_EQ(worker.trials_analysed(), 5u);  // trial 1 again
   EXPECT_EQ(worker.trials_reused(), 3u);
   EXPECT_EQ(changed["trials"][0]["caught"], true);
+}
+
+TEST_F(AnalysisWorkerTest, AtTheQueueLimitARequestIsRefusedAndTheOthersAreAllAnsweredInTurn) {
+  // The first request is held until the rest have queued behind it.
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::atomic<int> computed{0};
+  const auto compute = [&](storage::Database&, const AnalysisRequest& r, TrialAnalysisCache&) {
+    if (computed++ == 0) released.wait();
+    return std::to_string(r.study_id);
+  };
+  boost::asio::io_context ioc;
+  AnalysisWorker worker(ioc.get_executor(), db_path_, compute);
+  std::vector<std::string> answers;
+  for (std::size_t i = 0; i < AnalysisWorker::queue_limit; ++i) {
+    EXPECT_TRUE(worker.submit({static_cast<std::int64_t>(i + 1), {}}, [&](AnalysisWorker::Answer a) {
+      answers.push_back(a.text);
+    })) << i;
+  }
+  bool refused_called = false;
+  EXPECT_FALSE(worker.submit({99, {}}, [&](AnalysisWorker::Answer) { refused_called = true; }));
+  release.set_value();
+  auto busy = boost::asio::make_work_guard(ioc);
+  while (answers.size() < AnalysisWorker::queue_limit) ioc.run_one();
+  EXPECT_EQ(answers, (std::vector<std::string>{"1", "2", "3", "4", "5", "6", "7", "8"}));
+  EXPECT_FALSE(refused_called);
+  EXPECT_EQ(computed.load(), 8);
+  // Room again.
+  EXPECT_EQ(ask(worker, ioc, {42, {}}).text, "42");
 }
 
 TEST_F(AnalysisWorkerTest, NoDatabaseFileIsEveryAnswersErrorAndNoneIsMade) {

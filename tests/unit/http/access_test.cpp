@@ -42,6 +42,13 @@ TEST(Tokens, AreSixtyFourHexDigitsAndDiffer) {
   EXPECT_EQ(seen.size(), 100u);
 }
 
+TEST(Tokens, AJoinTokenFlagTakesWhatATokenMayHold) {
+  EXPECT_EQ(leadtime::join_token_problem(leadtime::make_token()), "");
+  EXPECT_EQ(leadtime::join_token_problem("Study_3-xyz"), "");
+  for (const char* bad : {"", "a b", "tok/en", "t\xc3\xa9", "token\n"})
+    EXPECT_EQ(leadtime::join_token_problem(bad), "a join token has only letters, digits, '_' and '-'") << bad;
+}
+
 TEST(Tokens, CompareWholeAndNeverEmpty) {
   EXPECT_TRUE(same_token("abc", "abc"));
   EXPECT_FALSE(same_token("abc", "abd"));
