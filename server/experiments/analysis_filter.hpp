@@ -1,7 +1,7 @@
 #pragma once
 
 // Which of a study's catching trials its intent analyses cover
-// (GET /api/studies/{id}/analyses?subject=&system=&recorded=).
+// (GET /api/studies/{id}/analyses?subject=&system=&interface=&recorded=).
 
 #include <cstdint>
 #include <optional>
@@ -12,6 +12,7 @@ namespace leadtime::server::experiments {
 struct AnalysisFilter {
   std::optional<std::string> subject_code;
   std::optional<std::string> system;
+  std::optional<std::string> interface;  // display or xr: the thesis's Table 4.1 (a) and (b), Figs. 4.17–4.18 per interface
   bool recorded_only = true;  // practice trials left out, as the thesis's analyses do
 };
 

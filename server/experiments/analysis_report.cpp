@@ -149,11 +149,13 @@ std::vector<RecordedTrial> load_trials(storage::Database& db, std::int64_t study
   if (filter.recorded_only) sql += " AND t.recorded = 1";
   if (filter.subject_code) sql += " AND su.code = ?2";
   if (filter.system) sql += " AND b.system = ?3";
+  if (filter.interface) sql += " AND b.interface = ?4";
   sql += " ORDER BY ss.id, b.position, t.number, t.id";
   storage::Statement q(db, sql);
   q.bind(1, study_id);
   if (filter.subject_code) q.bind(2, std::string_view(*filter.subject_code));
   if (filter.system) q.bind(3, std::string_view(*filter.system));
+  if (filter.interface) q.bind(4, std::string_view(*filter.interface));
 
   const bool have_targets = table_exists(db, "arm_targets");
   std::vector<RecordedTrial> out;
@@ -328,6 +330,7 @@ json analyses_answer(storage::Database& db, const AnalysisRequest& request, cons
   body["study_id"] = request.study_id;
   body["filter"] = json{{"subject", f.subject_code ? json(*f.subject_code) : json(nullptr)},
                         {"system", f.system ? json(*f.system) : json(nullptr)},
+                        {"interface", f.interface ? json(*f.interface) : json(nullptr)},
                         {"recorded", f.recorded_only}};
   body["computed_in_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   return body;

@@ -5,10 +5,8 @@
 // loaded from the database, and the results as JSON (docs/analyses.md) and
 // as tidy tables (analysis_*.csv in the export, described in
 // docs/data_dictionary.csv). Computed on request (analysis_worker.hpp runs
-// the route's off the io thread and keeps each trial's analysis): 300
-// synthetic trials take about 0.8 s with targets at a console's 60 Hz and
-// about 3 s at a haptic device's 1 kHz when none is kept (the predictor's
-// replays and Fig. 4.16's pairs dominate; docs/analyses.md).
+// the route's off the io thread and keeps each trial's analysis); what
+// they cost is measured by tests/bench/bench_analyses.cpp (README).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>

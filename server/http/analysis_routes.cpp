@@ -34,6 +34,29 @@ std::string decoded(std::string_view name, std::string_view text) {
   return out;
 }
 
+// `value` when the study has a block with it in `column` (system or
+// interface); otherwise the 400 naming the parameter and the values it has.
+std::string block_column_value(storage::Database& db, std::int64_t study_id, const std::string& column,
+                               const std::string& value) {
+  storage::Statement q(db, "SELECT group_concat(v, ', ') FROM (SELECT DISTINCT b." + column +
+                               " AS v FROM blocks b JOIN study_sessions ss ON ss.id = b.study_session_id WHERE "
+                               "ss.study_id = ? ORDER BY v)");
+  q.bind(1, study_id);
+  const std::string values = q.step() && !q.column_is_null(0) ? q.column_text(0) : "";
+  bool known = false;
+  for (std::size_t at = 0; at <= values.size();) {
+    const std::size_t comma = std::min(values.find(", ", at), values.size());
+    known = known || values.substr(at, comma - at) == value;
+    at = comma + 2;
+  }
+  if (!known || value.empty()) {
+    throw BadQuery{"query parameter '" + column + "': study " + std::to_string(study_id) + " has no block of " +
+                   column + " '" + value + "'" +
+                   (values.empty() ? " (it has no blocks yet)" : " (its " + column + "s: " + values + ")")};
+  }
+  return value;
+}
+
 experiments::AnalysisFilter parse_filter(std::string_view query, storage::Database& db, std::int64_t study_id) {
   experiments::AnalysisFilter f;
   std::size_t begin = 0;
@@ -53,27 +76,15 @@ experiments::AnalysisFilter parse_filter(std::string_view query, storage::Databa
         throw BadQuery{"query parameter 'subject': study " + std::to_string(study_id) + " has no subject '" + value + "'"};
       f.subject_code = value;
     } else if (key == "system") {
-      storage::Statement q(db,
-                           "SELECT group_concat(system, ', ') FROM (SELECT DISTINCT b.system FROM blocks b JOIN "
-                           "study_sessions ss ON ss.id = b.study_session_id WHERE ss.study_id = ? ORDER BY b.system)");
-      q.bind(1, study_id);
-      const std::string systems = q.step() && !q.column_is_null(0) ? q.column_text(0) : "";
-      bool known = false;
-      for (std::size_t at = 0; at <= systems.size();) {
-        const std::size_t comma = std::min(systems.find(", ", at), systems.size());
-        known = known || systems.substr(at, comma - at) == value;
-        at = comma + 2;
-      }
-      if (!known || value.empty())
-        throw BadQuery{"query parameter 'system': study " + std::to_string(study_id) + " has no block of system '" +
-                       value + "'" + (systems.empty() ? " (it has no blocks yet)" : " (its systems: " + systems + ")")};
-      f.system = value;
+      f.system = block_column_value(db, study_id, "system", value);
+    } else if (key == "interface") {
+      f.interface = block_column_value(db, study_id, "interface", value);
     } else if (key == "recorded") {
       if (value != "true" && value != "false")
         throw BadQuery{"query parameter 'recorded' must be true or false, not '" + value + "'"};
       f.recorded_only = value == "true";
     } else {
-      throw BadQuery{"unknown query parameter '" + std::string(key) + "' (known: subject, system, recorded)"};
+      throw BadQuery{"unknown query parameter '" + std::string(key) + "' (known: subject, system, interface, recorded)"};
     }
   }
   return f;

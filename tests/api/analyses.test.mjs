@@ -173,18 +173,23 @@ describe('intent analyses of recorded catching trials', () => {
     assert.ok(typeof a.computed_in_ms === 'number');
   });
 
-  test('filters: practice trials with recorded=false, one system, one subject; bad ones named', async () => {
+  test('filters: practice trials with recorded=false, one system, one subject, one interface; bad ones named', async () => {
     const all = (await api(server.baseUrl, 'GET', `/api/studies/${study.id}/analyses?recorded=false`)).json;
     assert.equal(all.counts.trials, TRIALS);
     assert.equal(all.filter.recorded, false);
     const a = (await api(server.baseUrl, 'GET', `/api/studies/${study.id}/analyses?system=A&subject=R1`)).json;
     assert.equal(a.counts.trials, TRIALS - 1);
-    assert.deepEqual(a.filter, { subject: 'R1', system: 'A', recorded: true });
+    assert.deepEqual(a.filter, { subject: 'R1', system: 'A', interface: null, recorded: true });
+    // Per interface, as the thesis's Table 4.1 (a) and (b): the study's one interface holds every trial.
+    const display = (await api(server.baseUrl, 'GET', `/api/studies/${study.id}/analyses?interface=display`)).json;
+    assert.equal(display.filter.interface, 'display');
+    assert.deepEqual(display.trials.map((t) => t.trial_id), (await api(server.baseUrl, 'GET', `/api/studies/${study.id}/analyses`)).json.trials.map((t) => t.trial_id));
     for (const [q, pattern] of [
       ['system=B', /query parameter 'system': study \d+ has no block of system 'B' \(its systems: A\)/],
       ['subject=nobody', /query parameter 'subject': study \d+ has no subject 'nobody'/],
       ['recorded=yes', /query parameter 'recorded' must be true or false, not 'yes'/],
-      ['colour=red', /unknown query parameter 'colour'/],
+      ['interface=xr', /query parameter 'interface': study \d+ has no block of interface 'xr' \(its interfaces: display\)/],
+      ['colour=red', /unknown query parameter 'colour' \(known: subject, system, interface, recorded\)/],
       ['subject=%zz', /query parameter 'subject' has a malformed %-escape/]]) {
       const bad = await api(server.baseUrl, 'GET', `/api/studies/${study.id}/analyses?${q}`);
       assert.equal(bad.status, 400, q);

@@ -4,7 +4,8 @@
 // (tests/lib/reaching_operator.mjs). The page must draw Table 4.1, the
 // catch table, the K and R (Fig. 4.20) distributions and Figs. 4.14, 4.16,
 // 4.17 and 4.18 with the counts GET /api/studies/{id}/analyses gives, and
-// those counts must be the recording's.
+// those counts must be the recording's. A study of two interfaces offers
+// the analyses of each.
 //
 // Run from tests/: node --test --test-concurrency=1 browser/experimenter_analyses.test.mjs
 
@@ -106,5 +107,28 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     await page.uncheck('#plots-section label.toggle input');
     await page.waitForFunction((n) => document.querySelector('[data-plot=analysis-counts]')?.textContent.includes(`of ${n} trials analysed`), TRIALS, { timeout: 15000 });
     assert.deepEqual(asked, ['?recorded=false']);
+    assert.equal(await page.locator('#analyses-interface').count(), 0, 'a study of one interface offers no choice of interface');
+  }));
+
+  test('a study of two interfaces offers the analyses of each (Table 4.1 (a) and (b))', () => withLogs(async () => {
+    requireSetup();
+    const protocol = reachingProtocol(TRIALS);
+    protocol.name = 'reaching-two';
+    protocol.conditions = [{ ...protocol.conditions[0], interface: 'display' }, { ...protocol.conditions[0], interface: 'xr' }];
+    const two = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'two interfaces', protocol_definition: protocol })).json;
+    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${two.id}/subjects`, { code: 'Q1' })).json;
+    assert.equal((await api(stack.baseUrl, 'POST', `/api/studies/${two.id}/sessions`, { subject_id: subject.id })).status, 201);
+    const asked = [];
+    page.on('request', (r) => { if (r.url().includes(`/studies/${two.id}/analyses`)) asked.push(new URL(r.url()).search); });
+    await page.goto('about:blank');  // a new hash alone would not load the page again
+    await page.goto(`${stack.baseUrl}/experimenter.html#study=${two.id}`);
+    await page.waitForSelector('[data-plot=analysis-counts]', { timeout: 20000 });
+    assert.deepEqual(await page.$$eval('#analyses-interface option', (os) => os.map((o) => [o.value, o.textContent])),
+      [['', 'all'], ['display', 'display'], ['xr', 'xr']]);
+    await page.selectOption('#analyses-interface', 'xr');
+    await page.waitForSelector('#analyses[data-interface=xr]', { timeout: 15000 });
+    assert.deepEqual(asked, ['?recorded=true', '?recorded=true&interface=xr']);
+    assert.equal(await page.inputValue('#analyses-interface'), 'xr');
+    assert.match(await page.textContent('[data-plot=analysis-counts]'), /0 of 0 trials analysed/);
   }));
 });

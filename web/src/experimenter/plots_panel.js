@@ -2,7 +2,8 @@
 // rate per subject and system and, from the detections' outcome fields, the
 // cumulative distribution of thesis Fig. 4.19; for a catching study, the
 // intent analyses (GET /api/studies/{id}/analyses: Table 4.1, Tables
-// 4.2–4.3, K, R and Fig. 4.20, Figs. 4.14–4.18).
+// 4.2–4.3, K, R and Fig. 4.20, Figs. 4.14–4.18), of all interfaces or of
+// one when the protocol has several (the thesis's Table 4.1 (a) and (b)).
 import { analysisFigures } from './analysis_plots.js';
 import { clear, h } from './dom.js';
 import { cumulativeAtLeast, outcomeValues, successRates } from './plot_data.js';
@@ -23,6 +24,16 @@ export class PlotsPanel {
     this.analyses = null;
     this.analysesError = null;
     this.asked = 0;  // the newest analyses request: an older answer is dropped
+    this.interface = '';  // the analyses of one interface only ('' for all), as the thesis's Table 4.1 (a) and (b)
+  }
+
+  // The protocol's interfaces, in order; a choice only when there are several (Experiment 2).
+  interfaces() {
+    return [...new Set((this.study.protocol.conditions ?? []).map((c) => c.interface ?? 'display'))];
+  }
+
+  analysesQuery() {
+    return `recorded=${this.recordedOnly}${this.interface ? `&interface=${encodeURIComponent(this.interface)}` : ''}`;
   }
 
   show(trials) {
@@ -35,7 +46,7 @@ export class PlotsPanel {
     if (!this.api || this.study.protocol.task !== 'catching') return;
     const ask = ++this.asked;
     try {
-      const analyses = await this.api.get(`/api/studies/${this.study.id}/analyses?recorded=${this.recordedOnly}`);
+      const analyses = await this.api.get(`/api/studies/${this.study.id}/analyses?${this.analysesQuery()}`);
       if (ask !== this.asked) return;
       this.analyses = analyses;
       this.analysesError = null;
@@ -49,8 +60,15 @@ export class PlotsPanel {
 
   analysisSection() {
     if (this.analysesError) return h('p', { class: 'empty-plot muted', dataset: { plot: 'analyses' } }, `intent analyses unavailable: ${this.analysesError}`);
-    if (!this.analyses) return h('p', { class: 'muted', dataset: { plot: 'analyses' } }, 'intent analyses: computing…');
-    return h('div', { id: 'analyses', dataset: { plot: 'analyses', analysed: String(this.analyses.counts.analysed) } }, analysisFigures(this.analyses));
+    const interfaces = this.interfaces();
+    const choice = interfaces.length < 2 ? null : h('label', { class: 'toggle' }, 'interface ',
+      h('select', {
+        id: 'analyses-interface',
+        on: { change: (e) => { this.interface = e.target.value; this.analyses = null; this.render(); this.loadAnalyses(); } },
+      }, [['', 'all'], ...interfaces.map((i) => [i, i])].map(([value, text]) => h('option', { value, selected: value === this.interface }, text))));
+    if (!this.analyses) return h('div', {}, choice, h('p', { class: 'muted', dataset: { plot: 'analyses' } }, 'intent analyses: computing…'));
+    return h('div', {}, choice, h('div', { id: 'analyses', dataset: { plot: 'analyses', analysed: String(this.analyses.counts.analysed), interface: this.interface } },
+      analysisFigures(this.analyses)));
   }
 
   render() {
