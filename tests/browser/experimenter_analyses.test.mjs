@@ -86,6 +86,14 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     assert.deepEqual(fig15, [['prediction', String(n14)], ['hand (no prediction)', String(n14)]]);
     const medians = JSON.parse(await attr('[data-plot=fig-4-15] path.curve[data-key=prediction]', 'data-points'));
     assert.deepEqual(medians, a.fig_4_15.points.filter((p) => p.trials > 0).map((p) => [p.before_impact_s, p.median_predicted_m]));
+    const p200 = a.fig_4_15.points[40];  // 5 ms steps
+    assert.equal(p200.before_impact_s, 0.2);
+    const caption15 = await page.textContent('[data-plot=fig-4-15] figcaption');
+    if (p200.trials > 0) {
+      assert.match(caption15, new RegExp(`200 ms before impact: prediction ${Math.round(p200.median_predicted_m * 100)} cm, hand ${Math.round(p200.median_hand_m * 100)} cm`));
+    } else {
+      assert.doesNotMatch(caption15, /200 ms before impact/);
+    }
     // Fig. 4.16: four times before impact, each over the analysed trials.
     const fig16 = await page.$$eval('[data-plot=fig-4-16] path.curve', (els) => els.map((e) => [e.dataset.key, e.dataset.n, JSON.parse(e.dataset.points).length]));
     assert.deepEqual(fig16, [0, 100, 200, 300].map((ms) => [`${ms} ms before impact`, String(a.counts.analysed), 30]));

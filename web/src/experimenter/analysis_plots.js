@@ -76,9 +76,9 @@ function fig415(a) {
   const series = medianDeviationSeries(a);
   const caption = 'Fig. 4.15: median distance of the prediction from the catch position [m]';
   if (series.length === 0) return empty('fig-4-15', `${caption}: no analysed trial in which the hand left ${Math.round(a.fig_4_14.radius_m * 100)} cm of it`);
-  const atImpact = a.fig_4_15.points.find((p) => p.trials > 0 && Math.abs(p.before_impact_s - 0.2) < 1e-9);
-  const at200 = atImpact
-    ? `; 200 ms before impact: prediction ${Math.round(atImpact.median_predicted_m * 100)} cm, hand ${Math.round(atImpact.median_hand_m * 100)} cm`
+  const point200 = a.fig_4_15.points.find((p) => p.trials > 0 && Math.abs(p.before_impact_s - 0.2) < 1e-9);
+  const at200 = point200
+    ? `; 200 ms before impact: prediction ${Math.round(point200.median_predicted_m * 100)} cm, hand ${Math.round(point200.median_hand_m * 100)} cm`
     : '';
   return h('figure', { dataset: { plot: 'fig-4-15', n: String(series[0].n) } },
     lineCurves({ title: caption, series, xLabel: 'time before impact [s]', yLabel: 'median distance [m]', xReversed: true }),

@@ -59,13 +59,13 @@ export class PlotsPanel {
   }
 
   analysisSection() {
-    if (this.analysesError) return h('p', { class: 'empty-plot muted', dataset: { plot: 'analyses' } }, `intent analyses unavailable: ${this.analysesError}`);
     const interfaces = this.interfaces();
     const choice = interfaces.length < 2 ? null : h('label', { class: 'toggle' }, 'interface ',
       h('select', {
         id: 'analyses-interface',
         on: { change: (e) => { this.interface = e.target.value; this.analyses = null; this.render(); this.loadAnalyses(); } },
       }, [['', 'all'], ...interfaces.map((i) => [i, i])].map(([value, text]) => h('option', { value, selected: value === this.interface }, text))));
+    if (this.analysesError) return h('div', {}, choice, h('p', { class: 'empty-plot muted', dataset: { plot: 'analyses' } }, `intent analyses unavailable: ${this.analysesError}`));
     if (!this.analyses) return h('div', {}, choice, h('p', { class: 'muted', dataset: { plot: 'analyses' } }, 'intent analyses: computing…'));
     return h('div', {}, choice, h('div', { id: 'analyses', dataset: { plot: 'analyses', analysed: String(this.analyses.counts.analysed), interface: this.interface } },
       analysisFigures(this.analyses)));
