@@ -21,7 +21,6 @@
 
 namespace leadtime::server::experiments {
 
-
 // The study's catching trials that ran to a throw outcome (completed, or
 // redone after it), in the order run. Hand times are seconds from each
 // trial's start at the time the target acts (received + the session's τv);

@@ -101,17 +101,13 @@ std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_vi
   const auto id = parse_session_id(path.substr(prefix.size(), path.size() - prefix.size() - suffix.size()));
   if (!id) return std::nullopt;
   if (auto refused = refuse_unless_get(method, path)) return refused;
-  if (app.db == nullptr || app.studies == nullptr)
+  if (app.db == nullptr || app.studies == nullptr || app.analyses == nullptr)
     return reply(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
   try {
     const json study = app.studies->study(*id);  // 404 for none
-    experiments::AnalysisRequest request{*id, parse_filter(query, *app.db, *id)};
-    if (app.analyses != nullptr) {
-      ApiResponse later;
-      later.analyses = std::move(request);
-      return later;
-    }
-    return reply(http::status::ok, experiments::analyses_answer(*app.db, request, experiments::AnalysisParams{}));
+    ApiResponse later;  // answered by the analysis worker
+    later.analyses = experiments::AnalysisRequest{*id, parse_filter(query, *app.db, *id)};
+    return later;
   } catch (const BadQuery& e) {
     return bad_query(e);
   } catch (const experiments::StudyError& e) {

@@ -33,7 +33,7 @@ struct AppContext {
   experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials
   exports::ExportJobs* exports = nullptr;      // data exports; null in tests that need none
-  experiments::AnalysisWorker* analyses = nullptr;  // intent analyses off the io thread; null: computed in place
+  experiments::AnalysisWorker* analyses = nullptr;  // intent analyses off the io thread; null: none (503)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 
