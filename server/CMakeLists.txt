@@ -33,10 +33,15 @@ add_library(leadtime_server STATIC
   predict/correction_channel.cpp
   predict/smith_predictor.cpp
   predict/arm_predictor.cpp
-  session/catching_link.cpp
+  session/agent_link.cpp
   session/assistance.cpp
+  session/catching_room.cpp
+  session/driving_room.cpp
+  session/input_arbiter.cpp
+  session/prediction_monitor.cpp
+  session/session.cpp
   session/session_core.cpp
-  session/driving_session.cpp
+  session/virtual_delay.cpp
   session/snapshot_json.cpp
   session/session_registry.cpp
   session/haptic_params.cpp

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "server/config/json_fields.hpp"
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 #include "server/session/session_registry.hpp"
 #include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
@@ -53,7 +53,7 @@ bool same_map(const std::string& protocol_map, const std::string& server_map) {
 }
 
 // The course a driving protocol runs in `session`'s room, or why it cannot.
-std::unique_ptr<CourseMonitor> course_for(const Protocol& protocol, const DrivingSession& session) {
+std::unique_ptr<CourseMonitor> course_for(const Protocol& protocol, const Session& session) {
   const std::string which = "session " + std::to_string(session.info().id);
   if (session.catching()) throw StudyError(Kind::conflict, which + " is in a catching room: a driving protocol needs a driving room");
   const SiteWorld* world = session.world();
@@ -227,7 +227,7 @@ std::uint64_t StudyRuns::trials_durable() const {
   return trials_durable_;
 }
 
-bool StudyRuns::gather(Run& run, DrivingSession& session, RunnerInputs& in) {
+bool StudyRuns::gather(Run& run, Session& session, RunnerInputs& in) {
   if (!run.course) {
     const auto status = session.catching_status();
     if (!status) return false;

@@ -43,7 +43,7 @@ class Recorder;
 
 namespace leadtime::server {
 class SessionRegistry;
-class DrivingSession;
+class Session;
 }  // namespace leadtime::server
 
 namespace leadtime::server::experiments {
@@ -75,7 +75,7 @@ class StudyRuns {
  private:
   struct Run {
     std::int64_t study_session_id = 0;
-    std::weak_ptr<DrivingSession> session;
+    std::weak_ptr<Session> session;
     std::unique_ptr<TrialRunner> runner;
     std::string system;  // the block whose arm policy is set
     // The subject's code and personal stereo settings, for the console
@@ -89,7 +89,7 @@ class StudyRuns {
   void tick();
   // One run's inputs for its runner this tick: catching or driving. False
   // when the session has nothing to report yet.
-  [[nodiscard]] bool gather(Run& run, DrivingSession& session, RunnerInputs& in);
+  [[nodiscard]] bool gather(Run& run, Session& session, RunnerInputs& in);
   // The checks and the runner for `study_session_id` on the session the body names.
   void launch(std::int64_t study_session_id, const nlohmann::json& body, bool resuming);
   [[nodiscard]] Run* find(std::int64_t study_session_id) noexcept;

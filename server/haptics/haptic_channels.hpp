@@ -1,10 +1,9 @@
 #pragma once
 
 // What crosses between a session's haptics thread and its other threads
-// (design, "Threads of one session"). Every channel has one writer thread and
+// (docs/architecture.md, "Threads"). Every channel has one writer thread and
 // one reader thread, and neither ever waits:
-//   link → haptics   predictor_events  commands sent, measurements, τv (a ring: none may be lost)
-//   haptics → link   prediction        the corrected prediction ycorr (newest wins)
+//   link → haptics   prediction        the driving room's corrected prediction ycorr (newest wins)
 //   haptics → link   command           the handle's command, when a device drives
 //   bridge → haptics device            the newest device sample
 //   haptics → bridge handle            the virtual handle, for the bridge's coupling
@@ -23,21 +22,6 @@
 #include "shared/protocol/bridge_wire.hpp"
 
 namespace leadtime::haptics {
-
-struct PredictorEvent {
-  enum class Kind : std::uint8_t {
-    command,             // `command` executes at `time`
-    odometry,            // `state` was measured at `time`
-    laser,               // pose of `state` was measured at `time`
-    virtual_delay,       // τv is `virtual_delay` from now on
-    reset_measurements,  // the robot's odometry started a new frame
-  };
-  Kind kind = Kind::command;
-  std::chrono::nanoseconds time{};
-  drive::Command command;
-  drive::State state;
-  std::chrono::nanoseconds virtual_delay{};
-};
 
 // The newest device sample and when the server received it.
 struct DeviceInput {
@@ -91,8 +75,6 @@ struct HapticSample {
 };
 
 struct HapticChannels {
-  static constexpr std::size_t event_queue_limit = 1024;  // ~50 s of commands and odometry at 20 Hz
-  concurrency::SpscRing<PredictorEvent, event_queue_limit> predictor_events;
   concurrency::LatestValue<predict::Prediction> prediction;
   concurrency::LatestValue<HandleCommand> command;
   concurrency::LatestValue<DeviceInput> device;
@@ -100,7 +82,6 @@ struct HapticChannels {
   concurrency::LatestValue<LoopStatistics> loop;
   static constexpr std::size_t sample_queue_limit = 4096;  // 4 s of cycles
   concurrency::SpscRing<HapticSample, sample_queue_limit> samples;  // haptics → link, for the recorder
-  std::atomic<std::uint64_t> events_dropped{0};   // the ring was full: the haptics thread is stalled
   std::atomic<std::uint64_t> samples_dropped{0};  // the link did not drain the samples in time
   // API → haptics: the obstacle force on (the default) or off, as a driving
   // study's block asks (its systems "forces" and "no_forces").

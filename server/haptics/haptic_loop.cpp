@@ -17,27 +17,10 @@ bridge_wire::Vec3 to_wire(const Eigen::Vector3d& v) noexcept { return {v.x(), v.
 }  // namespace
 
 HapticLoop::HapticLoop(const HapticLoopParams& params, HapticChannels& channels, const ObstacleField* obstacles,
-                       nanoseconds start, nanoseconds virtual_delay)
-    : params_(params), channels_(channels), obstacles_(obstacles), predictor_(params.predictor), last_step_(start) {
+                       nanoseconds start)
+    : params_(params), channels_(channels), obstacles_(obstacles), last_step_(start) {
   if (params_.arm) walls_.emplace(params_.arm->walls);
-  predictor_.reset(start, virtual_delay, drive::State{});
-  last_.prediction = predictor_.prediction();
   last_.time = start;
-}
-
-void HapticLoop::take_predictor_events() noexcept {
-  PredictorEvent e;
-  while (channels_.predictor_events.try_pop(e)) {
-    switch (e.kind) {
-      case PredictorEvent::Kind::command: (void)predictor_.on_command(e.time, e.command); break;
-      case PredictorEvent::Kind::odometry: (void)predictor_.on_odometry(e.time, e.state); break;
-      case PredictorEvent::Kind::laser:
-        (void)predictor_.on_laser(e.time, {e.state.x_m, e.state.y_m, e.state.heading_rad});
-        break;
-      case PredictorEvent::Kind::virtual_delay: predictor_.set_virtual_delay(e.virtual_delay); break;
-      case PredictorEvent::Kind::reset_measurements: predictor_.reset_measurements(); break;
-    }
-  }
 }
 
 void HapticLoop::step(nanoseconds now) noexcept {
@@ -45,10 +28,8 @@ void HapticLoop::step(nanoseconds now) noexcept {
   last_step_ = std::max(last_step_, now);
   const double dt_s = std::chrono::duration<double>(elapsed).count();
 
-  take_predictor_events();
-  predictor_.advance(now);
-  const predict::Prediction p = predictor_.prediction();
-  channels_.prediction.publish(p);
+  (void)channels_.prediction.take(prediction_);
+  const predict::Prediction& p = prediction_;
 
   DeviceInput input;
   if (channels_.device.take(input)) device_ = input;
@@ -75,7 +56,7 @@ void HapticLoop::step(nanoseconds now) noexcept {
   const bool catching = walls_.has_value();
   if (obstacles_ != nullptr && !rotate_mode_ && !catching &&
       channels_.obstacle_forces.load(std::memory_order_relaxed)) {
-    const drive::Command at_handle = handle_command(params_.forces, params_.mapping, params_.predictor.robot,
+    const drive::Command at_handle = handle_command(params_.forces, params_.mapping, params_.robot,
                                                     handle_position_m_.head<2>(), false);
     const ObstacleForce f =
         obstacles_->compute({p.corrected.x_m, p.corrected.y_m, p.corrected.heading_rad}, at_handle);
@@ -112,7 +93,7 @@ void HapticLoop::step(nanoseconds now) noexcept {
   }
 
   const drive::Command command = catching ? drive::Command{}
-                                          : handle_command(params_.forces, params_.mapping, params_.predictor.robot,
+                                          : handle_command(params_.forces, params_.mapping, params_.robot,
                                                            handle_position_m_.head<2>(), rotate_mode_);
   const Eigen::Vector3d target =
       catching ? walls_->project_inside(arm_target(handle_position_m_)) : Eigen::Vector3d::Zero();

@@ -1,12 +1,13 @@
 #pragma once
 
-// One cycle of a session's haptics thread (design, "Threads of one session";
-// thesis §3.4.1, "Haptic control"), without the thread: take the predictor's
-// events and step it to now + τv; take the newest device sample; move the
-// virtual handle under the force laws (eq. 3.9) and the virtual coupling to
-// the device (§2.3.1); publish the handle for the bridge, the handle's
-// command for the link, and the prediction for everyone. Runs on an injected
-// time, so tests step it on a virtual clock. Never locks, allocates or waits.
+// One cycle of a session's haptics thread (docs/architecture.md, "Threads";
+// thesis §3.4.1, "Haptic control"), without the thread: take the newest
+// prediction (the driving room's predictor publishes it on the link's
+// thread); take the newest device sample; move the virtual handle under the
+// force laws (eq. 3.9) and the virtual coupling to the device (§2.3.1);
+// publish the handle for the bridge and the handle's command for the link.
+// Runs on an injected time, so tests step it on a virtual clock. Never locks,
+// allocates or waits.
 
 #include <Eigen/Core>
 #include <chrono>
@@ -37,7 +38,7 @@ struct ArmHandleParams {
 };
 
 struct HapticLoopParams {
-  predict::PredictorParams predictor;
+  drive::Params robot;  // the handle's command stays within its limits
   HandleMapping mapping;
   DrivingForceParams forces;
   CouplingParams coupling;
@@ -54,7 +55,7 @@ struct HapticLoopParams {
 // What one cycle computed, for tests, benchmarks and the session's view.
 struct CycleResult {
   std::chrono::nanoseconds time{0};
-  predict::Prediction prediction;
+  predict::Prediction prediction;  // the one the forces were computed from
   Eigen::Vector3d handle_position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d handle_velocity_mps = Eigen::Vector3d::Zero();
   DrivingForces driving;
@@ -74,7 +75,7 @@ class HapticLoop {
   // `obstacles` may be null (no map): no obstacle force. It must outlive the loop.
   // Throws leadtime::Error for unusable virtual walls (params.arm).
   HapticLoop(const HapticLoopParams& params, HapticChannels& channels, const ObstacleField* obstacles,
-             std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay);
+             std::chrono::nanoseconds start);
 
   void step(std::chrono::nanoseconds now) noexcept;
 
@@ -82,7 +83,6 @@ class HapticLoop {
   [[nodiscard]] const HapticLoopParams& params() const noexcept { return params_; }
 
  private:
-  void take_predictor_events() noexcept;
   void integrate_handle(const Eigen::Vector3d& force_n, double dt_s) noexcept;
   // Catching: the can base the handle commands (before the walls bound it).
   [[nodiscard]] Eigen::Vector3d arm_target(const Eigen::Vector3d& handle_m) const noexcept;
@@ -91,7 +91,6 @@ class HapticLoop {
   HapticLoopParams params_;
   HapticChannels& channels_;
   const ObstacleField* obstacles_;
-  predict::SmithPredictor predictor_;
   std::optional<VirtualWalls> walls_;
   CurvatureFilter curvature_;
   std::chrono::nanoseconds last_step_;
@@ -99,6 +98,7 @@ class HapticLoop {
   Eigen::Vector3d handle_velocity_mps_ = Eigen::Vector3d::Zero();
   DeviceInput device_;
   bool rotate_mode_ = false;
+  predict::Prediction prediction_;  // the newest taken
   CycleResult last_;
 };
 

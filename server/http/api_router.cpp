@@ -126,8 +126,8 @@ ApiResponse throws_route(http::verb method, std::string_view path, std::string_v
     return error(http::status::conflict, "session " + std::to_string(*id) + " has ended");
   }
   const ThrowAdmission admitted = session->request_throw();
-  if (!admitted.throw_number) return error(http::status::conflict, admitted.refusal);
-  return {http::status::accepted, json{{"throw_number", *admitted.throw_number}}, ""};
+  if (!admitted) return error(http::status::conflict, admitted.message());
+  return {http::status::accepted, json{{"throw_number", admitted.value()}}, ""};
 }
 
 }  // namespace

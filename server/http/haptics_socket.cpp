@@ -70,7 +70,7 @@ std::string utc_now() {
 
 }  // namespace
 
-HapticsSocket::HapticsSocket(asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session)
+HapticsSocket::HapticsSocket(asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session)
     : ws_(std::move(socket)), session_(std::move(session)) {}
 
 HapticsSocket::~HapticsSocket() { detach(); }
@@ -129,10 +129,10 @@ void HapticsSocket::on_hello(const std::string& text) {
     return refuse(websocket::close_code::policy_error, e.what());
   }
   info.connected_at = utc_now();
-  switch (session_->attach_bridge(info)) {
-    case BridgeAdmission::attached: break;
-    case BridgeAdmission::busy: return refuse(websocket::close_code::try_again_later, "another bridge drives this session");
-    case BridgeAdmission::session_ended: return refuse(websocket::close_code::going_away, "the session has ended");
+  if (const Admission attached = session_->attach_bridge(info); !attached) {
+    return refuse(attached.reason() == Refused::busy ? websocket::close_code::try_again_later
+                                                     : websocket::close_code::going_away,
+                  attached.message());
   }
   attached_ = true;
   send_text(json_text(json{{"type", "welcome"}, {"session_id", session_->info().id}, {"mode", session_->catching() ? "catching" : "driving"}}));

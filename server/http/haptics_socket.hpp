@@ -18,7 +18,7 @@
 #include <memory>
 #include <string>
 
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 #include "shared/protocol/bridge_wire.hpp"
 
 namespace leadtime::server {
@@ -28,7 +28,7 @@ class HapticsSocket : public std::enable_shared_from_this<HapticsSocket> {
   static constexpr std::size_t message_limit = 4096;  // bytes of one incoming message
   static constexpr std::uint64_t bad_frame_limit = 100;  // then the bridge is told and dropped
 
-  HapticsSocket(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session);
+  HapticsSocket(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session);
   ~HapticsSocket();
 
   void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
@@ -49,7 +49,7 @@ class HapticsSocket : public std::enable_shared_from_this<HapticsSocket> {
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
-  std::shared_ptr<DrivingSession> session_;
+  std::shared_ptr<Session> session_;
   static constexpr std::size_t text_queue_limit = 8;
   bool attached_ = false;
   bool writing_ = false;

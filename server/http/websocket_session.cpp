@@ -23,7 +23,7 @@ void fail(const boost::system::error_code& ec, const char* what) { report_socket
 
 }  // namespace
 
-WebSocketSession::WebSocketSession(asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session,
+WebSocketSession::WebSocketSession(asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session,
                                    bool operates)
     : ws_(std::move(socket)), session_(std::move(session)), operates_(operates) {}
 
@@ -47,14 +47,12 @@ void WebSocketSession::on_accept(const boost::system::error_code& ec) {
   // First the console learns whether it operates or watches.
   const nlohmann::json role = {{"type", "role"}, {"role", operates_ ? "operator" : "observer"}};
   send_frame(std::make_shared<const std::string>(json_text(role)), FrameKind::message);
-  switch (session_->add_sink(shared_from_this())) {
-    case SinkAdmission::added: break;
-    case SinkAdmission::session_ended: return session_ended();
-    case SinkAdmission::too_many:
-      closing_ = true;
-      websocket_io::async_close(ws_, websocket::close_reason(websocket::close_code::try_again_later, "too many consoles"),
-                                {shared_from_this(), [](WebSocketSession&, const auto&, std::size_t) {}});
-      return;
+  if (const Admission added = session_->add_sink(shared_from_this()); !added) {
+    if (added.reason() != Refused::too_many) return session_ended();
+    closing_ = true;
+    websocket_io::async_close(ws_, websocket::close_reason(websocket::close_code::try_again_later, added.message()),
+                              {shared_from_this(), [](WebSocketSession&, const auto&, std::size_t) {}});
+    return;
   }
   do_read();
 }
@@ -78,11 +76,11 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
       send_error("this console observes: it joined without session " + std::to_string(session_->info().id) +
                  "'s join token, so its input is ignored (join with /?session=ID&token=JOIN_TOKEN)");
     } else if (const auto* input = std::get_if<OperatorInput>(&parsed)) {
-      refuse_unless_taken(session_->apply_input(*input), "a drive input");
+      refuse_unless_taken(session_->apply_input(*input));
     } else if (const auto* target = std::get_if<ArmTargetInput>(&parsed)) {
-      refuse_unless_taken(session_->apply_arm_target(*target), "an arm target");
+      refuse_unless_taken(session_->apply_arm_target(*target));
     } else if (const auto* info = std::get_if<ClientInfo>(&parsed)) {
-      refuse_unless_taken(session_->apply_client_info(*info), "client_info");
+      refuse_unless_taken(session_->apply_client_info(*info));
     } else {
       send_error(std::get<std::string>(parsed));
     }
@@ -91,16 +89,8 @@ void WebSocketSession::on_read(const boost::system::error_code& ec, std::size_t)
   do_read();
 }
 
-void WebSocketSession::refuse_unless_taken(InputVerdict verdict, const std::string& what) {
-  switch (verdict) {
-    case InputVerdict::taken:
-      return;
-    case InputVerdict::session_ended:
-      return send_error("the session has ended; input ignored");
-    case InputVerdict::wrong_room:
-      return send_error(what + " is not for this session's room: a room with an arm takes \"arm_target\" frames, "
-                        "a driving room \"input\" frames");
-  }
+void WebSocketSession::refuse_unless_taken(const Admission& admission) {
+  if (!admission) send_error(admission.message());
 }
 
 void WebSocketSession::send_error(const std::string& message) {

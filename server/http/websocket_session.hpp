@@ -14,7 +14,7 @@
 #include <memory>
 #include <string>
 
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 
 namespace leadtime::server {
 
@@ -26,7 +26,7 @@ class WebSocketSession : public StateSink, public std::enable_shared_from_this<W
 
   // `operates`: joined with the session's join token (or in an open practice
   // room); otherwise the console watches and its input is refused.
-  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session, bool operates);
+  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session, bool operates);
 
   void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
   void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) override;
@@ -40,11 +40,11 @@ class WebSocketSession : public StateSink, public std::enable_shared_from_this<W
   void on_write(const boost::system::error_code& ec, std::size_t bytes);
   void send_error(const std::string& message);
   // Tells the console why its input was not taken.
-  void refuse_unless_taken(InputVerdict verdict, const std::string& what);
+  void refuse_unless_taken(const Admission& admission);
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
-  std::shared_ptr<DrivingSession> session_;
+  std::shared_ptr<Session> session_;
   bool operates_ = false;
   struct Outgoing {
     std::shared_ptr<const std::string> frame;

@@ -1,14 +1,12 @@
 #include "server/session/haptic_params.hpp"
 
-#include "server/session/catching_link.hpp"
+#include "server/session/catching_room.hpp"
 
 namespace leadtime::server {
 
 haptics::HapticLoopParams haptic_loop_params(const ServerConfig& config, const std::optional<models::ArmPlacement>& arm) {
   haptics::HapticLoopParams p;
-  p.predictor.robot = config.robot;
-  p.predictor.odometry_time_constant = config.odometry_filter;
-  p.predictor.laser_time_constant = config.laser_filter;
+  p.robot = config.robot;
   p.mapping = config.haptics.mapping;
   p.forces = config.haptics.forces;
   p.coupling = config.haptics.coupling;

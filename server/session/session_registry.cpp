@@ -52,9 +52,9 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
     storage::Statement rename(db_, "UPDATE sessions SET name = ? WHERE id = ?");
     rename.bind(1, info.name).bind(2, info.id).run();
   }
-  std::shared_ptr<DrivingSession> session;
+  std::shared_ptr<Session> session;
   try {
-    session = std::make_shared<DrivingSession>(ioc_, info, config_, clock_, key_, recorder_, world_);
+    session = std::make_shared<Session>(ioc_, info, config_, clock_, key_, recorder_, world_);
   } catch (const Error& e) {
     // Nothing refers to the row yet: a session that never started leaves no trace.
     storage::Statement remove(db_, "DELETE FROM sessions WHERE id = ?");
@@ -68,7 +68,7 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
   return {session, "", ""};
 }
 
-std::shared_ptr<DrivingSession> SessionRegistry::find_active(std::int64_t id) const {
+std::shared_ptr<Session> SessionRegistry::find_active(std::int64_t id) const {
   const auto it = active_.find(id);
   return it == active_.end() ? nullptr : it->second;
 }

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "server/config/server_config.hpp"
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 #include "server/storage/database.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/core/clock.hpp"
@@ -29,13 +29,13 @@ class SessionRegistry {
   ~SessionRegistry();
 
   struct Created {
-    std::shared_ptr<DrivingSession> session;
+    std::shared_ptr<Session> session;
     std::string conflict;  // the agent is in use by another session
     std::string failure;   // the session could not be set up (its link would not open)
   };
   [[nodiscard]] Created create(const std::string& name, const Endpoint& agent);
 
-  [[nodiscard]] std::shared_ptr<DrivingSession> find_active(std::int64_t id) const;
+  [[nodiscard]] std::shared_ptr<Session> find_active(std::int64_t id) const;
   // Ends an active session; false if it is not active.
   bool end(std::int64_t id);
   void end_all();
@@ -55,7 +55,7 @@ class SessionRegistry {
   storage::Recorder& recorder_;
   storage::Database& db_;
   const SiteWorld* world_;
-  std::map<std::int64_t, std::shared_ptr<DrivingSession>> active_;
+  std::map<std::int64_t, std::shared_ptr<Session>> active_;
 };
 
 }  // namespace leadtime::server

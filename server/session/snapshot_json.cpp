@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 #include "server/session/frame_json.hpp"
 
 namespace leadtime::server {

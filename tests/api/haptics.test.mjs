@@ -154,6 +154,9 @@ describe('haptics thread without real-time scheduling', () => {
       const match = await server.waitForLine(/listening on http:\/\/127\.0\.0\.1:(\d+)/, 15000);
       const baseUrl = `http://127.0.0.1:${match[1]}`;
       const session = (await api(baseUrl, 'POST', '/api/sessions', {})).json;
+      // The session's haptics thread runs while a bridge is attached.
+      const { ws } = await openBridge(operatorUrl(baseUrl.replace(/^http/, 'ws'), session, '/haptics'));
+      ws.send(JSON.stringify(hello));
       const loop = await waitFor(async () => {
         const l = (await api(baseUrl, 'GET', `/api/sessions/${session.id}`)).json.haptics.loop;
         return l.cycles > 200 ? l : null;
@@ -161,6 +164,7 @@ describe('haptics thread without real-time scheduling', () => {
       assert.equal(loop.realtime, false);
       assert.ok(loop.rate_hz >= 500, `haptic loop at ${loop.rate_hz} Hz without real-time scheduling`);
       assert.match(server.stderr, /session \d+ haptics: real-time scheduling \(SCHED_FIFO 80\) not permitted/);
+      ws.close();
     } finally {
       await server.stop();
     }

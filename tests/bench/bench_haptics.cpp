@@ -265,17 +265,22 @@ void BM_NaiveStopPoints(benchmark::State& state) {
 // ---- the whole haptic cycle ----
 
 // A haptic loop whose device circles the robot through the office at up to
-// 1 m/s (0.9 m radius, clear of the walls), the link's part played here:
-// every 50 ms the handle's command goes to the predictor, as the link sends it.
+// 1 m/s (0.9 m radius, clear of the walls), the driving room's part played
+// here: every 50 ms the handle's command goes to the predictor, as the link
+// sends it, and every millisecond the predictor steps and publishes (on the
+// link's thread in the server; timed here with the haptic cycle, so the
+// figure is the whole predictive cycle).
 struct CycleRig {
   static constexpr auto tau = std::chrono::milliseconds(100);
   std::unique_ptr<haptics::HapticChannels> channels = std::make_unique<haptics::HapticChannels>();
+  std::unique_ptr<predict::SmithPredictor> predictor = std::make_unique<predict::SmithPredictor>(predict::PredictorParams{});
   std::unique_ptr<haptics::HapticLoop> loop;
   std::chrono::nanoseconds now{std::chrono::seconds(100)};
   std::uint64_t sequence = 0;
 
   explicit CycleRig(const ObstacleField& field) {
-    loop = std::make_unique<haptics::HapticLoop>(haptics::HapticLoopParams{}, *channels, &field, now, tau);
+    predictor->reset(now, tau, drive::State{});
+    loop = std::make_unique<haptics::HapticLoop>(haptics::HapticLoopParams{}, *channels, &field, now);
   }
 
   void device_at(std::chrono::nanoseconds t) noexcept {
@@ -291,12 +296,11 @@ struct CycleRig {
 
   void link(std::chrono::nanoseconds t) noexcept {
     haptics::HandleCommand c;
-    if (t % std::chrono::milliseconds(50) != std::chrono::nanoseconds{0} || !channels->command.take(c) || !c.live) return;
-    haptics::PredictorEvent e;
-    e.kind = haptics::PredictorEvent::Kind::command;
-    e.time = t + tau;
-    e.command = c.command;
-    (void)channels->predictor_events.try_push(e);
+    if (t % std::chrono::milliseconds(50) == std::chrono::nanoseconds{0} && channels->command.take(c) && c.live) {
+      (void)predictor->on_command(t + tau, c.command);
+    }
+    predictor->advance(t);
+    channels->prediction.publish(predictor->prediction());
   }
 
   // One 1 ms cycle on the virtual clock.
@@ -504,7 +508,7 @@ int main(int argc, char** argv) {
   {
     SystemClock clock;
     auto channels = std::make_unique<haptics::HapticChannels>();
-    haptics::HapticLoop loop(haptics::HapticLoopParams{}, *channels, b.field.get(), clock.now(), CycleRig::tau);
+    haptics::HapticLoop loop(haptics::HapticLoopParams{}, *channels, b.field.get(), clock.now());
     haptics::HapticThread thread(loop, *channels, clock, haptics::HapticThreadOptions{1000.0, 80, "bench haptics"});
     std::atomic<bool> spinning{true};
     std::thread busy([&] {

@@ -29,7 +29,7 @@
 #include "shared/models/ballistics.hpp"
 #include "server/intent/subject_model.hpp"
 #include "server/session/assistance.hpp"
-#include "server/session/catching_link.hpp"
+#include "server/session/catching_room.hpp"
 #include "shared/models/arm_controller.hpp"
 #include "tests/support/catching_rig.hpp"
 
@@ -115,7 +115,7 @@ inline ConditionResult run_condition(const StudyRig& study, const StudySubject& 
   site.recorded = launched_flights(site, throws, site_seed);  // the same throws for the subject under every condition
   rig.use_simulated_site(site);
   rig.run(2s);  // clock sync, τv settled, the arm at home
-  server::CatchingLink& link = *rig.session->catching_link();
+  server::CatchingRoom& link = *rig.session->room_as<server::CatchingRoom>();
   link.set_automatic_when_idle(false);  // as a study block of A, B or C
   link.set_assist_system(condition.system);
 
@@ -176,7 +176,7 @@ inline ConditionResult run_condition(const StudyRig& study, const StudySubject& 
     bool ended = false;
     for (nanoseconds waited{0}; waited < 8s && !ended; waited += 1ms) {
       step();
-      ended = last && last->throw_number >= *number;
+      ended = last && last->throw_number >= number.value();
     }
     if (!ended) {
       ++out.no_outcome;

@@ -66,15 +66,14 @@ struct ClosedLoop {
   void start() {
     channels = std::make_unique<haptics::HapticChannels>();
     session = std::make_unique<server::SessionCore>(7, config, key, records, *channels, now);
-    haptics = std::make_unique<haptics::HapticLoop>(server::haptic_loop_params(config), *channels, obstacles, now,
-                                                    config.virtual_delay);
+    haptics = std::make_unique<haptics::HapticLoop>(server::haptic_loop_params(config), *channels, obstacles, now);
     agent = std::make_unique<agent::AgentCore>(agent_options, key, now + offset);
     up = std::make_unique<link::LinkEmulator>(up_profile);
     down = std::make_unique<link::LinkEmulator>(down_profile);
   }
 
   void input(double speed, double curvature) {
-    session->on_input(now, server::OperatorInput{++input_sequence, 0.0, {speed, curvature}, "script"});
+    (void)session->on_input(now, server::OperatorInput{++input_sequence, 0.0, {speed, curvature}, "script"});
   }
 
   // Runs `duration` in 1 ms ticks; `each` is called at the start of every tick.
@@ -83,9 +82,9 @@ struct ClosedLoop {
     while (now < end) {
       now += std::chrono::milliseconds(1);
       if (each) each();
-      // The haptic loop first, as if its thread had just run: the session then
-      // sees this instant's prediction, and its commands reach the predictor
-      // before the simulation passes their execution time.
+      // The haptic loop first, as if its thread had just run: it forces the
+      // handle with the prediction of the tick before, and the session takes
+      // the handle's command of this instant.
       haptics->step(now);
       session->advance(now);
       session->drain([&](std::span<const std::byte> b) {

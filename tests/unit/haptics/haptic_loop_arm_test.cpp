@@ -23,7 +23,7 @@ struct ArmRig {
   server::ServerConfig config;
   HapticLoopParams params = server::haptic_loop_params(config, catching_arm());
   std::unique_ptr<HapticChannels> channels = std::make_unique<HapticChannels>();
-  std::unique_ptr<HapticLoop> loop = std::make_unique<HapticLoop>(params, *channels, nullptr, 10s, 100ms);
+  std::unique_ptr<HapticLoop> loop = std::make_unique<HapticLoop>(params, *channels, nullptr, 10s);
   nanoseconds now = 10s;
   bridge_wire::DeviceFrame device;
 

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <memory>
 
+#include "server/predict/smith_predictor.hpp"
+
 namespace leadtime::haptics {
 namespace {
 
@@ -12,10 +14,12 @@ using namespace std::chrono_literals;
 using std::chrono::nanoseconds;
 
 // A haptic loop on a virtual clock, with a device held still at one point and
-// the link's side of the channels played by the test.
+// the link's side of the channels played by the test: the driving room's
+// predictor, fed the handle's commands and publishing its prediction.
 struct Rig {
   HapticLoopParams params;
   std::unique_ptr<HapticChannels> channels = std::make_unique<HapticChannels>();
+  std::unique_ptr<predict::SmithPredictor> predictor;
   std::unique_ptr<HapticLoop> loop;
   nanoseconds now = 100s;
   nanoseconds tau = 100ms;
@@ -23,7 +27,13 @@ struct Rig {
   bridge_wire::DeviceFrame device;
   bool device_present = false;
 
-  void start() { loop = std::make_unique<HapticLoop>(params, *channels, nullptr, now, tau); }
+  void start(const ObstacleField* obstacles = nullptr) {
+    predict::PredictorParams p;
+    p.robot = params.robot;
+    predictor = std::make_unique<predict::SmithPredictor>(p);
+    predictor->reset(now, tau, drive::State{});
+    loop = std::make_unique<HapticLoop>(params, *channels, obstacles, now);
+  }
 
   void hold_device(double x, double y, std::uint32_t buttons = 0, bool engaged = true) {
     device_present = true;
@@ -44,27 +54,22 @@ struct Rig {
       }
       HandleCommand c;
       if ((now % 50ms) == 0ns && channels->command.take(c) && c.live) {
-        PredictorEvent e;
-        e.kind = PredictorEvent::Kind::command;
-        e.time = now + tau;
-        e.command = c.command;
-        ASSERT_TRUE(channels->predictor_events.try_push(e));
+        ASSERT_TRUE(predictor->on_command(now + tau, c.command));
       }
+      predictor->advance(now);
+      channels->prediction.publish(predictor->prediction());
       loop->step(now);
     }
   }
 };
 
-TEST(HapticLoop, PredictsTauAheadWithoutAnyDevice) {
+TEST(HapticLoop, ForcesTheHandleWithTheNewestPredictionWithoutAnyDevice) {
   Rig r;
   r.start();
   r.run(20ms);
   const auto& last = r.loop->last();
   EXPECT_EQ(last.prediction.time, r.now + r.tau);
   EXPECT_FALSE(last.device_connected);
-  predict::Prediction p;
-  ASSERT_TRUE(r.channels->prediction.take(p));
-  EXPECT_EQ(p.time, r.now + r.tau);
   HandleCommand c;
   ASSERT_TRUE(r.channels->command.take(c));
   EXPECT_FALSE(c.live);  // nothing drives: the link keeps its own input
@@ -175,7 +180,7 @@ TEST(HapticLoopObstacleSwitch, TheObstacleForceGoesOffAndOnWithItsChannelFlag) {
       world::parse_world_map("leadtime-map 1\nroom hall -2 -5 0.45 -5 0.45 5 -2 5\n", "wall.map"), 0.25);
   const ObstacleField field(hall, ObstacleFieldParams{});
   Rig rig;
-  rig.loop = std::make_unique<HapticLoop>(rig.params, *rig.channels, &field, rig.now, rig.tau);
+  rig.start(&field);
   rig.hold_device(0.0, 0.06);
   rig.run(200ms);
   const CycleResult on = rig.loop->last();

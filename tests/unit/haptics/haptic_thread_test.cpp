@@ -3,48 +3,57 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <memory>
 #include <thread>
+
+#include "server/predict/smith_predictor.hpp"
 
 namespace leadtime::haptics {
 namespace {
 
 using namespace std::chrono_literals;
 
-// The real thread against a link played by this one: every event the link
-// sends is taken, and what comes back is whole. Run under ThreadSanitizer too.
+// The real thread against a link played by this one (the driving room's
+// predictor publishing its prediction, the recorder draining the samples):
+// every sample the thread hands over is taken, and what comes back is whole.
+// Run under ThreadSanitizer too.
 TEST(HapticThread, RunsTheLoopOnItsOwnThreadAndTalksOnlyThroughTheChannels) {
   SystemClock clock;
   auto channels = std::make_unique<HapticChannels>();
   HapticLoopParams params;
-  HapticLoop loop(params, *channels, nullptr, clock.now(), 100ms);
+  HapticLoop loop(params, *channels, nullptr, clock.now());
+  predict::PredictorParams predictor_params;
+  predictor_params.robot = params.robot;
+  auto predictor = std::make_unique<predict::SmithPredictor>(predictor_params);
+  predictor->reset(clock.now(), 100ms, drive::State{});
   HapticThread thread(loop, *channels, clock, HapticThreadOptions{1000.0, 0, "test haptics"});
   thread.start();
 
-  // The link: 300 device samples about 1 ms apart, a command with every
-  // fifth, reading predictions and commands as they come. Counted in
-  // iterations, not time, so a slow machine only makes it take longer.
+  // The link: 300 device samples about 1 ms apart, a command to the
+  // predictor with every fifth, its prediction published with each, and
+  // the samples and commands read as they come. Counted in iterations, not
+  // time, so a slow machine only makes it take longer.
   std::uint64_t pushed = 0;
-  std::uint64_t predictions = 0;
+  std::uint64_t samples = 0;
   std::uint64_t live_commands = 0;
   double last_live_speed = 0.0;
-  for (std::uint64_t sequence = 1; sequence <= 300; ++sequence) {
-    if (sequence % 5 == 0) {
-      PredictorEvent e;
-      e.kind = PredictorEvent::Kind::command;
-      e.time = clock.now() + 100ms;
-      e.command = {1.0, 0.5};
-      if (channels->predictor_events.try_push(e)) ++pushed;
+  const auto drain_samples = [&] {
+    HapticSample sample;
+    while (channels->samples.try_pop(sample)) {
+      ++samples;
+      EXPECT_GT(sample.time.count(), 0);
     }
+  };
+  for (std::uint64_t sequence = 1; sequence <= 300; ++sequence) {
+    if (sequence % 5 == 0 && predictor->on_command(clock.now() + 100ms, {1.0, 0.5})) ++pushed;
+    predictor->advance(clock.now());
+    channels->prediction.publish(predictor->prediction());
     bridge_wire::DeviceFrame f;
     f.sequence = sequence;
     f.position_m = {0.0, 0.05, 0.0};
     f.flags = bridge_wire::device_engaged;
     channels->device.publish(DeviceInput{f, clock.now(), true});
-    predict::Prediction p;
-    if (channels->prediction.take(p)) {
-      ++predictions;
-      EXPECT_GT(p.time.count(), 0);
-    }
+    drain_samples();
     HandleCommand c;
     if (channels->command.take(c) && c.live) {
       ++live_commands;
@@ -55,15 +64,19 @@ TEST(HapticThread, RunsTheLoopOnItsOwnThreadAndTalksOnlyThroughTheChannels) {
   // Waits (generously) for the thread to take the rest and to have run a while.
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   LoopStatistics stats;
-  while ((channels->predictor_events.size() > 0 || stats.cycles < 100) && std::chrono::steady_clock::now() < deadline) {
+  while (stats.cycles < 100 && std::chrono::steady_clock::now() < deadline) {
     (void)channels->loop.take(stats);
+    drain_samples();
     std::this_thread::sleep_for(5ms);
   }
   thread.stop();
+  drain_samples();
 
-  EXPECT_EQ(channels->predictor_events.size(), 0U) << "every event taken";
-  EXPECT_EQ(pushed, 60U) << "the ring never filled";
-  EXPECT_GT(predictions, 0U);
+  EXPECT_EQ(channels->samples.size(), 0U) << "every sample taken";
+  EXPECT_EQ(channels->samples_dropped.load(), 0U) << "the ring never filled";
+  EXPECT_GT(samples, 0U);
+  EXPECT_EQ(pushed, 60U) << "the predictor took every command";
+  EXPECT_GT(loop.last().prediction.time.count(), 0) << "the loop forced the handle with a published prediction";
   ASSERT_TRUE(channels->loop.take(stats));
   EXPECT_FALSE(stats.running);
   EXPECT_GE(stats.cycles, 100U);

@@ -15,7 +15,7 @@
 
 #include "server/intent/minimum_jerk.hpp"
 #include "server/session/assistance.hpp"
-#include "server/session/catching_link.hpp"
+#include "server/session/catching_room.hpp"
 #include "shared/models/ball_filter.hpp"
 #include "tests/support/catching_rig.hpp"
 
@@ -38,7 +38,7 @@ Outcome throw_and_reach(AssistSystem system) {
   CatchingRig rig;
   rig.start_synced();
   rig.simulate_arm();
-  CatchingLink& link = *rig.session->catching_link();
+  CatchingRoom& link = *rig.session->room_as<server::CatchingRoom>();
   link.set_assist_system(system);
   const models::ArmPlacement& arm = *rig.arm;
   const models::CanPose can_home = models::can_pose(arm, arm.arm->home_rad);

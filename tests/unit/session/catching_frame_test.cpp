@@ -1,4 +1,4 @@
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 
 #include <gtest/gtest.h>
 

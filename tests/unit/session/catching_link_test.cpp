@@ -1,4 +1,4 @@
-#include "server/session/catching_link.hpp"
+#include "server/session/catching_room.hpp"
 
 #include <gtest/gtest.h>
 
@@ -46,7 +46,7 @@ wire::BallEstimateMessage to_wire(const models::BallEstimate& e, std::uint32_t t
 
 Eigen::Vector3d joint2_of(const CatchingRig& rig) { return server::place_walls(*rig.arm, {}).joint2_m; }
 
-TEST(CatchingLink, ArmCommandsGoAtFiftyHertzForTauVAheadAndAutomaticByDefault) {
+TEST(CatchingRoom, ArmCommandsGoAtFiftyHertzForTauVAheadAndAutomaticByDefault) {
   CatchingRig rig;
   rig.config.virtual_delay = 150ms;
   rig.start_synced();
@@ -73,12 +73,12 @@ TEST(CatchingLink, ArmCommandsGoAtFiftyHertzForTauVAheadAndAutomaticByDefault) {
   EXPECT_GE(s.catching->counters.arm_commands_sent, rig.arm_commands.size());
 }
 
-TEST(CatchingLink, AnOperatorTargetTwoMetresOutArrivesInsideTheOuterSphereThenTimesOutToAutomatic) {
+TEST(CatchingRoom, AnOperatorTargetTwoMetresOutArrivesInsideTheOuterSphereThenTimesOutToAutomatic) {
   CatchingRig rig;
   rig.start_synced();
   const Eigen::Vector3d j2 = joint2_of(rig);
   const Eigen::Vector3d far = j2 + Eigen::Vector3d(2.0, 0.0, 0.3).normalized() * 2.0;
-  ASSERT_EQ(rig.session->on_arm_target(rig.now, {1, 0.0, far, "pad"}), server::InputVerdict::taken);
+  ASSERT_TRUE(rig.session->on_arm_target(rig.now, {1, 0.0, far, "pad"}).taken());
   const nanoseconds input_at = rig.now;
   rig.arm_commands.clear();
   rig.run(200ms);
@@ -112,12 +112,12 @@ TEST(CatchingLink, AnOperatorTargetTwoMetresOutArrivesInsideTheOuterSphereThenTi
   EXPECT_EQ(rig.records.count("arm_input_timeout"), 1);
 }
 
-TEST(CatchingLink, AThrowRequestIsRepeatedEveryFiftyMillisecondsUntilTheAgentSaysItFired) {
+TEST(CatchingRoom, AThrowRequestIsRepeatedEveryFiftyMillisecondsUntilTheAgentSaysItFired) {
   CatchingRig rig;
   rig.acknowledge_throws = false;
   rig.start_synced();
   rig.simulate_arm();  // it reports throws_fired in its arm states
-  EXPECT_EQ(rig.session->request_throw(rig.now), 1u);
+  EXPECT_EQ(rig.session->request_throw(rig.now).value(), 1u);
   rig.run(500ms);
   // Sent at once, then every 50 ms: 10 in 500 ms, all for throw 1.
   ASSERT_EQ(rig.throw_requests.size(), 10u);
@@ -138,7 +138,7 @@ TEST(CatchingLink, AThrowRequestIsRepeatedEveryFiftyMillisecondsUntilTheAgentSay
   EXPECT_EQ(rig.throw_requests.size(), after_ack);
   // A second throw: the next number, until fired.
   rig.acknowledge_throws = true;
-  EXPECT_EQ(rig.session->request_throw(rig.now), 2u);
+  EXPECT_EQ(rig.session->request_throw(rig.now).value(), 2u);
   rig.run(500ms);
   EXPECT_EQ(rig.throw_requests.back().message.throw_number, 2u);
   EXPECT_EQ(rig.throws_fired, 2u);
@@ -146,7 +146,7 @@ TEST(CatchingLink, AThrowRequestIsRepeatedEveryFiftyMillisecondsUntilTheAgentSay
   EXPECT_EQ(rig.records.count("throw_requested"), 2);
 }
 
-TEST(CatchingLink, TheBallIsCarriedTauVAheadAsPredictBallDoesAndItsFunnelStartsThere) {
+TEST(CatchingRoom, TheBallIsCarriedTauVAheadAsPredictBallDoesAndItsFunnelStartsThere) {
   CatchingRig rig;
   rig.config.virtual_delay = 100ms;
   rig.start_synced();
@@ -186,7 +186,7 @@ TEST(CatchingLink, TheBallIsCarriedTauVAheadAsPredictBallDoesAndItsFunnelStartsT
   EXPECT_TRUE(later.catching->trajectory.empty());
 }
 
-TEST(CatchingLink, ACovarianceWithANegativeVarianceOrNotSemiDefiniteIsRefusedAndCounted) {
+TEST(CatchingRoom, ACovarianceWithANegativeVarianceOrNotSemiDefiniteIsRefusedAndCounted) {
   CatchingRig rig;
   rig.start_synced();
   wire::BallEstimateMessage negative = to_wire(flying_ball(rig.agent_now()), 1);
@@ -210,7 +210,7 @@ TEST(CatchingLink, ACovarianceWithANegativeVarianceOrNotSemiDefiniteIsRefusedAnd
   EXPECT_TRUE(s.catching->ball);
 }
 
-TEST(CatchingLink, ABallEstimateFromTheWireIsRefusedOnlyForABadCovariance) {
+TEST(CatchingRoom, ABallEstimateFromTheWireIsRefusedOnlyForABadCovariance) {
   const auto good = server::ball_estimate_from_wire(to_wire(flying_ball(1s), 1), 2s);
   ASSERT_TRUE(good);
   EXPECT_TRUE(good->valid);
@@ -230,7 +230,7 @@ TEST(CatchingLink, ABallEstimateFromTheWireIsRefusedOnlyForABadCovariance) {
 
 // The agent's arm starts 0.05 rad off the model's home on every joint: once
 // its first pose is back, the prediction is the arm's, τv early.
-TEST(CatchingLink, PredictedJointsConvergeToTheMeasuredArmOnceItReportsItsPose) {
+TEST(CatchingRoom, PredictedJointsConvergeToTheMeasuredArmOnceItReportsItsPose) {
   CatchingRig rig;
   rig.config.virtual_delay = 120ms;
   models::JointState off;
@@ -248,7 +248,7 @@ TEST(CatchingLink, PredictedJointsConvergeToTheMeasuredArmOnceItReportsItsPose) 
 }
 
 // The runner's "at home" is the can's pose: the IK may leave the wrist turned about the can's axis.
-TEST(CatchingLink, TheArmIsAtHomeWhenItsCanIsThereWhateverTheWristsTurnAboutTheCansAxis) {
+TEST(CatchingRoom, TheArmIsAtHomeWhenItsCanIsThereWhateverTheWristsTurnAboutTheCansAxis) {
   CatchingRig rig;
   rig.start_synced();
   const models::ArmPlacement& arm = *rig.arm;
@@ -260,12 +260,12 @@ TEST(CatchingLink, TheArmIsAtHomeWhenItsCanIsThereWhateverTheWristsTurnAboutTheC
     s.flags |= wire::arm_simulated;
     rig.agent_send(s);
     rig.run(40ms);
-    return rig.session->catching_link()->arm_at_home();
+    return rig.session->room_as<server::CatchingRoom>()->arm_at_home();
   };
   const auto rim_moved_m = [&](const models::JointVector& q) {
     return (models::can_pose(arm, q).rim_centre_m - models::can_pose(arm, home).rim_centre_m).norm();
   };
-  EXPECT_FALSE(rig.session->catching_link()->arm_at_home()) << "no arm state yet";
+  EXPECT_FALSE(rig.session->room_as<server::CatchingRoom>()->arm_at_home()) << "no arm state yet";
   EXPECT_TRUE(reported(home));
   // Joint 4 at −1.19 rad with joint 5 at 0 (what the IK chose coming back from a reach): the same can.
   models::JointVector turned = home;
@@ -284,7 +284,7 @@ TEST(CatchingLink, TheArmIsAtHomeWhenItsCanIsThereWhateverTheWristsTurnAboutTheC
 }
 
 // Moving: what the session shows now is where the agent's arm is τv later.
-TEST(CatchingLink, WhileTheArmMovesThePredictionIsTheArmTauVLater) {
+TEST(CatchingRoom, WhileTheArmMovesThePredictionIsTheArmTauVLater) {
   CatchingRig rig;
   rig.config.virtual_delay = 120ms;
   rig.start();
@@ -320,7 +320,7 @@ TEST(CatchingLink, WhileTheArmMovesThePredictionIsTheArmTauVLater) {
   EXPECT_LT(worst_rad, 1e-6);
 }
 
-TEST(CatchingLink, EveryThrowOutcomeIsRecordedOnceAsASessionEvent) {
+TEST(CatchingRoom, EveryThrowOutcomeIsRecordedOnceAsASessionEvent) {
   CatchingRig rig;
   rig.start_synced();
   rig.simulate_arm();
@@ -348,22 +348,22 @@ TEST(CatchingLink, EveryThrowOutcomeIsRecordedOnceAsASessionEvent) {
   EXPECT_EQ(rig.records.events.back().detail, "throw 2 missed, closest 0.210 m");
 }
 
-TEST(CatchingLink, DriveInputInACatchingRoomIsRefusedAndTheEndSendsTheArmHome) {
+TEST(CatchingRoom, DriveInputInACatchingRoomIsRefusedAndTheEndSendsTheArmHome) {
   CatchingRig rig;
   rig.start_synced();
-  EXPECT_EQ(rig.session->on_input(rig.now, server::OperatorInput{1, 0.0, {1.0, 0.0}, "script"}),
-            server::InputVerdict::wrong_room);
+  EXPECT_EQ(rig.session->on_input(rig.now, server::OperatorInput{1, 0.0, {1.0, 0.0}, "script"}).reason(),
+            server::Refused::wrong_room);
   rig.session->stop(rig.now);
   rig.session->drain([&](std::span<const std::byte> b) { rig.on_agent_datagram(b); });
   ASSERT_FALSE(rig.arm_commands.empty());
   EXPECT_EQ(rig.arm_commands.back().message.mode, wire::ArmMode::home);
   EXPECT_TRUE(rig.drive_commands.empty());
   EXPECT_FALSE(rig.session->request_throw(rig.now));
-  EXPECT_EQ(rig.session->on_arm_target(rig.now, {1, 0.0, Eigen::Vector3d::Zero(), "pad"}),
-            server::InputVerdict::session_ended);
+  EXPECT_EQ(rig.session->on_arm_target(rig.now, {1, 0.0, Eigen::Vector3d::Zero(), "pad"}).reason(),
+            server::Refused::session_ended);
 }
 
-TEST(CatchingLink, ADrivingRoomIsUnchanged) {
+TEST(CatchingRoom, ADrivingRoomIsUnchanged) {
   CatchingRig rig;
   rig.arm.reset();
   rig.start_synced();
@@ -373,8 +373,8 @@ TEST(CatchingLink, ADrivingRoomIsUnchanged) {
   EXPECT_NEAR(static_cast<double>(rig.drive_commands.size()), 20.0, 1.0);
   EXPECT_TRUE(rig.arm_commands.empty());
   EXPECT_FALSE(rig.session->catching());
-  EXPECT_EQ(rig.session->on_arm_target(rig.now, {1, 0.0, Eigen::Vector3d::Zero(), "pad"}),
-            server::InputVerdict::wrong_room);
+  EXPECT_EQ(rig.session->on_arm_target(rig.now, {1, 0.0, Eigen::Vector3d::Zero(), "pad"}).reason(),
+            server::Refused::wrong_room);
   EXPECT_FALSE(rig.session->request_throw(rig.now));
   rig.run(200ms);
   EXPECT_TRUE(rig.throw_requests.empty());

@@ -1,4 +1,4 @@
-#include "server/session/driving_session.hpp"
+#include "server/session/session.hpp"
 
 #include <boost/asio/ip/address.hpp>
 #include <optional>
@@ -27,17 +27,16 @@ std::optional<models::ArmPlacement> arm_of(const SiteWorld* world) {
 
 }  // namespace
 
-DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
-                               const wire::LinkKey& key, storage::Recorder& recorder,
-                               const SiteWorld* world)
+Session::Session(asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
+                 const wire::LinkKey& key, storage::Recorder& recorder, const SiteWorld* world)
     : info_(std::move(info)),
       config_(config),
       clock_(clock),
       world_(world),
       core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now(), arm_of(world)),
       provenance_(info_.id, config, info_.agent, recorder),
-      haptic_loop_(haptic_loop_params(config, arm_of(world)), *channels_, world != nullptr ? &world->obstacles() : nullptr, clock.now(),
-                   config.virtual_delay),
+      haptic_loop_(haptic_loop_params(config, arm_of(world)), *channels_,
+                   world != nullptr ? &world->obstacles() : nullptr, clock.now()),
       haptic_thread_(haptic_loop_, *channels_, clock,
                      haptics::HapticThreadOptions{config.haptics.rate_hz, config.haptics.realtime_priority,
                                                   "session " + std::to_string(info_.id) + " haptics"}),
@@ -58,7 +57,7 @@ DrivingSession::DrivingSession(asio::io_context& ioc, SessionInfo info, const Se
   if (ec) throw Error("agent '" + info_.agent.to_string() + "': cannot open a UDP socket to it: " + ec.message());
 }
 
-void DrivingSession::start() {
+void Session::start() {
   running_ = true;
   std::string detail = "agent " + info_.agent.to_string() + ", virtual delay " +
                        std::to_string(config_.virtual_delay.count()) + " ms";
@@ -67,13 +66,12 @@ void DrivingSession::start() {
   core_.record_event(clock_.now(), "session_started", detail);
   provenance_.record_start(clock_.now());
   do_receive();
-  haptic_thread_.start();
   // The timers live in this object; they call back only while it exists.
   tick_timer_.start([this] { on_tick(); });
   stream_timer_.start([this] { send_frame(); });
 }
 
-void DrivingSession::stop() {
+void Session::stop() {
   if (!running_) return;
   running_ = false;
   const auto now = clock_.now();
@@ -92,82 +90,93 @@ void DrivingSession::stop() {
   sinks_.clear();
 }
 
-DrivingSession::~DrivingSession() { haptic_thread_.stop(); }
+Session::~Session() { haptic_thread_.stop(); }
 
-BridgeAdmission DrivingSession::attach_bridge(const BridgeInfo& bridge) {
-  if (!running_) return BridgeAdmission::session_ended;
-  if (bridge_) return BridgeAdmission::busy;
+Admission Session::attach_bridge(const BridgeInfo& bridge) {
+  if (!running_) return Admission::refused(Refused::session_ended, "the session has ended");
+  if (bridge_) return Admission::refused(Refused::busy, "another bridge drives this session");
   bridge_ = bridge;
+  haptic_thread_.start();
   ++bridges_attached_;
   core_.record_event(clock_.now(), "bridge_attached",
                      bridge.device + " (" + bridge.name + "), force limit " + std::to_string(bridge.force_limit_n) + " N");
   provenance_.note_input_device(clock_.now(), bridge.device, "bridge");
-  return BridgeAdmission::attached;
+  return Taken{};
 }
 
-void DrivingSession::detach_bridge() {
+void Session::detach_bridge() {
   if (!bridge_) return;
   bridge_.reset();
   haptics::DeviceInput gone;
   gone.received_at = clock_.now();
   gone.connected = false;
   channels_->device.publish(gone);
+  haptic_thread_.stop();
+  // The thread has ended (joined): this thread may write its channels now.
+  // The handle no longer drives: the room hears so at its next tick.
+  haptics::HandleCommand released = channels_->command.latest();
+  released.live = false;
+  released.time = clock_.now();
+  channels_->command.publish(released);
   if (running_) core_.record_event(clock_.now(), "bridge_detached", "");
 }
 
-void DrivingSession::on_device_frame(const bridge_wire::DeviceFrame& frame) {
+void Session::on_device_frame(const bridge_wire::DeviceFrame& frame) {
   if (!bridge_) return;
   ++device_frames_;
   channels_->device.publish(haptics::DeviceInput{frame, clock_.now(), true});
 }
 
-InputVerdict DrivingSession::apply_input(const OperatorInput& input) {
-  if (!running_) return InputVerdict::session_ended;
+namespace {
+
+Admission ended_input() { return Admission::refused(Refused::session_ended, "the session has ended; input ignored"); }
+
+}  // namespace
+
+Admission Session::apply_input(const OperatorInput& input) {
+  if (!running_) return ended_input();
   const auto now = clock_.now();
   provenance_.note_input_device(now, input.source, "console");
   return core_.on_input(now, input);
 }
 
-InputVerdict DrivingSession::apply_arm_target(const ArmTargetInput& input) {
-  if (!running_) return InputVerdict::session_ended;
+Admission Session::apply_arm_target(const ArmTargetInput& input) {
+  if (!running_) return ended_input();
   const auto now = clock_.now();
   provenance_.note_input_device(now, input.source, "console");
   return core_.on_arm_target(now, input);
 }
 
-InputVerdict DrivingSession::apply_client_info(const ClientInfo& info) {
-  if (!running_) return InputVerdict::session_ended;
+Admission Session::apply_client_info(const ClientInfo& info) {
+  if (!running_) return ended_input();
   provenance_.note_client(clock_.now(), info);
-  return InputVerdict::taken;
+  return Taken{};
 }
 
-ThrowAdmission DrivingSession::request_throw() {
-  if (!running_) return {std::nullopt, "session " + std::to_string(info_.id) + " has ended"};
-  if (!core_.catching()) {
-    return {std::nullopt, "session " + std::to_string(info_.id) +
-                              " is in a room without an arm: throws are for a catching room (start the server with "
-                              "a map that has an 'arm' line, such as shared/maps/catching.map)"};
+ThrowAdmission Session::request_throw() {
+  if (!running_) {
+    return ThrowAdmission::refused(Refused::session_ended, "session " + std::to_string(info_.id) + " has ended");
   }
-  return {core_.request_throw(clock_.now()), ""};
+  return core_.request_throw(clock_.now());
 }
 
-SinkAdmission DrivingSession::add_sink(const std::shared_ptr<StateSink>& sink) {
+Admission Session::add_sink(const std::shared_ptr<StateSink>& sink) {
   // A console may finish its upgrade just after the session ended.
-  if (!running_) return SinkAdmission::session_ended;
+  if (!running_) return Admission::refused(Refused::session_ended, "the session has ended");
   std::erase_if(sinks_, [](const auto& w) { return w.expired(); });
-  if (sinks_.size() >= sink_limit) return SinkAdmission::too_many;
+  if (sinks_.size() >= sink_limit) return Admission::refused(Refused::too_many, "too many consoles");
   sinks_.push_back(sink);
   // The scene first, so the console draws the room before the robot in it.
   if (world_ != nullptr) sink->send_frame(world_->scene_frame(), FrameKind::message);
-  return SinkAdmission::added;
+  return Taken{};
 }
 
-void DrivingSession::do_receive() {
+void Session::do_receive() {
   socket_.async_receive(asio::buffer(rx_), [self = shared_from_this()](const boost::system::error_code& ec,
                                                                         std::size_t n) { self->on_receive(ec, n); });
 }
 
-void DrivingSession::on_receive(const boost::system::error_code& ec, std::size_t bytes) {
+void Session::on_receive(const boost::system::error_code& ec, std::size_t bytes) {
   if (!running_ || ec == asio::error::operation_aborted) return;
   if (ec == asio::error::connection_refused) {
     ++agent_unreachable_;
@@ -183,7 +192,7 @@ void DrivingSession::on_receive(const boost::system::error_code& ec, std::size_t
   do_receive();
 }
 
-void DrivingSession::on_tick() {
+void Session::on_tick() {
   const auto now = clock_.now();
   if (from_agent_) from_agent_->deliver_due(now, [&](std::span<const std::byte> b) { core_.on_datagram(now, b); });
   core_.advance(now);
@@ -191,7 +200,7 @@ void DrivingSession::on_tick() {
   if (to_agent_) to_agent_->deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
 }
 
-void DrivingSession::flush_outbox() {
+void Session::flush_outbox() {
   core_.drain([this](std::span<const std::byte> b) {
     if (to_agent_) {
       to_agent_->submit(clock_.now(), b);
@@ -201,13 +210,13 @@ void DrivingSession::flush_outbox() {
   });
 }
 
-void DrivingSession::transmit(std::span<const std::byte> bytes) {
+void Session::transmit(std::span<const std::byte> bytes) {
   boost::system::error_code ec;
   socket_.send(asio::buffer(bytes.data(), bytes.size()), 0, ec);
   if (ec) ++send_failures_;
 }
 
-void DrivingSession::send_frame() {
+void Session::send_frame() {
   std::erase_if(sinks_, [](const auto& w) { return w.expired(); });
   if (sinks_.empty()) return;
   json frame = live_json();
@@ -221,37 +230,46 @@ void DrivingSession::send_frame() {
   }
 }
 
-std::optional<DrivingSession::CatchingStatus> DrivingSession::catching_status() const {
-  const CatchingLink* link = core_.catching_link();
-  if (link == nullptr) return std::nullopt;
+std::optional<Session::CatchingStatus> Session::catching_status() const {
+  const auto* room = core_.room_as<CatchingRoom>();
+  if (room == nullptr) return std::nullopt;
   CatchingStatus s;
-  s.at_home = link->arm_at_home();
-  s.throws_fired = link->counters().throws_fired;
-  s.last_throw = link->last_throw();
-  s.assistance = link->assistance();
+  s.at_home = room->arm_at_home();
+  s.throws_fired = room->counters().throws_fired;
+  s.last_throw = room->last_throw();
+  s.assistance = room->assistance();
   return s;
 }
 
-void DrivingSession::set_informed(bool informed) {
-  if (CatchingLink* link = core_.catching_link()) link->set_informed(informed);
+void Session::set_informed(bool informed) {
+  if (auto* room = core_.room_as<CatchingRoom>()) room->set_informed(informed);
 }
 
-void DrivingSession::set_assist_system(AssistSystem system) {
-  if (CatchingLink* link = core_.catching_link()) link->set_assist_system(system);
+void Session::set_assist_system(AssistSystem system) {
+  if (auto* room = core_.room_as<CatchingRoom>()) room->set_assist_system(system);
 }
 
-void DrivingSession::set_automatic_when_idle(bool automatic) {
-  if (CatchingLink* link = core_.catching_link()) link->set_automatic_when_idle(automatic);
+void Session::set_automatic_when_idle(bool automatic) {
+  if (auto* room = core_.room_as<CatchingRoom>()) room->set_automatic_when_idle(automatic);
 }
 
-json DrivingSession::live_json() {
+void Session::keep_poses(bool on) {
+  if (auto* room = core_.room_as<DrivingRoom>()) room->keep_poses(on);
+}
+
+std::vector<ReportedPose> Session::take_poses() {
+  auto* room = core_.room_as<DrivingRoom>();
+  return room != nullptr ? room->take_poses() : std::vector<ReportedPose>{};
+}
+
+json Session::live_json() {
   json j = snapshot_json(core_.snapshot(clock_.now()), core_.receive_counters(), send_failures_, agent_unreachable_);
   j["haptics"] = haptics_json();
   if (!trial_view_.is_null()) j["trial"] = trial_view_;
   return j;
 }
 
-json DrivingSession::haptics_json() {
+json Session::haptics_json() {
   (void)channels_->loop.take(loop_stats_);
   const auto& s = loop_stats_;
   json loop = {{"running", s.running},
@@ -279,7 +297,7 @@ json DrivingSession::haptics_json() {
           {"obstacle_forces", obstacle_forces()},
           {"handle_m", {h.position_m.x, h.position_m.y, h.position_m.z}},
           {"environment_force_n", {h.environment_force_n.x, h.environment_force_n.y, h.environment_force_n.z}},
-          {"predictor_events_dropped", core_.predictor_events_dropped()},
+          {"predictor_events_dropped", 0},
           {"samples_dropped", channels_->samples_dropped.load(std::memory_order_relaxed)}};
 }
 

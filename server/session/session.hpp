@@ -1,11 +1,12 @@
 #pragma once
 
-// One driving session's network shell on the server's io_context thread: the
-// UDP socket to its robot agent, a 1 kHz tick that runs the SessionCore
-// (commands, clock sync, measurements), optional link emulation, the state
-// stream to every console watching; and the session's haptics thread, which
-// runs the predictor and the force laws and talks to the rest only through
-// lock-free channels.
+// One session's network shell on the server's io_context thread, in a
+// driving or a catching room alike: the UDP socket to its robot agent, a
+// 1 kHz tick that runs the SessionCore (the link, the room and its
+// predictor), optional link emulation, the state stream to every console
+// watching; and, while a haptic bridge is attached, the session's haptics
+// thread, which runs the force laws and talks to the rest only through
+// lock-free channels (docs/architecture.md).
 
 #include <array>
 #include <boost/asio/io_context.hpp>
@@ -22,6 +23,8 @@
 #include "server/haptics/haptic_channels.hpp"
 #include "server/haptics/haptic_loop.hpp"
 #include "server/haptics/haptic_thread.hpp"
+#include "server/session/catching_room.hpp"
+#include "server/session/driving_room.hpp"
 #include "server/session/session_core.hpp"
 #include "server/session/session_provenance.hpp"
 #include "server/world/site_world.hpp"
@@ -54,8 +57,6 @@ struct SessionInfo {
   std::string join_token;  // operates the session (docs/access.md); never listed
 };
 
-enum class SinkAdmission : std::uint8_t { added, too_many, session_ended };
-
 // The haptic bridge attached to a session, as its hello described it.
 struct BridgeInfo {
   std::string device;  // backend: sim, joystick, spacenav, …
@@ -65,39 +66,31 @@ struct BridgeInfo {
   std::string connected_at;
 };
 
-enum class BridgeAdmission : std::uint8_t { attached, busy, session_ended };
-
-// A throw asked for through the API: its number, or why there is none.
-struct ThrowAdmission {
-  std::optional<std::uint32_t> throw_number;
-  std::string refusal;
-};
-
-class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
+class Session : public std::enable_shared_from_this<Session> {
  public:
   static constexpr std::size_t sink_limit = 32;  // consoles per session
   static constexpr double tick_rate_hz = 1000.0;
 
   // `world` (may be null: no map) must outlive the session.
-  DrivingSession(boost::asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
+  Session(boost::asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
                  const wire::LinkKey& key, storage::Recorder& recorder, const SiteWorld* world);
-  ~DrivingSession();
+  ~Session();
 
   void start();
   void stop();
 
-  InputVerdict apply_input(const OperatorInput& input);
-  InputVerdict apply_arm_target(const ArmTargetInput& input);
+  [[nodiscard]] Admission apply_input(const OperatorInput& input);
+  [[nodiscard]] Admission apply_arm_target(const ArmTargetInput& input);
   // A console's client_info: its stereo mode goes into the provenance.
-  InputVerdict apply_client_info(const ClientInfo& info);
+  [[nodiscard]] Admission apply_client_info(const ClientInfo& info);
   // The provenance row as it stands now, for whoever writes the first one.
   [[nodiscard]] storage::ProvenanceRecord provenance_row() const { return provenance_.row(clock_.now()); }
   // A catching room's next throw (POST /api/sessions/{id}/throws).
   [[nodiscard]] ThrowAdmission request_throw();
-  [[nodiscard]] SinkAdmission add_sink(const std::shared_ptr<StateSink>& sink);
+  [[nodiscard]] Admission add_sink(const std::shared_ptr<StateSink>& sink);
 
-  // One bridge at a time drives the session's handle.
-  [[nodiscard]] BridgeAdmission attach_bridge(const BridgeInfo& bridge);
+  // One bridge at a time drives the session's handle; its haptics thread runs while one is attached.
+  [[nodiscard]] Admission attach_bridge(const BridgeInfo& bridge);
   void detach_bridge();
   // From the attached bridge's socket (io thread): the newest device sample.
   void on_device_frame(const bridge_wire::DeviceFrame& frame);
@@ -126,10 +119,10 @@ class DrivingSession : public std::enable_shared_from_this<DrivingSession> {
   // A study's instruction: informed subjects see the takeover (the can coloured).
   void set_informed(bool informed);
   // For a driving study's course runner (io thread): the poses the site
-  // reported since the last take (SessionCore::keep_poses), and the
+  // reported since the last take (DrivingRoom::keep_poses), and the
   // obstacle force on or off.
-  void keep_poses(bool on) { core_.keep_poses(on); }
-  [[nodiscard]] std::vector<ReportedPose> take_poses() { return core_.take_poses(); }
+  void keep_poses(bool on);
+  [[nodiscard]] std::vector<ReportedPose> take_poses();
   void set_obstacle_forces(bool on) noexcept { channels_->obstacle_forces.store(on, std::memory_order_relaxed); }
   [[nodiscard]] bool obstacle_forces() const noexcept { return channels_->obstacle_forces.load(std::memory_order_relaxed); }
   // The trial row every state frame carries (docs/console-frames.md `state.trial`); null: none.

@@ -1,4 +1,6 @@
-#include "server/session/catching_link.hpp"
+#include "server/session/catching_room.hpp"
+
+#include "server/session/agent_link.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -36,6 +38,16 @@ std::string throw_detail(const ThrowOutcome& t) {
   return text;
 }
 
+InputArbiterParams arbiter_params(const CatchingParams& params) {
+  InputArbiterParams p;
+  p.input_timeout = params.input_timeout;
+  p.device_first = false;  // the handle's targets and a console's are taken alike
+  p.live_event = "arm_input_live";
+  p.timeout_event = "arm_input_timeout";
+  p.timeout_detail = "no arm target from the operator: automatic catching";
+  return p;
+}
+
 }  // namespace
 
 std::optional<models::BallEstimate> ball_estimate_from_wire(const wire::BallEstimateMessage& m,
@@ -66,7 +78,7 @@ haptics::VirtualWallsParams place_walls(const models::ArmPlacement& placement, h
   return walls;
 }
 
-CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement& placement,
+CatchingRoom::CatchingRoom(std::uint32_t session_id, const models::ArmPlacement& placement,
                            const CatchingParams& params, storage::RecordSink& records, nanoseconds start,
                            nanoseconds virtual_delay)
     : session_id_(session_id),
@@ -80,6 +92,7 @@ CatchingLink::CatchingLink(std::uint32_t session_id, const models::ArmPlacement&
       model_time_(start + virtual_delay),
       next_command_(start),
       next_throw_request_(start),
+      arbiter_(session_id, arbiter_params(params), records),
       home_rad_(placement.arm->home_rad) {
   // The operator's targets place the can's base; the ball is caught at its rim, as the can stands at home.
   const models::CanPose home = models::can_pose(placement, placement.arm->home_rad);
@@ -102,17 +115,32 @@ std::string_view mode_name(wire::ArmMode m) noexcept {
 
 }  // namespace
 
-void CatchingLink::record_command(std::chrono::nanoseconds now, const wire::ArmCommand& c) {
+void CatchingRoom::record_command(std::chrono::nanoseconds now, const wire::ArmCommand& c) {
   records_.record(storage::ArmCommandRecord{session_id_, c.sequence, now, c.exec_time, mode_name(c.mode),
                                             {c.target_m[0], c.target_m[1], c.target_m[2]}});
 }
 
-void CatchingLink::record_event(nanoseconds now, const std::string& kind, const std::string& detail) {
+void CatchingRoom::record_event(nanoseconds now, const std::string& kind, const std::string& detail) {
   records_.record(storage::EventRecord{session_id_, now, kind, detail});
 }
 
-void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
-  input_ = input;
+Admission CatchingRoom::on_drive_input(nanoseconds, const OperatorInput&) {
+  return Admission::refused(Refused::wrong_room,
+                            "a drive input is not for this session's room: a room with an arm takes \"arm_target\" "
+                            "frames, a driving room \"input\" frames");
+}
+
+void CatchingRoom::on_handle(nanoseconds now, const haptics::HandleCommand& h) {
+  // The handle commands the can's base while engaged; let go, the target
+  // times out and automatic catching takes the arm back.
+  if (!h.live || !h.arm) return;
+  ArmTargetInput target;
+  target.base_m = Eigen::Vector3d(h.arm_target_m.x, h.arm_target_m.y, h.arm_target_m.z);
+  target.source = "haptic";
+  (void)on_arm_target(now, target);
+}
+
+Admission CatchingRoom::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
   any_target_ = true;
   const Eigen::Vector3d rim_m = input.base_m + rim_offset_m_;
   records_.record(storage::ArmTargetRecord{session_id_, input.sequence, now, input.client_time_ms,
@@ -132,21 +160,18 @@ void CatchingLink::on_arm_target(nanoseconds now, const ArmTargetInput& input) {
   operator_bounded_m_ = walls_.project_inside(assistance_->setpoint(input.base_m));
   if (!assisted_target_) bounded_target_m_ = operator_bounded_m_;
   if ((bounded_target_m_ - input.base_m).norm() > bounded_epsilon_m) ++counters_.targets_bounded;
-  last_input_at_ = now;
-  if (input_timed_out_) {
-    input_timed_out_ = false;
-    record_event(now, "arm_input_live", input.source);
-  }
+  (void)arbiter_.console_input(now, input.source);
+  return Taken{};
 }
 
-std::uint32_t CatchingLink::request_throw(nanoseconds now) {
+ThrowAdmission CatchingRoom::request_throw(nanoseconds now) {
   const std::uint32_t n = ++counters_.throws_requested;
   next_throw_request_ = now;  // at once, then every period until it is fired
   record_event(now, "throw_requested", "throw " + std::to_string(n));
   return n;
 }
 
-bool CatchingLink::arm_at_home(double tolerance_m, double tolerance_rad) const noexcept {
+bool CatchingRoom::arm_at_home(double tolerance_m, double tolerance_rad) const noexcept {
   if (!arm_measured_) return false;
   // The can, not the joints: at the wrist's singularity the IK may turn joints 4 and 6 about the can's own axis.
   const models::CanPose home = models::can_pose(placement_, home_rad_);
@@ -155,18 +180,38 @@ bool CatchingLink::arm_at_home(double tolerance_m, double tolerance_rad) const n
          can.axis.dot(home.axis) >= std::cos(tolerance_rad);
 }
 
-bool CatchingLink::target_live(nanoseconds now) const noexcept { return now - last_input_at_ <= params_.input_timeout; }
+void CatchingRoom::advance(nanoseconds now, AgentLink& link) {
+  const CatchingOutgoing out = due(now, link.virtual_delay(), link.clock(), link.commanding());
+  if (out.arm_command) link.send(now, *out.arm_command);
+  if (out.throw_request) link.send(now, *out.throw_request);
+}
 
-CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
-                                       bool commanding) {
+void CatchingRoom::stop(nanoseconds now, AgentLink& link) {
+  link.send(now, home_command(now, link.virtual_delay(), link.clock()));  // the arm is not left reaching out
+}
+
+void CatchingRoom::on_report(nanoseconds now, const wire::Datagram& d, const AgentLink& link) {
+  if (const auto* ball = std::get_if<wire::BallEstimateMessage>(&d.payload)) {
+    on_ball_estimate(now, *ball, link.clock());
+  } else if (const auto* arm = std::get_if<wire::ArmState>(&d.payload)) {
+    on_arm_state(now, *arm, link.clock());
+  }
+  // Odometry, fixes and ground truth are a driving site's: nothing here uses them.
+}
+
+void CatchingRoom::fill(nanoseconds now, SessionSnapshot& s) const {
+  // No robot drives here; the instant shown is still now + τv.
+  s.prediction.time = now + virtual_delay_;
+  s.catching = snapshot(now, virtual_delay_);
+}
+
+CatchingOutgoing CatchingRoom::due(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
+                                   bool commanding) {
   virtual_delay_ = virtual_delay;
   predictor_->advance_to(now + virtual_delay);
   model_time_ = now + virtual_delay;
   if (shown_) shown_->advance_to(model_time_);
-  if (!input_timed_out_ && !target_live(now)) {
-    input_timed_out_ = true;
-    record_event(now, "arm_input_timeout", "no arm target from the operator: automatic catching");
-  }
+  arbiter_.check_timeout(now);
   CatchingOutgoing out;
   // A wall clock stepped back must not leave commands waiting for the old future.
   if (next_command_ > now + std::chrono::seconds(1)) next_command_ = now;
@@ -182,8 +227,8 @@ CatchingOutgoing CatchingLink::advance(nanoseconds now, nanoseconds virtual_dela
   return out;
 }
 
-wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
-  const bool live = target_live(now);
+wire::ArmCommand CatchingRoom::next_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
+  const bool live = arbiter_.live(now);
   // C, D: from a detected attempt until the ball has passed, the nearest point of its path to the can τv ahead.
   const bool was_assisted = assisted_target_;
   assisted_target_ = false;
@@ -205,11 +250,11 @@ wire::ArmCommand CatchingLink::next_command(nanoseconds now, nanoseconds virtual
   return command_for(now, virtual_delay, sync, mode);
 }
 
-wire::ArmCommand CatchingLink::home_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
+wire::ArmCommand CatchingRoom::home_command(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync) {
   return command_for(now, virtual_delay, sync, wire::ArmMode::home);
 }
 
-wire::ArmCommand CatchingLink::command_for(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
+wire::ArmCommand CatchingRoom::command_for(nanoseconds now, nanoseconds virtual_delay, const link::ClockSync& sync,
                                            wire::ArmMode mode) {
   wire::ArmCommand c;
   c.exec_time = sync.to_agent(now + virtual_delay);
@@ -233,7 +278,7 @@ wire::ArmCommand CatchingLink::command_for(nanoseconds now, nanoseconds virtual_
   return c;
 }
 
-void CatchingLink::show_command(nanoseconds now, wire::ArmMode mode) noexcept {
+void CatchingRoom::show_command(nanoseconds now, wire::ArmMode mode) noexcept {
   switch (mode) {
     case wire::ArmMode::home: shown_->command(models::ArmControl::home, Eigen::Vector3d::Zero()); break;
     case wire::ArmMode::operator_target: shown_->command(models::ArmControl::target, operator_bounded_m_); break;
@@ -244,7 +289,7 @@ void CatchingLink::show_command(nanoseconds now, wire::ArmMode mode) noexcept {
   }
 }
 
-void CatchingLink::set_assist_system(AssistSystem system) {
+void CatchingRoom::set_assist_system(AssistSystem system) {
   assistance_->set_system(system);
   if (system != AssistSystem::D) {
     shown_.reset();
@@ -253,16 +298,16 @@ void CatchingLink::set_assist_system(AssistSystem system) {
   }
 }
 
-bool CatchingLink::ball_fresh(nanoseconds now) const noexcept {
+bool CatchingRoom::ball_fresh(nanoseconds now) const noexcept {
   return has_ball_ && ball_.valid && now - ball_received_at_ <= params_.ball_timeout;
 }
 
-void CatchingLink::feed_ball_to_model(nanoseconds now) noexcept {
+void CatchingRoom::feed_ball_to_model(nanoseconds now) noexcept {
   // The model is τv ahead: it sees the ball carried to its own instant.
   if (ball_fresh(now)) predictor_->on_ball_estimate(models::predict_ball(params_.arm.ball, ball_, predictor_->model_time()));
 }
 
-std::optional<wire::ThrowRequest> CatchingLink::due_throw_request(nanoseconds now) noexcept {
+std::optional<wire::ThrowRequest> CatchingRoom::due_throw_request(nanoseconds now) noexcept {
   if (counters_.throws_fired >= counters_.throws_requested || now < next_throw_request_) return std::nullopt;
   next_throw_request_ = now + params_.throw_request_period;
   ++counters_.throw_requests_sent;
@@ -270,7 +315,7 @@ std::optional<wire::ThrowRequest> CatchingLink::due_throw_request(nanoseconds no
   return wire::ThrowRequest{counters_.throws_fired + 1, 0};
 }
 
-void CatchingLink::on_ball_estimate(nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync) {
+void CatchingRoom::on_ball_estimate(nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync) {
   ++counters_.ball_estimates_received;
   // Every estimate as it came, whatever is made of it below.
   storage::BallEstimateRecord r;
@@ -305,7 +350,7 @@ void CatchingLink::on_ball_estimate(nanoseconds now, const wire::BallEstimateMes
   assistance_->on_ball(ball_, ball_in_flight_, ball_throw_number_);
 }
 
-void CatchingLink::on_arm_state(nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync) {
+void CatchingRoom::on_arm_state(nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync) {
   ++counters_.arm_states_received;
   storage::ArmStateRecord r;
   r.session_id = session_id_;
@@ -337,7 +382,7 @@ void CatchingLink::on_arm_state(nanoseconds now, const wire::ArmState& s, const 
   }
 }
 
-void CatchingLink::take_outcome(nanoseconds now, const wire::ArmState& s) {
+void CatchingRoom::take_outcome(nanoseconds now, const wire::ArmState& s) {
   const std::uint32_t known = last_throw_ ? last_throw_->throw_number : 0;
   if (s.last_throw_number <= known || s.last_verdict == wire::ThrowVerdict::none) return;
   last_throw_ = ThrowOutcome{s.last_throw_number, s.last_verdict == wire::ThrowVerdict::caught, s.last_closest_m};
@@ -347,7 +392,7 @@ void CatchingLink::take_outcome(nanoseconds now, const wire::ArmState& s) {
   assistance_->throw_over();
 }
 
-CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_delay) const {
+CatchingSnapshot CatchingRoom::snapshot(nanoseconds now, nanoseconds virtual_delay) const {
   CatchingSnapshot s;
   s.joints_rad = predictor_->predicted_rad();
   s.measured_joints_rad = measured_q_rad_;
@@ -362,7 +407,7 @@ CatchingSnapshot CatchingLink::snapshot(nanoseconds now, nanoseconds virtual_del
   s.measured_assisted = measured_assisted_;
   s.informed = params_.informed;
   s.mode = mode_;
-  if (target_live(now)) s.target_m = bounded_target_m_;
+  if (arbiter_.live(now)) s.target_m = bounded_target_m_;
   s.last_throw = last_throw_;
   s.counters = counters_;
   s.assistance = assistance_->view();

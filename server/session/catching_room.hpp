@@ -1,9 +1,8 @@
 #pragma once
 
-// The catching session's link (design "Catching"; docs/catching.md, "The
+// A catching room's side of a session (thesis ch. 4; docs/catching.md, "The
 // catching link"), without sockets or timers, on the clock it is given: the
-// SessionCore of a session in a room with an arm owns one and sends what it
-// hands back. Out: an arm command every 20 ms for τv from now (the
+// session core of a session in a room with an arm owns one (room.hpp). Out: an arm command every 20 ms for τv from now (the
 // operator's target bounded by the virtual walls while it is live, else
 // automatic catching), and a throw request every 50 ms until the agent says
 // it fired. In: the agent's ball estimates and arm states. Between them the
@@ -21,6 +20,9 @@
 
 #include "server/haptics/virtual_walls.hpp"
 #include "server/session/assistance.hpp"
+#include "server/session/catching_snapshot.hpp"
+#include "server/session/input_arbiter.hpp"
+#include "server/session/room.hpp"
 #include "server/predict/arm_predictor.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/link/clock_sync.hpp"
@@ -30,15 +32,6 @@
 #include "shared/protocol/wire.hpp"
 
 namespace leadtime::server {
-
-// One operator target for the can's base (room frame), validated at the
-// WebSocket boundary.
-struct ArmTargetInput {
-  std::int64_t sequence = 0;
-  double client_time_ms = 0.0;
-  Eigen::Vector3d base_m = Eigen::Vector3d::Zero();
-  std::string source;
-};
 
 struct CatchingParams {
   models::ArmControllerParams arm;
@@ -61,50 +54,6 @@ struct CatchingOutgoing {
   std::optional<wire::ThrowRequest> throw_request;
 };
 
-struct CatchingCounters {
-  std::uint64_t arm_commands_sent = 0;
-  std::uint64_t throw_requests_sent = 0;
-  std::uint32_t throws_requested = 0;
-  std::uint32_t throws_fired = 0;  // as the agent reports
-  std::uint64_t ball_estimates_received = 0;
-  std::uint64_t ball_estimates_refused = 0;  // a covariance no estimate can have
-  std::uint64_t ball_estimates_stale = 0;    // older than one already taken
-  std::uint64_t ball_estimates_unsynced = 0; // before the clocks were synchronised: no server time
-  std::uint64_t arm_states_received = 0;
-  std::uint64_t corrections = 0;         // measured poses compared with the model
-  std::uint64_t corrections_missed = 0;  // measured at an instant the model no longer holds
-  std::uint64_t targets_bounded = 0;     // operator targets moved inside the virtual walls
-};
-
-struct ThrowOutcome {
-  std::uint32_t throw_number = 0;
-  bool caught = false;
-  double closest_m = 0.0;
-};
-
-// The ball τv ahead, as the console draws it.
-struct BallAhead {
-  models::BallEstimate estimate;  // at now + τv, server clock
-  bool in_flight = false;
-  std::uint32_t throw_number = 0;
-};
-
-struct CatchingSnapshot {
-  models::JointVector joints_rad = models::JointVector::Zero();           // τv ahead, corrected
-  models::JointVector measured_joints_rad = models::JointVector::Zero();  // newest measured (delayed)
-  models::JointVector correction_rad = models::JointVector::Zero();       // δ
-  bool assisted = false;           // the model's: automatic catching moves the arm τv ahead
-  bool measured_assisted = false;  // the agent's flag (delayed)
-  bool informed = true;
-  wire::ArmMode mode = wire::ArmMode::automatic;
-  std::optional<Eigen::Vector3d> target_m;  // the bounded operator target, while live
-  std::optional<BallAhead> ball;
-  std::vector<models::FunnelSample> trajectory;  // from the ball τv ahead; empty: none
-  std::optional<ThrowOutcome> last_throw;
-  CatchingCounters counters;
-  AssistanceView assistance;  // the operator-intent stage after the newest target
-};
-
 // The agent's ball estimate on the server's clock, or nullopt when its
 // covariance is not one (a negative variance, or not positive semi-definite).
 // An estimate without a track (ball_valid unset) comes back invalid.
@@ -116,13 +65,28 @@ struct CatchingSnapshot {
 [[nodiscard]] haptics::VirtualWallsParams place_walls(const models::ArmPlacement& placement,
                                                       haptics::VirtualWallsParams walls) noexcept;
 
-class CatchingLink {
+class CatchingRoom final : public Room {
  public:
   // Throws leadtime::Error for an arm or walls that cannot be used.
-  CatchingLink(std::uint32_t session_id, const models::ArmPlacement& placement, const CatchingParams& params,
+  CatchingRoom(std::uint32_t session_id, const models::ArmPlacement& placement, const CatchingParams& params,
                storage::RecordSink& records, std::chrono::nanoseconds start, std::chrono::nanoseconds virtual_delay);
 
-  void on_arm_target(std::chrono::nanoseconds now, const ArmTargetInput& input);
+  [[nodiscard]] RoomKind kind() const noexcept override { return RoomKind::catching; }
+  [[nodiscard]] Admission on_drive_input(std::chrono::nanoseconds now, const OperatorInput& input) override;
+  [[nodiscard]] Admission on_arm_target(std::chrono::nanoseconds now, const ArmTargetInput& input) override;
+  // An engaged handle commands the can's base, as a console's target would.
+  void on_handle(std::chrono::nanoseconds now, const haptics::HandleCommand& handle) override;
+  // The number of the throw asked for (1, 2, …).
+  [[nodiscard]] ThrowAdmission request_throw(std::chrono::nanoseconds now) override;
+  void on_report(std::chrono::nanoseconds now, const wire::Datagram& d, const AgentLink& link) override;
+  void on_agent_restart() override {}
+  // Steps the arm model to now + τv and sends what is due. Arm commands need
+  // the link commanding (clocks synchronised); throw requests do not.
+  void advance(std::chrono::nanoseconds now, AgentLink& link) override;
+  // The last command of a session: the arm goes home.
+  void stop(std::chrono::nanoseconds now, AgentLink& link) override;
+  void fill(std::chrono::nanoseconds now, SessionSnapshot& s) const override;
+
   // Without a live operator target the arm is caught for automatically
   // (the default), or (false: a study's system A) held at the operator's
   // last target — home until there is one.
@@ -138,19 +102,6 @@ class CatchingLink {
   // axis is free: at the home pose (q5 = 0) q4 and q6 turn about the same
   // axis, and a target back at home keeps whatever roll a reach left.
   [[nodiscard]] bool arm_at_home(double tolerance_m = 0.015, double tolerance_rad = 0.03) const noexcept;
-  // The number of the throw asked for (1, 2, …).
-  std::uint32_t request_throw(std::chrono::nanoseconds now);
-
-  // Steps the arm model to now + τv and says what is due to be sent. Arm
-  // commands need the clocks synchronised (`commanding`); throw requests do not.
-  [[nodiscard]] CatchingOutgoing advance(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
-                                         const link::ClockSync& sync, bool commanding);
-  // The last command of a session: the arm goes home.
-  [[nodiscard]] wire::ArmCommand home_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
-                                              const link::ClockSync& sync);
-
-  void on_ball_estimate(std::chrono::nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync);
-  void on_arm_state(std::chrono::nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync);
 
   [[nodiscard]] CatchingSnapshot snapshot(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay) const;
   [[nodiscard]] const CatchingCounters& counters() const noexcept { return counters_; }
@@ -159,6 +110,12 @@ class CatchingLink {
   [[nodiscard]] const AssistanceView& assistance() const noexcept { return assistance_->view(); }
 
  private:
+  [[nodiscard]] CatchingOutgoing due(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
+                                     const link::ClockSync& sync, bool commanding);
+  [[nodiscard]] wire::ArmCommand home_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
+                                              const link::ClockSync& sync);
+  void on_ball_estimate(std::chrono::nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync);
+  void on_arm_state(std::chrono::nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync);
   [[nodiscard]] wire::ArmCommand next_command(std::chrono::nanoseconds now, std::chrono::nanoseconds virtual_delay,
                                               const link::ClockSync& sync);
   // The command of `mode`, given to the arm model at once, counted and recorded.
@@ -167,7 +124,6 @@ class CatchingLink {
   // System D: the same command to the shown arm, with the operator's own setpoint.
   void show_command(std::chrono::nanoseconds now, wire::ArmMode mode) noexcept;
   [[nodiscard]] std::optional<wire::ThrowRequest> due_throw_request(std::chrono::nanoseconds now) noexcept;
-  [[nodiscard]] bool target_live(std::chrono::nanoseconds now) const noexcept;
   [[nodiscard]] bool ball_fresh(std::chrono::nanoseconds now) const noexcept;
   void feed_ball_to_model(std::chrono::nanoseconds now) noexcept;
   void take_outcome(std::chrono::nanoseconds now, const wire::ArmState& s);
@@ -195,11 +151,9 @@ class CatchingLink {
   std::uint64_t command_sequence_ = 0;
   wire::ArmMode mode_ = wire::ArmMode::automatic;
 
-  ArmTargetInput input_;
+  InputArbiter arbiter_;
   Eigen::Vector3d rim_offset_m_ = Eigen::Vector3d::Zero();  // base to rim, the can as at home (room frame)
   Eigen::Vector3d bounded_target_m_ = Eigen::Vector3d::Zero();
-  std::chrono::nanoseconds last_input_at_{std::chrono::nanoseconds::min() / 2};
-  bool input_timed_out_ = true;
   bool automatic_when_idle_ = true;
   bool any_target_ = false;
   models::JointVector home_rad_ = models::JointVector::Zero();
