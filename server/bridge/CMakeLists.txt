@@ -7,7 +7,6 @@ add_library(leadtime_bridge STATIC
   bridge_core.cpp
   device_factory.cpp
   device_loop.cpp
-  duration_histogram.cpp
   hand_script.cpp
   hello_message.cpp
   sim_device.cpp

@@ -71,13 +71,13 @@ void DeviceLoop::cycle(nanoseconds now) noexcept {
     started_ = true;
     window_start_ = now;
   } else {
-    period_hist_.add(now - last_start_);
+    period_hist_->add(now - last_start_);
   }
   last_start_ = now;
 
   const Cycle c = core_.step(now, incoming_.latest(), connected_.load(std::memory_order_acquire));
   if (!outgoing_.try_push(c.device_frame)) ++current_.queue_full;
-  if (c.round_trip) rtt_hist_.add(*c.round_trip);
+  if (c.round_trip) rtt_hist_->add(*c.round_trip);
   ++window_cycles_;
   current_.state = c.force.state;
   current_.force_n = c.force.force_n.norm();
@@ -92,14 +92,14 @@ void DeviceLoop::close_window(nanoseconds now) noexcept {
   current_.window_cycles = window_cycles_;
   const double length_s = std::chrono::duration<double>(current_.window_length).count();
   current_.rate_hz = length_s > 0.0 ? static_cast<double>(window_cycles_ - 1) / length_s : 0.0;
-  current_.period = period_hist_.summary();
-  current_.busy = busy_hist_.summary();
-  current_.round_trip = rtt_hist_.summary();
+  current_.period = period_hist_->summary();
+  current_.busy = busy_hist_->summary();
+  current_.round_trip = rtt_hist_->summary();
   current_.counters = core_.counters();
   summaries_.publish(current_);
-  period_hist_.clear();
-  busy_hist_.clear();
-  rtt_hist_.clear();
+  period_hist_->clear();
+  busy_hist_->clear();
+  rtt_hist_->clear();
   window_start_ = now;
   // This cycle closes one window and opens the next.
   window_cycles_ = 1;
@@ -110,7 +110,7 @@ void DeviceLoop::run(const std::atomic<bool>& stop) noexcept {
   while (!stop.load(std::memory_order_acquire)) {
     const nanoseconds start = monotonic_now();
     cycle(start);
-    busy_hist_.add(monotonic_now() - start);
+    busy_hist_->add(monotonic_now() - start);
     deadline += period_;
     const nanoseconds after = monotonic_now();
     if (after > deadline + max_periods_behind * period_) {

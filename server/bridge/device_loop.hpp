@@ -10,12 +10,14 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <string>
+
 
 #include "server/bridge/bridge_client.hpp"
 #include "server/bridge/bridge_core.hpp"
-#include "server/bridge/duration_histogram.hpp"
 #include "shared/concurrency/latest_value.hpp"
+#include "shared/core/histogram.hpp"
 
 namespace leadtime::bridge {
 
@@ -32,9 +34,9 @@ struct LoopSummary {
   std::chrono::nanoseconds window_length{0};
   std::uint64_t window_cycles = 0;
   double rate_hz = 0.0;          // cycles per second over the window
-  DurationSummary period;        // from one cycle's start to the next
-  DurationSummary busy;          // one cycle's work
-  DurationSummary round_trip;    // device frame made → its handle frame arrived
+  HistogramSummary period;       // from one cycle's start to the next
+  HistogramSummary busy;        // one cycle's work
+  HistogramSummary round_trip;    // device frame made → its handle frame arrived
   std::uint64_t overruns = 0;    // deadlines missed by more than 4 periods, schedule reset
   std::uint64_t queue_full = 0;  // device frames the ring had no room for
   CoreCounters counters;
@@ -77,9 +79,11 @@ class DeviceLoop {
   std::chrono::nanoseconds last_start_{0};
   std::chrono::nanoseconds window_start_{0};
   std::uint64_t window_cycles_ = 0;
-  DurationHistogram period_hist_;
-  DurationHistogram busy_hist_;
-  DurationHistogram rtt_hist_;
+  // 1 µs bins up to 20 ms; on the heap (80 kB each), allocated here, before the loop runs.
+  using DurationHistogram = Histogram<LinearBins<0, 1000, 20'001>>;
+  std::unique_ptr<DurationHistogram> period_hist_ = std::make_unique<DurationHistogram>();
+  std::unique_ptr<DurationHistogram> busy_hist_ = std::make_unique<DurationHistogram>();
+  std::unique_ptr<DurationHistogram> rtt_hist_ = std::make_unique<DurationHistogram>();
   LoopSummary current_;
   concurrency::LatestValue<LoopSummary> summaries_;
 };

@@ -59,7 +59,7 @@ std::string num(double v) {
 
 double us(std::chrono::nanoseconds t) { return static_cast<double>(t.count()) / 1000.0; }
 
-json durations(const bridge::DurationSummary& d) {
+json durations(const leadtime::HistogramSummary& d) {
   return {{"n", d.count}, {"p50", us(d.p50)}, {"p99", us(d.p99)}, {"max", us(d.max)}};
 }
 

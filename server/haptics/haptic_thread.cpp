@@ -29,8 +29,6 @@ void sleep_until(nanoseconds deadline) noexcept {
   }
 }
 
-double us(nanoseconds d) noexcept { return std::chrono::duration<double, std::micro>(d).count(); }
-
 }  // namespace
 
 HapticThread::HapticThread(HapticLoop& loop, HapticChannels& channels, const Clock& clock, HapticThreadOptions options)
@@ -78,8 +76,8 @@ void HapticThread::run() noexcept {
     const nanoseconds start = monotonic_now();
     if (!first) {
       const nanoseconds p = start - last_start;
-      periods_->add(us(p));
-      period_error_->add(std::abs(us(p - period)));
+      periods_->add(p);
+      period_error_->add(p > period ? p - period : period - p);
       if (p > 2 * period) ++stats.overruns;
     }
     first = false;
@@ -88,7 +86,7 @@ void HapticThread::run() noexcept {
     loop_.step(clock_.now());
 
     const nanoseconds end = monotonic_now();
-    durations_->add(us(end - start));
+    durations_->add(end - start);
     ++stats.cycles;
     ++cycles_this_second;
     if (end - second_start >= std::chrono::seconds(1)) {
@@ -97,12 +95,12 @@ void HapticThread::run() noexcept {
       cycles_this_second = 0;
     }
     if (end >= next_publish) {
-      stats.period_p50_us = periods_->quantile(0.50);
-      stats.period_p99_us = periods_->quantile(0.99);
-      stats.period_max_us = periods_->max_us();
-      stats.duration_p50_us = durations_->quantile(0.50);
-      stats.duration_p99_us = durations_->quantile(0.99);
-      stats.duration_max_us = durations_->max_us();
+      stats.period_p50_us = in_us(periods_->percentile(0.50));
+      stats.period_p99_us = in_us(periods_->percentile(0.99));
+      stats.period_max_us = in_us(periods_->max());
+      stats.duration_p50_us = in_us(durations_->percentile(0.50));
+      stats.duration_p99_us = in_us(durations_->percentile(0.99));
+      stats.duration_max_us = in_us(durations_->max());
       if (stats.rate_hz == 0.0) {
         stats.rate_hz = static_cast<double>(cycles_this_second) /
                         std::max(1e-9, std::chrono::duration<double>(end - second_start).count());

@@ -37,8 +37,8 @@ class HapticThread {
   void stop() noexcept;
 
   // |period − target| of every cycle so far, for the loop benchmark. Read only after stop().
-  [[nodiscard]] const MicrosecondHistogram& period_error() const noexcept { return *period_error_; }
-  [[nodiscard]] const MicrosecondHistogram& periods() const noexcept { return *periods_; }
+  [[nodiscard]] const LoopHistogram& period_error() const noexcept { return *period_error_; }
+  [[nodiscard]] const LoopHistogram& periods() const noexcept { return *periods_; }
 
  private:
   void run() noexcept;
@@ -50,9 +50,9 @@ class HapticThread {
   std::atomic<bool> running_{false};
   std::thread thread_;
   // Allocated here, before the loop starts, so the loop never allocates.
-  std::unique_ptr<MicrosecondHistogram> periods_ = std::make_unique<MicrosecondHistogram>();
-  std::unique_ptr<MicrosecondHistogram> durations_ = std::make_unique<MicrosecondHistogram>();
-  std::unique_ptr<MicrosecondHistogram> period_error_ = std::make_unique<MicrosecondHistogram>();
+  std::unique_ptr<LoopHistogram> periods_ = std::make_unique<LoopHistogram>();
+  std::unique_ptr<LoopHistogram> durations_ = std::make_unique<LoopHistogram>();
+  std::unique_ptr<LoopHistogram> period_error_ = std::make_unique<LoopHistogram>();
 };
 
 }  // namespace leadtime::haptics

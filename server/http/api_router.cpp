@@ -47,7 +47,7 @@ ApiResponse health(AppContext& app) {
                    {"durable_commits", rec.durable_commits},
                    {"commit_p50_ms", in_ms(rec.commit_times.percentile(0.5))},
                    {"commit_p99_ms", in_ms(rec.commit_times.percentile(0.99))},
-                   {"commit_max_ms", in_ms(rec.commit_times.max)},
+                   {"commit_max_ms", in_ms(rec.commit_times.max())},
                    {"last_error", rec.last_error}};
   if (app.runs != nullptr) {
     recorder["trials_ended"] = app.runs->trials_ended();

@@ -28,31 +28,25 @@ void ArmPredictor::advance_to(nanoseconds model_time) noexcept {
 }
 
 void ArmPredictor::remember() noexcept {
-  history_[history_next_] = {model_time_, model_.state().q_rad};
-  history_next_ = (history_next_ + 1) % history_limit;
-  history_size_ = std::min(history_size_ + 1, history_limit);
-}
-
-const ArmPredictor::TimedPose& ArmPredictor::history(std::size_t i) const noexcept {
-  return history_[(history_next_ + history_limit - history_size_ + i) % history_limit];
+  history_.push({model_time_, model_.state().q_rad});
 }
 
 std::optional<models::JointVector> ArmPredictor::model_at(nanoseconds t) const noexcept {
-  if (history_size_ == 0 || t < history(0).time || t > history(history_size_ - 1).time) return std::nullopt;
+  if (history_.empty() || t < history_.oldest().time || t > history_.newest().time) return std::nullopt;
   // The first pose not before t: the history is in time order.
   std::size_t lo = 0;
-  std::size_t hi = history_size_ - 1;
+  std::size_t hi = history_.size() - 1;
   while (lo < hi) {
     const std::size_t mid = (lo + hi) / 2;
-    if (history(mid).time < t) {
+    if (history_[mid].time < t) {
       lo = mid + 1;
     } else {
       hi = mid;
     }
   }
-  const TimedPose& after = history(lo);
+  const TimedPose& after = history_[lo];
   if (lo == 0 || after.time == t) return after.q_rad;
-  const TimedPose& before = history(lo - 1);
+  const TimedPose& before = history_[lo - 1];
   const double f = std::chrono::duration<double>(t - before.time) / std::chrono::duration<double>(after.time - before.time);
   return models::JointVector(before.q_rad + f * (after.q_rad - before.q_rad));
 }

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "shared/core/ring_buffer.hpp"
 #include "shared/models/arm_controller.hpp"
 
 namespace leadtime::predict {
@@ -68,14 +69,11 @@ class ArmPredictor {
   };
 
   void remember() noexcept;
-  [[nodiscard]] const TimedPose& history(std::size_t i) const noexcept;  // 0: oldest
 
   models::ArmController model_;
   std::chrono::nanoseconds model_time_;
   models::JointVector correction_rad_ = models::JointVector::Zero();
-  std::array<TimedPose, history_limit> history_{};
-  std::size_t history_next_ = 0;
-  std::size_t history_size_ = 0;
+  RingBuffer<TimedPose, history_limit> history_;
 };
 
 }  // namespace leadtime::predict

@@ -34,16 +34,14 @@ void SmithPredictor::reset(nanoseconds now, nanoseconds virtual_delay, const dri
   last_filter_time_ = now;
   sim_ = state;
   active_ = drive::Command{};
-  history_next_ = history_size_ = 0;
+  history_.clear();
   commands_size_ = 0;
-  odometry_next_ = odometry_size_ = 0;
+  odometry_.clear();
   odometry_channel_.reset();
   laser_channel_.reset();
   // No command can reach the robot before now + τv: until then it stays as it is.
-  history_[0] = {now, sim_};
-  history_[1] = {sim_time_, sim_};
-  history_next_ = 2;
-  history_size_ = 2;
+  history_.push({now, sim_});
+  history_.push({sim_time_, sim_});
 }
 
 bool SmithPredictor::on_command(nanoseconds exec_time, const drive::Command& command) noexcept {
@@ -77,9 +75,7 @@ void SmithPredictor::advance(nanoseconds now) noexcept {
     }
     sim_ = drive::step(params_.robot, sim_, active_, params_.step);
     sim_time_ += params_.step;
-    history_[history_next_] = {sim_time_, sim_};
-    history_next_ = (history_next_ + 1) % history_limit;
-    history_size_ = std::min(history_size_ + 1, history_limit);
+    history_.push({sim_time_, sim_});
   }
   if (applied > 0) {
     std::copy(commands_.begin() + static_cast<std::ptrdiff_t>(applied),
@@ -92,13 +88,12 @@ void SmithPredictor::advance(nanoseconds now) noexcept {
 }
 
 std::optional<drive::State> SmithPredictor::simulated_at(nanoseconds t) const noexcept {
-  if (history_size_ == 0) return std::nullopt;
-  const std::size_t oldest = (history_next_ + history_limit - history_size_) % history_limit;
-  const auto at = [&](std::size_t i) -> const TimedState& { return history_[(oldest + i) % history_limit]; };
-  if (t < at(0).time || t > at(history_size_ - 1).time) return std::nullopt;
+  if (history_.empty()) return std::nullopt;
+  const auto at = [&](std::size_t i) -> const TimedState& { return history_[i]; };
+  if (t < at(0).time || t > history_.newest().time) return std::nullopt;
   // The first entry not before t.
   std::size_t lo = 0;
-  std::size_t hi = history_size_ - 1;
+  std::size_t hi = history_.size() - 1;
   while (lo < hi) {
     const std::size_t mid = (lo + hi) / 2;
     if (at(mid).time < t) {
@@ -122,20 +117,14 @@ bool SmithPredictor::on_odometry(nanoseconds measured_at, const drive::State& od
   if (!simulated) return false;
   odometry_channel_.measure(pose_of(*simulated), pose_of(odometry));
   // Kept in time order for the laser channel; a late sample is not inserted.
-  const std::size_t newest = (odometry_next_ + odometry_limit - 1) % odometry_limit;
-  if (odometry_size_ == 0 || measured_at > odometry_[newest].time) {
-    odometry_[odometry_next_] = {measured_at, pose_of(odometry)};
-    odometry_next_ = (odometry_next_ + 1) % odometry_limit;
-    odometry_size_ = std::min(odometry_size_ + 1, odometry_limit);
-  }
+  if (odometry_.empty() || measured_at > odometry_.newest().time) odometry_.push({measured_at, pose_of(odometry)});
   return true;
 }
 
 std::optional<Pose2> SmithPredictor::odometry_at(nanoseconds t) const noexcept {
-  const std::size_t oldest = (odometry_next_ + odometry_limit - odometry_size_) % odometry_limit;
-  for (std::size_t i = odometry_size_; i-- > 1;) {
-    const TimedPose& a = odometry_[(oldest + i - 1) % odometry_limit];
-    const TimedPose& b = odometry_[(oldest + i) % odometry_limit];
+  for (std::size_t i = odometry_.size(); i-- > 1;) {
+    const TimedPose& a = odometry_[i - 1];
+    const TimedPose& b = odometry_[i];
     if (a.time <= t && t <= b.time) {
       const double f = fraction(a.time, b.time, t);
       return Pose2{lerp(a.pose.x_m, b.pose.x_m, f), lerp(a.pose.y_m, b.pose.y_m, f),

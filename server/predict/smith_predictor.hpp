@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "server/predict/correction_channel.hpp"
+#include "shared/core/ring_buffer.hpp"
 #include "shared/models/diff_drive.hpp"
 
 namespace leadtime::predict {
@@ -61,7 +62,7 @@ class SmithPredictor {
   void reset_measurements() noexcept {
     odometry_channel_.reset();
     laser_channel_.reset();
-    odometry_next_ = odometry_size_ = 0;
+    odometry_.clear();
   }
 
   // Runs the simulation up to `now + τv`.
@@ -109,16 +110,12 @@ class SmithPredictor {
   drive::State sim_;
   drive::Command active_;
 
-  std::array<TimedState, history_limit> history_{};
-  std::size_t history_next_ = 0;
-  std::size_t history_size_ = 0;
+  RingBuffer<TimedState, history_limit> history_;
 
   std::array<TimedCommand, command_limit> commands_{};  // by execution time
   std::size_t commands_size_ = 0;
 
-  std::array<TimedPose, odometry_limit> odometry_{};
-  std::size_t odometry_next_ = 0;
-  std::size_t odometry_size_ = 0;
+  RingBuffer<TimedPose, odometry_limit> odometry_;  // in time order, for the laser channel
 
   CorrectionChannel odometry_channel_;
   CorrectionChannel laser_channel_;

@@ -14,7 +14,7 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
     ++refused_;
     return false;
   }
-  if (count_ > 0) {
+  if (!ring_.empty()) {
     jitter_sum_ += nanoseconds{std::llabs((rtt - previous_rtt_).count())};
     ++jitter_count_;
     // A running mean over about the window, so old links do not dominate.
@@ -29,19 +29,17 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
   // One that places the agent far from the applied offset is held back until
   // enough in a row agree: then the agent's clock was stepped, and so is ours.
   bool step = false;
-  if (count_ > 0) {
+  if (!ring_.empty()) {
     const auto distance = std::llabs((e.offset() - offset_).count()) - rtt.count() / 2;
     if (distance > nanoseconds{step_threshold}.count()) {
       if (++outliers_in_a_row_ < step_confirmations) return false;
       step = true;
-      count_ = 0;
-      next_ = 0;
+      ring_.clear();
     }
     outliers_in_a_row_ = 0;
   }
-  ring_[next_] = e;
-  next_ = (next_ + 1) % window;
-  count_ = std::min(count_ + 1, window);
+  ring_.push(e);
+  const std::size_t count = ring_.size();
 
   // Quick exchanges queued least, so their offsets are the least disturbed
   // (age counts against them); but where jitter is symmetric, each offset is
@@ -51,17 +49,17 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
            age_penalty * static_cast<double>(std::max(nanoseconds{0}, now - x.reply_received).count());
   };
   std::array<std::pair<double, std::size_t>, window> ranked{};
-  for (std::size_t i = 0; i < count_; ++i) ranked[i] = {score(ring_[i]), i};
-  const std::size_t used = (count_ + 1) / 2;
+  for (std::size_t i = 0; i < count; ++i) ranked[i] = {score(ring_[i]), i};
+  const std::size_t used = (count + 1) / 2;
   std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(used),
-                    ranked.begin() + static_cast<std::ptrdiff_t>(count_));
+                    ranked.begin() + static_cast<std::ptrdiff_t>(count));
   // Offsets are near each other: sum their differences from the first, exactly.
   const nanoseconds base = ring_[ranked[0].second].offset();
   nanoseconds::rep sum = 0;
   for (std::size_t k = 0; k < used; ++k) sum += (ring_[ranked[k].second].offset() - base).count();
   estimate_ = base + nanoseconds{sum / static_cast<nanoseconds::rep>(used)};
 
-  if (count_ <= settle_exchanges || step) {
+  if (count <= settle_exchanges || step) {
     offset_ = estimate_;
   } else {
     const nanoseconds error = estimate_ - offset_;
@@ -77,15 +75,16 @@ bool ClockSync::add(const TimeExchange& e, nanoseconds now) noexcept {
 
 RoundTripStats ClockSync::round_trips() const noexcept {
   RoundTripStats s;
-  s.samples = count_;
-  if (count_ == 0) return s;
+  const std::size_t count = ring_.size();
+  s.samples = count;
+  if (count == 0) return s;
   std::array<nanoseconds::rep, window> rtts{};
-  for (std::size_t i = 0; i < count_; ++i) rtts[i] = ring_[i].round_trip().count();
-  std::sort(rtts.begin(), rtts.begin() + static_cast<std::ptrdiff_t>(count_));
+  for (std::size_t i = 0; i < count; ++i) rtts[i] = ring_[i].round_trip().count();
+  std::sort(rtts.begin(), rtts.begin() + static_cast<std::ptrdiff_t>(count));
   // Nearest-rank percentiles.
   const auto rank = [&](double p) {
-    const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(p * static_cast<double>(count_))));
-    return nanoseconds{rtts[std::min(k, count_) - 1]};
+    const auto k = static_cast<std::size_t>(std::max(1.0, std::ceil(p * static_cast<double>(count))));
+    return nanoseconds{rtts[std::min(k, count) - 1]};
   };
   s.latest = previous_rtt_;
   s.min = nanoseconds{rtts[0]};

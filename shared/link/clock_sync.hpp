@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <optional>
 
+#include "shared/core/ring_buffer.hpp"
+
 namespace leadtime::link {
 
 struct TimeExchange {
@@ -67,7 +69,7 @@ class ClockSync {
   bool add(const TimeExchange& e, std::chrono::nanoseconds now) noexcept;
 
   // Enough exchanges to act on the offset.
-  [[nodiscard]] bool synced() const noexcept { return count_ >= settle_exchanges; }
+  [[nodiscard]] bool synced() const noexcept { return ring_.size() >= settle_exchanges; }
   // Agent clock minus server clock, as applied now.
   [[nodiscard]] std::chrono::nanoseconds offset() const noexcept { return offset_; }
   // The raw estimate from the window's quickest exchange.
@@ -82,9 +84,7 @@ class ClockSync {
   [[nodiscard]] std::uint64_t refused() const noexcept { return refused_; }
 
  private:
-  std::array<TimeExchange, window> ring_{};
-  std::size_t next_ = 0;
-  std::size_t count_ = 0;
+  RingBuffer<TimeExchange, window> ring_;
   std::uint64_t refused_ = 0;
   std::chrono::nanoseconds offset_{0};
   std::chrono::nanoseconds estimate_{0};

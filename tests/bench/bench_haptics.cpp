@@ -541,9 +541,10 @@ int main(int argc, char** argv) {
         "\"period_max_us\":%.1f,\"abs_period_error_p50_us\":%.1f,\"abs_period_error_p99_us\":%.1f,"
         "\"cycle_p50_us\":%.1f,\"cycle_p99_us\":%.1f,\"overruns\":%llu,\"other_core\":\"busy\","
         "\"target_p99_error_us\":200,\"met\":%s}\n",
-        static_cast<unsigned long long>(stats.cycles), stats.realtime ? "true" : "false", periods.quantile(0.5),
-        periods.max_us(), error.quantile(0.5), error.quantile(0.99), stats.duration_p50_us, stats.duration_p99_us,
-        static_cast<unsigned long long>(stats.overruns), error.quantile(0.99) <= 200.0 ? "true" : "false");
+        static_cast<unsigned long long>(stats.cycles), stats.realtime ? "true" : "false", in_us(periods.percentile(0.5)),
+        in_us(periods.max()), in_us(error.percentile(0.5)), in_us(error.percentile(0.99)), stats.duration_p50_us,
+        stats.duration_p99_us, static_cast<unsigned long long>(stats.overruns),
+        in_us(error.percentile(0.99)) <= 200.0 ? "true" : "false");
   }
   benchmark::Shutdown();
   return stop_only == 0 ? 0 : 1;  // a stop point inside something that the sweep missed is a bug

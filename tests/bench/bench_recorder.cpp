@@ -290,7 +290,7 @@ int main(int argc, char** argv) try {
   const auto& c = r.stats.commit_times;
   const double offered = static_cast<double>(r.produced) / r.producing_s;
   const double sustained = static_cast<double>(r.stats.written) / r.until_flushed_s;
-  const double committing_s = std::chrono::duration<double>(c.total).count();
+  const double committing_s = std::chrono::duration<double>(c.total()).count();
   const double while_committing = committing_s > 0 ? static_cast<double>(r.stats.written) / committing_s : 0.0;
   const double p99_ms = ms(c.percentile(0.99));
   std::printf(
@@ -305,7 +305,7 @@ int main(int argc, char** argv) try {
       static_cast<unsigned long long>(r.stats.failed_commits), offered, sustained,
       static_cast<unsigned long long>(r.stats.commits),
       r.stats.commits > 0 ? static_cast<double>(r.stats.written) / static_cast<double>(r.stats.commits) : 0.0,
-      ms(c.percentile(0.5)), p99_ms, ms(c.max), committing_s / r.until_flushed_s, while_committing);
+      ms(c.percentile(0.5)), p99_ms, ms(c.max()), committing_s / r.until_flushed_s, while_committing);
   std::fflush(stdout);
   remove_database(recorder_db);
 

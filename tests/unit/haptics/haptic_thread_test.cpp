@@ -88,15 +88,15 @@ TEST(HapticThread, RunsTheLoopOnItsOwnThreadAndTalksOnlyThroughTheChannels) {
   EXPECT_LT(last_live_speed, 1.0);
 }
 
-TEST(MicrosecondHistogram, QuantilesToTheBinAndTheTrueMaximum) {
-  MicrosecondHistogram h;
-  for (int i = 0; i < 99; ++i) h.add(1000.2);
-  h.add(7000.0);  // beyond the last bin
+TEST(LoopHistogram, QuantilesToTheBinAndTheTrueMaximum) {
+  LoopHistogram h;
+  for (int i = 0; i < 99; ++i) h.add(1000200ns);
+  h.add(7000us);  // beyond the last bin
   EXPECT_EQ(h.count(), 100U);
-  EXPECT_DOUBLE_EQ(h.quantile(0.5), 1000.5);
-  EXPECT_DOUBLE_EQ(h.quantile(0.99), 1000.5);
-  EXPECT_DOUBLE_EQ(h.quantile(1.0), 7000.0);
-  EXPECT_DOUBLE_EQ(h.max_us(), 7000.0);
+  EXPECT_DOUBLE_EQ(in_us(h.percentile(0.5)), 1000.5);
+  EXPECT_DOUBLE_EQ(in_us(h.percentile(0.99)), 1000.5);
+  EXPECT_DOUBLE_EQ(in_us(h.percentile(1.0)), 7000.0);
+  EXPECT_DOUBLE_EQ(in_us(h.max()), 7000.0);
 }
 
 }  // namespace

@@ -91,21 +91,21 @@ TEST_F(RecorderTest, EachCommittedBatchIsTimedAndCounted) {
   const auto s = recorder.stats();
   EXPECT_EQ(s.commits, 3u);
   EXPECT_EQ(s.written, 150u);
-  EXPECT_EQ(s.commit_times.count, 3u);
+  EXPECT_EQ(s.commit_times.count(), 3u);
   std::uint64_t binned = 0;
-  for (const auto n : s.commit_times.bins) binned += n;
+  for (const auto n : s.commit_times.bins()) binned += n;
   EXPECT_EQ(binned, 3u);
-  EXPECT_GT(s.commit_times.max.count(), 0);
-  EXPECT_LE(s.commit_times.percentile(0.5), s.commit_times.max);
-  EXPECT_EQ(s.commit_times.percentile(1.0), s.commit_times.max);
-  EXPECT_GE(s.commit_times.total, s.commit_times.max);
+  EXPECT_GT(s.commit_times.max().count(), 0);
+  EXPECT_LE(s.commit_times.percentile(0.5), s.commit_times.max());
+  EXPECT_EQ(s.commit_times.percentile(1.0), s.commit_times.max());
+  EXPECT_GE(s.commit_times.total(), s.commit_times.max());
 }
 
 TEST(CommitTimesTest, PercentilesReadTheUpperEdgeOfTheirBinWithinOneBin) {
   CommitTimes t;
   // 1 ms … 100 ms in 1 ms steps: the true p50 is 50 ms, p99 99 ms.
   for (int i = 1; i <= 100; ++i) t.add(std::chrono::milliseconds(i));
-  const double bin_ratio = std::exp2(1.0 / CommitTimes::bins_per_octave);  // ≈ 1.19
+  const double bin_ratio = std::exp2(1.0 / CommitTimes::bins_type::per_octave);  // ≈ 1.19
   const auto p50 = static_cast<double>(t.percentile(0.5).count());
   const auto p99 = static_cast<double>(t.percentile(0.99).count());
   EXPECT_GE(p50, 50e6);
@@ -113,14 +113,14 @@ TEST(CommitTimesTest, PercentilesReadTheUpperEdgeOfTheirBinWithinOneBin) {
   EXPECT_GE(p99, 99e6);
   EXPECT_LE(p99, 100e6);  // capped at the maximum
   EXPECT_EQ(t.percentile(1.0), 100ms);
-  EXPECT_EQ(t.count, 100u);
-  EXPECT_EQ(t.total, 5050ms);
+  EXPECT_EQ(t.count(), 100u);
+  EXPECT_EQ(t.total(), 5050ms);
   // Every duration lands in a bin whose edge holds it, one bin at most above the next lower edge.
   for (std::int64_t d_ns = 1; d_ns < 20'000'000'000; d_ns = d_ns * 3 + 7) {
     CommitTimes one;
     one.add(std::chrono::nanoseconds(d_ns));
     std::size_t bin = 0;
-    while (one.bins[bin] == 0) ++bin;
+    while (one.bins()[bin] == 0) ++bin;
     if (bin + 1 < CommitTimes::bin_count) {
       EXPECT_GE(CommitTimes::upper_edge(bin).count(), d_ns) << d_ns;
     }

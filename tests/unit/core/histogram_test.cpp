@@ -1,4 +1,4 @@
-#include "server/bridge/duration_histogram.hpp"
+#include "shared/core/histogram.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,24 +7,27 @@
 #include <random>
 #include <vector>
 
-namespace leadtime::bridge {
+namespace leadtime {
 namespace {
 
 using namespace std::chrono_literals;
 
-TEST(BridgeDurationHistogram, EmptyReadsZero) {
+// 1 µs bins up to 20 ms, as the bridge keeps its loop's durations.
+using DurationHistogram = Histogram<LinearBins<0, 1000, 20'001>>;
+
+TEST(Histogram, EmptyReadsZero) {
   DurationHistogram h;
   EXPECT_EQ(h.summary().count, 0u);
   EXPECT_EQ(h.percentile(0.5), 0ns);
   EXPECT_EQ(h.max(), 0ns);
 }
 
-TEST(BridgeDurationHistogram, PercentilesAreBinEdgesAtMostOneMicrosecondHigh) {
+TEST(Histogram, PercentilesAreBinEdgesAtMostOneMicrosecondHigh) {
   DurationHistogram h;
   for (int i = 0; i < 99; ++i) h.add(1ms);
   h.add(1003400ns);
   h.add(7ms);
-  const DurationSummary s = h.summary();
+  const HistogramSummary s = h.summary();
   EXPECT_EQ(s.count, 101u);
   EXPECT_EQ(s.p50, 1ms);
   EXPECT_EQ(s.p99, 1004us) << "the 100th of 101 samples is 1.0034 ms, read as its bin's edge";
@@ -32,7 +35,7 @@ TEST(BridgeDurationHistogram, PercentilesAreBinEdgesAtMostOneMicrosecondHigh) {
   EXPECT_EQ(h.percentile(1.0), 7ms);
 }
 
-TEST(BridgeDurationHistogram, MatchesASortedReferenceOnRandomSamples) {
+TEST(Histogram, MatchesASortedReferenceOnRandomSamples) {
   std::mt19937 rng(7);
   std::lognormal_distribution<double> dist(std::log(1e6), 0.3);  // around 1 ms
   DurationHistogram h;
@@ -51,7 +54,7 @@ TEST(BridgeDurationHistogram, MatchesASortedReferenceOnRandomSamples) {
   }
 }
 
-TEST(BridgeDurationHistogram, ShortSamplesReadExactlyAsTheirMaximum) {
+TEST(Histogram, ShortSamplesReadExactlyAsTheirMaximum) {
   DurationHistogram h;
   h.add(3200ns);
   h.add(2500ns);
@@ -59,7 +62,7 @@ TEST(BridgeDurationHistogram, ShortSamplesReadExactlyAsTheirMaximum) {
   EXPECT_EQ(h.percentile(1.0), 3200ns) << "a bin edge above the maximum reads as the maximum";
 }
 
-TEST(BridgeDurationHistogram, BeyondTwentyMillisecondsReadsAsTheMaximum) {
+TEST(Histogram, BeyondTwentyMillisecondsReadsAsTheMaximum) {
   DurationHistogram h;
   h.add(1ms);
   h.add(80ms);
@@ -72,4 +75,4 @@ TEST(BridgeDurationHistogram, BeyondTwentyMillisecondsReadsAsTheMaximum) {
 }
 
 }  // namespace
-}  // namespace leadtime::bridge
+}  // namespace leadtime
