@@ -32,14 +32,20 @@ if(LEADTIME_LLD)
   add_link_options(-fuse-ld=lld)
 endif()
 
-# Where the running programs find the migrations and the built console unless
-# told otherwise by config or flag.
+# Where the running programs find the migrations, the built console and the
+# data files (maps, protocols, throw patterns, calibrations: shared/data/)
+# unless told otherwise by config or flag.
 set(LEADTIME_MIGRATIONS_DIR "${CMAKE_SOURCE_DIR}/migrations")
 set(LEADTIME_WEB_ROOT "${CMAKE_SOURCE_DIR}/web/dist")
+set(LEADTIME_DATA_DIR "${CMAKE_SOURCE_DIR}/shared/data")
 
+# By where each program runs: the session server (server/), the operator's
+# machine beside the browser (web/bridge/: leadtime-bridge), the robot's site
+# (robot_agent/); test clients are built with the tests (tests/subject/).
 add_subdirectory(shared)
 add_subdirectory(server)
 add_subdirectory(robot_agent)
+add_subdirectory(web/bridge)
 
 option(LEADTIME_BENCHMARKS "Build the benchmark programs (tests/bench/)" ON)
 option(LEADTIME_UNITY_TESTS "Compile the unit tests eight files to a compiler run (unity build)" ON)

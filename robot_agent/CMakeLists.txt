@@ -22,7 +22,7 @@ target_link_libraries(leadtime_agent PUBLIC leadtime_shared leadtime_vision Boos
 add_executable(leadtime-agent main.cpp)
 target_link_libraries(leadtime-agent PRIVATE leadtime_agent CLI11::CLI11)
 # Where the default throw pattern and camera calibration are found.
-target_compile_definitions(leadtime-agent PRIVATE LEADTIME_DATA_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(leadtime-agent PRIVATE LEADTIME_DATA_DIR="${LEADTIME_DATA_DIR}")
 
 # The ball vision alone on a real pair: leadtime-ball-vision --calibration F --left DEV --right DEV
 add_executable(leadtime-ball-vision ball_vision_main.cpp)

@@ -122,8 +122,8 @@ int main(int argc, char** argv) {
   app.add_option("--robot-radius", robot.drive.radius_m, "the robot as a disc, for collisions with the map [m]")
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
-  std::string throws_file = std::string(LEADTIME_DATA_DIR) + "/robot_agent/patterns/catching-window.throws";
-  std::string calibration_file = std::string(LEADTIME_DATA_DIR) + "/robot_agent/vision/sim_stereo.yml";
+  std::string throws_file = std::string(LEADTIME_DATA_DIR) + "/throw-patterns/catching-window.throws";
+  std::string calibration_file = std::string(LEADTIME_DATA_DIR) + "/calibrations/sim_stereo.yml";
   double auto_throw_s = 0.0;
   std::string recorded_file;
   app.add_option("--recorded-balls", recorded_file,

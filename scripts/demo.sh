@@ -4,8 +4,8 @@
 #
 #   LEADTIME_HTTP_PORT   console and API port      (default 8080)
 #   LEADTIME_AGENT_PORT  simulated agent UDP port  (default 7100)
-#   LEADTIME_MAP         world map of the robot's room, for both programs (default shared/maps/office.map);
-#                        a catching room (a map with an arm, shared/maps/catching.map) makes the agent a
+#   LEADTIME_MAP         world map of the robot's room, for both programs (default shared/data/maps/office.map);
+#                        a catching room (a map with an arm, shared/data/maps/catching.map) makes the agent a
 #                        simulated catching site that throws a ball every LEADTIME_THROW_PERIOD
 #                        seconds (default 5) at the arm, caught automatically unless you steer it
 
@@ -21,7 +21,7 @@ scripts/setup.sh
 build_dir=${LEADTIME_BUILD_DIR:-build}
 http_port=${LEADTIME_HTTP_PORT:-8080}
 agent_port=${LEADTIME_AGENT_PORT:-7100}
-map=${LEADTIME_MAP:-shared/maps/office.map}
+map=${LEADTIME_MAP:-shared/data/maps/office.map}
 agent_map=(--map "$map")
 catching=
 if grep -q '^arm ' "$map" 2>/dev/null; then
@@ -59,7 +59,7 @@ if [ -n "${LEADTIME_BRIDGE:-}" ]; then
   session=$(curl -sf -X POST -H 'Content-Type: application/json' -d '{"name":"haptic demo"}' \
     "http://127.0.0.1:$http_port/api/sessions" | sed -n 's/.*"id":\([0-9]*\).*/\1/p')
   [ -n "$session" ] || { echo "demo: could not create a session for the bridge" >&2; exit 1; }
-  "$build_dir/server/bridge/leadtime-bridge" --server "127.0.0.1:$http_port" --session "$session" \
+  "$build_dir/web/bridge/leadtime-bridge" --server "127.0.0.1:$http_port" --session "$session" \
     --device "$LEADTIME_BRIDGE" ${LEADTIME_BRIDGE_ARGS:-} > var/bridge.out &
   pids+=($!)
   echo "demo: haptic bridge ($LEADTIME_BRIDGE) on session $session; its status lines go to var/bridge.out"
@@ -67,9 +67,9 @@ fi
 echo
 echo "  Leadtime console: http://127.0.0.1:$http_port/"
 if [ -z "$catching" ]; then
-  echo "  (simulated robot in ${map#shared/maps/}; drive with the arrow keys or WASD, or drag on the pad)"
+  echo "  (simulated robot in ${map#shared/data/maps/}; drive with the arrow keys or WASD, or drag on the pad)"
 else
-  echo "  (simulated catching site of ${map#shared/maps/}: a throw every ${LEADTIME_THROW_PERIOD:-5} s, caught"
+  echo "  (simulated catching site of ${map#shared/data/maps/}: a throw every ${LEADTIME_THROW_PERIOD:-5} s, caught"
   echo "   automatically; drag on the pad or hold the arrow keys to move the can yourself;"
   echo "   more throws: curl -X POST http://127.0.0.1:$http_port/api/sessions/ID/throws)"
 fi

@@ -71,7 +71,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DI
 target_include_directories(leadtime_server PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(leadtime_server PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
-  LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols"
+  LEADTIME_PROTOCOLS_DIR="${LEADTIME_DATA_DIR}/protocols"
   LEADTIME_WEB_ROOT="${LEADTIME_WEB_ROOT}")
 target_link_libraries(leadtime_server PUBLIC
   leadtime_shared leadtime_intent Boost::boost nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads
@@ -79,5 +79,3 @@ target_link_libraries(leadtime_server PUBLIC
 
 add_executable(leadtime-server main.cpp)
 target_link_libraries(leadtime-server PRIVATE leadtime_server CLI11::CLI11)
-add_subdirectory(bridge)
-add_subdirectory(subject)

@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
                  "τv: milliseconds from issue to execution (default 100), or 'adaptive' (from the measured "
                  "one-way delay, so at most 1 % of commands arrive late)");
   app.add_option("--map", f.map,
-                 "world map of the robot's site (obstacle forces, the console's scene), e.g. shared/maps/office.map; "
+                 "world map of the robot's site (obstacle forces, the console's scene), e.g. shared/data/maps/office.map; "
                  "format: docs/world-maps.md");
   app.add_option("--exports-dir", f.exports,
                  "folder of data exports (docs/export.md); default: exports/ beside the database file");

@@ -1,3 +1,6 @@
+# The test clients: leadtime-subject, a simulated operator.
+add_subdirectory(subject)
+
 # Every tests/unit/<area>/<name>_test.cpp is part of the suite.
 file(GLOB_RECURSE unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(leadtime_unit_tests ${unit_test_sources})
@@ -26,10 +29,10 @@ foreach(source IN LISTS unit_test_sources)
 endforeach()
 target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MIGRATIONS_DIR="${LEADTIME_MIGRATIONS_DIR}"
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
-  LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
-  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision"
-  LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols")
+  LEADTIME_MAPS_DIR="${LEADTIME_DATA_DIR}/maps"
+  LEADTIME_PATTERNS_DIR="${LEADTIME_DATA_DIR}/throw-patterns"
+  LEADTIME_CALIBRATIONS_DIR="${LEADTIME_DATA_DIR}/calibrations"
+  LEADTIME_PROTOCOLS_DIR="${LEADTIME_DATA_DIR}/protocols")
 # CTest runs the suite as a few GoogleTest shards, each test in exactly one.
 # One process per test would load the binary's ~270 shared libraries (OpenCV
 # and what it links) once per test: 0.15-0.3 s each, more than most tests take.
@@ -53,27 +56,27 @@ add_executable(bench_prediction bench/bench_prediction.cpp)
 target_link_libraries(bench_prediction PRIVATE leadtime_server leadtime_agent ${OpenCV_LIBS})
 
 # The obstacle-force benchmark (Google Benchmark, one JSON object per line):
-#   build/tests/bench_haptics [--map shared/maps/office.map]
+#   build/tests/bench_haptics [--map shared/data/maps/office.map]
 add_executable(bench_haptics bench/bench_haptics.cpp)
 target_link_libraries(bench_haptics PRIVATE leadtime_server benchmark::benchmark)
-target_compile_definitions(bench_haptics PRIVATE LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps")
+target_compile_definitions(bench_haptics PRIVATE LEADTIME_MAPS_DIR="${LEADTIME_DATA_DIR}/maps")
 
 # The ball vision per stereo pair (Google Benchmark, one JSON object per line):
 #   build/tests/bench_vision
 add_executable(bench_vision bench/bench_vision.cpp)
 target_link_libraries(bench_vision PRIVATE leadtime_vision benchmark::benchmark)
 target_compile_definitions(bench_vision PRIVATE
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
-  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
+  LEADTIME_MAPS_DIR="${LEADTIME_DATA_DIR}/maps"
+  LEADTIME_CALIBRATIONS_DIR="${LEADTIME_DATA_DIR}/calibrations")
 
 # Automatic catching on the simulated site, 500 throws (JSON lines):
 #   build/tests/bench_catching [--throws N] [--seed S]
 add_executable(bench_catching bench/bench_catching.cpp)
 target_link_libraries(bench_catching PRIVATE leadtime_agent)
 target_compile_definitions(bench_catching PRIVATE
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
-  LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
-  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
+  LEADTIME_MAPS_DIR="${LEADTIME_DATA_DIR}/maps"
+  LEADTIME_PATTERNS_DIR="${LEADTIME_DATA_DIR}/throw-patterns"
+  LEADTIME_CALIBRATIONS_DIR="${LEADTIME_DATA_DIR}/calibrations")
 
 # Operator intent on 1,000 synthetic expert reaches at 1 kHz and at 90 Hz:
 # prediction time gain, classification 200 ms before impact, time per
@@ -81,17 +84,17 @@ target_compile_definitions(bench_catching PRIVATE
 # and the simulated catching site (JSON lines):
 #   build/tests/bench_intent [--throws N] [--seed S] [--study-throws N]
 add_executable(bench_intent bench/bench_intent.cpp)
-target_link_libraries(bench_intent PRIVATE leadtime_server leadtime_agent leadtime_intent)
+target_link_libraries(bench_intent PRIVATE leadtime_server leadtime_agent leadtime_subject)
 target_compile_definitions(bench_intent PRIVATE
-  LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
-  LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
-  LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision")
+  LEADTIME_MAPS_DIR="${LEADTIME_DATA_DIR}/maps"
+  LEADTIME_PATTERNS_DIR="${LEADTIME_DATA_DIR}/throw-patterns"
+  LEADTIME_CALIBRATIONS_DIR="${LEADTIME_DATA_DIR}/calibrations")
 
 # A study's intent analyses: from nothing, with every trial's analysis kept,
 # and after one more trial (JSON lines):
 #   build/tests/bench_analyses [--trials N] [--seed S] [--repeats R]
 add_executable(bench_analyses bench/bench_analyses.cpp)
-target_link_libraries(bench_analyses PRIVATE leadtime_server leadtime_intent)
+target_link_libraries(bench_analyses PRIVATE leadtime_server leadtime_subject)
 
 # Exporting 1,000,000 haptic samples to zipped CSV, against the sqlite3
 # shell's CSV of the same rows (JSON lines; needs sqlite3 on the PATH):

@@ -5,7 +5,7 @@
 // the two sightings agree) and whether a throw is in flight out. What the
 // ball EKF takes as its measurement.
 //
-//   StereoBallTracker tracker(load_stereo_calibration("robot_agent/vision/sim_stereo.yml"));
+//   StereoBallTracker tracker(load_stereo_calibration("shared/data/calibrations/sim_stereo.yml"));
 //   const BallObservation seen = tracker.process(frame.left, frame.right, frame.time);
 //   if (seen.room_p_m) ekf.update(*seen.room_p_m, seen.time);
 //   if (seen.flight_event == FlightEvent::throw_started) ...

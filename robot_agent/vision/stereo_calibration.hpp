@@ -9,7 +9,7 @@
 //   R: 3x3, T: 3x1              (OpenCV's stereoCalibrate: x_right = R·x_left + T, metres)
 //
 // Camera frames are OpenCV's (x right, y down, z along the optical axis); the
-// room frame is the floor frame of shared/maps/catching.map (x from the arm towards
+// room frame is the floor frame of shared/data/maps/catching.map (x from the arm towards
 // the launcher, y left, z up). `room_T_camera` places each camera in the room
 // so triangulated points come out in the room frame. The stereo extrinsics
 // R, T are what triangulation uses (the left camera's room pose places the

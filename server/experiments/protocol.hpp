@@ -12,13 +12,13 @@
 //
 //   {"format": "leadtime-protocol 1", "name": "experiment-3", "task": "catching",
 //    "robot": "real", "instruction": "uninformed",
-//    "balls": "live", "launcher_pattern": "robot_agent/patterns/catching-window.throws",
+//    "balls": "live", "launcher_pattern": "shared/data/throw-patterns/catching-window.throws",
 //    "defaults": {"practice_trials": 12, "recorded_sets": 3, "trials_per_set": 12},
 //    "conditions": [{"system": "A"}, {"system": "B"}, {"system": "C"}]}
 //
 // Read once and checked whole: a fault is leadtime::Error as
 // "source: field: reason". Templates for the thesis's experiments ship in
-// server/experiments/protocols/.
+// shared/data/protocols/.
 
 #include <cstdint>
 #include <filesystem>

@@ -79,7 +79,7 @@ ThrowAdmission DrivingRoom::request_throw(nanoseconds) {
   return ThrowAdmission::refused(
       Refused::wrong_room, "session " + std::to_string(session_id_) +
                                " is in a room without an arm: throws are for a catching room (start the server with "
-                               "a map that has an 'arm' line, such as shared/maps/catching.map)");
+                               "a map that has an 'arm' line, such as shared/data/maps/catching.map)");
 }
 
 void DrivingRoom::on_handle(nanoseconds now, const haptics::HandleCommand& h) {

@@ -16,7 +16,7 @@ import { api, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { HOME, REACH_S, reachGoal, reachingProtocol, runReachingSession } from '../lib/reaching_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
-const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const TRIALS = 4;  // 1 practice + 3 recorded
 
 const sub = (a, b) => a.map((v, i) => v - b[i]);

@@ -6,7 +6,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 
 describe('catching room API', () => {
   let stack;

@@ -83,13 +83,13 @@ describe('running a driving-course study (server + simulated agent)', () => {
     const runOver = (block) => (f) => f.trial?.state !== 'running' || f.trial.of !== block.of || f.trial.number !== block.number;
 
     // A wrong start is named: this server runs another map than the protocol's.
-    const other = { ...protocol(), name: 'other-map', course_map: 'shared/maps/slalom.map' };
+    const other = { ...protocol(), name: 'other-map', course_map: 'shared/data/maps/slalom.map' };
     const wrong = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'wrong map', protocol_definition: other })).json;
     const ws2 = (await api(stack.baseUrl, 'POST', `/api/studies/${wrong.id}/subjects`, { code: 'W1' })).json;
     const wrongSession = (await api(stack.baseUrl, 'POST', `/api/studies/${wrong.id}/sessions`, { subject_id: ws2.id })).json;
     const refused = await api(stack.baseUrl, 'POST', `/api/study-sessions/${wrongSession.id}/start`, { session_id: live.id });
     assert.equal(refused.status, 409);
-    assert.match(refused.json.error, /the protocol's course map is shared\/maps\/slalom\.map but the server runs .*short-course\.map/);
+    assert.match(refused.json.error, /the protocol's course map is shared\/data\/maps\/slalom\.map but the server runs .*short-course\.map/);
 
     assert.equal((await api(stack.baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/start`, { session_id: live.id })).status, 200);
     await waitFor(() => latest?.trial?.state === 'home_required' || latest?.trial?.state === 'running', 3000, 'the first trial');

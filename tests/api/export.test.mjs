@@ -13,12 +13,12 @@ import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startServer, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
-const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 
 // The runner's automatic catcher catches, so trials flow without an operator.
 const automaticProtocol = {
   format: 'leadtime-protocol 1', name: 'auto', task: 'catching',
-  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false,
   conditions: [{ system: 'automatic', practice_trials: 1, recorded_sets: 1, trials_per_set: 1, pause_s: 0, pause_message: 'Rest' }],
 };
 

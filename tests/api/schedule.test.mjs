@@ -84,14 +84,14 @@ describe('scheduling study sessions', () => {
 // catches, so trials flow without an operator.
 const automaticProtocol = (trials, pause_s = 0) => ({
   format: 'leadtime-protocol 1', name: 'auto', task: 'catching',
-  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false,
   conditions: [{ system: 'automatic', practice_trials: 1, recorded_sets: 1, trials_per_set: trials - 1, pause_s, pause_message: 'Rest' }],
 });
 
 describe('running study sessions in the catching room (server + simulated agent)', () => {
   let stack;
   let server;
-  const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+  const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 
   before(async () => {
     stack = await startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });

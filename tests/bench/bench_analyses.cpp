@@ -7,7 +7,7 @@
 //   build/tests/bench_analyses [--trials N] [--seed S] [--repeats R]
 //
 // The trials are synthetic: an intermediate synthetic operator's reach
-// (server/intent/synthetic_operator.hpp) from a home 0.3 m behind the
+// (tests/subject/synthetic_operator.hpp) from a home 0.3 m behind the
 // catching window's centre to a random point of its 60×60 cm, and a ball
 // flying in a straight line 3 m to that point in 0.66–0.84 s, estimated at
 // 50 Hz. Prints a JSON line per rate and case, the medians of the repeats.
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "server/experiments/analysis_report.hpp"
-#include "server/intent/synthetic_operator.hpp"
+#include "tests/subject/synthetic_operator.hpp"
 #include "tests/bench/bench_args.hpp"
 
 namespace {

@@ -86,7 +86,7 @@ int main(int argc, char** argv) try {
   const world::WorldMap map = world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map");
   agent::CatchingSiteParams params = agent::simulated_catching_site(
       map, std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
-      std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", options.seed);
+      std::string(LEADTIME_CALIBRATIONS_DIR) + "/sim_stereo.yml", options.seed);
   nanoseconds now{0};
   agent::CatchingSite site(params, now);
   site.schedule_command(now, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());

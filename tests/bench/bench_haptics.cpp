@@ -1,7 +1,7 @@
 // bench_haptics: what the obstacle force (thesis §3.3.2) costs in one haptic
 // cycle, against the thesis's own way of finding obstacle points.
 //
-// The office map (shared/maps/office.map) filled up with seeded chairs, boxes and
+// The office map (shared/data/maps/office.map) filled up with seeded chairs, boxes and
 // stools to 100 obstacles; a seeded set of robot poses (free of contact) and
 // handle commands. For each case:
 //   fast   ObstacleField::compute: 40×40 (v, κ) samples, the braking arcs

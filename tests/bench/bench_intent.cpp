@@ -41,7 +41,7 @@
 
 #include "server/intent/endpoint_predictor.hpp"
 #include "server/intent/intent_detector.hpp"
-#include "server/intent/synthetic_operator.hpp"
+#include "tests/subject/synthetic_operator.hpp"
 #include "shared/core/error.hpp"
 #include "shared/models/ballistics.hpp"
 #include "shared/models/catch_point.hpp"
@@ -256,7 +256,7 @@ void run_study(int throws, std::uint64_t seed) {
   const auto started = std::chrono::steady_clock::now();
   const world::WorldMap map = world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map");
   const benchmarks::StudyRig rig = benchmarks::study_rig(map, std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
-                                                         std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml");
+                                                         std::string(LEADTIME_CALIBRATIONS_DIR) + "/sim_stereo.yml");
   std::vector<benchmarks::StudySubject> subjects;
   const Skill skills[] = {Skill::novice, Skill::novice, Skill::novice, Skill::intermediate, Skill::intermediate,
                           Skill::intermediate, Skill::intermediate, Skill::expert, Skill::expert, Skill::expert};

@@ -1,7 +1,7 @@
 #pragma once
 
 // bench_intent's simulated study (thesis §4.6's design, not its subjects):
-// synthetic subjects of mixed skill (server/intent/subject_model.hpp) catch
+// synthetic subjects of mixed skill (tests/subject/subject_model.hpp) catch
 // the launcher pattern's throws under systems A, B and C, over links of 0
 // and 200 ms each way, closed-loop on a virtual clock through the real
 // session (tests/support/catching_rig.hpp: SessionCore with its catching
@@ -27,7 +27,7 @@
 #include "robot_agent/catching/catching_site.hpp"
 #include "robot_agent/catching/launcher.hpp"
 #include "shared/models/ballistics.hpp"
-#include "server/intent/subject_model.hpp"
+#include "tests/subject/subject_model.hpp"
 #include "server/session/assistance.hpp"
 #include "server/session/catching_room.hpp"
 #include "shared/models/arm_controller.hpp"

@@ -19,7 +19,7 @@ import { catchingBlock, HOME_RAD } from '../../web/src/synthetic_throw.js';
 import { fakeRoot } from '../lib/fake_dom.mjs';
 
 const DEG = Math.PI / 180;
-// The puma-like table and mount of shared/maps/catching.map, as the server sends them.
+// The puma-like table and mount of shared/data/maps/catching.map, as the server sends them.
 const LINKS = [
   { a_m: 0, alpha_rad: Math.PI / 2, d_m: 0.3, theta_offset_rad: 0, min_rad: -160 * DEG, max_rad: 160 * DEG },
   { a_m: 0.35, alpha_rad: 0, d_m: 0, theta_offset_rad: 0, min_rad: -10 * DEG, max_rad: 190 * DEG },

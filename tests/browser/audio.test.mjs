@@ -11,7 +11,7 @@ import { describe, test } from 'node:test';
 import { browserFixture, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
 import { repoRoot } from '../lib/stack.mjs';
 
-const officeMap = path.join(repoRoot, 'shared', 'maps', 'office.map');
+const officeMap = path.join(repoRoot, 'shared', 'data', 'maps', 'office.map');
 
 describe('console sound', { timeout: 180000 }, () => {
   let page;

@@ -7,7 +7,7 @@
 //
 //   cd tests && node browser/bench_console.mjs [--frames 2000] [--render-every 4] [--no-world] [--catching]
 //
-// --catching runs the catching room (shared/maps/catching.map) instead, every frame
+// --catching runs the catching room (shared/data/maps/catching.map) instead, every frame
 // with a synthetic catching block: the arm, the ball and a 40-sample
 // trajectory with its uncertainty funnel to update as well.
 //
@@ -40,7 +40,7 @@ if (!fs.existsSync(path.join(webRoot, 'bench.html'))) {
   process.exit(2);
 }
 
-const server = await startServer({ args: ['--open-practice', '--map', path.join(repoRoot, 'shared', 'maps', catching ? 'catching.map' : 'office.map')] });
+const server = await startServer({ args: ['--open-practice', '--map', path.join(repoRoot, 'shared', 'data', 'maps', catching ? 'catching.map' : 'office.map')] });
 const browser = await launchBrowser();
 let code = 0;
 try {

@@ -1,5 +1,5 @@
 // Browser test of the console's catching visuals against the real server with
-// the catching room (shared/maps/catching.map): the scene, the arm among it, comes
+// the catching room (shared/data/maps/catching.map): the scene, the arm among it, comes
 // from the server; the catching data of each state frame is synthetic
 // (web/src/synthetic_throw.js), added to the server's real state frames
 // inside the page before the console reads them, since the catching session
@@ -20,7 +20,7 @@ import { browserFixture, canvasPixels, framesLater, saveScreenshot } from '../li
 import { catchingBlock, HOME_RAD } from '../../web/src/synthetic_throw.js';
 import { api, repoRoot } from '../lib/stack.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const VIEWPORT = { width: 960, height: 540 };
 const DEG = Math.PI / 180;
 

@@ -1,5 +1,5 @@
 // Browser test of the console's input in a catching room against the real
-// server and agent, both with shared/maps/catching.map (the agent simulates the
+// server and agent, both with shared/data/maps/catching.map (the agent simulates the
 // catching site): a pad drag, held keys and a gamepad (fake: headless
 // Chromium has none) send arm_target frames whose base_m follows the mapping
 // of web/src/arm_target.js by the numbers, never a drive `input` frame; the
@@ -13,8 +13,8 @@ import { describe, test } from 'node:test';
 import { browserFixture, loadConsole } from '../lib/console_page.mjs';
 import { api, repoRoot, waitFor } from '../lib/stack.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
-// The can's base at home (shared/maps/catching.map's arm on its 0.75 m table) and
+const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
+// The can's base at home (shared/data/maps/catching.map's arm on its 0.75 m table) and
 // the arm's joint 2, the virtual walls' centre, in the room frame.
 const HOME = [0.45, -0.1, 1.4];
 const JOINT2 = [0, 0, 1.05];

@@ -22,7 +22,7 @@ const TRIALS = 3;
 // The automatic catcher catches with nobody at the console, so the trials run by themselves.
 const template = {
   format: 'leadtime-protocol 1', name: 'browser-auto', title: 'Automatic catching, three throws', task: 'catching',
-  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false, virtual_delay_ms: 100,
+  launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false, virtual_delay_ms: 100,
   conditions: [{ system: 'automatic', practice_trials: 0, recorded_sets: 1, trials_per_set: TRIALS, pause_s: 0 }],
 };
 // The embedded console draws with software WebGL on the page's own thread,
@@ -45,7 +45,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
   const { withLogs, requireSetup, errors } = browserFixture(async (f) => {
     const protocols = f.tempDir();
     fs.writeFileSync(path.join(protocols, 'browser-auto.json'), JSON.stringify(template));
-    const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+    const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
     const stack = await f.startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map, '--protocols', protocols] });
     baseUrl = stack.baseUrl;
     TOKEN = stack.token;

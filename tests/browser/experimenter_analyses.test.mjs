@@ -24,7 +24,7 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
   let stack;
   let studyId;
   const { withLogs, requireSetup } = browserFixture(async (f) => {
-    const map = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+    const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
     stack = await f.startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'plotted reaches', protocol_definition: reachingProtocol(TRIALS) })).json;
     studyId = study.id;

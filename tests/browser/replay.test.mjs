@@ -12,10 +12,10 @@ import { browserFixture, loadConsole, saveScreenshot } from '../lib/console_page
 import { query } from '../lib/sqlite.mjs';
 import { api, repoRoot, waitFor } from '../lib/stack.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const protocol = {
   format: 'leadtime-protocol 1', name: 'replay', task: 'catching',
-  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false,
   conditions: [{ system: 'automatic', practice_trials: 1, recorded_sets: 1, trials_per_set: 1, pause_s: 0, pause_message: 'Rest' }],
 };
 

@@ -23,7 +23,7 @@ import { query } from '../lib/sqlite.mjs';
 import { api, repoRoot as repo, waitFor } from '../lib/stack.mjs';
 import { CYAN, LUMA, RED, alignedDifference, bestShift, blockMatch, orangeBlobs, plane, uniformRuns } from '../lib/stereo_pixels.mjs';
 
-const officeMap = path.join(repo, 'shared', 'maps', 'office.map');
+const officeMap = path.join(repo, 'shared', 'data', 'maps', 'office.map');
 const consoleVersion = JSON.parse(fs.readFileSync(path.join(repo, 'web', 'package.json'), 'utf8')).version;
 
 const CONNECT_MS = 30000;

@@ -14,7 +14,7 @@ import { deviceFrame } from '../lib/bridge_wire.mjs';
 import { browserFixture, canvasPixels, changedFraction, distinctColours, isRobotOrange, saveScreenshot } from '../lib/console_page.mjs';
 import { api, repoRoot as repo } from '../lib/stack.mjs';
 
-const officeMap = path.join(repo, 'shared', 'maps', 'office.map');
+const officeMap = path.join(repo, 'shared', 'data', 'maps', 'office.map');
 
 // Two pages render at once in software (SwiftShader): a smaller canvas keeps a
 // loaded machine responsive; the thresholds below hold at this size.

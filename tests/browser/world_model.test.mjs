@@ -13,7 +13,7 @@ import { WorldModel, colourOfModel } from '../../web/src/world_model.js';
 function sceneFrame() {
   return {
     type: 'scene',
-    source: 'shared/maps/study.map',
+    source: 'shared/data/maps/study.map',
     robot_radius_m: 0.25,
     room: { name: 'study', outline: [[-0.5, -1.5], [3.5, -1.5], [3.5, 1.5], [-0.5, 1.5]], height_m: 2.4 },
     entities: [
@@ -82,7 +82,7 @@ describe('scene frames', () => {
     const frame = parseServerFrame(JSON.stringify(sceneFrame()));
     assert.equal(frame.kind, 'scene');
     const { scene } = frame;
-    assert.equal(scene.source, 'shared/maps/study.map');
+    assert.equal(scene.source, 'shared/data/maps/study.map');
     assert.equal(scene.room.outline.length, 4);
     assert.equal(scene.room.height_m, 2.4);
     assert.deepEqual(scene.entities.map((e) => e.name), ['desk', 'chair', 'start', 'corner', 'robot-arm']);
@@ -187,7 +187,7 @@ describe('the world model', () => {
   test('draws one object for the room and one for each entity', () => {
     const world = new WorldModel(scene);
     assert.equal(world.objectCount, scene.entities.length + 1);
-    assert.equal(world.source, 'shared/maps/study.map');
+    assert.equal(world.source, 'shared/data/maps/study.map');
     for (const entity of scene.entities) assert.ok(named(world, entity.name), `${entity.name} not drawn`);
   });
 

@@ -12,7 +12,7 @@ import WebSocket from 'ws';
 import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
+const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 
 describe('catching room, server + agent over loopback', () => {
   let stack;

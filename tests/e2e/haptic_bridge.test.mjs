@@ -11,8 +11,8 @@ import { ChildProcess, requireExecutable } from '../lib/processes.mjs';
 import { api, buildDir, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
-const bridgeBinary = path.join(buildDir, 'server', 'bridge', 'leadtime-bridge');
-const officeMap = path.join(repoRoot, 'shared', 'maps', 'office.map');
+const bridgeBinary = path.join(buildDir, 'web', 'bridge', 'leadtime-bridge');
+const officeMap = path.join(repoRoot, 'shared', 'data', 'maps', 'office.map');
 
 function jsonLines(text) {
   return text.split('\n').filter((l) => l.startsWith('{')).map((l) => JSON.parse(l));

@@ -15,15 +15,15 @@ import { api, buildDir, repoRoot, startStack, tempDir, waitFor } from '../lib/st
 import { ChildProcess, requireExecutable } from '../lib/processes.mjs';
 import { query } from '../lib/sqlite.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
-const subjectBinary = path.join(buildDir, 'server', 'subject', 'leadtime-subject');
+const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
+const subjectBinary = path.join(buildDir, 'tests', 'subject', 'leadtime-subject');
 const trialsPerBlock = 3;
-// The synthetic operator's smallest reaction time (server/intent/synthetic_operator.hpp, every skill).
+// The synthetic operator's smallest reaction time (tests/subject/synthetic_operator.hpp, every skill).
 const minReactionS = 0.10;
 
 const protocol = {
   format: 'leadtime-protocol 1', name: 'synthetic-a-c', task: 'catching',
-  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false,
   conditions: [
     { system: 'A', recorded_sets: 1, trials_per_set: trialsPerBlock, pause_s: 0 },
     { system: 'C', recorded_sets: 1, trials_per_set: trialsPerBlock, pause_s: 0 },

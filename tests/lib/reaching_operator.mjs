@@ -18,7 +18,7 @@ const lerp = (a, b, f) => a.map((v, i) => v + f * (b[i] - v));
 // One subject's protocol of `system`: one practice throw, then trials - 1 recorded.
 export const reachingProtocol = (trials, system = 'A') => ({
   format: 'leadtime-protocol 1', name: 'reaching', task: 'catching',
-  launcher_pattern: 'robot_agent/patterns/catching-window.throws', counterbalance: false,
+  launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false,
   conditions: [{ system, practice_trials: 1, recorded_sets: 1, trials_per_set: trials - 1, pause_s: 0, pause_message: 'Rest' }],
 });
 

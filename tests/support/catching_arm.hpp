@@ -1,6 +1,6 @@
 #pragma once
 
-// The arm of shared/maps/catching.map, for tests: a puma-like arm on a 0.75 m
+// The arm of shared/data/maps/catching.map, for tests: a puma-like arm on a 0.75 m
 // table at the room's origin, facing +x (towards the launcher).
 
 #include "shared/models/arm_controller.hpp"

@@ -48,7 +48,7 @@ class EventSink final : public storage::RecordSink {
   int drive_commands = 0;
 };
 
-// The catching room's arm (shared/maps/catching.map): on its 0.75 m table at the origin, facing +x.
+// The catching room's arm (shared/data/maps/catching.map): on its 0.75 m table at the origin, facing +x.
 inline world::ArmMount catching_room_arm() { return catching_room_mount(); }
 
 struct CatchingRig {

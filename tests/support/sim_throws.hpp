@@ -4,7 +4,7 @@
 // the launcher's mouth, then a drag-free ballistic flight into the arm's
 // catching window (the truth the vision is measured against; the launcher
 // and drag model proper live elsewhere). Needs LEADTIME_MAPS_DIR and
-// LEADTIME_VISION_DIR defined by the build.
+// LEADTIME_CALIBRATIONS_DIR defined by the build.
 
 #include <Eigen/Core>
 #include <chrono>
@@ -23,7 +23,7 @@ using namespace std::chrono_literals;
 
 inline constexpr double gravity_mps2 = 9.81;
 inline const Eigen::Vector3d launcher_mouth_m{4.65, 0.0, 1.15};
-// The arm's table top (shared/maps/catching.map): a ball lower than this near the
+// The arm's table top (shared/data/maps/catching.map): a ball lower than this near the
 // arm has landed on it.
 inline constexpr double table_top_m = 0.75;
 
@@ -73,7 +73,7 @@ inline BallisticThrow random_throw(std::mt19937_64& rng, std::chrono::nanosecond
 }
 
 inline std::string sim_calibration_file() {
-  return std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml";
+  return std::string(LEADTIME_CALIBRATIONS_DIR) + "/sim_stereo.yml";
 }
 
 inline vision::StereoCalibration sim_calibration() {

@@ -110,7 +110,7 @@ function percentile(sorted, p) {
 async function loadWorld(view) {
   if (!WITH_WORLD) return null;
   const response = await fetch('/api/world');
-  if (!response.ok) throw new Error(`GET /api/world → ${response.status}: start the server with --map shared/maps/office.map (or catching.map)`);
+  if (!response.ok) throw new Error(`GET /api/world → ${response.status}: start the server with --map shared/data/maps/office.map (or catching.map)`);
   const world = await response.json();
   const { scene } = parseServerFrame(JSON.stringify({ ...world, type: 'scene' }));
   view.setWorld(scene);

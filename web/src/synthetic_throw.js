@@ -1,6 +1,6 @@
 // A synthetic throw in the shape of a state frame's `catching` block
 // (docs/console-frames.md), for the console's tests and its benchmark page:
-// a drag-free throw from the launcher of shared/maps/catching.map towards the arm,
+// a drag-free throw from the launcher of shared/data/maps/catching.map towards the arm,
 // its projected trajectory sampled every 20 ms to the can's plane with a 2σ
 // funnel that widens with the look-ahead. Made up, not measured: the
 // catching server sends the real thing. Plain functions without imports, so

@@ -24,7 +24,7 @@ AgentCoreOptions catching_room() {
   options.log_collisions = false;
   options.catching = simulated_catching_site(world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map"),
                                              std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
-                                             std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", 5);
+                                             std::string(LEADTIME_CALIBRATIONS_DIR) + "/sim_stereo.yml", 5);
   return options;
 }
 

@@ -23,7 +23,7 @@ const std::string maps_dir = LEADTIME_MAPS_DIR;
 CatchingSiteParams site_params(std::uint64_t seed = 3) {
   return simulated_catching_site(world::load_world_map(maps_dir + "/catching.map"),
                                  std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
-                                 std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", seed);
+                                 std::string(LEADTIME_CALIBRATIONS_DIR) + "/sim_stereo.yml", seed);
 }
 
 struct Frames final : CatchingSiteObserver {
@@ -208,7 +208,7 @@ TEST(CatchingSite, BadSetUpIsRefusedByName) {
   try {
     (void)simulated_catching_site(world::load_world_map(maps_dir + "/office.map"),
                                   std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
-                                  std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", 1);
+                                  std::string(LEADTIME_CALIBRATIONS_DIR) + "/sim_stereo.yml", 1);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no arm"), std::string::npos) << e.what();

@@ -1,4 +1,4 @@
-#include "server/bridge/bridge_core.hpp"
+#include "web/bridge/bridge_core.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,14 +5,14 @@
 // minute of scripted operator motion it never puts out more energy than it
 // took in.
 
-#include "server/bridge/bridge_core.hpp"
+#include "web/bridge/bridge_core.hpp"
 
 #include <gtest/gtest.h>
 
 #include <deque>
 #include <vector>
 
-#include "server/bridge/sim_device.hpp"
+#include "web/bridge/sim_device.hpp"
 #include "shared/haptics/virtual_coupling.hpp"
 
 namespace leadtime::bridge {

@@ -1,4 +1,4 @@
-#include "server/bridge/device_factory.hpp"
+#include "web/bridge/device_factory.hpp"
 
 #include <gtest/gtest.h>
 

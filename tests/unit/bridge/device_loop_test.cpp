@@ -1,8 +1,8 @@
-#include "server/bridge/device_loop.hpp"
+#include "web/bridge/device_loop.hpp"
 
 #include <gtest/gtest.h>
 
-#include "server/bridge/sim_device.hpp"
+#include "web/bridge/sim_device.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::bridge {

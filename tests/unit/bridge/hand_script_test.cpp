@@ -1,4 +1,4 @@
-#include "server/bridge/hand_script.hpp"
+#include "web/bridge/hand_script.hpp"
 
 #include <gtest/gtest.h>
 

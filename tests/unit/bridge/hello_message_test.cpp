@@ -1,4 +1,4 @@
-#include "server/bridge/hello_message.hpp"
+#include "web/bridge/hello_message.hpp"
 
 #include <gtest/gtest.h>
 

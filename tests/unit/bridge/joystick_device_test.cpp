@@ -1,4 +1,4 @@
-#include "server/bridge/joystick_device.hpp"
+#include "web/bridge/joystick_device.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "server/bridge/sim_device.hpp"
+#include "web/bridge/sim_device.hpp"
 
 #include <gtest/gtest.h>
 

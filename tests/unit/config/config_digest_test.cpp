@@ -28,7 +28,7 @@ TEST(ConfigDigest, EachChangedOptionChangesTheHash) {
   changed[5].emulate_to_agent = link::LinkProfile::preset("lan");
   changed[6].catching.informed = false;
   changed[7].input_timeout = std::chrono::milliseconds(999);
-  changed[8].map_path = "shared/maps/office.map";
+  changed[8].map_path = "shared/data/maps/office.map";
   changed[9].agent.port = 7101;
   std::set<std::string> hashes{config_sha256(base)};
   for (const auto& c : changed) hashes.insert(config_sha256(c));

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "server/experiments/analysis_report.hpp"
-#include "server/intent/synthetic_operator.hpp"
+#include "tests/subject/synthetic_operator.hpp"
 #include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
 

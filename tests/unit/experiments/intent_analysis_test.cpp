@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "server/intent/synthetic_operator.hpp"
+#include "tests/subject/synthetic_operator.hpp"
 
 namespace leadtime::server::experiments {
 namespace {

@@ -21,7 +21,7 @@ std::string error_of(const std::string& text) {
 }
 
 const std::string minimal = R"({"format": "leadtime-protocol 1", "name": "pilot", "task": "catching",
-  "launcher_pattern": "robot_agent/patterns/catching-window.throws", "conditions": [{"system": "A"}]})";
+  "launcher_pattern": "shared/data/throw-patterns/catching-window.throws", "conditions": [{"system": "A"}]})";
 
 std::string with(const std::string& field) {
   std::string s = minimal;
@@ -65,14 +65,14 @@ TEST(Protocol, TheShippedTemplatesLoadWithTheThesisNumbers) {
 
   const Protocol& d = load_protocol(templates + "/driving-course.json");
   EXPECT_EQ(d.task, Task::driving);
-  EXPECT_EQ(d.course_map, "shared/maps/slalom.map");
+  EXPECT_EQ(d.course_map, "shared/data/maps/slalom.map");
   EXPECT_EQ(d.conditions[0].system, "forces");
   EXPECT_DOUBLE_EQ(d.course_time_limit_s, 180.0);
 }
 
 TEST(Protocol, ACourseTimeLimitIsForDrivingAndWithinItsRange) {
   const std::string driving = R"({"format": "leadtime-protocol 1", "name": "d", "task": "driving",
-    "course_map": "shared/maps/slalom.map", "conditions": [{"system": "forces"}]})";
+    "course_map": "shared/data/maps/slalom.map", "conditions": [{"system": "forces"}]})";
   const auto limit = [&](const std::string& value) {
     std::string s = driving;
     s.insert(1, "\"course_time_limit_s\": " + value + ", ");
@@ -120,7 +120,7 @@ TEST(Protocol, EveryFaultIsNamedWithTheFileAndTheField) {
   EXPECT_NE(error_of(with(R"("balls": "recorded")")).find("field 'recorded_balls' is required"), std::string::npos);
   EXPECT_NE(error_of(with(R"("balls": "recorded", "recorded_balls": "r.csv", "robot": "real")")).find("field 'balls' recorded balls need the simulated robot"),
             std::string::npos);
-  EXPECT_NE(error_of(with(R"("course_map": "shared/maps/slalom.map")")).find("field 'course_map' is for driving"), std::string::npos);
+  EXPECT_NE(error_of(with(R"("course_map": "shared/data/maps/slalom.map")")).find("field 'course_map' is for driving"), std::string::npos);
   EXPECT_NE(error_of(with(R"("link_emulation": "delay=fast")")).find("field 'link_emulation' is not a link profile"),
             std::string::npos)
       << error_of(with(R"("link_emulation": "delay=fast")"));

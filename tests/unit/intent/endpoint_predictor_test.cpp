@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "server/intent/synthetic_operator.hpp"
+#include "tests/subject/synthetic_operator.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::intent {

@@ -13,7 +13,7 @@ namespace {
 using std::chrono::milliseconds;
 
 // A throw from the launcher through (y -0.10, z 1.35) at the can's plane
-// after 0.81 s (robot_agent/patterns/catching-window.throws).
+// after 0.81 s (shared/data/throw-patterns/catching-window.throws).
 BallState launch() {
   const double az = (180.0 + 1.348) * M_PI / 180.0;
   const double el = 38.0 * M_PI / 180.0;

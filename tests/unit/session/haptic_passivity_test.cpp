@@ -15,8 +15,8 @@
 #include <cstdio>
 #include <deque>
 
-#include "server/bridge/bridge_core.hpp"
-#include "server/bridge/sim_device.hpp"
+#include "web/bridge/bridge_core.hpp"
+#include "web/bridge/sim_device.hpp"
 #include "server/world/site_world.hpp"
 #include "shared/haptics/virtual_coupling.hpp"
 #include "shared/world/collision_world.hpp"

@@ -1,4 +1,4 @@
-#include "server/subject/console_frames.hpp"
+#include "tests/subject/console_frames.hpp"
 
 #include <gtest/gtest.h>
 

@@ -301,7 +301,7 @@ INSTANTIATE_TEST_SUITE_P(
             "t.map:2: circle 'c': reaches outside room 'r' (line 3)"}));
 
 TEST(WorldMapDocs, TheExampleInTheFormatDocumentLoads) {
-  std::ifstream in(maps_dir / ".." / ".." / "docs" / "world-maps.md");
+  std::ifstream in(maps_dir / ".." / ".." / ".." / "docs" / "world-maps.md");  // shared/data/maps → the repository
   ASSERT_TRUE(in) << "docs/world-maps.md";
   const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto at = doc.rfind("```\nleadtime-map 1");
