@@ -29,7 +29,8 @@ add_library(leadtime_server STATIC
   storage/migrations.cpp
   storage/recorder.cpp
   storage/streams.cpp
-  storage/provenance_row.cpp
+  storage/stream_catalog.cpp
+  storage/record_writer.cpp
   predict/correction_channel.cpp
   predict/smith_predictor.cpp
   predict/arm_predictor.cpp

@@ -10,6 +10,7 @@
 #include "server/experiments/analysis_report.hpp"
 #include "server/export/data_dictionary.hpp"
 #include "server/storage/migrations.hpp"
+#include "server/storage/stream_catalog.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/version.hpp"
 
@@ -18,29 +19,6 @@ namespace {
 
 using nlohmann::json;
 constexpr std::int64_t no_end = std::numeric_limits<std::int64_t>::max();
-
-// A stream table: the server-clock column a trial's time range applies to
-// (ground truth has only the agent's clock) and the indexed order rows come in.
-struct StreamTable {
-  const char* name;
-  const char* range_column;
-  bool agent_clock;
-  const char* order_column;
-};
-constexpr StreamTable stream_tables[] = {
-    {"commands", "issued_at_ns", false, "seq"},
-    {"odometry", "received_at_ns", false, "measured_at_ns"},
-    {"operator_inputs", "received_at_ns", false, "received_at_ns"},
-    {"events", "at_ns", false, "at_ns"},
-    {"localizations", "received_at_ns", false, "measured_at_ns"},
-    {"ground_truth", "measured_at_ns", true, "measured_at_ns"},
-    {"time_exchanges", "request_sent_ns", false, "request_sent_ns"},
-    {"haptic_samples", "at_ns", false, "at_ns"},
-    {"arm_commands", "issued_at_ns", false, "seq"},
-    {"arm_targets", "received_at_ns", false, "received_at_ns"},
-    {"arm_states", "received_at_ns", false, "measured_at_ns"},
-    {"ball_estimates", "received_at_ns", false, "estimate_at_ns"},
-};
 
 // A teleoperation session's part of the export: all of it, or a time range.
 struct SessionSpan {
@@ -67,6 +45,7 @@ struct Part {
 struct FileSpec {
   std::string name;  // also the dictionary's file
   std::vector<Part> parts;
+  const storage::TableSpec* table = nullptr;  // a recorded table's descriptor: its columns when there is no part
 };
 
 // Ids from the database itself, so they may be written into SQL.
@@ -84,16 +63,12 @@ void add_unique(std::vector<std::int64_t>& v, std::int64_t id) {
   if (std::find(v.begin(), v.end(), id) == v.end()) v.push_back(id);
 }
 
-Part simple_part(const std::string& table, const std::string& where, const std::string& order) {
-  return Part{"SELECT * FROM " + table + " WHERE " + where + " ORDER BY " + order,
+// `columns`: the SELECT's list, every column of the table by default.
+Part simple_part(const std::string& table, const std::string& where, const std::string& order,
+                 const std::string& columns = "*") {
+  return Part{"SELECT " + columns + " FROM " + table + " WHERE " + where + " ORDER BY " + order,
               "SELECT count(*) FROM " + table + " WHERE " + where,
               {}};
-}
-
-bool table_exists(storage::Database& db, const char* name) {
-  storage::Statement q(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
-  q.bind(1, std::string_view(name));
-  return q.step();
 }
 
 bool has_column(storage::Database& db, const std::string& table, std::string_view column) {
@@ -237,30 +212,35 @@ std::vector<FileSpec> file_specs(storage::Database& db, const Plan& plan) {
                                            : "study_session_id IN (" + study_sessions + ")",
                                 "id")}});
   const std::string sessions = id_list(plan.sessions);
-  files.push_back({"sessions", {simple_part("sessions", "id IN (" + sessions + ")", "id")}});
-  // A newer schema's provenance of each session, whatever its columns.
-  if (table_exists(db, "session_provenance")) {
-    const bool per_session = has_column(db, "session_provenance", "session_id");
-    files.push_back({"session_provenance",
-                     {simple_part("session_provenance", per_session ? "session_id IN (" + sessions + ")" : "1",
-                                  per_session ? "session_id, rowid" : "rowid")}});
-  }
-  for (const StreamTable& t : stream_tables) {
-    FileSpec spec{t.name, {}};
+  // The recorded tables: the columns their descriptors name, in their order.
+  const storage::TableSpec& session_table = *storage::find_table("sessions");
+  files.push_back({"sessions",
+                   {simple_part("sessions", "id IN (" + sessions + ")", std::string(session_table.order_by),
+                                storage::column_list(session_table))},
+                   &session_table});
+  const storage::TableSpec& provenance = *storage::find_table("session_provenance");
+  files.push_back({"session_provenance",
+                   {simple_part("session_provenance", "session_id IN (" + sessions + ")",
+                                std::string(provenance.order_by), storage::column_list(provenance))},
+                   &provenance});
+  for (const storage::TableSpec& t : storage::sample_streams()) {
+    FileSpec spec{std::string(t.name), {}, &t};
+    const std::string select = "SELECT " + storage::column_list(t) + " FROM " + spec.name;
+    // Ground truth has only the agent's clock: the trial's range is shifted onto it.
+    const bool agent_clock = storage::find_column(t, t.time_column)->clock == storage::Clock::agent;
     for (const SessionSpan& span : plan.spans) {
-      const std::string table = t.name;
       std::string where = "session_id = ?";
       Part part;
       part.binds.push_back(span.session_id);
       if (!span.whole) {
-        where += std::string(" AND ") + t.range_column + " BETWEEN ? AND ?";
-        const std::int64_t shift = t.agent_clock ? span.agent_offset_ns : 0;
+        where += " AND " + std::string(t.time_column) + " BETWEEN ? AND ?";
+        const std::int64_t shift = agent_clock ? span.agent_offset_ns : 0;
         const bool open_end = span.to_ns == no_end;
         part.binds.push_back(span.from_ns + shift);
         part.binds.push_back(open_end ? no_end : span.to_ns + shift);
       }
-      part.select_sql = "SELECT * FROM " + table + " WHERE " + where + " ORDER BY " + t.order_column;
-      part.count_sql = "SELECT count(*) FROM " + table + " WHERE " + where;
+      part.select_sql = select + " WHERE " + where + " ORDER BY " + std::string(t.order_by);
+      part.count_sql = "SELECT count(*) FROM " + spec.name + " WHERE " + where;
       spec.parts.push_back(std::move(part));
     }
     files.push_back(std::move(spec));
@@ -439,9 +419,10 @@ ExportSummary write_export(const std::string& db_path, const ExportRequest& requ
       }
     }
     if (!format) {
-      // A stream with no session to read: the header from the table itself.
-      const storage::Statement s(db, "SELECT * FROM " + f.name + " LIMIT 0");
-      format.emplace(request.format, column_names(s));
+      // A stream with no session to read: the header from its descriptor.
+      std::vector<std::string> names;
+      for (const storage::ColumnSpec& c : f.table->columns) names.emplace_back(c.name);
+      format.emplace(request.format, std::move(names));
       format->append_header(zip.out());
     }
     zip.end_entry();

@@ -6,39 +6,51 @@
 #include <limits>
 #include <string>
 
+#include "server/storage/stream_catalog_tables.hpp"
+
 namespace leadtime::storage {
 
 namespace {
 
 using nlohmann::json;
 
-constexpr std::array<Stream, 12> streams{{
-    {"haptic_samples", "at_ns", "every haptic cycle: device, handle, forces, command"},
-    {"operator_inputs", "received_at_ns", "the console's inputs as received"},
-    {"commands", "issued_at_ns", "drive commands sent to the agent"},
-    {"odometry", "received_at_ns", "the robot's odometry as received"},
-    {"localizations", "received_at_ns", "laser localization fixes as received"},
-    {"ground_truth", "measured_at_ns", "the simulated robot's true pose (agent clock)"},
-    {"time_exchanges", "request_sent_ns", "clock synchronisation exchanges"},
-    {"arm_commands", "issued_at_ns", "arm commands sent to the catching site"},
-    {"arm_targets", "received_at_ns", "the operator's arm targets as received (can base and rim)"},
-    {"arm_states", "received_at_ns", "the arm's measured joints and throw outcomes as received"},
-    {"ball_estimates", "received_at_ns", "the ball EKF's estimates as received"},
-    {"events", "at_ns", "session events (collisions, throws, provenance, ...)"},
-}};
+// The route lists the streams along the data path: the operator's hand and
+// inputs, what the server sent, what came back, then the session's events.
+constexpr std::array<Stream, std::size(catalog::all_tables) - catalog::session_table_count> streams{
+    catalog::haptic_samples, catalog::operator_inputs, catalog::commands,       catalog::odometry,
+    catalog::localizations,  catalog::ground_truth,    catalog::time_exchanges, catalog::arm_commands,
+    catalog::arm_targets,    catalog::arm_states,      catalog::ball_estimates, catalog::events,
+};
+
+// Each of the catalog's streams once: a stream added there is listed here too.
+constexpr bool lists_every_stream_once() {
+  for (std::size_t i = catalog::session_table_count; i < std::size(catalog::all_tables); ++i) {
+    int found = 0;
+    for (const Stream& s : streams) found += s.name == catalog::all_tables[i].name ? 1 : 0;
+    if (found != 1) return false;
+  }
+  return true;
+}
+static_assert(lists_every_stream_once(), "the samples route's list and the catalog's streams differ");
 
 json cell(const Statement& s, int i) {
   switch (s.column_type(i)) {
-    case SQLITE_INTEGER: return s.column_int(i);
-    case SQLITE_FLOAT: return s.column_double(i);
-    case SQLITE_TEXT: return s.column_text(i);
-    default: return nullptr;  // a blob (none is recorded) or null
+    case SQLITE_INTEGER:
+      return s.column_int(i);
+    case SQLITE_FLOAT:
+      return s.column_double(i);
+    case SQLITE_TEXT:
+      return s.column_text(i);
+    default:
+      return nullptr;  // a blob (none is recorded) or null
   }
 }
 
 }  // namespace
 
-std::span<const Stream> recorded_streams() noexcept { return streams; }
+std::span<const Stream> recorded_streams() noexcept {
+  return streams;
+}
 
 const Stream* find_stream(std::string_view name) noexcept {
   for (const Stream& s : streams) {
@@ -51,9 +63,9 @@ json read_samples(Database& db, const Stream& stream, const SampleQuery& q) {
   const std::string t(stream.time_column);
   // Keyset paging on (time, rowid): a page ends after a row, the next starts
   // just past it, and rows sharing a time stamp are never lost between pages.
-  const std::string sql = "SELECT *, rowid FROM " + std::string(stream.name) + " WHERE session_id = ?1 AND (" + t +
-                          " > ?2 OR (" + t + " = ?2 AND rowid > ?3)) AND " + t + " <= ?4 ORDER BY " + t +
-                          ", rowid LIMIT ?5";
+  const std::string sql = "SELECT " + column_list(stream) + ", rowid FROM " + std::string(stream.name) +
+                          " WHERE session_id = ?1 AND (" + t + " > ?2 OR (" + t + " = ?2 AND rowid > ?3)) AND " + t +
+                          " <= ?4 ORDER BY " + t + ", rowid LIMIT ?5";
   Statement s(db, sql);
   s.bind(1, q.session_id)
       .bind(2, q.from_ns.value_or(std::numeric_limits<std::int64_t>::min()))
@@ -86,12 +98,13 @@ json read_samples(Database& db, const Stream& stream, const SampleQuery& q) {
     last_rowid = s.column_int(fields);
   }
   if (columns.empty()) {
-    // No rows: the columns still come from the table.
-    Statement info(db, "SELECT name FROM pragma_table_info(?)");
-    info.bind(1, stream.name);
-    while (info.step()) columns.push_back(info.column_text(0));
+    // No rows: the columns still come from the descriptor.
+    for (const ColumnSpec& c : stream.columns) columns.push_back(c.name);
   }
-  return json{{"stream", stream.name}, {"time_column", stream.time_column}, {"columns", columns}, {"rows", rows},
+  return json{{"stream", stream.name},
+              {"time_column", stream.time_column},
+              {"columns", columns},
+              {"rows", rows},
               {"next", next}};
 }
 

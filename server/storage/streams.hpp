@@ -1,8 +1,10 @@
 #pragma once
 
-// The recorded streams (one table each) and the column that places each row
-// on the server's clock, so a trial's time range (trials.started_at_ns …
-// ended_at_ns, also the server's clock) selects its rows.
+// The recorded streams as the samples route serves them
+// (GET /api/{sessions,trials}/{id}/samples): each stream's descriptor
+// (stream_catalog.hpp) gives its table, its time column and what it holds;
+// a trial's time range (trials.started_at_ns … ended_at_ns, server clock)
+// selects rows by the time column.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -11,16 +13,13 @@
 #include <string_view>
 
 #include "server/storage/database.hpp"
+#include "server/storage/stream_catalog.hpp"
 
 namespace leadtime::storage {
 
-struct Stream {
-  std::string_view name;         // the table
-  std::string_view time_column;  // on the server's clock
-  std::string_view what;
-};
+using Stream = TableSpec;
 
-// Every recorded stream, in a fixed order.
+// Every recorded stream, in the order the route lists them.
 [[nodiscard]] std::span<const Stream> recorded_streams() noexcept;
 [[nodiscard]] const Stream* find_stream(std::string_view name) noexcept;
 

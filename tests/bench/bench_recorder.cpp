@@ -34,6 +34,7 @@
 #include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
+#include "server/storage/stream_catalog.hpp"
 #include "shared/core/error.hpp"
 
 namespace {
@@ -250,8 +251,10 @@ CeilingRun run_ceiling(const Options& o, const fs::path& path) {
   prepare_database(path, 1);
   storage::Database db(path.string());
   db.exec(storage::Recorder::connection_pragmas, "the recorder's pragmas");
+  // The recorder's own statement for the haptic stream, bound by hand.
+  const std::string insert = storage::insert_sql(*storage::find_table("haptic_samples"));
   sqlite3_stmt* st = nullptr;
-  if (sqlite3_prepare_v2(db.handle(), storage::haptic_sample_insert_sql, -1, &st, nullptr) != SQLITE_OK) {
+  if (sqlite3_prepare_v2(db.handle(), insert.c_str(), -1, &st, nullptr) != SQLITE_OK) {
     throw Error(std::string("preparing the ceiling's insert: ") + sqlite3_errmsg(db.handle()));
   }
   const auto wall_epoch = std::chrono::duration_cast<nanoseconds>(std::chrono::system_clock::now().time_since_epoch());
