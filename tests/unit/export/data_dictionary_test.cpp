@@ -49,8 +49,9 @@ TEST(DataDictionary, TheCommittedFileIsWhatTheDescriptorsGive) {
   if (generated != data_dictionary_csv) {
     const auto path = std::filesystem::temp_directory_path() / "leadtime-data_dictionary.csv";
     std::ofstream(path) << generated;
-    ADD_FAILURE() << "docs/data_dictionary.csv differs from the descriptors (server/storage/stream_catalog_tables.hpp); "
-                  << "the file they give is " << path << ": copy it over docs/data_dictionary.csv";
+    ADD_FAILURE()
+        << "docs/data_dictionary.csv differs from the descriptors (server/storage/stream_catalog_tables.hpp); "
+        << "the file they give is " << path << ": copy it over docs/data_dictionary.csv";
   }
   EXPECT_EQ(differing_lines(generated, data_dictionary_csv), std::vector<std::string>{});
   EXPECT_EQ(generated.size(), data_dictionary_csv.size());
