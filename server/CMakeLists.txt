@@ -51,6 +51,7 @@ add_library(leadtime_server STATIC
   world/site_world.cpp
   http/access.cpp
   http/api_router.cpp
+  http/frame_socket.cpp
   http/http_session.cpp
   http/input_message.cpp
   http/listener.cpp

@@ -1,16 +1,14 @@
 #include "server/http/haptics_socket.hpp"
 
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core/buffers_to_string.hpp>
-#include <cstdio>
+#include <array>
+#include <ctime>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "server/config/json_fields.hpp"
 #include "server/http/json_text.hpp"
-#include "server/http/socket_failure.hpp"
-#include "server/http/socket_timeouts.hpp"
-#include "server/http/websocket_io.hpp"
 #include "shared/core/error.hpp"
+#include "shared/protocol/bridge_wire.hpp"
 
 namespace leadtime::server {
 
@@ -21,12 +19,10 @@ using nlohmann::json;
 
 namespace {
 
-void fail(const boost::system::error_code& ec, const char* what) { report_socket_failure("haptic bridge", ec, what); }
-
 std::string error_text(const std::string& message) { return json_text(json{{"type", "error"}, {"error", message}}); }
 
 // The hello: what device the bridge has. Throws leadtime::Error naming the field.
-BridgeInfo parse_hello(const std::string& text) {
+BridgeInfo parse_hello(std::string_view text) {
   json j;
   try {
     j = json::parse(text);
@@ -71,7 +67,7 @@ std::string utc_now() {
 }  // namespace
 
 HapticsSocket::HapticsSocket(asio::ip::tcp::socket&& socket, std::shared_ptr<DrivingSession> session)
-    : ws_(std::move(socket)), session_(std::move(session)) {}
+    : FrameSocket(std::move(socket), "haptic bridge", {queue_limit, message_limit, 0}), session_(std::move(session)) {}
 
 HapticsSocket::~HapticsSocket() { detach(); }
 
@@ -81,47 +77,13 @@ void HapticsSocket::detach() {
   session_->detach_bridge();
 }
 
-void HapticsSocket::run(beast::http::request<beast::http::string_body> upgrade) {
-  boost::system::error_code ignored;
-  beast::get_lowest_layer(ws_).socket().set_option(asio::ip::tcp::no_delay(true), ignored);
-  ws_.set_option(socket_timeouts());
-  ws_.read_message_max(message_limit);
-  websocket_io::async_accept(ws_, std::make_shared<const websocket_io::Request>(std::move(upgrade)),
-                             {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t) { s.on_accept(ec); }});
+void HapticsSocket::on_message(std::string_view bytes, bool text) {
+  if (!text) return on_binary(bytes);
+  if (attached_) return send_text(error_text("only binary device frames are expected after the hello"));
+  on_hello(bytes);
 }
 
-void HapticsSocket::on_accept(const boost::system::error_code& ec) {
-  if (ec) return fail(ec, "accept");
-  do_read();
-}
-
-void HapticsSocket::do_read() {
-  websocket_io::async_read(ws_, buffer_,
-                           {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t n) { s.on_read(ec, n); }});
-}
-
-void HapticsSocket::on_read(const boost::system::error_code& ec, std::size_t) {
-  if (ec) {
-    detach();
-    return fail(ec, "read");
-  }
-  if (closing_) return;
-  if (ws_.got_text()) {
-    const std::string text = beast::buffers_to_string(buffer_.data());
-    buffer_.consume(buffer_.size());
-    if (attached_) {
-      send_text(error_text("only binary device frames are expected after the hello"));
-    } else {
-      on_hello(text);
-    }
-  } else {
-    on_binary();
-    buffer_.consume(buffer_.size());
-  }
-  if (!closing_) do_read();
-}
-
-void HapticsSocket::on_hello(const std::string& text) {
+void HapticsSocket::on_hello(std::string_view text) {
   BridgeInfo info;
   try {
     info = parse_hello(text);
@@ -138,12 +100,10 @@ void HapticsSocket::on_hello(const std::string& text) {
   send_text(json_text(json{{"type", "welcome"}, {"session_id", session_->info().id}, {"mode", session_->catching() ? "catching" : "driving"}}));
 }
 
-void HapticsSocket::on_binary() {
+void HapticsSocket::on_binary(std::string_view bytes) {
   if (!attached_) return refuse(websocket::close_code::policy_error, "send the JSON hello before any device frame");
-  const auto data = buffer_.cdata();
   bridge_wire::Frame frame;
-  const auto e =
-      bridge_wire::decode(std::span<const std::byte>(static_cast<const std::byte*>(data.data()), data.size()), frame);
+  const auto e = bridge_wire::decode(std::as_bytes(std::span(bytes.data(), bytes.size())), frame);
   const auto* device = std::get_if<bridge_wire::DeviceFrame>(&frame);
   if (e != bridge_wire::DecodeError::ok || device == nullptr) {
     ++bad_frames_;
@@ -159,61 +119,24 @@ void HapticsSocket::on_binary() {
   send_handle();
 }
 
+// The newest handle state answers the device frame; a newer one replaces it while it waits.
 void HapticsSocket::send_handle() {
-  handle_pending_ = true;
-  do_write();
+  std::array<std::byte, bridge_wire::max_frame_size> out{};
+  const std::size_t n = bridge_wire::encode(session_->latest_handle(), out);
+  if (n == 0) return;
+  send(std::make_shared<const std::string>(reinterpret_cast<const char*>(out.data()), n), FrameKind::state,
+       Encoding::binary);
 }
 
 void HapticsSocket::send_text(std::string text) {
-  if (texts_.size() >= text_queue_limit) return;  // a bridge that does not read its errors loses some
-  texts_.push_back(std::move(text));
-  do_write();
-}
-
-void HapticsSocket::do_write() {
-  if (writing_ || close_sent_) return;
-  if (!texts_.empty()) {
-    writing_ = true;
-    ws_.text(true);
-    websocket_io::async_write(ws_, asio::buffer(texts_.front()),
-                              {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t) { s.on_write(ec, true); }});
-    return;
-  }
-  if (closing_) {
-    close_sent_ = true;
-    websocket_io::async_close(ws_, close_reason_, {shared_from_this(), [](HapticsSocket&, const auto&, std::size_t) {}});
-    return;
-  }
-  if (!handle_pending_) return;
-  // The newest handle state answers however many device frames came meanwhile.
-  handle_pending_ = false;
-  const std::size_t n = bridge_wire::encode(session_->latest_handle(), frame_out_);
-  if (n == 0) return;
-  writing_ = true;
-  ws_.binary(true);
-  websocket_io::async_write(ws_, asio::buffer(frame_out_.data(), n),
-                            {shared_from_this(), [](HapticsSocket& s, const auto& ec, std::size_t) { s.on_write(ec, false); }});
-}
-
-void HapticsSocket::on_write(const boost::system::error_code& ec, bool was_text) {
-  writing_ = false;
-  if (was_text && !texts_.empty()) texts_.pop_front();
-  if (ec) {
-    detach();
-    texts_.clear();
-    return fail(ec, "write");
-  }
-  do_write();
+  send(std::make_shared<const std::string>(std::move(text)), FrameKind::message);
 }
 
 void HapticsSocket::refuse(websocket::close_code code, const std::string& reason) {
   detach();
-  if (closing_) return;
   send_text(error_text(reason));
-  closing_ = true;
   // A close reason is at most 123 bytes; the message above has it whole.
-  close_reason_ = websocket::close_reason(code, reason.substr(0, 120));
-  do_write();
+  close(websocket::close_reason(code, reason.substr(0, 120)));
 }
 
 }  // namespace leadtime::server

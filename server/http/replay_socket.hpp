@@ -12,17 +12,12 @@
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <boost/beast/core/flat_buffer.hpp>
-#include <boost/beast/core/tcp_stream.hpp>
-#include <boost/beast/http/message.hpp>
-#include <boost/beast/http/string_body.hpp>
-#include <boost/beast/websocket/stream.hpp>
 #include <chrono>
-#include <deque>
 #include <memory>
 #include <string>
 
 #include "server/experiments/replay.hpp"
+#include "server/http/frame_socket.hpp"
 
 namespace leadtime::server {
 
@@ -41,25 +36,21 @@ struct ReplayClock {
 // empty when it was taken (nothing changes on an error).
 [[nodiscard]] std::string apply_replay_control(std::string_view text, double duration_s, ReplayClock& clock);
 
-class ReplaySocket : public std::enable_shared_from_this<ReplaySocket> {
+class ReplaySocket : public FrameSocket {
  public:
+  static constexpr std::size_t queue_limit = 8;  // frames held (at most one state frame waits)
   static constexpr std::size_t message_limit = 4 * 1024;
   static constexpr std::chrono::milliseconds frame_period{16};
 
-  ReplaySocket(boost::asio::ip::tcp::socket&& socket, experiments::Replay replay, std::shared_ptr<const std::string> scene,
-               nlohmann::json about);
-  void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
+  ReplaySocket(boost::asio::ip::tcp::socket&& socket, experiments::Replay replay,
+               std::shared_ptr<const std::string> scene, nlohmann::json about);
 
  private:
-  void on_accept(const boost::system::error_code& ec);
-  void do_read();
-  void on_read(const boost::system::error_code& ec, std::size_t bytes);
+  void on_open() override;
+  void on_message(std::string_view bytes, bool text) override;
+  void on_gone() override { timer_.cancel(); }
   void tick();
-  void send(std::shared_ptr<const std::string> frame, bool state);
-  void do_write();
 
-  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
-  boost::beast::flat_buffer buffer_;
   boost::asio::steady_timer timer_;
   experiments::Replay replay_;
   std::shared_ptr<const std::string> scene_;
@@ -67,8 +58,6 @@ class ReplaySocket : public std::enable_shared_from_this<ReplaySocket> {
   ReplayClock clock_;
   std::chrono::steady_clock::time_point last_tick_;
   std::uint64_t seq_ = 0;
-  std::deque<std::pair<std::shared_ptr<const std::string>, bool>> queue_;  // front: being written
-  bool open_ = false;
 };
 
 }  // namespace leadtime::server
