@@ -51,8 +51,15 @@ add_library(leadtime_server STATIC
   world/site_world.cpp
   http/access.cpp
   http/api_router.cpp
+  http/app_parts.cpp
   http/frame_socket.cpp
   http/http_session.cpp
+  http/query.cpp
+  http/route_replies.cpp
+  http/route_table.cpp
+  http/routes.cpp
+  http/session_routes.cpp
+  http/socket_routes.cpp
   http/input_message.cpp
   http/listener.cpp
   http/static_files.cpp

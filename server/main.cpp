@@ -7,22 +7,23 @@
 #include <iostream>
 
 #include "server/config/server_config.hpp"
-#include "server/http/access.hpp"
-#include "server/http/app_context.hpp"
-#include "server/http/listener.hpp"
-#include "server/session/session_registry.hpp"
-#include "server/storage/database.hpp"
 #include "server/experiments/analysis_worker.hpp"
 #include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
 #include "server/export/export_jobs.hpp"
+#include "server/http/access.hpp"
+#include "server/http/app_context.hpp"
+#include "server/http/listener.hpp"
+#include "server/http/routes.hpp"
+#include "server/session/session_registry.hpp"
+#include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
-#include "shared/link/link_profile.hpp"
-#include "shared/protocol/link_key.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/version.hpp"
+#include "shared/link/link_profile.hpp"
+#include "shared/protocol/link_key.hpp"
 
 namespace {
 
@@ -35,11 +36,12 @@ struct Flags {
   std::string protocols, exports;
   std::string token_file;
   bool open_practice = false;
+  bool print_routes = false;
 };
 
 ServerConfig configure(const CLI::App& app, const Flags& flags) {
   const auto& [config_file, agent, db, web_root, migrations, address, link_key, link_emulation, virtual_delay, map,
-               http_port, protocols, exports, token_file, open_practice] = flags;
+               http_port, protocols, exports, token_file, open_practice, print_routes] = flags;
   ServerConfig config = leadtime::server::default_config();
   if (!config_file.empty()) config = leadtime::server::load_config_file(config_file, config);
   // Flags given on the command line win over the config file.
@@ -93,6 +95,8 @@ int serve(const ServerConfig& config) {
   const auto address = asio::ip::make_address(config.http_address, ec);
   if (ec) throw Error("http address '" + config.http_address + "' is not a numeric IP address");
 
+  // The route table is checked before anything else: a route without a rule stops the start.
+  (void)leadtime::server::server_routes();
   const auto key = leadtime::wire::LinkKey::load(config.key_file);
   // The map before the database: a bad one is refused before anything is written.
   std::unique_ptr<leadtime::server::SiteWorld> world;
@@ -213,6 +217,9 @@ int main(int argc, char** argv) {
                  "experimenter.token beside the database; docs/access.md)");
   app.add_flag("--open-practice", f.open_practice,
                "anyone may create and operate sessions without tokens (a demo or practice room, never a study)");
+  app.add_flag("--print-routes", f.print_routes,
+               "print every route of the API and the WebSockets with who may call it, as JSON, and exit "
+               "(docs/access.md)");
   app.add_option("--protocols", f.protocols, "folder of study protocol templates (*.json, docs/protocols.md)")
       ->capture_default_str();
   try {
@@ -223,6 +230,10 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (f.print_routes) {
+      std::cout << leadtime::server::server_routes().to_json().dump(2) << "\n";
+      return 0;
+    }
     return serve(configure(app, f));
   } catch (const Error& e) {
     std::cerr << "leadtime-server: " << e.what() << "\n";

@@ -5,16 +5,15 @@
 
 #include <array>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
-#include "server/http/api_router.hpp"
+#include "server/http/app_context.hpp"
+#include "server/http/route_table.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/random_token.hpp"
 
 namespace leadtime::server {
 
 namespace http = boost::beast::http;
-using nlohmann::json;
 
 namespace {
 
@@ -78,79 +77,114 @@ std::optional<std::string_view> bearer_token(std::string_view authorization) noe
   return token;
 }
 
-std::optional<std::string_view> query_value(std::string_view target, std::string_view name) noexcept {
-  const auto q = target.find('?');
-  if (q == std::string_view::npos) return std::nullopt;
-  std::string_view rest = target.substr(q + 1);
-  while (!rest.empty()) {
-    const auto amp = rest.find('&');
-    const std::string_view pair = rest.substr(0, amp);
-    const auto eq = pair.find('=');
-    if (pair.substr(0, eq) == name) return eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1);
-    if (amp == std::string_view::npos) break;
-    rest.remove_prefix(amp + 1);
+std::string_view to_string(Who who) noexcept {
+  switch (who) {
+    case Who::unset:
+      return "unset";
+    case Who::anyone:
+      return "anyone";
+    case Who::experimenter:
+      return "experimenter";
+    case Who::experimenter_or_practice:
+      return "experimenter_or_practice";
+    case Who::experimenter_or_operator:
+      return "experimenter_or_operator";
+    case Who::watcher_or_operator:
+      return "watcher_or_operator";
+    case Who::session_operator:
+      return "session_operator";
   }
-  return std::nullopt;
+  return "unset";
+}
+
+std::string_view describe(Who who) noexcept {
+  switch (who) {
+    case Who::unset:
+      return "nobody: the route has no rule";
+    case Who::anyone:
+      return "anyone";
+    case Who::experimenter:
+      return "the experimenter's token";
+    case Who::experimenter_or_practice:
+      return "the experimenter's token; anyone in an open practice room";
+    case Who::experimenter_or_operator:
+      return "the experimenter's token or the session's join token; anyone in an open practice room";
+    case Who::watcher_or_operator:
+      return "anyone watches; the session's join token (or an open practice room) operates";
+    case Who::session_operator:
+      return "the session's join token; anyone in an open practice room";
+  }
+  return "nobody: the route has no rule";
 }
 
 namespace {
 
-enum class Need : std::uint8_t { nobody, experimenter, experimenter_or_joined };
+// "POST /api/studies": the request as a refusal names it.
+std::string route_name_of(const RouteCall& call) {
+  return std::string(http::to_string(call.method)) + " " + std::string(call.path);
+}
 
-bool is_read(http::verb method) { return method == http::verb::get || method == http::verb::head; }
-
-// What a request needs: the study data are written, exported and a subject's
-// identity read by the experimenter only; sessions are made and ended by the
-// experimenter; a throw is asked for by the experimenter or the session's operator.
-Need needed(http::verb method, std::string_view path, bool open_practice) {
-  const bool study_data = path == "/api/studies" || path.starts_with("/api/studies/") ||
-                          path.starts_with("/api/subjects/") || path.starts_with("/api/study-sessions/") ||
-                          path.starts_with("/api/trials/");
-  if (path == "/api/exports" || path.starts_with("/api/exports/")) return Need::experimenter;
-  if (path.starts_with("/api/subjects/") && path.ends_with("/identity")) return Need::experimenter;
-  if (study_data) return is_read(method) ? Need::nobody : Need::experimenter;
-  if (path == "/api/sessions" || path.starts_with("/api/sessions/")) {
-    if (is_read(method) || open_practice) return Need::nobody;
-    if (path.ends_with("/throws")) return Need::experimenter_or_joined;
-    return Need::experimenter;
+// The WebSocket rules: the session must be active; a token given must be its
+// join token; the caller operates unless it asks to watch (?observe=1).
+std::optional<ApiResponse> admit_to_session(Who who, RouteCall& call, const AppContext& app) {
+  call.session = app.sessions.find_active(call.id);
+  if (!call.session) return api_error(http::status::not_found, "no active session '" + std::string(call.id_text) + "'");
+  const auto token = call.query.value("token");
+  if (token && !same_token(*token, call.session->info().join_token)) {
+    return api_error(http::status::forbidden, "the token is not session " + std::to_string(call.id) + "'s join token");
   }
-  return Need::nobody;
+  const bool observe = call.query.value("observe") == "1";
+  call.operates = !observe && (token.has_value() || app.config.open_practice);
+  if (who == Who::session_operator && !call.operates) {
+    return api_error(http::status::unauthorized,
+                     "a haptic bridge operates the session: join with ?token=JOIN_TOKEN (the leadtime-bridge flag "
+                     "--join-token)");
+  }
+  return std::nullopt;
 }
 
-ApiResponse refused(http::status status, const std::string& message) {
-  ApiResponse r{status, json{{"error", message}}, ""};
-  return r;
-}
-
-// "/api/sessions/12/throws" → 12.
-std::optional<std::int64_t> session_of(std::string_view path) {
-  constexpr std::string_view prefix = "/api/sessions/";
-  const std::string_view rest = path.substr(prefix.size());
-  return parse_session_id(rest.substr(0, rest.find('/')));
+// The API rules: the experimenter's token in the Authorization header, or
+// for a throw the session's join token there.
+std::optional<ApiResponse> admit_bearer(Who who, const RouteCall& call, std::string_view authorization,
+                                        const AppContext& app) {
+  const auto token = bearer_token(authorization);
+  if (!token) {
+    return api_error(http::status::unauthorized,
+                     route_name_of(call) +
+                         " needs the experimenter's token: send 'Authorization: Bearer TOKEN' (the "
+                         "token is in " +
+                         app.config.experimenter_token_file.string() + " on the server)");
+  }
+  if (same_token(*token, app.experimenter_token)) return std::nullopt;
+  if (who == Who::experimenter_or_operator) {
+    const auto session = app.sessions.find_active(call.id);
+    if (session && same_token(*token, session->info().join_token)) return std::nullopt;
+    return api_error(http::status::forbidden, "the token is neither the experimenter's nor this session's join token");
+  }
+  return api_error(http::status::forbidden, "the token is not the experimenter's");
 }
 
 }  // namespace
 
-std::optional<ApiResponse> check_api_access(http::verb method, std::string_view path, std::string_view authorization,
-                                            const AppContext& app) {
-  const Need need = needed(method, path, app.config.open_practice);
-  if (need == Need::nobody) return std::nullopt;
-  const auto token = bearer_token(authorization);
-  if (!token) {
-    return refused(http::status::unauthorized,
-                   std::string(http::to_string(method)) + " " + std::string(path) +
-                       " needs the experimenter's token: send 'Authorization: Bearer TOKEN' (the token is in " +
-                       app.config.experimenter_token_file.string() + " on the server)");
+std::optional<ApiResponse> admit(Who who, RouteCall& call, std::string_view authorization, bool upgrade,
+                                 const AppContext& app) {
+  switch (who) {
+    case Who::anyone:
+      return std::nullopt;
+    case Who::watcher_or_operator:
+    case Who::session_operator:
+      if (upgrade) return admit_to_session(who, call, app);
+      break;  // a session's join token comes in a WebSocket's query only
+    case Who::experimenter_or_practice:
+    case Who::experimenter_or_operator:
+      if (app.config.open_practice) return std::nullopt;
+      [[fallthrough]];
+    case Who::experimenter:
+      return admit_bearer(who, call, authorization, app);
+    case Who::unset:
+      break;
   }
-  if (same_token(*token, app.experimenter_token)) return std::nullopt;
-  if (need == Need::experimenter_or_joined) {
-    if (const auto id = session_of(path)) {
-      const auto session = app.sessions.find_active(*id);
-      if (session && same_token(*token, session->info().join_token)) return std::nullopt;
-    }
-    return refused(http::status::forbidden, "the token is neither the experimenter's nor this session's join token");
-  }
-  return refused(http::status::forbidden, "the token is not the experimenter's");
+  return api_error(http::status::forbidden, route_name_of(call) + " admits nobody");
 }
 
 }  // namespace leadtime::server

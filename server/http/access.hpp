@@ -10,8 +10,10 @@
 // - everyone else (observers) reads.
 // `open_practice` lets anyone create and operate sessions (a demo or a
 // practice room, never a study).
+// Every route of the table (server/http/routes.cpp) names one rule, a Who.
 
 #include <boost/beast/http/verb.hpp>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -21,6 +23,23 @@ namespace leadtime::server {
 
 struct AppContext;
 struct ApiResponse;
+struct RouteCall;
+
+// Who may call a route.
+enum class Who : std::uint8_t {
+  unset,                     // no rule: the route table refuses to be built
+  anyone,                    // observers included
+  experimenter,              // the experimenter's token
+  experimenter_or_practice,  // the experimenter's token; anyone in an open practice room
+  experimenter_or_operator,  // the experimenter's or the session's join token; anyone in an open practice room
+  watcher_or_operator,       // WebSocket: anyone watches; the join token (or an open practice room) operates
+  session_operator,          // WebSocket: the session's join token; anyone in an open practice room
+};
+
+// "experimenter_or_practice": the rule's name in --print-routes.
+[[nodiscard]] std::string_view to_string(Who who) noexcept;
+// The rule in words.
+[[nodiscard]] std::string_view describe(Who who) noexcept;
 
 // Reads the experimenter token from `file`, or makes one there (mode 0600)
 // when there is no such file. Throws leadtime::Error naming the file when it
@@ -34,11 +53,11 @@ struct ApiResponse;
 // The token of an "Authorization: Bearer TOKEN" header; nothing otherwise.
 [[nodiscard]] std::optional<std::string_view> bearer_token(std::string_view authorization) noexcept;
 
-// The value of `name` in a request target's query ("/x?a=1&token=T"), undecoded.
-[[nodiscard]] std::optional<std::string_view> query_value(std::string_view target, std::string_view name) noexcept;
-
-// Nothing when the request may go on; otherwise the 401 or 403 to send.
-[[nodiscard]] std::optional<ApiResponse> check_api_access(boost::beast::http::verb method, std::string_view path,
-                                                          std::string_view authorization, const AppContext& app);
+// Applies `who` to `call`: nothing when it may go on, otherwise the 401 or 403
+// to send (or, for a WebSocket to a session that is not active, the 404).
+// API routes read the token from `authorization`; WebSocket routes
+// (`upgrade`) from ?token=, and set call.session and call.operates.
+[[nodiscard]] std::optional<ApiResponse> admit(Who who, RouteCall& call, std::string_view authorization, bool upgrade,
+                                               const AppContext& app);
 
 }  // namespace leadtime::server

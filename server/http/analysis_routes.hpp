@@ -7,15 +7,11 @@
 //   &system=NAME      one system's (a system of the study's blocks)
 //   &recorded=true    practice trials too with false
 
-#include <boost/beast/http/verb.hpp>
-#include <optional>
-#include <string_view>
-
-#include "server/http/api_router.hpp"
+#include "server/http/app_context.hpp"
+#include "server/http/route_table.hpp"
 
 namespace leadtime::server {
 
-[[nodiscard]] std::optional<ApiResponse> handle_analysis_api(boost::beast::http::verb method, std::string_view path,
-                                                             std::string_view query, AppContext& app);
+[[nodiscard]] ApiResponse study_analyses(const RouteCall& call, AppContext& app);
 
 }  // namespace leadtime::server

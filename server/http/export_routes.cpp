@@ -6,6 +6,7 @@
 
 #include "server/config/json_fields.hpp"
 #include "server/export/export_jobs.hpp"
+#include "server/http/app_parts.hpp"
 #include "shared/core/error.hpp"
 
 namespace leadtime::server {
@@ -18,13 +19,7 @@ using nlohmann::json;
 namespace {
 
 // {"scope": "study" | "study_session" | "trial", "id": N, "format": "csv" | "jsonl" (csv when left out)}.
-exports::ExportRequest parse_request(std::string_view body) {
-  json j;
-  try {
-    j = json::parse(body);
-  } catch (const json::exception& e) {
-    throw Error(std::string("malformed JSON body: ") + e.what());
-  }
+exports::ExportRequest parse_request(const json& j) {
   if (!j.is_object()) throw Error("the body must be a JSON object with fields 'scope', 'id' and 'format'");
   JsonFields f(j, "");
   exports::ExportRequest r;
@@ -42,15 +37,22 @@ exports::ExportRequest parse_request(std::string_view body) {
   return r;
 }
 
-ApiResponse start(std::string_view body, ExportJobs& jobs) {
+}  // namespace
+
+ApiResponse list_exports(const RouteCall&, AppContext& app) {
+  return reply(http::status::ok, export_jobs(app).list_json());
+}
+
+ApiResponse start_export(const RouteCall& call, AppContext& app) {
+  ExportJobs& jobs = export_jobs(app);
   exports::ExportRequest request;
   try {
-    request = parse_request(body);
+    request = parse_request(call.json());
   } catch (const Error& e) {
     return api_error(http::status::bad_request, e.what());
   }
   try {
-    return {http::status::accepted, jobs.start(request), ""};
+    return reply(http::status::accepted, jobs.start(request));
   } catch (const ExportError& e) {
     return api_error(
         e.kind() == ExportError::Kind::not_found ? http::status::not_found : http::status::service_unavailable,
@@ -58,8 +60,15 @@ ApiResponse start(std::string_view body, ExportJobs& jobs) {
   }
 }
 
-ApiResponse download(std::int64_t id, ExportJobs& jobs) {
-  const ExportJobs::File f = jobs.file(id);
+ApiResponse get_export(const RouteCall& call, AppContext& app) {
+  auto view = export_jobs(app).job_json(call.id);
+  if (!view) return api_error(http::status::not_found, "no export " + std::to_string(call.id));
+  return reply(http::status::ok, *std::move(view));
+}
+
+ApiResponse get_export_file(const RouteCall& call, AppContext& app) {
+  const std::int64_t id = call.id;
+  const ExportJobs::File f = export_jobs(app).file(id);
   switch (f.state) {
     case ExportJobs::FileState::unknown:
       return api_error(http::status::not_found, "no export " + std::to_string(id));
@@ -70,37 +79,9 @@ ApiResponse download(std::int64_t id, ExportJobs& jobs) {
     case ExportJobs::FileState::ready:
       break;
   }
-  ApiResponse r{http::status::ok, json(), ""};
+  ApiResponse r = reply(http::status::ok, json());
   r.file = FileReply{f.path, "application/zip", f.download_name};
   return r;
-}
-
-}  // namespace
-
-std::optional<ApiResponse> handle_export_api(http::verb method, std::string_view path, std::string_view body,
-                                             AppContext& app) {
-  constexpr std::string_view root = "/api/exports";
-  if (path != root && !path.starts_with("/api/exports/")) return std::nullopt;
-  if (app.exports == nullptr) {
-    return api_error(http::status::service_unavailable, "exports are not available on this server");
-  }
-  ExportJobs& jobs = *app.exports;
-  if (path == root) {
-    if (method == http::verb::get) return ApiResponse{http::status::ok, jobs.list_json(), ""};
-    if (method == http::verb::post) return start(body, jobs);
-    return method_not_allowed(method, path, "GET, POST");
-  }
-  std::string_view rest = path.substr(root.size() + 1);
-  constexpr std::string_view file_suffix = "/file";
-  const bool file = rest.ends_with(file_suffix);
-  if (file) rest.remove_suffix(file_suffix.size());
-  const auto id = parse_session_id(rest);
-  if (!id) return api_error(http::status::not_found, "no route for " + std::string(path));
-  if (method != http::verb::get) return method_not_allowed(method, path, "GET");
-  if (file) return download(*id, jobs);
-  auto view = jobs.job_json(*id);
-  if (!view) return api_error(http::status::not_found, "no export " + std::to_string(*id));
-  return ApiResponse{http::status::ok, *std::move(view), ""};
 }
 
 }  // namespace leadtime::server

@@ -4,18 +4,11 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <cstdio>
 
-#include "server/http/access.hpp"
+#include "server/experiments/analysis_worker.hpp"
 #include "server/http/api_router.hpp"
 #include "server/http/json_text.hpp"
 #include "server/http/socket_failure.hpp"
 #include "server/http/static_files.hpp"
-#include "server/experiments/analysis_worker.hpp"
-#include "server/experiments/study_store.hpp"
-#include "server/http/haptics_socket.hpp"
-#include "server/http/replay_socket.hpp"
-#include "shared/core/error.hpp"
-#include "shared/models/arm_controller.hpp"
-#include "server/http/websocket_session.hpp"
 #include "shared/core/version.hpp"
 
 namespace leadtime::server {
@@ -30,11 +23,16 @@ namespace {
 
 void fail(const boost::system::error_code& ec, const char* what) { report_socket_failure("http", ec, what); }
 
-// The path of a request target, without its query.
-std::string_view path_of(beast::string_view target_view) {
+// A request target's path and its query (without the '?').
+struct Target {
+  std::string_view path;
+  std::string_view query;
+};
+Target split_target(beast::string_view target_view) {
   const std::string_view target(target_view.data(), target_view.size());
   const auto q = target.find('?');
-  return q == std::string_view::npos ? target : target.substr(0, q);
+  if (q == std::string_view::npos) return {target, {}};
+  return {target.substr(0, q), target.substr(q + 1)};
 }
 
 std::string error_body(const std::string& message) { return json_text(json{{"error", message}}); }
@@ -80,144 +78,33 @@ void HttpSession::on_read(const boost::system::error_code& ec, std::size_t) {
   }
 }
 
-namespace {
-
-// The stretch /ws/replay/trials/{id} or /ws/replay/sessions/{id} names, or
-// why there is none (status and message).
-struct ReplayTarget {
-  experiments::ReplayRange range;
-  json about;
-  http::status refusal = http::status::ok;
-  std::string message;
-};
-
-ReplayTarget replay_target(std::string_view rest, AppContext& app) {
-  ReplayTarget t;
-  const auto refuse = [&](http::status s, std::string m) {
-    t.refusal = s;
-    t.message = std::move(m);
-    return t;
-  };
-  const bool trial = rest.starts_with("trials/");
-  if (!trial && !rest.starts_with("sessions/")) return refuse(http::status::not_found, "no replay route");
-  const auto id = parse_session_id(rest.substr(rest.find('/') + 1));
-  if (!id) return refuse(http::status::not_found, "no replay of '" + std::string(rest) + "': ids are positive whole numbers");
-  if (app.db == nullptr) return refuse(http::status::service_unavailable, "no database on this server");
-  if (trial) {
-    if (app.studies == nullptr) return refuse(http::status::service_unavailable, "no studies on this server");
-    try {
-      const json tr = app.studies->trial(*id);
-      if (!tr["ended_at_ns"].is_number_integer() || !tr["session_id"].is_number_integer()) {
-        return refuse(http::status::conflict, "trial " + std::to_string(*id) + " is " + tr["state"].get<std::string>() +
-                                                  ": only a trial that has run and ended can be replayed");
-      }
-      // Half a second either side: the arm at home before "go", the ball's end after the outcome.
-      constexpr std::int64_t margin_ns = 500'000'000;
-      const std::int64_t go = tr["started_at_ns"].get<std::int64_t>();
-      t.range = {tr["session_id"].get<std::int64_t>(), go - margin_ns, tr["ended_at_ns"].get<std::int64_t>() + margin_ns};
-      t.about = {{"trial_id", *id}, {"system", tr["system"]}, {"number", tr["number"]}, {"trial_from_s", margin_ns * 1e-9},
-                 {"trial_to_s", static_cast<double>(t.range.to_ns - t.range.from_ns - margin_ns) * 1e-9}};
-      return t;
-    } catch (const experiments::StudyError& e) {
-      return refuse(http::status::not_found, e.what());
-    }
-  }
-  if (!app.sessions.session_json(*id)) return refuse(http::status::not_found, "no session " + std::to_string(*id));
-  // A whole session: from its first recorded sample to its last.
-  storage::Statement span(*app.db,
-                          "SELECT min(lo), max(hi) FROM ("
-                          "SELECT min(received_at_ns) AS lo, max(received_at_ns) AS hi FROM odometry WHERE session_id = ?1 "
-                          "UNION ALL SELECT min(received_at_ns), max(received_at_ns) FROM arm_states WHERE session_id = ?1)");
-  span.bind(1, *id);
-  if (!span.step() || span.column_is_null(0)) {
-    return refuse(http::status::conflict, "session " + std::to_string(*id) + " has nothing recorded to replay");
-  }
-  t.range = {*id, span.column_int(0), span.column_int(1)};
-  t.about = {{"session_id", *id}};
-  return t;
-}
-
-}  // namespace
-
-void HttpSession::upgrade_to_replay(std::string_view rest) {
-  ReplayTarget t = replay_target(rest, app_);
-  if (t.refusal != http::status::ok) return send_json(t.refusal, error_body(t.message));
-  models::FunnelParams funnel;
-  if (app_.world != nullptr && app_.world->map().arm) {
-    // As live: the funnel stops half a metre behind the arm's base.
-    funnel.stop_x_m += models::place_arm(*app_.world->map().arm).room_T_base.translation().x();
-  }
-  std::optional<experiments::Replay> replay;
-  try {
-    replay = experiments::Replay::load(*app_.db, t.range, funnel, models::ArmControllerParams{}.ball);
-  } catch (const Error& e) {
-    return send_json(http::status::conflict, error_body(e.what()));
-  }
-  stream_.expires_never();
-  std::make_shared<ReplaySocket>(stream_.release_socket(), std::move(*replay),
-                                 app_.world != nullptr ? app_.world->scene_frame() : nullptr, std::move(t.about))
-      ->run(parser_->release());
-}
-
 void HttpSession::upgrade_to_websocket() {
-  const auto& req = parser_->get();
-  const std::string_view path = path_of(req.target());
-  constexpr std::string_view replay_prefix = "/ws/replay/";
-  if (path.starts_with(replay_prefix)) return upgrade_to_replay(path.substr(replay_prefix.size()));
-  constexpr std::string_view prefix = "/ws/sessions/";
-  if (!path.starts_with(prefix)) {
-    return send_json(http::status::not_found, error_body("no WebSocket route " + std::string(path)));
+  const Target target = split_target(parser_->get().target());
+  if (const auto refused = answer_upgrade(target.path, target.query, app_, *this)) {
+    send_json(refused->status, json_text(refused->body));
   }
-  // /ws/sessions/{id} is a console's; /ws/sessions/{id}/haptics a haptic bridge's.
-  std::string_view rest = path.substr(prefix.size());
-  constexpr std::string_view haptics_suffix = "/haptics";
-  const bool haptics = rest.ends_with(haptics_suffix);
-  if (haptics) rest.remove_suffix(haptics_suffix.size());
-  const auto id = parse_session_id(rest);
-  auto session = id ? app_.sessions.find_active(*id) : nullptr;
-  if (!session) {
-    return send_json(http::status::not_found, error_body("no active session '" + std::string(rest) + "'"));
-  }
-  // The join token operates the session; a console without one watches.
-  const std::string_view target(req.target().data(), req.target().size());
-  const auto token = query_value(target, "token");
-  if (token && !same_token(*token, session->info().join_token)) {
-    return send_json(http::status::forbidden, error_body("the token is not session " + std::to_string(*id) +
-                                                         "'s join token"));
-  }
-  const bool observe = query_value(target, "observe") == std::string_view("1");
-  const bool operates = !observe && (token.has_value() || app_.config.open_practice);
-  if (haptics && !operates) {
-    return send_json(http::status::unauthorized,
-                     error_body("a haptic bridge operates the session: join with ?token=JOIN_TOKEN (the leadtime-bridge "
-                                "flag --join-token)"));
-  }
-  // Once upgraded the connection no longer belongs to this HTTP session.
+}
+
+// Once upgraded the connection no longer belongs to this HTTP session.
+asio::ip::tcp::socket HttpSession::take_socket() {
   stream_.expires_never();
-  if (haptics) {
-    std::make_shared<HapticsSocket>(stream_.release_socket(), std::move(session))->run(parser_->release());
-  } else {
-    std::make_shared<WebSocketSession>(stream_.release_socket(), std::move(session), operates)
-        ->run(parser_->release());
-  }
+  return stream_.release_socket();
+}
+
+http::request<http::string_body> HttpSession::take_request() {
+  return parser_->release();
 }
 
 void HttpSession::handle_request() {
   const auto& req = parser_->get();
-  const std::string_view path = path_of(req.target());
+  const auto [path, query] = split_target(req.target());
   if (path.starts_with("/api/") || path == "/api") {
     const auto authorization = req[http::field::authorization];
-    if (auto refused = check_api_access(req.method(), path, {authorization.data(), authorization.size()}, app_)) {
-      return send_json(refused->status, json_text(refused->body), "",
-                       refused->status == http::status::unauthorized);
-    }
-    const std::string_view target(req.target().data(), req.target().size());
-    const auto q = target.find('?');
-    const ApiResponse r = handle_api(req.method(), path, req.body(), app_,
-                                     q == std::string_view::npos ? std::string_view() : target.substr(q + 1));
+    ApiResponse r =
+        answer_api(req.method(), path, query, req.body(), {authorization.data(), authorization.size()}, app_);
     if (r.file) return send_download(*r.file);
     if (r.analyses) return answer_analyses(std::move(*r.analyses));
-    return send_json(r.status, json_text(r.body), r.allow);
+    return send_json(r.status, json_text(r.body), r.allow, r.status == http::status::unauthorized);
   }
   if (req.method() != http::verb::get && req.method() != http::verb::head) {
     return send_json(http::status::method_not_allowed,
@@ -229,7 +116,7 @@ void HttpSession::handle_request() {
 
 void HttpSession::serve_static() {
   const auto& req = parser_->get();
-  const std::string_view path = path_of(req.target());
+  const std::string_view path = split_target(req.target()).path;
   const auto file = resolve_static_path(app_.config.web_root, path);
   if (!file) return send_json(http::status::bad_request, error_body("bad path " + std::string(path)));
   beast::error_code ec;

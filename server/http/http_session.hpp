@@ -1,7 +1,8 @@
 #pragma once
 
-// One HTTP connection: reads requests, answers the API and the console's
-// files, and hands WebSocket upgrades to a WebSocketSession.
+// One HTTP connection: reads requests, answers the API (api_router.hpp) and
+// the console's files, and hands a WebSocket upgrade to the socket its
+// route makes (socket_routes.hpp).
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
@@ -10,12 +11,13 @@
 #include <memory>
 #include <optional>
 
-#include "server/http/api_router.hpp"
 #include "server/http/app_context.hpp"
+#include "server/http/handoff.hpp"
+#include "server/http/route_replies.hpp"
 
 namespace leadtime::server {
 
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+class HttpSession : public std::enable_shared_from_this<HttpSession>, private Handoff {
  public:
   static constexpr std::size_t body_limit = 64 * 1024;
 
@@ -28,7 +30,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void upgrade_to_websocket();
   void handle_request();
   void serve_static();
-  void upgrade_to_replay(std::string_view rest);
+  boost::asio::ip::tcp::socket take_socket() override;
+  boost::beast::http::request<boost::beast::http::string_body> take_request() override;
   void send_json(boost::beast::http::status status, const std::string& body, const std::string& allow = "",
                  bool ask_for_token = false);
   void send_download(const FileReply& file);

@@ -5,8 +5,7 @@
 #include <string>
 
 #include "server/experiments/study_store.hpp"
-#include "server/http/access.hpp"
-#include "server/http/route_replies.hpp"
+#include "server/http/app_parts.hpp"
 #include "server/storage/streams.hpp"
 
 namespace leadtime::server {
@@ -18,16 +17,15 @@ namespace {
 
 ApiResponse respond(http::status status, json body) { return reply(status, std::move(body)); }
 
-// `target`: "?" and the query, as query_value reads it.
-std::optional<std::int64_t> integer_parameter(const std::string& target, std::string_view name, std::int64_t lo,
+std::optional<std::int64_t> integer_parameter(const Query& query, std::string_view name, std::int64_t lo,
                                               std::int64_t hi) {
-  const auto text = query_value(target, name);
+  const auto text = query.value(name);
   if (!text) return std::nullopt;
   std::int64_t v = 0;
   const auto [end, ec] = std::from_chars(text->data(), text->data() + text->size(), v);
   if (text->empty() || ec != std::errc{} || end != text->data() + text->size() || v < lo || v > hi) {
-    throw BadQuery{"query parameter '" + std::string(name) + "' must be a whole number from " + std::to_string(lo) +
-                   " to " + std::to_string(hi) + ", not '" + std::string(*text) + "'"};
+    throw bad_request("query parameter '" + std::string(name) + "' must be a whole number from " + std::to_string(lo) +
+                      " to " + std::to_string(hi) + ", not '" + *text + "'");
   }
   return v;
 }
@@ -55,16 +53,15 @@ json stream_list(storage::Database& db, std::int64_t session_id, std::optional<s
   return json{{"streams", list}};
 }
 
-ApiResponse samples(std::string_view query, storage::Database& db, std::int64_t session_id,
-                    std::optional<std::int64_t> lo, std::optional<std::int64_t> hi, json about) {
+ApiResponse samples(const Query& query, storage::Database& db, std::int64_t session_id, std::optional<std::int64_t> lo,
+                    std::optional<std::int64_t> hi, json about) {
   constexpr std::int64_t any = std::numeric_limits<std::int64_t>::max();
-  const std::string target = "?" + std::string(query);
   storage::SampleQuery q;
   q.session_id = session_id;
-  q.from_ns = integer_parameter(target, "from_ns", -any, any);
-  q.to_ns = integer_parameter(target, "to_ns", -any, any);
-  q.limit = static_cast<int>(integer_parameter(target, "limit", 1, 10000).value_or(1000));
-  if (const auto after = query_value(target, "after")) {
+  q.from_ns = integer_parameter(query, "from_ns", -any, any);
+  q.to_ns = integer_parameter(query, "to_ns", -any, any);
+  q.limit = static_cast<int>(integer_parameter(query, "limit", 1, 10000).value_or(1000));
+  if (const auto after = query.value("after")) {
     // A page's "next": TIME.ROWID, the last row of that page.
     const auto dot = after->find('.');
     const auto part = [&](std::string_view text) -> std::optional<std::int64_t> {
@@ -76,9 +73,9 @@ ApiResponse samples(std::string_view query, storage::Database& db, std::int64_t 
     const auto time = dot == std::string_view::npos ? std::nullopt : part(after->substr(0, dot));
     const auto row = dot == std::string_view::npos ? std::nullopt : part(after->substr(dot + 1));
     if (!time || !row) {
-      throw BadQuery{"query parameter 'after' must be a page's \"next\" (TIME.ROWID), not '" + std::string(*after) + "'"};
+      throw bad_request("query parameter 'after' must be a page's \"next\" (TIME.ROWID), not '" + *after + "'");
     }
-    if (q.from_ns && *q.from_ns > *time) throw BadQuery{"query parameters 'after' and 'from_ns' disagree: give one"};
+    if (q.from_ns && *q.from_ns > *time) throw bad_request("query parameters 'after' and 'from_ns' disagree: give one");
     q.from_ns = time;
     q.after_rowid = row;
   }
@@ -88,15 +85,15 @@ ApiResponse samples(std::string_view query, storage::Database& db, std::int64_t 
     q.after_rowid.reset();
   }
   if (hi && (!q.to_ns || *q.to_ns > *hi)) q.to_ns = hi;
-  const auto stream_name = query_value(target, "stream");
+  const auto stream_name = query.value("stream");
   json out;
   if (!stream_name) {
     out = stream_list(db, session_id, q.from_ns, q.to_ns);
   } else {
     const storage::Stream* stream = storage::find_stream(*stream_name);
     if (stream == nullptr) {
-      throw BadQuery{"query parameter 'stream': no stream '" + std::string(*stream_name) + "' (streams: " +
-                     stream_names().dump() + ")"};
+      throw bad_request("query parameter 'stream': no stream '" + *stream_name +
+                        "' (streams: " + stream_names().dump() + ")");
     }
     out = storage::read_samples(db, *stream, q);
   }
@@ -104,54 +101,34 @@ ApiResponse samples(std::string_view query, storage::Database& db, std::int64_t 
   return respond(http::status::ok, std::move(out));
 }
 
-// "/api/trials/12/samples" → 12, with prefix "/api/trials/".
-std::optional<std::int64_t> id_before_samples(std::string_view path, std::string_view prefix) {
-  constexpr std::string_view suffix = "/samples";
-  if (!path.starts_with(prefix) || !path.ends_with(suffix) || path.size() <= prefix.size() + suffix.size()) {
-    return std::nullopt;
-  }
-  return parse_session_id(path.substr(prefix.size(), path.size() - prefix.size() - suffix.size()));
-}
-
 }  // namespace
 
-std::optional<ApiResponse> handle_sample_api(http::verb method, std::string_view path, std::string_view query,
-                                             AppContext& app) {
-  const auto trial_id = id_before_samples(path, "/api/trials/");
-  std::optional<std::int64_t> session_id;
-  if (!trial_id) session_id = id_before_samples(path, "/api/sessions/");
-  if (!trial_id && !session_id) return std::nullopt;
-  if (auto refused = refuse_unless_get(method, path)) return refused;
-  if (app.db == nullptr) {
-    return respond(http::status::service_unavailable, json{{"error", "no database on this server"}});
+ApiResponse session_samples(const RouteCall& call, AppContext& app) {
+  storage::Database& db = database(app);
+  const std::int64_t session_id = call.id;
+  if (!app.sessions.session_json(session_id)) {
+    return respond(http::status::not_found, json{{"error", "no session " + std::to_string(session_id)}});
   }
-  try {
-    if (session_id) {
-      if (!app.sessions.session_json(*session_id)) {
-        return respond(http::status::not_found, json{{"error", "no session " + std::to_string(*session_id)}});
-      }
-      return samples(query, *app.db, *session_id, std::nullopt, std::nullopt, json{{"session_id", *session_id}});
-    }
-    if (app.studies == nullptr) {
-      return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
-    }
-    const json trial = app.studies->trial(*trial_id);
-    if (!trial["started_at_ns"].is_number_integer() || !trial["session_id"].is_number_integer()) {
-      return respond(http::status::conflict, json{{"error", "trial " + std::to_string(*trial_id) + " is " +
-                                                                trial["state"].get<std::string>() +
-                                                                ": it has not run, so nothing was recorded for it"}});
-    }
-    const std::int64_t live = trial["session_id"].get<std::int64_t>();  // the session it ran in
-    const std::optional<std::int64_t> end =
-        trial["ended_at_ns"].is_number_integer() ? std::optional(trial["ended_at_ns"].get<std::int64_t>()) : std::nullopt;
-    return samples(query, *app.db, live, trial["started_at_ns"].get<std::int64_t>(), end,
-                   json{{"trial_id", *trial_id}, {"session_id", live}, {"started_at_ns", trial["started_at_ns"]},
-                        {"ended_at_ns", trial["ended_at_ns"]}});
-  } catch (const BadQuery& e) {
-    return bad_query(e);
-  } catch (const experiments::StudyError& e) {
-    return study_refusal(e);
+  return samples(call.query, db, session_id, std::nullopt, std::nullopt, json{{"session_id", session_id}});
+}
+
+ApiResponse trial_samples(const RouteCall& call, AppContext& app) {
+  storage::Database& db = database(app);
+  const std::int64_t trial_id = call.id;
+  const json trial = study_store(app).trial(trial_id);
+  if (!trial["started_at_ns"].is_number_integer() || !trial["session_id"].is_number_integer()) {
+    return respond(http::status::conflict,
+                   json{{"error", "trial " + std::to_string(trial_id) + " is " + trial["state"].get<std::string>() +
+                                      ": it has not run, so nothing was recorded for it"}});
   }
+  const std::int64_t live = trial["session_id"].get<std::int64_t>();  // the session it ran in
+  const std::optional<std::int64_t> end =
+      trial["ended_at_ns"].is_number_integer() ? std::optional(trial["ended_at_ns"].get<std::int64_t>()) : std::nullopt;
+  return samples(call.query, db, live, trial["started_at_ns"].get<std::int64_t>(), end,
+                 json{{"trial_id", trial_id},
+                      {"session_id", live},
+                      {"started_at_ns", trial["started_at_ns"]},
+                      {"ended_at_ns", trial["ended_at_ns"]}});
 }
 
 }  // namespace leadtime::server

@@ -7,15 +7,12 @@
 //   &after=               a page's "next" (TIME.ROWID), to go on where it stopped
 //   &limit=               rows per page, 1–10000 (1000)
 
-#include <boost/beast/http/verb.hpp>
-#include <optional>
-#include <string_view>
-
-#include "server/http/api_router.hpp"
+#include "server/http/app_context.hpp"
+#include "server/http/route_table.hpp"
 
 namespace leadtime::server {
 
-[[nodiscard]] std::optional<ApiResponse> handle_sample_api(boost::beast::http::verb method, std::string_view path,
-                                                           std::string_view query, AppContext& app);
+[[nodiscard]] ApiResponse trial_samples(const RouteCall& call, AppContext& app);
+[[nodiscard]] ApiResponse session_samples(const RouteCall& call, AppContext& app);
 
 }  // namespace leadtime::server

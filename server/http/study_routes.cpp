@@ -5,182 +5,137 @@
 
 #include "server/experiments/study_runs.hpp"
 #include "server/experiments/study_store.hpp"
+#include "server/http/app_parts.hpp"
 
 namespace leadtime::server {
 
 namespace http = boost::beast::http;
-using experiments::StudyError;
 using nlohmann::json;
 
 namespace {
 
-ApiResponse respond(http::status status, json body) { return {status, std::move(body), ""}; }
-
-ApiResponse refusal(const StudyError& e) {
-  const http::status status = e.kind() == StudyError::Kind::not_found  ? http::status::not_found
-                              : e.kind() == StudyError::Kind::conflict ? http::status::conflict
-                                                                       : http::status::bad_request;
-  return respond(status, json{{"error", e.what()}});
+ApiResponse ok(json body) {
+  return reply(http::status::ok, std::move(body));
+}
+ApiResponse created(json body) {
+  return reply(http::status::created, std::move(body));
 }
 
-ApiResponse not_allowed(http::verb method, std::string_view path, const char* allow) {
-  ApiResponse r = respond(http::status::method_not_allowed,
-                          json{{"error", std::string(http::to_string(method)) + " is not allowed on " +
-                                             std::string(path) + " (allowed: " + allow + ")"}});
-  r.allow = allow;
-  return r;
-}
-
-json body_json(std::string_view body) {
-  if (body.find_first_not_of(" \t\r\n") == std::string_view::npos) return json::object();
-  try {
-    return json::parse(body);
-  } catch (const json::exception& e) {
-    throw StudyError(StudyError::Kind::bad_request, std::string("malformed JSON body: ") + e.what());
-  }
-}
-
-// "/api/studies/12/subjects" with prefix "/api/studies/" → id 12, rest "/subjects".
-struct Parsed {
-  std::int64_t id = 0;
-  std::string_view rest;
-};
-std::optional<Parsed> split_id(std::string_view path, std::string_view prefix) {
-  if (!path.starts_with(prefix)) return std::nullopt;
-  const std::string_view tail = path.substr(prefix.size());
-  const auto slash = tail.find('/');
-  const auto id = parse_session_id(tail.substr(0, slash));
-  if (!id) return std::nullopt;
-  return Parsed{*id, slash == std::string_view::npos ? std::string_view() : tail.substr(slash)};
-}
-
-ApiResponse studies_route(http::verb method, std::string_view path, std::string_view body,
-                          experiments::StudyStore& store) {
-  if (path == "/api/studies") {
-    if (method == http::verb::get) return respond(http::status::ok, store.list_studies());
-    if (method == http::verb::post) return respond(http::status::created, store.create_study(body_json(body)));
-    return not_allowed(method, path, "GET, POST");
-  }
-  const auto p = split_id(path, "/api/studies/");
-  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-  if (p->rest.empty()) {
-    if (method == http::verb::get) return respond(http::status::ok, store.study(p->id));
-    if (method == http::verb::delete_) {
-      store.delete_study(p->id);
-      return respond(http::status::ok, json{{"deleted", p->id}});
-    }
-    return not_allowed(method, path, "GET, DELETE");
-  }
-  if (p->rest == "/archive") {
-    if (method == http::verb::post) return respond(http::status::ok, store.archive_study(p->id));
-    return not_allowed(method, path, "POST");
-  }
-  if (p->rest == "/sessions") {
-    if (method == http::verb::get) return respond(http::status::ok, store.list_study_sessions(p->id));
-    if (method == http::verb::post) return respond(http::status::created, store.schedule_session(p->id, body_json(body)));
-    return not_allowed(method, path, "GET, POST");
-  }
-  if (p->rest == "/trials") {
-    if (method == http::verb::get) return respond(http::status::ok, store.study_trials(p->id));
-    return not_allowed(method, path, "GET");
-  }
-  if (p->rest == "/subjects") {
-    if (method == http::verb::get) return respond(http::status::ok, store.list_subjects(p->id));
-    if (method == http::verb::post) return respond(http::status::created, store.create_subject(p->id, body_json(body)));
-    return not_allowed(method, path, "GET, POST");
-  }
-  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-}
-
-ApiResponse subjects_route(http::verb method, std::string_view path, std::string_view body,
-                           experiments::StudyStore& store) {
-  const auto p = split_id(path, "/api/subjects/");
-  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-  if (p->rest.empty()) {
-    if (method == http::verb::get) return respond(http::status::ok, store.subject(p->id));
-    if (method == http::verb::patch) return respond(http::status::ok, store.update_subject(p->id, body_json(body)));
-    if (method == http::verb::delete_) {
-      store.delete_subject(p->id);
-      return respond(http::status::ok, json{{"deleted", p->id}});
-    }
-    return not_allowed(method, path, "GET, PATCH, DELETE");
-  }
-  if (p->rest == "/identity") {
-    if (method == http::verb::get) return respond(http::status::ok, store.identity(p->id));
-    return not_allowed(method, path, "GET");
-  }
-  if (p->rest == "/archive") {
-    if (method == http::verb::post) return respond(http::status::ok, store.archive_subject(p->id));
-    return not_allowed(method, path, "POST");
-  }
-  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-}
-
-ApiResponse study_sessions_route(http::verb method, std::string_view path, std::string_view body, AppContext& app) {
-  experiments::StudyStore& store = *app.studies;
-  const auto p = split_id(path, "/api/study-sessions/");
-  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-  if (p->rest.empty()) {
-    if (method == http::verb::get) return respond(http::status::ok, store.study_session(p->id));
-    return not_allowed(method, path, "GET");
-  }
-  if (p->rest == "/notes") {
-    if (method == http::verb::get) return respond(http::status::ok, store.notes(p->id));
-    if (method == http::verb::post) return respond(http::status::created, store.add_note(p->id, body_json(body)));
-    return not_allowed(method, path, "GET, POST");
-  }
-  for (const std::string_view action : {"start", "pause", "resume", "abort", "cancel"}) {
-    if (p->rest.size() == action.size() + 1 && p->rest.substr(1) == action) {
-      if (method != http::verb::post) return not_allowed(method, path, "POST");
-      if (app.runs == nullptr || action == "cancel") return respond(http::status::ok, store.change_state(p->id, action));
-      // The runner drives the trials of a running study session.
-      if (action == "start") return respond(http::status::ok, app.runs->start(p->id, body_json(body)));
-      if (action == "resume") return respond(http::status::ok, app.runs->resume(p->id, body_json(body)));
-      if (action == "pause") return respond(http::status::ok, app.runs->pause(p->id));
-      return respond(http::status::ok, app.runs->abort(p->id));
-    }
-  }
-  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-}
-
-ApiResponse trials_route(http::verb method, std::string_view path, AppContext& app) {
-  const auto p = split_id(path, "/api/trials/");
-  if (!p) return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
-  if (p->rest.empty()) {
-    if (method == http::verb::get) return respond(http::status::ok, app.studies->trial(p->id));
-    return not_allowed(method, path, "GET");
-  }
-  if (p->rest == "/redo") {
-    if (method != http::verb::post) return not_allowed(method, path, "POST");
-    if (app.runs != nullptr) return respond(http::status::created, app.runs->redo(p->id));
-    return respond(http::status::created, app.studies->redo_trial(p->id, [](const experiments::StudyStore::Redo&) {}));
-  }
-  return respond(http::status::not_found, json{{"error", "no route for " + std::string(path)}});
+// A study session's action ("start", "pause", …): the runner drives the
+// trials of a running study session; without one the store changes its state.
+ApiResponse act(const RouteCall& call, AppContext& app, std::string_view action) {
+  experiments::StudyStore& store = study_store(app);
+  if (app.runs == nullptr || action == "cancel") return ok(store.change_state(call.id, action));
+  if (action == "start") return ok(app.runs->start(call.id, call.json()));
+  if (action == "resume") return ok(app.runs->resume(call.id, call.json()));
+  if (action == "pause") return ok(app.runs->pause(call.id));
+  return ok(app.runs->abort(call.id));
 }
 
 }  // namespace
 
-std::optional<ApiResponse> handle_study_api(http::verb method, std::string_view path, std::string_view body,
-                                            AppContext& app) {
-  const bool ours = path == "/api/protocols" || path == "/api/studies" || path.starts_with("/api/studies/") ||
-                    path.starts_with("/api/subjects/") || path.starts_with("/api/study-sessions/") ||
-                    path.starts_with("/api/trials/");
-  if (!ours) return std::nullopt;
-  if (app.studies == nullptr) {
-    return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
-  }
-  try {
-    if (path == "/api/protocols") {
-      if (method != http::verb::get) return not_allowed(method, path, "GET");
-      return respond(http::status::ok, app.studies->protocols_json());
-    }
-    if (path.starts_with("/api/subjects/")) return subjects_route(method, path, body, *app.studies);
-    if (path.starts_with("/api/study-sessions/")) return study_sessions_route(method, path, body, app);
-    if (path.starts_with("/api/trials/")) return trials_route(method, path, app);
-    return studies_route(method, path, body, *app.studies);
-  } catch (const StudyError& e) {
-    return refusal(e);
-  }
+ApiResponse list_protocols(const RouteCall&, AppContext& app) {
+  return ok(study_store(app).protocols_json());
+}
+
+ApiResponse list_studies(const RouteCall&, AppContext& app) {
+  return ok(study_store(app).list_studies());
+}
+
+ApiResponse create_study(const RouteCall& call, AppContext& app) {
+  return created(study_store(app).create_study(call.json()));
+}
+
+ApiResponse get_study(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).study(call.id));
+}
+
+ApiResponse delete_study(const RouteCall& call, AppContext& app) {
+  study_store(app).delete_study(call.id);
+  return ok(json{{"deleted", call.id}});
+}
+
+ApiResponse archive_study(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).archive_study(call.id));
+}
+
+ApiResponse list_study_sessions(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).list_study_sessions(call.id));
+}
+
+ApiResponse schedule_study_session(const RouteCall& call, AppContext& app) {
+  return created(study_store(app).schedule_session(call.id, call.json()));
+}
+
+ApiResponse list_study_trials(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).study_trials(call.id));
+}
+
+ApiResponse list_subjects(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).list_subjects(call.id));
+}
+
+ApiResponse create_subject(const RouteCall& call, AppContext& app) {
+  return created(study_store(app).create_subject(call.id, call.json()));
+}
+
+ApiResponse get_subject(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).subject(call.id));
+}
+
+ApiResponse update_subject(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).update_subject(call.id, call.json()));
+}
+
+ApiResponse delete_subject(const RouteCall& call, AppContext& app) {
+  study_store(app).delete_subject(call.id);
+  return ok(json{{"deleted", call.id}});
+}
+
+ApiResponse get_identity(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).identity(call.id));
+}
+
+ApiResponse archive_subject(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).archive_subject(call.id));
+}
+
+ApiResponse get_study_session(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).study_session(call.id));
+}
+
+ApiResponse list_notes(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).notes(call.id));
+}
+
+ApiResponse add_note(const RouteCall& call, AppContext& app) {
+  return created(study_store(app).add_note(call.id, call.json()));
+}
+
+ApiResponse start_study_session(const RouteCall& call, AppContext& app) {
+  return act(call, app, "start");
+}
+ApiResponse pause_study_session(const RouteCall& call, AppContext& app) {
+  return act(call, app, "pause");
+}
+ApiResponse resume_study_session(const RouteCall& call, AppContext& app) {
+  return act(call, app, "resume");
+}
+ApiResponse abort_study_session(const RouteCall& call, AppContext& app) {
+  return act(call, app, "abort");
+}
+ApiResponse cancel_study_session(const RouteCall& call, AppContext& app) {
+  return act(call, app, "cancel");
+}
+
+ApiResponse get_trial(const RouteCall& call, AppContext& app) {
+  return ok(study_store(app).trial(call.id));
+}
+
+ApiResponse redo_trial(const RouteCall& call, AppContext& app) {
+  experiments::StudyStore& store = study_store(app);
+  if (app.runs != nullptr) return created(app.runs->redo(call.id));
+  return created(store.redo_trial(call.id, [](const experiments::StudyStore::Redo&) {}));
 }
 
 }  // namespace leadtime::server

@@ -1,18 +1,70 @@
-// docs/openapi.json and the server's routes in step: every documented path
-// answers each documented method (never "no route" or 405), and answers
-// every other method 405 with an Allow header listing exactly the
-// documented ones — a route added, removed or given another method without
-// the document fails here.
+// docs/openapi.json and the server's routes in step. The server's route
+// table (leadtime-server --print-routes, server/http/routes.cpp) and the
+// document list the same paths and methods both ways, with the same
+// security; then, against a running server, every documented path answers
+// each documented method (never "no route" or 405), and answers every other
+// method 405 with an Allow header listing exactly the documented ones — a
+// route added, removed or given another method or rule without the document
+// fails here.
 
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, repoRoot, startServer, waitFor } from '../lib/stack.mjs';
+import { api, repoRoot, serverBinary, startServer, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const doc = JSON.parse(fs.readFileSync(path.join(repoRoot, 'docs', 'openapi.json'), 'utf8'));
 const verbs = ['get', 'post', 'patch', 'delete', 'put'];
+
+// The document's security of a route, from its rule (server/http/access.hpp).
+const securityOf = {
+  anyone: [],
+  experimenter: ['experimenter'],
+  experimenter_or_practice: ['experimenter'],
+  experimenter_or_operator: ['experimenter', 'joinToken'],
+};
+
+describe('the server\'s route table', () => {
+  const table = JSON.parse(execFileSync(serverBinary, ['--print-routes'], { encoding: 'utf8' }));
+  const apiRoutes = table.filter((r) => !r.websocket);
+
+  test('gives every route a rule', () => {
+    assert.ok(table.length >= 45, `${table.length} routes`);
+    for (const r of table) {
+      assert.ok(r.who && r.who !== 'unset', `${r.method} ${r.path} has no rule`);
+      assert.equal(typeof r.rule, 'string', `${r.method} ${r.path}`);
+    }
+    for (const r of table) assert.match(r.path, r.websocket ? /^\/ws\// : /^\/api\//, `${r.method} ${r.path}`);
+    assert.deepEqual(table.filter((r) => r.websocket).map((r) => `${r.method} ${r.path} ${r.who}`), [
+      'GET /ws/sessions/{id} watcher_or_operator',
+      'GET /ws/sessions/{id}/haptics session_operator',
+      'GET /ws/replay/trials/{id} anyone',
+      'GET /ws/replay/sessions/{id} anyone',
+    ]);
+  });
+
+  test('and the document list the same paths and methods, both ways', () => {
+    for (const r of apiRoutes) {
+      assert.ok(doc.paths[r.path]?.[r.method.toLowerCase()], `${r.method} ${r.path} is served but not documented`);
+    }
+    for (const [p, item] of Object.entries(doc.paths)) {
+      for (const v of verbs.filter((x) => x in item)) {
+        assert.ok(apiRoutes.some((r) => r.path === p && r.method === v.toUpperCase()),
+          `${v.toUpperCase()} ${p} is documented but not served`);
+      }
+    }
+  });
+
+  test('and the document give each route the same security', () => {
+    for (const r of apiRoutes) {
+      assert.ok(r.who in securityOf, `${r.method} ${r.path}: rule ${r.who} on an API route`);
+      const documented = (doc.paths[r.path][r.method.toLowerCase()].security ?? []).flatMap(Object.keys).sort();
+      assert.deepEqual(documented, [...securityOf[r.who]].sort(), `security of ${r.method} ${r.path} (rule ${r.who})`);
+    }
+  });
+});
 
 describe('the OpenAPI document', () => {
   let server;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 
+#include "server/http/query.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/random_token.hpp"
 
@@ -65,11 +66,11 @@ TEST(Tokens, BearerHeaderIsParsed) {
 }
 
 TEST(Tokens, QueryValuesAreFoundByName) {
-  EXPECT_EQ(query_value("/ws/sessions/3?token=T1", "token").value_or("-"), "T1");
-  EXPECT_EQ(query_value("/ws/sessions/3?observe=1&token=T2", "token").value_or("-"), "T2");
-  EXPECT_EQ(query_value("/ws/sessions/3?observe=1&token=T2", "observe").value_or("-"), "1");
-  EXPECT_FALSE(query_value("/ws/sessions/3?tokens=T", "token").has_value());
-  EXPECT_FALSE(query_value("/ws/sessions/3", "token").has_value());
+  EXPECT_EQ(Query::of_target("/ws/sessions/3?token=T1").value("token").value_or("-"), "T1");
+  EXPECT_EQ(Query::of_target("/ws/sessions/3?observe=1&token=T2").value("token").value_or("-"), "T2");
+  EXPECT_EQ(Query::of_target("/ws/sessions/3?observe=1&token=T2").value("observe").value_or("-"), "1");
+  EXPECT_FALSE(Query::of_target("/ws/sessions/3?tokens=T").value("token").has_value());
+  EXPECT_FALSE(Query::of_target("/ws/sessions/3").value("token").has_value());
 }
 
 TEST_F(TokenFile, IsMadeOnceWithOwnerOnlyModeAndKept) {

@@ -1,0 +1,26 @@
+#include "server/http/app_parts.hpp"
+
+#include "server/http/route_replies.hpp"
+
+namespace leadtime::server {
+
+namespace http = boost::beast::http;
+
+storage::Database& database(AppContext& app) {
+  if (app.db == nullptr) throw Refusal(http::status::service_unavailable, "no database on this server");
+  return *app.db;
+}
+
+experiments::StudyStore& study_store(AppContext& app) {
+  if (app.studies == nullptr)
+    throw Refusal(http::status::service_unavailable, "studies are not available on this server");
+  return *app.studies;
+}
+
+exports::ExportJobs& export_jobs(AppContext& app) {
+  if (app.exports == nullptr)
+    throw Refusal(http::status::service_unavailable, "exports are not available on this server");
+  return *app.exports;
+}
+
+}  // namespace leadtime::server

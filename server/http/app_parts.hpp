@@ -1,0 +1,14 @@
+#pragma once
+
+// The parts of the server a route needs, or the Refusal (503) saying this
+// server runs without it (a test's AppContext may leave a part out).
+
+#include "server/http/app_context.hpp"
+
+namespace leadtime::server {
+
+[[nodiscard]] storage::Database& database(AppContext& app);
+[[nodiscard]] experiments::StudyStore& study_store(AppContext& app);
+[[nodiscard]] exports::ExportJobs& export_jobs(AppContext& app);
+
+}  // namespace leadtime::server
