@@ -77,44 +77,42 @@ std::optional<std::string_view> bearer_token(std::string_view authorization) noe
   return token;
 }
 
-std::string_view to_string(Who who) noexcept {
-  switch (who) {
-    case Who::unset:
-      return "unset";
-    case Who::anyone:
-      return "anyone";
-    case Who::experimenter:
-      return "experimenter";
-    case Who::experimenter_or_practice:
-      return "experimenter_or_practice";
-    case Who::experimenter_or_operator:
-      return "experimenter_or_operator";
-    case Who::watcher_or_operator:
-      return "watcher_or_operator";
-    case Who::session_operator:
-      return "session_operator";
+namespace {
+
+// Each rule's name (--print-routes) and the rule in words.
+struct RuleText {
+  Who who;
+  std::string_view name;
+  std::string_view words;
+};
+constexpr std::array<RuleText, 7> rule_texts{{
+    {Who::unset, "unset", "nobody: the route has no rule"},
+    {Who::anyone, "anyone", "anyone"},
+    {Who::experimenter, "experimenter", "the experimenter's token"},
+    {Who::experimenter_or_practice, "experimenter_or_practice",
+     "the experimenter's token; anyone in an open practice room"},
+    {Who::experimenter_or_operator, "experimenter_or_operator",
+     "the experimenter's token or the session's join token; anyone in an open practice room"},
+    {Who::watcher_or_operator, "watcher_or_operator",
+     "anyone watches; the session's join token (or an open practice room) operates"},
+    {Who::session_operator, "session_operator", "the session's join token; anyone in an open practice room"},
+}};
+
+const RuleText& text_of(Who who) noexcept {
+  for (const RuleText& t : rule_texts) {
+    if (t.who == who) return t;
   }
-  return "unset";
+  return rule_texts[0];
+}
+
+}  // namespace
+
+std::string_view to_string(Who who) noexcept {
+  return text_of(who).name;
 }
 
 std::string_view describe(Who who) noexcept {
-  switch (who) {
-    case Who::unset:
-      return "nobody: the route has no rule";
-    case Who::anyone:
-      return "anyone";
-    case Who::experimenter:
-      return "the experimenter's token";
-    case Who::experimenter_or_practice:
-      return "the experimenter's token; anyone in an open practice room";
-    case Who::experimenter_or_operator:
-      return "the experimenter's token or the session's join token; anyone in an open practice room";
-    case Who::watcher_or_operator:
-      return "anyone watches; the session's join token (or an open practice room) operates";
-    case Who::session_operator:
-      return "the session's join token; anyone in an open practice room";
-  }
-  return "nobody: the route has no rule";
+  return text_of(who).words;
 }
 
 namespace {
