@@ -19,7 +19,7 @@
 #include <string_view>
 
 #include "server/http/send_queue.hpp"
-#include "server/session/session.hpp"
+#include "server/session/state_sink.hpp"
 
 namespace leadtime::server {
 

@@ -13,7 +13,7 @@
 #include <memory>
 #include <string>
 
-#include "server/session/session.hpp"
+#include "server/session/state_sink.hpp"
 
 namespace leadtime::server {
 

@@ -27,6 +27,7 @@
 #include "server/session/driving_room.hpp"
 #include "server/session/session_core.hpp"
 #include "server/session/session_provenance.hpp"
+#include "server/session/state_sink.hpp"
 #include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
 #include "shared/core/clock.hpp"
@@ -36,18 +37,6 @@
 #include "shared/protocol/wire.hpp"
 
 namespace leadtime::server {
-
-// Receives the frames of a session (a console's WebSocket). A state frame is
-// state: a newer one makes an unsent older one worthless. Other frames (the
-// scene, errors) must all arrive.
-enum class FrameKind : std::uint8_t { state, message };
-
-class StateSink {
- public:
-  virtual ~StateSink() = default;
-  virtual void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) = 0;
-  virtual void session_ended() = 0;
-};
 
 struct SessionInfo {
   std::int64_t id = 0;
