@@ -9,11 +9,12 @@ namespace leadtime::agent {
 namespace asio = boost::asio;
 using asio::ip::udp;
 
-Agent::Agent(asio::io_context& ioc, const Options& options, const wire::LinkKey& key, const Clock& clock)
+Agent::Agent(asio::io_context& ioc, const Options& options, RobotInterface& robot, const wire::LinkKey& key,
+             const Clock& clock)
     : clock_(clock),
       socket_(ioc),
       timer_(ioc, tick_rate_hz),
-      core_(options.core, key, clock.now()),
+      core_(options.core, robot, key, clock.now()),
       emulator_(options.emulate_outgoing ? std::make_unique<link::LinkEmulator>(*options.emulate_outgoing) : nullptr) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(options.listen.host, ec);

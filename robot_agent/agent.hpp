@@ -1,7 +1,8 @@
 #pragma once
 
 // leadtime-agent's network shell: a UDP socket and a 1 kHz timer around the
-// AgentCore, with optional emulation of the link on what it sends.
+// AgentCore and the robot it runs, with optional emulation of the link on
+// what it sends.
 
 #include <array>
 #include <boost/asio/io_context.hpp>
@@ -29,7 +30,9 @@ class Agent {
   static constexpr double tick_rate_hz = 1000.0;
 
   // Binds the socket; throws leadtime::Error naming the address if it cannot.
-  Agent(boost::asio::io_context& ioc, const Options& options, const wire::LinkKey& key, const Clock& clock);
+  // `robot` must outlive the agent; it is called from the io_context's thread.
+  Agent(boost::asio::io_context& ioc, const Options& options, RobotInterface& robot, const wire::LinkKey& key,
+        const Clock& clock);
 
   void start();
   [[nodiscard]] boost::asio::ip::udp::endpoint local_endpoint() const;

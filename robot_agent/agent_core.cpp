@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
-#include <string_view>
+
+#include "shared/core/error.hpp"
 
 namespace leadtime::agent {
 
@@ -16,21 +17,30 @@ void bump(std::atomic<std::uint64_t>& c) noexcept { c.fetch_add(1, std::memory_o
 
 std::uint32_t clamp32(std::uint64_t v) noexcept { return static_cast<std::uint32_t>(std::min<std::uint64_t>(v, UINT32_MAX)); }
 
+nanoseconds positive_cycle(const RobotInterface& robot) {
+  if (robot.cycle() <= nanoseconds{0}) throw Error("agent core: the robot's cycle must be positive");
+  return robot.cycle();
+}
+
 }  // namespace
 
-AgentCore::AgentCore(const AgentCoreOptions& options, const wire::LinkKey& key, nanoseconds start)
+AgentCore::AgentCore(const AgentCoreOptions& options, RobotInterface& robot, const wire::LinkKey& key,
+                     nanoseconds start)
     : options_(options),
+      robot_(robot),
+      catching_(robot.kind() == RobotKind::catching),
+      simulated_(robot.simulated()),
+      cycle_(positive_cycle(robot)),
       receiver_(key),
       // Numbered from the clock, so a restarted agent's numbers still grow
       // past the server's replay window.
       outbox_(key, static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
       schedule_(options.max_hold),
-      robot_(options.robot),
-      next_control_(start),
+      next_cycle_(start),
       next_odometry_(start),
-      next_localization_(start),
-      site_(options.catching ? std::make_unique<CatchingSite>(*options.catching, start) : nullptr),
-      next_auto_throw_(start + options.auto_throw_period) {}
+      next_auto_throw_(start + options.auto_throw_period) {
+  robot_.start_at(start);
+}
 
 bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) noexcept {
   wire::Datagram d;
@@ -38,26 +48,25 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
   if (!has_session_ || d.header.session_id != session_id_) {
     // The receiver has moved to a newer session: its commands number afresh.
     schedule_.reset();
-    if (site_) {
-      site_->restart_numbering();
-      next_auto_throw_ = now + options_.auto_throw_period;  // the arm's commands flow first
-    }
+    arm_schedule_.reset();
+    robot_.new_session();
+    if (catching_) next_auto_throw_ = now + options_.auto_throw_period;  // the arm's commands flow first
     has_session_ = true;
     session_id_ = d.header.session_id;
     bump(counters_.sessions_seen);
   }
   if (const auto* command = std::get_if<wire::DriveCommand>(&d.payload)) {
-    if (site_) {
+    if (catching_) {
       bump(counters_.wrong_site_messages);
     } else {
-      handle_command(now, d.header, *command);
+      handle_command(now, *command);
     }
   } else if (const auto* arm = std::get_if<wire::ArmCommand>(&d.payload)) {
     handle_arm_command(*arm);
   } else if (const auto* request = std::get_if<wire::ThrowRequest>(&d.payload)) {
     bump(counters_.throw_requests);
-    if (site_) {
-      site_->request_throw(request->throw_number);
+    if (catching_) {
+      robot_.request_throw(request->throw_number);
     } else {
       bump(counters_.wrong_site_messages);
     }
@@ -69,7 +78,7 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
   return true;
 }
 
-void AgentCore::handle_command(nanoseconds now, const wire::Header&, const wire::DriveCommand& c) noexcept {
+void AgentCore::handle_command(nanoseconds now, const wire::DriveCommand& c) noexcept {
   bump(counters_.commands_received);
   // The datagram's own command, then the earlier ones it repeats: those fill
   // in for datagrams lost on the way, and are silent when already known.
@@ -108,55 +117,142 @@ void AgentCore::handle_command(nanoseconds now, const wire::Header&, const wire:
   }
 }
 
-void AgentCore::control_step(nanoseconds t) noexcept {
-  if (const auto due = schedule_.take_due(t)) {
-    active_ = due->command;
-    active_sequence_ = due->sequence;
-    bump(counters_.commands_executed);
-    watchdog_stopped_ = false;
-  }
-  if (any_command_ && !watchdog_stopped_ && t > newest_exec_time_ + options_.watchdog_grace) {
-    // Brake along the present arc at the braking deceleration.
-    active_.speed_mps = 0.0;
-    watchdog_stopped_ = true;
-    bump(counters_.watchdog_stops);
-  }
-  robot_.step(active_, options_.control_period);
-  if (robot_.collisions() != collisions_logged_) {
-    collisions_logged_ = robot_.collisions();
-    if (options_.log_collisions) log_collision();
-  }
-}
-
-void AgentCore::log_collision() const noexcept {
-  const PoseSample& at = robot_.last_contact();
-  const std::string_view what = options_.robot.world
-                                    ? world::nearest_thing(*options_.robot.world, at.x_m, at.y_m)
-                                    : std::string_view("?");
-  // Once per bump, from the control loop's thread: rare enough to write at once.
-  std::fprintf(stderr, "leadtime-agent: collision %u with '%.*s' at x %.3f m, y %.3f m, heading %.1f deg\n",
-               static_cast<unsigned>(robot_.collisions()), static_cast<int>(what.size()), what.data(), at.x_m, at.y_m,
-               at.heading_rad * 180.0 / std::numbers::pi);
-}
-
 void AgentCore::handle_arm_command(const wire::ArmCommand& c) noexcept {
   bump(counters_.arm_commands_received);
-  if (!site_) {
+  if (!catching_) {
     bump(counters_.wrong_site_messages);
     return;
   }
   const models::ArmControl control = c.mode == wire::ArmMode::operator_target ? models::ArmControl::target
                                      : c.mode == wire::ArmMode::automatic     ? models::ArmControl::automatic
                                                                               : models::ArmControl::home;
-  site_->schedule_command(c.exec_time, c.sequence, control, Eigen::Vector3d(c.target_m[0], c.target_m[1], c.target_m[2]));
+  const Eigen::Vector3d target(c.target_m[0], c.target_m[1], c.target_m[2]);
+  switch (arm_schedule_.admit(TimedArmCommand{c.sequence, c.exec_time, control, target})) {
+    case Admission::stale: bump(counters_.arm_commands_stale); break;
+    case Admission::queue_full: bump(counters_.arm_commands_queue_full); break;
+    default: break;
+  }
 }
 
-void AgentCore::SiteReporter::on_frame(const SiteFrame& f) {
-  if (!core_.has_session_) return;
+void AgentCore::advance(nanoseconds now) noexcept {
+  try {
+    advance_cycles(now);
+  } catch (const std::exception& e) {
+    // Rendering allocates: out of memory is the one thing that can throw.
+    std::fprintf(stderr, "leadtime-agent: %s step failed: %s\n", catching_ ? "catching site" : "robot", e.what());
+  }
+}
+
+void AgentCore::advance_cycles(nanoseconds now) {
+  // The wall clock can be stepped: backwards, the cycles would wait for the
+  // old future; far forwards, they would run a burst for time that never
+  // passed. Either way they restart from now, and held arm commands keep
+  // their delay. (A stall of the process shorter than that is caught up
+  // cycle by cycle.)
+  const nanoseconds lag = now - next_cycle_;
+  if (lag < -std::chrono::seconds(1) || lag > std::chrono::seconds(1)) {
+    arm_schedule_.shift(lag);
+    next_cycle_ = next_odometry_ = now;
+    robot_.start_at(now);
+  }
+  if (catching_ && has_session_ && options_.auto_throw_period > nanoseconds{0} && now >= next_auto_throw_) {
+    const LauncherStatus launcher = robot_.launcher();
+    if (!launcher.ball_flying) {
+      robot_.request_throw(launcher.throws_fired + 1);
+      next_auto_throw_ = now + options_.auto_throw_period;
+    }
+  }
+  while (next_cycle_ <= now) {
+    cycle(next_cycle_);
+    next_cycle_ += cycle_;
+  }
+}
+
+void AgentCore::take_drive_command(nanoseconds t) noexcept {
+  if (const auto due = schedule_.take_due(t)) {
+    active_ = *due;
+    bump(counters_.commands_executed);
+    watchdog_stopped_ = false;
+  }
+  if (any_command_ && !watchdog_stopped_ && t > newest_exec_time_ + options_.watchdog_grace) {
+    // Brake along the present arc at the braking deceleration.
+    active_.command.speed_mps = 0.0;
+    watchdog_stopped_ = true;
+    bump(counters_.watchdog_stops);
+  }
+}
+
+void AgentCore::cycle(nanoseconds t) {
+  // The odometry of t reports the command in force up to t.
+  const TimedCommand in_force = active_;
+  const bool stopped = watchdog_stopped_;
+  take_drive_command(t);
+  RobotCommand command;
+  command.drive = active_;
+  command.watchdog_stop = watchdog_stopped_;
+  command.arm = arm_schedule_.due(t);
+  robot_.write(t, command);
+  arm_schedule_.pop(command.arm.size());
+
+  RobotState state;
+  robot_.read(t, state);
+  if (catching_) {
+    report_catching(state.catching);
+  } else {
+    report_drive(t, state.drive, in_force, stopped);
+  }
+  robot_.run_cycle(t);
+}
+
+void AgentCore::report_drive(nanoseconds t, const DriveReading& d, const TimedCommand& in_force,
+                             bool stopped) noexcept {
+  if (t >= next_odometry_) {
+    next_odometry_ += options_.odometry_period;
+    if (has_session_) {
+      const drive::State& o = d.odometry;
+      wire::Odometry m{t, o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps, in_force.sequence,
+                       clamp32(counters_.commands_late.load(std::memory_order_relaxed)),
+                       clamp32(counters_.commands_stale.load(std::memory_order_relaxed)),
+                       (stopped ? wire::odometry_watchdog_stop : 0U) | (simulated_ ? wire::odometry_simulated : 0U),
+                       clamp32(counters_.commands_received.load(std::memory_order_relaxed))};
+      send(t, m);
+      // Only a simulation knows the true pose.
+      if (options_.report_ground_truth && simulated_ && d.truth) {
+        send(t, wire::GroundTruth{t, d.truth->x_m, d.truth->y_m, d.truth->heading_rad, d.collisions});
+      }
+    }
+  }
+  for (std::size_t i = 0; i < std::min(d.localization_count, d.localizations.size()); ++i) {
+    const LocalizationFix& f = d.localizations[i];
+    if (has_session_) send(t, wire::Localization{{f.measured_at, f.pose.x_m, f.pose.y_m, f.pose.heading_rad}});
+  }
+  if (d.collisions != collisions_logged_) {
+    collisions_logged_ = d.collisions;
+    if (options_.log_collisions) log_collision(d);
+  }
+}
+
+void AgentCore::log_collision(const DriveReading& d) const noexcept {
+  const PoseSample& at = d.last_contact;
+  // Once per bump, from the control loop's thread: rare enough to write at once.
+  std::fprintf(stderr, "leadtime-agent: collision %u with '%.*s' at x %.3f m, y %.3f m, heading %.1f deg\n",
+               static_cast<unsigned>(d.collisions), static_cast<int>(d.last_contact_with.size()),
+               d.last_contact_with.data(), at.x_m, at.y_m, at.heading_rad * 180.0 / std::numbers::pi);
+}
+
+void AgentCore::report_catching(const CatchingReading& c) noexcept {
+  if (c.throw_ended && options_.log_collisions) {
+    const ThrowResult& r = *c.throw_ended;
+    // Once per throw: rare enough to write at once.
+    std::fprintf(stderr, "leadtime-agent: throw %u %s, closest %.3f m from the can's opening\n",
+                 static_cast<unsigned>(r.number), r.outcome == ThrowOutcome::caught ? "caught" : "missed", r.closest_m);
+  }
+  if (!c.frame || !has_session_) return;
+  const CatchingFrame& f = *c.frame;
   wire::BallEstimateMessage b;
   b.estimate_time = f.estimate.valid && f.ball_in_flight ? f.estimate.time : f.time;
   b.throw_number = f.throw_number;
-  b.flags = wire::ball_simulated;
+  b.flags = simulated_ ? wire::ball_simulated : 0U;
   if (f.estimate.valid && f.ball_in_flight) {
     b.flags |= wire::ball_valid | wire::ball_in_flight;
     for (int i = 0; i < 3; ++i) {
@@ -165,10 +261,10 @@ void AgentCore::SiteReporter::on_frame(const SiteFrame& f) {
     }
     std::size_t k = 0;
     for (int r = 0; r < 6; ++r) {
-      for (int c = r; c < 6; ++c) b.covariance[k++] = f.estimate.covariance(r, c);
+      for (int col = r; col < 6; ++col) b.covariance[k++] = f.estimate.covariance(r, col);
     }
   }
-  core_.send(f.time, b);
+  send(f.time, b);
 
   wire::ArmState a;
   a.measured_at = f.time;
@@ -177,92 +273,14 @@ void AgentCore::SiteReporter::on_frame(const SiteFrame& f) {
     a.qd_radps[i] = f.arm.qd_radps[i];
   }
   a.last_command_sequence = f.last_command_sequence;
-  a.flags = wire::arm_simulated | (f.assisted ? wire::arm_assisted : 0U);
+  a.flags = (simulated_ ? wire::arm_simulated : 0U) | (f.assisted ? wire::arm_assisted : 0U);
   a.throws_fired = f.throws_fired;
   if (f.last_throw) {
     a.last_throw_number = f.last_throw->number;
     a.last_verdict = f.last_throw->outcome == ThrowOutcome::caught ? wire::ThrowVerdict::caught : wire::ThrowVerdict::missed;
     a.last_closest_m = std::isfinite(f.last_throw->closest_m) ? f.last_throw->closest_m : 1e9;
   }
-  core_.send(f.time, a);
-}
-
-void AgentCore::SiteReporter::on_throw_end(const ThrowRecord& r) {
-  if (!core_.options_.log_collisions) return;
-  // Once per throw: rare enough to write at once.
-  std::fprintf(stderr, "leadtime-agent: throw %u %s, closest %.3f m from the can's opening\n",
-               static_cast<unsigned>(r.number), r.outcome == ThrowOutcome::caught ? "caught" : "missed", r.closest_m);
-}
-
-void AgentCore::advance_catching(nanoseconds now) {
-  // As for the robot below: a stepped clock restarts the schedule from now.
-  const nanoseconds lag = now - site_->next_step();
-  if (lag < -std::chrono::seconds(1) || lag > std::chrono::seconds(1)) site_->skip_to(now);
-  if (has_session_ && options_.auto_throw_period > nanoseconds{0} && now >= next_auto_throw_ && !site_->ball_flying()) {
-    site_->request_throw(site_->throws_fired() + 1);
-    next_auto_throw_ = now + options_.auto_throw_period;
-  }
-  site_->advance(now, reporter_);
-}
-
-void AgentCore::advance(nanoseconds now) noexcept {
-  if (site_) {
-    try {
-      advance_catching(now);
-    } catch (const std::exception& e) {
-      // Rendering allocates: out of memory is the one thing that can throw.
-      std::fprintf(stderr, "leadtime-agent: catching site step failed: %s\n", e.what());
-    }
-    return;
-  }
-  // The wall clock can be stepped: backwards, the schedule would wait for the
-  // old future; far forwards, it would run a burst of steps for time that
-  // never passed. Either way the schedule restarts from now. (A stall of the
-  // process shorter than that is caught up step by step.)
-  const nanoseconds lag = now - next_control_;
-  if (lag < -std::chrono::seconds(1) || lag > std::chrono::seconds(1)) {
-    next_control_ = next_odometry_ = next_localization_ = now;
-  }
-  while (next_control_ <= now) {
-    // The robot's state now is its state at t: report it, then step past t.
-    const nanoseconds t = next_control_;
-    if (t >= next_odometry_) {
-      next_odometry_ += options_.odometry_period;
-      if (has_session_) {
-        const drive::State& o = robot_.odometry();
-        wire::Odometry m{t, o.x_m, o.y_m, o.heading_rad, o.speed_mps, o.turn_rate_radps, active_sequence_,
-                         clamp32(counters_.commands_late.load(std::memory_order_relaxed)),
-                         clamp32(counters_.commands_stale.load(std::memory_order_relaxed)),
-                         (watchdog_stopped_ ? wire::odometry_watchdog_stop : 0U) | wire::odometry_simulated,
-                         clamp32(counters_.commands_received.load(std::memory_order_relaxed))};
-        send(t, m);
-        if (options_.report_ground_truth) {
-          const drive::State& g = robot_.truth();
-          send(t, wire::GroundTruth{t, g.x_m, g.y_m, g.heading_rad, robot_.collisions()});
-        }
-      }
-    }
-    if (t >= next_localization_) {
-      next_localization_ += options_.localization_period;
-      if (fixes_size_ < pending_fix_limit) fixes_[fixes_size_++] = {t, t + options_.localization_processing, robot_.localize()};
-    }
-    control_step(t);
-    next_control_ += options_.control_period;
-    // Localizations finish their processing in the order they started.
-    std::size_t done = 0;
-    while (done < fixes_size_ && fixes_[done].ready_at <= t) {
-      if (has_session_) {
-        const auto& f = fixes_[done];
-        send(t, wire::Localization{{f.measured_at, f.pose.x_m, f.pose.y_m, f.pose.heading_rad}});
-      }
-      ++done;
-    }
-    if (done > 0) {
-      std::copy(fixes_.begin() + static_cast<std::ptrdiff_t>(done),
-                fixes_.begin() + static_cast<std::ptrdiff_t>(fixes_size_), fixes_.begin());
-      fixes_size_ -= done;
-    }
-  }
+  send(f.time, a);
 }
 
 void AgentCore::send(nanoseconds now, const wire::Payload& payload) noexcept {

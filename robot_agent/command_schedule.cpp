@@ -41,4 +41,37 @@ std::optional<TimedCommand> CommandSchedule::take_due(std::chrono::nanoseconds n
   return result;
 }
 
+Admission ArmCommandSchedule::admit(const TimedArmCommand& c) noexcept {
+  if (any_ && c.sequence <= newest_sequence_) return Admission::stale;
+  if (size_ == queue_limit) return Admission::queue_full;
+  any_ = true;
+  newest_sequence_ = c.sequence;
+  std::size_t at = size_;
+  while (at > 0 && queue_[at - 1].exec_time > c.exec_time) {
+    queue_[at] = queue_[at - 1];
+    --at;
+  }
+  queue_[at] = c;
+  ++size_;
+  return Admission::held;
+}
+
+std::span<const TimedArmCommand> ArmCommandSchedule::due(std::chrono::nanoseconds now) const noexcept {
+  std::size_t n = 0;
+  while (n < size_ && queue_[n].exec_time <= now) ++n;
+  return {queue_.data(), n};
+}
+
+void ArmCommandSchedule::pop(std::size_t n) noexcept {
+  n = std::min(n, size_);
+  if (n == 0) return;
+  std::copy(queue_.begin() + static_cast<std::ptrdiff_t>(n), queue_.begin() + static_cast<std::ptrdiff_t>(size_),
+            queue_.begin());
+  size_ -= n;
+}
+
+void ArmCommandSchedule::shift(std::chrono::nanoseconds by) noexcept {
+  for (std::size_t i = 0; i < size_; ++i) queue_[i].exec_time += by;
+}
+
 }  // namespace leadtime::agent

@@ -1,5 +1,6 @@
-// leadtime-agent: the robot-side program. This release drives a simulated
-// differential-drive robot; it says so at start and in every odometry report.
+// leadtime-agent: the robot-side program. This release runs a simulated
+// differential-drive robot or a simulated catching site behind the agent core
+// (robot_agent/robot_interface.hpp); it says so at start and in every report.
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
@@ -7,9 +8,12 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "robot_agent/agent.hpp"
+#include "robot_agent/catching/catching_site.hpp"
+#include "robot_agent/sim_robot.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/version.hpp"
 #include "shared/world/collision_world.hpp"
@@ -17,7 +21,8 @@
 
 namespace {
 
-void print_counters(const leadtime::agent::Agent& agent) {
+void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::SimRobot* robot,
+                    const leadtime::agent::CatchingSite* site) {
   const auto& c = agent.core().counters();
   std::fprintf(stderr,
                "leadtime-agent: commands received %llu, executed %llu, late %llu, recovered %llu, stale %llu, "
@@ -40,7 +45,7 @@ void print_counters(const leadtime::agent::Agent& agent) {
   std::fprintf(stderr, "leadtime-agent: datagrams accepted %llu, refused %llu%s%s\n",
                static_cast<unsigned long long>(r.accepted()), static_cast<unsigned long long>(r.refused()),
                refused.empty() ? "" : ":", refused.c_str());
-  if (const auto* site = agent.core().catching()) {
+  if (site != nullptr) {
     const auto& k = site->counters();
     std::fprintf(stderr,
                  "leadtime-agent: catching: throws %u (caught %llu, missed %llu); camera frames %llu, ball seen in "
@@ -48,12 +53,12 @@ void print_counters(const leadtime::agent::Agent& agent) {
                  static_cast<unsigned>(site->throws_fired()), static_cast<unsigned long long>(k.caught),
                  static_cast<unsigned long long>(k.missed), static_cast<unsigned long long>(k.frames),
                  static_cast<unsigned long long>(k.seen), static_cast<unsigned long long>(c.arm_commands_received.load()),
-                 static_cast<unsigned long long>(k.arm_commands_stale),
+                 static_cast<unsigned long long>(c.arm_commands_stale.load()),
                  static_cast<unsigned long long>(c.throw_requests.load()),
                  static_cast<unsigned long long>(c.wrong_site_messages.load()));
   }
-  if (agent.core().robot().collisions() > 0) {
-    std::fprintf(stderr, "leadtime-agent: collisions %u\n", static_cast<unsigned>(agent.core().robot().collisions()));
+  if (robot != nullptr && robot->collisions() > 0) {
+    std::fprintf(stderr, "leadtime-agent: collisions %u\n", static_cast<unsigned>(robot->collisions()));
   }
 }
 
@@ -73,9 +78,10 @@ int main(int argc, char** argv) {
   std::string link_emulation;
   std::string map_file;
   leadtime::agent::Options options;
-  auto& robot = options.core.robot;
+  leadtime::agent::SimRobotParams robot;
+  std::optional<leadtime::agent::CatchingSiteParams> catching;  // a catching room's map: the simulated site
   double grace_ms = 150.0;
-  double backlash_mm = options.core.robot.backlash_m * 1000.0;
+  double backlash_mm = robot.backlash_m * 1000.0;
   bool no_ground_truth = false;
   app.add_option("--listen", listen, "UDP address to listen on, HOST:PORT (port 0: any free port)")
       ->capture_default_str();
@@ -164,16 +170,16 @@ int main(int argc, char** argv) {
     if (!map_file.empty()) {
       const auto map = leadtime::world::load_world_map(map_file);
       if (map.arm) {
-        options.core.catching = leadtime::agent::simulated_catching_site(map, throws_file, calibration_file, robot.seed);
+        catching = leadtime::agent::simulated_catching_site(map, throws_file, calibration_file, robot.seed);
         if (!recorded_file.empty()) {
-          options.core.catching->recorded = leadtime::agent::load_recorded_balls(recorded_file);
-          std::cerr << "leadtime-agent: playing " << options.core.catching->recorded.size() << " recorded throws from "
+          catching->recorded = leadtime::agent::load_recorded_balls(recorded_file);
+          std::cerr << "leadtime-agent: playing " << catching->recorded.size() << " recorded throws from "
                     << recorded_file << "\n";
         }
         options.core.auto_throw_period = std::chrono::microseconds(static_cast<long long>(auto_throw_s * 1e6));
         options.core.report_ground_truth = false;
         std::cerr << "leadtime-agent: world map " << map_file << ": catching room '" << map.room.name << "', arm '"
-                  << map.arm->name << "' (" << map.arm->model << "), " << options.core.catching->pattern.size()
+                  << map.arm->name << "' (" << map.arm->model << "), " << catching->pattern.size()
                   << " throws in " << throws_file << "; SIMULATED arm, launcher and cameras\n";
       } else {
         if (!recorded_file.empty()) throw leadtime::Error("--recorded-balls needs a catching room's map (one with an arm)");
@@ -187,7 +193,17 @@ int main(int argc, char** argv) {
 
     boost::asio::io_context ioc(1);
     leadtime::SystemClock clock;
-    leadtime::agent::Agent agent(ioc, options, key, clock);
+    // The robot behind the agent core (robot_agent/robot_interface.hpp): this release's are simulations.
+    std::optional<leadtime::agent::SimRobot> driving;
+    std::optional<leadtime::agent::CatchingSite> site;
+    if (catching) {
+      site.emplace(std::move(*catching), clock.now());
+    } else {
+      driving.emplace(robot);
+    }
+    leadtime::agent::RobotInterface& the_robot = site ? static_cast<leadtime::agent::RobotInterface&>(*site)
+                                                      : static_cast<leadtime::agent::RobotInterface&>(*driving);
+    leadtime::agent::Agent agent(ioc, options, the_robot, key, clock);
     agent.start();
 
     boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);
@@ -199,9 +215,9 @@ int main(int argc, char** argv) {
                 << "\n";
     }
     std::cout << "leadtime-agent listening on udp " << local.address().to_string() << ":" << local.port()
-              << (options.core.catching ? " (simulated catching site)" : " (simulated robot)") << std::endl;
+              << (site ? " (simulated catching site)" : " (simulated robot)") << std::endl;
     ioc.run();
-    print_counters(agent);
+    print_counters(agent, driving ? &*driving : nullptr, site ? &*site : nullptr);
     return 0;
   } catch (const leadtime::Error& e) {
     std::cerr << "leadtime-agent: " << e.what() << "\n";

@@ -11,6 +11,11 @@
 namespace leadtime::agent {
 
 SimRobot::SimRobot(const SimRobotParams& params) : params_(params), rng_(params.seed) {
+  using std::chrono::nanoseconds;
+  if (params_.control_period <= nanoseconds{0}) throw Error("simulated robot: control_period must be positive");
+  if (params_.localization_period <= nanoseconds{0}) {
+    throw Error("simulated robot: localization_period must be positive");
+  }
   if (params_.world && world::disc_collides(*params_.world, truth_.x_m, truth_.y_m)) {
     char radius[32];
     std::snprintf(radius, sizeof radius, "%.3g", params_.world->robot_radius_m());
@@ -68,6 +73,7 @@ void SimRobot::step(const drive::Command& command, std::chrono::nanoseconds dt) 
     if (!in_contact_) {
       ++collisions_;
       last_contact_ = {truth_.x_m, truth_.y_m, truth_.heading_rad};
+      last_contact_with_ = world::nearest_thing(*params_.world, truth_.x_m, truth_.y_m);
     }
     in_contact_ = true;
   } else {
@@ -99,6 +105,39 @@ void SimRobot::step(const drive::Command& command, std::chrono::nanoseconds dt) 
 PoseSample SimRobot::localize() noexcept {
   return PoseSample{truth_.x_m + params_.laser_noise_m * unit_(rng_), truth_.y_m + params_.laser_noise_m * unit_(rng_),
                     drive::wrap_angle(truth_.heading_rad + params_.laser_heading_noise_rad * unit_(rng_))};
+}
+
+void SimRobot::write(std::chrono::nanoseconds, const RobotCommand& command) noexcept {
+  command_ = command.drive.command;
+}
+
+void SimRobot::read(std::chrono::nanoseconds t, RobotState& state) noexcept {
+  DriveReading& d = state.drive;
+  d.odometry = odometry_;
+  d.truth = truth_;
+  d.collisions = collisions_;
+  d.last_contact = last_contact_;
+  d.last_contact_with = last_contact_with_;
+  if (t >= next_localization_) {
+    next_localization_ += params_.localization_period;
+    if (fixes_size_ < pending_fix_limit) fixes_[fixes_size_++] = {t, t + params_.localization_processing, localize()};
+  }
+  // Localizations finish their processing in the order they started.
+  std::size_t done = 0;
+  while (done < fixes_size_ && fixes_[done].ready_at <= t) {
+    d.localizations[done] = {fixes_[done].measured_at, fixes_[done].pose};
+    ++done;
+  }
+  d.localization_count = done;
+  if (done > 0) {
+    std::copy(fixes_.begin() + static_cast<std::ptrdiff_t>(done),
+              fixes_.begin() + static_cast<std::ptrdiff_t>(fixes_size_), fixes_.begin());
+    fixes_size_ -= done;
+  }
+}
+
+void SimRobot::run_cycle(std::chrono::nanoseconds) noexcept {
+  step(command_, params_.control_period);
 }
 
 }  // namespace leadtime::agent

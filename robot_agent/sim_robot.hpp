@@ -3,15 +3,21 @@
 // The simulated robot at the remote site, more real than the model the server
 // predicts with: the drivetrain has play (backlash) between motor and wheel,
 // the odometry counts motor turns with noise, a scale error and heading
-// drift, and laser localization returns the true pose with noise. The motor
-// side follows the shared drive model exactly, so a robot with none of these
-// imperfections is exactly what the server's predictor simulates.
+// drift, and laser localization returns the true pose with noise, some time
+// after it was measured. The motor side follows the shared drive model
+// exactly, so a robot with none of these imperfections is exactly what the
+// server's predictor simulates. Behind the agent core it is the driving
+// implementation of robot_agent/robot_interface.hpp.
 
+#include <array>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <random>
+#include <string_view>
 
+#include "robot_agent/robot_interface.hpp"
 #include "shared/models/diff_drive.hpp"
 #include "shared/world/collision_world.hpp"
 
@@ -31,12 +37,10 @@ struct SimRobotParams {
   std::uint64_t seed = 1;
   // The room it drives in, grown by drive.radius_m; none: an endless empty floor.
   std::shared_ptr<const world::CollisionWorld> world;
-};
-
-struct PoseSample {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double heading_rad = 0.0;
+  std::chrono::nanoseconds control_period{std::chrono::milliseconds(5)};  // the local controller's
+  std::chrono::nanoseconds localization_period{std::chrono::milliseconds(200)};
+  // A localization is reported this long after its measurement (the scan matcher's time).
+  std::chrono::nanoseconds localization_processing{std::chrono::milliseconds(150)};
 };
 
 // In a world, the robot's disc does not pass through things: a step that
@@ -44,12 +48,25 @@ struct PoseSample {
 // and turn rate zero, as if it had bumped into it). A contact after having
 // been free (more than contact_release_m away from everything) counts as one
 // collision.
-class SimRobot {
+class SimRobot final : public RobotInterface {
  public:
   static constexpr double contact_release_m = 0.005;
+  static constexpr std::size_t pending_fix_limit = DriveReading::localization_limit;  // being "processed"
 
-  // Throws leadtime::Error when the start (the origin) lies inside something of the world.
+  // Throws leadtime::Error when the start (the origin) lies inside something
+  // of the world, or a period is not positive.
   explicit SimRobot(const SimRobotParams& params);
+
+  // The robot interface: each cycle runs the controller for control_period
+  // under the command written; read() gives the odometry, the true pose and
+  // the localizations whose processing has finished.
+  [[nodiscard]] RobotKind kind() const noexcept override { return RobotKind::driving; }
+  [[nodiscard]] bool simulated() const noexcept override { return true; }
+  [[nodiscard]] std::chrono::nanoseconds cycle() const noexcept override { return params_.control_period; }
+  void start_at(std::chrono::nanoseconds t) noexcept override { next_localization_ = t; }
+  void write(std::chrono::nanoseconds t, const RobotCommand& command) noexcept override;
+  void read(std::chrono::nanoseconds t, RobotState& state) noexcept override;
+  void run_cycle(std::chrono::nanoseconds t) noexcept override;
 
   // Runs the local controller and the mechanics for `dt` under `command`.
   void step(const drive::Command& command, std::chrono::nanoseconds dt) noexcept;
@@ -63,8 +80,9 @@ class SimRobot {
 
   [[nodiscard]] std::uint32_t collisions() const noexcept { return collisions_; }
   [[nodiscard]] bool in_contact() const noexcept { return in_contact_; }
-  // Where the robot stood when it last ran into something.
+  // Where the robot stood when it last ran into something, and what that was.
   [[nodiscard]] const PoseSample& last_contact() const noexcept { return last_contact_; }
+  [[nodiscard]] std::string_view last_contact_with() const noexcept { return last_contact_with_; }
 
  private:
   // The part of a step of `distance_m` turning `turn_rad` the robot can make
@@ -85,6 +103,17 @@ class SimRobot {
   std::uint32_t collisions_ = 0;
   bool in_contact_ = false;
   PoseSample last_contact_;
+  std::string_view last_contact_with_ = "?";
+
+  struct PendingFix {
+    std::chrono::nanoseconds measured_at{0};
+    std::chrono::nanoseconds ready_at{0};
+    PoseSample pose;
+  };
+  drive::Command command_;  // the one written, for the next cycle
+  std::chrono::nanoseconds next_localization_{0};
+  std::array<PendingFix, pending_fix_limit> fixes_{};
+  std::size_t fixes_size_ = 0;
 };
 
 }  // namespace leadtime::agent

@@ -73,27 +73,10 @@ CatchingSite::CatchingSite(CatchingSiteParams params, nanoseconds start)
       truth_time_(start),
       reload_at_(start) {}
 
-void CatchingSite::schedule_command(nanoseconds exec_time, std::uint64_t sequence, models::ArmControl control,
-                                    const Eigen::Vector3d& base_target_room_m) noexcept {
-  if (any_command_ && sequence <= last_sequence_) {
-    ++counters_.arm_commands_stale;
-    return;
-  }
-  if (queue_size_ == command_queue_limit) {
-    ++counters_.arm_commands_dropped;
-    return;
-  }
-  ++counters_.arm_commands;
-  any_command_ = true;
-  last_sequence_ = sequence;
-  // Kept in execution order; they nearly always arrive in it.
-  std::size_t at = queue_size_;
-  while (at > 0 && queue_[at - 1].exec_time > exec_time) {
-    queue_[at] = queue_[at - 1];
-    --at;
-  }
-  queue_[at] = {exec_time, sequence, control, base_target_room_m};
-  ++queue_size_;
+void CatchingSite::command_arm(std::uint64_t sequence, models::ArmControl control,
+                               const Eigen::Vector3d& base_target_room_m) noexcept {
+  controller_.command(control, base_target_room_m);
+  applied_sequence_ = sequence;
 }
 
 void CatchingSite::request_throw(std::uint32_t number) noexcept {
@@ -104,7 +87,7 @@ void CatchingSite::request_throw(std::uint32_t number) noexcept {
   }
 }
 
-void CatchingSite::restart_numbering() noexcept {
+void CatchingSite::new_session() noexcept {
   // A throw of the old session still flying is not the new session's: it is
   // abandoned, unreported, and the next ball loads after the reload.
   if (ball_ == BallPhase::flying) {
@@ -116,9 +99,6 @@ void CatchingSite::restart_numbering() noexcept {
     filter_.reset();
     tracker_.reset_flight();
   }
-  queue_size_ = 0;
-  any_command_ = false;
-  last_sequence_ = 0;
   applied_sequence_ = 0;
   requested_ = 0;
   throws_fired_ = 0;
@@ -140,20 +120,6 @@ std::optional<Eigen::Vector3d> CatchingSite::ball_at(nanoseconds t) const {
   if (recording_ != nullptr) return recorded_position(std::chrono::duration<double>(t - current_.launched_at).count());
   const double dt = std::chrono::duration<double>(t - truth_time_).count();
   return models::propagate(params_.filter.ballistics, truth_, dt).position_m;
-}
-
-void CatchingSite::take_due_commands(nanoseconds t) noexcept {
-  std::size_t due = 0;
-  while (due < queue_size_ && queue_[due].exec_time <= t) {
-    const QueuedCommand& c = queue_[due];
-    controller_.command(c.control, c.target);
-    applied_sequence_ = c.sequence;
-    ++due;
-  }
-  if (due == 0) return;
-  std::copy(queue_.begin() + static_cast<std::ptrdiff_t>(due), queue_.begin() + static_cast<std::ptrdiff_t>(queue_size_),
-            queue_.begin());
-  queue_size_ -= due;
 }
 
 void CatchingSite::fire(nanoseconds t) {
@@ -180,7 +146,7 @@ void CatchingSite::fire(nanoseconds t) {
   judge_.start();
 }
 
-void CatchingSite::end_throw(nanoseconds t, ThrowOutcome outcome, CatchingSiteObserver& observer) {
+void CatchingSite::end_throw(nanoseconds t, ThrowOutcome outcome) {
   if (outcome != ThrowOutcome::caught) judge_.end_missed();
   current_.ended_at = t;
   current_.outcome = judge_.outcome();
@@ -192,10 +158,10 @@ void CatchingSite::end_throw(nanoseconds t, ThrowOutcome outcome, CatchingSiteOb
   player_.reset();
   reload_at_ = t + params_.reload;
   controller_.clear_catch();
-  observer.on_throw_end(current_);
+  just_ended_ = current_;
 }
 
-void CatchingSite::fly(nanoseconds t, CatchingSiteObserver& observer) {
+void CatchingSite::fly(nanoseconds t) {
   const double dt = std::chrono::duration<double>(params_.step).count();
   const Eigen::Vector3d from = truth_.position_m;
   bool recording_over = false;
@@ -220,11 +186,11 @@ void CatchingSite::fly(nanoseconds t, CatchingSiteObserver& observer) {
   }
 
   if (judge_.observe(from, to, controller_.can()) == ThrowOutcome::caught) {
-    end_throw(truth_time_, ThrowOutcome::caught, observer);
+    end_throw(truth_time_, ThrowOutcome::caught);
   } else if (to.z() < params_.floor_z_m + params_.ball_radius_m ||
              to.x() < params_.back_wall_x_m + params_.ball_radius_m || after < -passed_by_m || recording_over ||
              truth_time_ - current_.launched_at > params_.throw_timeout) {
-    end_throw(truth_time_, ThrowOutcome::missed, observer);
+    end_throw(truth_time_, ThrowOutcome::missed);
   }
 }
 
@@ -289,7 +255,7 @@ void CatchingSite::track(const vision::BallObservation& seen) {
   }
 }
 
-void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
+SiteFrame CatchingSite::camera_frame(nanoseconds t) {
   vision::BallObservation seen;
   std::chrono::steady_clock::duration vision_duration{0};
   if (!params_.recorded.empty()) {
@@ -317,34 +283,63 @@ void CatchingSite::camera_frame(nanoseconds t, CatchingSiteObserver& observer) {
   report.last_command_sequence = applied_sequence_;
   report.throws_fired = throws_fired_;
   report.last_throw = last_throw_;
-  observer.on_frame(report);
+  return report;
 }
 
-void CatchingSite::skip_to(nanoseconds now) noexcept {
-  const nanoseconds shift = now - next_step_;
+void CatchingSite::start_at(nanoseconds t) noexcept {
+  const nanoseconds shift = t - next_step_;
   next_step_ += shift;
   next_frame_ += shift;
   truth_time_ += shift;
   reload_at_ += shift;
   current_.launched_at += shift;
-  for (std::size_t i = 0; i < queue_size_; ++i) queue_[i].exec_time += shift;
+}
+
+void CatchingSite::begin_step(nanoseconds t) {
+  if (ball_ == BallPhase::gone && t >= reload_at_) ball_ = BallPhase::loaded;
+  if (ball_ == BallPhase::loaded && requested_ == throws_fired_ + 1) fire(t);
+}
+
+std::optional<SiteFrame> CatchingSite::frame_due(nanoseconds t) {
+  if (t < next_frame_) return std::nullopt;
+  SiteFrame frame = camera_frame(t);
+  next_frame_ += params_.frame_period;
+  return frame;
+}
+
+void CatchingSite::end_step(nanoseconds t) {
+  if (ball_ == BallPhase::flying) fly(t);
+  controller_.step(std::chrono::duration<double>(params_.step));
+  next_step_ += params_.step;
 }
 
 void CatchingSite::advance(nanoseconds now, CatchingSiteObserver& observer) {
-  const auto dt = std::chrono::duration<double>(params_.step);
   while (next_step_ <= now) {
     const nanoseconds t = next_step_;
-    take_due_commands(t);
-    if (ball_ == BallPhase::gone && t >= reload_at_) ball_ = BallPhase::loaded;
-    if (ball_ == BallPhase::loaded && requested_ == throws_fired_ + 1) fire(t);
-    if (t >= next_frame_) {
-      camera_frame(t, observer);
-      next_frame_ += params_.frame_period;
+    begin_step(t);
+    if (const auto frame = frame_due(t)) observer.on_frame(*frame);
+    end_step(t);
+    if (just_ended_) {
+      observer.on_throw_end(*just_ended_);
+      just_ended_.reset();
     }
-    if (ball_ == BallPhase::flying) fly(t, observer);
-    controller_.step(dt);
-    next_step_ += params_.step;
   }
 }
+
+void CatchingSite::write(nanoseconds t, const RobotCommand& command) {
+  for (const TimedArmCommand& c : command.arm) command_arm(c.sequence, c.control, c.base_target_room_m);
+  begin_step(t);
+}
+
+void CatchingSite::read(nanoseconds t, RobotState& state) {
+  // The core gets what it reports; what the vision saw stays with the observers of advance().
+  if (just_ended_) {
+    state.catching.throw_ended = static_cast<const ThrowResult&>(*just_ended_);
+    just_ended_.reset();
+  }
+  if (const auto frame = frame_due(t)) state.catching.frame = static_cast<const CatchingFrame&>(*frame);
+}
+
+void CatchingSite::run_cycle(nanoseconds t) { end_step(t); }
 
 }  // namespace leadtime::agent

@@ -6,13 +6,14 @@
 // tracker finds and triangulates it and tells when a throw is in flight; the
 // ball EKF refines it; the arm controller moves the arm — to the operator's
 // target, home, or, under automatic control, to the catch point re-chosen on
-// every estimate; the judge decides caught or missed. Arm commands are held
-// until their execution time, as the robot's drive commands are.
+// every estimate; the judge decides caught or missed.
 //
-// No sockets or timers: the agent core (or a test, or bench_catching) hands
-// it the time; each camera frame ends in one report to the observer.
+// No sockets or timers. Behind the agent core it is the catching
+// implementation of robot_agent/robot_interface.hpp: the core holds the arm
+// commands until their execution time and cycles the site in its 1 ms steps.
+// Alone (a test, bench_catching), advance() runs it up to a time and hands
+// each camera frame to an observer; its arm commands are then taken at once.
 
-#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +25,7 @@
 #include "robot_agent/catching/catch_judge.hpp"
 #include "robot_agent/catching/launcher.hpp"
 #include "robot_agent/catching/recorded_balls.hpp"
+#include "robot_agent/robot_interface.hpp"
 #include "robot_agent/vision/sim_stereo_rig.hpp"
 #include "robot_agent/vision/stereo_ball_tracker.hpp"
 #include "shared/models/arm_controller.hpp"
@@ -78,33 +80,22 @@ struct CatchingSiteParams {
 // frame period or radius, a frame period that is not a whole number of steps.
 void validate(const CatchingSiteParams& params);
 
-// One finished throw.
-struct ThrowRecord {
-  std::uint32_t number = 0;
+// One finished throw: its number, outcome and closest distance, and more.
+struct ThrowRecord : ThrowResult {
   LauncherSetting setting;
   std::chrono::nanoseconds launched_at{0};
   std::chrono::nanoseconds ended_at{0};
-  ThrowOutcome outcome = ThrowOutcome::in_flight;
-  double closest_m = 0.0;
   // Where and when the ball truly crossed the catching window's plane (the
   // can's opening at the home pose), in the room frame; not set if it never did.
   std::optional<Eigen::Vector3d> crossing_m;
   std::chrono::nanoseconds crossing_time{0};
 };
 
-// What the site reports after each camera frame.
-struct SiteFrame {
-  std::chrono::nanoseconds time{0};
+// What the site reports after each camera frame: what the agent core
+// sends, and what the vision saw.
+struct SiteFrame : CatchingFrame {
   vision::BallObservation seen;
   std::chrono::nanoseconds vision_duration{0};  // wall time the tracker took on the pair
-  models::BallEstimate estimate;  // the EKF, as of this frame
-  bool ball_in_flight = false;    // as the vision sees it
-  std::uint32_t throw_number = 0;  // the throw being tracked (or the last)
-  models::JointState arm;
-  bool assisted = false;
-  std::uint64_t last_command_sequence = 0;
-  std::uint32_t throws_fired = 0;
-  std::optional<ThrowRecord> last_throw;
 };
 
 class CatchingSiteObserver {
@@ -120,37 +111,41 @@ struct CatchingSiteCounters {
   std::uint64_t filter_updates = 0;
   std::uint64_t filter_outliers = 0;
   std::uint64_t filter_refused = 0;
-  std::uint64_t arm_commands = 0;
-  std::uint64_t arm_commands_stale = 0;  // older than one already taken
-  std::uint64_t arm_commands_dropped = 0;  // the queue was full
   std::uint64_t throw_requests_ignored = 0;  // not the next throw
   std::uint64_t caught = 0;
   std::uint64_t missed = 0;
 };
 
-class CatchingSite {
+class CatchingSite final : public RobotInterface {
  public:
-  static constexpr std::size_t command_queue_limit = 64;  // 1.3 s of commands at 50 Hz
-
   // Validates the parameters and builds the cameras (throws leadtime::Error).
   CatchingSite(CatchingSiteParams params, std::chrono::nanoseconds start);
 
-  // An arm command to take at `exec_time` (held until then).
-  void schedule_command(std::chrono::nanoseconds exec_time, std::uint64_t sequence, models::ArmControl control,
-                        const Eigen::Vector3d& base_target_room_m) noexcept;
+  // The arm takes this command now.
+  void command_arm(std::uint64_t sequence, models::ArmControl control,
+                   const Eigen::Vector3d& base_target_room_m) noexcept;
   // Fire throw `number` as soon as a ball is loaded: only the throw after the
   // last one fired is taken (a repeated request is harmless).
-  void request_throw(std::uint32_t number) noexcept;
-  // A new session: forget commands and requests, numbering throws afresh; a
+  void request_throw(std::uint32_t number) noexcept override;
+  // A new session: forget the throw requested, numbering throws afresh; a
   // throw still flying is abandoned without an outcome.
-  void restart_numbering() noexcept;
-
-  // The clock was stepped: carry on from `now` without simulating the gap.
-  void skip_to(std::chrono::nanoseconds now) noexcept;
-  [[nodiscard]] std::chrono::nanoseconds next_step() const noexcept { return next_step_; }
+  void new_session() noexcept override;
 
   // Runs the site up to `now` in steps; each frame reports to `observer`.
   void advance(std::chrono::nanoseconds now, CatchingSiteObserver& observer);
+
+  // The robot interface: a cycle is one step. write() takes the due arm
+  // commands and fires a requested throw once a ball is loaded; read() gives
+  // the camera frame when one is due and the throw that ended since the last read.
+  [[nodiscard]] RobotKind kind() const noexcept override { return RobotKind::catching; }
+  [[nodiscard]] bool simulated() const noexcept override { return true; }
+  [[nodiscard]] std::chrono::nanoseconds cycle() const noexcept override { return params_.step; }
+  // Carries on from `t` without simulating the gap (the clock was stepped).
+  void start_at(std::chrono::nanoseconds t) noexcept override;
+  void write(std::chrono::nanoseconds t, const RobotCommand& command) override;
+  void read(std::chrono::nanoseconds t, RobotState& state) override;
+  void run_cycle(std::chrono::nanoseconds t) override;
+  [[nodiscard]] LauncherStatus launcher() const noexcept override { return {throws_fired_, ball_flying()}; }
 
   [[nodiscard]] const models::ArmController& arm() const noexcept { return controller_; }
   [[nodiscard]] const models::BallFilter& filter() const noexcept { return filter_; }
@@ -164,18 +159,15 @@ class CatchingSite {
 
  private:
   enum class BallPhase : std::uint8_t { loaded, flying, gone };
-  struct QueuedCommand {
-    std::chrono::nanoseconds exec_time{0};
-    std::uint64_t sequence = 0;
-    models::ArmControl control = models::ArmControl::home;
-    Eigen::Vector3d target = Eigen::Vector3d::Zero();
-  };
 
-  void take_due_commands(std::chrono::nanoseconds t) noexcept;
+  // One step at t: begin (reload, fire), the camera frame if one is due, end (flight, arm).
+  void begin_step(std::chrono::nanoseconds t);
+  [[nodiscard]] std::optional<SiteFrame> frame_due(std::chrono::nanoseconds t);
+  void end_step(std::chrono::nanoseconds t);
   void fire(std::chrono::nanoseconds t);
-  void fly(std::chrono::nanoseconds t, CatchingSiteObserver& observer);
-  void end_throw(std::chrono::nanoseconds t, ThrowOutcome outcome, CatchingSiteObserver& observer);
-  void camera_frame(std::chrono::nanoseconds t, CatchingSiteObserver& observer);
+  void fly(std::chrono::nanoseconds t);
+  void end_throw(std::chrono::nanoseconds t, ThrowOutcome outcome);
+  [[nodiscard]] SiteFrame camera_frame(std::chrono::nanoseconds t);
   // Recorded throws: the path's position `elapsed_s` into the recording.
   [[nodiscard]] Eigen::Vector3d recorded_position(double elapsed_s) const noexcept;
   [[nodiscard]] vision::BallObservation play_recorded(std::chrono::nanoseconds t);
@@ -196,11 +188,7 @@ class CatchingSite {
   std::chrono::nanoseconds next_frame_;
   std::uint64_t frame_index_ = 0;
 
-  std::array<QueuedCommand, command_queue_limit> queue_{};
-  std::size_t queue_size_ = 0;
-  std::uint64_t last_sequence_ = 0;     // newest scheduled
   std::uint64_t applied_sequence_ = 0;  // newest taken
-  bool any_command_ = false;
 
   BallPhase ball_ = BallPhase::loaded;
   models::BallState truth_;
@@ -211,6 +199,7 @@ class CatchingSite {
   std::size_t next_setting_ = 0;
   ThrowRecord current_;
   std::optional<ThrowRecord> last_throw_;
+  std::optional<ThrowRecord> just_ended_;  // not yet handed on
   std::uint32_t tracked_throw_ = 0;
   const RecordedThrow* recording_ = nullptr;  // the throw being played
   std::optional<RecordedThrowPlayer> player_;

@@ -89,7 +89,7 @@ int main(int argc, char** argv) try {
       std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", options.seed);
   nanoseconds now{0};
   agent::CatchingSite site(params, now);
-  site.schedule_command(now, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.command_arm(1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
   const double plane_x_room =
       (params.placement.room_T_base * Eigen::Vector3d(site.arm().window().plane_x_m, 0.0, 0.0)).x();
 

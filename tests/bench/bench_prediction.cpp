@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
       // The truth now (server time), for what was shown τv ago.
       const auto it = shown.find(static_cast<long>(loop.now / 1ms));
       if (it == shown.end() || t < 5.0) return;
-      const auto& truth = loop.agent->robot().truth();
+      const auto& truth = loop.robot->truth();
       const Shown& v = it->second;
       const double ed = std::hypot(v.dx - truth.x_m, v.dy - truth.y_m);
       const double er = std::hypot(v.rx - truth.x_m, v.ry - truth.y_m);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "robot_agent/agent_core.hpp"
+#include "robot_agent/catching/catching_site.hpp"
 #include "server/session/session_core.hpp"
 #include "shared/core/error.hpp"
 #include "shared/link/link_emulator.hpp"
@@ -83,6 +84,7 @@ struct CatchingRig {
   std::vector<Received<wire::DriveCommand>> drive_commands;
 
   // The real agent core with the simulated catching site, when used (use_simulated_site()).
+  std::unique_ptr<agent::CatchingSite> simulated_site;
   std::unique_ptr<agent::AgentCore> site_agent;
 
   // The agent's simulated arm, when the test runs one (simulate_arm()).
@@ -105,9 +107,9 @@ struct CatchingRig {
 
   // From now on the agent is the real agent core running this simulated catching site.
   void use_simulated_site(agent::CatchingSiteParams site) {
-    agent::AgentCoreOptions options;
-    options.catching = std::move(site);
-    site_agent = std::make_unique<agent::AgentCore>(options, key, agent_now());
+    site_agent.reset();
+    simulated_site = std::make_unique<agent::CatchingSite>(std::move(site), agent_now());
+    site_agent = std::make_unique<agent::AgentCore>(agent::AgentCoreOptions{}, *simulated_site, key, agent_now());
   }
 
   // The agent runs the arm controller on its arm, from `start` (home by default).

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "robot_agent/agent_core.hpp"
+#include "robot_agent/sim_robot.hpp"
 #include "server/haptics/haptic_loop.hpp"
 #include "server/session/haptic_params.hpp"
 #include "server/session/session_core.hpp"
@@ -53,10 +54,12 @@ struct ClosedLoop {
   link::LinkProfile down_profile = link::LinkProfile::parse("delay=60ms");  // agent → server
   bool up_cut = false;
   agent::AgentCoreOptions agent_options;
+  agent::SimRobotParams robot_params;
   std::unique_ptr<haptics::HapticChannels> channels;
   std::unique_ptr<server::SessionCore> session;
   std::unique_ptr<haptics::HapticLoop> haptics;
   const haptics::ObstacleField* obstacles = nullptr;
+  std::unique_ptr<agent::SimRobot> robot;  // the agent's (simulated) robot
   std::unique_ptr<agent::AgentCore> agent;
   std::unique_ptr<link::LinkEmulator> up;
   std::unique_ptr<link::LinkEmulator> down;
@@ -68,7 +71,8 @@ struct ClosedLoop {
     session = std::make_unique<server::SessionCore>(7, config, key, records, *channels, now);
     haptics = std::make_unique<haptics::HapticLoop>(server::haptic_loop_params(config), *channels, obstacles, now,
                                                     config.virtual_delay);
-    agent = std::make_unique<agent::AgentCore>(agent_options, key, now + offset);
+    robot = std::make_unique<agent::SimRobot>(robot_params);
+    agent = std::make_unique<agent::AgentCore>(agent_options, *robot, key, now + offset);
     up = std::make_unique<link::LinkEmulator>(up_profile);
     down = std::make_unique<link::LinkEmulator>(down_profile);
   }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "robot_agent/agent_core.hpp"
+#include "robot_agent/catching/catching_site.hpp"
 #include "shared/world/world_map.hpp"
 #include "tests/support/test_key.hpp"
 
@@ -19,13 +20,16 @@ struct Link {
   wire::LinkKey key = testing::test_key();
 };
 
-AgentCoreOptions catching_room() {
+AgentCoreOptions quiet() {
   AgentCoreOptions options;
   options.log_collisions = false;
-  options.catching = simulated_catching_site(world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map"),
-                                             std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
-                                             std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", 5);
   return options;
+}
+
+CatchingSiteParams catching_room(std::uint64_t seed = 5) {
+  return simulated_catching_site(world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map"),
+                                 std::string(LEADTIME_PATTERNS_DIR) + "/catching-window.throws",
+                                 std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", seed);
 }
 
 struct Reports {
@@ -40,8 +44,9 @@ struct Reports {
 
 TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
   const Link link;
-  AgentCore agent(catching_room(), link.key, 0ns);
-  ASSERT_NE(agent.catching(), nullptr);
+  CatchingSite site(catching_room(), 0ns);
+  AgentCore agent(quiet(), site, link.key, 0ns);
+  ASSERT_EQ(site.kind(), RobotKind::catching);
   wire::Outbox server(link.key, 1);
   wire::SecureReceiver from_agent(link.key);
   Reports r;
@@ -98,7 +103,8 @@ TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
 
 TEST(AgentCatching, DriveCommandsAtACatchingSiteAreCountedAndIgnored) {
   const Link link;
-  AgentCore agent(catching_room(), link.key, 0ns);
+  CatchingSite site(catching_room(), 0ns);
+  AgentCore agent(quiet(), site, link.key, 0ns);
   wire::Outbox server(link.key, 1);
   wire::DriveCommand c;
   c.exec_time = 50ms;
@@ -109,7 +115,46 @@ TEST(AgentCatching, DriveCommandsAtACatchingSiteAreCountedAndIgnored) {
   agent.advance(1s);
   EXPECT_EQ(agent.counters().wrong_site_messages.load(), 1u);
   EXPECT_EQ(agent.counters().commands_received.load(), 0u);
-  EXPECT_EQ(agent.robot().truth().x_m, 0.0);
+  EXPECT_EQ(agent.counters().commands_executed.load(), 0u);  // nothing drove
+}
+
+TEST(AgentCatching, ArmCommandsWaitForTheirExecutionTime) {
+  const Link link;
+  CatchingSite site(catching_room(3), 0ns);
+  AgentCore agent(quiet(), site, link.key, 0ns);
+  wire::Outbox server(link.key, 1);
+  wire::SecureReceiver from_agent(link.key);
+  const Eigen::Vector3d target(0.40, 0.15, 1.55);
+  const auto command = [&](nanoseconds exec_time, std::uint64_t sequence, wire::ArmMode mode) {
+    wire::ArmCommand c;
+    c.exec_time = exec_time;
+    c.sequence = sequence;
+    c.mode = mode;
+    for (int i = 0; i < 3; ++i) c.target_m[i] = target[i];
+    ASSERT_TRUE(server.push(1, 0ns, c));
+  };
+  command(500ms, 7, wire::ArmMode::operator_target);
+  command(400ms, 6, wire::ArmMode::home);  // older: refused
+  server.drain([&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(0ns, bytes)); });
+  EXPECT_EQ(agent.counters().arm_commands_stale.load(), 1u);
+  agent.advance(499ms);
+  EXPECT_EQ(site.arm().state().qd_radps.norm(), 0.0);
+  agent.advance(520ms);
+  EXPECT_GT(site.arm().state().qd_radps.norm(), 0.1);
+  // In the agent's own small steps: a jump of more than a second is a clock step, not simulated.
+  for (nanoseconds t = 520ms; t <= 2s; t += 10ms) agent.advance(t);
+  wire::ArmState last;
+  agent.drain([&](std::span<const std::byte> bytes) {
+    wire::Datagram d;
+    ASSERT_EQ(from_agent.open(bytes, d), wire::ReceiveVerdict::ok);
+    if (const auto* a = std::get_if<wire::ArmState>(&d.payload)) last = *a;
+  });
+  EXPECT_EQ(last.last_command_sequence, 7u);
+  const auto& pl = site.params().placement;
+  const Eigen::Vector3d base =
+      (pl.room_T_base * models::forward_kinematics(*pl.arm, site.arm().state().q_rad)[models::arm_joints])
+          .translation();
+  EXPECT_LT((base - target).norm(), 1e-6);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "robot_agent/sim_robot.hpp"
 #include "shared/world/world_map.hpp"
 
 namespace leadtime::agent {
@@ -23,19 +24,25 @@ struct Link {
   wire::LinkKey key{secret};
 };
 
-AgentCoreOptions in_a_box(bool log) {
+AgentCoreOptions logging(bool log) {
   AgentCoreOptions options;
   options.log_collisions = log;
-  // A wall 2.75 m ahead of the start for a robot of radius 0.25 m.
-  options.robot.world = std::make_shared<const world::CollisionWorld>(
-      world::parse_world_map("leadtime-map 1\nroom box -1 -2 3 -2 3 2 -1 2\n", "box.map"), 0.25);
   return options;
+}
+
+SimRobotParams in_a_box() {
+  SimRobotParams params;
+  // A wall 2.75 m ahead of the start for a robot of radius 0.25 m.
+  params.world = std::make_shared<const world::CollisionWorld>(
+      world::parse_world_map("leadtime-map 1\nroom box -1 -2 3 -2 3 2 -1 2\n", "box.map"), 0.25);
+  return params;
 }
 
 TEST(AgentCoreCollisions, TheTruePoseReportCarriesTheCollisionCount) {
   const Link link;
   const wire::LinkKey& key = link.key;
-  AgentCore agent(in_a_box(false), key, 0ns);
+  SimRobot robot(in_a_box());
+  AgentCore agent(logging(false), robot, key, 0ns);
   wire::Outbox server(key, 1);
   wire::SecureReceiver from_agent(key);
 
@@ -64,14 +71,15 @@ TEST(AgentCoreCollisions, TheTruePoseReportCarriesTheCollisionCount) {
     });
   }
   EXPECT_GT(truths, 100);  // 20 Hz for 6 s
-  EXPECT_EQ(agent.robot().collisions(), 1u);
+  EXPECT_EQ(robot.collisions(), 1u);
   EXPECT_EQ(reported, 1u);
-  EXPECT_NEAR(agent.robot().truth().x_m, 2.75, 1e-9);
+  EXPECT_NEAR(robot.truth().x_m, 2.75, 1e-9);
 }
 
 TEST(AgentCoreCollisions, EachCollisionIsLoggedWithWhereItHappened) {
   const Link link;
-  AgentCore agent(in_a_box(true), link.key, 0ns);
+  SimRobot robot(in_a_box());
+  AgentCore agent(logging(true), robot, link.key, 0ns);
   wire::Outbox server(link.key, 1);
   ::testing::internal::CaptureStderr();
   std::uint64_t command = 0;

@@ -44,7 +44,7 @@ void run_until_ended(CatchingSite& site, Frames& seen, std::size_t n, nanosecond
 
 // Automatic control from the start, and throw 1 until it ends.
 void automatic_throw(CatchingSite& site, Frames& seen, nanoseconds& now) {
-  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.command_arm(1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
   site.request_throw(1);
   run_until_ended(site, seen, 1, now);
 }
@@ -91,26 +91,6 @@ TEST(CatchingSite, AnArmLeftAtHomeMissesACornerThrowAndSaysByHowMuch) {
   EXPECT_GT(seen.ended[0].closest_m, 0.08);
   EXPECT_LT(seen.ended[0].closest_m, 0.40);
   EXPECT_EQ((site.arm().state().q_rad - p.placement.arm->home_rad).norm(), 0.0);
-}
-
-TEST(CatchingSite, ArmCommandsWaitForTheirExecutionTime) {
-  nanoseconds now{0};
-  CatchingSite site(site_params(), now);
-  Frames seen;
-  const Eigen::Vector3d target(0.40, 0.15, 1.55);
-  site.schedule_command(500ms, 7, models::ArmControl::target, target);
-  site.schedule_command(400ms, 6, models::ArmControl::home, target);  // older: refused
-  EXPECT_EQ(site.counters().arm_commands_stale, 1u);
-  site.advance(499ms, seen);
-  EXPECT_EQ(site.arm().state().qd_radps.norm(), 0.0);
-  site.advance(520ms, seen);
-  EXPECT_GT(site.arm().state().qd_radps.norm(), 0.1);
-  site.advance(2s, seen);
-  EXPECT_EQ(seen.frames.back().last_command_sequence, 7u);
-  const auto& pl = site.params().placement;
-  const Eigen::Vector3d base =
-      (pl.room_T_base * models::forward_kinematics(*pl.arm, site.arm().state().q_rad)[models::arm_joints]).translation();
-  EXPECT_LT((base - target).norm(), 1e-6);
 }
 
 TEST(CatchingSite, OnlyTheNextThrowIsFiredAndARepeatedRequestIsHarmless) {
@@ -176,7 +156,7 @@ TEST(CatchingSite, RecordedThrowsPlayAsIfLiveAndAreCaught) {
   nanoseconds now{0};
   CatchingSite site(p, now);
   Frames seen;
-  site.schedule_command(0ns, 1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
+  site.command_arm(1, models::ArmControl::automatic, Eigen::Vector3d::Zero());
   site.request_throw(1);
   run_until_ended(site, seen, 1, now);
   site.request_throw(2);
@@ -239,7 +219,7 @@ TEST(CatchingSiteAfterAThrow, ANewSessionAbandonsAThrowStillFlyingWithoutAnOutco
   now += 300ms;
   site.advance(now, seen);
   ASSERT_TRUE(site.ball_flying());
-  site.restart_numbering();
+  site.new_session();
   now += 2s;
   site.advance(now, seen);
   EXPECT_TRUE(seen.ended.empty());  // no outcome for the abandoned throw

@@ -39,14 +39,14 @@ TEST(ClosedLoopHaptics, TheHandleDrivesTheRobotAndItsRotateModeTurnsItOnTheSpot)
   auto s = loop.session->snapshot(loop.now);
   EXPECT_EQ(s.input_source, "haptic");
   EXPECT_NEAR(s.command.speed_mps, 1.0, 0.05);
-  EXPECT_GT(loop.agent->robot().truth().speed_mps, 0.8);
+  EXPECT_GT(loop.robot->truth().speed_mps, 0.8);
   // Stop, then hold the rotate button with the handle to the left.
   loop.run(3s, [&] { hold(loop, 0.0, 0.0, 0); });
-  const auto stopped = loop.agent->robot().truth();
+  const auto stopped = loop.robot->truth();
   ASSERT_LT(std::abs(stopped.speed_mps), 0.01);
   const std::uint32_t rotate = 1U << server::haptic_loop_params(loop.config).rotate_button;
   loop.run(2s, [&] { hold(loop, -0.02, 0.0, rotate); });
-  const auto turned = loop.agent->robot().truth();
+  const auto turned = loop.robot->truth();
   s = loop.session->snapshot(loop.now);
   EXPECT_EQ(s.command.mode, drive::Command::Mode::spin);
   // Turned left on the spot: heading grew by more than half a radian, position within a millimetre.

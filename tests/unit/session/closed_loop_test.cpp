@@ -59,19 +59,19 @@ TEST(ClosedLoop, SixtySecondSlalomIsPredictedWithinCentimetresWithTheAgentFiveSe
   EXPECT_EQ(loop.session->receive_counters().refused(), 0u);
   EXPECT_EQ(s.link.lost_estimate, 0u);
   // The robot really drove the slalom.
-  EXPECT_GT(std::hypot(loop.agent->robot().truth().x_m, loop.agent->robot().truth().y_m), 5.0);
+  EXPECT_GT(std::hypot(loop.robot->truth().x_m, loop.robot->truth().y_m), 5.0);
 }
 
 TEST(ClosedLoop, WithExactLaserFixesThePredictionIsWithinMillimetres) {
   ClosedLoop loop;
   loop.offset = -5s;
-  loop.agent_options.robot = agent::SimRobotParams{};
-  loop.agent_options.robot.backlash_m = 0.0;
-  loop.agent_options.robot.odometry_noise = 0.0;
-  loop.agent_options.robot.odometry_scale_error = 0.0;
-  loop.agent_options.robot.odometry_heading_drift_radps = 0.0;
-  loop.agent_options.robot.laser_noise_m = 0.0;
-  loop.agent_options.robot.laser_heading_noise_rad = 0.0;
+  loop.robot_params = agent::SimRobotParams{};
+  loop.robot_params.backlash_m = 0.0;
+  loop.robot_params.odometry_noise = 0.0;
+  loop.robot_params.odometry_scale_error = 0.0;
+  loop.robot_params.odometry_heading_drift_radps = 0.0;
+  loop.robot_params.laser_noise_m = 0.0;
+  loop.robot_params.laser_heading_noise_rad = 0.0;
   const auto s = drive_slalom(loop, 30s);
   // Only the agent's 5 ms control steps against the predictor's 1 ms remain.
   EXPECT_LT(s.prediction_rms_error_m, 0.005);
@@ -79,10 +79,10 @@ TEST(ClosedLoop, WithExactLaserFixesThePredictionIsWithinMillimetres) {
 
 TEST(ClosedLoop, DriftingOdometryAndBacklashAreCorrectedByTheLaser) {
   ClosedLoop loop;
-  loop.agent_options.robot.odometry_scale_error = 0.03;
-  loop.agent_options.robot.odometry_heading_drift_radps = 0.01;
-  loop.agent_options.robot.odometry_noise = 0.02;
-  loop.agent_options.robot.backlash_m = 0.002;
+  loop.robot_params.odometry_scale_error = 0.03;
+  loop.robot_params.odometry_heading_drift_radps = 0.01;
+  loop.robot_params.odometry_noise = 0.02;
+  loop.robot_params.backlash_m = 0.002;
   const auto s = drive_slalom(loop, 60s);
   EXPECT_LT(s.prediction_rms_error_m, 0.05);
 }
@@ -137,26 +137,26 @@ TEST(ClosedLoop, AsymmetricDelaysAndANegativeOffsetStillExecuteEveryCommandInTim
 TEST(ClosedLoop, ACutLinkStopsTheRobotInVSquaredOverTwoABrake) {
   ClosedLoop loop;
   loop.config.virtual_delay = 150ms;
-  loop.agent_options.robot.drive.brake_decel_mps2 = 1.5;
+  loop.robot_params.drive.brake_decel_mps2 = 1.5;
   loop.start();
   loop.run(4s, [&] { loop.input(1.2, 0.0); });
-  ASSERT_NEAR(loop.agent->robot().truth().speed_mps, 1.2, 1e-6);
+  ASSERT_NEAR(loop.robot->truth().speed_mps, 1.2, 1e-6);
   loop.up_cut = true;
   double x_at_trigger = NAN;
   double v_at_trigger = NAN;
   loop.run(3s, [&] {
     loop.input(1.2, 0.0);
     if (std::isnan(x_at_trigger) && loop.agent->watchdog_stopped()) {
-      x_at_trigger = loop.agent->robot().truth().x_m;
-      v_at_trigger = loop.agent->robot().truth().speed_mps;
+      x_at_trigger = loop.robot->truth().x_m;
+      v_at_trigger = loop.robot->truth().speed_mps;
     }
   });
   ASSERT_FALSE(std::isnan(x_at_trigger)) << "the watchdog never fired";
-  const double stop_distance = loop.agent->robot().truth().x_m - x_at_trigger;
+  const double stop_distance = loop.robot->truth().x_m - x_at_trigger;
   const double expected = v_at_trigger * v_at_trigger / (2.0 * 1.5);
   std::printf("[ figures  ] stopped in %.3f m from %.2f m/s, v^2/2a = %.3f m\n", stop_distance, v_at_trigger, expected);
   EXPECT_NEAR(stop_distance, expected, 0.1 * expected);
-  EXPECT_EQ(loop.agent->robot().truth().speed_mps, 0.0);
+  EXPECT_EQ(loop.robot->truth().speed_mps, 0.0);
   EXPECT_EQ(loop.agent->counters().watchdog_stops.load(), 1u);
   // The agent says so, and the server sees it.
   EXPECT_TRUE(loop.session->snapshot(loop.now).link.watchdog_stop);

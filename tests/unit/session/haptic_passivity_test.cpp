@@ -49,7 +49,7 @@ TEST(HapticPassivity, SixtySecondsOfDrivingAmongObstaclesWithLinkDelayPutOutNoEn
   const world::WorldMap map = world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/office.map");
   const server::SiteWorld site(map, loop.config);
   loop.obstacles = &site.obstacles();
-  loop.agent_options.robot.world = std::make_shared<const world::CollisionWorld>(map, loop.config.robot.radius_m);
+  loop.robot_params.world = std::make_shared<const world::CollisionWorld>(map, loop.config.robot.radius_m);
   loop.agent_options.log_collisions = false;
   loop.start();
   loop.run(2s);  // clock sync before anyone drives
@@ -122,7 +122,7 @@ TEST(HapticPassivity, SixtySecondsOfDrivingAmongObstaclesWithLinkDelayPutOutNoEn
       "force rendered on %d; peak %.2f N; stretch rms %.2f mm (5-25 s) vs %.2f mm (40-60 s), peak %.1f mm; "
       "robot collisions %u\n",
       observer.peak_energy_out_j(), observer.energy_absorbed_j(), obstacle_cycles, rendering_cycles, peak_force_n,
-      1e3 * early.rms(), 1e3 * late.rms(), 1e3 * peak_stretch_m, loop.agent->robot().collisions());
+      1e3 * early.rms(), 1e3 * late.rms(), 1e3 * peak_stretch_m, loop.robot->collisions());
   // The operator really drove, among obstacles, through the coupling.
   EXPECT_EQ(s.input_source, "haptic");
   EXPECT_GT(rendering_cycles, 59000);
