@@ -87,5 +87,47 @@ TEST(CommandSchedule, BoundedQueueRefusesBeyondItsLimit) {
   EXPECT_EQ(s.admit(cmd(CommandSchedule::queue_limit + 1, 5s), 0s), Admission::queue_full);
 }
 
+TimedArmCommand arm_cmd(std::uint64_t seq, std::chrono::nanoseconds exec) {
+  return TimedArmCommand{seq, exec, models::ArmControl::target, Eigen::Vector3d(0.4, 0.1, 1.5)};
+}
+
+TEST(ArmCommandSchedule, TakesEachCommandAtItsTimeInExecutionOrder) {
+  ArmCommandSchedule s;
+  EXPECT_EQ(s.admit(arm_cmd(1, 120ms)), Admission::held);
+  EXPECT_EQ(s.admit(arm_cmd(2, 100ms)), Admission::held);  // newer, but due first
+  EXPECT_EQ(s.admit(arm_cmd(3, 140ms)), Admission::held);
+  EXPECT_TRUE(s.due(99ms).empty());
+  const auto due = s.due(120ms);
+  ASSERT_EQ(due.size(), 2u);
+  EXPECT_EQ(due[0].sequence, 2u);
+  EXPECT_EQ(due[1].sequence, 1u);
+  s.pop(due.size());
+  EXPECT_EQ(s.held(), 1u);
+  EXPECT_EQ(s.due(140ms).front().sequence, 3u);
+}
+
+TEST(ArmCommandSchedule, RefusesTheStaleAndBeyondItsLimit) {
+  ArmCommandSchedule s;
+  ASSERT_EQ(s.admit(arm_cmd(5, 100ms)), Admission::held);
+  EXPECT_EQ(s.admit(arm_cmd(5, 100ms)), Admission::stale);
+  EXPECT_EQ(s.admit(arm_cmd(4, 90ms)), Admission::stale);
+  for (std::uint64_t i = 6; i < 5 + ArmCommandSchedule::queue_limit; ++i) {
+    ASSERT_EQ(s.admit(arm_cmd(i, 1s)), Admission::held);
+  }
+  EXPECT_EQ(s.held(), ArmCommandSchedule::queue_limit);
+  EXPECT_EQ(s.admit(arm_cmd(100, 1s)), Admission::queue_full);
+  s.reset();  // a new session numbers afresh
+  EXPECT_EQ(s.held(), 0u);
+  EXPECT_EQ(s.admit(arm_cmd(1, 1s)), Admission::held);
+}
+
+TEST(ArmCommandSchedule, AfterAClockStepTheHeldCommandsKeepTheirDelay) {
+  ArmCommandSchedule s;
+  ASSERT_EQ(s.admit(arm_cmd(1, 1100ms)), Admission::held);
+  s.shift(5s);
+  EXPECT_TRUE(s.due(6099ms).empty());
+  ASSERT_EQ(s.due(6100ms).size(), 1u);
+}
+
 }  // namespace
 }  // namespace leadtime::agent

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "shared/core/error.hpp"
 #include "shared/world/world_map.hpp"
@@ -124,6 +126,64 @@ TEST(SimRobotCollisions, AStartInsideSomethingIsRefused) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("inside 'pillar'"), std::string::npos) << e.what();
   }
+}
+
+TEST(SimRobotAsARobot, ReportsALocalizationEvery200msEach150msAfterItWasMeasured) {
+  SimRobotParams p = perfect(corridor(0.25));
+  p.laser_noise_m = p.laser_heading_noise_rad = 0.0;
+  SimRobot robot(p);
+  robot.start_at(1s);
+  RobotCommand forward;
+  forward.drive.command = {1.0, 0.0};
+  std::vector<std::pair<std::chrono::nanoseconds, LocalizationFix>> reported;
+  for (std::chrono::nanoseconds t = 1s; t < 2s; t += robot.cycle()) {
+    robot.write(t, forward);
+    RobotState state;
+    robot.read(t, state);
+    for (std::size_t i = 0; i < state.drive.localization_count; ++i) {
+      reported.emplace_back(t, state.drive.localizations[i]);
+    }
+    EXPECT_DOUBLE_EQ(state.drive.truth->x_m, robot.truth().x_m);
+    robot.run_cycle(t);
+  }
+  ASSERT_EQ(reported.size(), 5u);  // measured at 1.0, 1.2, … 1.8 s; the last ready at 1.95 s
+  for (std::size_t i = 0; i < reported.size(); ++i) {
+    const auto measured = 1s + 200ms * static_cast<int>(i);
+    EXPECT_EQ(reported[i].second.measured_at, measured);
+    EXPECT_EQ(reported[i].first, measured + 150ms);
+  }
+  EXPECT_EQ(reported[0].second.pose.x_m, 0.0);  // where it stood when measured, not when reported
+  EXPECT_GT(reported[1].second.pose.x_m, 0.0);
+  EXPECT_NEAR(robot.truth().x_m, 0.5 * 1.0 * 1.0, 0.01);  // 1 s at 1 m/s², from rest
+}
+
+TEST(SimRobotAsARobot, ABumpSaysWhatItRanInto) {
+  SimRobot robot(perfect(corridor(0.25)));
+  (void)drive(robot, {1.0, 0.0}, 8.0);
+  EXPECT_EQ(robot.last_contact_with(), "r");
+  RobotState state;
+  robot.read(0s, state);
+  EXPECT_EQ(state.drive.collisions, 1u);
+  EXPECT_EQ(state.drive.last_contact_with, "r");
+  EXPECT_NEAR(state.drive.last_contact.x_m, 4.75, 1e-9);
+}
+
+TEST(SimRobotAsARobot, APeriodThatIsNotPositiveIsRefusedByName) {
+  const auto refused = [](void (*spoil)(SimRobotParams&)) -> std::string {
+    SimRobotParams p;
+    spoil(p);
+    try {
+      const SimRobot robot(p);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refused([](SimRobotParams& p) { p.control_period = std::chrono::nanoseconds{0}; }),
+            "simulated robot: control_period must be positive");
+  EXPECT_EQ(refused([](SimRobotParams& p) { p.localization_period = -1ms; }),
+            "simulated robot: localization_period must be positive");
+  EXPECT_EQ(refused([](SimRobotParams&) {}), "");
 }
 
 }  // namespace
