@@ -9,7 +9,9 @@ add_library(leadtime_server STATIC
   experiments/schedule.cpp
   experiments/trial_runner.cpp
   experiments/course_monitor.cpp
-  experiments/study_store.cpp
+  experiments/study_states.cpp
+  experiments/study_repository.cpp
+  experiments/schedule_repository.cpp
   experiments/study_runs.cpp
   experiments/intent_analysis.cpp
   experiments/analysis_report.cpp
@@ -22,10 +24,12 @@ add_library(leadtime_server STATIC
   export/zip_writer.cpp
   http/export_routes.cpp
   http/study_routes.cpp
+  http/study_json.cpp
   http/sample_routes.cpp
   http/replay_socket.cpp
   experiments/replay.cpp
   storage/database.cpp
+  storage/named_row.cpp
   storage/migrations.cpp
   storage/recorder.cpp
   storage/streams.cpp

@@ -14,7 +14,8 @@
 #include "server/storage/database.hpp"
 #include "server/experiments/analysis_worker.hpp"
 #include "server/experiments/study_runs.hpp"
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/schedule_repository.hpp"
+#include "server/experiments/study_repository.hpp"
 #include "server/export/export_jobs.hpp"
 #include "server/storage/migrations.hpp"
 #include "server/storage/recorder.hpp"
@@ -111,14 +112,16 @@ int serve(const ServerConfig& config) {
   asio::io_context ioc(1);
   leadtime::SystemClock clock;
   leadtime::server::SessionRegistry sessions(ioc, config, clock, key, recorder, db, world.get());
-  leadtime::server::experiments::StudyStore studies(
+  leadtime::server::experiments::StudyRepository studies(
       db, leadtime::server::experiments::load_protocol_directory(config.protocols_dir));
+  leadtime::server::experiments::ScheduleRepository schedule(db, studies);
   leadtime::server::AppContext app{config, sessions, recorder, migrated.schema_version};
   bool token_made = false;
   app.experimenter_token = leadtime::server::load_or_create_token(config.experimenter_token_file, token_made);
   app.studies = &studies;
+  app.schedule = &schedule;
   app.db = &db;
-  leadtime::server::experiments::StudyRuns runs(ioc, studies, sessions, recorder, clock);
+  leadtime::server::experiments::StudyRuns runs(ioc, studies, schedule, sessions, recorder, clock);
   app.runs = &runs;
   // Exports read with connections of their own, on threads of their own.
   leadtime::server::exports::ExportJobs exports(config.db_path.string(), leadtime::server::exports_folder(config));

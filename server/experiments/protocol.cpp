@@ -202,6 +202,47 @@ Protocol parse_protocol(std::string_view json_text, std::string_view source) {
   return p;
 }
 
+json protocol_json(const Protocol& p) {
+  const auto block_json = [](const BlockShape& b) {
+    json j{{"practice_trials", b.practice_trials},
+           {"recorded_sets", b.recorded_sets},
+           {"trials_per_set", b.trials_per_set},
+           {"pause_s", b.pause_s}};
+    if (!b.pause_message.empty()) j["pause_message"] = b.pause_message;
+    return j;
+  };
+  json j{{"format", format_line},
+         {"name", p.name},
+         {"title", p.title},
+         {"description", p.description},
+         {"task", to_string(p.task)},
+         {"robot", to_string(p.robot)},
+         {"instruction", to_string(p.instruction)},
+         {"counterbalance", p.counterbalance},
+         {"virtual_delay_ms", p.virtual_delay_ms},
+         {"redo_missed", p.redo_missed}};
+  if (!p.link_emulation.empty()) j["link_emulation"] = p.link_emulation;
+  if (p.task == Task::catching) {
+    j["balls"] = to_string(p.balls);
+    j["arm_dynamics"] = to_string(p.arm_dynamics);
+    if (!p.launcher_pattern.empty()) j["launcher_pattern"] = p.launcher_pattern;
+    if (!p.recorded_balls.empty()) j["recorded_balls"] = p.recorded_balls;
+  } else {
+    j["course_map"] = p.course_map;
+    j["course_time_limit_s"] = p.course_time_limit_s;
+  }
+  if (p.familiarisation) j["familiarisation"] = block_json(*p.familiarisation);
+  json conditions = json::array();
+  for (const auto& c : p.conditions) {
+    json cj = block_json(c.block);
+    cj["system"] = c.system;
+    cj["interface"] = c.interface;
+    conditions.push_back(cj);
+  }
+  j["conditions"] = conditions;
+  return j;
+}
+
 Protocol load_protocol(const std::filesystem::path& file) {
   return parse_protocol(read_text_file(file, "protocol"), file.string());
 }

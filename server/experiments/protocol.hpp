@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -95,6 +96,9 @@ struct Protocol {
 [[nodiscard]] std::vector<std::string_view> known_systems(Task task);
 
 [[nodiscard]] Protocol parse_protocol(std::string_view json_text, std::string_view source);
+// The protocol in the format parse_protocol reads, every field spelled out:
+// as a study stores it and the API shows it.
+[[nodiscard]] nlohmann::json protocol_json(const Protocol& p);
 [[nodiscard]] Protocol load_protocol(const std::filesystem::path& file);
 // Every *.json in `dir`, in name order; throws naming the first bad file.
 [[nodiscard]] std::vector<Protocol> load_protocol_directory(const std::filesystem::path& dir);

@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <limits>
 #include <string>
 
-#include "server/config/json_fields.hpp"
 #include "server/session/driving_session.hpp"
 #include "server/session/session_registry.hpp"
 #include "server/world/site_world.hpp"
@@ -36,12 +34,14 @@ json view_json(const RunnerView& v, const json& subject, bool driving) {
 
 // The subject as the console needs it: the code, and the stereo settings the
 // subject has (those left unset are left out: the console keeps its own).
-json subject_view(const json& subject) {
+json subject_view(const Subject& subject) {
+  const StereoSettings& s = subject.answers.stereo;
   json stereo = json::object();
-  for (const auto& [key, value] : subject["stereo"].items()) {
-    if (!value.is_null()) stereo[key] = value;
-  }
-  return json{{"code", subject["code"]}, {"stereo", stereo}};
+  if (s.eye_separation_mm) stereo["eye_separation_mm"] = *s.eye_separation_mm;
+  if (s.zero_parallax_m) stereo["zero_parallax_m"] = *s.zero_parallax_m;
+  if (s.screen_width_m) stereo["screen_width_m"] = *s.screen_width_m;
+  if (s.mode) stereo["mode"] = name_of(*s.mode);
+  return json{{"code", subject.code}, {"stereo", stereo}};
 }
 
 // The same file, or (when the protocol's path does not resolve from here) the same file name.
@@ -80,9 +80,10 @@ CoursePose course_pose(const ReportedPose& p) {
 
 }  // namespace
 
-StudyRuns::StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions,
-                     storage::Recorder& recorder, const Clock& clock, RunnerParams params)
-    : store_(store),
+StudyRuns::StudyRuns(boost::asio::io_context& ioc, StudyRepository& studies, ScheduleRepository& schedule,
+                     SessionRegistry& sessions, storage::Recorder& recorder, const Clock& clock, RunnerParams params)
+    : studies_(studies),
+      schedule_(schedule),
       sessions_(sessions),
       recorder_(recorder),
       clock_(clock),
@@ -96,23 +97,15 @@ StudyRuns::Run* StudyRuns::find(std::int64_t id) noexcept {
   return it == runs_.end() ? nullptr : &*it;
 }
 
-void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
-  std::optional<long long> session_id;
-  try {
-    JsonFields f(body, "");
-    session_id = f.integer("session_id", 1, std::numeric_limits<std::int64_t>::max());
-    f.finish();
-  } catch (const Error& e) {
-    throw StudyError(Kind::bad_request, e.what());
-  }
-  const json current = store_.study_session(id);
-  if (!session_id && resuming && current["session_id"].is_number_integer()) session_id = current["session_id"].get<long long>();
+void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, bool resuming) {
+  const StudySession current = schedule_.study_session(id);
+  if (!session_id && resuming) session_id = current.session_id;
   if (!session_id) {
     throw StudyError(Kind::bad_request, "field 'session_id' is required: the teleoperation session the subject operates in");
   }
   const auto session = sessions_.find_active(*session_id);
   if (!session) throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " is not active");
-  StudyStore::RunPlan plan = store_.run_plan(id);
+  RunPlan plan = schedule_.run_plan(id);
   std::unique_ptr<CourseMonitor> course;
   if (plan.protocol.task == Task::driving) {
     course = course_for(plan.protocol, *session);
@@ -135,48 +128,41 @@ void StudyRuns::launch(std::int64_t id, const json& body, bool resuming) {
   } else {
     session->set_informed(plan.protocol.instruction == Instruction::informed);
   }
-  (void)store_.change_state(id, resuming ? "resume" : "start");
-  store_.bind_session(id, *session_id);
+  const StudySessionEvent event = resuming ? StudySessionEvent::resume : StudySessionEvent::start;
+  (void)schedule_.change_state(id, event);
+  schedule_.bind_session(id, *session_id);
   runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), "",
-                      subject_view(store_.subject(current["subject_id"].get<std::int64_t>())), std::move(course),
-                      std::nullopt});
+                      subject_view(studies_.subject(current.subject_id)), std::move(course), std::nullopt});
 }
 
-json StudyRuns::start(std::int64_t id, const json& body) {
+StudySession StudyRuns::start(std::int64_t id, std::optional<std::int64_t> session_id) {
   if (find(id) != nullptr) throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " runs already");
-  const std::string state = store_.study_session(id)["state"].get<std::string>();
-  if (state != "scheduled") {
-    throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " is " + state +
-                                         ": it cannot start (only a scheduled one can)");
-  }
-  launch(id, body, false);
-  return store_.study_session(id);
+  // Refused before any check of the teleoperation session when its state does not allow it.
+  (void)move(id, schedule_.study_session(id).state, StudySessionEvent::start);
+  launch(id, session_id, false);
+  return schedule_.study_session(id);
 }
 
-json StudyRuns::resume(std::int64_t id, const json& body) {
+StudySession StudyRuns::resume(std::int64_t id, std::optional<std::int64_t> session_id) {
   if (Run* run = find(id)) {
-    json s = store_.change_state(id, "resume");
+    StudySession s = schedule_.change_state(id, StudySessionEvent::resume);
     run->runner->resume();
     return s;
   }
-  const std::string state = store_.study_session(id)["state"].get<std::string>();
-  if (state != "paused") {
-    throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " is " + state +
-                                         ": it cannot resume (only a paused one can)");
-  }
-  launch(id, body, true);
-  return store_.study_session(id);
+  (void)move(id, schedule_.study_session(id).state, StudySessionEvent::resume);
+  launch(id, session_id, true);
+  return schedule_.study_session(id);
 }
 
-json StudyRuns::pause(std::int64_t id) {
-  json s = store_.change_state(id, "pause");
+StudySession StudyRuns::pause(std::int64_t id) {
+  StudySession s = schedule_.change_state(id, StudySessionEvent::pause);
   if (Run* run = find(id)) run->runner->pause();
   return s;
 }
 
-json StudyRuns::redo(std::int64_t trial_id) {
+RedoResult StudyRuns::redo(std::int64_t trial_id) {
   Run* run = nullptr;
-  json made = store_.redo_trial(trial_id, [&](const StudyStore::Redo& r) {
+  RedoResult made = schedule_.redo_trial(trial_id, [&](const Redo& r) {
     run = find(r.study_session_id);
     if (run == nullptr) return;  // it runs when the session resumes, in its block's turn
     const RunnerBlock* now = run->runner->block();
@@ -188,16 +174,14 @@ json StudyRuns::redo(std::int64_t trial_id) {
     }
   });
   if (run != nullptr) {
-    const json& t = made["trial"];
-    (void)run->runner->run_next(t["block_id"].get<std::int64_t>(),
-                                RunnerTrial{t["id"].get<std::int64_t>(), static_cast<int>(t["number"].get<std::int64_t>()),
-                                            static_cast<int>(t["set_number"].get<std::int64_t>()), t["recorded"].get<bool>()});
+    const Trial& t = made.trial;
+    (void)run->runner->run_next(t.block_id, RunnerTrial{t.id, t.number, t.set_number, t.recorded});
   }
   return made;
 }
 
-json StudyRuns::abort(std::int64_t id) {
-  json s = store_.change_state(id, "abort");
+StudySession StudyRuns::abort(std::int64_t id) {
+  StudySession s = schedule_.change_state(id, StudySessionEvent::abort);
   drop(id, json{{"state", "aborted"}});
   return s;
 }
@@ -264,9 +248,9 @@ void StudyRuns::tick() {
     if (!session) {
       // The teleoperation session ended under it: the study session waits, paused, for another.
       try {
-        (void)store_.change_state(run.study_session_id, "pause");
-        (void)store_.add_note(run.study_session_id,
-                              json{{"text", "paused: its teleoperation session ended; resume it in another"}});
+        (void)schedule_.change_state(run.study_session_id, StudySessionEvent::pause);
+        (void)schedule_.add_note(run.study_session_id,
+                                 NewNote{"paused: its teleoperation session ended; resume it in another", std::nullopt});
       } catch (const StudyError&) {
         // paused already
       }
@@ -288,26 +272,26 @@ void StudyRuns::tick() {
     const RunnerActions a = run.runner->step(in);
     try {
       if (a.started) {
-        store_.trial_started(*a.started, now.count());
+        schedule_.trial_started(*a.started, now);
         if (run.course) run.course->begin(now);
       }
       if (a.request_throw && !run.course) (void)session->request_throw();
       if (a.ended) {
-        const auto again = store_.trial_ended(a.ended->trial_id, *a.ended, now.count());
+        const auto again = schedule_.trial_ended(a.ended->trial_id, *a.ended, now);
         // The trial's row and its samples reach the disk together, in the recorder's thread.
         ++trials_ended_;
         durable_tickets_.emplace_back(recorder_.request_durable_flush(), trials_ended_);
         if (again) run.runner->replace_current(*again);
       }
       if (a.finished) {
-        store_.complete_session(run.study_session_id);
+        schedule_.complete_session(run.study_session_id);
         done.emplace_back(run.study_session_id, json{{"state", "completed"}});
         continue;
       }
     } catch (const std::exception& e) {
       // The database refused a write: stop this run rather than lose track of its trials.
       try {
-        (void)store_.change_state(run.study_session_id, "pause");
+        (void)schedule_.change_state(run.study_session_id, StudySessionEvent::pause);
       } catch (const std::exception&) {
       }
       done.emplace_back(run.study_session_id, json{{"state", "paused"}, {"message", std::string("stopped: ") + e.what()}});

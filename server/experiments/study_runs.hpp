@@ -8,7 +8,7 @@
 // driven for the block's system, and puts the trial row in the state frames
 // the operator's console shows.
 //
-// A trial's end is durable: its row is committed on the store's connection,
+// A trial's end is durable: its row is committed on the schedule's connection,
 // then the recorder is asked for a durable commit (recorder.hpp), which
 // syncs the WAL holding that row together with every sample the session
 // queued before it; the io thread never waits on the disk for it.
@@ -32,7 +32,9 @@
 #include <vector>
 
 #include "server/experiments/course_monitor.hpp"
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/schedule_repository.hpp"
+#include "server/experiments/study_model.hpp"
+#include "server/experiments/study_repository.hpp"
 #include "server/experiments/trial_runner.hpp"
 #include "shared/core/clock.hpp"
 #include "shared/core/periodic_timer.hpp"
@@ -52,21 +54,22 @@ class StudyRuns {
  public:
   static constexpr double tick_rate_hz = 20.0;
 
-  StudyRuns(boost::asio::io_context& ioc, StudyStore& store, SessionRegistry& sessions, storage::Recorder& recorder,
-            const Clock& clock, RunnerParams params = {});
+  StudyRuns(boost::asio::io_context& ioc, StudyRepository& studies, ScheduleRepository& schedule,
+            SessionRegistry& sessions, storage::Recorder& recorder, const Clock& clock, RunnerParams params = {});
 
-  // start: {"session_id"}: run the scheduled study session's trials in that
-  // active teleoperation session. resume: the same, for a paused one (the
-  // session_id may be left out while its old session is still active).
-  // Throws StudyError naming what is wrong.
-  [[nodiscard]] nlohmann::json start(std::int64_t study_session_id, const nlohmann::json& body);
-  [[nodiscard]] nlohmann::json resume(std::int64_t study_session_id, const nlohmann::json& body);
-  [[nodiscard]] nlohmann::json pause(std::int64_t study_session_id);
-  // The experimenter's redo of trial `trial_id` (StudyStore::redo_trial);
+  // start: run the scheduled study session's trials in the active
+  // teleoperation session `session_id`. resume: the same, for a paused one
+  // (the session may be left out while its old session is still active).
+  // Each moves the state as study_states.hpp's table allows. Throws
+  // StudyError naming what is wrong.
+  [[nodiscard]] StudySession start(std::int64_t study_session_id, std::optional<std::int64_t> session_id);
+  [[nodiscard]] StudySession resume(std::int64_t study_session_id, std::optional<std::int64_t> session_id);
+  [[nodiscard]] StudySession pause(std::int64_t study_session_id);
+  // The experimenter's redo of trial `trial_id` (ScheduleRepository::redo_trial);
   // in a session running now, only a trial of the block being run, which
   // then runs next.
-  [[nodiscard]] nlohmann::json redo(std::int64_t trial_id);
-  [[nodiscard]] nlohmann::json abort(std::int64_t study_session_id);
+  [[nodiscard]] RedoResult redo(std::int64_t trial_id);
+  [[nodiscard]] StudySession abort(std::int64_t study_session_id);
   [[nodiscard]] std::size_t running() const noexcept { return runs_.size(); }
   // Trials ended, and of those how many the recorder has confirmed on disk.
   [[nodiscard]] std::uint64_t trials_ended() const noexcept { return trials_ended_; }
@@ -90,12 +93,13 @@ class StudyRuns {
   // One run's inputs for its runner this tick: catching or driving. False
   // when the session has nothing to report yet.
   [[nodiscard]] bool gather(Run& run, DrivingSession& session, RunnerInputs& in);
-  // The checks and the runner for `study_session_id` on the session the body names.
-  void launch(std::int64_t study_session_id, const nlohmann::json& body, bool resuming);
+  // The checks and the runner for `study_session_id` on the session named.
+  void launch(std::int64_t study_session_id, std::optional<std::int64_t> session_id, bool resuming);
   [[nodiscard]] Run* find(std::int64_t study_session_id) noexcept;
   void drop(std::int64_t study_session_id, const nlohmann::json& final_view);
 
-  StudyStore& store_;
+  StudyRepository& studies_;
+  ScheduleRepository& schedule_;
   SessionRegistry& sessions_;
   storage::Recorder& recorder_;
   const Clock& clock_;

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "server/experiments/study_states.hpp"
+
 namespace leadtime::server::experiments {
 
 struct RunnerTrial {
@@ -72,6 +74,11 @@ struct RunnerActions {
     bool completed = false;  // false: aborted (no outcome in time)
     std::string outcome_json;
     bool redo = false;       // run it again: a new trial in its place
+    // The trial's move (study_states.hpp): completed; a completed one run
+    // again is a miss, kept as redone; one without an outcome is aborted.
+    [[nodiscard]] TrialEvent event() const noexcept {
+      return !completed ? TrialEvent::abort : redo ? TrialEvent::miss : TrialEvent::complete;
+    }
   };
   std::optional<Ended> ended;
   bool block_changed = false;  // a new block (system) begins

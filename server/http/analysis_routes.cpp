@@ -5,7 +5,7 @@
 #include <string>
 
 #include "server/experiments/analysis_report.hpp"
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/study_repository.hpp"
 #include "server/http/route_replies.hpp"
 
 namespace leadtime::server {
@@ -104,7 +104,7 @@ std::optional<ApiResponse> handle_analysis_api(http::verb method, std::string_vi
   if (app.db == nullptr || app.studies == nullptr || app.analyses == nullptr)
     return reply(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
   try {
-    const json study = app.studies->study(*id);  // 404 for none
+    app.studies->require_study(*id, false);  // 404 for none
     ApiResponse later;  // answered by the analysis worker
     later.analyses = experiments::AnalysisRequest{*id, parse_filter(query, *app.db, *id)};
     return later;

@@ -13,7 +13,8 @@ class ExportJobs;
 }  // namespace leadtime::server::exports
 
 namespace leadtime::server::experiments {
-class StudyStore;
+class StudyRepository;
+class ScheduleRepository;
 class StudyRuns;
 class AnalysisWorker;
 }  // namespace leadtime::server::experiments
@@ -30,7 +31,8 @@ struct AppContext {
   std::string experimenter_token{};  // docs/access.md
   storage::Database* db = nullptr;   // the server's connection (io thread), for reading records
   const SiteWorld* world = nullptr;  // the robot site's map; null when none is loaded
-  experiments::StudyStore* studies = nullptr;  // studies and subjects; null in tests that need none
+  experiments::StudyRepository* studies = nullptr;     // studies and subjects; null in tests that need none
+  experiments::ScheduleRepository* schedule = nullptr;  // study sessions, trials, notes; null with studies
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials
   exports::ExportJobs* exports = nullptr;      // data exports; null in tests that need none
   experiments::AnalysisWorker* analyses = nullptr;  // intent analyses off the io thread; null: none (503)

@@ -10,7 +10,7 @@
 #include "server/http/socket_failure.hpp"
 #include "server/http/static_files.hpp"
 #include "server/experiments/analysis_worker.hpp"
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/schedule_repository.hpp"
 #include "server/http/haptics_socket.hpp"
 #include "server/http/replay_socket.hpp"
 #include "shared/core/error.hpp"
@@ -104,18 +104,18 @@ ReplayTarget replay_target(std::string_view rest, AppContext& app) {
   if (!id) return refuse(http::status::not_found, "no replay of '" + std::string(rest) + "': ids are positive whole numbers");
   if (app.db == nullptr) return refuse(http::status::service_unavailable, "no database on this server");
   if (trial) {
-    if (app.studies == nullptr) return refuse(http::status::service_unavailable, "no studies on this server");
+    if (app.schedule == nullptr) return refuse(http::status::service_unavailable, "no studies on this server");
     try {
-      const json tr = app.studies->trial(*id);
-      if (!tr["ended_at_ns"].is_number_integer() || !tr["session_id"].is_number_integer()) {
-        return refuse(http::status::conflict, "trial " + std::to_string(*id) + " is " + tr["state"].get<std::string>() +
+      const experiments::Trial tr = app.schedule->trial(*id);
+      if (!tr.started_at || !tr.ended_at || !tr.session_id) {
+        return refuse(http::status::conflict, "trial " + std::to_string(*id) + " is " +
+                                                  std::string(experiments::name_of(tr.state)) +
                                                   ": only a trial that has run and ended can be replayed");
       }
       // Half a second either side: the arm at home before "go", the ball's end after the outcome.
       constexpr std::int64_t margin_ns = 500'000'000;
-      const std::int64_t go = tr["started_at_ns"].get<std::int64_t>();
-      t.range = {tr["session_id"].get<std::int64_t>(), go - margin_ns, tr["ended_at_ns"].get<std::int64_t>() + margin_ns};
-      t.about = {{"trial_id", *id}, {"system", tr["system"]}, {"number", tr["number"]}, {"trial_from_s", margin_ns * 1e-9},
+      t.range = {*tr.session_id, tr.started_at->count() - margin_ns, tr.ended_at->count() + margin_ns};
+      t.about = {{"trial_id", *id}, {"system", tr.system}, {"number", tr.number}, {"trial_from_s", margin_ns * 1e-9},
                  {"trial_to_s", static_cast<double>(t.range.to_ns - t.range.from_ns - margin_ns) * 1e-9}};
       return t;
     } catch (const experiments::StudyError& e) {

@@ -2,13 +2,13 @@
 
 // What the read-only routes over recorded data (samples, analyses) answer
 // alike: a reply, the 405 of a method other than GET, a query parameter
-// refused by name (BadQuery, answered 400), and a study store's refusal.
+// refused by name (BadQuery, answered 400), and the study data's refusal.
 
 #include <optional>
 #include <string>
 #include <string_view>
 
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/study_error.hpp"
 #include "server/http/api_router.hpp"
 
 namespace leadtime::server {

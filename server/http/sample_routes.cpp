@@ -4,7 +4,7 @@
 #include <limits>
 #include <string>
 
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/schedule_repository.hpp"
 #include "server/http/access.hpp"
 #include "server/http/route_replies.hpp"
 #include "server/storage/streams.hpp"
@@ -132,21 +132,20 @@ std::optional<ApiResponse> handle_sample_api(http::verb method, std::string_view
       }
       return samples(query, *app.db, *session_id, std::nullopt, std::nullopt, json{{"session_id", *session_id}});
     }
-    if (app.studies == nullptr) {
+    if (app.schedule == nullptr) {
       return respond(http::status::service_unavailable, json{{"error", "studies are not available on this server"}});
     }
-    const json trial = app.studies->trial(*trial_id);
-    if (!trial["started_at_ns"].is_number_integer() || !trial["session_id"].is_number_integer()) {
+    const experiments::Trial trial = app.schedule->trial(*trial_id);
+    if (!trial.started_at || !trial.session_id) {
       return respond(http::status::conflict, json{{"error", "trial " + std::to_string(*trial_id) + " is " +
-                                                                trial["state"].get<std::string>() +
+                                                                std::string(experiments::name_of(trial.state)) +
                                                                 ": it has not run, so nothing was recorded for it"}});
     }
-    const std::int64_t live = trial["session_id"].get<std::int64_t>();  // the session it ran in
-    const std::optional<std::int64_t> end =
-        trial["ended_at_ns"].is_number_integer() ? std::optional(trial["ended_at_ns"].get<std::int64_t>()) : std::nullopt;
-    return samples(query, *app.db, live, trial["started_at_ns"].get<std::int64_t>(), end,
-                   json{{"trial_id", *trial_id}, {"session_id", live}, {"started_at_ns", trial["started_at_ns"]},
-                        {"ended_at_ns", trial["ended_at_ns"]}});
+    const std::int64_t live = *trial.session_id;  // the session it ran in
+    const std::optional<std::int64_t> end = trial.ended_at ? std::optional(trial.ended_at->count()) : std::nullopt;
+    return samples(query, *app.db, live, trial.started_at->count(), end,
+                   json{{"trial_id", *trial_id}, {"session_id", live}, {"started_at_ns", trial.started_at->count()},
+                        {"ended_at_ns", end ? json(*end) : json(nullptr)}});
   } catch (const BadQuery& e) {
     return bad_query(e);
   } catch (const experiments::StudyError& e) {

@@ -54,8 +54,9 @@ void fill_database(const std::string& path, std::int64_t rows) {
       "'127.0.0.1:7100', 'ended', 100);"
       "INSERT INTO studies(id, name, protocol_name, protocol_json, seed) VALUES (1, 'bench', 'driving', '{}', 1);"
       "INSERT INTO subjects(id, study_id, code) VALUES (1, 1, 'B01');"
-      "INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id) "
-      "VALUES (1, 1, 1, 'completed', 0, '[\"forces\"]', 1, 1);"
+      "INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id, "
+      "started_at, ended_at) VALUES (1, 1, 1, 'completed', 0, '[\"forces\"]', 1, 1, '2026-12-12T09:00:00.000Z', "
+      "'2026-12-12T10:00:00.000Z');"
       "INSERT INTO blocks(id, study_session_id, position, kind, condition, system, interface) VALUES "
       "(1, 1, 0, 'condition', 'forces', 'forces', 'haptic');");
   {

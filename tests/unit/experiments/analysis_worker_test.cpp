@@ -39,8 +39,8 @@ class AnalysisWorkerTest : public ::testing::Test {
       INSERT INTO sessions(id, name, kind, agent, status, virtual_delay_ms) VALUES (1, 'catching 1', 'catching', '127.0.0.1:7100', 'ended', 0);
       INSERT INTO studies(id, name, protocol_name, protocol_json, seed) VALUES (1, 'Exp 3', 'experiment3', '{"name":"experiment3"}', 7);
       INSERT INTO subjects(id, study_id, code) VALUES (1, 1, 'S01');
-      INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id)
-        VALUES (1, 1, 1, 'running', 0, '["C"]', 7, 1);
+      INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id, started_at)
+        VALUES (1, 1, 1, 'running', 0, '["C"]', 7, 1, '2026-12-12T09:00:00.000Z');
       INSERT INTO blocks(id, study_session_id, position, kind, condition, system, interface) VALUES (1, 1, 0, 'condition', 'C', 'C', 'stereo');
     )sql");
     for (int i = 1; i <= 4; ++i) add_trial(db, i);

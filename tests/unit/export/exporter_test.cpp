@@ -46,8 +46,9 @@ class ExporterTest : public ::testing::Test {
         (1, 1, 'S01', 31, 'female', 'right'), (2, 1, 'S02', NULL, NULL, 'left');
       INSERT INTO subject_identities(subject_id, full_name, contact) VALUES
         (1, 'Ada Secretname', 'ada@private.example'), (2, 'Bob Hiddenname', 'bob@private.example');
-      INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id)
-        VALUES (1, 1, 1, 'completed', 0, '["A","B"]', 7, 1);
+      INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id,
+                                 started_at, ended_at)
+        VALUES (1, 1, 1, 'completed', 0, '["A","B"]', 7, 1, '2026-12-12T09:00:00.000Z', '2026-12-12T10:00:00.000Z');
       INSERT INTO blocks(id, study_session_id, position, kind, condition, system, interface) VALUES
         (1, 1, 0, 'condition', 'A', 'A', 'stereo');
       INSERT INTO trials(id, block_id, number, set_number, recorded, state, started_at_ns, ended_at_ns, outcome) VALUES
