@@ -14,6 +14,7 @@ add_library(leadtime_server STATIC
   experiments/schedule_repository.cpp
   experiments/study_runs.cpp
   experiments/intent_analysis.cpp
+  experiments/study_analysis.cpp
   experiments/analysis_report.cpp
   experiments/analysis_worker.cpp
   http/analysis_routes.cpp

@@ -1,6 +1,6 @@
 #pragma once
 
-// The intent analyses of a study (intent_analysis.hpp) from its recording,
+// The intent analyses of a study (study_analysis.hpp) from its recording,
 // for GET /api/studies/{id}/analyses and the export: the catching trials
 // loaded from the database, and the results as JSON (docs/analyses.md) and
 // as tidy tables (analysis_*.csv in the export, described in
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "server/experiments/analysis_filter.hpp"
-#include "server/experiments/intent_analysis.hpp"
+#include "server/experiments/study_analysis.hpp"
 #include "server/storage/database.hpp"
 
 namespace leadtime::server::experiments {

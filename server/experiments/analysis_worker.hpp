@@ -21,7 +21,7 @@
 #include <thread>
 
 #include "server/experiments/analysis_filter.hpp"
-#include "server/experiments/intent_analysis.hpp"
+#include "server/experiments/study_analysis.hpp"
 #include "server/storage/database.hpp"
 
 namespace leadtime::server::experiments {

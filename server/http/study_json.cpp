@@ -281,7 +281,10 @@ json notes_json(const std::vector<ex::Note>& notes) {
   return json{{"notes", list}};
 }
 
-json trial_json(const ex::Trial& t) {
+namespace {
+
+// What the trial and the trial table show of a trial alike, with its outcome as each shows it.
+json trial_fields(const ex::Trial& t, json outcome) {
   return json{{"id", t.id},
               {"study_session_id", t.study_session_id},
               {"block_id", t.block_id},
@@ -294,39 +297,34 @@ json trial_json(const ex::Trial& t) {
               {"redo_of", nullable(t.redo_of)},
               {"started_at_ns", nullable(t.started_at)},
               {"ended_at_ns", nullable(t.ended_at)},
-              {"outcome", t.outcome_json ? json::parse(*t.outcome_json) : json(nullptr)},
-              {"redone_by", nullable(t.redone_by)},
-              {"session_id", nullable(t.session_id)}};
+              {"outcome", std::move(outcome)}};
+}
+
+}  // namespace
+
+json trial_json(const ex::Trial& t) {
+  json j = trial_fields(t, t.outcome_json ? json::parse(*t.outcome_json) : json(nullptr));
+  j["redone_by"] = nullable(t.redone_by);
+  j["session_id"] = nullable(t.session_id);
+  return j;
 }
 
 json study_trials_json(const std::vector<ex::StudyTrial>& trials) {
   json list = json::array();
   for (const ex::StudyTrial& row : trials) {
-    const ex::Trial& t = row.trial;
     json outcome = nullptr;
-    if (t.outcome_json) {
+    if (row.trial.outcome_json) {
       // Written by the runner; a row that does not parse is shown as missing rather than failing the listing.
-      outcome = json::parse(*t.outcome_json, nullptr, false);
+      outcome = json::parse(*row.trial.outcome_json, nullptr, false);
       if (outcome.is_discarded() || !outcome.is_object()) outcome = nullptr;
     }
-    list.push_back(json{{"id", t.id},
-                        {"study_session_id", t.study_session_id},
-                        {"subject_id", row.subject_id},
-                        {"subject_code", row.subject_code},
-                        {"block_id", t.block_id},
-                        {"block_position", row.block_position},
-                        {"block_kind", ex::name_of(row.block_kind)},
-                        {"condition", t.condition},
-                        {"system", t.system},
-                        {"interface", row.interface},
-                        {"number", t.number},
-                        {"set_number", t.set_number},
-                        {"recorded", t.recorded},
-                        {"state", ex::name_of(t.state)},
-                        {"redo_of", nullable(t.redo_of)},
-                        {"started_at_ns", nullable(t.started_at)},
-                        {"ended_at_ns", nullable(t.ended_at)},
-                        {"outcome", outcome}});
+    json j = trial_fields(row.trial, std::move(outcome));
+    j["subject_id"] = row.subject_id;
+    j["subject_code"] = row.subject_code;
+    j["block_position"] = row.block_position;
+    j["block_kind"] = ex::name_of(row.block_kind);
+    j["interface"] = row.interface;
+    list.push_back(std::move(j));
   }
   return json{{"trials", list}};
 }

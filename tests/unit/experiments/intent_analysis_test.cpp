@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "server/experiments/study_analysis.hpp"
 #include "server/intent/synthetic_operator.hpp"
 
 namespace leadtime::server::experiments {

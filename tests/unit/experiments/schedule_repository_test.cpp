@@ -6,6 +6,7 @@
 #include <set>
 
 #include "server/storage/migrations.hpp"
+#include "tests/support/study_refusal.hpp"
 
 namespace leadtime::server::experiments {
 namespace {
@@ -41,18 +42,6 @@ class ScheduleRepositoryTest : public ::testing::Test {
   int made_ = 0;
 };
 
-template <typename F>
-std::string schedule_refusal_of(F&& f, StudyError::Kind kind) {
-  try {
-    f();
-  } catch (const StudyError& e) {
-    EXPECT_EQ(e.kind(), kind) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "not refused";
-  return "";
-}
-
 TEST_F(ScheduleRepositoryTest, SixSubjectsOfExperiment3GetTheSixOrdersAndACancelledRowIsGivenAgain) {
   const std::int64_t study = study_with("experiment-3", 7);
   std::set<std::vector<std::string>> orders;
@@ -76,7 +65,7 @@ TEST_F(ScheduleRepositoryTest, SixSubjectsOfExperiment3GetTheSixOrdersAndACancel
   }
   EXPECT_EQ(orders.size(), 6u);
   EXPECT_EQ(count("SELECT COUNT(*) FROM trials"), 6 * 164);
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->schedule_session(study, 1); }, StudyError::Kind::conflict),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->schedule_session(study, 1); }, StudyError::Kind::conflict),
             "subject 1 has study session 1 scheduled already: finish, abort or cancel it first");
   const StudySession cancelled = schedule_->change_state(made[2].id, StudySessionEvent::cancel);
   EXPECT_EQ(cancelled.state, StudySessionState::cancelled);
@@ -88,17 +77,17 @@ TEST_F(ScheduleRepositoryTest, SixSubjectsOfExperiment3GetTheSixOrdersAndACancel
   ASSERT_EQ(schedule_->study_sessions(study).size(), 7u);
 
   const std::int64_t other = study_with("experiment-4", 1);
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->schedule_session(study, 8); }, StudyError::Kind::bad_request),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->schedule_session(study, 8); }, StudyError::Kind::bad_request),
             "field 'subject_id' 8 is a subject of study 2, not 1");
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->schedule_session(other, 99); }, StudyError::Kind::not_found),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->schedule_session(other, 99); }, StudyError::Kind::not_found),
             "no subject 99");
 }
 
 TEST_F(ScheduleRepositoryTest, AStudySessionMovesOnlyAsItsTableAllows) {
   const std::int64_t study = study_with("experiment-4", 1);
   const std::int64_t id = schedule_->schedule_session(study, 1).id;
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->change_state(id, StudySessionEvent::pause); },
-                                StudyError::Kind::conflict),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->change_state(id, StudySessionEvent::pause); },
+                             StudyError::Kind::conflict),
             "study session 1 is scheduled: it cannot pause (only a running one can)");
   const StudySession running = schedule_->change_state(id, StudySessionEvent::start);
   EXPECT_EQ(running.state, StudySessionState::running);
@@ -107,8 +96,8 @@ TEST_F(ScheduleRepositoryTest, AStudySessionMovesOnlyAsItsTableAllows) {
   schedule_->bind_session(id, 5);
   EXPECT_EQ(schedule_->change_state(id, StudySessionEvent::pause).state, StudySessionState::paused);
   EXPECT_EQ(schedule_->change_state(id, StudySessionEvent::resume).state, StudySessionState::running);
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->change_state(id, StudySessionEvent::cancel); },
-                                StudyError::Kind::conflict),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->change_state(id, StudySessionEvent::cancel); },
+                             StudyError::Kind::conflict),
             "study session 1 is running: it cannot cancel (only a scheduled one can)");
   // Abort takes the running trial with it; the pending ones stay.
   const RunPlan plan = schedule_->run_plan(id);
@@ -122,7 +111,7 @@ TEST_F(ScheduleRepositoryTest, AStudySessionMovesOnlyAsItsTableAllows) {
   // Over: completing it changes nothing.
   schedule_->complete_session(id);
   EXPECT_EQ(schedule_->study_session(id).state, StudySessionState::aborted);
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->study_session(42); }, StudyError::Kind::not_found),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->study_session(42); }, StudyError::Kind::not_found),
             "no study session 42");
 }
 
@@ -151,7 +140,7 @@ TEST_F(ScheduleRepositoryTest, TheRunnersMovesWriteATrialAndARefusedOneWritesNot
   EXPECT_EQ(t.outcome_json, R"({"caught":true})");
   // A second go of a completed trial is not in the table: refused, nothing written.
   EXPECT_EQ(
-      schedule_refusal_of([&] { schedule_->trial_started(trials[0].id, nanoseconds(9)); }, StudyError::Kind::conflict),
+      study_refusal_of([&] { schedule_->trial_started(trials[0].id, nanoseconds(9)); }, StudyError::Kind::conflict),
       "trial " + std::to_string(trials[0].id) + " is completed: only a pending trial can be started");
   EXPECT_EQ(schedule_->trial(trials[0].id).started_at, nanoseconds(2'000'000'000));
 
@@ -199,14 +188,14 @@ TEST_F(ScheduleRepositoryTest, TheExperimentersRedoNeedsAnEndedTrialOfASessionUn
   const std::int64_t id = schedule_->schedule_session(study, 1).id;
   const std::int64_t first = schedule_->run_plan(id).blocks.front().trials.front().id;
   const auto nothing = [](const Redo&) {};
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->redo_trial(first, nothing); }, StudyError::Kind::conflict),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->redo_trial(first, nothing); }, StudyError::Kind::conflict),
             "trial 1 is pending: only a completed or aborted trial can be redone");
   (void)schedule_->change_state(id, StudySessionEvent::start);
   schedule_->trial_started(first, nanoseconds(1'000'000'000));
   (void)schedule_->trial_ended(first, RunnerActions::Ended{first, true, "{}", false}, nanoseconds(2'000'000'000));
   const std::int64_t before = count("SELECT COUNT(*) FROM trials");
   // A refusal of the check writes nothing.
-  EXPECT_EQ(schedule_refusal_of(
+  EXPECT_EQ(study_refusal_of(
                 [&] {
                   (void)schedule_->redo_trial(first, [](const Redo& r) {
                     EXPECT_EQ(r.trial.number, 1);
@@ -226,7 +215,7 @@ TEST_F(ScheduleRepositoryTest, TheExperimentersRedoNeedsAnEndedTrialOfASessionUn
   EXPECT_EQ(schedule_->study_session(id).blocks.front().redone, 1);
   (void)schedule_->change_state(id, StudySessionEvent::abort);
   db_.exec("UPDATE trials SET state = 'aborted', started_at_ns = 3 WHERE id = 2");
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->redo_trial(2, nothing); }, StudyError::Kind::conflict),
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->redo_trial(2, nothing); }, StudyError::Kind::conflict),
             "study session 1 is aborted: a trial can be redone only while its session is running or paused");
 }
 
@@ -257,7 +246,7 @@ TEST_F(ScheduleRepositoryTest, ANoteNamesOnlyATrialOfItsSession) {
   const std::int64_t mine = schedule_->schedule_session(study, 1).id;
   const std::int64_t theirs = schedule_->schedule_session(study, 2).id;
   const std::int64_t their_trial = schedule_->run_plan(theirs).blocks.front().trials.front().id;
-  EXPECT_EQ(schedule_refusal_of(
+  EXPECT_EQ(study_refusal_of(
                 [&] {
                   (void)schedule_->add_note(mine, NewNote{"x", their_trial});
                 },
@@ -272,8 +261,7 @@ TEST_F(ScheduleRepositoryTest, ANoteNamesOnlyATrialOfItsSession) {
   ASSERT_EQ(listed.size(), 1u);
   EXPECT_EQ(listed[0].text, "on the trial");
   EXPECT_EQ(listed[0].id, b.id);
-  EXPECT_EQ(schedule_refusal_of([&] { (void)schedule_->notes(99); }, StudyError::Kind::not_found),
-            "no study session 99");
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->notes(99); }, StudyError::Kind::not_found), "no study session 99");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "server/storage/migrations.hpp"
+#include "tests/support/study_refusal.hpp"
 
 namespace leadtime::server::experiments {
 namespace {
@@ -23,19 +24,6 @@ class StudyRepositoryTest : public ::testing::Test {
   storage::Database db_{":memory:"};
   StudyRepository repo_{db_, load_protocol_directory(LEADTIME_PROTOCOLS_DIR)};
 };
-
-// The message of the StudyError `f` throws, checking its kind.
-template <typename F>
-std::string study_refusal_of(F&& f, StudyError::Kind kind) {
-  try {
-    f();
-  } catch (const StudyError& e) {
-    EXPECT_EQ(e.kind(), kind) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "not refused";
-  return "";
-}
 
 TEST_F(StudyRepositoryTest, AStudyKeepsItsProtocolWholeAndItsNameOnce) {
   ASSERT_EQ(repo_.protocols().size(), 5u);

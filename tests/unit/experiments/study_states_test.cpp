@@ -2,12 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include "server/experiments/study_error.hpp"
 #include "server/experiments/trial_runner.hpp"
+#include "tests/support/study_refusal.hpp"
 
 namespace leadtime::server::experiments {
 namespace {
@@ -17,16 +21,34 @@ using SE = StudySessionEvent;
 using TS = TrialState;
 using TE = TrialEvent;
 
-// The refusal `move` throws, or "" when it allows the move.
+// The refusal `move` throws (409).
 template <typename State, typename Event>
 std::string refused(std::int64_t id, State from, Event event) {
-  try {
-    (void)move(id, from, event);
-    return "";
-  } catch (const StudyError& e) {
-    EXPECT_EQ(e.kind(), StudyError::Kind::conflict);
-    return e.what();
+  return study_refusal_of([&] { (void)move(id, from, event); }, StudyError::Kind::conflict);
+}
+
+// The table has exactly `moves`, `move` makes each, and refuses every
+// other pair of state and event; how many it refuses.
+template <typename State, typename Event, std::size_t N>
+int expect_exactly(const std::array<Transition<State, Event>, N>& table,
+                   const std::vector<std::tuple<State, Event, State>>& moves) {
+  EXPECT_EQ(table.size(), moves.size());
+  for (const auto& [from, event, to] : moves) {
+    EXPECT_EQ(next_state(from, event), to) << name_of(from) << " " << name_of(event);
+    EXPECT_EQ(move(7, from, event), to);
   }
+  int refusals = 0;
+  for (const State from : all_values<State>()) {
+    for (const Event event : all_values<Event>()) {
+      const bool listed = std::any_of(moves.begin(), moves.end(),
+                                      [&](const auto& m) { return std::get<0>(m) == from && std::get<1>(m) == event; });
+      if (listed) continue;
+      ++refusals;
+      EXPECT_FALSE(next_state(from, event).has_value()) << name_of(from) << " " << name_of(event);
+      EXPECT_NE(refused(7, from, event), "") << name_of(from) << " " << name_of(event);
+    }
+  }
+  return refusals;
 }
 
 TEST(StudySessionStates, EveryMoveOfTheTable) {
@@ -37,24 +59,8 @@ TEST(StudySessionStates, EveryMoveOfTheTable) {
       {SS::running, SE::complete, SS::completed}, {SS::paused, SE::complete, SS::completed},
       {SS::running, SE::interrupt, SS::paused},
   };
-  ASSERT_EQ(study_session_transitions.size(), moves.size());
-  for (const auto& [from, event, to] : moves) {
-    EXPECT_EQ(next_state(from, event), to) << name_of(from) << " " << name_of(event);
-    EXPECT_EQ(move(7, from, event), to);
-  }
   // Every other pair of state and event is refused: 6 × 7 − 9 of them.
-  int refusals = 0;
-  for (const SS from : all_values<SS>()) {
-    for (const SE event : all_values<SE>()) {
-      const bool listed = std::any_of(moves.begin(), moves.end(),
-                                      [&](const auto& m) { return std::get<0>(m) == from && std::get<1>(m) == event; });
-      if (listed) continue;
-      ++refusals;
-      EXPECT_FALSE(next_state(from, event).has_value()) << name_of(from) << " " << name_of(event);
-      EXPECT_NE(refused(7, from, event), "") << name_of(from) << " " << name_of(event);
-    }
-  }
-  EXPECT_EQ(refusals, 33);
+  EXPECT_EQ(expect_exactly(study_session_transitions, moves), 33);
 }
 
 TEST(StudySessionStates, RefusalsSayTheStateAndWhichStatesMayMove) {
@@ -95,20 +101,7 @@ TEST(TrialStates, EveryMoveOfTheTable) {
       {TS::running, TE::miss, TS::redone},   {TS::running, TE::abort, TS::aborted},
       {TS::completed, TE::redo, TS::redone}, {TS::aborted, TE::redo, TS::redone},
   };
-  ASSERT_EQ(trial_transitions.size(), moves.size());
-  for (const auto& [from, event, to] : moves) {
-    EXPECT_EQ(next_state(from, event), to) << name_of(from) << " " << name_of(event);
-    EXPECT_EQ(move(9, from, event), to);
-  }
-  int refusals = 0;
-  for (const TS from : all_values<TS>()) {
-    for (const TE event : all_values<TE>()) {
-      if (next_state(from, event)) continue;
-      ++refusals;
-      EXPECT_NE(refused(9, from, event), "");
-    }
-  }
-  EXPECT_EQ(refusals, 5 * 5 - 6);
+  EXPECT_EQ(expect_exactly(trial_transitions, moves), 5 * 5 - 6);
   // A redone trial stays redone: nothing leaves it.
   for (const auto& t : trial_transitions) EXPECT_NE(t.from, TS::redone);
 }

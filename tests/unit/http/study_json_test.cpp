@@ -5,6 +5,7 @@
 #include <set>
 
 #include "server/experiments/study_error.hpp"
+#include "tests/support/study_refusal.hpp"
 
 namespace leadtime::server {
 namespace {
@@ -17,16 +18,10 @@ std::vector<ex::Protocol> templates() {
   return ex::load_protocol_directory(LEADTIME_PROTOCOLS_DIR);
 }
 
-// The 400 a body gets, or "" when it is taken.
+// The 400 a body gets.
 template <typename F>
 std::string bad_request_of(F&& f) {
-  try {
-    f();
-    return "";
-  } catch (const StudyError& e) {
-    EXPECT_EQ(e.kind(), StudyError::Kind::bad_request);
-    return e.what();
-  }
+  return ex::study_refusal_of(f, StudyError::Kind::bad_request);
 }
 
 std::set<std::string> keys(const json& j) {
