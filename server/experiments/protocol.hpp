@@ -1,6 +1,6 @@
 #pragma once
 
-// A study protocol as data (design "Experiments"; thesis §3.6, §4.4–4.7):
+// A study protocol as data (docs/protocols.md; thesis §3.6, §4.4–4.7):
 // which task, which conditions (the assistance system, the operator's
 // interface) each subject goes through in a counterbalanced order, how many
 // practice and recorded trials each condition's block has and in how many

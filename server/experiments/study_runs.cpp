@@ -8,7 +8,6 @@
 #include "server/session/session_registry.hpp"
 #include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
-#include "shared/core/error.hpp"
 
 namespace leadtime::server::experiments {
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// Runs a study session's trials one after another (design "Experiments";
+// Runs a study session's trials one after another (docs/protocols.md;
 // thesis §4.6: "a home position that the end-effector must be brought to
 // before each throw"): for each trial the robot must first be at its home
 // position for a moment, then the trial goes — a throw is asked for — and

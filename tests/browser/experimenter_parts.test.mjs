@@ -6,6 +6,7 @@
 // series from an answer of GET /api/studies/{id}/analyses.
 
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
 import { test } from 'node:test';
 import { cumulativeAtLeast, cumulativeBelow, outcomeValues, successRates } from '../../web/src/experimenter/plot_data.js';
 import {
@@ -104,6 +105,22 @@ test('each state allows exactly the moves the server allows', () => {
     scheduled: ['start', 'cancel'], running: ['pause', 'abort'], paused: ['resume', 'abort'],
     completed: [], aborted: [], cancelled: [],
   });
+});
+
+test("the moves it offers are the experimenter's of the server's transition table", () => {
+  const header = fs.readFileSync(new URL('../../server/experiments/study_states.hpp', import.meta.url), 'utf8');
+  const from = header.indexOf('study_session_transitions = ');
+  const table = header.slice(from, header.indexOf('}};', from));
+  const moves = [...table.matchAll(/\{(\w+), (\w+), (\w+)\}/g)].map((m) => ({ from: m[1], event: m[2], to: m[3] }));
+  assert.equal(moves.length, 9, 'the study session table has its nine moves');
+  for (const state of ['scheduled', 'running', 'paused', 'completed', 'aborted', 'cancelled']) {
+    for (const action of ACTIONS) {
+      const inTable = moves.some((m) => m.from === state && m.event === action);
+      assert.equal(allowed(action, state), inTable, `${action} from ${state}`);
+    }
+  }
+  // The page offers each of the table's events but the runner's own.
+  assert.deepEqual([...new Set(moves.map((m) => m.event))].filter((e) => !ACTIONS.includes(e)).sort(), ['complete', 'interrupt']);
 });
 
 test('the protocol summary counts Experiment 3 as the scheduler plans it', () => {

@@ -1,5 +1,6 @@
 // What the experimenter may do with a study session in each of its states,
-// as the server allows it (server/experiments/study_store.cpp, change_state).
+// as the server's transition table allows it (server/experiments/study_states.hpp;
+// tests/browser/experimenter_parts.test.mjs holds the two together).
 const ALLOWED = {
   start: ['scheduled'],
   pause: ['running'],
