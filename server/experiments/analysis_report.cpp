@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "server/storage/named_row.hpp"
+
 namespace leadtime::server::experiments {
 
 using nlohmann::json;
@@ -140,8 +142,9 @@ json definitions(const AnalysisParams& p) {
 
 std::vector<RecordedTrial> load_trials(storage::Database& db, std::int64_t study_id, const AnalysisFilter& filter) {
   std::string sql =
-      "SELECT t.id, ss.subject_id, su.code, b.system, t.started_at_ns, t.ended_at_ns, t.outcome, "
-      "COALESCE(t.session_id, ss.session_id), COALESCE(s.virtual_delay_ms, 0) "
+      "SELECT t.id AS id, ss.subject_id AS subject_id, su.code AS code, b.system AS system, "
+      "t.started_at_ns AS started_at_ns, t.ended_at_ns AS ended_at_ns, t.outcome AS outcome, "
+      "COALESCE(t.session_id, ss.session_id) AS session_id, COALESCE(s.virtual_delay_ms, 0) AS virtual_delay_ms "
       "FROM trials t JOIN blocks b ON b.id = t.block_id JOIN study_sessions ss ON ss.id = b.study_session_id "
       "JOIN subjects su ON su.id = ss.subject_id LEFT JOIN sessions s ON s.id = COALESCE(t.session_id, ss.session_id) "
       "WHERE ss.study_id = ?1 AND t.state IN ('completed', 'redone') AND t.started_at_ns IS NOT NULL "
@@ -166,20 +169,21 @@ std::vector<RecordedTrial> load_trials(storage::Database& db, std::int64_t study
   };
   std::vector<Span> spans;
   while (q.step()) {
+    const storage::NamedRow r(q);
     RecordedTrial t;
-    t.trial_id = q.column_int(0);
-    t.subject_id = q.column_int(1);
-    t.subject_code = q.column_text(2);
-    t.system = q.column_text(3);
-    const json outcome = json::parse(q.column_text(6), nullptr, false);
+    t.trial_id = r.integer("id");
+    t.subject_id = r.integer("subject_id");
+    t.subject_code = r.text("code");
+    t.system = r.text("system");
+    const json outcome = json::parse(r.text("outcome"), nullptr, false);
     if (outcome.is_discarded() || !outcome.is_object()) continue;
     t.caught = outcome.value("caught", false);
     const std::int64_t throw_number = outcome.contains("throw_number") && outcome["throw_number"].is_number_integer()
                                           ? outcome["throw_number"].get<std::int64_t>()
                                           : -1;
-    spans.push_back({q.column_is_null(7) ? -1 : q.column_int(7), q.column_int(4),
-                     q.column_is_null(5) ? std::numeric_limits<std::int64_t>::max() : q.column_int(5),
-                     q.column_double(8) / 1000.0, throw_number});
+    spans.push_back({r.optional_integer("session_id").value_or(-1), r.integer("started_at_ns"),
+                     r.optional_integer("ended_at_ns").value_or(std::numeric_limits<std::int64_t>::max()),
+                     r.real("virtual_delay_ms") / 1000.0, throw_number});
     out.push_back(std::move(t));
   }
   std::optional<storage::Statement> targets;
