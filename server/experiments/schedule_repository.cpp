@@ -199,8 +199,7 @@ StudySession ScheduleRepository::study_session(std::int64_t id) {
   storage::Statement q(db_,
                        "SELECT id, study_id, subject_id, state, square_row, condition_order, seed, session_id, "
                        "created_at, started_at, ended_at FROM study_sessions WHERE id = ?");
-  q.bind(1, id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no study session " + std::to_string(id));
+  step_to_row(q, id, "study session");
   const NamedRow r(q);
   StudySession s;
   s.id = r.integer("id");
@@ -236,8 +235,7 @@ StudySession ScheduleRepository::study_session(std::int64_t id) {
 
 void ScheduleRepository::require_study_session(std::int64_t id) {
   storage::Statement q(db_, "SELECT 1 FROM study_sessions WHERE id = ?");
-  q.bind(1, id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no study session " + std::to_string(id));
+  step_to_row(q, id, "study session");
 }
 
 StudySession ScheduleRepository::change_state(std::int64_t id, StudySessionEvent event) {
@@ -320,8 +318,7 @@ Trial ScheduleRepository::trial(std::int64_t id) {
   storage::Statement q(db_, std::string("SELECT ") + trial_columns +
                                 ", (SELECT r.id FROM trials r WHERE r.redo_of = t.id) AS redone_by "
                                 "FROM trials t JOIN blocks b ON b.id = t.block_id WHERE t.id = ?");
-  q.bind(1, id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no trial " + std::to_string(id));
+  step_to_row(q, id, "trial");
   const NamedRow r(q);
   Trial t = trial_row(r);
   t.redone_by = r.optional_integer("redone_by");
@@ -391,8 +388,7 @@ RunPlan ScheduleRepository::run_plan(std::int64_t study_session_id) {
 
 TrialState ScheduleRepository::trial_state(std::int64_t trial_id) {
   storage::Statement q(db_, "SELECT state FROM trials WHERE id = ?");
-  q.bind(1, trial_id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no trial " + std::to_string(trial_id));
+  step_to_row(q, trial_id, "trial");
   return stored_value<TrialState>(NamedRow(q).text("state"), "trials.state");
 }
 

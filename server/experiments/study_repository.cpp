@@ -68,6 +68,11 @@ std::optional<std::string> optional_name(const std::optional<E>& value) {
 
 }  // namespace
 
+void step_to_row(storage::Statement& row, std::int64_t id, std::string_view what) {
+  row.bind(1, id);
+  if (!row.step()) throw StudyError(Kind::not_found, "no " + std::string(what) + " " + std::to_string(id));
+}
+
 StudyRepository::StudyRepository(storage::Database& db, std::vector<Protocol> protocols)
     : db_(db), protocols_(std::move(protocols)) {}
 
@@ -105,15 +110,13 @@ std::vector<Study> StudyRepository::studies() {
 
 Study StudyRepository::study(std::int64_t id) {
   storage::Statement q(db_, std::string(study_select) + " WHERE s.id = ?");
-  q.bind(1, id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no study " + std::to_string(id));
+  step_to_row(q, id, "study");
   return study_row(NamedRow(q));
 }
 
 void StudyRepository::require_study(std::int64_t id, bool taking_subjects) {
   storage::Statement q(db_, "SELECT status FROM studies WHERE id = ?");
-  q.bind(1, id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no study " + std::to_string(id));
+  step_to_row(q, id, "study");
   if (taking_subjects &&
       stored_value<RecordStatus>(NamedRow(q).text("status"), "studies.status") != RecordStatus::active) {
     throw StudyError(Kind::conflict, "study " + std::to_string(id) + " is archived: it takes no new subjects");
@@ -140,8 +143,7 @@ Study StudyRepository::archive_study(std::int64_t id) {
 
 Protocol StudyRepository::study_protocol(std::int64_t study_id) {
   storage::Statement q(db_, "SELECT protocol_json FROM studies WHERE id = ?");
-  q.bind(1, study_id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no study " + std::to_string(study_id));
+  step_to_row(q, study_id, "study");
   return parse_protocol(NamedRow(q).text("protocol_json"), "study " + std::to_string(study_id) + "'s protocol");
 }
 
@@ -176,8 +178,7 @@ std::vector<Subject> StudyRepository::subjects(std::int64_t study_id) {
 
 Subject StudyRepository::subject(std::int64_t id) {
   storage::Statement q(db_, std::string(subject_select) + " WHERE id = ?");
-  q.bind(1, id);
-  if (!q.step()) throw StudyError(Kind::not_found, "no subject " + std::to_string(id));
+  step_to_row(q, id, "subject");
   Subject s = subject_row(NamedRow(q));
   storage::Statement who(db_,
                          "SELECT consent_given_at IS NOT NULL AS consent FROM subject_identities WHERE subject_id = ?");

@@ -24,6 +24,10 @@
 
 namespace leadtime::server::experiments {
 
+// Binds `id` to `row`'s one parameter and steps to its row; none is
+// refused as not found, naming `what` it is: "no study 7".
+void step_to_row(storage::Statement& row, std::int64_t id, std::string_view what);
+
 class StudyRepository {
  public:
   // `protocols`: the templates a study may name (load_protocol_directory).

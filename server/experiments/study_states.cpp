@@ -26,22 +26,9 @@ std::vector<State> leaving(const std::array<Transition<State, Event>, N>& table,
   return from;
 }
 
-// What a trial is when it has moved by `event`, for "only a … trial can be …".
-std::string_view participle(TrialEvent event) noexcept {
-  switch (event) {
-    case TrialEvent::start:
-      return "started";
-    case TrialEvent::complete:
-      return "completed";
-    case TrialEvent::miss:
-      return "ended as a miss";
-    case TrialEvent::abort:
-      return "aborted";
-    case TrialEvent::redo:
-      return "redone";
-  }
-  return "moved";
-}
+// What a trial is when it has moved by each event, for "only a … trial can be …".
+constexpr std::array<std::string_view, EnumNames<TrialEvent>::names.size()> participles{
+    "started", "completed", "ended as a miss", "aborted", "redone"};
 
 }  // namespace
 
@@ -74,7 +61,7 @@ std::string refusal(std::int64_t trial_id, TrialState from, TrialEvent event) {
   std::string only;
   for (const TrialState s : states_leaving_by(event)) only += (only.empty() ? "" : " or ") + std::string(name_of(s));
   return "trial " + std::to_string(trial_id) + " is " + std::string(name_of(from)) + ": only a " + only +
-         " trial can be " + std::string(participle(event));
+         " trial can be " + std::string(participles[static_cast<std::size_t>(event)]);
 }
 
 StudySessionState move(std::int64_t study_session_id, StudySessionState from, StudySessionEvent event) {

@@ -65,20 +65,17 @@ TEST(StudySessionStates, EveryMoveOfTheTable) {
 
 TEST(StudySessionStates, RefusalsSayTheStateAndWhichStatesMayMove) {
   // The API's 409 messages (tests/api/schedule.test.mjs).
-  EXPECT_EQ(refused(3, SS::scheduled, SE::pause),
-            "study session 3 is scheduled: it cannot pause (only a running one can)");
-  EXPECT_EQ(refused(3, SS::scheduled, SE::resume),
-            "study session 3 is scheduled: it cannot resume (only a paused one can)");
-  EXPECT_EQ(refused(3, SS::aborted, SE::resume),
-            "study session 3 is aborted: it cannot resume (only a paused one can)");
-  EXPECT_EQ(refused(3, SS::scheduled, SE::abort),
-            "study session 3 is scheduled: it cannot abort (only a running one or a paused one can)");
-  EXPECT_EQ(refused(12, SS::running, SE::start),
-            "study session 12 is running: it cannot start (only a scheduled one can)");
-  EXPECT_EQ(refused(12, SS::paused, SE::cancel),
-            "study session 12 is paused: it cannot cancel (only a scheduled one can)");
-  EXPECT_EQ(refused(12, SS::cancelled, SE::cancel),
-            "study session 12 is cancelled: it cannot cancel (only a scheduled one can)");
+  const std::vector<std::tuple<std::int64_t, SS, SE, std::string>> cases = {
+      {3, SS::scheduled, SE::pause, "study session 3 is scheduled: it cannot pause (only a running one can)"},
+      {3, SS::scheduled, SE::resume, "study session 3 is scheduled: it cannot resume (only a paused one can)"},
+      {3, SS::aborted, SE::resume, "study session 3 is aborted: it cannot resume (only a paused one can)"},
+      {3, SS::scheduled, SE::abort,
+       "study session 3 is scheduled: it cannot abort (only a running one or a paused one can)"},
+      {12, SS::running, SE::start, "study session 12 is running: it cannot start (only a scheduled one can)"},
+      {12, SS::paused, SE::cancel, "study session 12 is paused: it cannot cancel (only a scheduled one can)"},
+      {12, SS::cancelled, SE::cancel, "study session 12 is cancelled: it cannot cancel (only a scheduled one can)"},
+  };
+  for (const auto& [id, from, event, message] : cases) EXPECT_EQ(refused(id, from, event), message);
   EXPECT_EQ(states_leaving_by(SE::complete), (std::vector<SS>{SS::running, SS::paused}));
   EXPECT_EQ(states_leaving_by(SE::interrupt), std::vector<SS>{SS::running});
 }
@@ -107,11 +104,15 @@ TEST(TrialStates, EveryMoveOfTheTable) {
 }
 
 TEST(TrialStates, RefusalsSayTheStateAndWhichStatesMayMove) {
-  EXPECT_EQ(refused(1, TS::pending, TE::redo), "trial 1 is pending: only a completed or aborted trial can be redone");
-  EXPECT_EQ(refused(1, TS::redone, TE::redo), "trial 1 is redone: only a completed or aborted trial can be redone");
-  EXPECT_EQ(refused(3, TS::running, TE::redo), "trial 3 is running: only a completed or aborted trial can be redone");
-  EXPECT_EQ(refused(4, TS::completed, TE::start), "trial 4 is completed: only a pending trial can be started");
-  EXPECT_EQ(refused(4, TS::pending, TE::complete), "trial 4 is pending: only a running trial can be completed");
+  const std::vector<std::tuple<std::int64_t, TS, TE, std::string>> cases = {
+      {1, TS::pending, TE::redo, "trial 1 is pending: only a completed or aborted trial can be redone"},
+      {1, TS::redone, TE::redo, "trial 1 is redone: only a completed or aborted trial can be redone"},
+      {3, TS::running, TE::redo, "trial 3 is running: only a completed or aborted trial can be redone"},
+      {4, TS::completed, TE::start, "trial 4 is completed: only a pending trial can be started"},
+      {4, TS::pending, TE::complete, "trial 4 is pending: only a running trial can be completed"},
+      {5, TS::completed, TE::miss, "trial 5 is completed: only a running trial can be ended as a miss"},
+  };
+  for (const auto& [id, from, event, message] : cases) EXPECT_EQ(refused(id, from, event), message);
 }
 
 TEST(TrialStates, TheRunnersEndOfATrialIsItsMove) {
