@@ -1,6 +1,6 @@
 #pragma once
 
-// Runs a study session's trials one after another (design "Experiments";
+// Runs a study session's trials one after another (docs/protocols.md;
 // thesis §4.6: "a home position that the end-effector must be brought to
 // before each throw"): for each trial the robot must first be at its home
 // position for a moment, then the trial goes — a throw is asked for — and
@@ -22,6 +22,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "server/experiments/study_states.hpp"
 
 namespace leadtime::server::experiments {
 
@@ -72,6 +74,11 @@ struct RunnerActions {
     bool completed = false;  // false: aborted (no outcome in time)
     std::string outcome_json;
     bool redo = false;       // run it again: a new trial in its place
+    // The trial's move (study_states.hpp): completed; a completed one run
+    // again is a miss, kept as redone; one without an outcome is aborted.
+    [[nodiscard]] TrialEvent event() const noexcept {
+      return !completed ? TrialEvent::abort : redo ? TrialEvent::miss : TrialEvent::complete;
+    }
   };
   std::optional<Ended> ended;
   bool block_changed = false;  // a new block (system) begins

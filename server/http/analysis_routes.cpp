@@ -4,7 +4,7 @@
 #include <string>
 
 #include "server/experiments/analysis_report.hpp"
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/study_repository.hpp"
 
 namespace leadtime::server {
 
@@ -69,7 +69,7 @@ experiments::AnalysisFilter parse_filter(const Query& query, storage::Database& 
 ApiResponse study_analyses(const RouteCall& call, AppContext& app) {
   if (app.db == nullptr || app.studies == nullptr || app.analyses == nullptr)
     throw Refusal(http::status::service_unavailable, "studies are not available on this server");
-  const json study = app.studies->study(call.id);  // 404 for none
+  app.studies->require_study(call.id, false);  // 404 for none
   ApiResponse later;                               // answered by the analysis worker
   later.analyses = experiments::AnalysisRequest{call.id, parse_filter(call.query, *app.db, call.id)};
   return later;

@@ -1,6 +1,6 @@
 #include "server/http/api_router.hpp"
 
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/study_error.hpp"
 #include "server/http/route_table.hpp"
 #include "server/http/routes.hpp"
 #include "shared/core/error.hpp"

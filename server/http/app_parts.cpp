@@ -11,10 +11,23 @@ storage::Database& database(AppContext& app) {
   return *app.db;
 }
 
-experiments::StudyStore& study_store(AppContext& app) {
-  if (app.studies == nullptr)
+namespace {
+
+void require_studies(const AppContext& app) {
+  if (app.studies == nullptr || app.schedule == nullptr)
     throw Refusal(http::status::service_unavailable, "studies are not available on this server");
+}
+
+}  // namespace
+
+experiments::StudyRepository& study_repository(AppContext& app) {
+  require_studies(app);
   return *app.studies;
+}
+
+experiments::ScheduleRepository& schedule_repository(AppContext& app) {
+  require_studies(app);
+  return *app.schedule;
 }
 
 exports::ExportJobs& export_jobs(AppContext& app) {

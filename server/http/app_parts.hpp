@@ -8,7 +8,8 @@
 namespace leadtime::server {
 
 [[nodiscard]] storage::Database& database(AppContext& app);
-[[nodiscard]] experiments::StudyStore& study_store(AppContext& app);
+[[nodiscard]] experiments::StudyRepository& study_repository(AppContext& app);
+[[nodiscard]] experiments::ScheduleRepository& schedule_repository(AppContext& app);
 [[nodiscard]] exports::ExportJobs& export_jobs(AppContext& app);
 
 }  // namespace leadtime::server

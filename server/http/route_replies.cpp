@@ -1,6 +1,6 @@
 #include "server/http/route_replies.hpp"
 
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/study_error.hpp"
 
 namespace leadtime::server {
 

@@ -4,7 +4,7 @@
 #include <limits>
 #include <string>
 
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/schedule_repository.hpp"
 #include "server/http/app_parts.hpp"
 #include "server/storage/streams.hpp"
 
@@ -115,20 +115,20 @@ ApiResponse session_samples(const RouteCall& call, AppContext& app) {
 ApiResponse trial_samples(const RouteCall& call, AppContext& app) {
   storage::Database& db = database(app);
   const std::int64_t trial_id = call.id;
-  const json trial = study_store(app).trial(trial_id);
-  if (!trial["started_at_ns"].is_number_integer() || !trial["session_id"].is_number_integer()) {
+  const experiments::Trial trial = schedule_repository(app).trial(trial_id);
+  if (!trial.started_at || !trial.session_id) {
     return respond(http::status::conflict,
-                   json{{"error", "trial " + std::to_string(trial_id) + " is " + trial["state"].get<std::string>() +
+                   json{{"error", "trial " + std::to_string(trial_id) + " is " +
+                                      std::string(experiments::name_of(trial.state)) +
                                       ": it has not run, so nothing was recorded for it"}});
   }
-  const std::int64_t live = trial["session_id"].get<std::int64_t>();  // the session it ran in
-  const std::optional<std::int64_t> end =
-      trial["ended_at_ns"].is_number_integer() ? std::optional(trial["ended_at_ns"].get<std::int64_t>()) : std::nullopt;
-  return samples(call.query, db, live, trial["started_at_ns"].get<std::int64_t>(), end,
+  const std::int64_t live = *trial.session_id;  // the session it ran in
+  const std::optional<std::int64_t> end = trial.ended_at ? std::optional(trial.ended_at->count()) : std::nullopt;
+  return samples(call.query, db, live, trial.started_at->count(), end,
                  json{{"trial_id", trial_id},
                       {"session_id", live},
-                      {"started_at_ns", trial["started_at_ns"]},
-                      {"ended_at_ns", trial["ended_at_ns"]}});
+                      {"started_at_ns", trial.started_at->count()},
+                      {"ended_at_ns", end ? json(*end) : json(nullptr)}});
 }
 
 }  // namespace leadtime::server

@@ -1,6 +1,6 @@
 #include "server/http/socket_routes.hpp"
 
-#include "server/experiments/study_store.hpp"
+#include "server/experiments/schedule_repository.hpp"
 #include "server/http/app_parts.hpp"
 #include "server/http/handoff.hpp"
 #include "server/http/haptics_socket.hpp"
@@ -51,21 +51,21 @@ std::optional<ApiResponse> join_bridge(const RouteCall& call, AppContext&, Hando
 
 std::optional<ApiResponse> replay_trial(const RouteCall& call, AppContext& app, Handoff& connection) {
   storage::Database& db = database(app);
-  if (app.studies == nullptr) return api_error(http::status::service_unavailable, "no studies on this server");
+  if (app.schedule == nullptr) return api_error(http::status::service_unavailable, "no studies on this server");
   const std::int64_t id = call.id;
-  const json tr = app.studies->trial(id);  // a StudyError (404) for none
-  if (!tr["ended_at_ns"].is_number_integer() || !tr["session_id"].is_number_integer()) {
-    return api_error(http::status::conflict, "trial " + std::to_string(id) + " is " + tr["state"].get<std::string>() +
+  const experiments::Trial tr = app.schedule->trial(id);  // a StudyError (404) for none
+  if (!tr.started_at || !tr.ended_at || !tr.session_id) {
+    return api_error(http::status::conflict, "trial " + std::to_string(id) + " is " +
+                                                 std::string(experiments::name_of(tr.state)) +
                                                  ": only a trial that has run and ended can be replayed");
   }
   // Half a second either side: the arm at home before "go", the ball's end after the outcome.
   constexpr std::int64_t margin_ns = 500'000'000;
-  const std::int64_t go = tr["started_at_ns"].get<std::int64_t>();
-  const experiments::ReplayRange range{tr["session_id"].get<std::int64_t>(), go - margin_ns,
-                                       tr["ended_at_ns"].get<std::int64_t>() + margin_ns};
+  const experiments::ReplayRange range{*tr.session_id, tr.started_at->count() - margin_ns,
+                                       tr.ended_at->count() + margin_ns};
   json about = {{"trial_id", id},
-                {"system", tr["system"]},
-                {"number", tr["number"]},
+                {"system", tr.system},
+                {"number", tr.number},
                 {"trial_from_s", margin_ns * 1e-9},
                 {"trial_to_s", static_cast<double>(range.to_ns - range.from_ns - margin_ns) * 1e-9}};
   return play(db, range, std::move(about), app, connection);

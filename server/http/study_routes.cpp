@@ -3,9 +3,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "server/experiments/schedule_repository.hpp"
+#include "server/experiments/study_repository.hpp"
 #include "server/experiments/study_runs.hpp"
-#include "server/experiments/study_store.hpp"
 #include "server/http/app_parts.hpp"
+#include "server/http/study_json.hpp"
 
 namespace leadtime::server {
 
@@ -14,128 +16,134 @@ using nlohmann::json;
 
 namespace {
 
-ApiResponse ok(json body) {
-  return reply(http::status::ok, std::move(body));
-}
-ApiResponse created(json body) {
-  return reply(http::status::created, std::move(body));
-}
+ApiResponse ok(json body) { return reply(http::status::ok, std::move(body)); }
+ApiResponse created(json body) { return reply(http::status::created, std::move(body)); }
 
-// A study session's action ("start", "pause", …): the runner drives the
-// trials of a running study session; without one the store changes its state.
-ApiResponse act(const RouteCall& call, AppContext& app, std::string_view action) {
-  experiments::StudyStore& store = study_store(app);
-  if (app.runs == nullptr || action == "cancel") return ok(store.change_state(call.id, action));
-  if (action == "start") return ok(app.runs->start(call.id, call.json()));
-  if (action == "resume") return ok(app.runs->resume(call.id, call.json()));
-  if (action == "pause") return ok(app.runs->pause(call.id));
-  return ok(app.runs->abort(call.id));
+// A study session's move: the runner drives the trials of a running study
+// session; without one (or to cancel) the schedule changes its state.
+ApiResponse act(const RouteCall& call, AppContext& app, experiments::StudySessionEvent event) {
+  using enum experiments::StudySessionEvent;
+  experiments::ScheduleRepository& schedule = schedule_repository(app);
+  if (app.runs == nullptr || event == cancel) return ok(study_session_json(schedule.change_state(call.id, event)));
+  switch (event) {
+    case start: return ok(study_session_json(app.runs->start(call.id, session_id_from(call.json()))));
+    case resume: return ok(study_session_json(app.runs->resume(call.id, session_id_from(call.json()))));
+    case pause: return ok(study_session_json(app.runs->pause(call.id)));
+    default: return ok(study_session_json(app.runs->abort(call.id)));
+  }
 }
 
 }  // namespace
 
 ApiResponse list_protocols(const RouteCall&, AppContext& app) {
-  return ok(study_store(app).protocols_json());
+  return ok(protocols_json(study_repository(app).protocols()));
 }
 
-ApiResponse list_studies(const RouteCall&, AppContext& app) {
-  return ok(study_store(app).list_studies());
-}
+ApiResponse list_studies(const RouteCall&, AppContext& app) { return ok(studies_json(study_repository(app).studies())); }
 
 ApiResponse create_study(const RouteCall& call, AppContext& app) {
-  return created(study_store(app).create_study(call.json()));
+  experiments::StudyRepository& studies = study_repository(app);
+  return created(study_json(studies.create_study(new_study_from(call.json(), studies.protocols()))));
 }
 
-ApiResponse get_study(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).study(call.id));
-}
+ApiResponse get_study(const RouteCall& call, AppContext& app) { return ok(study_json(study_repository(app).study(call.id))); }
 
 ApiResponse delete_study(const RouteCall& call, AppContext& app) {
-  study_store(app).delete_study(call.id);
+  study_repository(app).delete_study(call.id);
   return ok(json{{"deleted", call.id}});
 }
 
 ApiResponse archive_study(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).archive_study(call.id));
+  return ok(study_json(study_repository(app).archive_study(call.id)));
 }
 
 ApiResponse list_study_sessions(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).list_study_sessions(call.id));
+  return ok(study_sessions_json(schedule_repository(app).study_sessions(call.id)));
 }
 
 ApiResponse schedule_study_session(const RouteCall& call, AppContext& app) {
-  return created(study_store(app).schedule_session(call.id, call.json()));
+  study_repository(app).require_study(call.id, true);  // a missing or archived study before the body's faults
+  const std::int64_t subject_id = subject_id_from(call.json());
+  return created(study_session_json(schedule_repository(app).schedule_session(call.id, subject_id)));
 }
 
 ApiResponse list_study_trials(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).study_trials(call.id));
+  return ok(study_trials_json(schedule_repository(app).study_trials(call.id)));
 }
 
 ApiResponse list_subjects(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).list_subjects(call.id));
+  return ok(subjects_json(study_repository(app).subjects(call.id)));
 }
 
 ApiResponse create_subject(const RouteCall& call, AppContext& app) {
-  return created(study_store(app).create_subject(call.id, call.json()));
+  experiments::StudyRepository& studies = study_repository(app);
+  studies.require_study(call.id, true);  // a missing or archived study before the body's faults
+  const SubjectRequest made = subject_request_from(call.json(), true);
+  return created(subject_json(studies.create_subject(call.id, made.code, made.fields)));
 }
 
 ApiResponse get_subject(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).subject(call.id));
+  return ok(subject_json(study_repository(app).subject(call.id)));
 }
 
 ApiResponse update_subject(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).update_subject(call.id, call.json()));
+  experiments::StudyRepository& studies = study_repository(app);
+  (void)studies.subject(call.id);  // a missing subject before the body's faults
+  const SubjectRequest change = subject_request_from(call.json(), false);
+  return ok(subject_json(studies.update_subject(call.id, change.fields)));
 }
 
 ApiResponse delete_subject(const RouteCall& call, AppContext& app) {
-  study_store(app).delete_subject(call.id);
+  study_repository(app).delete_subject(call.id);
   return ok(json{{"deleted", call.id}});
 }
 
 ApiResponse get_identity(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).identity(call.id));
+  return ok(identity_json(call.id, study_repository(app).identity(call.id)));
 }
 
 ApiResponse archive_subject(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).archive_subject(call.id));
+  return ok(subject_json(study_repository(app).archive_subject(call.id)));
 }
 
 ApiResponse get_study_session(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).study_session(call.id));
+  return ok(study_session_json(schedule_repository(app).study_session(call.id)));
 }
 
 ApiResponse list_notes(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).notes(call.id));
+  return ok(notes_json(schedule_repository(app).notes(call.id)));
 }
 
 ApiResponse add_note(const RouteCall& call, AppContext& app) {
-  return created(study_store(app).add_note(call.id, call.json()));
+  experiments::ScheduleRepository& schedule = schedule_repository(app);
+  schedule.require_study_session(call.id);  // a missing study session before the body's faults
+  return created(note_json(schedule.add_note(call.id, note_from(call.json()))));
 }
 
 ApiResponse start_study_session(const RouteCall& call, AppContext& app) {
-  return act(call, app, "start");
+  return act(call, app, experiments::StudySessionEvent::start);
 }
 ApiResponse pause_study_session(const RouteCall& call, AppContext& app) {
-  return act(call, app, "pause");
+  return act(call, app, experiments::StudySessionEvent::pause);
 }
 ApiResponse resume_study_session(const RouteCall& call, AppContext& app) {
-  return act(call, app, "resume");
+  return act(call, app, experiments::StudySessionEvent::resume);
 }
 ApiResponse abort_study_session(const RouteCall& call, AppContext& app) {
-  return act(call, app, "abort");
+  return act(call, app, experiments::StudySessionEvent::abort);
 }
 ApiResponse cancel_study_session(const RouteCall& call, AppContext& app) {
-  return act(call, app, "cancel");
+  return act(call, app, experiments::StudySessionEvent::cancel);
 }
 
 ApiResponse get_trial(const RouteCall& call, AppContext& app) {
-  return ok(study_store(app).trial(call.id));
+  return ok(trial_json(schedule_repository(app).trial(call.id)));
 }
 
 ApiResponse redo_trial(const RouteCall& call, AppContext& app) {
-  experiments::StudyStore& store = study_store(app);
-  if (app.runs != nullptr) return created(app.runs->redo(call.id));
-  return created(store.redo_trial(call.id, [](const experiments::StudyStore::Redo&) {}));
+  experiments::ScheduleRepository& schedule = schedule_repository(app);
+  if (app.runs != nullptr) return created(redo_json(app.runs->redo(call.id)));
+  return created(redo_json(schedule.redo_trial(call.id, [](const experiments::Redo&) {})));
 }
 
 }  // namespace leadtime::server
