@@ -30,6 +30,8 @@ export default defineConfig({
     },
   },
   server: {
+    // The console imports docs/console-frames.schema.json from beside web/.
+    fs: { allow: [fileURLToPath(new URL('..', import.meta.url))] },
     proxy: {
       '/api': { target: server, changeOrigin: true },
       '/ws': { target: server, ws: true, changeOrigin: true },

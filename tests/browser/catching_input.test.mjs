@@ -10,6 +10,7 @@
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { describe, test } from 'node:test';
+import { frameProblem } from '../../web/src/frame_schema.js';
 import { browserFixture, loadConsole } from '../lib/console_page.mjs';
 import { api, repoRoot, waitFor } from '../lib/stack.mjs';
 
@@ -203,6 +204,8 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
       const all = await sent();
       assert.deepEqual(all.filter((m) => m.type !== 'arm_target'), []);
       for (let i = 1; i < all.length; i += 1) assert.equal(all[i].seq, all[i - 1].seq + 1);
+      // Each as docs/console-frames.schema.json defines it (`at` is the recorder's, not sent).
+      for (const { at, ...m } of all) assert.equal(frameProblem('arm_target_frame', m), null, `${JSON.stringify(m)} at ${at}`);
       assert.deepEqual(await page.evaluate(() => window.__wire.errors), []);
       assert.deepEqual(errors, []);
     });

@@ -6,6 +6,7 @@
 
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
+import { frameProblem } from '../../web/src/frame_schema.js';
 import { browserFixture, holdUntilSent, waitCommandsFlow } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
 import { waitFor } from '../lib/stack.mjs';
@@ -14,9 +15,11 @@ const HOLD_MS = 1500;
 const MIN_MOTION_MESSAGES = 5;
 
 // Every message the page sent carries the next sequence number and a client
-// time that never goes back.
+// time that never goes back, and is one docs/console-frames.schema.json
+// defines (`at` is the recorder's, not sent).
 function assertRisingSequence(sent) {
   assert.ok(sent.length > 0, 'no input messages sent');
+  for (const { at, ...m } of sent) assert.equal(frameProblem(`${m.type}_frame`, m), null, `${JSON.stringify(m)} at ${at}`);
   for (let i = 1; i < sent.length; i += 1) {
     assert.equal(sent[i].seq, sent[i - 1].seq + 1, `message ${i}: seq ${sent[i].seq} after ${sent[i - 1].seq}`);
     assert.ok(sent[i].client_time_ms >= sent[i - 1].client_time_ms, `message ${i}: client time ${sent[i].client_time_ms} before ${sent[i - 1].client_time_ms}`);

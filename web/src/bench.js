@@ -1,5 +1,6 @@
 import { Hud } from './hud.js';
 import { SceneView } from './scene_view.js';
+import { schemaCompileMs } from './frame_schema.js';
 import { parseServerFrame } from './state_frame.js';
 import { StateFeed } from './state_feed.js';
 import { catchingBlock, FLIGHT_S } from './synthetic_throw.js';
@@ -181,6 +182,8 @@ async function run() {
     p99_ms: percentile(sorted, 0.99),
     max_ms: sorted[sorted.length - 1],
     mean_ms: mean,
+    // Compiling docs/console-frames.schema.json once, as the page loads.
+    schema_compile_ms: schemaCompileMs,
     render_call_mean_ms: renders ? renderMs / renders : null, // the JavaScript side of render() only
     collision_cues: feed.collisionCues,
     // The slowest frames: index (after warm-up) and time, to tell a pattern from noise.
