@@ -1,4 +1,9 @@
 configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/shared/core/version.hpp @ONLY)
+# The console frames' schema is docs/console-frames.schema.json, built in (one copy of it).
+file(READ ${CMAKE_SOURCE_DIR}/docs/console-frames.schema.json LEADTIME_CONSOLE_FRAMES_SCHEMA)
+configure_file(protocol/console_frames_schema_json.hpp.in
+  ${CMAKE_BINARY_DIR}/generated/shared/protocol/console_frames_schema_json.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/console-frames.schema.json)
 
 # Every .cpp under shared/ belongs to the library both programs link.
 file(GLOB_RECURSE shared_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -29,7 +29,8 @@ target_compile_definitions(leadtime_unit_tests PRIVATE
   LEADTIME_MAPS_DIR="${CMAKE_SOURCE_DIR}/shared/maps"
   LEADTIME_PATTERNS_DIR="${CMAKE_SOURCE_DIR}/robot_agent/patterns"
   LEADTIME_VISION_DIR="${CMAKE_SOURCE_DIR}/robot_agent/vision"
-  LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols")
+  LEADTIME_PROTOCOLS_DIR="${CMAKE_SOURCE_DIR}/server/experiments/protocols"
+  LEADTIME_TEST_SUPPORT_DIR="${CMAKE_SOURCE_DIR}/tests/support")
 # CTest runs the suite as a few GoogleTest shards, each test in exactly one.
 # One process per test would load the binary's ~270 shared libraries (OpenCV
 # and what it links) once per test: 0.15-0.3 s each, more than most tests take.

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "shared/core/error.hpp"
+#include "shared/protocol/console_frames_schema.hpp"
 
 namespace leadtime::subject {
 
@@ -13,7 +14,8 @@ using nlohmann::json;
 
 namespace {
 
-// Reads one kind of frame, naming every field it refuses by its path in the frame.
+// Reads a frame the schema has passed: what is left to refuse is what no
+// schema keyword can say (docs/console-frames.schema.json's description).
 class Reader {
  public:
   explicit Reader(std::string frame) : frame_(std::move(frame)) {}
@@ -22,127 +24,83 @@ class Reader {
     throw Error(frame_ + " frame: " + path + " " + why);
   }
 
-  const json& field(const json& object, const std::string& path, const char* key) const {
-    if (!object.is_object()) fail(path, "must be an object");
-    const auto it = object.find(key);
-    if (it == object.end()) fail(join(path, key), "is required");
-    return *it;
+  // Throws naming the first field of `j` that $defs/`def` refuses.
+  void validate(const json& j, std::string_view def) const {
+    if (const auto violation = console_wire::console_frames_schema().validate(j, def))
+      fail(violation->path, violation->message);
   }
 
-  double number(const json& v, const std::string& path, double limit = 1e6) const {
-    if (!v.is_number()) fail(path, "must be a number");
-    const double x = v.get<double>();
-    if (!std::isfinite(x) || std::abs(x) > limit) fail(path, "must be finite, within ±" + short_number(limit));
-    return x;
+  void unit(const json& v, const std::string& path) const {
+    if (std::abs(vector3(v).norm() - 1.0) > unit_tolerance) fail(path, "must be a unit vector");
   }
 
-  Eigen::Vector3d vector3(const json& v, const std::string& path, double limit_m) const {
-    if (!v.is_array() || v.size() != 3) fail(path, "must be an array of 3 numbers");
-    Eigen::Vector3d p;
-    for (int i = 0; i < 3; ++i) p[i] = number(v[static_cast<std::size_t>(i)], path + "[" + std::to_string(i) + "]", limit_m);
-    return p;
-  }
-
-  std::uint32_t count(const json& v, const std::string& path) const {
-    if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 0xFFFFFFFFLL)
-      fail(path, "must be a whole number from 0 to 4294967295");
-    return static_cast<std::uint32_t>(v.get<long long>());
-  }
-
-  static std::string join(const std::string& path, const char* key) {
-    return path.empty() ? std::string(key) : path + "." + key;
-  }
+  static Eigen::Vector3d vector3(const json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 
  private:
-  static std::string short_number(double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", x);
-    return b;
-  }
+  static constexpr double unit_tolerance = 1e-3;
   std::string frame_;
 };
 
-// A room is at most tens of metres; a throw takes a few seconds.
-constexpr double room_limit_m = 1000.0;
-constexpr double speed_limit_mps = 1000.0;
-constexpr std::size_t trajectory_limit = 200;
-
 SceneFrame scene_frame(const json& j) {
-  const Reader r("scene");
+  Reader("scene").validate(j, "scene_frame");
   SceneFrame s;
   const auto it = j.find("arm");
   if (it == j.end() || it->is_null()) return s;
   const json& arm = *it;
-  const json& base = r.field(arm, "arm", "base");
-  const double x = r.number(r.field(base, "arm.base", "x_m"), "arm.base.x_m", room_limit_m);
-  const double y = r.number(r.field(base, "arm.base", "y_m"), "arm.base.y_m", room_limit_m);
-  const double z = r.number(r.field(base, "arm.base", "z_m"), "arm.base.z_m", room_limit_m);
-  const double heading = r.number(r.field(base, "arm.base", "heading_rad"), "arm.base.heading_rad", 100.0);
-  const json& links = r.field(arm, "arm", "links");
-  const json& home = r.field(arm, "arm", "home_rad");
-  if (!links.is_array() || links.size() != 6) r.fail("arm.links", "must be an array of 6 DH rows");
-  if (!home.is_array() || home.size() != 6) r.fail("arm.home_rad", "must be an array of 6 numbers");
-  const double depth_m = r.number(r.field(r.field(arm, "arm", "can"), "arm.can", "depth_m"), "arm.can.depth_m", 10.0);
+  const json& base = arm["base"];
+  const json& home = arm["home_rad"];
   // base_T_link(i) = base_T_link(i−1)·Rz(θi + offset)·Tz(d)·Tx(a)·Rx(α) (docs/console-frames.md).
-  Eigen::Isometry3d room_T_tool = Eigen::Translation3d(x, y, z) * Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ());
+  Eigen::Isometry3d room_T_tool =
+      Eigen::Translation3d(base["x_m"].get<double>(), base["y_m"].get<double>(), base["z_m"].get<double>()) *
+      Eigen::AngleAxisd(base["heading_rad"].get<double>(), Eigen::Vector3d::UnitZ());
   for (std::size_t i = 0; i < 6; ++i) {
-    const std::string path = "arm.links[" + std::to_string(i) + "]";
-    const json& l = links[i];
-    const double a = r.number(r.field(l, path, "a_m"), path + ".a_m", 100.0);
-    const double alpha = r.number(r.field(l, path, "alpha_rad"), path + ".alpha_rad", 100.0);
-    const double d = r.number(r.field(l, path, "d_m"), path + ".d_m", 100.0);
-    const double offset = r.number(r.field(l, path, "theta_offset_rad"), path + ".theta_offset_rad", 100.0);
-    const double q = r.number(home[i], "arm.home_rad[" + std::to_string(i) + "]", 100.0);
-    room_T_tool = room_T_tool * Eigen::AngleAxisd(q + offset, Eigen::Vector3d::UnitZ()) *
-                  Eigen::Translation3d(0.0, 0.0, d) * Eigen::Translation3d(a, 0.0, 0.0) *
-                  Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX());
+    const json& l = arm["links"][i];
+    room_T_tool =
+        room_T_tool *
+        Eigen::AngleAxisd(home[i].get<double>() + l["theta_offset_rad"].get<double>(), Eigen::Vector3d::UnitZ()) *
+        Eigen::Translation3d(0.0, 0.0, l["d_m"].get<double>()) *
+        Eigen::Translation3d(l["a_m"].get<double>(), 0.0, 0.0) *
+        Eigen::AngleAxisd(l["alpha_rad"].get<double>(), Eigen::Vector3d::UnitX());
   }
   s.has_arm = true;
   s.home_base_m = room_T_tool.translation();
-  s.home_rim_m = s.home_base_m + depth_m * room_T_tool.linear().col(2);
+  s.home_rim_m = s.home_base_m + arm["can"]["depth_m"].get<double>() * room_T_tool.linear().col(2);
   return s;
 }
 
 StateFrame state_frame(const json& j) {
   const Reader r("state");
+  r.validate(j, "state_frame");
   StateFrame s;
-  if (const auto t = j.find("trial"); t != j.end() && !t->is_null()) {
-    const json& state = r.field(*t, "trial", "state");
-    if (!state.is_string()) r.fail("trial.state", "must be a string");
-    s.trial_state = state.get<std::string>();
-  }
+  if (const auto t = j.find("trial"); t != j.end()) s.trial_state = (*t)["state"].get<std::string>();
   const auto it = j.find("catching");
-  if (it == j.end() || it->is_null()) return s;
+  if (it == j.end()) return s;
   const json& c = *it;
   s.catching = true;
-  const json& ball = r.field(c, "catching", "ball");
-  if (!ball.is_null()) {
+  if (const json& ball = c["ball"]; !ball.is_null()) {
     intent::ViewBall b;
-    b.position_m = r.vector3(r.field(ball, "catching.ball", "position_m"), "catching.ball.position_m", room_limit_m);
-    (void)r.vector3(r.field(ball, "catching.ball", "velocity_mps"), "catching.ball.velocity_mps", speed_limit_mps);
-    const json& flying = r.field(ball, "catching.ball", "in_flight");
-    if (!flying.is_boolean()) r.fail("catching.ball.in_flight", "must be true or false");
-    b.in_flight = flying.get<bool>();
-    b.throw_number = r.count(r.field(ball, "catching.ball", "throw_number"), "catching.ball.throw_number");
+    b.position_m = Reader::vector3(ball["position_m"]);
+    b.in_flight = ball["in_flight"].get<bool>();
+    b.throw_number = ball["throw_number"].get<std::uint32_t>();
     s.ball = b;
   }
-  const json& trajectory = r.field(c, "catching", "trajectory");
-  if (!trajectory.is_null()) {
-    if (!trajectory.is_array() || trajectory.size() > trajectory_limit)
-      r.fail("catching.trajectory", "must be null or an array of at most " + std::to_string(trajectory_limit) + " samples");
+  if (const json& trajectory = c["trajectory"]; !trajectory.is_null()) {
     double previous = -1.0;
     for (std::size_t i = 0; i < trajectory.size(); ++i) {
       const std::string path = "catching.trajectory[" + std::to_string(i) + "]";
+      const json& sample = trajectory[i];
       intent::ViewTrajectoryPoint p;
-      p.t_s = r.number(r.field(trajectory[i], path, "t_s"), path + ".t_s", 60.0);
-      if (p.t_s < 0.0 || p.t_s <= previous) r.fail(path + ".t_s", "must be ≥ 0 and later than the sample before");
+      p.t_s = sample["t_s"].get<double>();
+      if (p.t_s <= previous) r.fail(path + ".t_s", "must be ≥ 0 and later than the sample before");
       previous = p.t_s;
-      p.centre_m = r.vector3(r.field(trajectory[i], path, "centre_m"), path + ".centre_m", room_limit_m);
+      r.unit(sample["direction"], path + ".direction");
+      r.unit(sample["ellipse"]["axis_a"], path + ".ellipse.axis_a");
+      r.unit(sample["ellipse"]["axis_b"], path + ".ellipse.axis_b");
+      p.centre_m = Reader::vector3(sample["centre_m"]);
       s.trajectory.push_back(p);
     }
   }
-  const json& last = r.field(c, "catching", "last_throw");
-  if (!last.is_null()) s.last_throw = r.count(r.field(last, "catching.last_throw", "throw_number"), "catching.last_throw.throw_number");
+  if (const json& last = c["last_throw"]; !last.is_null()) s.last_throw = last["throw_number"].get<std::uint32_t>();
   return s;
 }
 
@@ -156,15 +114,15 @@ ConsoleFrame parse_console_frame(const std::string& text) {
   if (type == j.end() || !type->is_string()) throw Error("frame: field 'type' must be a string");
   const std::string kind = type->get<std::string>();
   if (kind == "role") {
-    const auto role = j.find("role");
-    if (role == j.end() || !role->is_string()) throw Error("role frame: role must be a string");
-    return RoleFrame{role->get<std::string>()};
+    Reader("role").validate(j, "role_frame");
+    return RoleFrame{j["role"].get<std::string>()};
   }
   if (kind == "scene") return scene_frame(j);
   if (kind == "state") return state_frame(j);
   if (kind == "error") {
+    Reader("error").validate(j, "error_frame");
     const auto m = j.find("message");
-    return ErrorFrame{m != j.end() && m->is_string() ? m->get<std::string>() : std::string("(no message)")};
+    return ErrorFrame{m != j.end() ? m->get<std::string>() : std::string("(no message)")};
   }
   return OtherFrame{kind};
 }
@@ -180,9 +138,10 @@ intent::ConsoleView view_of(const StateFrame& frame, double time_s) noexcept {
 
 std::string arm_target_frame(std::int64_t seq, double client_time_ms, const Eigen::Vector3d& base_m) {
   char b[256];
-  std::snprintf(b, sizeof b,
-                R"({"type":"arm_target","seq":%lld,"client_time_ms":%.3f,"base_m":[%.6f,%.6f,%.6f],"source":"synthetic"})",
-                static_cast<long long>(seq), client_time_ms, base_m.x(), base_m.y(), base_m.z());
+  std::snprintf(
+      b, sizeof b,
+      R"({"type":"arm_target","seq":%lld,"client_time_ms":%.3f,"base_m":[%.6f,%.6f,%.6f],"source":"synthetic"})",
+      static_cast<long long>(seq), client_time_ms, base_m.x(), base_m.y(), base_m.z());
   return b;
 }
 

@@ -2,10 +2,11 @@
 
 // The frames a console reads from /ws/sessions/{id} (docs/console-frames.md),
 // read for the synthetic subject: its role, the scene's arm (for the can's
-// home position) and the catching parts of each state frame. Each parser
-// checks what it reads and throws leadtime::Error naming the field at fault
-// ("state frame: catching.ball.position_m must be ..."), so a bad frame is
-// reported and skipped whole, never half-used.
+// home position) and the catching parts of each state frame. Each frame is
+// first validated whole against docs/console-frames.schema.json, the
+// console's own definition of it; a bad one throws leadtime::Error naming
+// the field at fault ("state frame: catching.ball.position_m must be ..."),
+// so it is reported and skipped whole, never half-used.
 
 #include <Eigen/Core>
 #include <cstdint>

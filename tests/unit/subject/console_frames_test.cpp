@@ -9,6 +9,7 @@
 #include "server/world/scene_json.hpp"
 #include "shared/core/error.hpp"
 #include "shared/models/arm_controller.hpp"
+#include "shared/protocol/console_frames_schema.hpp"
 #include "shared/world/world_map.hpp"
 
 namespace leadtime::subject {
@@ -25,21 +26,41 @@ std::string error_of(const std::string& text) {
   return "(accepted)";
 }
 
+// The least a state frame holds (docs/console-frames.schema.json): a driving frame.
+json driving_state() {
+  return {{"type", "state"},
+          {"session_id", 1},
+          {"seq", 1},
+          {"robot", {{"x_m", 0}, {"y_m", 0}, {"heading_rad", 0}, {"speed_mps", 0}, {"turn_rate_radps", 0}}},
+          {"command", {{"speed_mps", 0}, {"curvature_per_m", 0}}},
+          {"link", {{"state", "up"}}}};
+}
+
 json catching_state() {
   json trajectory = json::array();
   for (int k = 0; k < 5; ++k)
-    trajectory.push_back({{"t_s", 0.1 * k}, {"centre_m", {3.0 - k, 0.1, 1.4}}, {"direction", {-1, 0, 0}}});
-  return {{"type", "state"},
-          {"catching",
-           {{"arm", {{"joints_rad", {0, 0, 0, 0, 0, 0}}}},
-            {"ball", {{"position_m", {3.0, 0.1, 1.4}}, {"velocity_mps", {-7, 0, 1}}, {"in_flight", true}, {"throw_number", 4}}},
-            {"trajectory", trajectory},
-            {"last_throw", {{"throw_number", 3}, {"caught", false}, {"closest_m", 0.12}}}}},
-          {"trial", {{"state", "running"}, {"number", 2}}}};
+    trajectory.push_back({{"t_s", 0.1 * k},
+                          {"centre_m", {3.0 - k, 0.1, 1.4}},
+                          {"direction", {-1, 0, 0}},
+                          {"ellipse", {{"semi_axes_m", {0.02, 0.03}}, {"axis_a", {0, 1, 0}}, {"axis_b", {0, 0, 1}}}}});
+  json j = driving_state();
+  j["catching"] = {
+      {"arm", {{"joints_rad", {0, 0, 0, 0, 0, 0}}, {"assisted", false}}},
+      {"informed", true},
+      {"ball",
+       {{"position_m", {3.0, 0.1, 1.4}}, {"velocity_mps", {-7, 0, 1}}, {"in_flight", true}, {"throw_number", 4}}},
+      {"trajectory", trajectory},
+      {"last_throw", {{"throw_number", 3}, {"caught", false}, {"closest_m", 0.12}}}};
+  j["trial"] = {{"state", "running"}, {"number", 2}};
+  return j;
+}
+
+world::WorldMap catching_map() {
+  return world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map");
 }
 
 TEST(ConsoleFrames, TheScenesHomeIsTheCanAtHomeAsTheServersArmModelHasIt) {
-  const world::WorldMap map = world::load_world_map(std::string(LEADTIME_MAPS_DIR) + "/catching.map");
+  const world::WorldMap map = catching_map();
   ASSERT_TRUE(map.arm);
   const ConsoleFrame f = parse_console_frame(server::scene_json(map, 0.25).dump());
   const auto* scene = std::get_if<SceneFrame>(&f);
@@ -78,7 +99,7 @@ TEST(ConsoleFrames, ReadsTheCatchingPartsOfAStateFrame) {
   EXPECT_TRUE(e.trajectory.empty());
   EXPECT_FALSE(e.last_throw);
   // A driving frame has no catching part.
-  EXPECT_FALSE(std::get<StateFrame>(parse_console_frame(R"({"type":"state","robot":{}})")).catching);
+  EXPECT_FALSE(std::get<StateFrame>(parse_console_frame(driving_state().dump())).catching);
   EXPECT_EQ(std::get<RoleFrame>(parse_console_frame(R"({"type":"role","role":"observer"})")).role, "observer");
   EXPECT_EQ(std::get<ErrorFrame>(parse_console_frame(R"({"type":"error","message":"no"})")).message, "no");
 }
@@ -118,8 +139,50 @@ TEST(ConsoleFrames, ABadFrameIsRefusedNamingItsField) {
   EXPECT_NE(error_of("[1]").find("must be a JSON object"), std::string::npos);
   EXPECT_NE(error_of(R"({"type":7})").find("'type' must be a string"), std::string::npos);
   // A scene whose arm is half there.
-  json scene = {{"type", "scene"}, {"arm", {{"base", {{"x_m", 0}, {"y_m", 0}, {"z_m", 0.75}}}}}};
+  json scene = server::scene_json(catching_map(), 0.25);
+  scene["arm"]["base"].erase("heading_rad");
   EXPECT_NE(error_of(scene.dump()).find("scene frame: arm.base.heading_rad is required"), std::string::npos);
+}
+
+// Checks no schema keyword can make, and the schema's own refusals, in the subject's words.
+TEST(ConsoleFrames, TheSchemaAndTheChecksItLeavesRefuseWholeFrames) {
+  const auto with = [](const json::json_pointer& at, const json& value) {
+    json j = catching_state();
+    j[at] = value;
+    return error_of(j.dump());
+  };
+  EXPECT_EQ(with(json::json_pointer("/catching/trajectory/1/direction"), json::array({1, 1, 0})),
+            "state frame: catching.trajectory[1].direction must be a unit vector");
+  EXPECT_EQ(with(json::json_pointer("/catching/trajectory/4/ellipse/axis_b"), json::array({0, 0, 0.9})),
+            "state frame: catching.trajectory[4].ellipse.axis_b must be a unit vector");
+  EXPECT_EQ(with(json::json_pointer("/catching/trajectory/0/t_s"), -0.1),
+            "state frame: catching.trajectory[0].t_s must be finite, from 0 to 60");
+  EXPECT_EQ(with(json::json_pointer("/catching/arm/mode"), "manual"),
+            R"(state frame: catching.arm.mode must be one of "automatic", "operator_target", "home")");
+  EXPECT_EQ(with(json::json_pointer("/link/state"), "sideways"),
+            R"(state frame: link.state must be one of "up", "down")");
+  EXPECT_EQ(error_of(R"({"type":"role","role":"admin"})"), R"(role frame: role must be one of "operator", "observer")");
+  EXPECT_EQ(error_of(R"({"type":"error","message":5})"), "error frame: message must be a string");
+  EXPECT_EQ(std::get<ErrorFrame>(parse_console_frame(R"({"type":"error"})")).message, "(no message)");
+  EXPECT_EQ(std::get<OtherFrame>(parse_console_frame(R"({"type":"weather"})")).type, "weather");
+}
+
+TEST(ConsoleFrames, TheTargetFrameItSendsIsOneTheSchemaTakes) {
+  const JsonSchema& schema = console_wire::console_frames_schema();
+  int checked = 0;
+  for (const std::int64_t seq : {0LL, 17LL, 9'007'199'254'740'991LL}) {
+    for (const Eigen::Vector3d base : {Eigen::Vector3d(0.21, -0.05, 1.3), Eigen::Vector3d(-99.5, 99.5, 0.0)}) {
+      const auto v = schema.validate(json::parse(arm_target_frame(seq, 1234.5, base)), "arm_target_frame");
+      EXPECT_FALSE(v) << v->text();
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 6);
+  // Beyond any room, as the server refuses it too.
+  const auto far =
+      schema.validate(json::parse(arm_target_frame(1, 0.0, Eigen::Vector3d(0.0, 0.0, 150.0))), "arm_target_frame");
+  ASSERT_TRUE(far);
+  EXPECT_EQ(far->path, "base_m[2]");
 }
 
 TEST(ConsoleFrames, TheTargetFrameIsOneTheServerTakesAsSynthetic) {
