@@ -132,8 +132,10 @@ describe('console frames from the catching room', () => {
     assert.equal(kinds.scene, 1);
     assert.ok(kinds.error >= 1, 'the drive input was answered');
     const catching = consoleSocket.frames().filter((f) => f.type === 'state').map((f) => f.catching);
-    assert.ok(catching.filter((c) => c.ball?.in_flight).length >= 10, 'the ball in flight');
-    assert.ok(catching.filter((c) => c.trajectory?.length >= 5).length >= 5, 'its funnel');
+    // Enough to have validated each part (how well it flies is tests/e2e/catching.test.mjs's).
+    assert.ok(catching.filter((c) => c.ball?.in_flight).length >= 3, 'the ball in flight');
+    assert.ok(catching.some((c) => c.trajectory?.length >= 2), 'its funnel');
+    assert.ok(catching.some((c) => c.last_throw), 'the outcome');
     assert.ok(catching.some((c) => c.arm.mode === 'operator_target' && Array.isArray(c.arm.target_m)), 'the operator\'s target');
     assert.ok(catching.some((c) => c.arm.mode === 'automatic'));
 
