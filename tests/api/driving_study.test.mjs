@@ -10,6 +10,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
+import { frameProblem } from '../../web/src/frame_schema.js';
 import { api, operatorUrl, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -60,8 +61,11 @@ describe('running a driving-course study (server + simulated agent)', () => {
     const ws = new WebSocket(operatorUrl(stack.wsUrl, live));
     let latest = null;
     const trialStates = [];
+    const unschemed = []; // frames docs/console-frames.schema.json does not take
     ws.on('message', (data) => {
       const f = JSON.parse(data.toString());
+      const problem = frameProblem('', f);
+      if (problem) unschemed.push(problem);
       if (f.type !== 'state') return;
       latest = f;
       const t = f.trial;
@@ -117,6 +121,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
       return j.state === 'completed' ? j : null;
     }, 5000, 'the study session to complete');
     ws.close();
+    assert.deepEqual(unschemed, [], 'every frame of the run is one the console frames\' schema defines');
     assert.deepEqual(done.progress, { trials: 2, completed: 2 });
     // Block 1 ran with the obstacle force, block 2 without; the end restores it.
     assert.deepEqual(forces, [true, false]);

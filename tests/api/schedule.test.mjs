@@ -10,6 +10,7 @@ import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
 import path from 'node:path';
 import WebSocket from 'ws';
+import { frameProblem } from '../../web/src/frame_schema.js';
 import { api, operatorUrl, repoRoot, startServer, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -214,6 +215,8 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal(end.catching.last_throw.throw_number, outcome.throw_number);
     assert.equal(end.catching.last_throw.caught, outcome.caught);
     assert.ok(end.replay.paused, 'the replay waits at its end');
+    // Every frame of the replay, and the refusal, as docs/console-frames.schema.json defines them.
+    for (const { f } of frames) assert.equal(frameProblem('', f), null, JSON.stringify(f).slice(0, 300));
     ws.close();
     const refused = await new Promise((resolve) => {
       const w = new WebSocket(`${server.wsUrl}/ws/replay/trials/999999`);
@@ -292,10 +295,13 @@ describe('running study sessions in the catching room (server + simulated agent)
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = await liveSession();
     const trialStates = new Set();
+    const unschemed = []; // frames docs/console-frames.schema.json does not take
     const ws = new WebSocket(operatorUrl(server.wsUrl, live));
     ws.on('message', (data) => {
       const f = JSON.parse(data.toString());
       if (f.type === 'state' && f.trial) trialStates.add(f.trial.state);
+      const problem = frameProblem('', f);
+      if (problem) unschemed.push(problem);
     });
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
     const recorderBefore = (await api(server.baseUrl, 'GET', '/api/health')).json.recorder;
@@ -307,6 +313,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     // The runner's last word reaches the console in the next state frame.
     await waitFor(() => trialStates.has('completed'), 2000, "the console's trial row to say completed");
     ws.close();
+    assert.deepEqual(unschemed, [], 'every frame of the run is one the console frames\' schema defines');
     assert.deepEqual(done.progress, { trials: 3, completed: 3 });
     // Each trial's end asked the recorder for a durable commit, and it confirmed them all.
     const recorder = await waitFor(async () => {

@@ -9,6 +9,8 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
+import { frameProblem } from '../../web/src/frame_schema.js';
+import { parseServerFrame } from '../../web/src/state_frame.js';
 import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -33,8 +35,10 @@ describe('catching room, server + agent over loopback', () => {
     }, 10000, 'the clocks to synchronize, arm commands to flow and the arm to report');
 
     const frames = [];
+    const texts = [];
     const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
     ws.on('message', (data) => {
+      texts.push(data.toString());
       const f = JSON.parse(data.toString());
       if (f.type === 'state' && f.catching) frames.push({ at: performance.now(), catching: f.catching, delay: f.virtual_delay_ms });
     });
@@ -46,6 +50,12 @@ describe('catching room, server + agent over loopback', () => {
     const outcome = await waitFor(() => frames.find((f) => f.catching.last_throw?.throw_number === 1), 8000,
       'the throw\'s outcome in the stream');
     ws.close();
+    // Every frame, the ball's and the funnel's included, as docs/console-frames.schema.json
+    // defines it and as the console reads it.
+    for (const text of texts) {
+      assert.equal(frameProblem('', JSON.parse(text)), null, text.slice(0, 300));
+      assert.doesNotThrow(() => parseServerFrame(text), text.slice(0, 300));
+    }
 
     const flying = frames.filter((f) => f.catching.ball && f.catching.ball.throw_number === 1 && f.catching.ball.in_flight);
     assert.ok(flying.length >= 10, `the ball was shown in flight in ${flying.length} frames`);

@@ -1,9 +1,11 @@
 // What a real leadtime-server sends on the console's sockets passes
 // docs/console-frames.schema.json as the console compiles it (ajv,
 // web/src/frame_schema.js), and the console's own reader takes every frame:
-// a driving room with a haptic bridge attached, the catching room with its
-// simulated site (ball, funnel, outcomes, the operator's target), and the
-// replay of each session. The server's answers to bad frames (error) too.
+// a driving room with a haptic bridge attached and without, the server's
+// answers to bad frames, and the session's replay. The catching room's
+// frames are checked the same way where a test already has them:
+// tests/e2e/catching.test.mjs (ball, funnel, outcome), tests/api/schedule.test.mjs
+// (a study's trial frames and a trial's replay), tests/api/driving_study.test.mjs.
 
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -14,7 +16,6 @@ import { parseServerFrame } from '../../web/src/state_frame.js';
 import { deviceFrame } from '../lib/bridge_wire.mjs';
 import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 
-const catchingMap = path.join(repoRoot, 'shared', 'maps', 'catching.map');
 const officeMap = path.join(repoRoot, 'shared', 'maps', 'office.map');
 
 // A socket whose every text frame is kept as it came.
@@ -100,48 +101,5 @@ describe('console frames from a driving room', () => {
     assert.ok(replayed.state >= 20, `${replayed.state} replayed frames`);
     assert.ok(replayed.error >= 1, 'the bad replay control was answered');
     assert.ok(replay.frames().every((f) => f.type !== 'state' || (f.replay && f.state_source === 'measured')));
-  });
-});
-
-describe('console frames from the catching room', () => {
-  let stack;
-
-  before(async () => {
-    stack = await startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
-  });
-
-  after(async () => {
-    await stack?.stop();
-  });
-
-  test('the ball, its funnel, the outcome and the operator\'s target pass; so does the replay', { timeout: 90000 }, async () => {
-    const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'catching frames' })).json;
-    const consoleSocket = await record(operatorUrl(stack.wsUrl, session));
-    await waitFor(() => consoleSocket.frames().some((f) => f.type === 'state' && f.link.clock?.synced), 10000, 'the clocks to synchronize');
-    // The operator's target for half a second, then the automatic arm for the throw.
-    for (let seq = 1; seq <= 15; seq += 1) {
-      consoleSocket.send({ type: 'arm_target', seq, client_time_ms: seq * 33, base_m: [0.5, -0.15, 1.35], source: 'pad' });
-      await new Promise((r) => setTimeout(r, 33));
-    }
-    consoleSocket.send({ type: 'input', seq: 16, speed_mps: 0.5, curvature_per_m: 0 });  // drive input: refused here
-    assert.equal((await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/throws`)).status, 202);
-    await waitFor(() => consoleSocket.frames().some((f) => f.catching?.last_throw?.throw_number === 1), 15000, 'the throw\'s outcome');
-    consoleSocket.ws.close();
-
-    const kinds = assertAllPass(consoleSocket.texts);
-    assert.equal(kinds.scene, 1);
-    assert.ok(kinds.error >= 1, 'the drive input was answered');
-    const catching = consoleSocket.frames().filter((f) => f.type === 'state').map((f) => f.catching);
-    // Enough to have validated each part (how well it flies is tests/e2e/catching.test.mjs's).
-    assert.ok(catching.filter((c) => c.ball?.in_flight).length >= 3, 'the ball in flight');
-    assert.ok(catching.some((c) => c.trajectory?.length >= 2), 'its funnel');
-    assert.ok(catching.some((c) => c.last_throw), 'the outcome');
-    assert.ok(catching.some((c) => c.arm.mode === 'operator_target' && Array.isArray(c.arm.target_m)), 'the operator\'s target');
-    assert.ok(catching.some((c) => c.arm.mode === 'automatic'));
-
-    const replay = await replayOf(stack, session.id, { seconds: 2 });
-    const replayed = assertAllPass(replay.texts);
-    assert.ok(replayed.state >= 20, `${replayed.state} replayed frames`);
-    assert.ok(replay.frames().some((f) => f.type === 'state' && f.catching?.ball), 'the recorded ball in the replay');
   });
 });
