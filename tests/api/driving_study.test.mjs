@@ -10,7 +10,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { frameProblem } from '../../web/src/frame_schema.js';
+import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { api, operatorUrl, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -64,7 +64,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
     const unschemed = []; // frames docs/console-frames.schema.json does not take
     ws.on('message', (data) => {
       const f = JSON.parse(data.toString());
-      const problem = frameProblem('', f);
+      const problem = frameProblem('', f) ?? undeclaredFields('', f).map((at) => `field '${at}' is not in the schema`)[0];
       if (problem) unschemed.push(problem);
       if (f.type !== 'state') return;
       latest = f;

@@ -10,7 +10,7 @@ import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
 import path from 'node:path';
 import WebSocket from 'ws';
-import { frameProblem } from '../../web/src/frame_schema.js';
+import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { api, operatorUrl, repoRoot, startServer, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -216,7 +216,10 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal(end.catching.last_throw.caught, outcome.caught);
     assert.ok(end.replay.paused, 'the replay waits at its end');
     // Every frame of the replay, and the refusal, as docs/console-frames.schema.json defines them.
-    for (const { f } of frames) assert.equal(frameProblem('', f), null, JSON.stringify(f).slice(0, 300));
+    for (const { f } of frames) {
+      assert.equal(frameProblem('', f), null, JSON.stringify(f).slice(0, 300));
+      assert.deepEqual(undeclaredFields('', f), [], JSON.stringify(f).slice(0, 300));
+    }
     ws.close();
     const refused = await new Promise((resolve) => {
       const w = new WebSocket(`${server.wsUrl}/ws/replay/trials/999999`);
@@ -300,7 +303,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     ws.on('message', (data) => {
       const f = JSON.parse(data.toString());
       if (f.type === 'state' && f.trial) trialStates.add(f.trial.state);
-      const problem = frameProblem('', f);
+      const problem = frameProblem('', f) ?? undeclaredFields('', f).map((at) => `field '${at}' is not in the schema`)[0];
       if (problem) unschemed.push(problem);
     });
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });

@@ -11,7 +11,7 @@ import { describe, test } from 'node:test';
 import { fileURLToPath } from 'node:url';
 import Ajv2020 from '../../web/node_modules/ajv/dist/2020.js';
 import { homeTarget, offsetTarget, padArmTarget, xrArmTarget } from '../../web/src/arm_target.js';
-import { frameProblem, frameSchema, schemaErrorPath } from '../../web/src/frame_schema.js';
+import { frameProblem, frameSchema, schemaErrorPath, undeclaredFields } from '../../web/src/frame_schema.js';
 import { KeyboardInput } from '../../web/src/keyboard_input.js';
 import { ReplayControls, REPLAY_SPEEDS } from '../../web/src/replay_controls.js';
 import { SessionLink } from '../../web/src/session_link.js';
@@ -78,6 +78,16 @@ describe('the schema itself', () => {
   test('a schema with a misspelt keyword does not compile in the console\'s strict mode', () => {
     const strict = new Ajv2020({ strictSchema: true, allowUnionTypes: true, validateSchema: false });
     assert.throws(() => strict.compile({ type: 'object', propertys: {} }), /unknown keyword: "propertys"/);
+  });
+
+  test('names the fields a frame has that it does not declare, and the bases have none', () => {
+    for (const [name, frame] of Object.entries(shared.bases)) assert.deepEqual(undeclaredFields('', frame), [], name);
+    const frame = structuredClone(shared.bases.catching_state);
+    frame.catching.colour = 'red';
+    frame.catching.trajectory[1].ellipse.tilt_rad = 0.1;
+    frame.link.datagrams_dropped = { late: 2 }; // any reason: the schema declares them all
+    assert.deepEqual(undeclaredFields('state_frame', frame), ['catching.trajectory[1].ellipse.tilt_rad', 'catching.colour']);
+    assert.equal(frameProblem('state_frame', frame), null, 'an undeclared field is not refused: the console ignores it');
   });
 
   test('the stereo modes the console offers, and xr, are the client_info modes', () => {

@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { frameProblem } from '../../web/src/frame_schema.js';
+import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { parseServerFrame } from '../../web/src/state_frame.js';
 import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
@@ -51,9 +51,10 @@ describe('catching room, server + agent over loopback', () => {
       'the throw\'s outcome in the stream');
     ws.close();
     // Every frame, the ball's and the funnel's included, as docs/console-frames.schema.json
-    // defines it and as the console reads it.
+    // defines it (no field it does not declare) and as the console reads it.
     for (const text of texts) {
       assert.equal(frameProblem('', JSON.parse(text)), null, text.slice(0, 300));
+      assert.deepEqual(undeclaredFields('', JSON.parse(text)), [], text.slice(0, 300));
       assert.doesNotThrow(() => parseServerFrame(text), text.slice(0, 300));
     }
 

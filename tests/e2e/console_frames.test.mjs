@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { frameProblem } from '../../web/src/frame_schema.js';
+import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { parseServerFrame } from '../../web/src/state_frame.js';
 import { deviceFrame } from '../lib/bridge_wire.mjs';
 import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
@@ -28,12 +28,14 @@ async function record(url) {
   return { ws, texts, frames, send: (m) => ws.send(JSON.stringify(m)) };
 }
 
-// Every frame passes the whole schema and the console's reader; returns the count of each type.
+// Every frame passes the whole schema, declares no field the schema does not,
+// and passes the console's reader; returns the count of each type.
 function assertAllPass(texts) {
   const kinds = {};
   for (const text of texts) {
     const frame = JSON.parse(text);
     assert.equal(frameProblem('', frame), null, text.slice(0, 400));
+    assert.deepEqual(undeclaredFields('', frame), [], text.slice(0, 400));
     assert.doesNotThrow(() => parseServerFrame(text), text.slice(0, 400));
     kinds[frame.type] = (kinds[frame.type] ?? 0) + 1;
   }

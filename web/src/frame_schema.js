@@ -196,3 +196,23 @@ export function frameProblem(def, frame) {
   if (validate(frame)) return null;
   return describe(def, frame, validate.errors[0]);
 }
+
+// The fields of `frame` that no schema of $defs/def ('' for the whole
+// schema) declares. The schema leaves objects open, as the console ignores
+// what it does not read; the tests hold the server to declaring every field
+// it sends, so the schema stays the whole description of the frames.
+export function undeclaredFields(def, frame) {
+  const out = [];
+  const walk = (entries, value, segments) => {
+    if (value === null || typeof value !== 'object') return;
+    const keys = Array.isArray(value) ? [...value.keys()] : Object.keys(value);
+    for (const key of keys) {
+      const next = [...segments, key];
+      const children = entries.flatMap((e) => childSchemas(e.node, key)).flatMap((n) => expand(n));
+      if (children.length === 0) out.push(pathText(next));
+      else walk(children, value[key], next);
+    }
+  };
+  walk(expand(def === '' ? schema : { $ref: `#/$defs/${def}` }), frame, []);
+  return out;
+}
