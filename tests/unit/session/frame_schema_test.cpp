@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "robot_agent/catching/catching_site.hpp"
@@ -85,11 +86,8 @@ TEST(SessionFrameSchema, EveryStateFrameOfACatchingSessionValidates) {
                                                         std::string(LEADTIME_VISION_DIR) + "/sim_stereo.yml", 3));
   rig.run(2s);
   rig.session->catching_link()->set_assist_system(server::AssistSystem::C);
-  int frames = 0;
-  int balls = 0;
-  int trajectories = 0;
-  int outcomes = 0;
-  int operator_target = 0;
+  // How many frames showed each part.
+  std::map<std::string, int> seen;
   std::size_t longest = 0;
   int tick = 0;
   std::int64_t sequence = 0;
@@ -101,23 +99,21 @@ TEST(SessionFrameSchema, EveryStateFrameOfACatchingSessionValidates) {
     if (tick % 1500 > 200 && tick % 1500 < 600 && tick % 10 == 0)
       (void)rig.session->on_arm_target(t, {++sequence, static_cast<double>(tick), target, "synthetic"});
     if (tick++ % 17 != 0) return;
-    const json frame = stamped_frame(
-        server::snapshot_json(rig.session->snapshot(t), rig.session->receive_counters(), 0, 0), frames + 1);
+    const auto seq = static_cast<std::uint64_t>(++seen["frames"]);
+    const json frame =
+        stamped_frame(server::snapshot_json(rig.session->snapshot(t), rig.session->receive_counters(), 0, 0), seq);
     ASSERT_EQ(refusal_of(frame, "state_frame"), "") << frame.dump();
     const json& c = frame["catching"];
-    ++frames;
-    balls += !c["ball"].is_null();
-    trajectories += !c["trajectory"].is_null();
+    for (const char* part : {"ball", "trajectory", "last_throw"}) seen[part] += !c[part].is_null();
     if (!c["trajectory"].is_null()) longest = std::max(longest, c["trajectory"].size());
-    outcomes += !c["last_throw"].is_null();
-    operator_target += c["arm"]["mode"] == "operator_target" && c["arm"]["target_m"].is_array();
+    seen["operator_target"] += c["arm"]["mode"] == "operator_target" && c["arm"]["target_m"].is_array();
   });
-  EXPECT_EQ(frames, 471);
-  EXPECT_GT(balls, 20) << "the ball τv ahead";
-  EXPECT_GT(trajectories, 20) << "its projected funnel";
+  EXPECT_EQ(seen["frames"], 471);
+  EXPECT_GT(seen["ball"], 20) << "the ball τv ahead";
+  EXPECT_GT(seen["trajectory"], 20) << "its projected funnel";
   EXPECT_GT(longest, 20u);
-  EXPECT_GT(outcomes, 100) << "the finished throws";
-  EXPECT_GT(operator_target, 20) << "the operator's bounded target";
+  EXPECT_GT(seen["last_throw"], 100) << "the finished throws";
+  EXPECT_GT(seen["operator_target"], 20) << "the operator's bounded target";
 }
 
 TEST(SessionFrameSchema, TheSceneOfEveryMapValidates) {
