@@ -68,7 +68,9 @@ TEST(ConsoleFramesSchema, JudgesTheSharedCasesAsAjvDoes) {
     const bool ok = c["valid"].get<bool>();
     const std::string fault = ok ? "(valid)" : c["path"].get<std::string>();
     const std::string def = c["def"].get<std::string>();
-    if (!def.empty()) EXPECT_EQ(first_fault(schema.validate(frame, def)), fault) << name << ", against $defs/" << def;
+    if (!def.empty()) {
+      EXPECT_EQ(first_fault(schema.validate(frame, def)), fault) << name << ", against $defs/" << def;
+    }
     EXPECT_EQ(first_fault(schema.validate(frame)), ok ? fault : c.value("whole_path", fault))
         << name << ", against the whole schema";
     (ok ? valid : refused) += 1;

@@ -171,7 +171,7 @@ TEST(ConsoleFrames, TheTargetFrameItSendsIsOneTheSchemaTakes) {
   const JsonSchema& schema = console_wire::console_frames_schema();
   int checked = 0;
   for (const std::int64_t seq : {0LL, 17LL, 9'007'199'254'740'991LL}) {
-    for (const Eigen::Vector3d base : {Eigen::Vector3d(0.21, -0.05, 1.3), Eigen::Vector3d(-99.5, 99.5, 0.0)}) {
+    for (const Eigen::Vector3d& base : {Eigen::Vector3d(0.21, -0.05, 1.3), Eigen::Vector3d(-99.5, 99.5, 0.0)}) {
       const auto v = schema.validate(json::parse(arm_target_frame(seq, 1234.5, base)), "arm_target_frame");
       EXPECT_FALSE(v) << v->text();
       ++checked;
