@@ -297,7 +297,6 @@ json Session::haptics_json() {
           {"obstacle_forces", obstacle_forces()},
           {"handle_m", {h.position_m.x, h.position_m.y, h.position_m.z}},
           {"environment_force_n", {h.environment_force_n.x, h.environment_force_n.y, h.environment_force_n.z}},
-          {"predictor_events_dropped", 0},
           {"samples_dropped", channels_->samples_dropped.load(std::memory_order_relaxed)}};
 }
 

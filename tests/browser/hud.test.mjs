@@ -54,7 +54,7 @@ function hapticFrame({ bridge = null, rotate_mode = false, running = true, sourc
       running, realtime: true, target_rate_hz: 1000, rate_hz: running ? 999.6 : 0, cycles: 12000, overruns: 0,
       period_us: { p50: 1000, p99: running ? 1048 : 0, max: 1500 }, cycle_us: { p50: 4, p99: 9, max: 15 },
     },
-    bridge, bridges_attached: bridge ? 1 : 0, rotate_mode, handle_m: [0, 0, 0], environment_force_n: [0, 0, 0], predictor_events_dropped: 0,
+    bridge, bridges_attached: bridge ? 1 : 0, rotate_mode, handle_m: [0, 0, 0], environment_force_n: [0, 0, 0],
   };
   raw.input = { live, source, age_ms: live ? 1 : null };
   raw.command = { mode: 'arc', speed_mps: 0.5, curvature_per_m: 0, turn_rate_radps: 0, ...command };

@@ -56,7 +56,7 @@ function haptics(overrides = {}) {
       period_us: { p50: 1000, p99: 1050, max: 1800 }, cycle_us: { p50: 3, p99: 9, max: 20 },
     },
     bridge: { device: 'sim', name: 'sim handle', force_limit_n: 8, rate_hz: 1000, connected_at: '2026-01-01T00:00:00Z', device_frames: 4000 },
-    bridges_attached: 1, rotate_mode: false, handle_m: [0, 0.01, 0], environment_force_n: [0, -0.5, 0], predictor_events_dropped: 0,
+    bridges_attached: 1, rotate_mode: false, handle_m: [0, 0.01, 0], environment_force_n: [0, -0.5, 0],
     ...overrides,
   };
 }

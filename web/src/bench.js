@@ -1,5 +1,6 @@
 import { Hud } from './hud.js';
 import { SceneView } from './scene_view.js';
+import { schemaCompileMs } from './frame_schema.js';
 import { parseServerFrame } from './state_frame.js';
 import { StateFeed } from './state_feed.js';
 import { catchingBlock, FLIGHT_S } from './synthetic_throw.js';
@@ -91,7 +92,7 @@ function frameText(i, t_ms) {
       },
     },
     haptics: {
-      bridge: null, bridges_attached: 0, environment_force_n: [0, 0, 0], handle_m: [0, 0, 0], predictor_events_dropped: 0, rotate_mode: false, samples_dropped: 0,
+      bridge: null, bridges_attached: 0, environment_force_n: [0, 0, 0], handle_m: [0, 0, 0], rotate_mode: false, samples_dropped: 0,
       loop: {
         cycle_us: { max: 84.4, p50: 12.5, p99: 20.5 }, cycles: 1000 * i, overruns: 3, period_us: { max: 4953.9, p50: 1000.5, p99: 1170.5 },
         rate_hz: 995.76, realtime: true, running: true, target_rate_hz: 1000,
@@ -181,6 +182,8 @@ async function run() {
     p99_ms: percentile(sorted, 0.99),
     max_ms: sorted[sorted.length - 1],
     mean_ms: mean,
+    // Compiling docs/console-frames.schema.json once, as the page loads.
+    schema_compile_ms: schemaCompileMs,
     render_call_mean_ms: renders ? renderMs / renders : null, // the JavaScript side of render() only
     collision_cues: feed.collisionCues,
     // The slowest frames: index (after warm-up) and time, to tell a pattern from noise.
