@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
+#include <spdlog/spdlog.h>
 
 #include "shared/core/error.hpp"
 
@@ -139,7 +139,7 @@ void AgentCore::advance(nanoseconds now) noexcept {
     advance_cycles(now);
   } catch (const std::exception& e) {
     // Rendering allocates: out of memory is the one thing that can throw.
-    std::fprintf(stderr, "leadtime-agent: %s step failed: %s\n", catching_ ? "catching site" : "robot", e.what());
+    spdlog::error("{} step failed: {}", catching_ ? "catching site" : "robot", e.what());
   }
 }
 
@@ -235,17 +235,16 @@ void AgentCore::report_drive(nanoseconds t, const DriveReading& d, const TimedCo
 void AgentCore::log_collision(const DriveReading& d) const noexcept {
   const PoseSample& at = d.last_contact;
   // Once per bump, from the control loop's thread: rare enough to write at once.
-  std::fprintf(stderr, "leadtime-agent: collision %u with '%.*s' at x %.3f m, y %.3f m, heading %.1f deg\n",
-               static_cast<unsigned>(d.collisions), static_cast<int>(d.last_contact_with.size()),
-               d.last_contact_with.data(), at.x_m, at.y_m, at.heading_rad * 180.0 / std::numbers::pi);
+  spdlog::warn("collision {} with '{}' at x {:.3f} m, y {:.3f} m, heading {:.1f} deg", d.collisions,
+               d.last_contact_with, at.x_m, at.y_m, at.heading_rad * 180.0 / std::numbers::pi);
 }
 
 void AgentCore::report_catching(const CatchingReading& c) noexcept {
   if (c.throw_ended && options_.log_collisions) {
     const ThrowResult& r = *c.throw_ended;
     // Once per throw: rare enough to write at once.
-    std::fprintf(stderr, "leadtime-agent: throw %u %s, closest %.3f m from the can's opening\n",
-                 static_cast<unsigned>(r.number), r.outcome == ThrowOutcome::caught ? "caught" : "missed", r.closest_m);
+    spdlog::info("throw {} {}, closest {:.3f} m from the can's opening", r.number,
+                 r.outcome == ThrowOutcome::caught ? "caught" : "missed", r.closest_m);
   }
   if (!c.frame || !has_session_) return;
   const CatchingFrame& f = *c.frame;

@@ -5,7 +5,6 @@
 //
 //   leadtime-ball-vision --calibration rig.yml --left /dev/video0 --right /dev/video2 [--frames 500]
 
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -15,6 +14,7 @@
 #include "robot_agent/vision/video_capture_source.hpp"
 #include "shared/core/clock.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/program.hpp"
 
 namespace {
 
@@ -51,18 +51,18 @@ const char* event_name(leadtime::vision::FlightEvent e) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  leadtime::Program program(
+      "leadtime-ball-vision",
       "leadtime-ball-vision: finds the magenta ball with a calibrated stereo pair (V4L2 devices, camera\n"
-      "indices or video files) and prints its room-frame position per frame pair as JSON lines."};
+      "indices or video files) and prints its room-frame position per frame pair as JSON lines.");
+  CLI::App& app = program.flags();
   std::string calibration_file, left, right;
   long frames = 0;
   app.add_option("--calibration", calibration_file, "the pair's calibration (OpenCV YAML)")->required();
   app.add_option("--left", left, "left camera: /dev/videoN, an index or a video file")->required();
   app.add_option("--right", right, "right camera")->required();
   app.add_option("--frames", frames, "stop after this many frame pairs (0: until the cameras stop)");
-  CLI11_PARSE(app, argc, argv);
-
-  try {
+  return program.run(argc, argv, [&] {
     const auto calibration = leadtime::vision::load_stereo_calibration(calibration_file);
     const leadtime::SystemClock clock;
     leadtime::vision::VideoCaptureSource cameras(left, right, clock, {calibration.image_size, 50.0});
@@ -82,9 +82,6 @@ int main(int argc, char** argv) {
                   event_name(seen.flight_event), us);
       std::fflush(stdout);
     }
-  } catch (const leadtime::Error& e) {
-    std::fprintf(stderr, "leadtime-ball-vision: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -2,19 +2,19 @@
 // differential-drive robot or a simulated catching site behind the agent core
 // (robot_agent/robot_interface.hpp); it says so at start and in every report.
 
-#include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
-#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <spdlog/spdlog.h>
 #include <string>
 
 #include "robot_agent/agent.hpp"
 #include "robot_agent/catching/catching_site.hpp"
 #include "robot_agent/sim_robot.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/program.hpp"
 #include "shared/core/version.hpp"
 #include "shared/world/collision_world.hpp"
 #include "shared/world/world_map.hpp"
@@ -24,54 +24,41 @@ namespace {
 void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::SimRobot* robot,
                     const leadtime::agent::CatchingSite* site) {
   const auto& c = agent.core().counters();
-  std::fprintf(stderr,
-               "leadtime-agent: commands received %llu, executed %llu, late %llu, recovered %llu, stale %llu, "
-               "too far ahead %llu; time requests %llu; sent %llu; watchdog stops %llu; sessions %llu\n",
-               static_cast<unsigned long long>(c.commands_received.load()),
-               static_cast<unsigned long long>(c.commands_executed.load()),
-               static_cast<unsigned long long>(c.commands_late.load()),
-               static_cast<unsigned long long>(c.commands_recovered.load()),
-               static_cast<unsigned long long>(c.commands_stale.load()),
-               static_cast<unsigned long long>(c.commands_too_far_ahead.load()),
-               static_cast<unsigned long long>(c.time_requests.load()), static_cast<unsigned long long>(c.sent.load()),
-               static_cast<unsigned long long>(c.watchdog_stops.load()),
-               static_cast<unsigned long long>(c.sessions_seen.load()));
+  spdlog::info(
+      "commands received {}, executed {}, late {}, recovered {}, stale {}, too far ahead {}; time requests {}; sent {}; "
+      "watchdog stops {}; sessions {}",
+      c.commands_received.load(), c.commands_executed.load(), c.commands_late.load(), c.commands_recovered.load(),
+      c.commands_stale.load(), c.commands_too_far_ahead.load(), c.time_requests.load(), c.sent.load(),
+      c.watchdog_stops.load(), c.sessions_seen.load());
   const auto& r = agent.core().receive_counters();
   std::string refused;
   r.for_each([&](std::string_view name, std::uint64_t n) {
     if (n > 0) refused += " " + std::string(name) + " " + std::to_string(n) + ",";
   });
   if (!refused.empty()) refused.pop_back();
-  std::fprintf(stderr, "leadtime-agent: datagrams accepted %llu, refused %llu%s%s\n",
-               static_cast<unsigned long long>(r.accepted()), static_cast<unsigned long long>(r.refused()),
-               refused.empty() ? "" : ":", refused.c_str());
+  spdlog::info("datagrams accepted {}, refused {}{}{}", r.accepted(), r.refused(), refused.empty() ? "" : ":", refused);
   if (site != nullptr) {
     const auto& k = site->counters();
-    std::fprintf(stderr,
-                 "leadtime-agent: catching: throws %u (caught %llu, missed %llu); camera frames %llu, ball seen in "
-                 "%llu; arm commands %llu (stale %llu); throw requests %llu; messages for the other kind of site %llu\n",
-                 static_cast<unsigned>(site->throws_fired()), static_cast<unsigned long long>(k.caught),
-                 static_cast<unsigned long long>(k.missed), static_cast<unsigned long long>(k.frames),
-                 static_cast<unsigned long long>(k.seen), static_cast<unsigned long long>(c.arm_commands_received.load()),
-                 static_cast<unsigned long long>(c.arm_commands_stale.load()),
-                 static_cast<unsigned long long>(c.throw_requests.load()),
-                 static_cast<unsigned long long>(c.wrong_site_messages.load()));
+    spdlog::info(
+        "catching: throws {} (caught {}, missed {}); camera frames {}, ball seen in {}; arm commands {} (stale {}); "
+        "throw requests {}; messages for the other kind of site {}",
+        site->throws_fired(), k.caught, k.missed, k.frames, k.seen, c.arm_commands_received.load(),
+        c.arm_commands_stale.load(), c.throw_requests.load(), c.wrong_site_messages.load());
   }
-  if (robot != nullptr && robot->collisions() > 0) {
-    std::fprintf(stderr, "leadtime-agent: collisions %u\n", static_cast<unsigned>(robot->collisions()));
-  }
+  if (robot != nullptr && robot->collisions() > 0) spdlog::info("collisions {}", robot->collisions());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  leadtime::Program program(
+      "leadtime-agent",
       "leadtime-agent: the robot side of a Leadtime link. Runs a SIMULATED differential-drive robot,\n"
       "executes the signed, time-stamped speed/curvature commands of a leadtime-server at their\n"
       "execution time, and reports odometry, laser localization and (simulation only) the true pose.\n"
       "Given a catching room's map (one with an `arm` line), it runs a SIMULATED catching site instead:\n"
-      "ball launcher, stereo cameras and ball vision, ball EKF, 6-joint arm with automatic catching."};
-  app.set_version_flag("--version", std::string("leadtime-agent ") + leadtime::version_string);
+      "ball launcher, stereo cameras and ball vision, ball EKF, 6-joint arm with automatic catching.");
+  CLI::App& app = program.flags();
 
   std::string listen = "127.0.0.1:7100";
   std::string key_file;
@@ -149,14 +136,7 @@ int main(int argc, char** argv) {
   bool perfect = false;
   app.add_flag("--perfect-robot", perfect, "no backlash, odometry noise, scale error or drift (laser noise stays)");
   app.add_flag("--no-ground-truth", no_ground_truth, "do not report the true pose on the debug channel");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every usage error exits 2, like a bad key or address.
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-
-  try {
+  return program.run(argc, argv, [&] {
     options.listen = leadtime::parse_endpoint(listen, "--listen", /*allow_port_zero=*/true);
     options.core.watchdog_grace = std::chrono::microseconds(static_cast<long long>(grace_ms * 1000.0));
     robot.backlash_m = backlash_mm / 1000.0;
@@ -173,19 +153,18 @@ int main(int argc, char** argv) {
         catching = leadtime::agent::simulated_catching_site(map, throws_file, calibration_file, robot.seed);
         if (!recorded_file.empty()) {
           catching->recorded = leadtime::agent::load_recorded_balls(recorded_file);
-          std::cerr << "leadtime-agent: playing " << catching->recorded.size() << " recorded throws from "
-                    << recorded_file << "\n";
+          spdlog::info("playing {} recorded throws from {}", catching->recorded.size(), recorded_file);
         }
         options.core.auto_throw_period = std::chrono::microseconds(static_cast<long long>(auto_throw_s * 1e6));
         options.core.report_ground_truth = false;
-        std::cerr << "leadtime-agent: world map " << map_file << ": catching room '" << map.room.name << "', arm '"
-                  << map.arm->name << "' (" << map.arm->model << "), " << catching->pattern.size()
-                  << " throws in " << throws_file << "; SIMULATED arm, launcher and cameras\n";
+        spdlog::info("world map {}: catching room '{}', arm '{}' ({}), {} throws in {}; SIMULATED arm, launcher and "
+                     "cameras",
+                     map_file, map.room.name, map.arm->name, map.arm->model, catching->pattern.size(), throws_file);
       } else {
         if (!recorded_file.empty()) throw leadtime::Error("--recorded-balls needs a catching room's map (one with an arm)");
         robot.world = std::make_shared<const leadtime::world::CollisionWorld>(map, robot.drive.radius_m);
-        std::cerr << "leadtime-agent: world map " << map_file << ": room '" << map.room.name << "', "
-                  << map.obstacle_count() << " obstacles, robot radius " << robot.drive.radius_m << " m\n";
+        spdlog::info("world map {}: room '{}', {} obstacles, robot radius {} m", map_file, map.room.name,
+                     map.obstacle_count(), robot.drive.radius_m);
       }
     }
     if (!link_emulation.empty()) options.emulate_outgoing = leadtime::link::LinkProfile::parse(link_emulation);
@@ -211,19 +190,12 @@ int main(int argc, char** argv) {
 
     const auto local = agent.local_endpoint();
     if (options.emulate_outgoing) {
-      std::cerr << "leadtime-agent: emulating the link on what it sends: " << options.emulate_outgoing->to_string()
-                << "\n";
+      spdlog::info("emulating the link on what it sends: {}", options.emulate_outgoing->to_string());
     }
     std::cout << "leadtime-agent listening on udp " << local.address().to_string() << ":" << local.port()
               << (site ? " (simulated catching site)" : " (simulated robot)") << std::endl;
     ioc.run();
     print_counters(agent, driving ? &*driving : nullptr, site ? &*site : nullptr);
     return 0;
-  } catch (const leadtime::Error& e) {
-    std::cerr << "leadtime-agent: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "leadtime-agent: unexpected error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

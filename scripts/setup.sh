@@ -21,7 +21,7 @@ say() { printf '\033[1m[setup]\033[0m %s\n' "$*"; }
 
 packages=(build-essential cmake ninja-build lld pkg-config ccache curl
   libboost-dev libeigen3-dev libopencv-dev nlohmann-json3-dev libssl-dev libsqlite3-dev
-  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libsdl2-dev libspnav-dev libminizip-dev zlib1g-dev)
+  libcli11-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libsdl2-dev libspnav-dev libminizip-dev zlib1g-dev)
 [ "$want_test_deps" = 1 ] && packages+=(chromium sqlite3 iproute2)
 # Node.js 20 is expected on the machine; only a machine without any gets Debian's.
 command -v node >/dev/null 2>&1 || packages+=(nodejs npm)

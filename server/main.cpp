@@ -1,10 +1,10 @@
 // leadtime-server: the session server at the operator's site.
 
-#include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <iostream>
+#include <spdlog/spdlog.h>
 
 #include "server/config/server_config.hpp"
 #include "server/experiments/analysis_worker.hpp"
@@ -22,6 +22,7 @@
 #include "server/storage/recorder.hpp"
 #include "server/world/site_world.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/program.hpp"
 #include "shared/core/version.hpp"
 #include "shared/link/link_profile.hpp"
 #include "shared/protocol/link_key.hpp"
@@ -106,7 +107,7 @@ int serve(const ServerConfig& config) {
   leadtime::server::exports::ExportJobs::prepare_folder(leadtime::server::exports_folder(config));
   leadtime::storage::Database db(config.db_path.string());
   const auto migrated = leadtime::storage::apply_migrations(db, config.migrations_dir);
-  for (const auto& name : migrated.applied) std::cerr << "leadtime-server: applied migration " << name << "\n";
+  for (const auto& name : migrated.applied) spdlog::info("applied migration {}", name);
 
   leadtime::storage::Recorder recorder(config.db_path.string());
   // The recorder checkpoints the WAL on a thread of its own; a commit on the io thread must not.
@@ -147,26 +148,22 @@ int serve(const ServerConfig& config) {
   const auto local = listener->local_endpoint();
   std::error_code fs_ec;
   if (!std::filesystem::exists(config.web_root / "index.html", fs_ec)) {
-    std::cerr << "leadtime-server: warning: no console at " << config.web_root.string()
-              << " (build it with scripts/setup.sh); the API works without it\n";
+    spdlog::warn("no console at {} (build it with scripts/setup.sh); the API works without it",
+                 config.web_root.string());
   }
-  std::cerr << "leadtime-server " << leadtime::version_string << ": database " << config.db_path.string()
-            << " (schema " << migrated.schema_version << "), default agent udp " << config.agent.to_string()
-            << ", virtual delay " << config.virtual_delay.count() << " ms, exports in "
-            << exports.folder().string() << "\n";
+  spdlog::info("version {}: database {} (schema {}), default agent udp {}, virtual delay {} ms, exports in {}",
+               leadtime::version_string, config.db_path.string(), migrated.schema_version, config.agent.to_string(),
+               config.virtual_delay.count(), exports.folder().string());
   if (world) {
-    std::cerr << "leadtime-server: world map " << config.map_path.string() << ": room '" << world->map().room.name
-              << "', " << world->map().obstacle_count() << " obstacles, robot radius " << config.robot.radius_m
-              << " m\n";
+    spdlog::info("world map {}: room '{}', {} obstacles, robot radius {} m", config.map_path.string(),
+                 world->map().room.name, world->map().obstacle_count(), config.robot.radius_m);
   }
-  std::cerr << "leadtime-server: experimenter token " << (token_made ? "made in " : "in ")
-            << config.experimenter_token_file.string() << " (send it as 'Authorization: Bearer TOKEN')"
-            << (config.open_practice ? "; open practice: anyone may create and operate sessions" : "") << "\n";
-  if (config.emulate_to_agent) {
-    std::cerr << "leadtime-server: emulating the link to agents: " << config.emulate_to_agent->to_string() << "\n";
-  }
+  spdlog::info("experimenter token {}{} (send it as 'Authorization: Bearer TOKEN'){}", token_made ? "made in " : "in ",
+               config.experimenter_token_file.string(),
+               config.open_practice ? "; open practice: anyone may create and operate sessions" : "");
+  if (config.emulate_to_agent) spdlog::info("emulating the link to agents: {}", config.emulate_to_agent->to_string());
   if (config.emulate_from_agent) {
-    std::cerr << "leadtime-server: emulating the link from agents: " << config.emulate_from_agent->to_string() << "\n";
+    spdlog::info("emulating the link from agents: {}", config.emulate_from_agent->to_string());
   }
   std::cout << "leadtime-server listening on http://" << local.address().to_string() << ":" << local.port()
             << std::endl;
@@ -178,11 +175,11 @@ int serve(const ServerConfig& config) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "leadtime-server: the Leadtime session server. Serves the operator console and the JSON API,\n"
-      "drives robot agents over UDP, and records every command and measurement to SQLite.\n"
-      "Flags override the config file; the config file overrides the defaults."};
-  app.set_version_flag("--version", std::string("leadtime-server ") + leadtime::version_string);
+  leadtime::Program program("leadtime-server",
+                            "leadtime-server: the Leadtime session server. Serves the operator console and the JSON "
+                            "API,\ndrives robot agents over UDP, and records every command and measurement to "
+                            "SQLite.\nFlags override the config file; the config file overrides the defaults.");
+  CLI::App& app = program.flags();
   const ServerConfig defaults = leadtime::server::default_config();
 
   Flags f;
@@ -225,24 +222,11 @@ int main(int argc, char** argv) {
                "(docs/access.md)");
   app.add_option("--protocols", f.protocols, "folder of study protocol templates (*.json, docs/protocols.md)")
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every usage error exits 2, like a bad config.
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-
-  try {
+  return program.run(argc, argv, [&] {
     if (f.print_routes) {
       std::cout << leadtime::server::server_routes().to_json().dump(2) << "\n";
       return 0;
     }
     return serve(configure(app, f));
-  } catch (const Error& e) {
-    std::cerr << "leadtime-server: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "leadtime-server: unexpected error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

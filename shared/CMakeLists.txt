@@ -11,7 +11,8 @@ add_library(leadtime_shared STATIC ${shared_sources})
 target_include_directories(leadtime_shared PUBLIC
   ${CMAKE_SOURCE_DIR}
   ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(leadtime_shared PUBLIC Eigen3::Eigen Boost::boost OpenSSL::Crypto nlohmann_json::nlohmann_json)
+target_link_libraries(leadtime_shared PUBLIC Eigen3::Eigen Boost::boost OpenSSL::Crypto nlohmann_json::nlohmann_json
+  CLI11::CLI11 spdlog::spdlog)
 # Asio and Beast compiled once, in core/boost_net.cpp, rather than in every
 # file that uses them.
 target_compile_definitions(leadtime_shared PUBLIC BOOST_ASIO_SEPARATE_COMPILATION BOOST_BEAST_SEPARATE_COMPILATION)

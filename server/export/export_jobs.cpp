@@ -3,8 +3,8 @@
 #include <minizip/unzip.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <regex>
+#include <spdlog/spdlog.h>
 
 #include "shared/core/error.hpp"
 
@@ -96,7 +96,7 @@ void ExportJobs::scan() {
       job->progress.bytes.store(entry.file_size(ec));
       job->state.store(State::done);
     } else {
-      std::fprintf(stderr, "leadtime-server: exports: %s is not a readable export; left alone\n", entry.path().c_str());
+      spdlog::warn("exports: {} is not a readable export; left alone", entry.path().string());
       continue;
     }
     next_id_ = std::max(next_id_, job->id + 1);

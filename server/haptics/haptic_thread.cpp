@@ -6,8 +6,8 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
+#include <spdlog/spdlog.h>
 
 namespace leadtime::haptics {
 
@@ -55,10 +55,8 @@ void HapticThread::run() noexcept {
     const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
     realtime = rc == 0;
     if (!realtime) {
-      std::fprintf(stderr,
-                   "leadtime-server: %s: real-time scheduling (SCHED_FIFO %d) not permitted (%s); "
-                   "running at normal priority\n",
-                   options_.name.c_str(), options_.realtime_priority, std::strerror(rc));
+      spdlog::warn("{}: real-time scheduling (SCHED_FIFO {}) not permitted ({}); running at normal priority",
+                   options_.name, options_.realtime_priority, std::strerror(rc));
     }
   }
   const auto period = std::chrono::duration_cast<nanoseconds>(std::chrono::duration<double>(1.0 / options_.rate_hz));

@@ -2,7 +2,7 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
-#include <cstdio>
+#include <spdlog/spdlog.h>
 
 #include "server/experiments/analysis_worker.hpp"
 #include "server/http/api_router.hpp"
@@ -73,7 +73,7 @@ void HttpSession::on_read(const boost::system::error_code& ec, std::size_t) {
     handle_request();
   } catch (const std::exception& e) {
     // A bug must cost one request, not the server.
-    std::fprintf(stderr, "leadtime-server: http: internal error: %s\n", e.what());
+    spdlog::error("http: internal error: {}", e.what());
     send_json(http::status::internal_server_error, error_body(std::string("internal error: ") + e.what()));
   }
 }

@@ -1,7 +1,7 @@
 #include "server/http/listener.hpp"
 
 #include <boost/asio/strand.hpp>
-#include <cstdio>
+#include <spdlog/spdlog.h>
 
 #include "server/http/http_session.hpp"
 #include "shared/core/error.hpp"
@@ -35,7 +35,7 @@ void Listener::on_accept(const boost::system::error_code& ec, tcp::socket socket
   if (ec == asio::error::operation_aborted) return;
   if (ec) {
     // Out of file descriptors, say: pause instead of spinning on the error.
-    std::fprintf(stderr, "leadtime-server: accept: %s (retrying in 100 ms)\n", ec.message().c_str());
+    spdlog::warn("accept: {} (retrying in 100 ms)", ec.message());
     retry_timer_.expires_after(std::chrono::milliseconds(100));
     retry_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& wait_ec) {
       if (!wait_ec) self->do_accept();

@@ -8,7 +8,7 @@
 #include <boost/beast/core/error.hpp>
 #include <boost/beast/http/error.hpp>
 #include <boost/beast/websocket/error.hpp>
-#include <cstdio>
+#include <spdlog/spdlog.h>
 
 namespace leadtime::server {
 
@@ -19,7 +19,7 @@ inline void report_socket_failure(const char* who, const boost::system::error_co
       ec == beast::websocket::error::closed || ec == asio::error::connection_reset || ec == asio::error::eof) {
     return;
   }
-  std::fprintf(stderr, "leadtime-server: %s %s: %s\n", who, what, ec.message().c_str());
+  spdlog::warn("{} {}: {}", who, what, ec.message());
 }
 
 }  // namespace leadtime::server

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <cstdio>
+#include <spdlog/spdlog.h>
 #include <utility>
 
 #include "server/storage/database.hpp"
@@ -212,13 +212,11 @@ void Recorder::run() {
       } else {
         ++stats_.failed_commits;
         stats_.last_error = error;
-        std::fprintf(stderr, "leadtime-server: recorder: commit of %zu records failed, will retry: %s\n",
-                     batch.size(), error.c_str());
+        spdlog::warn("recorder: commit of {} records failed, will retry: {}", batch.size(), error);
         if (stop) {
           backlog_ = 0;
           stats_.dropped += batch.size();
-          std::fprintf(stderr, "leadtime-server: recorder: %zu records could not be written at shutdown\n",
-                       batch.size());
+          spdlog::error("recorder: {} records could not be written at shutdown", batch.size());
           batch.clear();
         }
       }

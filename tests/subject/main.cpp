@@ -5,19 +5,19 @@
 // sending arm_target frames with source "synthetic". For rehearsing and
 // regression-testing a study without people; its data say it was synthetic.
 
-#include <CLI/CLI.hpp>
 #include <signal.h>
 
-#include <cstdio>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 #include <string>
 #include <thread>
 
 #include "tests/subject/subject_client.hpp"
 #include "shared/core/endpoint.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/program.hpp"
 #include "shared/core/random_token.hpp"
 #include "shared/core/version.hpp"
 
@@ -90,12 +90,11 @@ int run_subject(const Flags& f) {
     config.log = log;
   }
   subject::SubjectClient client(config);
-  std::fprintf(stderr,
-               "leadtime-subject %s: a SIMULATED operator (synthetic subject, skill %s, seed %llu), not a person: "
-               "arm targets at %g Hz with source \"synthetic\" to ws://%s%s%s\n",
-               leadtime::version_string, f.skill.c_str(), static_cast<unsigned long long>(f.seed), f.rate_hz,
-               config.server.to_string().c_str(), client.target().c_str(),
-               f.throws > 0 ? (", for " + std::to_string(f.throws) + " throws").c_str() : ", until the session ends");
+  spdlog::info(
+      "version {}: a SIMULATED operator (synthetic subject, skill {}, seed {}), not a person: arm targets at {:g} Hz "
+      "with source \"synthetic\" to ws://{}{}{}",
+      leadtime::version_string, f.skill, f.seed, f.rate_hz, config.server.to_string(), client.target(),
+      f.throws > 0 ? ", for " + std::to_string(f.throws) + " throws" : std::string(", until the session ends"));
   subject::ClientSummary summary;
   {
     SignalStop signals(client);
@@ -113,7 +112,7 @@ int run_subject(const Flags& f) {
                                     {"throws_reached_for", summary.throws_caught_for}};
   std::cout << line.dump() << std::endl;
   if (summary.failed) {
-    std::cerr << "leadtime-subject: " << summary.ended << "\n";
+    spdlog::error("{}", summary.ended);
     return 1;
   }
   return 0;
@@ -122,15 +121,16 @@ int run_subject(const Flags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  leadtime::Program program(
+      "leadtime-subject",
       "leadtime-subject: a SIMULATED operator for a catching session (a synthetic subject, not a person).\n"
       "Joins ws://SERVER/ws/sessions/ID as the operator, watches the ball and its trajectory as the console shows\n"
       "them, and after each throw's go reaches for the catch point as a human catcher of the chosen skill would\n"
       "(reaction time, a minimum-jerk reach with perception error, corrections, tremor, sensor noise), then brings\n"
       "the can home. Sends arm_target frames with source \"synthetic\", so the recorded data say so. Prints one JSON\n"
       "line when it ends; exit 0 when the session ended or the throws were done, 1 on a network failure, 2 on a\n"
-      "bad flag."};
-  app.set_version_flag("--version", std::string("leadtime-subject ") + leadtime::version_string);
+      "bad flag or set-up.");
+  CLI::App& app = program.flags();
   app.footer(
       "Examples:\n"
       "  leadtime-subject --session 3 --join-token TOKEN --skill expert --seed 7\n"
@@ -154,18 +154,5 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   app.add_option("--log", f.log, "write every target sent to this file, one JSON line each");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  try {
-    return run_subject(f);
-  } catch (const Error& e) {
-    std::cerr << "leadtime-subject: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "leadtime-subject: unexpected error: " << e.what() << "\n";
-    return 1;
-  }
+  return program.run(argc, argv, [&] { return run_subject(f); });
 }

@@ -9,6 +9,7 @@
 #include <boost/beast/websocket.hpp>
 #include <deque>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "tests/subject/console_frames.hpp"
 #include "shared/core/error.hpp"
@@ -112,8 +113,7 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
 
   void report(const char* what, std::uint64_t n, const std::string& text) {
     if (n <= reported_limit) {
-      std::fprintf(stderr, "leadtime-subject: %s: %s%s\n", what, text.c_str(),
-                   n == reported_limit ? " (counting the rest)" : "");
+      spdlog::warn("{}: {}{}", what, text, n == reported_limit ? " (counting the rest)" : "");
     }
   }
 
@@ -148,10 +148,9 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
     p.home_base_m = scene.home_base_m;
     p.home_rim_m = scene.home_rim_m;
     model_.emplace(p);
-    std::fprintf(stderr,
-                 "leadtime-subject: joined %s; the can's home: base [%.3f, %.3f, %.3f], rim [%.3f, %.3f, %.3f] m\n",
-                 target_.c_str(), p.home_base_m.x(), p.home_base_m.y(), p.home_base_m.z(), p.home_rim_m.x(),
-                 p.home_rim_m.y(), p.home_rim_m.z());
+    spdlog::info("joined {}; the can's home: base [{:.3f}, {:.3f}, {:.3f}], rim [{:.3f}, {:.3f}, {:.3f}] m", target_,
+                 p.home_base_m.x(), p.home_base_m.y(), p.home_base_m.z(), p.home_rim_m.x(), p.home_rim_m.y(),
+                 p.home_rim_m.z());
   }
 
   void on_state(const StateFrame& state) {

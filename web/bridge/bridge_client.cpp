@@ -7,9 +7,9 @@
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/websocket.hpp>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <spdlog/spdlog.h>
 
 #include "web/bridge/hello_message.hpp"
 #include "shared/core/error.hpp"
@@ -150,8 +150,8 @@ class BridgeClient::Connection : public std::enable_shared_from_this<Connection>
       if (e == bridge_wire::DecodeError::ok && handle != nullptr) {
         client_.publish(*handle);
       } else if (++client_.status_.bad_frames == 1) {
-        std::fprintf(stderr, "leadtime-bridge: bad handle frame from the server: %s (counting the rest)\n",
-                     e == bridge_wire::DecodeError::ok ? "a device frame" : std::string(to_string(e)).c_str());
+        spdlog::warn("bad handle frame from the server: {} (counting the rest)",
+                     e == bridge_wire::DecodeError::ok ? std::string("a device frame") : std::string(to_string(e)));
       }
     }
     buffer_.consume(buffer_.size());
@@ -163,7 +163,7 @@ class BridgeClient::Connection : public std::enable_shared_from_this<Connection>
     try {
       message = parse_server_text(text);
     } catch (const Error& e) {
-      std::fprintf(stderr, "leadtime-bridge: %s; ignored\n", e.what());
+      spdlog::warn("{}; ignored", e.what());
       return;
     }
     if (const auto* error = std::get_if<ServerError>(&message)) {
@@ -171,8 +171,7 @@ class BridgeClient::Connection : public std::enable_shared_from_this<Connection>
       if (!established_) {
         refusal_ = error->reason;  // the server closes next; said when it does
       } else if (n <= 5 || n % 100 == 0) {
-        std::fprintf(stderr, "leadtime-bridge: server error (%llu so far): %s\n", static_cast<unsigned long long>(n),
-                     error->reason.c_str());
+        spdlog::warn("server error ({} so far): {}", n, error->reason);
       }
       return;
     }
@@ -188,9 +187,8 @@ class BridgeClient::Connection : public std::enable_shared_from_this<Connection>
     client_.last_failure_.clear();
     ++client_.status_.sessions;
     client_.status_.connected = true;
-    std::fprintf(stderr, "leadtime-bridge: connected to ws://%s%s (session %llu, mode %s)\n",
-                 client_.config_.server.to_string().c_str(), client_.target().c_str(),
-                 static_cast<unsigned long long>(welcome.session_id), welcome.mode.c_str());
+    spdlog::info("connected to ws://{}{} (session {}, mode {})", client_.config_.server.to_string(), client_.target(),
+                 welcome.session_id, welcome.mode);
   }
 
   void do_write(const bridge_wire::DeviceFrame& frame) {
@@ -301,8 +299,8 @@ void BridgeClient::on_session_lost(const Connection* which, const std::string& w
   if (stopping_) return;
   // Say each new reason once; a server that stays away is not a log flood.
   if (was_connected || why != last_failure_) {
-    std::fprintf(stderr, "leadtime-bridge: %s%s; reconnecting (backoff from %lld ms)\n",
-                 was_connected ? "session lost: " : "", why.c_str(), static_cast<long long>(backoff_.count()));
+    spdlog::warn("{}{}; reconnecting (backoff from {} ms)", was_connected ? "session lost: " : "", why,
+                 backoff_.count());
     last_failure_ = why;
   }
   reconnect_timer_.expires_after(backoff_);

@@ -61,7 +61,7 @@ std::string DeviceLoop::enter_realtime() const {
   param.sched_priority = config_.realtime_priority;
   const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
   if (rc == 0) return {};
-  return "leadtime-bridge: SCHED_FIFO priority " + std::to_string(config_.realtime_priority) + " not granted (" +
+  return "SCHED_FIFO priority " + std::to_string(config_.realtime_priority) + " not granted (" +
          std::strerror(rc) + "); the device loop runs at normal priority (run as root or grant CAP_SYS_NICE / an "
          "rtprio limit, or pass --realtime-priority 0 to stop asking)";
 }

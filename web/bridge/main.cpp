@@ -3,17 +3,16 @@
 // WebSocket, and renders the virtual-coupling force from the server's handle
 // frames (docs/haptic-bridge.md).
 
-#include <CLI/CLI.hpp>
 #include <pthread.h>
 #include <signal.h>
 
 #include <atomic>
 #include <cerrno>
 #include <chrono>
-#include <cstdio>
 #include <iostream>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -26,6 +25,7 @@
 #include "web/bridge/monotonic_clock.hpp"
 #include "shared/core/endpoint.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/program.hpp"
 #include "shared/core/random_token.hpp"
 #include "shared/core/version.hpp"
 
@@ -130,11 +130,10 @@ int run_bridge(const Flags& f) {
   const bridge::MonotonicClock clock;
   bridge::BridgeClient client(client_config, clock, outgoing, incoming, status);
 
-  std::fprintf(stderr, "leadtime-bridge %s: device %s ('%s', force limit %.3g N%s), %g Hz, stale timeout %g ms, "
-               "server ws://%s%s\n",
-               leadtime::version_string, info.backend.c_str(), info.model.c_str(), core.force_limit_n(),
-               info.renders_force ? "" : ", not rendered", f.rate_hz, f.stale_timeout_ms, server.to_string().c_str(),
-               client.target().c_str());
+  spdlog::info("version {}: device {} ('{}', force limit {:.3g} N{}), {:g} Hz, stale timeout {:g} ms, server ws://{}{}",
+               leadtime::version_string, info.backend, info.model, core.force_limit_n(),
+               info.renders_force ? "" : ", not rendered", f.rate_hz, f.stale_timeout_ms, server.to_string(),
+               client.target());
 
   // Signals go to this thread only (sigtimedwait below), never interrupting the device loop.
   sigset_t signals;
@@ -147,7 +146,7 @@ int run_bridge(const Flags& f) {
   std::thread network([&client] { client.run(); });
   std::thread device_thread([&loop, &stop] {
     const std::string why = loop.enter_realtime();
-    if (!why.empty()) std::fprintf(stderr, "%s\n", why.c_str());
+    if (!why.empty()) spdlog::warn("{}", why);
     loop.run(stop);
   });
   // However this function leaves, the device stops first (zero force), then the network.
@@ -231,13 +230,14 @@ std::string script_list() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  leadtime::Program program(
+      "leadtime-bridge",
       "leadtime-bridge: connects a haptic device to a Leadtime session server. Reads the device every cycle,\n"
       "sends its state to ws://SERVER/ws/sessions/ID/haptics, and renders the virtual-coupling force toward the\n"
       "server's handle. The force drops to zero within the stale timeout of the last handle frame, whenever the\n"
       "server is away or the device is not engaged. Prints a JSON status line to stdout every few seconds.\n"
-      "Protocol and backends: docs/haptic-bridge.md."};
-  app.set_version_flag("--version", std::string("leadtime-bridge ") + leadtime::version_string);
+      "Protocol and backends: docs/haptic-bridge.md.");
+  CLI::App& app = program.flags();
   app.footer("Devices:\n" + device_list() + "\nBuilt-in sim scripts: " + script_list() +
              "; or a file of 't x y z' lines (s, m).\n\n"
              "Examples:\n"
@@ -272,20 +272,5 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--status-interval-s", f.status_interval_s, "seconds between JSON status lines")
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every usage error exits 2.
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-
-  try {
-    return run_bridge(f);
-  } catch (const Error& e) {
-    std::cerr << "leadtime-bridge: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "leadtime-bridge: unexpected error: " << e.what() << "\n";
-    return 1;
-  }
+  return program.run(argc, argv, [&] { return run_bridge(f); });
 }

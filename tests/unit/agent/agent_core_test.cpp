@@ -8,6 +8,7 @@
 
 #include "robot_agent/sim_robot.hpp"
 #include "shared/world/world_map.hpp"
+#include "shared/core/program.hpp"
 
 namespace leadtime::agent {
 namespace {
@@ -81,6 +82,8 @@ TEST(AgentCoreCollisions, EachCollisionIsLoggedWithWhereItHappened) {
   SimRobot robot(in_a_box());
   AgentCore agent(logging(true), robot, link.key, 0ns);
   wire::Outbox server(link.key, 1);
+  // Whole lines to compare: the program's name and the message, without the time and level.
+  init_logging("leadtime-agent", spdlog::level::info, "%n: %v");
   ::testing::internal::CaptureStderr();
   std::uint64_t command = 0;
   for (nanoseconds t{0}; t < 6s; t += 10ms) {

@@ -12,6 +12,7 @@
 
 #include "robot_agent/agent_core.hpp"
 #include "tests/support/test_key.hpp"
+#include "shared/core/program.hpp"
 
 namespace leadtime::agent {
 namespace {
@@ -166,6 +167,8 @@ TEST(RobotInterfaceSeam, ItsStateBecomesTheOdometryAndTheLocalizationReports) {
     SeamServer server;
     AgentCore agent(AgentCoreOptions{}, robot, server.key, 0ns);
     server.send(agent, 0ns, wire::TimeRequest{});  // the session begins: reports flow
+    // Whole lines to compare: the program's name and the message, without the time and level.
+    init_logging("leadtime-agent", spdlog::level::info, "%n: %v");
     ::testing::internal::CaptureStderr();
     for (nanoseconds t{0}; t <= 500ms; t += 1ms) agent.advance(t);
     EXPECT_EQ(::testing::internal::GetCapturedStderr(),
