@@ -15,7 +15,7 @@ Agent::Agent(asio::io_context& ioc, const Options& options, RobotInterface& robo
       socket_(ioc),
       timer_(ioc, tick_rate_hz),
       core_(options.core, robot, key, clock.now()),
-      emulator_(options.emulate_outgoing ? std::make_unique<link::LinkEmulator>(*options.emulate_outgoing) : nullptr) {
+      outgoing_(options.emulate_outgoing) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(options.listen.host, ec);
   if (ec) throw Error("--listen '" + options.listen.to_string() + "': " + ec.message());
@@ -53,16 +53,12 @@ void Agent::on_tick() {
   const auto now = clock_.now();
   core_.advance(now);
   flush_outbox();
-  if (emulator_) emulator_->deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
+  outgoing_.deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
 }
 
 void Agent::flush_outbox() {
   core_.drain([this](std::span<const std::byte> b) {
-    if (emulator_) {
-      emulator_->submit(clock_.now(), b);
-    } else {
-      transmit(b);
-    }
+    outgoing_.pass(clock_.now(), b, [this](std::span<const std::byte> d) { transmit(d); });
   });
 }
 

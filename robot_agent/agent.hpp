@@ -14,7 +14,7 @@
 #include "shared/core/clock.hpp"
 #include "shared/core/endpoint.hpp"
 #include "shared/core/periodic_timer.hpp"
-#include "shared/link/link_emulator.hpp"
+#include "shared/link/emulated_path.hpp"
 #include "shared/protocol/link_key.hpp"
 
 namespace leadtime::agent {
@@ -37,7 +37,6 @@ class Agent {
   void start();
   [[nodiscard]] boost::asio::ip::udp::endpoint local_endpoint() const;
   [[nodiscard]] const AgentCore& core() const noexcept { return core_; }
-  [[nodiscard]] const link::LinkEmulator* emulator() const noexcept { return emulator_.get(); }
 
  private:
   void do_receive();
@@ -50,7 +49,7 @@ class Agent {
   boost::asio::ip::udp::socket socket_;
   PeriodicTimer timer_;
   AgentCore core_;
-  std::unique_ptr<link::LinkEmulator> emulator_;
+  link::EmulatedPath outgoing_;  // what it sends, emulated when asked
   std::array<std::byte, wire::max_datagram_size + 1> rx_{};  // +1 detects oversize
   boost::asio::ip::udp::endpoint sender_;
   std::optional<boost::asio::ip::udp::endpoint> peer_;

@@ -15,10 +15,6 @@ using nlohmann::json;
 
 namespace {
 
-std::unique_ptr<link::LinkEmulator> emulator_for(const std::optional<link::LinkProfile>& profile) {
-  return profile ? std::make_unique<link::LinkEmulator>(*profile) : nullptr;
-}
-
 // A room with an arm makes a catching session.
 std::optional<models::ArmPlacement> arm_of(const SiteWorld* world) {
   if (world == nullptr || !world->map().arm) return std::nullopt;
@@ -40,8 +36,8 @@ Session::Session(asio::io_context& ioc, SessionInfo info, const ServerConfig& co
       haptic_thread_(haptic_loop_, *channels_, clock,
                      haptics::HapticThreadOptions{config.haptics.rate_hz, config.haptics.realtime_priority,
                                                   "session " + std::to_string(info_.id) + " haptics"}),
-      to_agent_(emulator_for(config.emulate_to_agent)),
-      from_agent_(emulator_for(config.emulate_from_agent)),
+      to_agent_(config.emulate_to_agent),
+      from_agent_(config.emulate_from_agent),
       socket_(ioc),
       tick_timer_(ioc, tick_rate_hz),
       stream_timer_(ioc, config.stream_rate_hz) {
@@ -181,32 +177,24 @@ void Session::on_receive(const boost::system::error_code& ec, std::size_t bytes)
   if (ec == asio::error::connection_refused) {
     ++agent_unreachable_;
   } else if (!ec) {
-    const std::span<const std::byte> datagram(rx_.data(), bytes);
     const auto now = clock_.now();
-    if (from_agent_) {
-      from_agent_->submit(now, datagram);
-    } else {
-      core_.on_datagram(now, datagram);
-    }
+    from_agent_.pass(now, std::span<const std::byte>(rx_.data(), bytes),
+                     [&](std::span<const std::byte> b) { core_.on_datagram(now, b); });
   }
   do_receive();
 }
 
 void Session::on_tick() {
   const auto now = clock_.now();
-  if (from_agent_) from_agent_->deliver_due(now, [&](std::span<const std::byte> b) { core_.on_datagram(now, b); });
+  from_agent_.deliver_due(now, [&](std::span<const std::byte> b) { core_.on_datagram(now, b); });
   core_.advance(now);
   flush_outbox();
-  if (to_agent_) to_agent_->deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
+  to_agent_.deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
 }
 
 void Session::flush_outbox() {
   core_.drain([this](std::span<const std::byte> b) {
-    if (to_agent_) {
-      to_agent_->submit(clock_.now(), b);
-    } else {
-      transmit(b);
-    }
+    to_agent_.pass(clock_.now(), b, [this](std::span<const std::byte> d) { transmit(d); });
   });
 }
 

@@ -32,7 +32,7 @@
 #include "server/storage/recorder.hpp"
 #include "shared/core/clock.hpp"
 #include "shared/core/periodic_timer.hpp"
-#include "shared/link/link_emulator.hpp"
+#include "shared/link/emulated_path.hpp"
 #include "shared/protocol/link_key.hpp"
 #include "shared/protocol/wire.hpp"
 
@@ -143,8 +143,8 @@ class Session : public std::enable_shared_from_this<Session> {
   std::optional<BridgeInfo> bridge_;
   std::uint64_t bridges_attached_ = 0;
   std::uint64_t device_frames_ = 0;
-  std::unique_ptr<link::LinkEmulator> to_agent_;    // emulated outgoing link
-  std::unique_ptr<link::LinkEmulator> from_agent_;  // emulated incoming link
+  link::EmulatedPath to_agent_;    // what is sent, emulated when configured
+  link::EmulatedPath from_agent_;  // what is received, likewise
 
   boost::asio::ip::udp::socket socket_;
   PeriodicTimer tick_timer_;

@@ -14,6 +14,7 @@
 #include "tests/subject/synthetic_operator.hpp"
 #include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
+#include "tests/support/temp_folder.hpp"
 
 namespace leadtime::server::experiments {
 namespace {
@@ -29,12 +30,8 @@ constexpr std::int64_t ns_per_s = 1'000'000'000;
 class AnalysisWorkerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("leadtime-analysis-worker-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    db_path_ = (dir_ / "test.db").string();
+    db_path_ = testing::migrated_database(dir_ / "test.db");
     storage::Database db(db_path_);
-    (void)storage::apply_migrations(db, LEADTIME_MIGRATIONS_DIR);
     db.exec(R"sql(
       INSERT INTO sessions(id, name, kind, agent, status, virtual_delay_ms) VALUES (1, 'catching 1', 'catching', '127.0.0.1:7100', 'ended', 0);
       INSERT INTO studies(id, name, protocol_name, protocol_json, seed) VALUES (1, 'Exp 3', 'experiment3', '{"name":"experiment3"}', 7);
@@ -45,7 +42,6 @@ class AnalysisWorkerTest : public ::testing::Test {
     )sql");
     for (int i = 1; i <= 4; ++i) add_trial(db, i);
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   static void add_trial(storage::Database& db, int number) {
     const std::int64_t start = static_cast<std::int64_t>(number) * 10 * ns_per_s;
@@ -100,7 +96,7 @@ class AnalysisWorkerTest : public ::testing::Test {
     return *answer;
   }
 
-  fs::path dir_;
+  testing::TempFolder dir_{"analysis-worker"};
   std::string db_path_;
 };
 

@@ -17,6 +17,7 @@
 #include "server/storage/database.hpp"
 #include "server/storage/migrations.hpp"
 #include "tests/support/zip_reader.hpp"
+#include "tests/support/temp_folder.hpp"
 
 namespace leadtime::server::exports {
 namespace {
@@ -31,12 +32,8 @@ using Rows = std::vector<std::vector<std::string>>;
 class ExporterTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("leadtime-export-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    db_path_ = (dir_ / "test.db").string();
+    db_path_ = testing::migrated_database(dir_ / "test.db");
     storage::Database db(db_path_);
-    (void)storage::apply_migrations(db, LEADTIME_MIGRATIONS_DIR);
     db.exec(R"sql(
       INSERT INTO sessions(id, name, kind, agent, status, virtual_delay_ms) VALUES
         (1, 'catching 1', 'catching', '127.0.0.1:7100', 'ended', 100),
@@ -85,7 +82,6 @@ line'), (1, 3500, 'link_down', ''), (2, 1500, 'session_started', 'other');
         "obstacle_fx_n, obstacle_fy_n, collision_points, mode, speed_mps, curvature_per_m, turn_rate_radps "
         "FROM haptic_samples WHERE session_id = 1");
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // A value of 17 significant digits, negative for even columns.
   static double value(int row, int column) {
@@ -112,7 +108,7 @@ line'), (1, 3500, 'link_down', ''), (2, 1500, 'session_started', 'other');
     return names;
   }
 
-  fs::path dir_;
+  testing::TempFolder dir_{"export"};
   std::string db_path_;
 };
 

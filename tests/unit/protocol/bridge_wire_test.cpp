@@ -7,16 +7,14 @@
 #include <random>
 #include <vector>
 
+#include "tests/support/byte_literals.hpp"
+
 namespace leadtime::bridge_wire {
 namespace {
 
 using namespace std::chrono_literals;
 
-std::vector<std::byte> bytes(std::initializer_list<unsigned> values) {
-  std::vector<std::byte> out;
-  for (const unsigned v : values) out.push_back(static_cast<std::byte>(v));
-  return out;
-}
+using testing::bytes;
 
 // Written out by hand from the layout in bridge_wire.hpp (big-endian).
 const std::vector<std::byte> golden_device = bytes({

@@ -5,16 +5,14 @@
 #include <random>
 #include <vector>
 
+#include "tests/support/byte_literals.hpp"
+
 namespace leadtime::wire {
 namespace {
 
 using namespace std::chrono_literals;
 
-std::vector<std::byte> bytes(std::initializer_list<unsigned> values) {
-  std::vector<std::byte> out;
-  for (const unsigned v : values) out.push_back(static_cast<std::byte>(v));
-  return out;
-}
+using testing::bytes;
 
 // Independently written out from the layout in wire.hpp (big-endian).
 const std::vector<std::byte> golden_command = bytes({
