@@ -1,4 +1,4 @@
--- Experiments (thesis §4.4–4.7; design "Experiments"): studies run a
+-- Experiments (thesis §4.4–4.7; docs/protocols.md): studies run a
 -- protocol (server/experiments/protocol.hpp, stored as loaded), subjects are
 -- pseudonymous codes within a study, whatever identifies a person is kept
 -- apart from trial data, and sessions may be catching ones and belong to a

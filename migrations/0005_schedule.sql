@@ -1,4 +1,4 @@
--- The scheduler (design "Experiments", thesis §4.6): a study session is one
+-- The scheduler (docs/protocols.md, thesis §4.6): a study session is one
 -- subject's run of the protocol, its conditions in the order of a balanced
 -- Latin square row; it is cut into blocks (one per condition, and a
 -- familiarisation block first when the protocol has one) and trials (one

@@ -1,4 +1,4 @@
--- A catching session's streams, every sample (design "Experiments": every
+-- A catching session's streams, every sample (docs/protocols.md: every
 -- stream at full rate): the arm commands sent (50 Hz), the arm states and
 -- ball estimates received (50 Hz each). Times are integer nanoseconds since
 -- the Unix epoch; positions in metres in the catching room's frame.

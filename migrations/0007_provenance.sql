@@ -1,4 +1,4 @@
--- Provenance of every session (design "Experiments": any trial can be
+-- Provenance of every session (docs/protocols.md: any trial can be
 -- analysed again): what ran it and how it was set up. One row per session,
 -- written when the session is made and rewritten when the operator's input
 -- device or the console's stereo mode changes; each state, the first

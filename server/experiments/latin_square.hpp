@@ -1,6 +1,6 @@
 #pragma once
 
-// The order of a study's conditions per subject (design "Experiments"): a
+// The order of a study's conditions per subject (docs/protocols.md): a
 // balanced Latin square (Williams design), so that every condition comes at
 // every position equally often and directly after every other condition
 // equally often — learning and fatigue then bias no condition. With an even

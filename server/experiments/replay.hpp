@@ -1,7 +1,7 @@
 #pragma once
 
 // A recorded stretch of a session played back as the console's state frames
-// (design "Experiments", thesis §4.3.1: any trial again, slowed down, from
+// (docs/protocols.md, thesis §4.3.1: any trial again, slowed down, from
 // any viewpoint). What was recorded is what is shown: the robot's odometry
 // and the commands sent; in a catching room the arm as the agent measured
 // it, the agent's ball estimates with the trajectory and funnel projected

@@ -1,6 +1,6 @@
 #pragma once
 
-// One subject's run of a protocol, planned (design "Experiments"): the
+// One subject's run of a protocol, planned (docs/protocols.md): the
 // conditions in a Latin-square row's order, each a block of its practice
 // set and its recorded sets, after the familiarisation block if the
 // protocol has one. Pure: the study store writes the plan down.

@@ -1,6 +1,6 @@
 #pragma once
 
-// Catch-intent detection (thesis §4.1.1, §4.4.3; design "Catching",
+// Catch-intent detection (thesis §4.1.1, §4.4.3; docs/catching.md,
 // assistance system C): the operator means to catch when the predicted
 // endpoint of their reach comes within a threshold (10 cm by default) of
 // the ball's expected trajectory. The trajectory is a plain sequence of

@@ -1,7 +1,6 @@
 #pragma once
 
-// Off-line analysis of recorded reaches (thesis §4.5.1, §4.6.1; design
-// "Experiments", metrics): a sum of MJ speed profiles fitted to a hand's
+// Off-line analysis of recorded reaches (thesis §4.5.1, §4.6.1; docs/analyses.md): a sum of MJ speed profiles fitted to a hand's
 // tangential speed by Gauss–Newton (Levenberg–Marquardt damped), with each
 // component's start, end and peak speed free; the first MJ's duration and
 // extent; the improvement factor K (eq. 4.4) and the relative inaccuracy R

@@ -1,6 +1,6 @@
 #pragma once
 
-// The catching arm's Smith predictor (design "Catching"; thesis §4.2): the
+// The catching arm's Smith predictor (docs/catching.md; thesis §4.2): the
 // server runs the arm's own controller (shared/models/arm_controller.hpp, the
 // code the agent runs on the arm) on a model of the arm τv ahead of real
 // time. A command issued now is executed by the agent τv later, so it is

@@ -1,6 +1,6 @@
 #pragma once
 
-// The command-transform stage of a catching session (design "Catching",
+// The command-transform stage of a catching session (docs/catching.md,
 // thesis §4.6), between the operator's input and the arm's command: every
 // operator target feeds the on-line minimum-jerk endpoint predictor
 // (server/intent/endpoint_predictor.hpp), and its prediction is compared with

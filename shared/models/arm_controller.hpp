@@ -1,6 +1,6 @@
 #pragma once
 
-// The catching arm's controller (design "Catching"; thesis §4.0.1, §4.1):
+// The catching arm's controller (docs/catching.md; thesis §4.0.1, §4.1):
 // what the remote site runs on the real (or simulated) arm, and what the
 // server's predictor runs on its model of it τv ahead — the same code, so the
 // model moves as the arm will.

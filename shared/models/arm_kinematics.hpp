@@ -1,6 +1,6 @@
 #pragma once
 
-// The catching arm (design "Catching", thesis §4.0.1): a six-joint arm in the
+// The catching arm (docs/catching.md, thesis §4.0.1): a six-joint arm in the
 // Puma 560 configuration — a vertical waist joint, shoulder and elbow joints
 // about horizontal axes, and a spherical wrist — carrying a catching can.
 // The links are given by standard Denavit–Hartenberg parameters,

@@ -1,6 +1,6 @@
 #pragma once
 
-// The ball's extended Kalman filter (thesis §4.0.1; design "Catching"): state
+// The ball's extended Kalman filter (thesis §4.0.1; docs/catching.md): state
 // position and velocity, the ballistic model of eq. 2.13 (ballistics.hpp) as
 // the process, triangulated 3D points as measurements. The remote site runs
 // `BallFilter` on its stereo measurements and sends the whole estimate —

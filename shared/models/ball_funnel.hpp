@@ -1,7 +1,7 @@
 #pragma once
 
 // The projected trajectory of the ball with its uncertainty funnel (thesis
-// §4.3; design "Catching"): from an estimate, carried forward without
+// §4.3; docs/catching.md): from an estimate, carried forward without
 // measurements (predict_ball), one sample every dt_s — centre, direction of
 // flight, and the ellipse of the position covariance projected on the plane
 // square to that direction, scaled to `sigmas` standard deviations (2σ:

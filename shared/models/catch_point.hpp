@@ -1,6 +1,6 @@
 #pragma once
 
-// Where to catch (design "Catching": the automatic catcher, the baseline of
+// Where to catch (docs/catching.md: the automatic catcher, the baseline of
 // the assisted systems): the point where the predicted trajectory crosses
 // the catching window — a vertical rectangle square to the room's x axis in
 // front of the arm (thesis §4.0.1: 60×60 cm) — and when. Called again on

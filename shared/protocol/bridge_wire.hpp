@@ -1,7 +1,7 @@
 #pragma once
 
 // The haptic bridge's fast frames, carried as binary WebSocket messages on
-// /ws/sessions/{id}/haptics (design: the bridge sits on the server's machine
+// /ws/sessions/{id}/haptics (docs/haptic-bridge.md: the bridge sits on the server's machine
 // or LAN, so TCP with TCP_NODELAY carries 1 kHz in both directions; the
 // handshake and errors are JSON text messages). Big-endian, fixed size:
 //

@@ -1,7 +1,7 @@
 #pragma once
 
 // The secret shared by session server and robot agent that signs every
-// datagram between them (design: "Wire protocol to the agent"). Held in a
+// datagram between them (docs/wire-protocol.md). Held in a
 // fixed buffer, never printed, and wiped when it goes away.
 
 #include <array>

@@ -1,7 +1,6 @@
 #pragma once
 
-// The boundary where datagrams enter and leave a program (design: "Wire
-// protocol to the agent"): a received datagram is acted on only if it is
+// The boundary where datagrams enter and leave a program (docs/wire-protocol.md): a received datagram is acted on only if it is
 // well formed, signed with the link key, for the session the receiver
 // follows, and not seen before; every refusal is counted by reason.
 

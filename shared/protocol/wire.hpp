@@ -1,7 +1,6 @@
 #pragma once
 
-// The datagram format between session server and robot agent (design: "Wire
-// protocol"). One self-contained sample per UDP datagram, big-endian:
+// The datagram format between session server and robot agent (docs/wire-protocol.md). One self-contained sample per UDP datagram, big-endian:
 //
 //   offset size field
 //        0    2 magic 0x4C54 ("LT")
@@ -189,7 +188,7 @@ inline constexpr std::uint32_t ball_in_flight = 1U << 1;  // the vision sees a t
 inline constexpr std::uint32_t ball_simulated = 1U << 2;  // the ball and cameras are a simulation
 inline constexpr std::uint32_t ball_flag_mask = 0x7;
 
-// The ball EKF's whole estimate (design "Catching"): the server carries it
+// The ball EKF's whole estimate (docs/catching.md): the server carries it
 // forward without measurements. The covariance's upper triangle, row by row
 // (21 numbers of the 6×6 [position; velocity] matrix).
 struct BallEstimateMessage {

@@ -1,6 +1,6 @@
 #pragma once
 
-// The world map (design "Driving", thesis §3.3.3): a hand-written text file of
+// The world map (docs/sessions.md, "Driving", thesis §3.3.3): a hand-written text file of
 // one room and the things in it, read once at start-up. The same map feeds
 // the collision test (the map grown by the robot radius) and the console's
 // scene. The format is documented in docs/world-maps.md.

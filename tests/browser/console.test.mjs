@@ -59,7 +59,7 @@ describe('operator console', { timeout: 120000 }, () => {
     assert.match(await page.textContent('#pose'), /x [+-]\d+\.\d\d m {2}y [+-]\d+\.\d\d m/);
     assert.match(await page.textContent('#sim-badge'), /simulated robot/i);
 
-    // State keeps flowing (SPEC: >= 60 Hz); 10 frames in 2 s is a loose floor
+    // State keeps flowing (60 Hz, docs/http-api.md); 10 frames in 2 s is a loose floor
     // for a busy machine.
     const before = await page.evaluate(() => window.leadtime.statesReceived);
     await page.waitForFunction((n) => window.leadtime.statesReceived >= n + 10, before, { timeout: 2000 });

@@ -1,5 +1,5 @@
-// A drag pad for speed and curvature (the handle mapping of DESIGN "Driving",
-// eq. 3.1, on a screen): up = forward speed, sideways = curvature, positive to
+// A drag pad for speed and curvature (the handle mapping of thesis
+// eq. 3.1; docs/console.md, on a screen): up = forward speed, sideways = curvature, positive to
 // the LEFT. Releasing the pointer returns the command to zero. In a catching
 // room the knob's offset places the arm's target instead (arm_target.js).
 
