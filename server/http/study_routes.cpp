@@ -16,8 +16,12 @@ using nlohmann::json;
 
 namespace {
 
-ApiResponse ok(json body) { return reply(http::status::ok, std::move(body)); }
-ApiResponse created(json body) { return reply(http::status::created, std::move(body)); }
+ApiResponse ok(json body) {
+  return reply(http::status::ok, std::move(body));
+}
+ApiResponse created(json body) {
+  return reply(http::status::created, std::move(body));
+}
 
 // A study session's move: the runner drives the trials of a running study
 // session; without one (or to cancel) the schedule changes its state.
@@ -26,10 +30,14 @@ ApiResponse act(const RouteCall& call, AppContext& app, experiments::StudySessio
   experiments::ScheduleRepository& schedule = schedule_repository(app);
   if (app.runs == nullptr || event == cancel) return ok(study_session_json(schedule.change_state(call.id, event)));
   switch (event) {
-    case start: return ok(study_session_json(app.runs->start(call.id, session_id_from(call.json()))));
-    case resume: return ok(study_session_json(app.runs->resume(call.id, session_id_from(call.json()))));
-    case pause: return ok(study_session_json(app.runs->pause(call.id)));
-    default: return ok(study_session_json(app.runs->abort(call.id)));
+    case start:
+      return ok(study_session_json(app.runs->start(call.id, session_id_from(call.json()))));
+    case resume:
+      return ok(study_session_json(app.runs->resume(call.id, session_id_from(call.json()))));
+    case pause:
+      return ok(study_session_json(app.runs->pause(call.id)));
+    default:
+      return ok(study_session_json(app.runs->abort(call.id)));
   }
 }
 
@@ -39,14 +47,18 @@ ApiResponse list_protocols(const RouteCall&, AppContext& app) {
   return ok(protocols_json(study_repository(app).protocols()));
 }
 
-ApiResponse list_studies(const RouteCall&, AppContext& app) { return ok(studies_json(study_repository(app).studies())); }
+ApiResponse list_studies(const RouteCall&, AppContext& app) {
+  return ok(studies_json(study_repository(app).studies()));
+}
 
 ApiResponse create_study(const RouteCall& call, AppContext& app) {
   experiments::StudyRepository& studies = study_repository(app);
   return created(study_json(studies.create_study(new_study_from(call.json(), studies.protocols()))));
 }
 
-ApiResponse get_study(const RouteCall& call, AppContext& app) { return ok(study_json(study_repository(app).study(call.id))); }
+ApiResponse get_study(const RouteCall& call, AppContext& app) {
+  return ok(study_json(study_repository(app).study(call.id)));
+}
 
 ApiResponse delete_study(const RouteCall& call, AppContext& app) {
   study_repository(app).delete_study(call.id);

@@ -33,7 +33,9 @@ AgentLink::AgentLink(std::uint32_t session_id, const ServerConfig& config, const
       delay_(config),
       next_time_request_(start) {}
 
-void AgentLink::send(nanoseconds now, const wire::Payload& payload) { (void)outbox_.push(session_id_, now, payload); }
+void AgentLink::send(nanoseconds now, const wire::Payload& payload) {
+  (void)outbox_.push(session_id_, now, payload);
+}
 
 void AgentLink::advance(nanoseconds now) {
   delay_.slew(now);
@@ -96,7 +98,8 @@ Arrival AgentLink::receive(nanoseconds now, std::span<const std::byte> bytes) {
     return a;
   }
   const wire::Header& h = a.datagram.header;
-  records_.record(storage::TimeExchangeRecord{session_id_, reply->request_sent, reply->request_received, h.send_time, now});
+  records_.record(
+      storage::TimeExchangeRecord{session_id_, reply->request_sent, reply->request_received, h.send_time, now});
   if (sync_.add(link::TimeExchange{reply->request_sent, reply->request_received, h.send_time, now}, now)) {
     // The request took the commands' way: its trip is a sample of their delay.
     delay_.on_one_way(sync_.to_server(reply->request_received) - reply->request_sent);
@@ -107,9 +110,9 @@ Arrival AgentLink::receive(nanoseconds now, std::span<const std::byte> bytes) {
 void AgentLink::fill(nanoseconds, SessionSnapshot& s) const {
   s.link_up = up_;
   if (!up_) {
-    s.link_down_reason = !any_datagram_ ? "nothing received from the agent yet"
-                                        : "nothing from the agent for over " +
-                                              std::to_string(config_.link_timeout.count()) + " ms";
+    s.link_down_reason =
+        !any_datagram_ ? "nothing received from the agent yet"
+                       : "nothing from the agent for over " + std::to_string(config_.link_timeout.count()) + " ms";
   }
   s.last_datagram_at = last_datagram_at_;
   s.virtual_delay = delay_.current();

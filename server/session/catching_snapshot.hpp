@@ -34,9 +34,9 @@ struct CatchingCounters {
   std::uint32_t throws_requested = 0;
   std::uint32_t throws_fired = 0;  // as the agent reports
   std::uint64_t ball_estimates_received = 0;
-  std::uint64_t ball_estimates_refused = 0;  // a covariance no estimate can have
-  std::uint64_t ball_estimates_stale = 0;    // older than one already taken
-  std::uint64_t ball_estimates_unsynced = 0; // before the clocks were synchronised: no server time
+  std::uint64_t ball_estimates_refused = 0;   // a covariance no estimate can have
+  std::uint64_t ball_estimates_stale = 0;     // older than one already taken
+  std::uint64_t ball_estimates_unsynced = 0;  // before the clocks were synchronised: no server time
   std::uint64_t arm_states_received = 0;
   std::uint64_t corrections = 0;         // measured poses compared with the model
   std::uint64_t corrections_missed = 0;  // measured at an instant the model no longer holds

@@ -31,7 +31,9 @@ InputArbiterParams arbiter_params(const ServerConfig& config) {
   return p;
 }
 
-bool moving(const drive::Command& c) noexcept { return c.speed_mps != 0.0 || c.mode == drive::Command::Mode::spin; }
+bool moving(const drive::Command& c) noexcept {
+  return c.speed_mps != 0.0 || c.mode == drive::Command::Mode::spin;
+}
 
 }  // namespace
 
@@ -61,11 +63,12 @@ Admission DrivingRoom::on_drive_input(nanoseconds now, const OperatorInput& inpu
     return Taken{};
   }
   input_command_ = input.command;
-  input_command_.speed_mps = std::clamp(input.command.speed_mps, -config_.robot.max_speed_mps, config_.robot.max_speed_mps);
+  input_command_.speed_mps =
+      std::clamp(input.command.speed_mps, -config_.robot.max_speed_mps, config_.robot.max_speed_mps);
   input_command_.curvature_per_m =
       std::clamp(input.command.curvature_per_m, -config_.robot.max_curvature_per_m, config_.robot.max_curvature_per_m);
-  records_.record(storage::InputRecord{session_id_, input.sequence, now, input.client_time_ms,
-                                       input_command_.speed_mps, input_command_.curvature_per_m, input.source});
+  records_.record(storage::InputRecord{session_id_, input.sequence, now, input.client_time_ms, input_command_.speed_mps,
+                                       input_command_.curvature_per_m, input.source});
   return Taken{};
 }
 
@@ -103,13 +106,19 @@ void DrivingRoom::send_command(nanoseconds now, AgentLink& link, const drive::Co
   const nanoseconds exec_server = now + link.virtual_delay();
   const nanoseconds exec_agent = link.clock().to_agent(exec_server);
   const auto mode = command.mode == drive::Command::Mode::spin ? wire::CommandMode::spin : wire::CommandMode::arc;
-  wire::DriveCommand d{exec_agent, command.speed_mps, command.curvature_per_m, ++command_sequence_,
-                       static_cast<std::uint8_t>(recent_count_), mode, command.turn_rate_radps, recent_commands_};
+  wire::DriveCommand d{exec_agent,
+                       command.speed_mps,
+                       command.curvature_per_m,
+                       ++command_sequence_,
+                       static_cast<std::uint8_t>(recent_count_),
+                       mode,
+                       command.turn_rate_radps,
+                       recent_commands_};
   link.send(now, d);
   // Remembered for the next datagrams, which repeat it.
   std::copy_backward(recent_commands_.begin(), recent_commands_.end() - 1, recent_commands_.end());
-  recent_commands_[0] = {command_sequence_, exec_agent, command.speed_mps, command.curvature_per_m, mode,
-                         command.turn_rate_radps};
+  recent_commands_[0] = {command_sequence_,       exec_agent, command.speed_mps,
+                         command.curvature_per_m, mode,       command.turn_rate_radps};
   recent_count_ = std::min(recent_count_ + 1, recent_commands_.size());
   // The model takes exactly what the robot will execute, when it will.
   (void)predictor_->on_command(exec_server, command);
@@ -183,8 +192,8 @@ void DrivingRoom::on_odometry(nanoseconds now, const wire::Header& h, const wire
 void DrivingRoom::on_localization(nanoseconds now, const wire::Header& h, const wire::Localization& fix,
                                   const AgentLink& link) {
   ++counters_.localizations_received;
-  records_.record(storage::PoseRecord{storage::PoseRecord::Kind::localization, session_id_, h.sequence,
-                                      fix.measured_at, now, fix.x_m, fix.y_m, fix.heading_rad});
+  records_.record(storage::PoseRecord{storage::PoseRecord::Kind::localization, session_id_, h.sequence, fix.measured_at,
+                                      now, fix.x_m, fix.y_m, fix.heading_rad});
   if (link.clock().synced()) {
     (void)predictor_->on_laser(link.clock().to_server(fix.measured_at), {fix.x_m, fix.y_m, fix.heading_rad});
   }

@@ -32,8 +32,8 @@ bool InputArbiter::device_released() noexcept {
 void InputArbiter::check_timeout(nanoseconds now) {
   if (timed_out_ || live(now)) return;
   timed_out_ = true;
-  records_.record(storage::EventRecord{session_id_, now, std::string(params_.timeout_event),
-                                       std::string(params_.timeout_detail)});
+  records_.record(
+      storage::EventRecord{session_id_, now, std::string(params_.timeout_event), std::string(params_.timeout_detail)});
 }
 
 }  // namespace leadtime::server

@@ -19,7 +19,7 @@ namespace leadtime::server {
 
 struct InputArbiterParams {
   std::chrono::nanoseconds input_timeout{std::chrono::seconds(1)};
-  bool device_first = true;                                     // an engaged device silences the consoles
+  bool device_first = true;                                             // an engaged device silences the consoles
   std::chrono::nanoseconds device_hold{std::chrono::milliseconds(20)};  // after each device cycle
   std::string_view live_event = "input_live";
   std::string_view timeout_event = "input_timeout";

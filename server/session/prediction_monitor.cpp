@@ -29,8 +29,8 @@ void PredictionMonitor::on_truth(const link::ClockSync& sync, const wire::Ground
   }
   if (before == nullptr || after == nullptr || after->time - before->time > 2 * log_period) return;
   const double f = after->time > before->time ? std::chrono::duration<double>(t - before->time) /
-                                                     std::chrono::duration<double>(after->time - before->time)
-                                               : 0.0;
+                                                    std::chrono::duration<double>(after->time - before->time)
+                                              : 0.0;
   const double x = before->pose.x_m + f * (after->pose.x_m - before->pose.x_m);
   const double y = before->pose.y_m + f * (after->pose.y_m - before->pose.y_m);
   const double e = std::hypot(x - g.x_m, y - g.y_m);

@@ -27,7 +27,9 @@ std::unique_ptr<Room> make_room(std::uint32_t session_id, const ServerConfig& co
   return std::make_unique<DrivingRoom>(session_id, config, records, haptics, start);
 }
 
-Admission ended() { return Admission::refused(Refused::session_ended, "the session has ended; input ignored"); }
+Admission ended() {
+  return Admission::refused(Refused::session_ended, "the session has ended; input ignored");
+}
 
 }  // namespace
 

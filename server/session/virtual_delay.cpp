@@ -38,8 +38,7 @@ void VirtualDelay::slew(nanoseconds now) noexcept {
   const nanoseconds elapsed = now - last_slew_;
   last_slew_ = now;
   if (!adaptive_ || !settled_ || current_ == target_) return;
-  const auto step =
-      static_cast<nanoseconds::rep>(std::chrono::duration<double>(elapsed).count() * max_rate_ * 1e9);
+  const auto step = static_cast<nanoseconds::rep>(std::chrono::duration<double>(elapsed).count() * max_rate_ * 1e9);
   current_ += nanoseconds{std::clamp((target_ - current_).count(), -step, step)};
 }
 

@@ -9,10 +9,11 @@
 // says), 2 for a bad flag or a leadtime::Error (its message logged: it names
 // the file, field or value at fault), 1 for anything unexpected.
 
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <optional>
-#include <spdlog/spdlog.h>
 #include <string>
 #include <string_view>
 

@@ -25,7 +25,7 @@ struct Refusal {
 template <typename Reason, typename T = Taken>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : outcome_(std::move(value)) {}  // NOLINT(google-explicit-constructor): taken
+  Result(T value) : outcome_(std::move(value)) {}                    // NOLINT(google-explicit-constructor): taken
   Result(Refusal<Reason> refusal) : outcome_(std::move(refusal)) {}  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] static Result refused(Reason reason, std::string message) {
