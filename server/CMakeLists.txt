@@ -61,6 +61,8 @@ add_library(leadtime_server STATIC
   world/scene_json.cpp
   world/site_world.cpp
   http/access.cpp
+  http/access_routes.cpp
+  http/access_tokens.cpp
   http/api_router.cpp
   http/app_parts.cpp
   http/frame_socket.cpp

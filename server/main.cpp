@@ -13,6 +13,7 @@
 #include "server/experiments/study_repository.hpp"
 #include "server/export/export_jobs.hpp"
 #include "server/http/access.hpp"
+#include "server/http/access_tokens.hpp"
 #include "server/http/app_context.hpp"
 #include "server/http/listener.hpp"
 #include "server/http/routes.hpp"
@@ -135,6 +136,8 @@ int serve(const ServerConfig& config) {
   leadtime::server::experiments::AnalysisWorker analyses(ioc.get_executor(), config.db_path.string());
   app.analyses = &analyses;
   app.world = world.get();
+  leadtime::server::AccessTokens access_tokens(db);
+  app.tokens = &access_tokens;
   auto listener = std::make_shared<leadtime::server::Listener>(
       ioc, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(config.http_port)), app);
   listener->run();

@@ -36,18 +36,34 @@ auto route(http::verb method, std::string_view path, std::string_view query, std
 
 }  // namespace
 
+namespace {
+
+// A refusal tells the caller what is wrong, never where the server keeps its files.
+ApiResponse public_answer(ApiResponse r, const AppContext& app) {
+  if (auto error = r.body.find("error"); error != r.body.end() && error->is_string()) {
+    *error = without_server_paths(error->get<std::string>(), app.config);
+  }
+  return r;
+}
+
+}  // namespace
+
 ApiResponse answer_api(http::verb method, std::string_view path, std::string_view query, std::string_view body,
                        std::string_view authorization, AppContext& app) {
-  return route(method, path, query, body, authorization, false, app,
-               [&](const Route& r, const RouteCall& call) { return std::get<ApiHandler>(r.handler)(call, app); });
+  return public_answer(
+      route(method, path, query, body, authorization, false, app,
+            [&](const Route& r, const RouteCall& call) { return std::get<ApiHandler>(r.handler)(call, app); }),
+      app);
 }
 
 std::optional<ApiResponse> answer_upgrade(std::string_view path, std::string_view query, AppContext& app,
                                           Handoff& connection) {
-  return route(http::verb::get, path, query, {}, {}, true, app,
-               [&](const Route& r, const RouteCall& call) -> std::optional<ApiResponse> {
-                 return std::get<UpgradeHandler>(r.handler)(call, app, connection);
-               });
+  auto refused = route(http::verb::get, path, query, {}, {}, true, app,
+                       [&](const Route& r, const RouteCall& call) -> std::optional<ApiResponse> {
+                         return std::get<UpgradeHandler>(r.handler)(call, app, connection);
+                       });
+  if (refused) return public_answer(*std::move(refused), app);
+  return refused;
 }
 
 }  // namespace leadtime::server

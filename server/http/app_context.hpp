@@ -21,6 +21,8 @@ class AnalysisWorker;
 
 namespace leadtime::server {
 
+class AccessTokens;
+
 // What every HTTP and WebSocket session of the server shares. Touched only
 // from the io_context thread, except the recorder (thread-safe).
 struct AppContext {
@@ -36,6 +38,7 @@ struct AppContext {
   experiments::StudyRuns* runs = nullptr;      // the study sessions running their trials
   exports::ExportJobs* exports = nullptr;      // data exports; null in tests that need none
   experiments::AnalysisWorker* analyses = nullptr;  // intent analyses off the io thread; null: none (503)
+  AccessTokens* tokens = nullptr;  // observer tokens and watch links; null: only the experimenter's token admits
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

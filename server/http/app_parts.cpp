@@ -36,4 +36,11 @@ exports::ExportJobs& export_jobs(AppContext& app) {
   return *app.exports;
 }
 
+AccessTokens& access_tokens(AppContext& app) {
+  if (app.tokens == nullptr)
+    throw Refusal(http::status::service_unavailable,
+                  "observer tokens and watch links are not available on this server");
+  return *app.tokens;
+}
+
 }  // namespace leadtime::server

@@ -11,5 +11,6 @@ namespace leadtime::server {
 [[nodiscard]] experiments::StudyRepository& study_repository(AppContext& app);
 [[nodiscard]] experiments::ScheduleRepository& schedule_repository(AppContext& app);
 [[nodiscard]] exports::ExportJobs& export_jobs(AppContext& app);
+[[nodiscard]] AccessTokens& access_tokens(AppContext& app);
 
 }  // namespace leadtime::server

@@ -130,8 +130,8 @@ void HttpSession::serve_static() {
   if (ec) {
     if (path == "/" && !std::filesystem::exists(app_.config.web_root, fs_ec)) {
       return send_json(http::status::service_unavailable,
-                       error_body("the console is not built: no folder " + app_.config.web_root.string() +
-                                  " (run scripts/setup.sh, or pass --web-root)"));
+                       error_body("the console is not built on this server (run scripts/setup.sh, or pass "
+                                  "--web-root)"));
     }
     return send_json(http::status::not_found, error_body("no route for GET " + std::string(path)));
   }

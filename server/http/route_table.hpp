@@ -37,6 +37,11 @@ struct RouteCall {
   // whether the caller operates it or watches.
   std::shared_ptr<Session> session = nullptr;
   bool operates = false;
+  // Whom the rule admitted: for a session's WebSocket, Caller::operator_ (its
+  // join token), Caller::watcher (its watch link) or Caller::nobody (an open
+  // practice room); with operates false the console only watches.
+  Caller caller = Caller::nobody;
+  std::int64_t observer_token_id = 0;  // Caller::observer: which token
 
   // The body as JSON (json_body): {} when empty, a Refusal (400) when malformed.
   [[nodiscard]] nlohmann::json json() const { return json_body(body); }

@@ -25,7 +25,7 @@ ApiResponse get_health(const RouteCall&, AppContext& app) {
                    {"commit_p50_ms", in_ms(rec.commit_times.percentile(0.5))},
                    {"commit_p99_ms", in_ms(rec.commit_times.percentile(0.99))},
                    {"commit_max_ms", in_ms(rec.commit_times.max())},
-                   {"last_error", rec.last_error}};
+                   {"last_error", without_server_paths(rec.last_error, app.config)}};
   if (app.runs != nullptr) {
     recorder["trials_ended"] = app.runs->trials_ended();
     recorder["trials_durable"] = app.runs->trials_durable();
@@ -52,8 +52,22 @@ ApiResponse get_world(const RouteCall&, AppContext& app) {
   return reply(http::status::ok, app.world->scene());
 }
 
+namespace {
+
+// A session as the API shows it to anyone: a study trial's state and number,
+// never its subject (the code and stereo settings go to the session's
+// consoles alone).
+json without_subject(json session) {
+  if (auto trial = session.find("trial"); trial != session.end() && trial->is_object()) trial->erase("subject");
+  return session;
+}
+
+}  // namespace
+
 ApiResponse list_sessions(const RouteCall&, AppContext& app) {
-  return reply(http::status::ok, app.sessions.list_json());
+  json list = app.sessions.list_json();
+  for (json& s : list["sessions"]) s = without_subject(std::move(s));
+  return reply(http::status::ok, std::move(list));
 }
 
 ApiResponse create_session(const RouteCall& call, AppContext& app) {
@@ -72,7 +86,7 @@ ApiResponse create_session(const RouteCall& call, AppContext& app) {
   if (!created.conflict.empty()) return api_error(http::status::conflict, created.conflict);
   if (!created.session) return api_error(http::status::bad_request, "field 'agent': " + created.failure);
   const SessionInfo& info = created.session->info();
-  json made = *app.sessions.session_json(info.id);
+  json made = without_subject(*app.sessions.session_json(info.id));
   // Only its maker learns the join token: it operates the session.
   made["join_token"] = info.join_token;
   made["join_url"] = "/?session=" + std::to_string(info.id) + "&token=" + info.join_token;
@@ -82,7 +96,7 @@ ApiResponse create_session(const RouteCall& call, AppContext& app) {
 ApiResponse get_session(const RouteCall& call, AppContext& app) {
   auto j = app.sessions.session_json(call.id);
   if (!j) return api_error(http::status::not_found, "no session " + std::to_string(call.id));
-  return reply(http::status::ok, *std::move(j));
+  return reply(http::status::ok, without_subject(*std::move(j)));
 }
 
 ApiResponse end_session(const RouteCall& call, AppContext& app) {

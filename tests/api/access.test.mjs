@@ -1,5 +1,6 @@
 // Access (docs/access.md): the experimenter's token for writes, exports and
-// identities; a session's join token to operate it; observers read.
+// identities; a session's join token to operate it, its watch link to watch
+// it; the study data read with a token (tests/api/study_access.test.mjs).
 
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -52,8 +53,9 @@ describe('access', () => {
     assert.equal(query(stack.dbPath, 'SELECT count(*) AS n FROM studies')[0].n, 0, 'nothing was written');
     const made = await api(stack.baseUrl, 'POST', '/api/studies', { name: 'a', protocol: 'experiment-3' });
     assert.equal(made.status, 201);
-    // Observers read without a token.
-    const list = await api(stack.baseUrl, 'GET', '/api/studies', undefined, { token: null });
+    // Nobody reads the study data without a token (an observer's at least).
+    assert.equal((await api(stack.baseUrl, 'GET', '/api/studies', undefined, { token: null })).status, 401);
+    const list = await api(stack.baseUrl, 'GET', '/api/studies');
     assert.equal(list.status, 200);
     assert.equal(list.json.studies.length, 1);
     const subject = await api(stack.baseUrl, 'POST', `/api/studies/${made.json.id}/subjects`, { code: 'S01', identity: { full_name: 'Ada Example' } });
@@ -101,14 +103,15 @@ describe('access', () => {
     assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${made.json.id}`)).status, 200);
   });
 
-  test('a console without the join token observes: frames come, its input is refused', async () => {
+  test('a console with the watch link observes: frames come, its input is refused', async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'watched' })).json;
     const url = `${stack.wsUrl}/ws/sessions/${session.id}`;
+    const watch = (await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {})).json.watch_token;
     await assert.rejects(openSocket(`${url}?token=${'z'.repeat(64)}`), (e) => e.status === 403);
     await assert.rejects(openSocket(`${url}/haptics`), (e) => e.status === 401);
     await assert.rejects(openSocket(`${url}/haptics?token=${'z'.repeat(64)}`), (e) => e.status === 403);
 
-    const observer = await openSocket(url);
+    const observer = await openSocket(`${url}?watch=${watch}`);
     const operator = await openSocket(operatorUrl(stack.wsUrl, session));
     await waitFor(() => observer.frames.some((f) => f.type === 'state') && operator.frames.some((f) => f.type === 'state'), 5000, 'state frames');
     assert.deepEqual(observer.frames[0], { type: 'role', role: 'observer' });

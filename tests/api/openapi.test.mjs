@@ -21,6 +21,7 @@ const verbs = ['get', 'post', 'patch', 'delete', 'put'];
 // The document's security of a route, from its rule (server/http/access.hpp).
 const securityOf = {
   anyone: [],
+  reader: ['experimenter', 'observer'],
   experimenter: ['experimenter'],
   experimenter_or_practice: ['experimenter'],
   experimenter_or_operator: ['experimenter', 'joinToken'],
@@ -31,7 +32,7 @@ describe('the server\'s route table', () => {
   const apiRoutes = table.filter((r) => !r.websocket);
 
   test('gives every route a rule', () => {
-    assert.ok(table.length >= 45, `${table.length} routes`);
+    assert.ok(table.length >= 52, `${table.length} routes`);
     for (const r of table) {
       assert.ok(r.who && r.who !== 'unset', `${r.method} ${r.path} has no rule`);
       assert.equal(typeof r.rule, 'string', `${r.method} ${r.path}`);
@@ -40,8 +41,8 @@ describe('the server\'s route table', () => {
     assert.deepEqual(table.filter((r) => r.websocket).map((r) => `${r.method} ${r.path} ${r.who}`), [
       'GET /ws/sessions/{id} watcher_or_operator',
       'GET /ws/sessions/{id}/haptics session_operator',
-      'GET /ws/replay/trials/{id} anyone',
-      'GET /ws/replay/sessions/{id} anyone',
+      'GET /ws/replay/trials/{id} reader',
+      'GET /ws/replay/sessions/{id} reader',
     ]);
   });
 
@@ -77,12 +78,15 @@ describe('the OpenAPI document', () => {
     const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
     const studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', {})).json;
+    assert.equal((await api(server.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {})).status, 201);
+    const observer = (await api(server.baseUrl, 'POST', '/api/observer-tokens', { label: 'openapi' })).json;
     const trial = query(server.dbPath, 'SELECT min(id) AS id FROM trials')[0].id;
     // A finished export, so its file is there to fetch.
     const exported = (await api(server.baseUrl, 'POST', '/api/exports', { scope: 'study', id: study.id })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/exports/${exported.id}`)).json?.state === 'done',
       10000, 'the export to finish');
-    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id, trials: trial, exports: exported.id };
+    ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id, trials: trial, exports: exported.id,
+      'observer-tokens': observer.id };
   });
 
   after(async () => {
@@ -122,7 +126,7 @@ describe('the OpenAPI document', () => {
         if (needs) marked += 1;
       }
     }
-    assert.ok(marked >= 19, `${marked} methods need the experimenter's token`);
+    assert.ok(marked >= 42, `${marked} methods need a token`);
   });
 
   test('every documented method reaches a handler', async () => {

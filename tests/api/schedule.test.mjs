@@ -166,7 +166,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const [trial] = query(server.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns, t.outcome FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySessionId} ORDER BY t.number LIMIT 1`);
     // The trial, and half a second either side.
     const duration = (trial.ended_at_ns - trial.started_at_ns) / 1e9 + 1;
-    const ws = new WebSocket(`${server.wsUrl}/ws/replay/trials/${trial.id}`);
+    const ws = new WebSocket(`${server.wsUrl}/ws/replay/trials/${trial.id}?token=${server.token}`);
     const frames = [];
     ws.on('message', (data) => frames.push({ at: performance.now(), f: JSON.parse(data.toString()) }));
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
@@ -222,7 +222,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     }
     ws.close();
     const refused = await new Promise((resolve) => {
-      const w = new WebSocket(`${server.wsUrl}/ws/replay/trials/999999`);
+      const w = new WebSocket(`${server.wsUrl}/ws/replay/trials/999999?token=${server.token}`);
       w.once('unexpected-response', (_req, res) => resolve(res.statusCode));
       w.once('open', () => resolve(101));
     });

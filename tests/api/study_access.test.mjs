@@ -207,13 +207,16 @@ describe('study data need a token', () => {
   });
 
   test('watching a live session needs its watch link: 401 without, 403 with a wrong one, 401 once revoked', async () => {
+    // One session drives the agent at a time: the recorded one ends first.
+    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${ids.sessions}`)).status, 200);
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'watched' })).json;
     const url = `${stack.wsUrl}/ws/sessions/${session.id}`;
     await assert.rejects(openSocket(url), (e) => e.status === 401 && /watch link/.test(e.body));
     await assert.rejects(openSocket(`${url}?observe=1`), (e) => e.status === 401);
     // The experimenter's and an observer's token are not watch links.
     for (const t of [stack.token, observer.token]) await assert.rejects(openSocket(`${url}?watch=${t}`), (e) => e.status === 403);
-    assert.equal((await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}/watch-link`)).status, 404);
+    assert.deepEqual((await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}/watch-link`)).json,
+      { session_id: session.id, watch_token: null, watch_url: null });
     assert.equal((await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {}, { token: observer.token })).status, 403);
     const link = await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {});
     assert.equal(link.status, 201);
@@ -239,7 +242,9 @@ describe('study data need a token', () => {
     await assert.rejects(openSocket(`${url}?watch=${link.json.watch_token}`), (e) => e.status === 401 && /revoked/.test(e.body));
     const again = await openSocket(`${url}?watch=${second.watch_token}`);
     again.ws.close();
-    assert.deepEqual((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}/watch-link`)).json, { session_id: session.id, watch_link: null });
+    assert.deepEqual((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}/watch-link`)).json,
+      { session_id: session.id, watch_token: null, watch_url: null });
+    assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}/watch-link`)).status, 404, 'none left to revoke');
     await assert.rejects(openSocket(`${url}?watch=${second.watch_token}`), (e) => e.status === 401 && /revoked/.test(e.body));
     assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
     assert.equal((await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {})).status, 409, 'an ended session has no watch link');

@@ -45,7 +45,7 @@ function assertAllPass(texts) {
 // The whole session replayed: at 1×, then from the start at 4× for `seconds`.
 async function replayOf(stack, sessionId, { seconds = 1 } = {}) {
   // The recorder writes in batches: the replay opens once the first are in.
-  const replay = await waitFor(() => record(`${stack.wsUrl}/ws/replay/sessions/${sessionId}`).catch(() => null), 5000, 'a recording to replay', 200);
+  const replay = await waitFor(() => record(`${stack.wsUrl}/ws/replay/sessions/${sessionId}?token=${stack.token}`).catch(() => null), 5000, 'a recording to replay', 200);
   await waitFor(() => replay.frames().filter((f) => f.type === 'state').length >= 20, 8000, 'replayed frames');
   replay.send({ type: 'replay', speed: 4, seek_s: 0 });
   replay.send({ type: 'replay', speed: 40 });  // refused: answered with an error frame

@@ -226,11 +226,12 @@ TEST_F(ExporterTest, TheDictionaryDescribesEveryColumnOfEveryExportedTable) {
   for (const auto& name : zip.names()) {
     if (name.ends_with(".csv") && name != "data_dictionary.csv") exported.insert(name.substr(0, name.size() - 4));
   }
-  // Every table of the schema is exported, except the identities and the
-  // bookkeeping ones.
+  // Every table of the schema is exported, except the identities, the
+  // bookkeeping ones and the access tokens (hashes that admit nobody, but no data).
   storage::Database db(db_path_);
   storage::Statement tables(db, "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%'");
-  const std::set<std::string> not_exported = {"subject_identities", "square_assignments", "schema_version"};
+  const std::set<std::string> not_exported = {"subject_identities", "square_assignments", "schema_version",
+                                              "observer_tokens"};
   while (tables.step()) {
     const std::string t = tables.column_text(0);
     if (not_exported.contains(t)) continue;

@@ -2,13 +2,14 @@
 // answer_upgrade with a server that has sessions but no studies or exports:
 // what a rule refuses is refused before any handler runs.
 
+#include "server/http/api_router.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <array>
 #include <filesystem>
 
-#include "server/http/api_router.hpp"
 #include "server/http/handoff.hpp"
 #include "server/http/routes.hpp"
 #include "server/session/session_registry.hpp"
@@ -96,17 +97,26 @@ TEST_F(RouteAccess, EveryApiRouteWithARuleRefusesNoTokenAndAWrongOne) {
       continue;
     }
     ++guarded;
+    const std::string route = std::string(http::to_string(r.method)) + " " + path_of(r);
     EXPECT_EQ(none.status, http::status::unauthorized) << route_name(r);
-    EXPECT_EQ(none.body["error"], std::string(http::to_string(r.method)) + " " + path_of(r) +
-                                      " needs the experimenter's token: send 'Authorization: Bearer TOKEN' (the token "
-                                      "is in /srv/leadtime/experimenter.token on the server)");
+    EXPECT_EQ(none.body["error"], r.who == Who::reader
+                                      ? route +
+                                            " reads study data: it needs the experimenter's token or an observer "
+                                            "token, sent as 'Authorization: Bearer TOKEN'"
+                                      : route +
+                                            " needs the experimenter's token: send 'Authorization: Bearer TOKEN' (the "
+                                            "server keeps it in its experimenter token file, docs/access.md)");
+    // Where the server keeps the token is its own business.
+    EXPECT_EQ(none.body.dump().find("/srv/leadtime"), std::string::npos) << route_name(r);
     EXPECT_EQ(wrong.status, http::status::forbidden) << route_name(r);
     EXPECT_EQ(wrong.body["error"], r.who == Who::experimenter_or_operator
                                        ? "the token is neither the experimenter's nor this session's join token"
+                                   : r.who == Who::reader
+                                       ? "the token is neither the experimenter's nor an observer token"
                                        : "the token is not the experimenter's")
         << route_name(r);
   }
-  EXPECT_EQ(guarded, 23);
+  EXPECT_EQ(guarded, 42);
 }
 
 TEST_F(RouteAccess, AnOpenPracticeRoomOpensTheSessionsButNotTheStudyData) {
@@ -114,7 +124,7 @@ TEST_F(RouteAccess, AnOpenPracticeRoomOpensTheSessionsButNotTheStudyData) {
   for (const Route& r : server_routes().routes()) {
     if (!std::holds_alternative<ApiHandler>(r.handler) || r.who == Who::anyone) continue;
     const ApiResponse none = call(r, "", practice_app_);
-    if (r.who == Who::experimenter) {
+    if (r.who == Who::experimenter || r.who == Who::reader) {
       EXPECT_EQ(none.status, http::status::unauthorized) << route_name(r);
     } else {
       ++opened;
@@ -136,7 +146,7 @@ TEST_F(RouteAccess, RefusalsOfPathsAndMethodsComeBeforeTheRule) {
   EXPECT_EQ(bad_id.status, http::status::not_found);
   EXPECT_EQ(bad_id.body["error"], "no session 'abc': ids are positive whole numbers");
   // Past the rule, the handler: this server has no studies.
-  const ApiResponse studies = answer_api(http::verb::get, "/api/studies", "", "", "", app_);
+  const ApiResponse studies = answer_api(http::verb::get, "/api/studies", "", "", "Bearer " + experimenter_token, app_);
   EXPECT_EQ(studies.status, http::status::service_unavailable);
   EXPECT_EQ(studies.body["error"], "studies are not available on this server");
 }
@@ -146,14 +156,15 @@ TEST_F(RouteAccess, ABadBodyIsA400NamingItAndAQueryIsReadOnlyByItsHandler) {
       answer_api(http::verb::post, "/api/sessions", "", "{\"name\": ", "Bearer " + experimenter_token, app_);
   EXPECT_EQ(body.status, http::status::bad_request);
   EXPECT_EQ(body.body["error"].get<std::string>().rfind("malformed JSON body: ", 0), 0u) << body.body.dump();
-  const ApiResponse query = answer_api(http::verb::get, "/api/sessions/7/samples", "stream=%z", "", "", app_);
+  const ApiResponse query =
+      answer_api(http::verb::get, "/api/sessions/7/samples", "stream=%z", "", "Bearer " + experimenter_token, app_);
   EXPECT_EQ(query.status, http::status::not_found);  // no session 7: the query is not read
   EXPECT_EQ(query.body["error"], "no session 7");
 }
 
 TEST_F(RouteAccess, AWebSocketToNoActiveSessionIs404WhateverItsToken) {
   for (const char* path : {"/ws/sessions/7", "/ws/sessions/7/haptics"}) {
-    for (const char* query : {"", "token=abc", "observe=1"}) {
+    for (const char* query : {"", "token=abc", "observe=1", "watch=abc"}) {
       NoHandoff connection;
       const auto refused = answer_upgrade(path, query, app_, connection);
       ASSERT_TRUE(refused.has_value()) << path;
@@ -168,6 +179,14 @@ TEST_F(RouteAccess, AWebSocketToNoActiveSessionIs404WhateverItsToken) {
   const auto replay = answer_upgrade("/ws/replay/trials/abc", "", app_, connection);
   ASSERT_TRUE(replay.has_value());
   EXPECT_EQ(replay->body["error"], "no replay of 'trials/abc': ids are positive whole numbers");
+  // A replay reads the study data: a token first, then the handler.
+  const auto unread = answer_upgrade("/ws/replay/trials/7", "", app_, connection);
+  ASSERT_TRUE(unread.has_value());
+  EXPECT_EQ(unread->status, http::status::unauthorized);
+  EXPECT_EQ(
+      unread->body["error"],
+      "GET /ws/replay/trials/7 reads study data: it needs the experimenter's token or an observer token, given as "
+      "?token=TOKEN");
   const auto none = answer_upgrade("/ws/nothing", "", app_, connection);
   ASSERT_TRUE(none.has_value());
   EXPECT_EQ(none->status, http::status::not_found);

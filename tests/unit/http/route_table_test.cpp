@@ -42,48 +42,55 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
       {"GET", "/api/health", "anyone"},
       {"GET", "/api/version", "anyone"},
       {"GET", "/api/world", "anyone"},
+      {"GET", "/api/access", "reader"},
+      {"GET", "/api/observer-tokens", "experimenter"},
+      {"POST", "/api/observer-tokens", "experimenter"},
+      {"DELETE", "/api/observer-tokens/{id}", "experimenter"},
       {"GET", "/api/sessions", "anyone"},
       {"POST", "/api/sessions", "experimenter_or_practice"},
       {"GET", "/api/sessions/{id}", "anyone"},
       {"DELETE", "/api/sessions/{id}", "experimenter_or_practice"},
       {"POST", "/api/sessions/{id}/throws", "experimenter_or_operator"},
-      {"GET", "/api/sessions/{id}/samples", "anyone"},
+      {"GET", "/api/sessions/{id}/samples", "reader"},
+      {"GET", "/api/sessions/{id}/watch-link", "experimenter"},
+      {"POST", "/api/sessions/{id}/watch-link", "experimenter"},
+      {"DELETE", "/api/sessions/{id}/watch-link", "experimenter"},
       {"GET", "/api/protocols", "anyone"},
-      {"GET", "/api/studies", "anyone"},
+      {"GET", "/api/studies", "reader"},
       {"POST", "/api/studies", "experimenter"},
-      {"GET", "/api/studies/{id}", "anyone"},
+      {"GET", "/api/studies/{id}", "reader"},
       {"DELETE", "/api/studies/{id}", "experimenter"},
       {"POST", "/api/studies/{id}/archive", "experimenter"},
-      {"GET", "/api/studies/{id}/sessions", "anyone"},
+      {"GET", "/api/studies/{id}/sessions", "reader"},
       {"POST", "/api/studies/{id}/sessions", "experimenter"},
-      {"GET", "/api/studies/{id}/trials", "anyone"},
-      {"GET", "/api/studies/{id}/subjects", "anyone"},
+      {"GET", "/api/studies/{id}/trials", "reader"},
+      {"GET", "/api/studies/{id}/subjects", "reader"},
       {"POST", "/api/studies/{id}/subjects", "experimenter"},
-      {"GET", "/api/studies/{id}/analyses", "anyone"},
-      {"GET", "/api/subjects/{id}", "anyone"},
+      {"GET", "/api/studies/{id}/analyses", "reader"},
+      {"GET", "/api/subjects/{id}", "reader"},
       {"PATCH", "/api/subjects/{id}", "experimenter"},
       {"DELETE", "/api/subjects/{id}", "experimenter"},
       {"GET", "/api/subjects/{id}/identity", "experimenter"},
       {"POST", "/api/subjects/{id}/archive", "experimenter"},
-      {"GET", "/api/study-sessions/{id}", "anyone"},
-      {"GET", "/api/study-sessions/{id}/notes", "anyone"},
+      {"GET", "/api/study-sessions/{id}", "reader"},
+      {"GET", "/api/study-sessions/{id}/notes", "reader"},
       {"POST", "/api/study-sessions/{id}/notes", "experimenter"},
       {"POST", "/api/study-sessions/{id}/start", "experimenter"},
       {"POST", "/api/study-sessions/{id}/pause", "experimenter"},
       {"POST", "/api/study-sessions/{id}/resume", "experimenter"},
       {"POST", "/api/study-sessions/{id}/abort", "experimenter"},
       {"POST", "/api/study-sessions/{id}/cancel", "experimenter"},
-      {"GET", "/api/trials/{id}", "anyone"},
+      {"GET", "/api/trials/{id}", "reader"},
       {"POST", "/api/trials/{id}/redo", "experimenter"},
-      {"GET", "/api/trials/{id}/samples", "anyone"},
+      {"GET", "/api/trials/{id}/samples", "reader"},
       {"GET", "/api/exports", "experimenter"},
       {"POST", "/api/exports", "experimenter"},
       {"GET", "/api/exports/{id}", "experimenter"},
       {"GET", "/api/exports/{id}/file", "experimenter"},
       {"GET", "/ws/sessions/{id}", "watcher_or_operator"},
       {"GET", "/ws/sessions/{id}/haptics", "session_operator"},
-      {"GET", "/ws/replay/trials/{id}", "anyone"},
-      {"GET", "/ws/replay/sessions/{id}", "anyone"},
+      {"GET", "/ws/replay/trials/{id}", "reader"},
+      {"GET", "/ws/replay/sessions/{id}", "reader"},
   };
   std::vector<Row> listed;
   for (const Route& r : server_routes().routes()) {
@@ -91,7 +98,7 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
     listed.emplace_back(std::string(http::to_string(r.method)), std::string(r.pattern), std::string(to_string(r.who)));
   }
   EXPECT_EQ(listed, expected);
-  EXPECT_EQ(listed.size(), 45u);
+  EXPECT_EQ(listed.size(), 52u);
 }
 
 TEST(ServerRoutes, EveryWriteNeedsAToken) {
@@ -102,19 +109,19 @@ TEST(ServerRoutes, EveryWriteNeedsAToken) {
     EXPECT_NE(r.who, Who::anyone) << route_name(r) << " writes without a token";
     EXPECT_NE(r.who, Who::unset) << route_name(r);
   }
-  EXPECT_EQ(writes, 19);
+  EXPECT_EQ(writes, 23);
 }
 
 TEST(ServerRoutes, PrintThemselvesAsJson) {
   const nlohmann::json list = server_routes().to_json();
-  ASSERT_EQ(list.size(), 45u);
+  ASSERT_EQ(list.size(), 52u);
   EXPECT_EQ(
       list[0],
       (nlohmann::json{
           {"method", "GET"}, {"path", "/api/health"}, {"who", "anyone"}, {"rule", "anyone"}, {"websocket", false}}));
-  EXPECT_EQ(list[42]["path"], "/ws/sessions/{id}/haptics");
-  EXPECT_EQ(list[42]["who"], "session_operator");
-  EXPECT_EQ(list[42]["websocket"], true);
+  EXPECT_EQ(list[49]["path"], "/ws/sessions/{id}/haptics");
+  EXPECT_EQ(list[49]["who"], "session_operator");
+  EXPECT_EQ(list[49]["websocket"], true);
 }
 
 TEST(RouteTable, ARouteThatSaysNotWhoMayCallItStopsTheTable) {
