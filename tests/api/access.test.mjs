@@ -6,23 +6,10 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import WebSocket from 'ws';
 import { ChildProcess } from '../lib/processes.mjs';
 import { api, operatorUrl, serverBinary, startStack, tempDir, waitFor, makeKey } from '../lib/stack.mjs';
+import { openSocket } from '../lib/socket.mjs';
 import { query } from '../lib/sqlite.mjs';
-
-// Opens a console socket; resolves with it and the frames it gets, or
-// rejects with the HTTP status of a refused upgrade.
-function openSocket(url) {
-  return new Promise((resolve, reject) => {
-    const ws = new WebSocket(url);
-    const frames = [];
-    ws.on('message', (data) => frames.push(JSON.parse(data.toString())));
-    ws.once('open', () => resolve({ ws, frames }));
-    ws.once('error', reject);
-    ws.once('unexpected-response', (_req, res) => reject(Object.assign(new Error(`HTTP ${res.statusCode}`), { status: res.statusCode })));
-  });
-}
 
 const drive = (seq) => JSON.stringify({ type: 'input', seq, client_time_ms: seq * 50, speed_mps: 0.3, curvature_per_m: 0, source: 'keyboard' });
 

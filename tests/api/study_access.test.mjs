@@ -11,8 +11,8 @@ import crypto from 'node:crypto';
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
-import WebSocket from 'ws';
 import { api, operatorUrl, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
+import { openSocket, upgradeStatus } from '../lib/socket.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const table = JSON.parse(execFileSync(serverBinary, ['--print-routes'], { encoding: 'utf8' }));
@@ -21,34 +21,6 @@ const table = JSON.parse(execFileSync(serverBinary, ['--print-routes'], { encodi
 const OPEN = ['GET /api/health', 'GET /api/version', 'GET /api/world', 'GET /api/protocols', 'GET /api/sessions',
   'GET /api/sessions/{id}'];
 const name = (r) => `${r.method} ${r.path}`;
-
-// Opens a WebSocket; resolves with it and its frames, or rejects with the
-// status and error of a refused upgrade.
-function openSocket(url) {
-  return new Promise((resolve, reject) => {
-    const ws = new WebSocket(url);
-    const frames = [];
-    ws.on('message', (data) => frames.push(JSON.parse(data.toString())));
-    ws.once('open', () => resolve({ ws, frames }));
-    ws.once('error', reject);
-    ws.once('unexpected-response', (_req, res) => {
-      let body = '';
-      res.on('data', (c) => { body += c; });
-      res.on('end', () => reject(Object.assign(new Error(`HTTP ${res.statusCode} ${body}`), { status: res.statusCode, body })));
-    });
-  });
-}
-
-async function upgradeStatus(url) {
-  try {
-    const { ws } = await openSocket(url);
-    ws.close();
-    return 101;
-  } catch (err) {
-    if (err.status === undefined) throw err;
-    return err.status;
-  }
-}
 
 describe('study data need a token', () => {
   let stack;

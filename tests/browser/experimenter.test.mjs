@@ -2,7 +2,7 @@
 // simulated catching agent: the token (and the server refusing it), a study
 // made from a template, a subject registered (a bad age named at its
 // field), a session scheduled and started in a live catching session, its
-// progress in the monitor with the console embedded observing, the trials
+// progress in the monitor with the console embedded watching (its watch link), the trials
 // with their outcomes, the catch-rate bar of the subject, the redo button
 // and the export flow. The redo and export routes land separately: those
 // answers are played by page.route with the shapes the API will have.
@@ -59,11 +59,25 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     requireSetup();
     await page.goto(`${baseUrl}/experimenter.html`);
     await page.waitForSelector('#token-form:not([hidden])');
+    // Without a token nothing of the study data shows.
+    assert.equal(await text('#role'), 'no token');
+    await page.waitForSelector('#needs-token');
+    assert.equal(await page.$('#study-form'), null);
+    // An observer token in the page's link: taken for the tab, and out of the address bar.
+    const observer = (await api(baseUrl, 'POST', '/api/observer-tokens', { label: 'browser observer' })).json;
+    await page.goto(`${baseUrl}${observer.url}`);
+    await page.waitForSelector('#role[data-role=observer]');
     assert.equal(await text('#role'), 'observer: read-only');
+    assert.equal(new URL(page.url()).search, '');
+    assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), observer.token);
+    assert.equal(await page.isHidden('#observer-tokens'), true, 'an observer makes no observer tokens');
     await page.waitForSelector('#study-form button[type=submit]');
     // The page draws its forms again when its role changes: wait for the observer's.
     await page.waitForSelector('#study-form button[type=submit][disabled]', { timeout: 5000 });
     assert.equal(await page.getAttribute('#study-form button[type=submit]', 'title'), 'observer: read-only');
+    // The observer's token forgotten, the experimenter's given.
+    await page.click('#token-button');
+    await page.waitForSelector('#token-form:not([hidden])');
     await page.fill('#token-input', TOKEN);
     await page.click('#token-form button[type=submit]');
     await page.waitForSelector('#token-form', { state: 'hidden' });
@@ -91,18 +105,25 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     await page.click('#study-form button[type=submit]');
     await page.waitForSelector('#token-form:not([hidden])');
     assert.equal(await text('#token-error'), 'token refused: the experimenter token is wrong');
-    assert.equal(await text('#role'), 'observer: read-only');
-    await page.waitForSelector('#study-form button[type=submit][disabled]', { timeout: 5000 });
+    assert.equal(await text('#role'), 'no token');
+    await page.waitForSelector('#needs-token', { timeout: 5000 });
     assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), null);
-    // A token given again, and the server wanting one (401).
-    answer = json(401, { error: 'writes need Authorization: Bearer <experimenter token>' });
+    // A token the server does not know is refused at once (GET /api/access).
     await page.fill('#token-input', 'another-token');
     await page.click('#token-form button[type=submit]');
+    await page.waitForSelector('#token-error:not([hidden])');
+    assert.equal(await text('#token-error'), 'token refused: the token is neither the experimenter\'s nor an observer token');
+    assert.equal(await text('#role'), 'no token');
+    // The right token again, and the server wanting one (401) on the write.
+    answer = json(401, { error: 'writes need Authorization: Bearer <experimenter token>' });
+    await page.fill('#token-input', TOKEN);
+    await page.click('#token-form button[type=submit]');
+    await page.waitForSelector('#study-form button[type=submit]:not([disabled])', { timeout: 5000 });
     await page.fill('#study-form [data-field=name]', 'refused');
     await page.click('#study-form button[type=submit]');
     await page.waitForSelector('#token-form:not([hidden])');
     assert.equal(await text('#token-error'), 'token needed: writes need Authorization: Bearer <experimenter token>');
-    assert.deepEqual(seen, [`Bearer ${TOKEN}`, 'Bearer another-token']);
+    assert.deepEqual(seen, [`Bearer ${TOKEN}`, `Bearer ${TOKEN}`]);
     await page.unroute('**/api/studies');
     await page.fill('#token-input', TOKEN);
     await page.click('#token-form button[type=submit]');
@@ -198,7 +219,16 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.ok(Number.isInteger(started.session_id), 'started in a live session');
     // The operator's link carries the live session's join token, which only this page was told.
     assert.match(await page.getAttribute('#monitor-console-link', 'href'), new RegExp(`^/\\?session=${started.session_id}&token=[0-9a-f]{64}$`));
-    assert.equal(await page.getAttribute('#monitor-frame', 'src'), `/?session=${started.session_id}&observe=1`);
+    // The monitor made the live session's watch link, shows it to copy, and embeds the console with it.
+    const watch = await waitFor(async () => {
+      const r = await api(baseUrl, 'GET', `/api/sessions/${started.session_id}/watch-link`);
+      return r.json?.watch_token ? r.json : null;
+    }, 10000, 'the watch link');
+    await page.waitForSelector('#monitor-frame');
+    assert.equal(await page.getAttribute('#monitor-frame', 'src'), watch.watch_url);
+    assert.match(watch.watch_url, new RegExp(`^/\\?session=${started.session_id}&watch=[0-9a-f]{64}$`));
+    assert.equal(await page.getAttribute('#monitor-watch-link', 'href'), `${baseUrl}${watch.watch_url}`);
+    assert.equal(await page.getAttribute('#copy-watch-link', 'data-copy'), `${baseUrl}${watch.watch_url}`);
 
     await page.waitForSelector(`${row}[data-state=paused]`, { timeout: 15000 });
     assert.deepEqual(await enabled(), { start: false, pause: false, resume: true, abort: true, cancel: false });
@@ -223,7 +253,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
       ended.map((t) => `trial ${t.number} (automatic, set 1): ${t.outcome.caught ? 'caught' : 'missed'}, closest ${(100 * t.outcome.closest_m).toFixed(1)} cm`));
 
     // The embedded console observes: it receives state frames, sends nothing, and says so.
-    const frame = page.frame({ url: /observe=1/ });
+    const frame = page.frame({ url: /watch=/ });
     await frame.waitForFunction(() => window.leadtime?.statesReceived > 10, null, { timeout: 20000 });
     assert.equal(await frame.evaluate(() => window.leadtime.observing), true);
     assert.equal((await frame.textContent('#input')).trim(), 'observing');

@@ -45,7 +45,8 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     assert.ok(a.counts.analysed >= 2, JSON.stringify(a.counts));
     const caught = recorded.filter((t) => JSON.parse(t.outcome).caught).length;
 
-    await page.goto(`${stack.baseUrl}/experimenter.html#study=${studyId}`);
+    // The study data need a token: the page takes the experimenter's from its link.
+    await page.goto(`${stack.baseUrl}/experimenter.html?token=${stack.token}#study=${studyId}`);
     await page.waitForSelector('[data-plot=analysis-counts]', { timeout: 20000 });
     assert.equal(await attr('[data-plot=analysis-counts]', 'data-analysed'), String(a.counts.analysed));
     assert.match(await page.textContent('[data-plot=analysis-counts]'), new RegExp(`${a.counts.analysed} of ${recorded.length} trials analysed`));

@@ -196,3 +196,16 @@ test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.
   assert.deepEqual(alphaByModel(a).map((c) => [c.key, c.n, c.points]), [
     ['MJ', 3, [[0.5, 0.05]]], ['zeroth order', 3, [[0.5, 0.1]]], ['first order', 3, [[0.5, 0.07]]], ['second order', 3, [[0.5, 0.09]]]]);
 });
+
+test('a token in the pages\' link is taken and left out of the address', async () => {
+  const { tokenFromLink } = await import('../../web/src/experimenter/token_panel.js');
+  const replaced = [];
+  const history = { replaceState: (_s, _t, url) => replaced.push(url) };
+  const at = (href) => new URL(href);
+  assert.equal(tokenFromLink(at('http://h/experimenter.html?token=abc&x=1#study=3'), history), 'abc');
+  assert.deepEqual(replaced, ['/experimenter.html?x=1#study=3']);
+  assert.equal(tokenFromLink(at('http://h/experimenter.html?token=t2'), history), 't2');
+  assert.equal(replaced.at(-1), '/experimenter.html');
+  assert.equal(tokenFromLink(at('http://h/experimenter.html#study=3'), history), null);
+  assert.equal(replaced.length, 2, 'an address without a token is left alone');
+});

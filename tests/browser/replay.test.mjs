@@ -51,6 +51,11 @@ describe('console replay', { timeout: 180000 }, () => {
     assert.equal(used.zeroParallax_m, 2.5);
     assert.equal(used.screenWidth_m, 0.5, 'a setting the subject has not keeps the console\'s');
     assert.equal(await page.evaluate(() => localStorage.getItem('leadtime.stereo')), null, 'the console\'s stored settings are untouched');
+    // The session's record, open to anyone, says a trial is under way but not whose it is.
+    const open = (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`, undefined, { token: null })).json;
+    assert.equal(open.trial?.state !== undefined, true, 'the trial shows');
+    assert.equal(open.trial.subject, undefined, 'its subject does not');
+    assert.ok(!JSON.stringify((await api(stack.baseUrl, 'GET', '/api/sessions', undefined, { token: null })).json).includes('"S1"'));
     await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/resume`, {});
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed', 30000, 'the trials');
     await new Promise((r) => setTimeout(r, 400)); // the recorder's last batch
@@ -68,7 +73,8 @@ describe('console replay', { timeout: 180000 }, () => {
 
   test('plays a recorded trial: the bar, the speeds, pause and seek, the free camera, the recorded arm', { timeout: 60000 }, () => withLogs(async () => {
     requireSetup();
-    await loadConsole(page, stack.baseUrl, { query: `?replay=${trial.id}`, world: true });
+    // A replay reads study data: the page is given a token.
+    await loadConsole(page, stack.baseUrl, { query: `?replay=${trial.id}&token=${stack.token}`, world: true });
     assert.equal(await page.isVisible('#replay-panel'), true);
     assert.match(await page.textContent('#session'), new RegExp(`replay of trial ${trial.id}.*observing \\(read-only\\)`));
     assert.equal(await page.evaluate(() => window.leadtime.cameraMode), 'orbit');

@@ -24,10 +24,13 @@ const SESSION_RETRY_MS = 2000;
 const UPTIME_SLACK_MS = 1000; // clock and request time between the drop and the health answer
 const HUD_PERIOD_MS = 100; // numbers that change at 60 Hz are unreadable
 
-// ?observe=1: the console only watches (the experimenter pages embed it so):
-// no input source is started, nothing is sent on the link, the HUD says so.
+// ?observe=1, or a watch link (?session=N&watch=…): the console only
+// watches (the experimenter pages embed it so): no input source is
+// started, nothing is sent on the link, the HUD says so.
 // ?replay=TRIAL (or ?replay_session=N): a recording played back, watched
-// the same way, with the replay bar and the free camera.
+// the same way, with the replay bar and the free camera; it reads study
+// data, so it needs a token: ?token=, or the one the experimenter pages keep
+// for this tab (docs/access.md).
 let replay = null;
 let replayProblem = null;
 try {
@@ -35,7 +38,8 @@ try {
 } catch (err) {
   replayProblem = err.message;
 }
-const observing = new URLSearchParams(location.search).get('observe') === '1' || replay !== null;
+const pageParams = new URLSearchParams(location.search);
+const observing = pageParams.get('observe') === '1' || pageParams.has('watch') || replay !== null;
 const hud = new Hud(document.getElementById('hud'));
 const view = new SceneView(document.getElementById('view'));
 const keyboard = new KeyboardInput(observing ? new EventTarget() : window);
@@ -272,6 +276,18 @@ function useSubjectStereo(subject) {
   }
 }
 
+// The token a replay reads with: the page's ?token=, or the experimenter
+// pages' for this tab (their tab's sessionStorage comes with a link they open).
+function replayToken() {
+  const given = pageParams.get('token');
+  if (given) return given;
+  try {
+    return window.sessionStorage.getItem('leadtime.experimenterToken');
+  } catch {
+    return null;
+  }
+}
+
 // Plays a recording: the server's replay socket instead of a session's.
 function startReplay(target) {
   const what = target.kind === 'trials' ? `trial ${target.id}` : `session ${target.id}`;
@@ -281,6 +297,7 @@ function startReplay(target) {
   const link = new SessionLink({
     sessionId: target.id,
     path: `/ws/replay/${target.kind}/${target.id}`,
+    readToken: replayToken(),
     sendsInput: false,
     readInput: currentInput,
     onRole: (role) => hud.setRole(role),
@@ -292,6 +309,11 @@ function startReplay(target) {
   });
   replayControls = new ReplayControls(document.getElementById('replay-panel'), (message) => link.send(message));
   replayControls.show(`replay of ${what}: the recorded arm, ball and robot`);
+  if (!replayToken()) {
+    setStatus(Status.disconnected);
+    hud.setProblem('a replay reads study data: open it from the experimenter pages, or add ?token= with your token');
+    return null;
+  }
   link.start();
   return link;
 }
@@ -345,6 +367,7 @@ function connect(session) {
   const link = new SessionLink({
     sessionId: session.id,
     joinToken: session.join_token ?? null,
+    watchToken: session.watch_token ?? null,
     observe: observing,
     onRole: (role) => hud.setRole(role),
     readInput: currentInput,

@@ -55,7 +55,9 @@ export class SessionDirectory {
   // `search` is the page's query string; an explicit id is used even if ended,
   // so that the HUD can say so instead of silently driving another session.
   // The session comes with `join_token` when this page has it: given as
-  // ?token= with ?session=, or from making the session itself.
+  // ?token= with ?session=, or from making the session itself; and with
+  // `watch_token` when the page was given the session's watch link
+  // (?session=N&watch=…), which watches it.
   async choose(search) {
     const params = new URLSearchParams(search);
     const wanted = params.get('session');
@@ -65,7 +67,11 @@ export class SessionDirectory {
       if (token !== null && !/^[A-Za-z0-9_-]{32,}$/.test(token)) {
         throw new ApiError('?token= is not a join token (32 or more letters, digits, _ or -)');
       }
-      return { ...(await this.get(Number(wanted))), join_token: token };
+      const watch = params.get('watch');
+      if (watch !== null && !/^[A-Za-z0-9_-]{32,}$/.test(watch)) {
+        throw new ApiError('?watch= is not a watch token (32 or more letters, digits, _ or -)');
+      }
+      return { ...(await this.get(Number(wanted))), join_token: token, watch_token: watch };
     }
     const list = await requestJson('GET', '/api/sessions');
     if (!list || !Array.isArray(list.sessions)) throw new ApiError('GET /api/sessions did not return {"sessions": [...]}');

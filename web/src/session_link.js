@@ -40,11 +40,15 @@ export class SessionLink {
   // onRole(role) reports 'operator' or 'observer' once per connection.
   // readStereoMode() returns the stereo mode shown now; the server keeps it
   // in the session's provenance (sent once the server says this console operates).
-  // `path`: another socket than the session's (a replay's, /ws/replay/...).
-  constructor({ sessionId, path = null, joinToken = null, observe = false, readInput, readStereoMode = () => 'mono', sendsInput = true, onScene = () => {}, onState, onStatus,
+  // `path`: another socket than the session's (a replay's, /ws/replay/...,
+  // which `readToken` opens: the experimenter's or an observer token).
+  // `watchToken`: the session's watch link, which watches it.
+  constructor({ sessionId, path = null, joinToken = null, watchToken = null, readToken = null, observe = false, readInput, readStereoMode = () => 'mono', sendsInput = true, onScene = () => {}, onState, onStatus,
     onProblem, onClosed, onRole = () => {} }) {
     const query = new URLSearchParams();
     if (joinToken) query.set('token', joinToken);
+    else if (readToken) query.set('token', readToken);
+    if (watchToken) query.set('watch', watchToken);
     if (observe) query.set('observe', '1');
     const search = query.toString();
     this.url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}${path ?? `/ws/sessions/${sessionId}`}${search ? `?${search}` : ''}`;

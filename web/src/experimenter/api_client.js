@@ -1,7 +1,7 @@
-// The experimenter pages' HTTP client: JSON in and out, the experimenter
-// token (kept in sessionStorage) on every request, and a refusal as an
-// ApiError with the server's message and the field it names. A 401 or 403
-// also tells the page, which asks for the token again.
+// The experimenter pages' HTTP client: JSON in and out, the token (the
+// experimenter's or an observer's, kept in sessionStorage) on every request,
+// and a refusal as an ApiError with the server's message and the field it
+// names. A 401 or 403 also tells the page, which asks for the token again.
 import { fieldOf } from './field_error.js';
 
 export const TOKEN_KEY = 'leadtime.experimenterToken';
@@ -92,6 +92,10 @@ export class ApiClient {
 
   patch(path, body) {
     return this.request('PATCH', path, body);
+  }
+
+  delete(path) {
+    return this.request('DELETE', path);
   }
 
   // A file the server only gives with the token: fetched, then a Blob.

@@ -35,3 +35,24 @@ export function writeButton(canWrite, label, onClick, props = {}) {
     on: onClick ? { click: onClick } : undefined,
   }, label);
 }
+
+// A button that copies `text` (a token, a link) to the clipboard, saying
+// whether it could; data-copy holds the text.
+export function copyButton(text, label, props = {}) {
+  const button = h('button', { type: 'button', class: 'copy', ...props, dataset: { copy: text, ...(props.dataset ?? {}) } }, label);
+  button.addEventListener('click', async () => {
+    try {
+      await navigator.clipboard.writeText(text);
+      button.textContent = 'copied';
+    } catch {
+      button.textContent = 'copy refused: select the text';
+    }
+    setTimeout(() => { button.textContent = label; }, 2000);
+  });
+  return button;
+}
+
+// A page of this server, as a whole URL to hand on.
+export function absoluteUrl(path) {
+  return new URL(path, location.href).href;
+}

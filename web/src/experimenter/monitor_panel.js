@@ -1,8 +1,9 @@
 // The live monitor of a study session: its progress (n of N trials), the
 // block and system now running, the trial's state as the runner shows it to
-// the operator, the last outcomes, and the operator's view: the console
-// embedded read-only (?observe=1).
-import { clear, h } from './dom.js';
+// the operator, the last outcomes, the session's watch link (to copy, renew
+// or revoke), and the operator's view: the console embedded read-only with
+// that link (?watch=…; docs/access.md).
+import { absoluteUrl, clear, copyButton, h, writeButton } from './dom.js';
 import { live } from './session_actions.js';
 import { trialText } from '../hud.js';
 import { outcomeText } from './trial_text.js';
@@ -22,6 +23,8 @@ export class MonitorPanel {
     this.timer = null;
     this.frameFor = null; // the teleoperation session the embedded console shows
     this.seen = null; // the state and completed count last reported
+    this.watchLink = null; // {session_id, watch_token, watch_url} of the live session
+    this.revokedFor = null; // the session whose link the experimenter revoked: none is made again
   }
 
   watch(id) {
@@ -49,6 +52,7 @@ export class MonitorPanel {
       if (s.session_id && live(s.state)) {
         liveTrial = await this.app.api.get(`/api/sessions/${s.session_id}`).then((x) => x.trial ?? null, () => null);
       }
+      if (s.session_id && live(s.state)) await this.ensureWatchLink(s.session_id);
       if (id !== this.id) return; // another session is watched now
       this.render(s, trials, liveTrial);
       const seen = `${s.state} ${s.progress.completed}`;
@@ -62,6 +66,47 @@ export class MonitorPanel {
       this.app.notice(`monitor: ${err.message}`);
       this.timer = setTimeout(() => this.poll(), POLL_MS * 3);
     }
+  }
+
+  // The experimenter's link to watch the live session: the one it has, or a new one.
+  async ensureWatchLink(sessionId) {
+    if (!this.app.canWrite() || this.watchLink?.session_id === sessionId || this.revokedFor === sessionId) return;
+    const path = `/api/sessions/${sessionId}/watch-link`;
+    const current = await this.app.api.get(path);
+    this.watchLink = current.watch_token ? current : await this.app.api.post(path, {});
+  }
+
+  async renewWatchLink(sessionId) {
+    try {
+      this.watchLink = await this.app.api.post(`/api/sessions/${sessionId}/watch-link`, {});
+      this.revokedFor = null;
+      this.frameFor = null; // the next poll embeds the console again, with the new link
+    } catch (err) {
+      this.app.notice(`watch link: ${err.message}`);
+    }
+  }
+
+  async revokeWatchLink(sessionId) {
+    try {
+      await this.app.api.delete(`/api/sessions/${sessionId}/watch-link`);
+      this.watchLink = null;
+      this.revokedFor = sessionId;
+      this.frameFor = null; // the next poll takes the console away
+    } catch (err) {
+      this.app.notice(`watch link: ${err.message}`);
+    }
+  }
+
+  watchRow(s) {
+    const link = this.watchLink?.session_id === s.session_id ? this.watchLink : null;
+    if (!s.session_id || !live(s.state)) return '—';
+    if (!this.app.canWrite()) return h('span', { class: 'muted' }, 'the experimenter gives watch links');
+    const url = link ? absoluteUrl(link.watch_url) : null;
+    return h('span', { class: 'watch-link' },
+      url ? [h('a', { href: url, target: '_blank', rel: 'noopener', id: 'monitor-watch-link' }, url), ' ',
+        copyButton(url, 'copy', { id: 'copy-watch-link' }), ' '] : h('span', { class: 'muted' }, 'revoked '),
+      writeButton(true, url ? 'new link' : 'make a link', () => this.renewWatchLink(s.session_id), { id: 'renew-watch-link' }), ' ',
+      writeButton(Boolean(url), 'revoke', () => this.revokeWatchLink(s.session_id), { id: 'revoke-watch-link' }));
   }
 
   render(s, trials, liveTrial) {
@@ -78,7 +123,8 @@ export class MonitorPanel {
         liveTrial ? trialText(liveTrial) : current ? `trial ${current.number} ${current.state}` : '—'),
       h('dt', {}, 'last outcomes'), h('dd', {}, h('ol', { id: 'monitor-outcomes' },
         finished.map((t) => h('li', { dataset: { trialId: t.id } }, `trial ${t.number} (${t.system}, ${t.set_number === 0 ? 'practice' : `set ${t.set_number}`}): ${outcomeText(t.outcome)}${t.state === 'redone' ? ' · redone' : ''}`)))),
-      h('dt', {}, 'operator console'), h('dd', {}, s.session_id ? h('a', { href: consoleLink(s.session_id), target: '_blank', id: 'monitor-console-link' }, consoleLink(s.session_id)) : 'not started'));
+      h('dt', {}, 'operator console'), h('dd', {}, s.session_id ? h('a', { href: consoleLink(s.session_id), target: '_blank', id: 'monitor-console-link' }, consoleLink(s.session_id)) : 'not started'),
+      h('dt', {}, 'watch link'), h('dd', { id: 'monitor-watch' }, this.watchRow(s)));
     if (!this.root.querySelector('.monitor-info')) {
       clear(this.root, h('h2', {}, `Monitor: study session ${s.id}`), h('div', { class: 'monitor-info' }), h('div', { class: 'monitor-view' }));
     }
@@ -94,9 +140,10 @@ export class MonitorPanel {
       }
     } else if (s.session_id && s.session_id !== this.frameFor) {
       this.frameFor = s.session_id;
-      clear(this.root.querySelector('.monitor-view'), h('iframe', {
-        id: 'monitor-frame', src: `/?session=${s.session_id}&observe=1`, title: `operator console of session ${s.session_id}, observing`,
-      }));
+      const link = this.watchLink?.session_id === s.session_id ? this.watchLink : null;
+      clear(this.root.querySelector('.monitor-view'), link ? h('iframe', {
+        id: 'monitor-frame', src: link.watch_url, title: `operator console of session ${s.session_id}, observing`,
+      }) : h('p', { class: 'muted', id: 'monitor-view-note' }, 'watching the session live needs its watch link from the experimenter'));
     }
   }
 }

@@ -148,7 +148,8 @@ export class SchedulePanel {
   }
 
   async newLiveSession(s) {
-    const live = await this.app.api.post('/api/sessions', { name: `${this.study.name} · ${this.codeOf(s.subject_id)}` });
+    // The list of sessions is open to anyone: its name says nothing of the subject.
+    const live = await this.app.api.post('/api/sessions', { name: `${this.study.name} · study session ${s.id}` });
     rememberJoinUrl(live);
     return live;
   }

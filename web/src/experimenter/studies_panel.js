@@ -20,6 +20,12 @@ export class StudiesPanel {
     this.render();
   }
 
+  // Without a token: nothing of the studies.
+  hide() {
+    this.studies = [];
+    clear(this.root, h('h2', {}, 'Studies'), h('p', { class: 'muted' }, 'enter a token to see the studies'));
+  }
+
   select(id) {
     this.selected = id;
     for (const li of this.root.querySelectorAll('li[data-study-id]')) li.classList.toggle('selected', Number(li.dataset.studyId) === id);

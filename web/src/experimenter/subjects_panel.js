@@ -44,7 +44,8 @@ export class SubjectsPanel {
         h('td', {}, stereoText(s.stereo)),
         h('td', { class: 'actions' },
           writeButton(write, 'edit', () => this.edit(s)),
-          h('button', { type: 'button', on: { click: () => this.toggleIdentity(s) } }, identity ? 'hide identity' : 'identity'),
+          // A subject's identity is the experimenter's alone, even to read.
+          writeButton(write, identity ? 'hide identity' : 'identity', () => this.toggleIdentity(s)),
           writeButton(write && s.status === 'active', 'archive', () => this.archive(s)))),
       identity ? h('tr', { class: 'identity-row', dataset: { identityOf: s.id } }, h('td', { colSpan: 7 },
         `identity: ${dash(identity.full_name)} · ${dash(identity.contact)} · consent ${dash(identity.consent_given_at)} (${dash(identity.consent_document)})`)) : null];

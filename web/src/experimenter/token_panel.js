@@ -1,33 +1,72 @@
-// The experimenter token: asked for once in a small form and kept in
-// sessionStorage by the ApiClient. Without one the pages are an observer's,
-// read-only; a refused token (401/403) brings the form back with the
-// server's message.
+// The token the pages read and write with: the experimenter's, or an
+// observer token the experimenter made (docs/access.md). Asked for in a
+// small form, or taken from the page's link (?token=, then removed from the
+// address), and kept in sessionStorage by the ApiClient. The server says
+// whose it is (GET /api/access): the experimenter's pages write, an
+// observer's only read, and without a token nothing of the study data
+// shows. A refused token (401, 403) brings the form back with the server's
+// message.
+
+export const Roles = Object.freeze({ none: 'none', experimenter: 'experimenter', observer: 'observer' });
+
+// The token in a page link (/experimenter.html?token=…), or null; `strip`
+// takes it out of the address bar so it is not bookmarked or shared by accident.
+export function tokenFromLink(location, history) {
+  const params = new URLSearchParams(location.search);
+  const token = params.get('token');
+  if (token === null) return null;
+  params.delete('token');
+  const search = params.toString();
+  history.replaceState(null, '', `${location.pathname}${search ? `?${search}` : ''}${location.hash}`);
+  return token;
+}
 
 export class TokenPanel {
-  // elements: {form, input, error, role, button, observe}; onChange(): the token changed.
+  // elements: {form, input, error, role, button}; onChange(): the role changed.
   constructor(elements, api, onChange) {
     this.el = elements;
     this.api = api;
     this.onChange = onChange;
+    this.role = Roles.none;
+    this.label = null;
     elements.form.addEventListener('submit', (e) => {
       e.preventDefault();
       this.api.setToken(elements.input.value);
       elements.input.value = '';
       this.close();
-      this.onChange();
-    });
-    elements.observe.addEventListener('click', () => {
-      this.api.setToken(null);
-      this.close();
-      this.onChange();
+      this.check().then(() => this.onChange());
     });
     elements.button.addEventListener('click', () => (this.api.token ? this.forget() : this.ask()));
     this.showRole();
-    if (!this.api.token) this.ask();
   }
 
   get canWrite() {
-    return Boolean(this.api.token);
+    return this.role === Roles.experimenter;
+  }
+
+  get canRead() {
+    return this.role !== Roles.none;
+  }
+
+  // Asks the server whose the token is; without one, asks for one.
+  async check() {
+    this.role = Roles.none;
+    this.label = null;
+    if (!this.api.token) {
+      this.showRole();
+      this.ask();
+      return;
+    }
+    try {
+      const me = await this.api.get('/api/access');
+      this.role = me.role === Roles.experimenter ? Roles.experimenter : Roles.observer;
+      this.label = me.label ?? null;
+      this.close();
+    } catch (err) {
+      // A refusal has come through refused(); anything else is said on the form.
+      if (this.api.token) this.ask(err.message);
+    }
+    this.showRole();
   }
 
   // message: why it is asked again (the server's refusal), or none.
@@ -40,26 +79,35 @@ export class TokenPanel {
 
   // The server refused the token: it goes, and the form says why.
   refused(message, status) {
+    // An observer refused a write or the experimenter's own reads keeps reading.
+    if (status === 403 && this.role === Roles.observer) return;
+    const had = this.role;
     this.api.setToken(null);
+    this.role = Roles.none;
+    this.label = null;
+    this.showRole();
     this.ask(`${status === 401 ? 'token needed' : 'token refused'}: ${message}`);
-    this.onChange();
+    if (had !== Roles.none) this.onChange();
   }
 
   forget() {
     this.api.setToken(null);
+    this.role = Roles.none;
+    this.label = null;
+    this.showRole();
     this.onChange();
     this.ask();
   }
 
   close() {
     this.el.form.hidden = true;
-    this.showRole();
   }
 
   showRole() {
-    const writes = this.canWrite;
-    this.el.role.textContent = writes ? 'experimenter' : 'observer: read-only';
-    this.el.role.dataset.role = writes ? 'experimenter' : 'observer';
-    this.el.button.textContent = writes ? 'forget token' : 'enter token';
+    const text = { experimenter: 'experimenter', observer: 'observer: read-only', none: 'no token' }[this.role];
+    this.el.role.textContent = text;
+    this.el.role.title = this.label ? `observer token "${this.label}"` : '';
+    this.el.role.dataset.role = this.role;
+    this.el.button.textContent = this.api.token ? 'forget token' : 'enter token';
   }
 }

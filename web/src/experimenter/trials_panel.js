@@ -50,7 +50,8 @@ export class TrialsPanel {
       h('td', {}, durationText(t.started_at_ns, t.ended_at_ns)),
       h('td', { class: 'actions' },
         writeButton(write && (t.state === 'completed' || t.state === 'aborted'), 'redo', () => this.redo(t), { dataset: { action: 'redo' } }),
-        h('a', { href: `/?replay=${t.id}`, target: '_blank', class: 'replay-link' }, 'replay'),
+        // rel=opener: the replay's tab starts with this tab's token (sessionStorage is copied to it).
+        h('a', { href: `/?replay=${t.id}`, target: '_blank', rel: 'opener', class: 'replay-link' }, 'replay'),
         t.state === 'pending' ? null : new ExportControl(this.app, { scope: 'trial', id: t.id }).element)));
     const table = h('table', { class: 'data', id: 'trials-table' },
       h('thead', {}, h('tr', {}, ['trial', 'subject', 'block', 'system', 'interface', 'no.', 'set', 'recorded', 'state', 'outcome', 'started (UTC)', 'duration', ''].map((x) => h('th', {}, x)))),
