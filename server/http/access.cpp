@@ -202,7 +202,8 @@ std::optional<ApiResponse> admit_to_session(Who who, RouteCall& call, const AppC
   const bool observe = call.query.value("observe") == "1";
   if (token) {
     if (!same_token(*token, call.session->info().join_token)) {
-      return refuse(app, AccessRefusal::wrong_token, http::status::forbidden, "the token is not " + which + "'s join token");
+      return refuse(app, AccessRefusal::wrong_token, http::status::forbidden,
+                    "the token is not " + which + "'s join token");
     }
     call.caller = Caller::operator_;
     call.operates = !observe;
@@ -210,7 +211,8 @@ std::optional<ApiResponse> admit_to_session(Who who, RouteCall& call, const AppC
     const TokenVerdict verdict =
         app.tokens != nullptr ? app.tokens->check_watch(call.id, *watch) : TokenVerdict::unknown;
     if (verdict == TokenVerdict::revoked) {
-      return refuse(app, AccessRefusal::revoked, http::status::unauthorized, "this watch link of " + which + " was revoked");
+      return refuse(app, AccessRefusal::revoked, http::status::unauthorized,
+                    "this watch link of " + which + " was revoked");
     }
     if (verdict != TokenVerdict::valid) {
       return refuse(app, AccessRefusal::wrong_token, http::status::forbidden,

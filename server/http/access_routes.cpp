@@ -90,7 +90,8 @@ ApiResponse get_watch_link(const RouteCall& call, AppContext& app) {
   require_active(call, app);
   const auto token = access_tokens(app).watch_token(call.id);
   // None yet (or revoked): said as nulls, for a page that then makes one.
-  if (!token) return reply(http::status::ok, json{{"session_id", call.id}, {"watch_token", nullptr}, {"watch_url", nullptr}});
+  if (!token)
+    return reply(http::status::ok, json{{"session_id", call.id}, {"watch_token", nullptr}, {"watch_url", nullptr}});
   return reply(http::status::ok, watch_json(call.id, *token));
 }
 
