@@ -169,13 +169,12 @@ Protocol parse_protocol(std::string_view json_text, std::string_view source) {
       f.fail("link_emulation", std::string("is not a link profile: ") + e.what());
     }
   }
-  if (const auto* c = f.any("counterbalance")) {
-    if (!c->is_boolean()) f.fail("counterbalance", "must be true or false");
-    p.counterbalance = c->get<bool>();
-  }
-  if (const auto* r = f.any("redo_missed")) {
-    if (!r->is_boolean()) f.fail("redo_missed", "must be true or false");
-    p.redo_missed = r->get<bool>();
+  for (auto [name, flag] : {std::pair{"counterbalance", &p.counterbalance}, std::pair{"redo_missed", &p.redo_missed},
+                            std::pair{"redo_interrupted_trials", &p.redo_interrupted_trials}}) {
+    if (const auto* r = f.any(name)) {
+      if (!r->is_boolean()) f.fail(name, "must be true or false");
+      *flag = r->get<bool>();
+    }
   }
   BlockShape defaults;
   if (const auto* d = f.object("defaults")) defaults = read_block_object(*d, where + "defaults: ", BlockShape{});
@@ -220,7 +219,8 @@ json protocol_json(const Protocol& p) {
          {"instruction", to_string(p.instruction)},
          {"counterbalance", p.counterbalance},
          {"virtual_delay_ms", p.virtual_delay_ms},
-         {"redo_missed", p.redo_missed}};
+         {"redo_missed", p.redo_missed},
+         {"redo_interrupted_trials", p.redo_interrupted_trials}};
   if (!p.link_emulation.empty()) j["link_emulation"] = p.link_emulation;
   if (p.task == Task::catching) {
     j["balls"] = to_string(p.balls);

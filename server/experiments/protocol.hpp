@@ -81,6 +81,8 @@ struct Protocol {
   double virtual_delay_ms = 100.0;
   std::string link_emulation;  // e.g. "delay=100ms" both ways; empty: the link as it is
   bool redo_missed = false;    // a missed throw is redone (Experiment 1: a miss shows no aim)
+  // A trial the server stopped under (a crash, a kill) is run again when its session resumes.
+  bool redo_interrupted_trials = true;
 
   [[nodiscard]] int trials_per_subject() const noexcept;
   [[nodiscard]] int recorded_trials_per_subject() const noexcept;

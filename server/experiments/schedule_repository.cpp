@@ -79,19 +79,35 @@ ScheduleRepository::ScheduleRepository(storage::Database& db, StudyRepository& s
 
 void ScheduleRepository::recover_interrupted() {
   const auto sessions = bulk_move<StudySessionState>(StudySessionEvent::interrupt);
-  const auto trials = bulk_move<TrialState>(TrialEvent::abort);
+  const auto running = bulk_move<TrialState>(TrialEvent::start).to;
+  // Every study session the server left running, and any whose trial it left running.
+  std::vector<std::pair<std::int64_t, std::int64_t>> left;  // (study session, study)
+  {
+    storage::Statement q(db_,
+                         "SELECT id, study_id FROM study_sessions WHERE state IN (" + sessions.from +
+                             ") OR id IN (SELECT b.study_session_id FROM trials t JOIN blocks b ON b.id = t.block_id "
+                             "WHERE t.state = ?) ORDER BY id");
+    q.bind(1, name_of(running));
+    while (q.step()) {
+      const NamedRow r(q);
+      left.emplace_back(r.integer("id"), r.integer("study_id"));
+    }
+  }
+  if (left.empty()) return;
+  const std::string reason = "the server stopped while it ran";
   storage::Transaction tx(db_);
-  db_.exec(
-      "INSERT INTO notes(study_session_id, text) SELECT id, 'interrupted: the server stopped while this session "
-      "ran; its running trial was aborted and it resumes at its next trial' FROM study_sessions WHERE state IN (" +
-          sessions.from +
-          ");"
-          "UPDATE trials SET state = '" +
-          std::string(name_of(trials.to)) + "' WHERE state IN (" + trials.from +
-          ");"
-          "UPDATE study_sessions SET state = '" +
-          std::string(name_of(sessions.to)) + "' WHERE state IN (" + sessions.from + ");",
-      "recovering study sessions left running");
+  for (const auto& [id, study_id] : left) {
+    const bool redo = studies_.study_protocol(study_id).redo_interrupted_trials;
+    const std::int64_t aborted = abort_running_trials(id, reason, redo, std::nullopt);
+    const StudySessionState state = study_session(id).state;
+    if (!next_state(state, StudySessionEvent::interrupt)) continue;
+    write_state(id, StudySessionEvent::interrupt, *next_state(state, StudySessionEvent::interrupt), reason);
+    const std::string what = aborted == 0 ? "it resumes at its next trial"
+                             : redo       ? "its running trial was aborted and will be run again when it resumes"
+                                          : "its running trial was aborted and it resumes at its next trial (the "
+                                            "protocol does not run interrupted trials again)";
+    (void)add_note(id, NewNote{"interrupted: the server stopped while this session ran; " + what, std::nullopt});
+  }
   tx.commit();
 }
 
@@ -198,7 +214,7 @@ std::vector<StudySession> ScheduleRepository::study_sessions(std::int64_t study_
 StudySession ScheduleRepository::study_session(std::int64_t id) {
   storage::Statement q(db_,
                        "SELECT id, study_id, subject_id, state, square_row, condition_order, seed, session_id, "
-                       "created_at, started_at, ended_at FROM study_sessions WHERE id = ?");
+                       "created_at, started_at, ended_at, state_reason FROM study_sessions WHERE id = ?");
   step_to_row(q, id, "study session");
   const NamedRow r(q);
   StudySession s;
@@ -213,14 +229,22 @@ StudySession ScheduleRepository::study_session(std::int64_t id) {
   s.created_at = r.text("created_at");
   s.started_at = r.optional_text("started_at");
   s.ended_at = r.optional_text("ended_at");
-  // ?1 redone, ?2 completed.
+  s.state_reason = r.optional_text("state_reason");
+  // A stopped run's pause the database has not taken yet: paused, as its console shows it.
+  if (const auto it = unwritten_.find(id); it != unwritten_.end()) {
+    if (const auto to = next_state(s.state, StudySessionEvent::pause)) {
+      s.state = *to;
+      s.state_reason = it->second.reason;
+    }
+  }
+  // ?1 redone, ?2 completed. A trial run again in a new row (r) counts once, as its replacement.
   storage::Statement b(db_,
                        "SELECT b.id AS id, b.position AS position, b.kind AS kind, b.condition AS condition, "
-                       "b.system AS system, b.interface AS interface, SUM(t.state != ?1) AS trials, "
-                       "SUM(t.state = ?2) AS completed, SUM(t.recorded = 1 AND t.state != ?1) AS recorded_trials, "
+                       "b.system AS system, b.interface AS interface, SUM(r.id IS NULL) AS trials, "
+                       "SUM(t.state = ?2) AS completed, SUM(t.recorded = 1 AND r.id IS NULL) AS recorded_trials, "
                        "SUM(t.state = ?1) AS redone "
-                       "FROM blocks b JOIN trials t ON t.block_id = b.id WHERE b.study_session_id = ?3 "
-                       "GROUP BY b.id ORDER BY b.position");
+                       "FROM blocks b JOIN trials t ON t.block_id = b.id LEFT JOIN trials r ON r.redo_of = t.id "
+                       "WHERE b.study_session_id = ?3 GROUP BY b.id ORDER BY b.position");
   b.bind(1, name_of(TrialState::redone)).bind(2, name_of(TrialState::completed)).bind(3, id);
   while (b.step()) {
     const NamedRow br(b);
@@ -238,17 +262,31 @@ void ScheduleRepository::require_study_session(std::int64_t id) {
   step_to_row(q, id, "study session");
 }
 
+void ScheduleRepository::require_written(std::int64_t id, StudySessionEvent event) {
+  const auto it = unwritten_.find(id);
+  if (it == unwritten_.end()) return;
+  try {
+    (void)write_stop(id, it->second);
+  } catch (const Error& e) {
+    throw StudyError(Kind::unavailable, "study session " + std::to_string(id) + " cannot be written now (" + e.what() +
+                                            "): it can " + std::string(name_of(event)) +
+                                            " once the database takes writes again");
+  }
+  unwritten_.erase(it);
+}
+
 StudySession ScheduleRepository::change_state(std::int64_t id, StudySessionEvent event) {
+  require_written(id, event);
   const StudySessionState to = move(id, study_session(id).state, event);
+  if (event == StudySessionEvent::complete) {
+    if (const std::int64_t left = trials_to_run(id); left > 0) {
+      throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " has " + std::to_string(left) +
+                                           " trial" + (left == 1 ? "" : "s") +
+                                           " still to run: it cannot complete before every planned trial is done");
+    }
+  }
   storage::Transaction tx(db_);
-  storage::Statement up(db_, std::string("UPDATE study_sessions SET state = ?, ") + "started_at = CASE WHEN ? THEN " +
-                                 now_sql + " ELSE started_at END, " + "ended_at = CASE WHEN ? THEN " + now_sql +
-                                 " ELSE ended_at END WHERE id = ?");
-  up.bind(1, name_of(to))
-      .bind(2, std::int64_t{event == StudySessionEvent::start})
-      .bind(3, std::int64_t{is_over(to)})
-      .bind(4, id)
-      .run();
+  write_state(id, event, to, "");
   if (event == StudySessionEvent::abort) {
     const auto trials = bulk_move<TrialState>(TrialEvent::abort);
     storage::Statement t(db_, "UPDATE trials SET state = ? WHERE state IN (" + trials.from +
@@ -268,10 +306,96 @@ StudySession ScheduleRepository::change_state(std::int64_t id, StudySessionEvent
   return study_session(id);
 }
 
-void ScheduleRepository::complete_session(std::int64_t study_session_id) {
-  if (next_state(study_session(study_session_id).state, StudySessionEvent::complete)) {
-    (void)change_state(study_session_id, StudySessionEvent::complete);
+void ScheduleRepository::write_state(std::int64_t id, StudySessionEvent event, StudySessionState to,
+                                     const std::string& reason) {
+  storage::Statement up(db_, std::string("UPDATE study_sessions SET state = ?, state_reason = ?, ") +
+                                 "started_at = CASE WHEN ? THEN " + now_sql + " ELSE started_at END, " +
+                                 "ended_at = CASE WHEN ? THEN " + now_sql + " ELSE ended_at END WHERE id = ?");
+  up.bind(1, name_of(to));
+  bind_or_null(up, 2, reason.empty() ? std::nullopt : std::optional<std::string_view>(reason));
+  up.bind(3, std::int64_t{event == StudySessionEvent::start}).bind(4, std::int64_t{is_over(to)}).bind(5, id).run();
+}
+
+bool ScheduleRepository::complete_session(std::int64_t study_session_id) {
+  if (!next_state(study_session(study_session_id).state, StudySessionEvent::complete)) return true;
+  if (trials_to_run(study_session_id) > 0) return false;
+  (void)change_state(study_session_id, StudySessionEvent::complete);
+  return true;
+}
+
+std::int64_t ScheduleRepository::trials_to_run(std::int64_t study_session_id) {
+  storage::Statement q(db_,
+                       "SELECT COUNT(*) AS n FROM trials t JOIN blocks b ON b.id = t.block_id WHERE "
+                       "b.study_session_id = ? AND t.state IN (?, ?)");
+  q.bind(1, study_session_id).bind(2, name_of(TrialState::pending)).bind(3, name_of(TrialState::running));
+  return q.step() ? NamedRow(q).integer("n") : 0;
+}
+
+std::int64_t ScheduleRepository::abort_running_trials(std::int64_t study_session_id, const std::string& reason,
+                                                      bool redo, std::optional<nanoseconds> at) {
+  const TrialState running = *next_state(TrialState::pending, TrialEvent::start);
+  const TrialState aborted = *next_state(running, TrialEvent::abort);
+  std::vector<std::int64_t> ids;
+  {
+    storage::Statement q(db_,
+                         "SELECT t.id AS id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE "
+                         "b.study_session_id = ? AND t.state = ? ORDER BY t.id");
+    q.bind(1, study_session_id).bind(2, name_of(running));
+    while (q.step()) ids.push_back(NamedRow(q).integer("id"));
   }
+  const std::string outcome = nlohmann::json{{"aborted", reason}}.dump();
+  storage::Statement up(db_, "UPDATE trials SET state = ?, ended_at_ns = ?, outcome = ? WHERE id = ?");
+  for (const std::int64_t id : ids) {
+    up.bind(1, name_of(aborted));
+    bind_or_null(up, 2, at ? std::optional<std::int64_t>(at->count()) : std::nullopt);
+    up.bind(3, std::string_view(outcome)).bind(4, id).run();
+    up.reset();
+    if (redo) (void)insert_replacement(id);
+  }
+  return static_cast<std::int64_t>(ids.size());
+}
+
+std::uint64_t ScheduleRepository::stop_run(std::int64_t study_session_id, StoppedRun stop) {
+  unwritten_.insert_or_assign(study_session_id, std::move(stop));
+  return write_stopped();
+}
+
+std::uint64_t ScheduleRepository::write_stopped() {
+  std::uint64_t ends = 0;
+  for (auto it = unwritten_.begin(); it != unwritten_.end();) {
+    try {
+      if (write_stop(it->first, it->second)) ++ends;
+    } catch (const Error&) {
+      ++it;  // the database still refuses: kept for the next try
+      continue;
+    }
+    it = unwritten_.erase(it);
+  }
+  return ends;
+}
+
+bool ScheduleRepository::write_stop(std::int64_t id, const StoppedRun& stop) {
+  storage::Transaction tx(db_);
+  bool ended = false;
+  if (stop.end) {
+    try {
+      (void)write_trial_end(stop.end->trial_id, *stop.end, stop.at);
+      ended = true;
+    } catch (const StudyError&) {
+      // The trial has moved since (refused before anything was written): its end is not written.
+    }
+  }
+  if (stop.abort_running) (void)abort_running_trials(id, stop.reason, true, stop.at);
+  storage::Statement q(db_, "SELECT state FROM study_sessions WHERE id = ?");
+  step_to_row(q, id, "study session");
+  const auto state = stored_value<StudySessionState>(NamedRow(q).text("state"), "study_sessions.state");
+  q.reset();
+  if (const auto to = next_state(state, StudySessionEvent::pause)) {
+    write_state(id, StudySessionEvent::pause, *to, stop.reason);
+    (void)add_note(id, NewNote{"paused: " + stop.reason, std::nullopt});
+  }
+  tx.commit();
+  return ended;
 }
 
 void ScheduleRepository::bind_session(std::int64_t study_session_id, std::int64_t session_id) {
@@ -414,23 +538,32 @@ void ScheduleRepository::trial_started(std::int64_t trial_id, nanoseconds at) {
 
 std::optional<std::int64_t> ScheduleRepository::trial_ended(std::int64_t trial_id, const RunnerActions::Ended& end,
                                                             nanoseconds at) {
-  const TrialState to = move(trial_id, trial_state(trial_id), end.event());
   storage::Transaction tx(db_);
+  const auto replacement = write_trial_end(trial_id, end, at);
+  tx.commit();
+  return replacement;
+}
+
+std::optional<std::int64_t> ScheduleRepository::write_trial_end(std::int64_t trial_id, const RunnerActions::Ended& end,
+                                                                nanoseconds at) {
+  const TrialState to = move(trial_id, trial_state(trial_id), end.event());
   storage::Statement up(db_, "UPDATE trials SET state = ?, ended_at_ns = ?, outcome = ? WHERE id = ?");
   up.bind(1, name_of(to))
       .bind(2, static_cast<std::int64_t>(at.count()))
       .bind(3, std::string_view(end.outcome_json))
       .bind(4, trial_id)
       .run();
-  std::optional<std::int64_t> replacement;
-  if (end.redo) replacement = insert_replacement(trial_id);
-  tx.commit();
-  return replacement;
+  if (end.redo) return insert_replacement(trial_id);
+  return std::nullopt;
 }
 
 RedoResult ScheduleRepository::redo_trial(std::int64_t trial_id, const std::function<void(const Redo&)>& check) {
   const Trial old = trial(trial_id);
   const TrialState to = move(trial_id, old.state, TrialEvent::redo);
+  if (old.redone_by) {
+    throw StudyError(Kind::conflict, "trial " + std::to_string(trial_id) + " is run again already, as trial " +
+                                         std::to_string(*old.redone_by));
+  }
   const StudySessionState session_state = study_session(old.study_session_id).state;
   if (!is_under_way(session_state)) {
     throw StudyError(Kind::conflict, "study session " + std::to_string(old.study_session_id) + " is " +

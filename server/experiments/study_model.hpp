@@ -140,6 +140,9 @@ struct StudySession {
   std::optional<std::int64_t> session_id;  // the teleoperation session it runs or ran in, latest
   std::string created_at;
   std::optional<std::string> started_at, ended_at;
+  // Why the server moved it to its state (a stopped run's pause, an
+  // interrupted one); empty after the experimenter's own moves.
+  std::optional<std::string> state_reason;
   std::vector<Block> blocks;  // in the order run
 
   struct Progress {

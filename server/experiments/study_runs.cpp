@@ -97,6 +97,8 @@ StudyRuns::Run* StudyRuns::find(std::int64_t id) noexcept {
 }
 
 void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, bool resuming) {
+  // What its stopped run left unwritten comes first (a trial's end, its pause).
+  schedule_.require_written(id, resuming ? StudySessionEvent::resume : StudySessionEvent::start);
   const StudySession current = schedule_.study_session(id);
   if (!session_id && resuming) session_id = current.session_id;
   if (!session_id) {
@@ -104,6 +106,8 @@ void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, 
   }
   const auto session = sessions_.find_active(*session_id);
   if (!session) throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " is not active");
+  // A trial no runner ended (its run stopped before the end was written) runs again.
+  (void)schedule_.abort_running_trials(id, "its run stopped before the trial's end was written", true, clock_.now());
   RunPlan plan = schedule_.run_plan(id);
   std::unique_ptr<CourseMonitor> course;
   if (plan.protocol.task == Task::driving) {
@@ -130,7 +134,7 @@ void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, 
   const StudySessionEvent event = resuming ? StudySessionEvent::resume : StudySessionEvent::start;
   (void)schedule_.change_state(id, event);
   schedule_.bind_session(id, *session_id);
-  runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), "",
+  runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), params, "",
                       subject_view(studies_.subject(current.subject_id)), std::move(course), std::nullopt});
 }
 
@@ -202,6 +206,12 @@ void StudyRuns::drop(std::int64_t id, const json& final_view) {
   runs_.erase(it);
 }
 
+void StudyRuns::count_ended() {
+  // The trial's row and its samples reach the disk together, in the recorder's thread.
+  ++trials_ended_;
+  durable_tickets_.emplace_back(recorder_.request_durable_flush(), trials_ended_);
+}
+
 std::uint64_t StudyRuns::trials_durable() const {
   const std::uint64_t through = recorder_.durable_through();
   auto it = durable_tickets_.begin();
@@ -241,18 +251,21 @@ bool StudyRuns::gather(Run& run, Session& session, RunnerInputs& in) {
 
 void StudyRuns::tick() {
   const auto now = clock_.now();
+  // What stopped runs could not write, once the database takes writes again.
+  if (schedule_.has_unwritten()) {
+    for (auto n = schedule_.write_stopped(); n > 0; --n) count_ended();
+  }
+  const auto stop = [&](std::int64_t id, StoppedRun how) {
+    for (auto n = schedule_.stop_run(id, std::move(how)); n > 0; --n) count_ended();
+  };
   std::vector<std::pair<std::int64_t, json>> done;
   for (Run& run : runs_) {
     const auto session = run.session.lock();
-    if (!session) {
+    // (A console's socket may hold an ended session a while: ended is what the registry says.)
+    if (!session || sessions_.find_active(session->info().id) != session) {
       // The teleoperation session ended under it: the study session waits, paused, for another.
-      try {
-        (void)schedule_.change_state(run.study_session_id, StudySessionEvent::pause);
-        (void)schedule_.add_note(run.study_session_id,
-                                 NewNote{"paused: its teleoperation session ended; resume it in another", std::nullopt});
-      } catch (const StudyError&) {
-        // paused already
-      }
+      stop(run.study_session_id,
+           StoppedRun{"its teleoperation session ended; resume it in another", std::nullopt, true, now});
       done.emplace_back(run.study_session_id, json());
       continue;
     }
@@ -269,6 +282,7 @@ void StudyRuns::tick() {
     in.now = now;
     if (!gather(run, *session, in)) continue;
     const RunnerActions a = run.runner->step(in);
+    std::optional<RunnerActions::Ended> unwritten = a.ended;  // until its row is written
     try {
       if (a.started) {
         schedule_.trial_started(*a.started, now);
@@ -277,23 +291,32 @@ void StudyRuns::tick() {
       if (a.request_throw && !run.course) (void)session->request_throw();
       if (a.ended) {
         const auto again = schedule_.trial_ended(a.ended->trial_id, *a.ended, now);
-        // The trial's row and its samples reach the disk together, in the recorder's thread.
-        ++trials_ended_;
-        durable_tickets_.emplace_back(recorder_.request_durable_flush(), trials_ended_);
+        unwritten.reset();
+        count_ended();
         if (again) run.runner->replace_current(*again);
       }
-      if (a.finished) {
-        schedule_.complete_session(run.study_session_id);
-        done.emplace_back(run.study_session_id, json{{"state", "completed"}});
-        continue;
+      // (A runner resumed with nothing left to run is finished from the start.)
+      if (run.runner->finished()) {
+        if (schedule_.complete_session(run.study_session_id)) {
+          done.emplace_back(run.study_session_id, json{{"state", "completed"}});
+          continue;
+        }
+        // Trials the plan did not hold are still to run (none is left out of a completed session).
+        (void)schedule_.abort_running_trials(run.study_session_id, "left running when its run went on", true, now);
+        run.runner = std::make_unique<TrialRunner>(schedule_.run_plan(run.study_session_id).blocks, run.params);
       }
     } catch (const std::exception& e) {
       // The database refused a write: stop this run rather than lose track of its trials.
-      try {
-        (void)schedule_.change_state(run.study_session_id, StudySessionEvent::pause);
-      } catch (const std::exception&) {
-      }
-      done.emplace_back(run.study_session_id, json{{"state", "paused"}, {"message", std::string("stopped: ") + e.what()}});
+      // A move the trial's state refused (StudyError) is not tried again; a write the database failed is.
+      const bool refused = dynamic_cast<const StudyError*>(&e) != nullptr;
+      if (refused) unwritten.reset();
+      const std::string reason =
+          std::string(refused ? "a trial's move was refused: " : "a write to the database failed: ") + e.what();
+      stop(run.study_session_id, StoppedRun{reason, unwritten, false, now});
+      done.emplace_back(
+          run.study_session_id,
+          json{{"state", "paused"},
+               {"message", "stopped: " + reason + "; it can resume once the database takes writes again"}});
       continue;
     }
     session->set_trial_view(view_json(run.runner->view(), run.subject, run.course != nullptr));

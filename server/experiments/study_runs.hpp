@@ -8,6 +8,12 @@
 // driven for the block's system, and puts the trial row in the state frames
 // the operator's console shows.
 //
+// A run stops by itself, its study session paused with the reason
+// (ScheduleRepository::stop_run), when its teleoperation session ends (the
+// trial it cut is aborted and run again on resume) or when the database
+// refuses a write (a full disk: what was not written is written, and the
+// session can be resumed, once the database takes writes again).
+//
 // A trial's end is durable: its row is committed on the schedule's connection,
 // then the recorder is asked for a durable commit (recorder.hpp), which
 // syncs the WAL holding that row together with every sample the session
@@ -80,7 +86,8 @@ class StudyRuns {
     std::int64_t study_session_id = 0;
     std::weak_ptr<Session> session;
     std::unique_ptr<TrialRunner> runner;
-    std::string system;  // the block whose arm policy is set
+    RunnerParams params;  // the runner's, for a new plan
+    std::string system;   // the block whose arm policy is set
     // The subject's code and personal stereo settings, for the console
     // (state.trial.subject, docs/console-frames.md).
     nlohmann::json subject = nullptr;
@@ -97,6 +104,8 @@ class StudyRuns {
   void launch(std::int64_t study_session_id, std::optional<std::int64_t> session_id, bool resuming);
   [[nodiscard]] Run* find(std::int64_t study_session_id) noexcept;
   void drop(std::int64_t study_session_id, const nlohmann::json& final_view);
+  // A trial's end is written: counted, and its durable commit asked for.
+  void count_ended();
 
   StudyRepository& studies_;
   ScheduleRepository& schedule_;

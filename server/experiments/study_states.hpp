@@ -21,15 +21,21 @@ namespace leadtime::server::experiments {
 
 enum class StudySessionState : std::uint8_t { scheduled, running, paused, completed, aborted, cancelled };
 // The experimenter's five (POST /api/study-sessions/{id}/ACTION), then the
-// runner's: complete (its last trial ended) and interrupt (the server
-// stopped while it ran; paused when the server starts again).
+// runner's: complete (its last trial ended; refused while any planned trial
+// is still to run, ScheduleRepository::change_state) and interrupt (the
+// server stopped while it ran; paused when the server starts again). A run
+// that stops by itself (its teleoperation session ended, a write to the
+// database failed) pauses, with the reason in state_reason.
 enum class StudySessionEvent : std::uint8_t { start, pause, resume, abort, cancel, complete, interrupt };
 
 enum class TrialState : std::uint8_t { pending, running, completed, aborted, redone };
 // start: its go. complete: its outcome. miss: an outcome the protocol runs
 // again (redo_missed), the trial kept as redone. abort: no outcome in time,
-// its study session aborted, or the server stopped while it ran. redo: the
-// experimenter's, of a trial that has ended.
+// its study session aborted, its teleoperation session ended, or the server
+// stopped while it ran (the reason in its outcome, {"aborted": …}); all but
+// the study session's abort add the same trial again as a new pending row
+// (the server's stop unless the protocol's redo_interrupted_trials is false).
+// redo: the experimenter's, of a trial that has ended.
 enum class TrialEvent : std::uint8_t { start, complete, miss, abort, redo };
 
 template <>

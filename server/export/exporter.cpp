@@ -12,6 +12,7 @@
 #include "server/storage/migrations.hpp"
 #include "server/storage/stream_catalog.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/utc_text.hpp"
 #include "shared/core/version.hpp"
 
 namespace leadtime::server::exports {
@@ -271,16 +272,6 @@ class ReadSnapshot {
   storage::Database& db_;
 };
 
-std::string utc_now_iso() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  std::tm utc{};
-  gmtime_r(&t, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
-
 void write_dictionary(ZipWriter& zip, const std::vector<std::pair<std::string, std::vector<std::string>>>& columns) {
   zip.begin_entry("data_dictionary.csv");
   zip.write(dictionary_header);
@@ -453,7 +444,7 @@ ExportSummary write_export(const std::string& db_path, const ExportRequest& requ
   json manifest{{"scope", scope_name(request.scope)},
                 {"id", request.id},
                 {"format", format_name(request.format)},
-                {"exported_at", utc_now_iso()},
+                {"exported_at", utc_text(std::chrono::system_clock::now())},
                 {"leadtime_version", version_string},
                 {"schema_version", storage::schema_version(db)},
                 {"rows", summary.rows},

@@ -8,6 +8,7 @@
 #include "server/config/json_fields.hpp"
 #include "server/http/json_text.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/utc_text.hpp"
 #include "shared/protocol/bridge_wire.hpp"
 
 namespace leadtime::server {
@@ -54,16 +55,6 @@ BridgeInfo parse_hello(std::string_view text) {
   return b;
 }
 
-std::string utc_now() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char out[32];
-  std::strftime(out, sizeof out, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return out;
-}
-
 }  // namespace
 
 HapticsSocket::HapticsSocket(asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session)
@@ -90,7 +81,7 @@ void HapticsSocket::on_hello(std::string_view text) {
   } catch (const Error& e) {
     return refuse(websocket::close_code::policy_error, e.what());
   }
-  info.connected_at = utc_now();
+  info.connected_at = utc_text(std::chrono::system_clock::now());
   if (const Admission attached = session_->attach_bridge(info); !attached) {
     return refuse(attached.reason() == Refused::busy ? websocket::close_code::try_again_later
                                                      : websocket::close_code::going_away,

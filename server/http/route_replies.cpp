@@ -28,9 +28,10 @@ ApiResponse method_not_allowed(http::verb method, std::string_view path, std::st
 
 ApiResponse study_refusal(const experiments::StudyError& e) {
   using Kind = experiments::StudyError::Kind;
-  const http::status status = e.kind() == Kind::not_found  ? http::status::not_found
-                              : e.kind() == Kind::conflict ? http::status::conflict
-                                                           : http::status::bad_request;
+  const http::status status = e.kind() == Kind::not_found     ? http::status::not_found
+                              : e.kind() == Kind::conflict    ? http::status::conflict
+                              : e.kind() == Kind::unavailable ? http::status::service_unavailable
+                                                              : http::status::bad_request;
   return api_error(status, e.what());
 }
 

@@ -3,6 +3,7 @@
 #include "server/config/json_fields.hpp"
 #include "server/experiments/study_runs.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/utc_text.hpp"
 #include "shared/core/version.hpp"
 #include "shared/protocol/wire.hpp"
 
@@ -14,7 +15,8 @@ using nlohmann::json;
 ApiResponse get_health(const RouteCall&, AppContext& app) {
   const double uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - app.started).count();
   const auto rec = app.recorder.stats();
-  const bool recorder_ok = rec.failed_commits == 0 && rec.dropped == 0;
+  // Degraded while commits fail; once one succeeds the failures are history (their count, the last error and its time).
+  const bool recorder_ok = rec.failing == 0;
   const auto in_ms = [](std::chrono::nanoseconds d) { return std::chrono::duration<double, std::milli>(d).count(); };
   json recorder = {{"written", rec.written},
                    {"pending", rec.pending},
@@ -25,7 +27,9 @@ ApiResponse get_health(const RouteCall&, AppContext& app) {
                    {"commit_p50_ms", in_ms(rec.commit_times.percentile(0.5))},
                    {"commit_p99_ms", in_ms(rec.commit_times.percentile(0.99))},
                    {"commit_max_ms", in_ms(rec.commit_times.max())},
-                   {"last_error", rec.last_error}};
+                   {"failing", rec.failing},
+                   {"last_error", rec.last_error},
+                   {"last_error_at", rec.last_error_at ? json(utc_text(*rec.last_error_at)) : json(nullptr)}};
   if (app.runs != nullptr) {
     recorder["trials_ended"] = app.runs->trials_ended();
     recorder["trials_durable"] = app.runs->trials_durable();

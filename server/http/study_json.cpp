@@ -254,6 +254,7 @@ json study_session_json(const ex::StudySession& s) {
               {"created_at", s.created_at},
               {"started_at", nullable(s.started_at)},
               {"ended_at", nullable(s.ended_at)},
+              {"state_reason", nullable(s.state_reason)},
               {"blocks", blocks},
               {"progress", {{"trials", progress.trials}, {"completed", progress.completed}}}};
 }

@@ -205,13 +205,17 @@ void Recorder::run() {
       stats_.commit_times.merge(times);
       backlog_ = batch.size();
       if (error.empty()) {
+        // A cycle that wrote or synced something shows the database takes writes again.
+        if (transactions > 0 || durable_ticket != 0) stats_.failing = 0;
         if (durable_ticket != 0) {
           ++stats_.durable_commits;
           durable_done_ = durable_ticket;
         }
       } else {
         ++stats_.failed_commits;
+        ++stats_.failing;
         stats_.last_error = error;
+        stats_.last_error_at = std::chrono::system_clock::now();
         spdlog::warn("recorder: commit of {} records failed, will retry: {}", batch.size(), error);
         if (stop) {
           backlog_ = 0;

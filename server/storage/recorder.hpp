@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,13 +22,17 @@ namespace leadtime::storage {
 struct RecorderStats {
   std::uint64_t written = 0;
   std::uint64_t pending = 0;
-  std::uint64_t dropped = 0;          // refused because the queue was full
-  std::uint64_t failed_commits = 0;   // retried later; nothing is thrown away
+  std::uint64_t dropped = 0;         // refused because the queue was full
+  std::uint64_t failed_commits = 0;  // retried later; nothing is thrown away
+  // Write cycles failed in a row, up to now: 0 once a commit succeeds again
+  // (the database is healthy), the failures kept as history below.
+  std::uint64_t failing = 0;
   std::uint64_t commits = 0;          // batches committed
   std::uint64_t durable_commits = 0;  // of which synced to disk before the recorder went on
   std::uint64_t checkpoints = 0;      // WAL checkpoints, run beside the commits
   CommitTimes commit_times;           // BEGIN to COMMIT of each committed batch
   std::string last_error;
+  std::optional<std::chrono::system_clock::time_point> last_error_at;
 };
 
 // Where a session puts what it records: the Recorder, or a test's own sink.

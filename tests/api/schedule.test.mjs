@@ -2,7 +2,8 @@
 // session gives the subject a row of the balanced Latin square (kept
 // balanced across cancellations), plans its blocks and trials, moves
 // through its states, takes notes, and a session the server was killed in
-// is paused with its running trial aborted when the server comes back.
+// is paused with its running trial aborted and run again when the server comes
+// back (so is a trial whose teleoperation session ended under it).
 
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -384,13 +385,64 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
   });
 
-  test('a session running when the server is killed is paused on restart, its running trial aborted, and resumes', async () => {
+  // Every planned slot (trial number) has exactly one completed trial, the
+  // aborted and redone ones kept beside it.
+  function completedPerSlot(rows) {
+    const per = new Map();
+    for (const t of rows) per.set(t.number, (per.get(t.number) ?? 0) + (t.state === 'completed' ? 1 : 0));
+    return [...per.entries()].sort((a, b) => a[0] - b[0]);
+  }
+
+  test('ending the teleoperation session during a trial aborts that trial, names why, and runs it again', async () => {
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'session ended', protocol_definition: automaticProtocol(3) })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
+    const trialsOf = () => query(server.dbPath, `SELECT t.id, t.number, t.state, t.redo_of, t.outcome, t.session_id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
+    const live = await liveSession();
+    assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id })).status, 200);
+    await waitFor(() => trialsOf().some((t) => t.state === 'running'), 20000, 'a trial to run');
+    const cut = trialsOf().find((t) => t.state === 'running');
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
+    const paused = await waitFor(async () => {
+      const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
+      return j.state === 'paused' ? j : null;
+    }, 5000, 'the study session to pause');
+    // The trial it cut is aborted with its reason, and the same trial waits again as a new row.
+    const rows = trialsOf();
+    const aborted = rows.find((t) => t.id === cut.id);
+    assert.equal(aborted.state, 'aborted');
+    assert.match(JSON.parse(aborted.outcome).aborted, /its teleoperation session ended/);
+    const again = rows.find((t) => t.redo_of === cut.id);
+    assert.ok(again, 'a new trial runs the aborted one again');
+    assert.equal(again.number, cut.number);
+    assert.equal(again.state, 'pending');
+    assert.equal(rows.filter((t) => t.state === 'running').length, 0);
+    const trial = (await api(server.baseUrl, 'GET', `/api/trials/${cut.id}`)).json;
+    assert.equal(trial.redone_by, again.id);
+    assert.match(paused.state_reason, /its teleoperation session ended/);
+    // Resumed in another session: the study completes with every planned trial done once.
+    const next = await liveSession();
+    const resumed = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/resume`, { session_id: next.id });
+    assert.equal(resumed.status, 200, resumed.text);
+    const done = await waitFor(async () => {
+      const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
+      return j.state === 'completed' ? j : null;
+    }, 30000, 'the resumed study session to complete');
+    assert.deepEqual(done.progress, { trials: 3, completed: 3 });
+    const end = trialsOf();
+    assert.deepEqual(completedPerSlot(end), [[1, 1], [2, 1], [3, 1]]);
+    assert.equal(end.filter((t) => t.state === 'aborted').length, 1);
+    assert.equal(end.find((t) => t.id === again.id).session_id, next.id);
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${next.id}`)).status, 200);
+  });
+
+  test('a session running when the server is killed is paused on restart, its running trial aborted and run again', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'crash', protocol_definition: automaticProtocol(4) })).json;
     const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = await liveSession();
     await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
-    const trialsOf = () => query(server.dbPath, `SELECT t.id, t.state FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
+    const trialsOf = () => query(server.dbPath, `SELECT t.id, t.number, t.state, t.redo_of, t.outcome FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
     // Killed while its second trial runs: the first is committed, the second is not.
     await waitFor(() => trialsOf().filter((t) => t.state === 'completed').length === 1 && trialsOf().some((t) => t.state === 'running'),
       20000, 'the second trial to run');
@@ -399,21 +451,31 @@ describe('running study sessions in the catching room (server + simulated agent)
     server = await startServer({ dir: stack.tmp, agentAddress: stack.agent.address, args: ['--map', map] });
     const after = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
     assert.equal(after.state, 'paused');
-    const states = trialsOf().map((t) => t.state);
-    assert.deepEqual(states, ['completed', 'aborted', 'pending', 'pending']);
+    const restarted = trialsOf();
+    assert.deepEqual(restarted.map((t) => t.state), ['completed', 'aborted', 'pending', 'pending', 'pending']);
+    // The interrupted trial is kept with its reason, and a new row runs it again.
+    assert.match(JSON.parse(restarted[1].outcome).aborted, /the server stopped/);
+    assert.equal(restarted[4].redo_of, restarted[1].id);
+    assert.equal(restarted[4].number, restarted[1].number);
+    assert.match(after.state_reason, /the server stopped while it ran/);
     const notes = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}/notes`)).json.notes;
-    assert.match(notes.at(-1).text, /interrupted: the server stopped while this session ran/);
+    assert.match(notes.at(-1).text, /interrupted: the server stopped while this session ran; its running trial was aborted and will be run again/);
     assert.equal(query(server.dbPath, 'PRAGMA integrity_check')[0].integrity_check, 'ok');
-    // Resumed in a new teleoperation session: the aborted trial is not run again; the rest are.
+    // Resumed in a new teleoperation session: the interrupted trial is run again, then the rest.
     const again = await liveSession();
     const resumed = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/resume`, { session_id: again.id });
     assert.equal(resumed.status, 200, resumed.text);
-    await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed',
-      30000, 'the resumed session to complete');
-    assert.deepEqual(trialsOf().map((t) => t.state), ['completed', 'aborted', 'completed', 'completed']);
+    const done = await waitFor(async () => {
+      const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
+      return j.state === 'completed' ? j : null;
+    }, 30000, 'the resumed session to complete');
+    assert.deepEqual(done.progress, { trials: 4, completed: 4 });
+    const end = trialsOf();
+    assert.deepEqual(end.map((t) => t.state), ['completed', 'aborted', 'completed', 'completed', 'completed']);
+    assert.deepEqual(completedPerSlot(end), [[1, 1], [2, 1], [3, 1], [4, 1]]);
     // Each trial keeps the session it ran in; its samples come from there.
     const ran = query(server.dbPath, `SELECT t.id, t.session_id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
-    assert.deepEqual(ran.map((t) => t.session_id), [live.id, live.id, again.id, again.id]);
+    assert.deepEqual(ran.map((t) => t.session_id), [live.id, live.id, again.id, again.id, again.id]);
     const first = (await api(server.baseUrl, 'GET', `/api/trials/${ran[0].id}`)).json;
     assert.equal(first.session_id, live.id);
     const samples = (await api(server.baseUrl, 'GET', `/api/trials/${ran[0].id}/samples`)).json;
@@ -421,13 +483,13 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.ok(samples.streams.find((st) => st.name === 'arm_states').rows > 10, 'the first trial has its arm states');
     // The study session's export holds the streams of both sessions.
     const job = (await api(server.baseUrl, 'POST', '/api/exports', { scope: 'study_session', id: s.id, format: 'csv' })).json;
-    const done = await waitFor(async () => {
+    const exported = await waitFor(async () => {
       const j = (await api(server.baseUrl, 'GET', `/api/exports/${job.id}`)).json;
       return j.state !== 'running' ? j : null;
     }, 20000, 'the export');
-    assert.equal(done.state, 'done');
+    assert.equal(exported.state, 'done');
     const zip = path.join(server.tmp, 'resumed.zip');
-    fs.writeFileSync(zip, (await api(server.baseUrl, 'GET', done.file)).bytes);
+    fs.writeFileSync(zip, (await api(server.baseUrl, 'GET', exported.file)).bytes);
     const sessionsIn = new Set(execFileSync('unzip', ['-p', zip, 'arm_states.csv'], { encoding: 'utf8', maxBuffer: 1 << 28 })
       .trim().split('\n').slice(1).map((line) => Number(line.split(',')[0])));
     assert.deepEqual([...sessionsIn].sort((a, b) => a - b), [live.id, again.id]);

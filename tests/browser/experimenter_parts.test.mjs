@@ -2,7 +2,8 @@
 // subject and system, the empirical cumulative distributions of Figs. 4.19
 // and 4.20, cross-checked against a direct count), the field a server
 // refusal names, the moves each study-session state allows, the protocol
-// summary's trial counts and the trial table's words; the intent analyses'
+// summary's trial counts, the trial table's words, a paused session's reason
+// and the database's health; the intent analyses'
 // series from an answer of GET /api/studies/{id}/analyses.
 
 import assert from 'node:assert/strict';
@@ -16,6 +17,7 @@ import { fieldOf } from '../../web/src/experimenter/field_error.js';
 import { ACTIONS, allowed } from '../../web/src/experimenter/session_actions.js';
 import { protocolSummary } from '../../web/src/experimenter/protocol_summary.js';
 import { durationText, outcomeText, replacements } from '../../web/src/experimenter/trial_text.js';
+import { databaseText, reasonText } from '../../web/src/experimenter/status_text.js';
 
 let nextId = 1;
 function trial(code, system, outcome, { state = 'completed', recorded = true } = {}) {
@@ -158,6 +160,20 @@ test('outcomes, durations and replacements in the trial table', () => {
   assert.equal(durationText(1e9, 3.5e9), '2.50 s');
   assert.equal(durationText(1e9, null), '—');
   assert.deepEqual([...replacements([{ id: 5, redo_of: null }, { id: 9, redo_of: 5 }])], [[5, 9]]);
+  assert.equal(outcomeText({ aborted: 'its teleoperation session ended; resume it in another' }),
+    'aborted: its teleoperation session ended; resume it in another');
+});
+
+test("why the server paused a study session, and the database's health with its failures as history", () => {
+  assert.equal(reasonText({ state: 'paused', state_reason: 'the server stopped while it ran' }), ' (the server stopped while it ran)');
+  assert.equal(reasonText({ state: 'running', state_reason: null }), '');
+  const recorder = { pending: 0, failed_commits: 0, last_error: '', last_error_at: null };
+  assert.equal(databaseText({ database: 'ok', recorder }), 'ok');
+  assert.equal(databaseText({ database: 'degraded', recorder: { ...recorder, pending: 120, failed_commits: 3, last_error: 'database or disk is full', last_error_at: '2026-12-24T15:00:00Z' } }),
+    'degraded (120 records waiting) · 3 failed commits, the last at 2026-12-24T15:00:00Z: database or disk is full');
+  assert.equal(databaseText({ database: 'ok', recorder: { ...recorder, failed_commits: 1, last_error: 'x', last_error_at: '2026-12-24T15:00:00Z' } }),
+    'ok · 1 failed commit, the last at 2026-12-24T15:00:00Z: x');
+  assert.equal(databaseText(null), '—');
 });
 
 test('the intent analyses\' series: values per system, skipped reasons, Figs. 4.14, 4.15, 4.16 and 4.18', () => {

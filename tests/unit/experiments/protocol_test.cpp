@@ -96,6 +96,14 @@ TEST(Protocol, DefaultsFillEachConditionAndAConditionMayOverride) {
   EXPECT_EQ(p.conditions[1].block.trials(), 10);
   EXPECT_EQ(p.virtual_delay_ms, 100.0);
   EXPECT_TRUE(p.counterbalance);
+  // A trial the server stopped under is run again unless the protocol says otherwise.
+  EXPECT_TRUE(p.redo_interrupted_trials);
+  EXPECT_FALSE(parse_protocol(with(R"("redo_interrupted_trials": false)"), "p.json").redo_interrupted_trials);
+  EXPECT_NE(error_of(with(R"("redo_interrupted_trials": "no")"))
+                .find("field 'redo_interrupted_trials' must be true or false"),
+            std::string::npos)
+      << error_of(with(R"("redo_interrupted_trials": "no")"));
+  EXPECT_EQ(protocol_json(p).at("redo_interrupted_trials"), true);
 }
 
 TEST(Protocol, EveryFaultIsNamedWithTheFileAndTheField) {

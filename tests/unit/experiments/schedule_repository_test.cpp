@@ -6,6 +6,7 @@
 #include <set>
 
 #include "server/storage/migrations.hpp"
+#include "shared/core/error.hpp"
 #include "tests/support/study_refusal.hpp"
 
 namespace leadtime::server::experiments {
@@ -109,7 +110,7 @@ TEST_F(ScheduleRepositoryTest, AStudySessionMovesOnlyAsItsTableAllows) {
   EXPECT_EQ(schedule_->trial(first).state, TrialState::aborted);
   EXPECT_EQ(count("SELECT COUNT(*) FROM trials WHERE state = 'pending'"), plan.protocol.trials_per_subject() - 1);
   // Over: completing it changes nothing.
-  schedule_->complete_session(id);
+  EXPECT_TRUE(schedule_->complete_session(id));
   EXPECT_EQ(schedule_->study_session(id).state, StudySessionState::aborted);
   EXPECT_EQ(study_refusal_of([&] { (void)schedule_->study_session(42); }, StudyError::Kind::not_found),
             "no study session 42");
@@ -219,26 +220,155 @@ TEST_F(ScheduleRepositoryTest, TheExperimentersRedoNeedsAnEndedTrialOfASessionUn
             "study session 1 is aborted: a trial can be redone only while its session is running or paused");
 }
 
-TEST_F(ScheduleRepositoryTest, ASessionRunningWhenTheServerStoppedIsPausedItsRunningTrialAborted) {
+TEST_F(ScheduleRepositoryTest, ASessionRunningWhenTheServerStoppedIsPausedItsRunningTrialAbortedAndRunAgain) {
   const std::int64_t study = study_with("experiment-4", 2);
   const std::int64_t running = schedule_->schedule_session(study, 1).id;
   const std::int64_t waiting = schedule_->schedule_session(study, 2).id;
   (void)schedule_->change_state(running, StudySessionEvent::start);
   const std::int64_t trial = schedule_->run_plan(running).blocks.front().trials.front().id;
   schedule_->trial_started(trial, nanoseconds(1'000'000'000));
+  const std::int64_t trials_before = count("SELECT COUNT(*) FROM trials");
   // The server starts again.
   ScheduleRepository again(db_, studies_);
-  EXPECT_EQ(again.study_session(running).state, StudySessionState::paused);
+  const StudySession paused = again.study_session(running);
+  EXPECT_EQ(paused.state, StudySessionState::paused);
+  EXPECT_EQ(paused.state_reason, "the server stopped while it ran");
   EXPECT_EQ(again.study_session(waiting).state, StudySessionState::scheduled);
-  EXPECT_EQ(again.trial(trial).state, TrialState::aborted);
+  const Trial interrupted = again.trial(trial);
+  EXPECT_EQ(interrupted.state, TrialState::aborted);
+  EXPECT_EQ(interrupted.outcome_json, R"({"aborted":"the server stopped while it ran"})");
+  ASSERT_TRUE(interrupted.redone_by.has_value());
+  EXPECT_EQ(count("SELECT COUNT(*) FROM trials"), trials_before + 1);
   const auto notes = again.notes(running);
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_EQ(notes[0].text,
-            "interrupted: the server stopped while this session ran; its running trial was aborted and it resumes at "
-            "its next trial");
+            "interrupted: the server stopped while this session ran; its running trial was aborted and will be run "
+            "again when it resumes");
   EXPECT_TRUE(again.notes(waiting).empty());
-  // It resumes at its next trial.
-  EXPECT_EQ(again.run_plan(running).blocks.front().trials.front().number, 2);
+  // It resumes with the interrupted trial, in its new row; the planned count is unchanged.
+  const RunnerTrial next = again.run_plan(running).blocks.front().trials.front();
+  EXPECT_EQ(next.id, *interrupted.redone_by);
+  EXPECT_EQ(next.number, 1);
+  EXPECT_EQ(paused.progress().trials, schedule_->study_session(waiting).progress().trials);
+}
+
+TEST_F(ScheduleRepositoryTest, AProtocolMayLeaveAnInterruptedTrialAbortedAndGoOn) {
+  Protocol protocol = *studies_.find_protocol("experiment-4");
+  protocol.redo_interrupted_trials = false;
+  const Study s = studies_.create_study(NewStudy{"no redo", protocol, 11});
+  (void)studies_.create_subject(s.id, "S01", {});
+  const std::int64_t id = schedule_->schedule_session(s.id, 1).id;
+  (void)schedule_->change_state(id, StudySessionEvent::start);
+  const std::int64_t trial = schedule_->run_plan(id).blocks.front().trials.front().id;
+  schedule_->trial_started(trial, nanoseconds(1'000'000'000));
+  ScheduleRepository again(db_, studies_);
+  EXPECT_EQ(again.trial(trial).state, TrialState::aborted);
+  EXPECT_FALSE(again.trial(trial).redone_by.has_value());
+  EXPECT_EQ(again.run_plan(id).blocks.front().trials.front().number, 2);
+  EXPECT_EQ(again.notes(id).back().text,
+            "interrupted: the server stopped while this session ran; its running trial was aborted and it resumes at "
+            "its next trial (the protocol does not run interrupted trials again)");
+}
+
+TEST_F(ScheduleRepositoryTest, AStudySessionCompletesOnlyWhenEveryPlannedTrialIsDone) {
+  const std::int64_t study = study_with("experiment-4", 1);
+  const std::int64_t id = schedule_->schedule_session(study, 1).id;
+  (void)schedule_->change_state(id, StudySessionEvent::start);
+  const RunPlan plan = schedule_->run_plan(id);
+  const auto total = static_cast<std::int64_t>(plan.protocol.trials_per_subject());
+  EXPECT_EQ(schedule_->trials_to_run(id), total);
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->change_state(id, StudySessionEvent::complete); },
+                             StudyError::Kind::conflict),
+            "study session 1 has " + std::to_string(total) +
+                " trials still to run: it cannot complete before every planned trial is done");
+  EXPECT_FALSE(schedule_->complete_session(id));
+  std::int64_t at = 1'000'000'000;
+  const RunnerTrial* last = nullptr;
+  for (const RunnerBlock& b : plan.blocks) {
+    for (const RunnerTrial& t : b.trials) {
+      if (last != nullptr) {
+        schedule_->trial_started(last->id, nanoseconds(at += 1000));
+        (void)schedule_->trial_ended(last->id, RunnerActions::Ended{last->id, true, "{}", false},
+                                     nanoseconds(at += 1000));
+      }
+      last = &t;
+    }
+  }
+  // The last trial runs: still one to go.
+  schedule_->trial_started(last->id, nanoseconds(at += 1000));
+  EXPECT_EQ(schedule_->trials_to_run(id), 1);
+  EXPECT_FALSE(schedule_->complete_session(id));
+  EXPECT_EQ(schedule_->study_session(id).state, StudySessionState::running);
+  (void)schedule_->trial_ended(last->id, RunnerActions::Ended{last->id, true, "{}", false}, nanoseconds(at + 1000));
+  EXPECT_TRUE(schedule_->complete_session(id));
+  const StudySession done = schedule_->study_session(id);
+  EXPECT_EQ(done.state, StudySessionState::completed);
+  EXPECT_EQ(done.progress().completed, done.progress().trials);
+  EXPECT_EQ(done.progress().trials, total);
+}
+
+TEST_F(ScheduleRepositoryTest, ARunWhoseSessionEndedIsPausedItsTrialAbortedWithTheReasonAndRunAgain) {
+  const std::int64_t study = study_with("experiment-4", 1);
+  const std::int64_t id = schedule_->schedule_session(study, 1).id;
+  (void)schedule_->change_state(id, StudySessionEvent::start);
+  const RunnerTrial first = schedule_->run_plan(id).blocks.front().trials.front();
+  schedule_->trial_started(first.id, nanoseconds(1'000'000'000));
+  EXPECT_EQ(schedule_->stop_run(
+                id, StoppedRun{"its teleoperation session ended", std::nullopt, true, nanoseconds(3'000'000'000)}),
+            0u);
+  const StudySession paused = schedule_->study_session(id);
+  EXPECT_EQ(paused.state, StudySessionState::paused);
+  EXPECT_EQ(paused.state_reason, "its teleoperation session ended");
+  const Trial cut = schedule_->trial(first.id);
+  EXPECT_EQ(cut.state, TrialState::aborted);
+  EXPECT_EQ(cut.outcome_json, R"({"aborted":"its teleoperation session ended"})");
+  EXPECT_EQ(*cut.ended_at - *cut.started_at, nanoseconds(2'000'000'000));
+  ASSERT_TRUE(cut.redone_by.has_value());
+  EXPECT_EQ(schedule_->run_plan(id).blocks.front().trials.front().id, *cut.redone_by);
+  EXPECT_EQ(schedule_->notes(id).back().text, "paused: its teleoperation session ended");
+  EXPECT_FALSE(schedule_->has_unwritten());
+  // The experimenter's resume clears the reason.
+  const StudySession resumed = schedule_->change_state(id, StudySessionEvent::resume);
+  EXPECT_EQ(resumed.state, StudySessionState::running);
+  EXPECT_FALSE(resumed.state_reason.has_value());
+}
+
+// The database refuses every write (query_only, as a full disk refuses
+// them): the stopped run shows paused, its trial end waits, and both are
+// written once writes succeed again.
+TEST_F(ScheduleRepositoryTest, AStopTheDatabaseRefusedIsShownPausedAndWrittenOnceItTakesWritesAgain) {
+  const std::int64_t study = study_with("experiment-4", 1);
+  const std::int64_t id = schedule_->schedule_session(study, 1).id;
+  (void)schedule_->change_state(id, StudySessionEvent::start);
+  const RunnerTrial first = schedule_->run_plan(id).blocks.front().trials.front();
+  schedule_->trial_started(first.id, nanoseconds(1'000'000'000));
+  db_.exec("PRAGMA query_only = ON");
+  const RunnerActions::Ended end{first.id, true, R"({"caught":true})", false};
+  EXPECT_THROW((void)schedule_->trial_ended(first.id, end, nanoseconds(2'000'000'000)), Error);
+  EXPECT_EQ(
+      schedule_->stop_run(id, StoppedRun{"a write to the database failed", end, false, nanoseconds(2'000'000'000)}),
+      0u);
+  EXPECT_TRUE(schedule_->has_unwritten());
+  const StudySession shown = schedule_->study_session(id);
+  EXPECT_EQ(shown.state, StudySessionState::paused);
+  EXPECT_EQ(shown.state_reason, "a write to the database failed");
+  EXPECT_EQ(count("SELECT COUNT(*) FROM study_sessions WHERE state = 'running'"), 1);
+  const std::string refusal = study_refusal_of([&] { (void)schedule_->change_state(id, StudySessionEvent::resume); },
+                                               StudyError::Kind::unavailable);
+  EXPECT_NE(refusal.find("study session 1 cannot be written now ("), std::string::npos) << refusal;
+  EXPECT_NE(refusal.find("it can resume once the database takes writes again"), std::string::npos) << refusal;
+  EXPECT_EQ(schedule_->write_stopped(), 0u);
+  db_.exec("PRAGMA query_only = OFF");
+  EXPECT_EQ(schedule_->write_stopped(), 1u);
+  EXPECT_FALSE(schedule_->has_unwritten());
+  EXPECT_EQ(count("SELECT COUNT(*) FROM study_sessions WHERE state = 'paused' AND state_reason = 'a write to the "
+                  "database failed'"),
+            1);
+  const Trial t = schedule_->trial(first.id);
+  EXPECT_EQ(t.state, TrialState::completed);
+  EXPECT_EQ(t.outcome_json, R"({"caught":true})");
+  EXPECT_EQ(schedule_->notes(id).back().text, "paused: a write to the database failed");
+  EXPECT_EQ(schedule_->change_state(id, StudySessionEvent::resume).state, StudySessionState::running);
 }
 
 TEST_F(ScheduleRepositoryTest, ANoteNamesOnlyATrialOfItsSession) {

@@ -67,7 +67,12 @@ TEST(Migrations, ReRunningIsANoOp) {
   const auto again = apply_migrations(db, LEADTIME_MIGRATIONS_DIR);
   EXPECT_TRUE(again.applied.empty());
   EXPECT_EQ(again.schema_version, first_version);
-  EXPECT_EQ(count_rows(db, "schema_version"), first_version);
+  // One row per migration file (versions may skip a number: each file keeps the one it was given).
+  std::int64_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(LEADTIME_MIGRATIONS_DIR)) {
+    files += entry.path().extension() == ".sql" ? 1 : 0;
+  }
+  EXPECT_EQ(count_rows(db, "schema_version"), files);
 }
 
 TEST(Migrations, AppliesOnlyTheMissingOnesInOrder) {

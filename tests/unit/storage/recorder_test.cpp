@@ -82,6 +82,45 @@ TEST_F(RecorderTest, AFailingBatchIsKeptAndCountedNotLost) {
   EXPECT_EQ(count("events"), 0);
 }
 
+// A trigger refuses every insert while the switch row is there, as a full
+// disk refuses the writes; deleting the row gives the space back.
+TEST_F(RecorderTest, CommitsThatFailThenSucceedLeaveTheFailureAsHistoryAndWriteEverything) {
+  {
+    Database db(path_.string());
+    db.exec(
+        "CREATE TABLE disk_full(x); INSERT INTO disk_full VALUES (1); "
+        "CREATE TRIGGER refuse_events BEFORE INSERT ON events WHEN EXISTS (SELECT 1 FROM disk_full) "
+        "BEGIN SELECT RAISE(ABORT, 'database or disk is full'); END;");
+  }
+  Recorder recorder(path_.string(), 10s);
+  const auto before = std::chrono::system_clock::now();
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(recorder.record(EventRecord{1, 1ns * i, "test", ""}));
+  recorder.flush();
+  recorder.flush();
+  const auto failing = recorder.stats();
+  EXPECT_EQ(failing.failed_commits, 2u);
+  EXPECT_EQ(failing.failing, 2u);
+  EXPECT_EQ(failing.pending, 20u);
+  EXPECT_NE(failing.last_error.find("database or disk is full"), std::string::npos) << failing.last_error;
+  ASSERT_TRUE(failing.last_error_at.has_value());
+  EXPECT_GE(*failing.last_error_at, before - 1s);
+  EXPECT_EQ(count("events"), 0);
+  {
+    Database db(path_.string());
+    db.exec("DELETE FROM disk_full");
+  }
+  recorder.flush();
+  const auto healthy = recorder.stats();
+  EXPECT_EQ(healthy.failing, 0u);
+  EXPECT_EQ(healthy.failed_commits, 2u);  // kept as history, with the last error and its time
+  EXPECT_EQ(healthy.last_error, failing.last_error);
+  EXPECT_EQ(healthy.last_error_at, failing.last_error_at);
+  EXPECT_EQ(healthy.pending, 0u);
+  EXPECT_EQ(healthy.written, 20u);
+  EXPECT_EQ(healthy.dropped, 0u);
+  EXPECT_EQ(count("events"), 20);
+}
+
 TEST_F(RecorderTest, EachCommittedBatchIsTimedAndCounted) {
   Recorder recorder(path_.string(), 10s);
   for (int batch = 0; batch < 3; ++batch) {

@@ -7,6 +7,7 @@ import { live } from './session_actions.js';
 import { trialText } from '../hud.js';
 import { outcomeText } from './trial_text.js';
 import { consoleLink } from './schedule_panel.js';
+import { databaseText, reasonText } from './status_text.js';
 
 const POLL_MS = 1000;
 const LAST_OUTCOMES = 5;
@@ -45,12 +46,13 @@ export class MonitorPanel {
       // Without the trial table (an older server) the progress still shows.
       const table = await this.app.api.get(`/api/studies/${this.study.id}/trials`).catch(() => ({ trials: [] }));
       const trials = table.trials.filter((t) => t.study_session_id === id);
+      const health = await this.app.api.get('/api/health').catch(() => null);
       let liveTrial = null;
       if (s.session_id && live(s.state)) {
         liveTrial = await this.app.api.get(`/api/sessions/${s.session_id}`).then((x) => x.trial ?? null, () => null);
       }
       if (id !== this.id) return; // another session is watched now
-      this.render(s, trials, liveTrial);
+      this.render(s, trials, liveTrial, health);
       const seen = `${s.state} ${s.progress.completed}`;
       if (seen !== this.seen) {
         if (this.seen !== null) this.onProgress();
@@ -64,13 +66,14 @@ export class MonitorPanel {
     }
   }
 
-  render(s, trials, liveTrial) {
+  render(s, trials, liveTrial, health) {
     const { trials: total, completed } = s.progress;
     const current = trials.find((t) => t.state === 'running') ?? trials.find((t) => t.state === 'pending') ?? null;
     const block = current ? s.blocks.find((b) => b.id === current.block_id) : null;
     const finished = trials.filter((t) => t.ended_at_ns !== null).sort((a, b) => a.ended_at_ns - b.ended_at_ns).slice(-LAST_OUTCOMES).reverse();
     const info = h('dl', { class: 'monitor-grid' },
-      h('dt', {}, 'state'), h('dd', { id: 'monitor-state', dataset: { state: s.state } }, s.state),
+      h('dt', {}, 'state'), h('dd', { id: 'monitor-state', dataset: { state: s.state } }, s.state, h('span', { class: 'muted state-reason' }, reasonText(s))),
+      h('dt', {}, 'database'), h('dd', { id: 'monitor-database', dataset: { database: health?.database ?? '' } }, databaseText(health)),
       h('dt', {}, 'progress'), h('dd', { id: 'monitor-progress', dataset: { completed, trials: total } },
         h('progress', { max: total, value: completed }), ` ${completed} of ${total} trials (${total ? Math.round((100 * completed) / total) : 0}%)`),
       h('dt', {}, 'block'), h('dd', { id: 'monitor-block' }, block ? `${block.position + 1} of ${s.blocks.length} · ${block.kind === 'familiarisation' ? 'familiarisation' : block.condition} · system ${block.system} · ${block.interface}` : '—'),

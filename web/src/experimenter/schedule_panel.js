@@ -6,6 +6,7 @@ import { ExportControl } from './export_control.js';
 import { clear, h, writeButton } from './dom.js';
 import { fieldRow, formError, onSubmit, select } from './forms.js';
 import { ACTIONS, allowed } from './session_actions.js';
+import { reasonText } from './status_text.js';
 
 // The join links of the live sessions this tab made (POST /api/sessions tells
 // its maker alone, docs/access.md), kept for the tab; a session made
@@ -91,7 +92,7 @@ export class SchedulePanel {
     return h('tr', { dataset: { studySessionId: s.id, state: s.state } },
       h('td', {}, String(s.id)),
       h('td', {}, this.codeOf(s.subject_id)),
-      h('td', { class: 'state', dataset: { state: s.state } }, s.state),
+      h('td', { class: 'state', dataset: { state: s.state } }, s.state, h('span', { class: 'muted state-reason' }, reasonText(s))),
       h('td', {}, s.condition_order.join(' → ')),
       h('td', { class: 'progress-cell' }, `${p.completed} of ${p.trials}`),
       h('td', {}, s.session_id ? h('a', { href: consoleLink(s.session_id), target: '_blank', class: 'console-link' }, consoleLink(s.session_id)) : '—'),
