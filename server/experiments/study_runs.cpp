@@ -264,8 +264,7 @@ void StudyRuns::tick() {
     // (A console's socket may hold an ended session a while: ended is what the registry says.)
     if (!session || sessions_.find_active(session->info().id) != session) {
       // The teleoperation session ended under it: the study session waits, paused, for another.
-      stop(run.study_session_id,
-           StoppedRun{"its teleoperation session ended; resume it in another", std::nullopt, true, now});
+      stop(run.study_session_id, StoppedRun{"its teleoperation session ended", std::nullopt, true, now});
       done.emplace_back(run.study_session_id, json());
       continue;
     }

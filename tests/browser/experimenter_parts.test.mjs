@@ -160,8 +160,8 @@ test('outcomes, durations and replacements in the trial table', () => {
   assert.equal(durationText(1e9, 3.5e9), '2.50 s');
   assert.equal(durationText(1e9, null), '—');
   assert.deepEqual([...replacements([{ id: 5, redo_of: null }, { id: 9, redo_of: 5 }])], [[5, 9]]);
-  assert.equal(outcomeText({ aborted: 'its teleoperation session ended; resume it in another' }),
-    'aborted: its teleoperation session ended; resume it in another');
+  assert.equal(outcomeText({ aborted: 'its teleoperation session ended' }),
+    'aborted: its teleoperation session ended');
 });
 
 test("why the server paused a study session, and the database's health with its failures as history", () => {

@@ -32,6 +32,19 @@ class ScheduleRepositoryTest : public ::testing::Test {
     return s.id;
   }
 
+  // A study session of experiment-4 started, its first trial running since 1 s.
+  struct Running {
+    std::int64_t id = 0;
+    RunnerTrial trial;
+  };
+  Running first_trial_running() {
+    const std::int64_t id = schedule_->schedule_session(study_with("experiment-4", 1), 1).id;
+    (void)schedule_->change_state(id, StudySessionEvent::start);
+    const RunnerTrial first = schedule_->run_plan(id).blocks.front().trials.front();
+    schedule_->trial_started(first.id, nanoseconds(1'000'000'000));
+    return {id, first};
+  }
+
   [[nodiscard]] std::int64_t count(const std::string& sql) {
     storage::Statement q(db_, sql);
     return q.step() ? q.column_int(0) : -1;
@@ -308,11 +321,7 @@ TEST_F(ScheduleRepositoryTest, AStudySessionCompletesOnlyWhenEveryPlannedTrialIs
 }
 
 TEST_F(ScheduleRepositoryTest, ARunWhoseSessionEndedIsPausedItsTrialAbortedWithTheReasonAndRunAgain) {
-  const std::int64_t study = study_with("experiment-4", 1);
-  const std::int64_t id = schedule_->schedule_session(study, 1).id;
-  (void)schedule_->change_state(id, StudySessionEvent::start);
-  const RunnerTrial first = schedule_->run_plan(id).blocks.front().trials.front();
-  schedule_->trial_started(first.id, nanoseconds(1'000'000'000));
+  const auto [id, first] = first_trial_running();
   EXPECT_EQ(schedule_->stop_run(
                 id, StoppedRun{"its teleoperation session ended", std::nullopt, true, nanoseconds(3'000'000'000)}),
             0u);
@@ -337,11 +346,7 @@ TEST_F(ScheduleRepositoryTest, ARunWhoseSessionEndedIsPausedItsTrialAbortedWithT
 // them): the stopped run shows paused, its trial end waits, and both are
 // written once writes succeed again.
 TEST_F(ScheduleRepositoryTest, AStopTheDatabaseRefusedIsShownPausedAndWrittenOnceItTakesWritesAgain) {
-  const std::int64_t study = study_with("experiment-4", 1);
-  const std::int64_t id = schedule_->schedule_session(study, 1).id;
-  (void)schedule_->change_state(id, StudySessionEvent::start);
-  const RunnerTrial first = schedule_->run_plan(id).blocks.front().trials.front();
-  schedule_->trial_started(first.id, nanoseconds(1'000'000'000));
+  const auto [id, first] = first_trial_running();
   db_.exec("PRAGMA query_only = ON");
   const RunnerActions::Ended end{first.id, true, R"({"caught":true})", false};
   EXPECT_THROW((void)schedule_->trial_ended(first.id, end, nanoseconds(2'000'000'000)), Error);

@@ -168,9 +168,9 @@ TEST(StudyJson, EachViewHasTheFieldsTheApiHasAlwaysSent) {
   s.blocks = {ex::Block{1, 0, ex::BlockKind::familiarisation, "A", "A", "display", 20, 3, 0, 1},
               ex::Block{2, 1, ex::BlockKind::condition, "C", "C", "display", 48, 0, 36, 0}};
   const json sess = study_session_json(s);
-  EXPECT_EQ(keys(sess),
-            (std::set<std::string>{"id", "study_id", "subject_id", "state", "square_row", "condition_order", "seed",
-                                   "session_id", "created_at", "started_at", "ended_at", "blocks", "progress"}));
+  EXPECT_EQ(keys(sess), (std::set<std::string>{"id", "study_id", "subject_id", "state", "square_row", "condition_order",
+                                               "seed", "session_id", "created_at", "started_at", "ended_at",
+                                               "state_reason", "blocks", "progress"}));
   EXPECT_EQ(sess["state"], "scheduled");
   EXPECT_EQ(sess["condition_order"], json::array({"A", "C"}));
   EXPECT_EQ(sess["progress"], (json{{"trials", 68}, {"completed", 3}}));
