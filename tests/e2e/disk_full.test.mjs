@@ -5,7 +5,7 @@
 // the test skips and says so.
 
 import assert from 'node:assert/strict';
-import { spawnSync } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
@@ -47,6 +47,22 @@ function fillUp(file) {
   return written;
 }
 
+// A sqlite3 shell that checkpoints the WAL to an empty file and then holds a
+// read transaction on that snapshot (until its stdin ends); again while a
+// writer keeps the checkpoint from completing.
+async function holdEmptyWal(dbPath) {
+  return waitFor(async () => {
+    const shell = spawn('sqlite3', ['-cmd', '.timeout 5000', dbPath], { stdio: ['pipe', 'pipe', 'inherit'] });
+    let out = '';
+    shell.stdout.on('data', (d) => { out += d; });
+    shell.stdin.write("PRAGMA wal_checkpoint(TRUNCATE); BEGIN; SELECT 'held', COUNT(*) FROM trials;\n");
+    await waitFor(() => /held\|/.test(out), 20000, 'the checkpoint and the read');
+    if (out.startsWith('0|')) return shell;
+    shell.kill();
+    return null;
+  }, 30000, 'the WAL checkpointed to nothing and a reader holding it');
+}
+
 const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const protocol = {
   format: 'leadtime-protocol 1', name: 'auto', task: 'catching',
@@ -62,7 +78,9 @@ test('a full disk stops the study run, paused in the API as on the console; spac
     const filler = path.join(dir, 'filler');
     let agent;
     let server;
+    let reader;
     t.after(async () => {
+      reader?.kill();
       fs.rmSync(filler, { force: true });
       await server?.server.stop();
       await agent?.agent.stop();
@@ -85,7 +103,10 @@ test('a full disk stops the study run, paused in the API as on the console; spac
     const before = await health();
     assert.equal(before.database, 'ok');
 
-    // The disk fills: the recorder's commits fail, and so does the runner's next write.
+    // The disk fills: the recorder's commits fail, and so does the runner's next write. The WAL is
+    // emptied to nothing first and a reader then holds that snapshot, so no checkpoint can
+    // reset the WAL and no write finds room in a file the disk gave it before.
+    reader = await holdEmptyWal(server.dbPath);
     assert.ok(fillUp(filler) > 0);
     const degraded = await waitFor(async () => {
       const h = await health();
@@ -109,6 +130,7 @@ test('a full disk stops the study run, paused in the API as on the console; spac
 
     // Space comes back: the queued records are written and health is ok again, the failure kept as history.
     fs.rmSync(filler);
+    reader.stdin.end();
     const recovered = await waitFor(async () => {
       const h = await health();
       return h.database === 'ok' && h.recorder.pending === 0 ? h : null;
