@@ -43,13 +43,13 @@ export class TrialsPanel {
       h('td', {}, t.set_number === 0 ? 'practice' : String(t.set_number)),
       h('td', {}, t.recorded ? 'yes' : 'no'),
       h('td', { class: 'state', dataset: { state: t.state } }, t.state,
-        t.state === 'redone' && replaced.has(t.id) ? h('span', { class: 'muted' }, ` → trial ${replaced.get(t.id)}`) : null,
+        replaced.has(t.id) ? h('span', { class: 'muted replaced-by' }, ` → trial ${replaced.get(t.id)}`) : null,
         t.redo_of ? h('span', { class: 'muted' }, ` (redo of ${t.redo_of})`) : null),
       h('td', { class: 'outcome' }, outcomeText(t.outcome)),
       h('td', {}, timeText(t.started_at_ns)),
       h('td', {}, durationText(t.started_at_ns, t.ended_at_ns)),
       h('td', { class: 'actions' },
-        writeButton(write && (t.state === 'completed' || t.state === 'aborted'), 'redo', () => this.redo(t), { dataset: { action: 'redo' } }),
+        writeButton(write && (t.state === 'completed' || t.state === 'aborted') && !replaced.has(t.id), 'redo', () => this.redo(t), { dataset: { action: 'redo' } }),
         // rel=opener: the replay's tab starts with this tab's token (sessionStorage is copied to it).
         h('a', { href: `/?replay=${t.id}`, target: '_blank', rel: 'opener', class: 'replay-link' }, 'replay'),
         t.state === 'pending' ? null : new ExportControl(this.app, { scope: 'trial', id: t.id }).element)));
