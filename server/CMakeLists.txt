@@ -41,6 +41,7 @@ add_library(leadtime_server STATIC
   predict/arm_predictor.cpp
   session/agent_link.cpp
   session/assistance.cpp
+  session/console_slots.cpp
   session/catching_room.cpp
   session/driving_room.cpp
   session/input_arbiter.cpp

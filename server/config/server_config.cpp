@@ -143,6 +143,15 @@ ServerConfig load_config_file(const std::filesystem::path& path, ServerConfig ba
     }
     k.finish();
   }
+  if (const json* c = f.object("consoles")) {
+    JsonFields k(*c, where + "consoles: ");
+    ConsolesConfig& s = base.consoles;
+    assign(s.operators_per_session, k.integer("operators_per_session", 1, 256));
+    assign(s.observers_per_session, k.integer("observers_per_session", 0, 1024));
+    assign(s.observers_per_address, k.integer("observers_per_address", 0, 1024));
+    assign_ms(s.slow_observer_timeout, k.integer("slow_observer_timeout_ms", 100, 60000));
+    k.finish();
+  }
   f.finish();
   if (base.http_address.empty()) throw Error(where + "field 'http_address' must not be empty");
   return base;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -34,6 +35,17 @@ struct CatchingConfig {
   // The operator is told when automatic catching moves the arm (the console
   // turns the can green); false for the thesis's uninformed subjects.
   bool informed = true;
+};
+
+// The consoles of each session (docs/sessions.md#consoles): observers
+// (without the join token) never take an operator's slot.
+struct ConsolesConfig {
+  std::size_t operators_per_session = 8;
+  std::size_t observers_per_session = 32;
+  std::size_t observers_per_address = 8;  // of one session, from one client address
+  // An observer whose frame has waited this long to be written (it does not
+  // read) is closed.
+  std::chrono::milliseconds slow_observer_timeout{3000};
 };
 
 struct ServerConfig {
@@ -75,6 +87,7 @@ struct ServerConfig {
   std::chrono::duration<double> laser_filter{0.50};
   HapticsConfig haptics;
   CatchingConfig catching;
+  ConsolesConfig consoles;
   // The world map of the robot's site (obstacle forces, the console's scene); empty: none.
   std::filesystem::path map_path;
 };

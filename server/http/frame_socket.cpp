@@ -54,12 +54,14 @@ void FrameSocket::on_read(const boost::system::error_code& ec) {
 
 void FrameSocket::send(std::shared_ptr<const std::string> frame, FrameKind kind, Encoding encoding) {
   if (!open()) return;
+  if (stalled()) return cut();
   queue_.push({std::move(frame), kind, encoding});
   do_write();
 }
 
 void FrameSocket::close(const beast::websocket::close_reason& reason) {
   if (!open()) return;
+  if (stalled()) return cut();
   closing_ = true;
   close_reason_ = reason;
   do_write();
@@ -74,6 +76,7 @@ void FrameSocket::do_write() {
     return;
   }
   queue_.start_writing();
+  write_started_ = std::chrono::steady_clock::now();
   ws_.text(queue_.front().encoding == Encoding::text);
   websocket_io::async_write(ws_, asio::buffer(*queue_.front().bytes),
                             {shared_from_this(), [](FrameSocket& s, const auto& ec, std::size_t) { s.on_write(ec); }});
@@ -88,6 +91,27 @@ void FrameSocket::on_write(const boost::system::error_code& ec) {
   }
   queue_.written();
   do_write();
+}
+
+bool FrameSocket::stalled() const noexcept {
+  return limits_.stall_timeout > std::chrono::milliseconds{0} && queue_.writing() &&
+         std::chrono::steady_clock::now() - write_started_ > limits_.stall_timeout;
+}
+
+void FrameSocket::cut() {
+  on_stalled();
+  open_ = false;
+  auto& stream = beast::get_lowest_layer(ws_);
+  boost::system::error_code ignored;
+  stream.socket().set_option(asio::socket_base::linger(true, 0), ignored);
+  // The pending read and write end with operation_aborted (on_gone, no report).
+  stream.close();
+}
+
+std::string FrameSocket::peer_address() const {
+  boost::system::error_code ec;
+  const auto peer = beast::get_lowest_layer(ws_).socket().remote_endpoint(ec);
+  return ec ? std::string() : peer.address().to_string();
 }
 
 void FrameSocket::fail(const boost::system::error_code& ec, const char* what) const {

@@ -4,7 +4,8 @@
 // a haptic bridge's (haptics_socket.hpp), a replay's (replay_socket.hpp):
 // the stream, the accept, TCP_NODELAY, the read loop, the bounded send queue
 // in which a newer state frame replaces an unsent older one (send_queue.hpp),
-// the close, and one fail() (socket_failure.hpp).
+// the close, one fail() (socket_failure.hpp), and, where a subclass asks,
+// the cut of a peer that stops reading.
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
@@ -13,6 +14,7 @@
 #include <boost/beast/http/string_body.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <boost/beast/websocket/stream.hpp>
+#include <chrono>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -29,6 +31,9 @@ class FrameSocket : public std::enable_shared_from_this<FrameSocket> {
     std::size_t queue_limit = 8;       // frames held, the one being written included (at least 2)
     std::size_t message_limit = 4096;  // bytes of one incoming message
     int send_buffer_bytes = 0;         // the kernel's send buffer; 0 keeps the system's
+    // A frame that has waited this long to be written (the peer does not
+    // read) cuts the connection; 0 never does.
+    std::chrono::milliseconds stall_timeout{0};
   };
   using Encoding = SendQueue::Encoding;
 
@@ -49,12 +54,16 @@ class FrameSocket : public std::enable_shared_from_this<FrameSocket> {
   virtual void on_message(std::string_view bytes, bool text) = 0;
   // The peer is gone: a read or a write failed (a close among them). May come twice.
   virtual void on_gone() {}
+  // The peer stopped reading past Limits::stall_timeout: the connection is cut next.
+  virtual void on_stalled() {}
 
   void send(std::shared_ptr<const std::string> frame, FrameKind kind, Encoding encoding = Encoding::text);
   // Takes no more frames, writes those already held, then closes with `reason`.
   void close(const boost::beast::websocket::close_reason& reason);
   // Accepted, not failed, not closing: frames sent now are written.
   [[nodiscard]] bool open() const noexcept { return open_ && !closing_; }
+  // The client's IP address, as text ("" once the connection is gone).
+  [[nodiscard]] std::string peer_address() const;
 
   // The executor (strand) of the connection, for a subclass's timers.
   [[nodiscard]] boost::beast::tcp_stream::executor_type executor() { return ws_.get_executor(); }
@@ -71,6 +80,11 @@ class FrameSocket : public std::enable_shared_from_this<FrameSocket> {
   void do_write();
   void on_write(const boost::system::error_code& ec);
   void fail(const boost::system::error_code& ec, const char* what) const;
+  // True when the frame being written has waited past the stall timeout.
+  [[nodiscard]] bool stalled() const noexcept;
+  // Drops what is unsent and resets the connection: a peer that does not
+  // read would never take a close frame either.
+  void cut();
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
@@ -80,6 +94,7 @@ class FrameSocket : public std::enable_shared_from_this<FrameSocket> {
   bool open_ = false;
   bool closing_ = false;
   bool close_sent_ = false;
+  std::chrono::steady_clock::time_point write_started_{};
   boost::beast::websocket::close_reason close_reason_;
 };
 

@@ -38,8 +38,9 @@ std::optional<ApiResponse> play(storage::Database& db, const experiments::Replay
 
 }  // namespace
 
-std::optional<ApiResponse> join_console(const RouteCall& call, AppContext&, Handoff& connection) {
-  std::make_shared<WebSocketSession>(connection.take_socket(), call.session, call.operates)
+std::optional<ApiResponse> join_console(const RouteCall& call, AppContext& app, Handoff& connection) {
+  std::make_shared<WebSocketSession>(connection.take_socket(), call.session, call.operates,
+                                     app.config.consoles.slow_observer_timeout)
       ->run(connection.take_request());
   return std::nullopt;
 }

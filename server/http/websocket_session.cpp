@@ -1,5 +1,7 @@
 #include "server/http/websocket_session.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <nlohmann/json.hpp>
 
 #include "server/http/input_message.hpp"
@@ -10,8 +12,10 @@ namespace leadtime::server {
 namespace websocket = boost::beast::websocket;
 
 WebSocketSession::WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session,
-                                   bool operates)
-    : FrameSocket(std::move(socket), "websocket", {queue_limit, message_limit, send_buffer_bytes}),
+                                   bool operates, std::chrono::milliseconds stall_timeout)
+    : FrameSocket(
+          std::move(socket), "websocket",
+          {queue_limit, message_limit, send_buffer_bytes, operates ? std::chrono::milliseconds{0} : stall_timeout}),
       session_(std::move(session)),
       operates_(operates) {}
 
@@ -19,7 +23,8 @@ void WebSocketSession::on_open() {
   // First the console learns whether it operates or watches.
   const nlohmann::json role = {{"type", "role"}, {"role", operates_ ? "operator" : "observer"}};
   send(std::make_shared<const std::string>(json_text(role)), FrameKind::message);
-  if (const Admission added = session_->add_sink(self<WebSocketSession>()); !added) {
+  const ConsoleRole slot = operates_ ? ConsoleRole::operator_console : ConsoleRole::observer;
+  if (const Admission added = session_->add_sink(self<WebSocketSession>(), slot, peer_address()); !added) {
     if (added.reason() != Refused::too_many) return session_ended();
     return close(websocket::close_reason(websocket::close_code::try_again_later, added.message()));
   }
@@ -40,6 +45,12 @@ void WebSocketSession::on_message(std::string_view bytes, bool text) {
   } else {
     send_error(std::get<std::string>(parsed));
   }
+}
+
+void WebSocketSession::on_stalled() {
+  session_->count_slow_console();
+  // Once per console, and the observers of a session are bounded: rare enough to write at once.
+  spdlog::info("session {}: an observer at {} stopped reading its frames; closed", session_->info().id, peer_address());
 }
 
 void WebSocketSession::refuse_unless_taken(const Admission& admission) {

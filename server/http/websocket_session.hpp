@@ -2,9 +2,11 @@
 
 // A console's WebSocket on /ws/sessions/{id}: state frames out at the stream
 // rate, operator input in. A console too slow to take every frame gets the
-// newest state instead of a queue of old ones, never memory (frame_socket.hpp).
+// newest state instead of a queue of old ones, never memory (frame_socket.hpp);
+// an observer that stops reading is closed (docs/sessions.md#consoles).
 
 #include <boost/asio/ip/tcp.hpp>
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -21,7 +23,10 @@ class WebSocketSession : public FrameSocket, public StateSink {
 
   // `operates`: joined with the session's join token (or in an open practice
   // room); otherwise the console watches and its input is refused.
-  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session, bool operates);
+  // `stall_timeout`: how long an observer's frame may wait to be written
+  // before the observer is closed (0: never).
+  WebSocketSession(boost::asio::ip::tcp::socket&& socket, std::shared_ptr<Session> session, bool operates,
+                   std::chrono::milliseconds stall_timeout);
 
   void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) override;
   void session_ended() override;
@@ -29,6 +34,7 @@ class WebSocketSession : public FrameSocket, public StateSink {
  private:
   void on_open() override;
   void on_message(std::string_view bytes, bool text) override;
+  void on_stalled() override;
   void send_error(const std::string& message);
   // Tells the console why its input was not taken.
   void refuse_unless_taken(const Admission& admission);

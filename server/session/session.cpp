@@ -40,7 +40,9 @@ Session::Session(asio::io_context& ioc, SessionInfo info, const ServerConfig& co
       from_agent_(config.emulate_from_agent),
       socket_(ioc),
       tick_timer_(ioc, tick_rate_hz),
-      stream_timer_(ioc, config.stream_rate_hz) {
+      stream_timer_(ioc, config.stream_rate_hz),
+      consoles_(ConsoleLimits{config.consoles.operators_per_session, config.consoles.observers_per_session,
+                              config.consoles.observers_per_address}) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(info_.agent.host, ec);
   if (ec) throw Error("agent '" + info_.agent.to_string() + "': " + ec.message());
@@ -80,10 +82,8 @@ void Session::stop() {
   bridge_.reset();
   boost::system::error_code ignored;
   socket_.close(ignored);
-  for (const auto& weak : sinks_) {
-    if (const auto sink = weak.lock()) sink->session_ended();
-  }
-  sinks_.clear();
+  consoles_.for_each([](StateSink& sink) { sink.session_ended(); });
+  consoles_.clear();
 }
 
 Session::~Session() { haptic_thread_.stop(); }
@@ -156,12 +156,10 @@ ThrowAdmission Session::request_throw() {
   return core_.request_throw(clock_.now());
 }
 
-Admission Session::add_sink(const std::shared_ptr<StateSink>& sink) {
+Admission Session::add_sink(const std::shared_ptr<StateSink>& sink, ConsoleRole role, const std::string& address) {
   // A console may finish its upgrade just after the session ended.
   if (!running_) return Admission::refused(Refused::session_ended, "the session has ended");
-  std::erase_if(sinks_, [](const auto& w) { return w.expired(); });
-  if (sinks_.size() >= sink_limit) return Admission::refused(Refused::too_many, "too many consoles");
-  sinks_.push_back(sink);
+  if (Admission added = consoles_.add(sink, role, address, info_.id); !added) return added;
   // The scene first, so the console draws the room before the robot in it.
   if (world_ != nullptr) sink->send_frame(world_->scene_frame(), FrameKind::message);
   return Taken{};
@@ -205,17 +203,14 @@ void Session::transmit(std::span<const std::byte> bytes) {
 }
 
 void Session::send_frame() {
-  std::erase_if(sinks_, [](const auto& w) { return w.expired(); });
-  if (sinks_.empty()) return;
+  if (consoles_.empty()) return;
   json frame = live_json();
   frame["type"] = "state";
   frame["session_id"] = info_.id;
   frame["seq"] = ++frame_sequence_;
   // One serialization shared by every console.
   const auto text = std::make_shared<const std::string>(json_text(frame));
-  for (const auto& weak : sinks_) {
-    if (const auto sink = weak.lock()) sink->send_frame(text, FrameKind::state);
-  }
+  consoles_.for_each([&](StateSink& sink) { sink.send_frame(text, FrameKind::state); });
 }
 
 std::optional<Session::CatchingStatus> Session::catching_status() const {
@@ -253,8 +248,26 @@ std::vector<ReportedPose> Session::take_poses() {
 json Session::live_json() {
   json j = snapshot_json(core_.snapshot(clock_.now()), core_.receive_counters(), send_failures_, agent_unreachable_);
   j["haptics"] = haptics_json();
+  j["consoles"] = consoles_json();
   if (!trial_view_.is_null()) j["trial"] = trial_view_;
   return j;
+}
+
+json Session::consoles_json() {
+  const ConsoleCounts c = consoles_.counts();
+  const ConsoleLimits& l = consoles_.limits();
+  return {{"operators", c.operators},
+          {"observers", c.observers},
+          {"limits",
+           {{"operators", l.operators},
+            {"observers_per_session", l.observers},
+            {"observers_per_address", l.observers_per_address},
+            {"slow_observer_timeout_ms", config_.consoles.slow_observer_timeout.count()}}},
+          {"refused_by_reason",
+           {{"operators", c.refused_operators},
+            {"observers_per_session", c.refused_observers_per_session},
+            {"observers_per_address", c.refused_observers_per_address}}},
+          {"closed_slow", c.closed_slow}};
 }
 
 json Session::haptics_json() {

@@ -24,6 +24,7 @@
 #include "server/haptics/haptic_loop.hpp"
 #include "server/haptics/haptic_thread.hpp"
 #include "server/session/catching_room.hpp"
+#include "server/session/console_slots.hpp"
 #include "server/session/driving_room.hpp"
 #include "server/session/session_core.hpp"
 #include "server/session/session_provenance.hpp"
@@ -57,7 +58,6 @@ struct BridgeInfo {
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  static constexpr std::size_t sink_limit = 32;  // consoles per session
   static constexpr double tick_rate_hz = 1000.0;
 
   // `world` (may be null: no map) must outlive the session.
@@ -76,7 +76,11 @@ class Session : public std::enable_shared_from_this<Session> {
   [[nodiscard]] storage::ProvenanceRecord provenance_row() const { return provenance_.row(clock_.now()); }
   // A catching room's next throw (POST /api/sessions/{id}/throws).
   [[nodiscard]] ThrowAdmission request_throw();
-  [[nodiscard]] Admission add_sink(const std::shared_ptr<StateSink>& sink);
+  // A console joins, in a slot of its role (console_slots.hpp); `address`: the client's.
+  [[nodiscard]] Admission add_sink(const std::shared_ptr<StateSink>& sink, ConsoleRole role,
+                                   const std::string& address);
+  // A console was closed for not reading its frames.
+  void count_slow_console() noexcept { consoles_.count_slow_close(); }
 
   // One bridge at a time drives the session's handle; its haptics thread runs while one is attached.
   [[nodiscard]] Admission attach_bridge(const BridgeInfo& bridge);
@@ -128,6 +132,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void send_frame();
 
   [[nodiscard]] nlohmann::json haptics_json();
+  [[nodiscard]] nlohmann::json consoles_json();
 
   SessionInfo info_;
   const ServerConfig& config_;
@@ -154,7 +159,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::uint64_t send_failures_ = 0;
   std::uint64_t agent_unreachable_ = 0;  // ICMP port unreachable seen
   std::uint64_t frame_sequence_ = 0;
-  std::vector<std::weak_ptr<StateSink>> sinks_;
+  ConsoleSlots consoles_;
   nlohmann::json trial_view_;  // null until a study runs here
 };
 
