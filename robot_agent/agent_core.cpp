@@ -62,7 +62,7 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
       handle_command(now, *command);
     }
   } else if (const auto* arm = std::get_if<wire::ArmCommand>(&d.payload)) {
-    handle_arm_command(*arm);
+    handle_arm_command(now, *arm);
   } else if (const auto* request = std::get_if<wire::ThrowRequest>(&d.payload)) {
     bump(counters_.throw_requests);
     if (catching_) {
@@ -117,7 +117,7 @@ void AgentCore::handle_command(nanoseconds now, const wire::DriveCommand& c) noe
   }
 }
 
-void AgentCore::handle_arm_command(const wire::ArmCommand& c) noexcept {
+void AgentCore::handle_arm_command(nanoseconds now, const wire::ArmCommand& c) noexcept {
   bump(counters_.arm_commands_received);
   if (!catching_) {
     bump(counters_.wrong_site_messages);
@@ -130,7 +130,10 @@ void AgentCore::handle_arm_command(const wire::ArmCommand& c) noexcept {
   switch (arm_schedule_.admit(TimedArmCommand{c.sequence, c.exec_time, control, target})) {
     case Admission::stale: bump(counters_.arm_commands_stale); break;
     case Admission::queue_full: bump(counters_.arm_commands_queue_full); break;
-    default: break;
+    default:
+      newest_arm_exec_time_ = std::max(newest_arm_exec_time_, std::max(c.exec_time, now));
+      any_arm_command_ = true;
+      break;
   }
 }
 
@@ -182,6 +185,14 @@ void AgentCore::take_drive_command(nanoseconds t) noexcept {
   }
 }
 
+void AgentCore::watch_arm(nanoseconds t, bool taken) noexcept {
+  if (taken) arm_watchdog_stopped_ = false;
+  if (any_arm_command_ && !arm_watchdog_stopped_ && t > newest_arm_exec_time_ + options_.watchdog_grace) {
+    arm_watchdog_stopped_ = true;
+    bump(counters_.arm_watchdog_stops);
+  }
+}
+
 void AgentCore::cycle(nanoseconds t) {
   // The odometry of t reports the command in force up to t.
   const TimedCommand in_force = active_;
@@ -191,6 +202,8 @@ void AgentCore::cycle(nanoseconds t) {
   command.drive = active_;
   command.watchdog_stop = watchdog_stopped_;
   command.arm = arm_schedule_.due(t);
+  if (catching_) watch_arm(t, !command.arm.empty());
+  command.arm_watchdog_stop = arm_watchdog_stopped_;
   robot_.write(t, command);
   arm_schedule_.pop(command.arm.size());
 
@@ -272,7 +285,8 @@ void AgentCore::report_catching(const CatchingReading& c) noexcept {
     a.qd_radps[i] = f.arm.qd_radps[i];
   }
   a.last_command_sequence = f.last_command_sequence;
-  a.flags = (simulated_ ? wire::arm_simulated : 0U) | (f.assisted ? wire::arm_assisted : 0U);
+  a.flags = (simulated_ ? wire::arm_simulated : 0U) | (f.assisted ? wire::arm_assisted : 0U) |
+            (arm_watchdog_stopped_ ? wire::arm_watchdog_stop : 0U);
   a.throws_fired = f.throws_fired;
   if (f.last_throw) {
     a.last_throw_number = f.last_throw->number;

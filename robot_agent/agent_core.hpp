@@ -5,7 +5,7 @@
 // core runs behind UDP in leadtime-agent and on a virtual clock in tests.
 //
 // The core is the protocol side: the signed link, the command schedules
-// (the artificial delay of thesis §3.1.1), the watchdog and the reports. It
+// (the artificial delay of thesis §3.1.1), the watchdogs and the reports. It
 // runs the robot only through robot_agent/robot_interface.hpp, cycle by
 // cycle; which robot that is (simulated driving robot, simulated catching
 // site, or real hardware) is the caller's choice.
@@ -51,6 +51,7 @@ struct AgentCounters {
   std::atomic<std::uint64_t> time_requests{0};
   std::atomic<std::uint64_t> sent{0};
   std::atomic<std::uint64_t> watchdog_stops{0};
+  std::atomic<std::uint64_t> arm_watchdog_stops{0};  // arm commands stopped: the arm stopped where it was
   std::atomic<std::uint64_t> sessions_seen{0};
   std::atomic<std::uint64_t> arm_commands_received{0};
   std::atomic<std::uint64_t> arm_commands_stale{0};  // no newer than one already scheduled
@@ -79,15 +80,18 @@ class AgentCore {
   }
 
   [[nodiscard]] bool watchdog_stopped() const noexcept { return watchdog_stopped_; }
+  [[nodiscard]] bool arm_watchdog_stopped() const noexcept { return arm_watchdog_stopped_; }
   [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return receiver_.counters(); }
 
  private:
   void handle_command(std::chrono::nanoseconds now, const wire::DriveCommand& c) noexcept;
-  void handle_arm_command(const wire::ArmCommand& c) noexcept;
+  void handle_arm_command(std::chrono::nanoseconds now, const wire::ArmCommand& c) noexcept;
   void advance_cycles(std::chrono::nanoseconds now);
   void cycle(std::chrono::nanoseconds t);
   void take_drive_command(std::chrono::nanoseconds t) noexcept;
+  // The arm's watchdog, as the drive's: `taken`, an arm command executes at t.
+  void watch_arm(std::chrono::nanoseconds t, bool taken) noexcept;
   void report_drive(std::chrono::nanoseconds t, const DriveReading& d, const TimedCommand& in_force,
                     bool stopped) noexcept;
   void report_catching(const CatchingReading& c) noexcept;
@@ -110,6 +114,9 @@ class AgentCore {
   bool any_command_ = false;
   std::chrono::nanoseconds newest_exec_time_{0};
   bool watchdog_stopped_ = false;
+  bool any_arm_command_ = false;
+  std::chrono::nanoseconds newest_arm_exec_time_{0};
+  bool arm_watchdog_stopped_ = false;
   std::uint32_t collisions_logged_ = 0;
 
   std::chrono::nanoseconds next_cycle_;

@@ -41,9 +41,10 @@ void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::
     const auto& k = site->counters();
     spdlog::info(
         "catching: throws {} (caught {}, missed {}); camera frames {}, ball seen in {}; arm commands {} (stale {}); "
-        "throw requests {}; messages for the other kind of site {}",
+        "arm watchdog stops {}; throw requests {}; messages for the other kind of site {}",
         site->throws_fired(), k.caught, k.missed, k.frames, k.seen, c.arm_commands_received.load(),
-        c.arm_commands_stale.load(), c.throw_requests.load(), c.wrong_site_messages.load());
+        c.arm_commands_stale.load(), c.arm_watchdog_stops.load(), c.throw_requests.load(),
+        c.wrong_site_messages.load());
   }
   if (robot != nullptr && robot->collisions() > 0) spdlog::info("collisions {}", robot->collisions());
 }
@@ -78,7 +79,8 @@ int main(int argc, char** argv) {
                  "emulate the network on what this agent sends: a preset (lan, intercontinental, geostationary) "
                  "and/or key=value items, e.g. 'delay=150ms,jitter=30ms,loss=0.02,seed=7'");
   app.add_option("--watchdog-grace-ms", grace_ms,
-                 "brake to a stop when the newest command's execution time is this far past")
+                 "brake to a stop (a catching site: stop the arm where it is) when the newest command's execution "
+                 "time is this far past")
       ->check(CLI::Range(20.0, 10000.0))
       ->capture_default_str();
   app.add_option("--max-speed", robot.drive.max_speed_mps, "robot speed limit [m/s]")

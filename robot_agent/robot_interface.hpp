@@ -32,7 +32,10 @@
 //   The drive command is written every cycle: it is the one in force, and
 //   when the watchdog has stopped the robot it asks for speed 0 along the
 //   present arc (`watchdog_stop`): brake at the robot's braking deceleration.
-//   An arm command is written once, in the cycle its execution time falls in.
+//   An arm command is written once, in the cycle its execution time falls in;
+//   when the arm commands have stopped (`arm_watchdog_stop`) the arm stops
+//   where it is (each joint braking at its limit) and holds there, running
+//   neither its last target nor automatic catching, until the next command.
 // - Stamp measurements with the time they were taken, in the core's clock
 //   (the clock of start_at() and of every t): odometry as of t, each
 //   localization with its `measured_at`, each camera frame with its `time`.
@@ -81,6 +84,7 @@ struct RobotCommand {
   // Catching: the arm commands whose execution time came since the last
   // cycle, in execution order (usually none, at most a few). Valid during write().
   std::span<const TimedArmCommand> arm;
+  bool arm_watchdog_stop = false;  // arm commands stopped arriving: the arm stops where it is and holds
 };
 
 // A laser (absolute) localization of a driving robot: the pose in the map's

@@ -328,6 +328,9 @@ void CatchingSite::advance(nanoseconds now, CatchingSiteObserver& observer) {
 
 void CatchingSite::write(nanoseconds t, const RobotCommand& command) {
   for (const TimedArmCommand& c : command.arm) command_arm(c.sequence, c.control, c.base_target_room_m);
+  // Once, when the watchdog stops the arm: from then on it holds where it comes to rest.
+  if (command.arm_watchdog_stop && !arm_stopped_) controller_.stop();
+  arm_stopped_ = command.arm_watchdog_stop;
   begin_step(t);
 }
 

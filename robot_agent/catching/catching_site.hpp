@@ -189,6 +189,7 @@ class CatchingSite final : public RobotInterface {
   std::uint64_t frame_index_ = 0;
 
   std::uint64_t applied_sequence_ = 0;  // newest taken
+  bool arm_stopped_ = false;            // the agent's arm watchdog holds the arm
 
   BallPhase ball_ = BallPhase::loaded;
   models::BallState truth_;

@@ -374,6 +374,12 @@ void CatchingRoom::on_arm_state(nanoseconds now, const wire::ArmState& s, const 
   for (Eigen::Index i = 0; i < models::JointVector::RowsAtCompileTime; ++i) measured_q_rad_[i] = s.q_rad[i];
   arm_measured_ = true;
   measured_assisted_ = (s.flags & wire::arm_assisted) != 0;
+  if (const bool stopped = (s.flags & wire::arm_watchdog_stop) != 0; stopped != measured_watchdog_stop_) {
+    measured_watchdog_stop_ = stopped;
+    if (stopped) ++counters_.arm_watchdog_stops;
+    record_event(now, stopped ? "arm_watchdog_stop" : "arm_watchdog_clear",
+                 stopped ? "no arm command reached the agent: the arm holds where it stopped" : "arm commands again");
+  }
   if (!sync.synced()) return;
   if (predictor_->on_measurement(sync.to_server(s.measured_at), measured_q_rad_)) {
     ++counters_.corrections;
@@ -405,6 +411,7 @@ CatchingSnapshot CatchingRoom::snapshot(nanoseconds now, nanoseconds virtual_del
     s.assisted = shown_->model().assisted();
   }
   s.measured_assisted = measured_assisted_;
+  s.watchdog_stop = measured_watchdog_stop_;
   s.informed = params_.informed;
   s.mode = mode_;
   if (arbiter_.live(now)) s.target_m = bounded_target_m_;

@@ -168,6 +168,7 @@ class CatchingRoom final : public Room {
   std::chrono::nanoseconds newest_arm_measured_at_{std::chrono::nanoseconds::min()};
   models::JointVector measured_q_rad_ = models::JointVector::Zero();
   bool measured_assisted_ = false;
+  bool measured_watchdog_stop_ = false;
   std::optional<ThrowOutcome> last_throw_;
   CatchingCounters counters_;
 };

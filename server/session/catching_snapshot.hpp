@@ -41,6 +41,7 @@ struct CatchingCounters {
   std::uint64_t corrections = 0;         // measured poses compared with the model
   std::uint64_t corrections_missed = 0;  // measured at an instant the model no longer holds
   std::uint64_t targets_bounded = 0;     // operator targets moved inside the virtual walls
+  std::uint64_t arm_watchdog_stops = 0;  // the agent's arm state turned to its watchdog's stop
 };
 
 struct ThrowOutcome {
@@ -62,6 +63,7 @@ struct CatchingSnapshot {
   models::JointVector correction_rad = models::JointVector::Zero();       // δ
   bool assisted = false;           // the model's: automatic catching moves the arm τv ahead
   bool measured_assisted = false;  // the agent's flag (delayed)
+  bool watchdog_stop = false;      // the agent's arm watchdog holds the arm: no command reached it (delayed)
   bool informed = true;
   wire::ArmMode mode = wire::ArmMode::automatic;
   std::optional<Eigen::Vector3d> target_m;  // the bounded operator target, while live

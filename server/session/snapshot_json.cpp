@@ -73,6 +73,7 @@ json catching_json(const CatchingSnapshot& c) {
         {"target_m", c.target_m ? vector_json(*c.target_m) : json()},
         {"measured_joints_rad", joints_json(c.measured_joints_rad)},
         {"measured_assisted", c.measured_assisted},
+        {"watchdog_stop", c.watchdog_stop},
         {"correction_rad", joints_json(c.correction_rad)}}},
       {"informed", c.informed},
       {"ball", ball_json(c.ball)},
@@ -91,7 +92,8 @@ json catching_json(const CatchingSnapshot& c) {
         {"arm_states_received", n.arm_states_received},
         {"corrections", n.corrections},
         {"corrections_missed", n.corrections_missed},
-        {"targets_bounded", n.targets_bounded}}},
+        {"targets_bounded", n.targets_bounded},
+        {"arm_watchdog_stops", n.arm_watchdog_stops}}},
   };
 }
 

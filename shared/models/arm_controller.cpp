@@ -131,6 +131,12 @@ void ArmController::clear_catch() noexcept {
   if (control_ == ArmControl::automatic) goal_rad_ = placement_.arm->home_rad;
 }
 
+void ArmController::stop() noexcept {
+  catch_point_.reset();
+  control_ = ArmControl::target;
+  goal_rad_ = stopping_point(params_.limits, state_);
+}
+
 void ArmController::step(std::chrono::duration<double> dt) noexcept {
   if (const auto next = models::step(params_.limits, state_, goal_rad_, dt)) state_ = *next;
 }

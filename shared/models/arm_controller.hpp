@@ -93,6 +93,10 @@ class ArmController {
   // The throw is over: forget the catch point; automatic control waits at
   // the home pose for the next throw.
   void clear_catch() noexcept;
+  // Commands stopped coming (the agent's arm watchdog): every joint brakes at
+  // its acceleration limit and the arm holds where it comes to rest, under
+  // target control, so no ball estimate moves it until the next command.
+  void stop() noexcept;
   // Moves the joints `dt` along the profile to the present goal.
   void step(std::chrono::duration<double> dt) noexcept;
 

@@ -209,7 +209,8 @@ enum class ThrowVerdict : std::uint8_t { none = 0, caught = 1, missed = 2 };
 // Flags of the arm state.
 inline constexpr std::uint32_t arm_assisted = 1U << 0;   // the automatic catcher moves the arm now
 inline constexpr std::uint32_t arm_simulated = 1U << 1;  // the arm is a simulation
-inline constexpr std::uint32_t arm_flag_mask = 0x3;
+inline constexpr std::uint32_t arm_watchdog_stop = 1U << 2;  // arm commands stopped: the arm holds where it stopped
+inline constexpr std::uint32_t arm_flag_mask = 0x7;
 
 // The arm as measured, at 50 Hz, with the newest finished throw repeated in
 // every one, so a lost datagram loses no outcome.

@@ -212,4 +212,21 @@ describe('catching HUD and frame', () => {
     assert.equal(root.elements.get('live-input').textContent, 'none');
     assert.equal(root.elements.get('live-input').dataset.source, '');
   });
+
+  test('the arm watchdog\'s stop: parsed, told in the catching row and shown as a banner until it clears', () => {
+    const root = fakeRoot({ hidden: ['catching', 'catching-label', 'arm-watchdog'] });
+    const hud = new Hud(root);
+    const stopped = withArm({ mode: 'automatic', assisted: false, watchdog_stop: true });
+    assert.equal(stopped.catching.arm.watchdog_stop, true);
+    assert.throws(() => withArm({ watchdog_stop: 1 }), /field 'catching.arm.watchdog_stop' must be/);
+    hud.showState(stopped);
+    assert.equal(root.elements.get('arm-watchdog').hidden, false);
+    assert.equal(root.elements.get('catching').textContent, 'ball at rest (throw 0) · arm: STOPPED (no commands)');
+    // An uninformed operator is told too: the stop is the site's, not a takeover.
+    assert.equal(armControlText(withArm({ mode: 'automatic', watchdog_stop: true }, { informed: false }).catching),
+      'arm: STOPPED (no commands)');
+    hud.showState(withArm({ mode: 'automatic', assisted: false, watchdog_stop: false }));
+    assert.equal(root.elements.get('arm-watchdog').hidden, true);
+    assert.equal(root.elements.get('catching').textContent, 'ball at rest (throw 0) · arm: automatic');
+  });
 });

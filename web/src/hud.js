@@ -82,6 +82,8 @@ export function trialText(trial) {
 // the HUD either: for them the arm is theirs or has no target.
 export function armControlText(catching) {
   const { mode, assisted } = catching.arm;
+  // The site's watchdog overrides whatever the server last sent, for every operator.
+  if (catching.arm.watchdog_stop) return 'arm: STOPPED (no commands)';
   if (mode === undefined) return catching.informed ? (assisted ? 'arm: AUTOMATIC' : 'arm: operator') : null;
   if (mode === 'operator_target') return 'arm: operator target';
   if (mode === 'home') return 'arm: going home';
@@ -137,6 +139,7 @@ export class Hud {
       link: pick('link'),
       delay: pick('delay'),
       watchdog: pick('watchdog'),
+      armWatchdog: pick('arm-watchdog'),
       trial: pick('trial'),
       catching: pick('catching'),
       catchingLabel: pick('catching-label'),
@@ -212,6 +215,7 @@ export class Hud {
     if (state.state_source) delay.push(state.state_source === 'predicted' ? 'showing the robot τv ahead' : 'showing the last measurement');
     this.write('delay', delay.length ? delay.join(' · ') : '—');
     this.fields.watchdog.hidden = !link.watchdog_stop;
+    if (this.fields.armWatchdog) this.fields.armWatchdog.hidden = !state.catching?.arm.watchdog_stop;
     this.write('trial', trialText(state.trial));
     if (this.fields.trial) this.fields.trial.dataset.state = state.trial ? state.trial.state : '';
     this.write('catching', catchingText(state.catching));

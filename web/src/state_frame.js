@@ -169,6 +169,8 @@ function parseCatching(catching) {
   // the virtual walls (null when none is live); older servers send neither.
   if (arm.mode !== undefined) out.arm.mode = arm.mode;
   if (arm.target_m !== undefined) out.arm.target_m = arm.target_m === null ? null : vector3(arm.target_m);
+  // The agent's arm watchdog stopped the arm: no command reached it.
+  if (arm.watchdog_stop !== undefined) out.arm.watchdog_stop = arm.watchdog_stop;
   return out;
 }
 

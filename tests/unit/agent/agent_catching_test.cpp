@@ -2,8 +2,11 @@
 // the ball estimate and arm state out at 50 Hz, over the signed link.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include "robot_agent/agent_core.hpp"
 #include "robot_agent/catching/catching_site.hpp"
@@ -121,7 +124,10 @@ TEST(AgentCatching, DriveCommandsAtACatchingSiteAreCountedAndIgnored) {
 TEST(AgentCatching, ArmCommandsWaitForTheirExecutionTime) {
   const Link link;
   CatchingSite site(catching_room(3), 0ns);
-  AgentCore agent(quiet(), site, link.key, 0ns);
+  // One command watched to its end: past the arm watchdog's usual grace, which would stop the arm (tested below).
+  AgentCoreOptions options = quiet();
+  options.watchdog_grace = 5s;
+  AgentCore agent(options, site, link.key, 0ns);
   wire::Outbox server(link.key, 1);
   wire::SecureReceiver from_agent(link.key);
   const Eigen::Vector3d target(0.40, 0.15, 1.55);
@@ -155,6 +161,137 @@ TEST(AgentCatching, ArmCommandsWaitForTheirExecutionTime) {
       (pl.room_T_base * models::forward_kinematics(*pl.arm, site.arm().state().q_rad)[models::arm_joints])
           .translation();
   EXPECT_LT((base - target).norm(), 1e-6);
+}
+
+// A catching site run by the agent core, commanded by a test that plays the
+// server: arm commands for 100 ms ahead every 20 ms while it says so.
+struct ArmWatchdogRig {
+  explicit ArmWatchdogRig(std::uint64_t seed) : site(catching_room(seed), 0ns), agent(quiet(), site, link.key, 0ns) {}
+
+  void command(nanoseconds t, wire::ArmMode mode, const Eigen::Vector3d& target) {
+    wire::ArmCommand c;
+    c.exec_time = t + 100ms;
+    c.sequence = ++sequence;
+    c.mode = mode;
+    for (int i = 0; i < 3; ++i) c.target_m[i] = target[i];
+    ASSERT_TRUE(server.push(1, t, c));
+  }
+  void request_throw(nanoseconds t, std::uint32_t number) {
+    ASSERT_TRUE(server.push(1, t, wire::ThrowRequest{number}));
+  }
+  // Delivers what the test sent, then runs the site to `t` and reads its reports.
+  void advance(nanoseconds t) {
+    server.drain([&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(t, bytes)); });
+    agent.advance(t);
+    agent.drain([&](std::span<const std::byte> bytes) {
+      wire::Datagram d;
+      ASSERT_EQ(from_agent.open(bytes, d), wire::ReceiveVerdict::ok);
+      if (const auto* a = std::get_if<wire::ArmState>(&d.payload)) states.push_back(*a);
+    });
+  }
+  [[nodiscard]] Eigen::Vector3d can_base() const {
+    const auto& pl = site.params().placement;
+    return (pl.room_T_base * models::forward_kinematics(*pl.arm, site.arm().state().q_rad)[models::arm_joints])
+        .translation();
+  }
+  // The first arm state at or after `from` whose watchdog flag reads `stopped`.
+  [[nodiscard]] const wire::ArmState* first_flagged(nanoseconds from, bool stopped) const {
+    for (const auto& a : states) {
+      if (a.measured_at >= from && ((a.flags & wire::arm_watchdog_stop) != 0) == stopped) return &a;
+    }
+    return nullptr;
+  }
+
+  Link link;
+  CatchingSite site;
+  AgentCore agent;
+  wire::Outbox server{link.key, 1};
+  wire::SecureReceiver from_agent{link.key};
+  std::uint64_t sequence = 0;
+  std::vector<wire::ArmState> states;
+};
+
+TEST(AgentCatching, ArmWatchdogStopsAMovingArmWhereItIsAndCommandsResumeIt) {
+  ArmWatchdogRig rig(3);
+  const Eigen::Vector3d far_target(0.40, 0.25, 1.60);
+  // Commands until 20 ms (the last executes at 120 ms): the arm sets off to the far target.
+  nanoseconds t{0};
+  for (; t <= 20ms; t += 10ms) {
+    if (t % 20ms == 0ns) rig.command(t, wire::ArmMode::operator_target, far_target);
+    rig.advance(t);
+  }
+  // The watchdog's moment: the newest execution time (120 ms) plus the grace (150 ms).
+  constexpr nanoseconds stop_at = 270ms;
+  for (; t <= stop_at; t += 1ms) rig.advance(t);
+  const models::JointState state_at_stop = rig.site.arm().state();
+  const double speed_at_stop = state_at_stop.qd_radps.norm();
+  const Eigen::Vector3d at_stop = rig.can_base();
+  EXPECT_GT(speed_at_stop, 0.5) << "the arm must be moving when the commands stop";
+  EXPECT_GT((far_target - at_stop).norm(), 0.10);
+  // Braking within the joints' limits: at rest 250 ms after the watchdog's moment.
+  nanoseconds at_rest{-1};
+  for (; t <= 2s; t += 1ms) {
+    rig.advance(t);
+    if (at_rest < 0ns && rig.site.arm().state().qd_radps.norm() < 1e-3) at_rest = t;
+  }
+  ASSERT_GE(at_rest, 0ns) << "the arm never came to rest";
+  EXPECT_LT(at_rest - stop_at, 250ms) << "at rest " << (at_rest - stop_at).count() / 1000000 << " ms after the stop";
+  EXPECT_LT(rig.site.arm().state().qd_radps.norm(), 1e-6);
+  // It stopped where braking at the joints' limits took it, not at the target it last had.
+  const models::JointVector braked = models::stopping_point(rig.site.params().controller.limits, state_at_stop);
+  EXPECT_LT((rig.site.arm().state().q_rad - braked).cwiseAbs().maxCoeff(), 1e-6);
+  const double drift_m = (rig.can_base() - at_stop).norm();
+  const double short_m = (far_target - rig.can_base()).norm();
+  std::printf("arm at %.2f rad/s when stopped, %.0f ms to rest, %.3f m on, %.3f m short of its target\n", speed_at_stop,
+              std::chrono::duration<double, std::milli>(at_rest - stop_at).count(), drift_m, short_m);
+  EXPECT_LT(drift_m, 0.25) << "moved " << drift_m << " m after the stop";
+  EXPECT_GT(short_m, 0.05);
+  // Its state says so from the stop on, and the stop is counted once.
+  ASSERT_NE(rig.first_flagged(0ns, true), nullptr) << "no arm state says the watchdog stopped it";
+  EXPECT_EQ(rig.first_flagged(0ns, true)->measured_at, rig.first_flagged(stop_at, true)->measured_at);
+  EXPECT_LE(rig.first_flagged(0ns, true)->measured_at, stop_at + 20ms);
+  EXPECT_EQ(rig.states.back().flags & wire::arm_watchdog_stop, wire::arm_watchdog_stop);
+  EXPECT_EQ(rig.agent.counters().arm_watchdog_stops.load(), 1u);
+
+  // Commands again: the flag clears once the first executes, and the arm goes on to its target.
+  const nanoseconds resumed = t;
+  for (; t <= resumed + 1500ms; t += 10ms) {
+    if ((t - resumed) % 20ms == 0ns) rig.command(t, wire::ArmMode::operator_target, far_target);
+    rig.advance(t);
+  }
+  const wire::ArmState* cleared = rig.first_flagged(resumed, false);
+  ASSERT_NE(cleared, nullptr) << "the flag never cleared";
+  EXPECT_LE(cleared->measured_at, resumed + 100ms + 20ms);
+  EXPECT_EQ(rig.states.back().flags & wire::arm_watchdog_stop, 0u);
+  EXPECT_LT((far_target - rig.can_base()).norm(), 1e-3);
+  EXPECT_EQ(rig.agent.counters().arm_watchdog_stops.load(), 1u);
+}
+
+TEST(AgentCatching, ArmWatchdogKeepsTheAutomaticCatcherFromMovingTheArm) {
+  ArmWatchdogRig rig(5);
+  nanoseconds t{0};
+  // Automatic catching, then the commands stop before the throw.
+  for (; t <= 200ms; t += 10ms) {
+    if (t % 20ms == 0ns) rig.command(t, wire::ArmMode::automatic, Eigen::Vector3d::Zero());
+    rig.advance(t);
+  }
+  for (; t <= 600ms; t += 10ms) rig.advance(t);
+  ASSERT_NE(rig.first_flagged(0ns, true), nullptr);
+  const Eigen::Vector3d at_stop = rig.can_base();
+  // The throw requests still come; the ball flies past an arm that does not move.
+  double fastest = 0.0;
+  int assisted = 0;
+  for (; t <= 3s; t += 10ms) {
+    if (t % 50ms == 0ns && rig.site.throws_fired() < 1) rig.request_throw(t, 1);
+    rig.advance(t);
+    fastest = std::max(fastest, rig.site.arm().state().qd_radps.norm());
+  }
+  for (const auto& a : rig.states) assisted += (a.flags & wire::arm_assisted) != 0;
+  EXPECT_EQ(rig.site.throws_fired(), 1u);
+  EXPECT_EQ(rig.states.back().last_verdict, wire::ThrowVerdict::missed);
+  EXPECT_EQ(assisted, 0);
+  EXPECT_LT(fastest, 1e-6) << "the arm moved at " << fastest << " rad/s";
+  EXPECT_LT((rig.can_base() - at_stop).norm(), 1e-6);
 }
 
 }  // namespace
