@@ -39,9 +39,10 @@ export function makeKey(dir) {
   return file;
 }
 
-export async function startAgent({ args = [], dir = tempDir() } = {}) {
+// port: a fixed UDP port (an agent started again takes its predecessor's); by default a free one.
+export async function startAgent({ args = [], dir = tempDir(), port = null } = {}) {
   requireExecutable(agentBinary, 'leadtime-agent');
-  const port = await freeUdpPort();
+  port ??= await freeUdpPort();
   const keyFile = makeKey(dir);
   const agent = new ChildProcess('agent', agentBinary, ['--listen', `127.0.0.1:${port}`, '--link-key', keyFile, ...args]);
   await started(agent, /listening on udp 127\.0\.0\.1:(\d+)/);

@@ -12,6 +12,8 @@ export const TYPE_DRIVE_COMMAND = 1;
 export const TYPE_ODOMETRY = 2;
 export const TYPE_TIME_REQUEST = 3;
 export const TYPE_TIME_REPLY = 4;
+export const TYPE_HELLO = 11;
+export const TYPE_WELCOME = 12;
 export const ODOMETRY_SIZE = 72;
 
 export function decodeHeader(buf) {
