@@ -1,6 +1,8 @@
 #include "robot_agent/agent.hpp"
 
 #include <boost/asio/ip/address.hpp>
+#include <spdlog/spdlog.h>
+#include <string>
 
 #include "shared/core/error.hpp"
 
@@ -8,6 +10,25 @@ namespace leadtime::agent {
 
 namespace asio = boost::asio;
 using asio::ip::udp;
+
+namespace {
+
+wire::PeerAddress peer_of(const udp::endpoint& e) {
+  wire::PeerAddress p;
+  const auto v6 =
+      e.address().is_v4() ? asio::ip::make_address_v6(asio::ip::v4_mapped, e.address().to_v4()) : e.address().to_v6();
+  p.address = v6.to_bytes();
+  p.port = e.port();
+  return p;
+}
+
+udp::endpoint endpoint_of(const wire::PeerAddress& p) {
+  const asio::ip::address_v6 v6(p.address);
+  if (v6.is_v4_mapped()) return {asio::ip::make_address_v4(asio::ip::v4_mapped, v6), p.port};
+  return {v6, p.port};
+}
+
+}  // namespace
 
 Agent::Agent(asio::io_context& ioc, const Options& options, RobotInterface& robot, const wire::LinkKey& key,
              const Clock& clock)
@@ -41,9 +62,13 @@ void Agent::do_receive() {
 void Agent::on_receive(const boost::system::error_code& ec, std::size_t bytes) {
   if (ec == asio::error::operation_aborted) return;
   // Other errors (an ICMP port-unreachable from an earlier send) are not fatal.
-  if (!ec && core_.on_datagram(clock_.now(), std::span<const std::byte>(rx_.data(), bytes))) {
-    // Reports go to whoever sent the newest authentic datagram.
-    peer_ = sender_;
+  if (!ec && core_.on_datagram(clock_.now(), std::span<const std::byte>(rx_.data(), bytes), peer_of(sender_))) {
+    // A hello's welcome goes back to whoever sent it, at once; it carries nothing of the robot's.
+    const auto reply = core_.reply();
+    if (!reply.empty()) {
+      boost::system::error_code ignored;
+      socket_.send_to(asio::buffer(reply.data(), reply.size()), sender_, 0, ignored);
+    }
     flush_outbox();
   }
   do_receive();
@@ -51,9 +76,24 @@ void Agent::on_receive(const boost::system::error_code& ec, std::size_t bytes) {
 
 void Agent::on_tick() {
   const auto now = clock_.now();
+  if (now >= next_refusal_log_) log_refusals(now);
   core_.advance(now);
   flush_outbox();
   outgoing_.deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
+}
+
+void Agent::log_refusals(std::chrono::nanoseconds now) {
+  next_refusal_log_ = now + refusal_log_period;
+  const auto& r = core_.receive_counters();
+  if (r.refused() == refused_logged_) return;
+  std::string reasons;
+  r.for_each([&](std::string_view name, std::uint64_t n) {
+    if (n > 0) reasons += " " + std::string(name) + " " + std::to_string(n) + ",";
+  });
+  reasons.pop_back();
+  spdlog::warn("refused {} datagrams in the last {} s (all so far:{})", r.refused() - refused_logged_,
+               refusal_log_period.count(), reasons);
+  refused_logged_ = r.refused();
 }
 
 void Agent::flush_outbox() {
@@ -63,9 +103,11 @@ void Agent::flush_outbox() {
 }
 
 void Agent::transmit(std::span<const std::byte> bytes) {
-  if (!peer_) return;
+  // Reports go only to the server the handshake was made with.
+  const wire::PeerAddress* peer = core_.peer();
+  if (peer == nullptr) return;
   boost::system::error_code ec;
-  socket_.send_to(asio::buffer(bytes.data(), bytes.size()), *peer_, 0, ec);
+  socket_.send_to(asio::buffer(bytes.data(), bytes.size()), endpoint_of(*peer), 0, ec);
 }
 
 }  // namespace leadtime::agent

@@ -9,6 +9,7 @@
 #include <boost/asio/ip/udp.hpp>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "robot_agent/agent_core.hpp"
 #include "shared/core/clock.hpp"
@@ -43,6 +44,7 @@ class Agent {
   void on_receive(const boost::system::error_code& ec, std::size_t bytes);
   void on_tick();
   void flush_outbox();
+  void log_refusals(std::chrono::nanoseconds now);
   void transmit(std::span<const std::byte> bytes);
 
   const Clock& clock_;
@@ -52,7 +54,10 @@ class Agent {
   link::EmulatedPath outgoing_;  // what it sends, emulated when asked
   std::array<std::byte, wire::max_datagram_size + 1> rx_{};  // +1 detects oversize
   boost::asio::ip::udp::endpoint sender_;
-  std::optional<boost::asio::ip::udp::endpoint> peer_;
+  // Refusals are logged at most this often, with their reasons, when there were any.
+  static constexpr std::chrono::seconds refusal_log_period{10};
+  std::chrono::nanoseconds next_refusal_log_{0};
+  std::uint64_t refused_logged_ = 0;
 };
 
 }  // namespace leadtime::agent

@@ -31,10 +31,9 @@ AgentCore::AgentCore(const AgentCoreOptions& options, RobotInterface& robot, con
       catching_(robot.kind() == RobotKind::catching),
       simulated_(robot.simulated()),
       cycle_(positive_cycle(robot)),
-      receiver_(key),
-      // Numbered from the clock, so a restarted agent's numbers still grow
-      // past the server's replay window.
-      outbox_(key, static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
+      responder_(key, options.watchdog_grace),
+      // Numbered from the clock: a restarted agent's numbers never fall below its last run's.
+      outbox_(static_cast<std::uint64_t>(std::max(nanoseconds{0}, start).count())),
       schedule_(options.max_hold),
       next_cycle_(start),
       next_odometry_(start),
@@ -42,18 +41,20 @@ AgentCore::AgentCore(const AgentCoreOptions& options, RobotInterface& robot, con
   robot_.start_at(start);
 }
 
-bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) noexcept {
+bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes, const wire::PeerAddress& from) noexcept {
   wire::Datagram d;
-  if (receiver_.open(bytes, d) != wire::ReceiveVerdict::ok) return false;
-  if (!has_session_ || d.header.session_id != session_id_) {
-    // The receiver has moved to a newer session: its commands number afresh.
-    schedule_.reset();
-    arm_schedule_.reset();
-    robot_.new_session();
-    if (catching_) next_auto_throw_ = now + options_.auto_throw_period;  // the arm's commands flow first
-    has_session_ = true;
-    session_id_ = d.header.session_id;
-    bump(counters_.sessions_seen);
+  const wire::ReceiveVerdict verdict = responder_.open(now, bytes, from, d);
+  if (responder_.rebound()) on_rebound(now);
+  if (verdict == wire::ReceiveVerdict::expired) {
+    // Authentic but too late to act on: the watchdog has braked, or will.
+    bump(std::holds_alternative<wire::ArmCommand>(d.payload) ? counters_.arm_commands_expired
+                                                             : counters_.commands_expired);
+    return false;
+  }
+  if (verdict != wire::ReceiveVerdict::ok) return false;
+  if (std::holds_alternative<wire::Hello>(d.payload)) {
+    if (!responder_.reply().empty()) bump(counters_.hellos_answered);
+    return true;
   }
   if (const auto* command = std::get_if<wire::DriveCommand>(&d.payload)) {
     if (catching_) {
@@ -76,6 +77,22 @@ bool AgentCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) n
     send(now, wire::TimeReply{d.header.send_time, now});
   }
   return true;
+}
+
+void AgentCore::on_rebound(nanoseconds now) noexcept {
+  bump(counters_.handshakes);
+  if (!has_session_ || responder_.session_id() != session_id_) {
+    // Another session drives the robot now: its commands and throws number afresh.
+    schedule_.reset();
+    arm_schedule_.reset();
+    robot_.new_session();
+    if (catching_) next_auto_throw_ = now + options_.auto_throw_period;  // the arm's commands flow first
+    has_session_ = true;
+    session_id_ = responder_.session_id();
+    bump(counters_.sessions_seen);
+  }
+  // Once per handshake: rare enough to write at once.
+  spdlog::info("linked to session {} (handshake {} of this run)", session_id_, responder_.handshakes());
 }
 
 void AgentCore::handle_command(nanoseconds now, const wire::DriveCommand& c) noexcept {
@@ -283,7 +300,8 @@ void AgentCore::report_catching(const CatchingReading& c) noexcept {
 }
 
 void AgentCore::send(nanoseconds now, const wire::Payload& payload) noexcept {
-  if (outbox_.push(session_id_, now, payload)) bump(counters_.sent);
+  // Nothing goes out before a handshake: no one to report to.
+  if (responder_.linked() && outbox_.push(responder_.seal(), now, payload)) bump(counters_.sent);
 }
 
 }  // namespace leadtime::agent

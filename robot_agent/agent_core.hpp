@@ -19,6 +19,7 @@
 #include "robot_agent/command_schedule.hpp"
 #include "robot_agent/robot_interface.hpp"
 #include "shared/protocol/link_key.hpp"
+#include "shared/protocol/link_responder.hpp"
 #include "shared/protocol/outbox.hpp"
 #include "shared/protocol/secure_link.hpp"
 #include "shared/protocol/wire.hpp"
@@ -28,7 +29,8 @@ namespace leadtime::agent {
 struct AgentCoreOptions {
   std::chrono::nanoseconds odometry_period{std::chrono::milliseconds(50)};
   // Commands arrive ahead of their execution time; once the newest one's time
-  // is this far in the past, the stream has stopped and the robot brakes.
+  // is this far in the past, the stream has stopped and the robot brakes. A
+  // command that arrives this far past its time is refused (expired).
   std::chrono::nanoseconds watchdog_grace{std::chrono::milliseconds(150)};
   std::chrono::nanoseconds max_hold{std::chrono::seconds(2)};
   // A simulated robot says where it truly is; a real one never does.
@@ -47,14 +49,18 @@ struct AgentCounters {
   std::atomic<std::uint64_t> commands_recovered{0};  // a lost one, taken from a later datagram's repeat
   std::atomic<std::uint64_t> commands_stale{0};
   std::atomic<std::uint64_t> commands_too_far_ahead{0};
+  std::atomic<std::uint64_t> commands_expired{0};  // refused: more than the watchdog grace past on arrival
   std::atomic<std::uint64_t> commands_queue_full{0};
   std::atomic<std::uint64_t> time_requests{0};
   std::atomic<std::uint64_t> sent{0};
   std::atomic<std::uint64_t> watchdog_stops{0};
   std::atomic<std::uint64_t> sessions_seen{0};
+  std::atomic<std::uint64_t> hellos_answered{0};
+  std::atomic<std::uint64_t> handshakes{0};  // completed; each sets where the reports go
   std::atomic<std::uint64_t> arm_commands_received{0};
   std::atomic<std::uint64_t> arm_commands_stale{0};  // no newer than one already scheduled
   std::atomic<std::uint64_t> arm_commands_queue_full{0};
+  std::atomic<std::uint64_t> arm_commands_expired{0};
   std::atomic<std::uint64_t> throw_requests{0};
   std::atomic<std::uint64_t> wrong_site_messages{0};  // a drive command at a catching site, or the reverse
 };
@@ -66,9 +72,11 @@ class AgentCore {
   AgentCore(const AgentCoreOptions& options, RobotInterface& robot, const wire::LinkKey& key,
             std::chrono::nanoseconds start);
 
-  // A datagram from the network at agent time `now`. True when it was
-  // authentic and taken: replies go to its sender from then on.
-  bool on_datagram(std::chrono::nanoseconds now, std::span<const std::byte> bytes) noexcept;
+  // A datagram from `from` at agent time `now`. True when it was authentic
+  // and taken. A hello's welcome then waits in reply() for `from`; every
+  // report goes to peer(), the address of the handshake made.
+  bool on_datagram(std::chrono::nanoseconds now, std::span<const std::byte> bytes,
+                   const wire::PeerAddress& from) noexcept;
   // Runs the robot's cycles and the reports up to `now`.
   void advance(std::chrono::nanoseconds now) noexcept;
 
@@ -78,11 +86,19 @@ class AgentCore {
     outbox_.drain(std::forward<F>(f));
   }
 
+  // The welcome for the last datagram's sender (empty when none is due).
+  [[nodiscard]] std::span<const std::byte> reply() const noexcept { return responder_.reply(); }
+  // Where the reports go: the server of the handshake made, once made.
+  [[nodiscard]] const wire::PeerAddress* peer() const noexcept {
+    return responder_.linked() ? &responder_.peer() : nullptr;
+  }
+
   [[nodiscard]] bool watchdog_stopped() const noexcept { return watchdog_stopped_; }
   [[nodiscard]] const AgentCounters& counters() const noexcept { return counters_; }
-  [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return receiver_.counters(); }
+  [[nodiscard]] const wire::ReceiveCounters& receive_counters() const noexcept { return responder_.counters(); }
 
  private:
+  void on_rebound(std::chrono::nanoseconds now) noexcept;
   void handle_command(std::chrono::nanoseconds now, const wire::DriveCommand& c) noexcept;
   void handle_arm_command(const wire::ArmCommand& c) noexcept;
   void advance_cycles(std::chrono::nanoseconds now);
@@ -99,7 +115,7 @@ class AgentCore {
   const bool catching_;
   const bool simulated_;
   const std::chrono::nanoseconds cycle_;
-  wire::SecureReceiver receiver_;
+  wire::LinkResponder responder_;
   wire::Outbox outbox_;
   CommandSchedule schedule_;
   ArmCommandSchedule arm_schedule_;

@@ -311,12 +311,32 @@ std::optional<wire::ThrowRequest> CatchingRoom::due_throw_request(nanoseconds no
   if (counters_.throws_fired >= counters_.throws_requested || now < next_throw_request_) return std::nullopt;
   next_throw_request_ = now + params_.throw_request_period;
   ++counters_.throw_requests_sent;
-  // The agent fires only the throw after its last: ask for that one.
-  return wire::ThrowRequest{counters_.throws_fired + 1, 0};
+  // The agent fires only the throw after its last: ask for that one, in its numbers.
+  return wire::ThrowRequest{counters_.throws_fired + 1 - throw_base_, 0};
 }
 
-void CatchingRoom::on_ball_estimate(nanoseconds now, const wire::BallEstimateMessage& m, const link::ClockSync& sync) {
+void CatchingRoom::on_agent_restart(nanoseconds now) {
+  const std::uint32_t newest =
+      std::max({counters_.throws_fired, last_throw_ ? last_throw_->throw_number : 0U, ball_throw_number_});
+  if (counters_.throws_requested > newest) {
+    record_event(now, "throw_cancelled",
+                 "throw " + std::to_string(counters_.throws_requested) + ": the agent started afresh before firing it");
+  }
+  throw_base_ = newest;
+  counters_.throws_fired = newest;
+  counters_.throws_requested = newest;
+  // A ball of the old run is not this one's.
+  has_ball_ = false;
+  ball_in_flight_ = false;
+  predictor_->clear_catch();
+  if (shown_) shown_->clear_catch();
+  assistance_->throw_over();
+}
+
+void CatchingRoom::on_ball_estimate(nanoseconds now, const wire::BallEstimateMessage& in, const link::ClockSync& sync) {
   ++counters_.ball_estimates_received;
+  wire::BallEstimateMessage m = in;
+  m.throw_number = session_throw(in.throw_number);
   // Every estimate as it came, whatever is made of it below.
   storage::BallEstimateRecord r;
   r.session_id = session_id_;
@@ -350,8 +370,11 @@ void CatchingRoom::on_ball_estimate(nanoseconds now, const wire::BallEstimateMes
   assistance_->on_ball(ball_, ball_in_flight_, ball_throw_number_);
 }
 
-void CatchingRoom::on_arm_state(nanoseconds now, const wire::ArmState& s, const link::ClockSync& sync) {
+void CatchingRoom::on_arm_state(nanoseconds now, const wire::ArmState& in, const link::ClockSync& sync) {
   ++counters_.arm_states_received;
+  wire::ArmState s = in;
+  s.throws_fired = session_throw(in.throws_fired);
+  s.last_throw_number = session_throw(in.last_throw_number);
   storage::ArmStateRecord r;
   r.session_id = session_id_;
   r.measured_at = s.measured_at;

@@ -79,7 +79,10 @@ class CatchingRoom final : public Room {
   // The number of the throw asked for (1, 2, …).
   [[nodiscard]] ThrowAdmission request_throw(std::chrono::nanoseconds now) override;
   void on_report(std::chrono::nanoseconds now, const wire::Datagram& d, const AgentLink& link) override;
-  void on_agent_restart() override {}
+  // The agent counts its throws from one again: the session's numbers go on
+  // from the newest it knows, and a throw asked for but not fired is given up
+  // (the trial it was for was interrupted).
+  void on_agent_restart(std::chrono::nanoseconds now) override;
   // Steps the arm model to now + τv and sends what is due. Arm commands need
   // the link commanding (clocks synchronised); throw requests do not.
   void advance(std::chrono::nanoseconds now, AgentLink& link) override;
@@ -127,6 +130,10 @@ class CatchingRoom final : public Room {
   [[nodiscard]] bool ball_fresh(std::chrono::nanoseconds now) const noexcept;
   void feed_ball_to_model(std::chrono::nanoseconds now) noexcept;
   void take_outcome(std::chrono::nanoseconds now, const wire::ArmState& s);
+  // The agent's throw number as the session's (0, before the first, stays 0).
+  [[nodiscard]] std::uint32_t session_throw(std::uint32_t agent_number) const noexcept {
+    return agent_number == 0 ? 0 : agent_number + throw_base_;
+  }
   void record_event(std::chrono::nanoseconds now, const std::string& kind, const std::string& detail);
   void record_command(std::chrono::nanoseconds now, const wire::ArmCommand& c);
 
@@ -150,6 +157,7 @@ class CatchingRoom final : public Room {
   std::chrono::nanoseconds next_throw_request_;
   std::uint64_t command_sequence_ = 0;
   wire::ArmMode mode_ = wire::ArmMode::automatic;
+  std::uint32_t throw_base_ = 0;  // session throw number = the agent's + this, since its last fresh start
 
   InputArbiter arbiter_;
   Eigen::Vector3d rim_offset_m_ = Eigen::Vector3d::Zero();  // base to rim, the can as at home (room frame)

@@ -166,7 +166,7 @@ void DrivingRoom::on_report(nanoseconds now, const wire::Datagram& d, const Agen
   // Ball estimates and arm states are a catching site's: nothing here uses them.
 }
 
-void DrivingRoom::on_agent_restart() {
+void DrivingRoom::on_agent_restart(nanoseconds) {
   // Its odometry starts again from zero: measure the new frame afresh.
   newest_odometry_sequence_ = 0;
   predictor_->reset_measurements();

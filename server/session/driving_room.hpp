@@ -38,7 +38,7 @@ class DrivingRoom final : public Room {
   void on_handle(std::chrono::nanoseconds now, const haptics::HandleCommand& handle) override;
   [[nodiscard]] ThrowAdmission request_throw(std::chrono::nanoseconds now) override;
   void on_report(std::chrono::nanoseconds now, const wire::Datagram& d, const AgentLink& link) override;
-  void on_agent_restart() override;
+  void on_agent_restart(std::chrono::nanoseconds now) override;
   void advance(std::chrono::nanoseconds now, AgentLink& link) override;
   void stop(std::chrono::nanoseconds now, AgentLink& link) override;
   void fill(std::chrono::nanoseconds now, SessionSnapshot& s) const override;

@@ -60,8 +60,10 @@ class Room {
 
   // An authentic report from the agent (time replies are the link's).
   virtual void on_report(std::chrono::nanoseconds now, const wire::Datagram& d, const AgentLink& link) = 0;
-  // The agent started again: its measurements begin a new frame.
-  virtual void on_agent_restart() = 0;
+  // The agent starts the session afresh (it restarted, or served another
+  // session in between; the handshake says so): its measurements begin a
+  // new frame and its throws count from one again.
+  virtual void on_agent_restart(std::chrono::nanoseconds now) = 0;
 
   // Every tick: steps the predictor, sends what is due through `link`.
   virtual void advance(std::chrono::nanoseconds now, AgentLink& link) = 0;

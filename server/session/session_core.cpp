@@ -108,7 +108,7 @@ void SessionCore::stop(nanoseconds now) {
 void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes) {
   if (stopped_) return;
   const Arrival a = link_.receive(now, bytes);
-  if (a.agent_restarted) room_->on_agent_restart();
+  if (a.agent_fresh) room_->on_agent_restart(now);
   if (a.for_room) room_->on_report(now, a.datagram, link_);
 }
 

@@ -22,7 +22,9 @@ struct LinkStats {
   std::uint64_t time_requests_sent = 0;
   std::uint64_t datagrams_received = 0;  // authentic ones
   std::uint64_t out_of_order = 0;        // arrived after a newer one
-  std::uint64_t agent_restarts = 0;
+  std::uint64_t agent_restarts = 0;      // handshakes with a new run of the agent
+  std::uint64_t handshakes = 0;          // made, the first one included
+  std::uint64_t hellos_sent = 0;
   std::uint64_t lost_estimate = 0;  // sequence numbers never seen
   double loss_rate = 0.0;
   double reorder_rate = 0.0;

@@ -127,6 +127,8 @@ json snapshot_json(const SessionSnapshot& s, const wire::ReceiveCounters& refuse
       {"localizations_received", l.localizations_received},
       {"out_of_order", l.out_of_order},
       {"agent_restarts", l.agent_restarts},
+      {"handshakes", l.handshakes},
+      {"hellos_sent", l.hellos_sent},
       {"lost", l.lost_estimate},
       {"loss_rate", l.loss_rate},
       {"reorder_rate", l.reorder_rate},

@@ -22,6 +22,9 @@ class ByteWriter {
   void zeros(std::size_t n) noexcept {
     for (std::size_t i = 0; i < n; ++i) u8(0);
   }
+  void bytes(std::span<const std::byte> b) noexcept {
+    for (const std::byte x : b) u8(std::to_integer<std::uint8_t>(x));
+  }
 
   [[nodiscard]] std::size_t size() const noexcept { return pos_; }
   [[nodiscard]] bool ok() const noexcept { return ok_; }
@@ -54,6 +57,9 @@ class ByteReader {
   [[nodiscard]] std::uint64_t u64() noexcept { return get(8); }
   [[nodiscard]] std::int64_t i64() noexcept { return static_cast<std::int64_t>(get(8)); }
   [[nodiscard]] double f64() noexcept { return std::bit_cast<double>(get(8)); }
+  void bytes(std::span<std::byte> out) noexcept {
+    for (std::byte& x : out) x = static_cast<std::byte>(get(1));
+  }
 
   [[nodiscard]] std::size_t position() const noexcept { return pos_; }
   [[nodiscard]] bool ok() const noexcept { return ok_; }

@@ -1,8 +1,8 @@
 #pragma once
 
 // Datagrams a core has sealed and its caller has yet to send: a fixed number
-// of slots, numbered and signed on the way in, so a core never allocates or
-// touches a socket.
+// of slots, numbered, bound and signed on the way in (secure_link.hpp's
+// Seal), so a core never allocates or touches a socket.
 
 #include <array>
 #include <chrono>
@@ -20,20 +20,21 @@ class Outbox {
   // Enough for a second of catching up at the agent's report rates (45).
   static constexpr std::size_t limit = 64;
 
-  // Sequence numbers start from `first_sequence` (a clock reading, so that a
-  // restarted sender still numbers past its peer's replay window).
-  Outbox(const LinkKey& key, std::uint64_t first_sequence) noexcept : sender_(key), sequence_(first_sequence) {}
+  // Sequence numbers start after `first_sequence` (a clock reading: they grow
+  // across bindings, and a restarted sender's are never below its last run's).
+  explicit Outbox(std::uint64_t first_sequence) noexcept : sequence_(first_sequence) {}
 
-  // Seals `payload` for `session_id`, sent at `now`. False when full.
-  bool push(std::uint32_t session_id, std::chrono::nanoseconds now, const Payload& payload) noexcept {
+  // Seals `payload` as `seal` says, sent at `now`. False when full.
+  bool push(const Seal& seal, std::chrono::nanoseconds now, const Payload& payload) noexcept {
     if (size_ == limit) return false;
     Datagram d;
-    d.header.session_id = session_id;
+    d.header.session_id = seal.session_id;
+    d.header.binding = seal.binding;
     d.header.sequence = sequence_ + 1;
     d.header.send_time = now;
     d.payload = payload;
     Slot& slot = slots_[size_];
-    slot.size = sender_.seal(d, slot.bytes);
+    slot.size = SecureSender(seal.key).seal(d, slot.bytes);
     if (slot.size == 0) return false;
     // Numbered only once sealed: a gap in the numbers means a datagram lost on the way.
     ++sequence_;
@@ -55,7 +56,6 @@ class Outbox {
     std::array<std::byte, max_datagram_size> bytes{};
     std::size_t size = 0;
   };
-  SecureSender sender_;
   std::uint64_t sequence_;
   std::array<Slot, limit> slots_{};
   std::size_t size_ = 0;

@@ -1,9 +1,5 @@
 #include "shared/protocol/secure_link.hpp"
 
-#include <algorithm>
-
-#include "shared/protocol/signing.hpp"
-
 namespace leadtime::wire {
 namespace {
 
@@ -23,7 +19,7 @@ static_assert(same_value(ReceiveVerdict::trailing_bytes, DecodeError::trailing_b
 static_assert(same_value(ReceiveVerdict::bad_reserved, DecodeError::bad_reserved));
 static_assert(same_value(ReceiveVerdict::bad_tag_size, DecodeError::bad_tag_size));
 static_assert(same_value(ReceiveVerdict::non_finite_value, DecodeError::non_finite_value));
-static_assert(static_cast<std::size_t>(ReceiveVerdict::too_old) + 1 == receive_verdict_count);
+static_assert(static_cast<std::size_t>(ReceiveVerdict::expired) + 1 == receive_verdict_count);
 
 }  // namespace
 
@@ -33,58 +29,57 @@ std::string_view to_string(ReceiveVerdict v) noexcept {
     case ReceiveVerdict::unsigned_datagram: return "unsigned";
     case ReceiveVerdict::forged: return "forged";
     case ReceiveVerdict::wrong_session: return "wrong_session";
-    case ReceiveVerdict::stale_session: return "stale_session";
     case ReceiveVerdict::replayed: return "replayed";
     case ReceiveVerdict::too_old: return "too_old";
+    case ReceiveVerdict::no_handshake: return "no_handshake";
+    case ReceiveVerdict::unbound: return "unbound";
+    case ReceiveVerdict::wrong_nonce: return "wrong_nonce";
+    case ReceiveVerdict::wrong_peer: return "wrong_peer";
+    case ReceiveVerdict::expired: return "expired";
     default: return "unknown";
   }
 }
 
 ReceiveVerdict to_verdict(DecodeError e) noexcept { return static_cast<ReceiveVerdict>(e); }
 
-SecureReceiver::SecureReceiver(const LinkKey& key) noexcept : key_(key) {}
-
-SecureReceiver::SecureReceiver(const LinkKey& key, std::uint32_t session_id) noexcept
-    : key_(key), pinned_(true), has_session_(true), session_id_(session_id) {}
-
-ReceiveVerdict SecureReceiver::open(std::span<const std::byte> bytes, Datagram& out) noexcept {
-  const ReceiveVerdict v = judge(bytes, out);
-  counters_.count(v);
-  return v;
-}
-
-ReceiveVerdict SecureReceiver::judge(std::span<const std::byte> bytes, Datagram& out) noexcept {
-  std::span<const std::byte> tag;
+ReceiveVerdict open_framing(std::span<const std::byte> bytes, Datagram& out, std::span<const std::byte>& tag) noexcept {
   const DecodeError decoded = decode(bytes, out, &tag);
   if (decoded != DecodeError::ok) return to_verdict(decoded);
   if (tag.empty()) return ReceiveVerdict::unsigned_datagram;
   if (tag.size() != signature_size) return ReceiveVerdict::bad_tag_size;
-  if (!verify(key_, bytes.first(bytes.size() - tag.size()), tag)) return ReceiveVerdict::forged;
+  return ReceiveVerdict::ok;
+}
 
+SecureReceiver::SecureReceiver(KeyView key, std::uint32_t session_id, std::uint32_t binding) noexcept
+    : key_(key), session_id_(session_id), binding_(binding) {}
+
+ReceiveVerdict SecureReceiver::open(std::span<const std::byte> bytes, Datagram& out) noexcept {
+  const ReceiveVerdict v = check(bytes, out);
+  counters_.count(v);
+  return v;
+}
+
+ReceiveVerdict SecureReceiver::check(std::span<const std::byte> bytes, Datagram& out) noexcept {
+  std::span<const std::byte> tag;
+  const ReceiveVerdict framing = open_framing(bytes, out, tag);
+  if (framing != ReceiveVerdict::ok) return framing;
   const Header& h = out.header;
-  const bool switching = has_session_ && h.session_id != session_id_;
-  if (switching) {
-    if (pinned_) return ReceiveVerdict::wrong_session;
-    if (h.send_time <= newest_send_time_) return ReceiveVerdict::stale_session;
-    window_.reset();
-  }
-  // A fresh window accepts any first number, so the switch below always holds.
+  if (h.binding != binding_) return ReceiveVerdict::unbound;
+  if (!verify(key_, bytes.first(bytes.size() - tag.size()), tag)) return ReceiveVerdict::forged;
+  if (h.session_id != session_id_) return ReceiveVerdict::wrong_session;
   switch (window_.check_and_accept(h.sequence)) {
     case ReplayVerdict::fresh: break;
     case ReplayVerdict::replayed: return ReceiveVerdict::replayed;
     case ReplayVerdict::too_old: return ReceiveVerdict::too_old;
   }
-  has_session_ = true;
-  session_id_ = h.session_id;
-  newest_send_time_ = std::max(newest_send_time_, h.send_time);
   return ReceiveVerdict::ok;
 }
 
-void SecureReceiver::reset() noexcept {
+void SecureReceiver::rebind(KeyView key, std::uint32_t session_id, std::uint32_t binding) noexcept {
+  key_ = key;
+  session_id_ = session_id;
+  binding_ = binding;
   window_.reset();
-  has_session_ = pinned_;
-  if (!pinned_) session_id_ = 0;
-  newest_send_time_ = std::chrono::nanoseconds::min();
 }
 
 std::size_t SecureSender::seal(Datagram& d, std::span<std::byte> out) noexcept {

@@ -1,8 +1,11 @@
 #pragma once
 
-// The boundary where datagrams enter and leave a program (docs/wire-protocol.md): a received datagram is acted on only if it is
-// well formed, signed with the link key, for the session the receiver
-// follows, and not seen before; every refusal is counted by reason.
+// The boundary where datagrams enter and leave a program
+// (docs/wire-protocol.md): a received datagram is acted on only if it is well
+// formed, signed with the key of the handshake it is bound to, for the
+// session and binding the receiver holds, and not seen before; every refusal
+// is counted by reason. The handshake itself is link_initiator.hpp (the
+// server's side) and link_responder.hpp (the agent's).
 
 #include <array>
 #include <atomic>
@@ -14,6 +17,7 @@
 
 #include "shared/protocol/link_key.hpp"
 #include "shared/protocol/replay_window.hpp"
+#include "shared/protocol/signing.hpp"
 #include "shared/protocol/wire.hpp"
 
 namespace leadtime::wire {
@@ -34,14 +38,18 @@ enum class ReceiveVerdict : std::uint8_t {
   non_finite_value,
   unsigned_datagram,  // no tag at all
   forged,             // tag does not match: wrong key or altered bytes
-  wrong_session,      // authentic, but for another session than the pinned one
-  stale_session,      // authentic, another session, but sent before the newest accepted datagram
+  wrong_session,      // authentic, but for another session than the bound one
   replayed,           // sequence number already accepted
   too_old,            // sequence number below the replay window
+  no_handshake,       // bound to a handshake, but the receiver has none (made or under way)
+  unbound,            // of a handshake the receiver does not hold: recorded before it started, or an earlier one's
+  wrong_nonce,        // a welcome that answers no hello this receiver is waiting on
+  wrong_peer,         // from another address than the one the handshake was made with
+  expired,            // authentic, but a command whose execution time is more than the watchdog grace past
 };
-inline constexpr std::size_t receive_verdict_count = 17;
+inline constexpr std::size_t receive_verdict_count = 21;
 
-// Counter names: "ok", "truncated", ..., "unsigned", "forged", "replayed", "too_old".
+// Counter names: "ok", "truncated", ..., "unsigned", "forged", "replayed", "too_old", ..., "expired".
 [[nodiscard]] std::string_view to_string(ReceiveVerdict v) noexcept;
 [[nodiscard]] ReceiveVerdict to_verdict(DecodeError e) noexcept;
 
@@ -74,51 +82,59 @@ class ReceiveCounters {
   std::array<std::atomic<std::uint64_t>, receive_verdict_count> counts_{};
 };
 
+// Decodes `bytes` and finds its tag: ok, a decode error, unsigned_datagram
+// or bad_tag_size. `tag` is then a view into `bytes`.
+[[nodiscard]] ReceiveVerdict open_framing(std::span<const std::byte> bytes, Datagram& out,
+                                          std::span<const std::byte>& tag) noexcept;
+
+// The datagrams of one binding: one key, one session, one binding number and
+// its replay window.
 class SecureReceiver {
  public:
-  // Follows the sessions of its sender (the agent following the server): an
-  // authentic datagram of another session switches to it, with a fresh replay
-  // window, if it was sent after the newest datagram accepted so far; an
-  // older one is stale_session, so recordings of past sessions cannot be
-  // replayed by alternating between them.
-  explicit SecureReceiver(const LinkKey& key) noexcept;
-  // Accepts only `session_id` (the server's side of one session); other
-  // sessions are wrong_session and leave the window alone.
-  SecureReceiver(const LinkKey& key, std::uint32_t session_id) noexcept;
+  // `key`'s bytes must outlive the receiver (or its next rebind).
+  SecureReceiver(KeyView key, std::uint32_t session_id, std::uint32_t binding = 0) noexcept;
+  SecureReceiver(const LinkKey& key, std::uint32_t session_id) noexcept : SecureReceiver(key.bytes(), session_id) {}
 
-  // Decodes, authenticates and checks `bytes` for replay, in that order, and
-  // counts the verdict. Act on `out` only if this returns ok; a datagram that
-  // is not authentic never moves the replay window.
+  // Decodes, checks the binding, authenticates, checks the session and the
+  // replay window, in that order, and counts the verdict. Act on `out` only
+  // if this returns ok; a datagram that is not authentic never moves the window.
   [[nodiscard]] ReceiveVerdict open(std::span<const std::byte> bytes, Datagram& out) noexcept;
+  // The same without counting (for a receiver that counts on its own).
+  [[nodiscard]] ReceiveVerdict check(std::span<const std::byte> bytes, Datagram& out) noexcept;
 
-  // Forgets the session and the sequence numbers seen (a pinned receiver keeps its session).
-  void reset() noexcept;
+  // A new binding: its key, session and number, and a fresh window.
+  void rebind(KeyView key, std::uint32_t session_id, std::uint32_t binding) noexcept;
+  // Forgets the sequence numbers seen.
+  void reset() noexcept { window_.reset(); }
 
   [[nodiscard]] const ReceiveCounters& counters() const noexcept { return counters_; }
 
  private:
-  [[nodiscard]] ReceiveVerdict judge(std::span<const std::byte> bytes, Datagram& out) noexcept;
-
-  const LinkKey& key_;
-  bool pinned_ = false;
-  bool has_session_ = false;
+  KeyView key_;
   std::uint32_t session_id_ = 0;
-  // Of any datagram accepted, in the sender's clock.
-  std::chrono::nanoseconds newest_send_time_ = std::chrono::nanoseconds::min();
+  std::uint32_t binding_ = 0;
   ReplayWindow window_;
   ReceiveCounters counters_;
 };
 
+// How to sign and bind a datagram on its way out.
+struct Seal {
+  KeyView key;
+  std::uint32_t session_id = 0;
+  std::uint32_t binding = 0;
+};
+
 class SecureSender {
  public:
-  explicit SecureSender(const LinkKey& key) noexcept : key_(key) {}
+  explicit SecureSender(KeyView key) noexcept : key_(key) {}
+  explicit SecureSender(const LinkKey& key) noexcept : key_(key.bytes()) {}
 
   // Sets d.header.tag_size to signature_size, encodes `d` into `out` and signs
   // it. Returns the datagram's size, or 0 if it does not fit `out`.
   [[nodiscard]] std::size_t seal(Datagram& d, std::span<std::byte> out) noexcept;
 
  private:
-  const LinkKey& key_;
+  KeyView key_;
 };
 
 }  // namespace leadtime::wire

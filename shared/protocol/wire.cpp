@@ -17,7 +17,7 @@ constexpr std::size_t payload_size_of(MessageType type, std::variant<P...>*) noe
 
 bool is_known(std::uint8_t type) noexcept {
   return type >= static_cast<std::uint8_t>(MessageType::drive_command) &&
-         type <= static_cast<std::uint8_t>(MessageType::arm_state);
+         type <= static_cast<std::uint8_t>(MessageType::welcome);
 }
 
 // A spin carries its turn rate in the curvature slot, and no speed.
@@ -133,6 +133,16 @@ void put_payload(ByteWriter& w, const ArmState& a) noexcept {
   w.u8(static_cast<std::uint8_t>(a.last_verdict));
   w.zeros(3);
   w.f64(a.last_closest_m);
+}
+
+void put_payload(ByteWriter& w, const Hello& h) noexcept { w.bytes(h.server_nonce); }
+
+void put_payload(ByteWriter& w, const Welcome& h) noexcept {
+  w.bytes(h.server_nonce);
+  w.bytes(h.agent_nonce);
+  w.u64(h.agent_run);
+  w.u32(h.flags);
+  w.u32(0);
 }
 
 template <typename... D>
@@ -286,6 +296,22 @@ DecodeError read_payload(ByteReader& r, MessageType type, Payload& out) noexcept
       out = a;
       return DecodeError::ok;
     }
+    case MessageType::hello: {
+      Hello h;
+      r.bytes(h.server_nonce);
+      out = h;
+      return DecodeError::ok;
+    }
+    case MessageType::welcome: {
+      Welcome h;
+      r.bytes(h.server_nonce);
+      r.bytes(h.agent_nonce);
+      h.agent_run = r.u64();
+      h.flags = r.u32();
+      if (r.u32() != 0 || (h.flags & ~welcome_flag_mask) != 0) return DecodeError::bad_reserved;
+      out = h;
+      return DecodeError::ok;
+    }
   }
   return DecodeError::unknown_type;
 }
@@ -324,6 +350,7 @@ std::size_t encode(const Datagram& d, std::span<std::byte> out) noexcept {
   w.u8(0);
   w.u16(static_cast<std::uint16_t>(payload_size));
   w.u32(d.header.session_id);
+  w.u32(d.header.binding);
   w.u64(d.header.sequence);
   w.i64(d.header.send_time.count());
   std::visit([&w](const auto& p) { put_payload(w, p); }, d.payload);
@@ -353,6 +380,7 @@ DecodeError decode(std::span<const std::byte> in, Datagram& out, std::span<const
   out.header.type = type;
   out.header.tag_size = tag_size;
   out.header.session_id = r.u32();
+  out.header.binding = r.u32();
   out.header.sequence = r.u64();
   out.header.send_time = std::chrono::nanoseconds{r.i64()};
   const DecodeError payload_error = read_payload(r, type, out.payload);

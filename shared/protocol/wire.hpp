@@ -4,18 +4,16 @@
 //
 //   offset size field
 //        0    2 magic 0x4C54 ("LT")
-//        2    1 protocol version (2)
+//        2    1 protocol version (4)
 //        3    1 message type
 //        4    1 tag size: bytes of authentication tag after the payload (0..32)
 //        5    1 reserved, must be 0
 //        6    2 payload size
 //        8    4 session id
-//       12    8 sequence number (per sender and session, increasing)
-//       20    8 send time [ns since the Unix epoch, sender's clock]
-//       28    . payload, then the tag
-//
-// The tag covers everything before it; signing fills it in (a later release),
-// until then it is absent (tag size 0).
+//       12    4 binding: the handshake the datagram belongs to (0 in a hello)
+//       16    8 sequence number (per sender and binding, increasing)
+//       24    8 send time [ns since the Unix epoch, sender's clock]
+//       32    . payload, then the tag (shared/protocol/signing.hpp)
 
 #include <array>
 #include <chrono>
@@ -30,8 +28,9 @@ namespace leadtime::wire {
 inline constexpr std::uint16_t magic = 0x4C54;
 // 2: drive commands carry a mode (arc or spin); ground truth counts collisions.
 // 3: the catching site's messages (arm command, throw request, ball estimate, arm state).
-inline constexpr std::uint8_t protocol_version = 3;
-inline constexpr std::size_t header_size = 28;
+// 4: the handshake (hello, welcome): every other datagram is bound to the two nonces.
+inline constexpr std::uint8_t protocol_version = 4;
+inline constexpr std::size_t header_size = 32;
 inline constexpr std::size_t max_tag_size = 32;
 // Stays below the common 1280-byte IPv6 minimum MTU, so never fragmented.
 inline constexpr std::size_t max_datagram_size = 1200;
@@ -47,6 +46,8 @@ enum class MessageType : std::uint8_t {
   throw_request = 8,  // server → agent: catching: fire the launcher's next throw
   ball_estimate = 9,  // agent → server: catching: the ball EKF's state and covariance
   arm_state = 10,     // agent → server: catching: joints, control, the newest throw's outcome
+  hello = 11,         // server → agent: handshake: the server's fresh nonce, under the link key
+  welcome = 12,       // agent → server: handshake: the agent's fresh nonce and binding, under the session key
 };
 
 struct Header {
@@ -55,6 +56,37 @@ struct Header {
   std::uint64_t sequence = 0;
   std::chrono::nanoseconds send_time{0};
   std::uint8_t tag_size = 0;
+  std::uint32_t binding = 0;  // the handshake's, chosen by the agent; 0 in a hello
+};
+
+// ---- The handshake (docs/wire-protocol.md, "The handshake") ----
+
+inline constexpr std::size_t nonce_size = 16;
+using Nonce = std::array<std::byte, nonce_size>;
+
+// The server's fresh nonce for one handshake, signed with the link key; sent
+// every hello period until a welcome for it comes.
+struct Hello {
+  static constexpr MessageType type = MessageType::hello;
+  static constexpr std::size_t wire_size = nonce_size;
+  Nonce server_nonce{};
+};
+
+// Flags of the welcome.
+inline constexpr std::uint32_t welcome_fresh_session = 1U << 0;  // the agent starts this session afresh (throws from 1)
+inline constexpr std::uint32_t welcome_flag_mask = 0x1;
+
+// The agent's answer: the hello's nonce echoed, its own fresh nonce, and the
+// binding (header) every later datagram carries, signed with the session key
+// derived from both nonces. `agent_run` is random per run of the agent: a new
+// one tells the server the agent restarted.
+struct Welcome {
+  static constexpr MessageType type = MessageType::welcome;
+  static constexpr std::size_t wire_size = 2 * nonce_size + 8 + 4 + 4;
+  Nonce server_nonce{};
+  Nonce agent_nonce{};
+  std::uint64_t agent_run = 0;
+  std::uint32_t flags = 0;  // welcome_* bits
 };
 
 // How a command moves the robot: along an arc (v, κ), or turning on the spot
@@ -228,7 +260,7 @@ struct ArmState {
 };
 
 using Payload = std::variant<DriveCommand, Odometry, TimeRequest, TimeReply, Localization, GroundTruth, ArmCommand,
-                             ThrowRequest, BallEstimateMessage, ArmState>;
+                             ThrowRequest, BallEstimateMessage, ArmState, Hello, Welcome>;
 
 struct Datagram {
   Header header;

@@ -1,5 +1,5 @@
 // The server's side of the UDP link, against a stand-in agent written here
-// from the documented datagram layout: it answers clock sync, receives signed
+// from the documented datagram layout: it answers the handshake and clock sync, receives signed
 // commands at 20 Hz with their execution time, and sends odometry; garbage,
 // unsigned, forged and replayed datagrams are dropped and counted; a dead
 // agent reads as "link down" while the server keeps serving.
@@ -11,8 +11,8 @@ import { after, before, describe, test } from 'node:test';
 import { api, startServer, tempDir, makeKey, waitFor } from '../lib/stack.mjs';
 import { freeUdpPort } from '../lib/processes.mjs';
 import {
-  datagram, decodeDriveCommand, decodeHeader, MAGIC, PROTOCOL_VERSION, nowNs, odometryPayload, timeReplyPayload,
-  TYPE_DRIVE_COMMAND, TYPE_ODOMETRY, TYPE_TIME_REPLY, TYPE_TIME_REQUEST, verify,
+  AgentLinkEnd, datagram, decodeDriveCommand, decodeHeader, HEADER_SIZE, MAGIC, PROTOCOL_VERSION, nowNs, odometryPayload,
+  timeReplyPayload, TYPE_DRIVE_COMMAND, TYPE_HELLO, TYPE_ODOMETRY, TYPE_TIME_REPLY, TYPE_TIME_REQUEST,
 } from '../lib/wire.mjs';
 
 describe('UDP link', () => {
@@ -24,14 +24,22 @@ describe('UDP link', () => {
   let sequence = 1000n;
   let unverified = 0;
   let silent = false;
+  let end;
 
   before(async () => {
     const dir = tempDir();
     key = fs.readFileSync(makeKey(dir));
+    end = new AgentLinkEnd(key);
     fake = dgram.createSocket('udp4');
     fake.on('message', (msg, rinfo) => {
       const at = performance.now();
-      if (!verify(key, msg)) {
+      if (decodeHeader(msg).type === TYPE_HELLO) {
+        const welcome = end.answer(msg, nowNs());
+        if (welcome) fake.send(welcome, rinfo.port, rinfo.address);
+        else unverified += 1;
+        return;
+      }
+      if (!end.verify(msg)) {
         unverified += 1;
         return;
       }
@@ -39,7 +47,7 @@ describe('UDP link', () => {
       const h = decodeHeader(msg);
       if (h.type === TYPE_TIME_REQUEST && !silent) {
         const t = nowNs();
-        fake.send(datagram({ type: TYPE_TIME_REPLY, sessionId: h.sessionId, sequence: ++sequence, sendTimeNs: t, payload: timeReplyPayload(h.sendTimeNs, t), key }), rinfo.port, rinfo.address);
+        fake.send(end.datagram({ type: TYPE_TIME_REPLY, sequence: ++sequence, sendTimeNs: t, payload: timeReplyPayload(h.sendTimeNs, t) }), rinfo.port, rinfo.address);
       } else if (h.type === TYPE_DRIVE_COMMAND) {
         commands.push({ at, ...decodeDriveCommand(msg) });
       }
@@ -58,7 +66,7 @@ describe('UDP link', () => {
     // Commands start once 16 clock exchanges are in (20 Hz at first).
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.clock.synced, 5000, 'clock sync');
     await new Promise((r) => setTimeout(r, 1600));
-    assert.equal(unverified, 0, 'every datagram from the server is signed with the link key');
+    assert.equal(unverified, 0, 'every datagram from the server is signed: hellos with the link key, the rest with the session key');
     assert.ok(commands.length >= 25, `${commands.length} commands in 1.6 s`);
     const span = (commands.at(-1).at - commands[0].at) / 1000;
     const rate = (commands.length - 1) / span;
@@ -87,8 +95,8 @@ describe('UDP link', () => {
     assert.ok(Math.abs(delayMs - session.virtual_delay_ms - offsetMs) < 2, `exec − send = ${delayMs} ms, offset ${offsetMs} ms`);
 
     const send = (buf) => new Promise((r) => fake.send(buf, peer.port, peer.address, r));
-    const odometry = (x, withKey = key) => datagram({
-      type: TYPE_ODOMETRY, sessionId: session.id, sequence: ++sequence, sendTimeNs: nowNs(),
+    const odometry = (x, withKey = end.key) => datagram({
+      type: TYPE_ODOMETRY, sessionId: session.id, binding: end.binding, sequence: ++sequence, sendTimeNs: nowNs(),
       payload: odometryPayload({ measuredAtNs: nowNs(), x, speed: 0.5 }), key: withKey,
     });
     await send(odometry(0.25));
@@ -97,15 +105,15 @@ describe('UDP link', () => {
     await send(second);                                            // replayed
     await send(odometry(0.75, null));                              // unsigned
     await send(odometry(0.75, Buffer.alloc(32, 7)));               // signed with another key: forged
-    const altered = odometry(0.75); altered.writeDoubleBE(9.0, 28 + 8);
+    const altered = odometry(0.75); altered.writeDoubleBE(9.0, HEADER_SIZE + 8);
     await send(altered);                                           // changed after signing: forged
     await send(odometry(0.75).subarray(0, 40));                    // truncated
     const badMagic = odometry(1.0); badMagic.writeUInt16BE(0xdead, 0);
     await send(badMagic);
     await send(Buffer.alloc(1300, 0x4c));                          // oversized
     await send(Buffer.from('hello robot'));                        // short garbage
-    await send(datagram({ type: TYPE_ODOMETRY, sessionId: session.id + 1000, sequence: ++sequence, sendTimeNs: nowNs(),
-      payload: odometryPayload({ measuredAtNs: nowNs(), x: 5 }), key }));  // another session's
+    await send(datagram({ type: TYPE_ODOMETRY, sessionId: session.id + 1000, binding: end.binding, sequence: ++sequence,
+      sendTimeNs: nowNs(), payload: odometryPayload({ measuredAtNs: nowNs(), x: 5 }), key: end.key }));  // another session's
 
     const s = await waitFor(async () => {
       const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;

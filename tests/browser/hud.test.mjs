@@ -32,6 +32,15 @@ test('the HUD shows τv, round trip, loss and late commands', () => {
   assert.equal(root.elements.get('watchdog').hidden, true);
 });
 
+test('agent restarts are shown once there are any, with the refusals in the dropped count', () => {
+  const root = fakeRoot();
+  const hud = new Hud(root);
+  hud.showState(parseServerFrame(frame()).state);
+  assert.doesNotMatch(root.elements.get('link').textContent, /restarts/);
+  hud.showState(parseServerFrame(frame({ agent_restarts: 2, datagrams_dropped: { forged: 2, unbound: 40, no_handshake: 3 } })).state);
+  assert.match(root.elements.get('link').textContent, /dropped 45 · loss 2\.0 % · late 0\.5 % · agent restarts 2/);
+});
+
 test('a watchdog stop is shown, and cleared when commands flow again', () => {
   const root = fakeRoot();
   const hud = new Hud(root);

@@ -71,8 +71,10 @@ describe('agent restart during a catching study', () => {
       err.message += `\ntrials: ${JSON.stringify(trialRows())}\nthrow outcomes: ${JSON.stringify(outcomes())}`;
       throw err;
     });
-    assert.deepEqual(done.progress, { trials, completed: trials });
+    // Every planned trial completed; the interrupted one was redone in a row of its own.
+    assert.equal(done.progress.completed, trials);
     const rows = trialRows();
+    assert.equal(rows.filter((t) => t.state === 'completed').length, trials);
     const after = { completed: rows.filter((t) => t.state === 'completed').length - before.completed, outcomes: outcomes().length - before.outcomes };
     console.log(`before the restart: ${before.completed} trials completed, ${before.outcomes} throws; after: ${after.completed} trials, `
       + `${after.outcomes} throws; ${rows.filter((t) => t.state !== 'completed').length} trials not completed (${rows.map((t) => t.state).join(', ')})`);
@@ -80,8 +82,9 @@ describe('agent restart during a catching study', () => {
     assert.ok(after.outcomes >= after.completed, `${after.outcomes} throws fired and finished after the restart`);
     // The trial that was running when the agent died did not complete.
     assert.ok(rows.some((t) => t.state !== 'completed' && t.state !== 'pending'), JSON.stringify(rows));
-    // Each completed trial has a throw of its own, numbered on in the session across the restart.
-    const numbers = rows.filter((t) => t.state === 'completed').map((t) => JSON.parse(t.outcome).throw_number);
+    // Each completed trial has a throw of its own, numbered on in the session across the restart (in the order run).
+    const numbers = rows.filter((t) => t.state === 'completed').sort((a, b) => a.started_at_ns - b.started_at_ns)
+      .map((t) => JSON.parse(t.outcome).throw_number);
     assert.equal(new Set(numbers).size, numbers.length, `throw numbers ${numbers}`);
     assert.ok(numbers.every((n, i) => i === 0 || n > numbers[i - 1]), `throw numbers ${numbers}`);
     const s = (await api(baseUrl, 'GET', `/api/sessions/${session.id}`)).json;

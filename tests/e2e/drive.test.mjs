@@ -4,11 +4,8 @@
 import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import { after, before, describe, test } from 'node:test';
-import WebSocket from 'ws';
-import { api, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
+import { api, openDrivingSession as openSession, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 // Ends a session and waits until its last record, the session_ended event, is
 // in the database: the recorder writes in order, so everything before it is too.
@@ -18,25 +15,6 @@ async function endSession(stack, id) {
     3000, `session ${id}'s records to be committed`);
 }
 
-async function openSession(stack, name) {
-  const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name })).json;
-  await waitFor(async () => {
-    const link = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
-    return link.state === 'up' && link.odometry_received > 0 && link.clock.synced && link.commands_sent > 0;
-  }, 8000, 'the link to come up, the clocks to synchronize and commands to flow');
-  const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
-  await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
-  let seq = 0;
-  // Operator input at 20 Hz, as a console would send it.
-  const drive = async (speed, ms) => {
-    const end = performance.now() + ms;
-    while (performance.now() < end) {
-      ws.send(JSON.stringify({ type: 'input', seq: ++seq, client_time_ms: performance.now(), speed_mps: speed, curvature_per_m: 0, source: 'script' }));
-      await sleep(Math.min(50, Math.max(0, end - performance.now())));
-    }
-  };
-  return { session, ws, drive };
-}
 
 describe('server + agent over loopback', () => {
   let stack;

@@ -7,8 +7,7 @@
 import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import { after, describe, test } from 'node:test';
-import WebSocket from 'ws';
-import { api, operatorUrl, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { api, openDrivingSession, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
 import { startUdpProxy } from '../lib/udp_proxy.mjs';
 import { decodeHeader, HEADER_SIZE, TYPE_DRIVE_COMMAND, TYPE_HELLO, TYPE_ODOMETRY, TYPE_WELCOME } from '../lib/wire.mjs';
 
@@ -41,21 +40,7 @@ describe('a captured session replayed at a restarted agent', () => {
     stops.push(() => server.server.stop());
 
     // A real session through the proxy: 1 m/s for 2 s, then a stop.
-    const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'captured' })).json;
-    await waitFor(async () => {
-      const link = (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
-      return link.state === 'up' && link.clock.synced && link.commands_sent > 0;
-    }, 10000, 'the link to come up and commands to flow');
-    const ws = new WebSocket(operatorUrl(server.wsUrl, session));
-    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
-    let seq = 0;
-    const drive = async (speed, ms) => {
-      const end = performance.now() + ms;
-      while (performance.now() < end) {
-        ws.send(JSON.stringify({ type: 'input', seq: ++seq, client_time_ms: performance.now(), speed_mps: speed, curvature_per_m: 0, source: 'script' }));
-        await sleep(50);
-      }
-    };
+    const { session, ws, drive } = await openDrivingSession(server, 'captured');
     await drive(1.0, 2000);
     await drive(0.0, 500);
     ws.close();

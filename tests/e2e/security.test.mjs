@@ -1,13 +1,14 @@
-// A running leadtime-agent under attack: 10,000 unsigned, forged and replayed
-// commands must not move the robot, and the agent must count each by reason.
+// A running leadtime-agent under attack: 10,000 unsigned, forged, replayed and
+// misdirected commands must not move the robot, and the agent must count each by reason.
 
 import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
-import { startAgent } from '../lib/stack.mjs';
+import { startAgent, waitFor } from '../lib/stack.mjs';
 import {
-  datagram, decodeHeader, driveCommandPayload, nowNs, TYPE_DRIVE_COMMAND, TYPE_ODOMETRY, TYPE_TIME_REQUEST, verify,
+  decodeHeader, driveCommandPayload, HEADER_SIZE, nowNs, ServerLinkEnd, TYPE_DRIVE_COMMAND, TYPE_ODOMETRY,
+  TYPE_TIME_REQUEST, TYPE_WELCOME,
 } from '../lib/wire.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -28,50 +29,63 @@ describe('forged traffic at a running agent', () => {
     await agent?.agent.stop();
   });
 
-  test('10,000 unsigned, forged and replayed commands: the robot stays put, every one counted', async () => {
+  test('10,000 unsigned, forged, replayed and misdirected commands: the robot stays put, every one counted', async () => {
     const key = fs.readFileSync(agent.keyFile);
     const operator = await socket();  // the legitimate server's role
     const attacker = await socket();
     const odometry = [];
+    const session = 42;
+    const end = new ServerLinkEnd(key, session);
+    let welcomed = false;
     operator.on('message', (msg) => {
-      if (verify(key, msg) && decodeHeader(msg).type === TYPE_ODOMETRY) {
-        odometry.push({ x: msg.readDoubleBE(28 + 8), y: msg.readDoubleBE(28 + 16), speed: msg.readDoubleBE(28 + 32) });
+      const type = decodeHeader(msg).type;
+      if (type === TYPE_WELCOME) {
+        welcomed = welcomed || end.accept(msg);
+      } else if (end.key && end.verify(msg) && type === TYPE_ODOMETRY) {
+        odometry.push({ x: msg.readDoubleBE(HEADER_SIZE + 8), y: msg.readDoubleBE(HEADER_SIZE + 16), speed: msg.readDoubleBE(HEADER_SIZE + 32) });
       }
     });
     const to = (s, buf) => new Promise((r) => s.send(buf, agent.port, '127.0.0.1', r));
-    const session = 42;
     let seq = nowNs();
 
-    // The operator opens the session and commands a stop.
-    await to(operator, datagram({ type: TYPE_TIME_REQUEST, sessionId: session, sequence: ++seq, sendTimeNs: nowNs(), key }));
-    const stop = datagram({ type: TYPE_DRIVE_COMMAND, sessionId: session, sequence: ++seq, sendTimeNs: nowNs(),
-      payload: driveCommandPayload({ execTimeNs: nowNs() + 50_000_000n, speed: 0, sequence: 1n }), key });
+    // The operator makes the handshake, opens the session and commands a stop.
+    await to(operator, end.hello({ sequence: ++seq, sendTimeNs: nowNs() }));
+    await waitFor(() => welcomed, 3000, 'the agent\'s welcome');
+    await to(operator, end.datagram({ type: TYPE_TIME_REQUEST, sequence: ++seq, sendTimeNs: nowNs() }));
+    const stop = end.datagram({ type: TYPE_DRIVE_COMMAND, sequence: ++seq, sendTimeNs: nowNs(),
+      payload: driveCommandPayload({ execTimeNs: nowNs() + 50_000_000n, speed: 0, sequence: 1n }) });
     await to(operator, stop);
     await sleep(200);
 
     const wrongKey = Buffer.alloc(32, 0x5a);
-    const counts = { unsigned: 0, forged: 0, replayed: 0 };
+    const counts = { unsigned: 0, forged: 0, replayed: 0, wrong_peer: 0 };
     for (let i = 0; i < 10000; ++i) {
       const go = driveCommandPayload({ execTimeNs: nowNs() + 50_000_000n, speed: 1.5, curvature: 0.5, sequence: BigInt(i + 2) });
       let buf;
-      if (i % 3 === 0) {
-        buf = datagram({ type: TYPE_DRIVE_COMMAND, sessionId: session, sequence: ++seq, sendTimeNs: nowNs(), payload: go, key: null });
+      // Most from the operator's own address, as an attacker who forges the source address would send them.
+      let from = operator;
+      if (i % 4 === 0) {
+        buf = end.datagram({ type: TYPE_DRIVE_COMMAND, sequence: ++seq, sendTimeNs: nowNs(), payload: go, key: null });
         counts.unsigned += 1;
-      } else if (i % 3 === 1) {
-        buf = datagram({ type: TYPE_DRIVE_COMMAND, sessionId: session, sequence: ++seq, sendTimeNs: nowNs(), payload: go, key: wrongKey });
+      } else if (i % 4 === 1) {
+        buf = end.datagram({ type: TYPE_DRIVE_COMMAND, sequence: ++seq, sendTimeNs: nowNs(), payload: go, key: wrongKey });
         counts.forged += 1;
-      } else {
+      } else if (i % 4 === 2) {
         buf = stop;  // a recording of the operator's own command
         counts.replayed += 1;
+      } else {
+        buf = stop;  // the same recording, from the attacker's own address
+        from = attacker;
+        counts.wrong_peer += 1;
       }
-      await to(attacker, buf);
+      await to(from, buf);
       // Paced so the kernel's socket buffer never overflows: every datagram must reach the agent.
       if (i % 50 === 49) await sleep(2);
     }
     await sleep(300);
     // Keep the session alive and collect odometry for a while.
     for (let i = 0; i < 10; ++i) {
-      await to(operator, datagram({ type: TYPE_TIME_REQUEST, sessionId: session, sequence: ++seq, sendTimeNs: nowNs(), key }));
+      await to(operator, end.datagram({ type: TYPE_TIME_REQUEST, sequence: ++seq, sendTimeNs: nowNs() }));
       await sleep(50);
     }
     operator.close();

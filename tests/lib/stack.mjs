@@ -7,6 +7,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import WebSocket from 'ws';
 import { ChildProcess, freeUdpPort, requireExecutable } from './processes.mjs';
 
 export const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
@@ -129,4 +130,27 @@ export async function startStack({ agentArgs = [], serverArgs = [] } = {}) {
     await agent.agent.stop();
     throw err;
   }
+}
+
+// A session of `stack` (a server: baseUrl, wsUrl) with its link up, clocks
+// synchronised and commands flowing, and its operator console: drive(speed,
+// ms) sends operator input at 20 Hz, as a console would.
+export async function openDrivingSession(stack, name) {
+  const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name })).json;
+  await waitFor(async () => {
+    const link = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
+    return link.state === 'up' && link.odometry_received > 0 && link.clock.synced && link.commands_sent > 0;
+  }, 8000, 'the link to come up, the clocks to synchronize and commands to flow');
+  const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
+  await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
+  let seq = 0;
+  // Operator input at 20 Hz, as a console would send it.
+  const drive = async (speed, ms) => {
+    const end = performance.now() + ms;
+    while (performance.now() < end) {
+      ws.send(JSON.stringify({ type: 'input', seq: ++seq, client_time_ms: performance.now(), speed_mps: speed, curvature_per_m: 0, source: 'script' }));
+      await new Promise((r) => setTimeout(r, Math.min(50, Math.max(0, end - performance.now()))));
+    }
+  };
+  return { session, ws, drive };
 }

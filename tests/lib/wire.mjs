@@ -1,12 +1,13 @@
 // An independent JavaScript reading of the datagram layout documented in
-// shared/protocol/wire.hpp, with the link's HMAC signing, for tests that play
-// the other end of the link.
+// shared/protocol/wire.hpp and docs/wire-protocol.md, with the link's HMAC
+// signing and the handshake, for tests that play the other end of the link
+// (ServerLinkEnd toward a real agent, AgentLinkEnd toward a real server).
 
 import crypto from 'node:crypto';
 
-export const HEADER_SIZE = 28;
+export const HEADER_SIZE = 32;
 export const MAGIC = 0x4c54;
-export const PROTOCOL_VERSION = 3;
+export const PROTOCOL_VERSION = 4;
 export const TAG_SIZE = 16;
 export const TYPE_DRIVE_COMMAND = 1;
 export const TYPE_ODOMETRY = 2;
@@ -26,8 +27,9 @@ export function decodeHeader(buf) {
     reserved: buf.readUInt8(5),
     payloadSize: buf.readUInt16BE(6),
     sessionId: buf.readUInt32BE(8),
-    sequence: buf.readBigUInt64BE(12),
-    sendTimeNs: buf.readBigInt64BE(20),
+    binding: buf.readUInt32BE(12),
+    sequence: buf.readBigUInt64BE(16),
+    sendTimeNs: buf.readBigInt64BE(24),
   };
 }
 
@@ -56,6 +58,7 @@ export function tagOf(key, signedPart) {
   return crypto.createHmac('sha256', key).update(signedPart).digest().subarray(0, TAG_SIZE);
 }
 
+// True when `buf` is signed with `key` (a link key for a hello, a session key for the rest).
 export function verify(key, buf) {
   const { tagSize, payloadSize } = decodeHeader(buf);
   if (tagSize !== TAG_SIZE || buf.length !== HEADER_SIZE + payloadSize + TAG_SIZE) return false;
@@ -64,7 +67,7 @@ export function verify(key, buf) {
 }
 
 // A datagram with room for the tag, signed with `key` (or left unsigned when key is null).
-export function datagram({ type, sessionId, sequence, sendTimeNs, payload = Buffer.alloc(0), key }) {
+export function datagram({ type, sessionId, binding = 0, sequence, sendTimeNs, payload = Buffer.alloc(0), key }) {
   const signed = key ? TAG_SIZE : 0;
   const buf = Buffer.alloc(HEADER_SIZE + payload.length + signed);
   buf.writeUInt16BE(MAGIC, 0);
@@ -74,8 +77,9 @@ export function datagram({ type, sessionId, sequence, sendTimeNs, payload = Buff
   buf.writeUInt8(0, 5);
   buf.writeUInt16BE(payload.length, 6);
   buf.writeUInt32BE(sessionId, 8);
-  buf.writeBigUInt64BE(BigInt(sequence), 12);
-  buf.writeBigInt64BE(BigInt(sendTimeNs), 20);
+  buf.writeUInt32BE(binding, 12);
+  buf.writeBigUInt64BE(BigInt(sequence), 16);
+  buf.writeBigInt64BE(BigInt(sendTimeNs), 24);
   payload.copy(buf, HEADER_SIZE);
   if (key) tagOf(key, buf.subarray(0, HEADER_SIZE + payload.length)).copy(buf, HEADER_SIZE + payload.length);
   return buf;
@@ -117,4 +121,105 @@ export function timeReplyPayload(requestSentNs, requestReceivedNs) {
 // Wall-clock time in nanoseconds, to the microsecond.
 export function nowNs() {
   return BigInt(Math.round((performance.timeOrigin + performance.now()) * 1000)) * 1000n;
+}
+
+// ---- The handshake (docs/wire-protocol.md, "The handshake") ----
+
+export const NONCE_SIZE = 16;
+export const WELCOME_FRESH_SESSION = 1;
+
+// The session key both ends derive: HMAC-SHA-256 under the link key.
+export function sessionKey(linkKey, sessionId, binding, serverNonce, agentNonce) {
+  const ids = Buffer.alloc(8);
+  ids.writeUInt32BE(sessionId, 0);
+  ids.writeUInt32BE(binding, 4);
+  return crypto.createHmac('sha256', linkKey)
+    .update(Buffer.concat([Buffer.from('leadtime session key'), ids, serverNonce, agentNonce])).digest();
+}
+
+function welcomePayload({ serverNonce, agentNonce, agentRun, flags }) {
+  const p = Buffer.alloc(2 * NONCE_SIZE + 16);
+  serverNonce.copy(p, 0);
+  agentNonce.copy(p, NONCE_SIZE);
+  p.writeBigUInt64BE(agentRun, 2 * NONCE_SIZE);
+  p.writeUInt32BE(flags, 2 * NONCE_SIZE + 8);
+  return p;
+}
+
+// A test's server end toward a real leadtime-agent: hello(), then accept()
+// its welcome; datagram() then signs and binds as the server does.
+export class ServerLinkEnd {
+  constructor(linkKey, sessionId) {
+    this.linkKey = linkKey;
+    this.sessionId = sessionId;
+    this.nonce = crypto.randomBytes(NONCE_SIZE);
+    this.key = null;
+    this.binding = 0;
+  }
+
+  hello({ sequence, sendTimeNs }) {
+    return datagram({ type: TYPE_HELLO, sessionId: this.sessionId, sequence, sendTimeNs, payload: this.nonce, key: this.linkKey });
+  }
+
+  // True when `buf` is the welcome for this end's hello: the end is bound from then on.
+  accept(buf) {
+    const h = decodeHeader(buf);
+    if (h.type !== TYPE_WELCOME || h.sessionId !== this.sessionId) return false;
+    const at = HEADER_SIZE;
+    if (!buf.subarray(at, at + NONCE_SIZE).equals(this.nonce)) return false;
+    const key = sessionKey(this.linkKey, this.sessionId, h.binding, this.nonce, buf.subarray(at + NONCE_SIZE, at + 2 * NONCE_SIZE));
+    if (!verify(key, buf)) return false;
+    this.key = key;
+    this.binding = h.binding;
+    return true;
+  }
+
+  datagram({ type, sequence, sendTimeNs, payload, key = this.key }) {
+    return datagram({ type, sessionId: this.sessionId, binding: this.binding, sequence, sendTimeNs, payload, key });
+  }
+
+  // True when `buf` is bound to this end's handshake and signed with its key.
+  verify(buf) {
+    return this.key !== null && decodeHeader(buf).binding === this.binding && verify(this.key, buf);
+  }
+}
+
+// A test's agent end toward a real leadtime-server: answer() its hellos with
+// a welcome; datagram() then signs and binds as the agent does.
+export class AgentLinkEnd {
+  constructor(linkKey) {
+    this.linkKey = linkKey;
+    this.run = crypto.randomBytes(8).readBigUInt64BE(0);
+    this.key = null;
+    this.binding = 0;
+    this.sessionId = 0;
+    this.serverNonce = null;
+  }
+
+  // The welcome for an authentic hello (the same one again for a repeated hello), else null.
+  answer(buf, sendTimeNs) {
+    const h = decodeHeader(buf);
+    if (h.type !== TYPE_HELLO || !verify(this.linkKey, buf)) return null;
+    const serverNonce = buf.subarray(HEADER_SIZE, HEADER_SIZE + NONCE_SIZE);
+    if (!this.serverNonce || !serverNonce.equals(this.serverNonce) || h.sessionId !== this.sessionId) {
+      const fresh = h.sessionId !== this.sessionId;
+      this.sessionId = h.sessionId;
+      this.serverNonce = Buffer.from(serverNonce);
+      this.agentNonce = crypto.randomBytes(NONCE_SIZE);
+      this.binding = crypto.randomBytes(4).readUInt32BE(0) || 1;
+      this.flags = fresh ? WELCOME_FRESH_SESSION : 0;
+      this.key = sessionKey(this.linkKey, this.sessionId, this.binding, this.serverNonce, this.agentNonce);
+    }
+    const payload = welcomePayload({ serverNonce: this.serverNonce, agentNonce: this.agentNonce, agentRun: this.run, flags: this.flags });
+    return datagram({ type: TYPE_WELCOME, sessionId: this.sessionId, binding: this.binding, sequence: 0, sendTimeNs, payload, key: this.key });
+  }
+
+  // True when `buf` is bound to this end's handshake and signed with its key.
+  verify(buf) {
+    return this.key !== null && decodeHeader(buf).binding === this.binding && verify(this.key, buf);
+  }
+
+  datagram({ type, sequence, sendTimeNs, payload }) {
+    return datagram({ type, sessionId: this.sessionId, binding: this.binding, sequence, sendTimeNs, payload, key: this.key });
+  }
 }

@@ -26,9 +26,8 @@
 #include "shared/link/link_emulator.hpp"
 #include "shared/models/arm_controller.hpp"
 #include "tests/support/catching_arm.hpp"
-#include "shared/protocol/outbox.hpp"
-#include "shared/protocol/secure_link.hpp"
 #include "tests/support/closed_loop.hpp"
+#include "tests/support/link_ends.hpp"
 
 namespace leadtime::testing {
 
@@ -76,8 +75,7 @@ struct CatchingRig {
   std::unique_ptr<server::SessionCore> session;
   std::unique_ptr<link::LinkEmulator> up;
   std::unique_ptr<link::LinkEmulator> down;
-  std::unique_ptr<wire::SecureReceiver> agent_rx;
-  std::unique_ptr<wire::Outbox> agent_out;
+  std::unique_ptr<AgentEnd> agent_end;  // the stand-in agent's end of the link
 
   std::vector<Received<wire::ArmCommand>> arm_commands;
   std::vector<Received<wire::ThrowRequest>> throw_requests;
@@ -101,8 +99,7 @@ struct CatchingRig {
     session = std::make_unique<server::SessionCore>(session_id, config, key, records, *channels, now, arm);
     up = std::make_unique<link::LinkEmulator>(up_profile);
     down = std::make_unique<link::LinkEmulator>(down_profile);
-    agent_rx = std::make_unique<wire::SecureReceiver>(key);
-    agent_out = std::make_unique<wire::Outbox>(key, 1);
+    agent_end = std::make_unique<AgentEnd>(key);
   }
 
   // From now on the agent is the real agent core running this simulated catching site.
@@ -119,8 +116,11 @@ struct CatchingRig {
     next_arm_state = agent_now();
   }
 
+  // Nothing before the handshake is made, as a real agent.
   void agent_send(const wire::Payload& p) {
-    if (!agent_out->push(session_id, agent_now(), p)) throw Error("catching rig: the agent's outbox is full");
+    if (agent_end->linked() && !agent_end->push(agent_now(), p)) {
+      throw Error("catching rig: the agent's outbox is full");
+    }
   }
 
   wire::ArmState arm_state() const {
@@ -135,7 +135,7 @@ struct CatchingRig {
 
   void on_agent_datagram(std::span<const std::byte> bytes) {
     wire::Datagram d;
-    if (agent_rx->open(bytes, d) != wire::ReceiveVerdict::ok) return;
+    if (agent_end->open(agent_now(), bytes, d) != wire::ReceiveVerdict::ok) return;
     if (std::holds_alternative<wire::TimeRequest>(d.payload)) {
       agent_send(wire::TimeReply{d.header.send_time, agent_now()});
     } else if (const auto* c = std::get_if<wire::ArmCommand>(&d.payload)) {
@@ -177,13 +177,16 @@ struct CatchingRig {
       session->advance(now);
       session->drain([&](std::span<const std::byte> b) { up->submit(now, b); });
       if (site_agent) {
-        up->deliver_due(now, [&](std::span<const std::byte> b) { (void)site_agent->on_datagram(agent_now(), b); });
+        up->deliver_due(now, [&](std::span<const std::byte> b) {
+          (void)site_agent->on_datagram(agent_now(), b, server_address());
+          if (!site_agent->reply().empty()) down->submit(now, site_agent->reply());
+        });
         site_agent->advance(agent_now());
         site_agent->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
       } else {
         up->deliver_due(now, [&](std::span<const std::byte> b) { on_agent_datagram(b); });
         step_agent_arm();
-        agent_out->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
+        agent_end->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
       }
       down->deliver_due(now, [&](std::span<const std::byte> b) { session->on_datagram(now, b); });
     }

@@ -17,6 +17,7 @@
 #include "server/haptics/haptic_loop.hpp"
 #include "server/session/haptic_params.hpp"
 #include "server/session/session_core.hpp"
+#include "tests/support/link_ends.hpp"
 #include "tests/support/test_key.hpp"
 #include "shared/link/link_emulator.hpp"
 
@@ -53,6 +54,7 @@ struct ClosedLoop {
   link::LinkProfile up_profile = link::LinkProfile::parse("delay=60ms");    // server → agent
   link::LinkProfile down_profile = link::LinkProfile::parse("delay=60ms");  // agent → server
   bool up_cut = false;
+  std::vector<std::vector<std::byte>>* capture_up = nullptr;  // a copy of every datagram the session sends, when set
   agent::AgentCoreOptions agent_options;
   agent::SimRobotParams robot_params;
   std::unique_ptr<haptics::HapticChannels> channels;
@@ -92,9 +94,13 @@ struct ClosedLoop {
       haptics->step(now);
       session->advance(now);
       session->drain([&](std::span<const std::byte> b) {
+        if (capture_up != nullptr) capture_up->emplace_back(b.begin(), b.end());
         if (!up_cut) up->submit(now, b);
       });
-      up->deliver_due(now, [&](std::span<const std::byte> b) { agent->on_datagram(now + offset, b); });
+      up->deliver_due(now, [&](std::span<const std::byte> b) {
+        (void)agent->on_datagram(now + offset, b, server_address());
+        if (!agent->reply().empty()) down->submit(now, agent->reply());
+      });
       agent->advance(now + offset);
       agent->drain([&](std::span<const std::byte> b) { down->submit(now, b); });
       down->deliver_due(now, [&](std::span<const std::byte> b) { session->on_datagram(now, b); });

@@ -88,7 +88,7 @@ function frameText(i, t_ms) {
       time_requests_sent: 17, watchdog_stop: false,
       datagrams_dropped: {
         bad_magic: 0, bad_payload_size: 0, bad_reserved: 0, bad_tag_size: 0, bad_version: 0, forged: 0, non_finite_value: 0, oversized: 0,
-        replayed: 0, stale_session: 0, too_old: 0, trailing_bytes: 0, truncated: 0, unknown_type: 0, unsigned: 0, wrong_session: 0,
+        replayed: 0, too_old: 0, no_handshake: 0, unbound: 0, wrong_nonce: 0, wrong_peer: 0, expired: 0, trailing_bytes: 0, truncated: 0, unknown_type: 0, unsigned: 0, wrong_session: 0,
       },
     },
     haptics: {

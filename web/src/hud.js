@@ -201,6 +201,8 @@ export class Hud {
     parts.push(`dropped ${droppedTotal(link)}`);
     if (link.loss_rate !== undefined) parts.push(`loss ${(100 * link.loss_rate).toFixed(1)} %`);
     if (link.late_command_rate !== undefined) parts.push(`late ${(100 * link.late_command_rate).toFixed(1)} %`);
+    // The agent started again under this session: the link came back by a new handshake.
+    if (link.agent_restarts) parts.push(`agent restarts ${link.agent_restarts}`);
     this.write('link', parts.join(' · '));
     const delay = [];
     const tau = virtualDelayText(state);

@@ -44,7 +44,7 @@ const vector3 = (v) => [v[0], v[1], v[2]];
 function parseLink(link) {
   const out = { state: link.state };
   if (link.reason !== undefined) out.reason = link.reason; // why the link is down, when the server says
-  Object.assign(out, pick(link, ['commands_sent', 'odometry_received', 'last_odometry_age_ms', 'loss_rate', 'late_command_rate'], false));
+  Object.assign(out, pick(link, ['commands_sent', 'odometry_received', 'last_odometry_age_ms', 'loss_rate', 'late_command_rate', 'agent_restarts'], false));
   if (link.watchdog_stop !== undefined) out.watchdog_stop = link.watchdog_stop;
   if (link.rtt_ms !== undefined) out.rtt_ms = pick(link.rtt_ms, ['p50', 'p95', 'jitter', 'p99', 'min', 'latest']);
   if (link.datagrams_dropped !== undefined) out.datagrams_dropped = { ...link.datagrams_dropped };

@@ -8,6 +8,7 @@
 #include "robot_agent/agent_core.hpp"
 #include "robot_agent/catching/catching_site.hpp"
 #include "shared/world/world_map.hpp"
+#include "tests/support/link_ends.hpp"
 #include "tests/support/test_key.hpp"
 
 namespace leadtime::agent {
@@ -47,8 +48,8 @@ TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
   CatchingSite site(catching_room(), 0ns);
   AgentCore agent(quiet(), site, link.key, 0ns);
   ASSERT_EQ(site.kind(), RobotKind::catching);
-  wire::Outbox server(link.key, 1);
-  wire::SecureReceiver from_agent(link.key);
+  testing::ServerEnd server(link.key, 1);
+  server.handshake(agent, 0ns);
   Reports r;
   std::uint64_t sequence = 0;
   for (nanoseconds t{0}; t < 3s; t += 10ms) {
@@ -57,17 +58,18 @@ TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
       c.exec_time = t + 100ms;
       c.sequence = ++sequence;
       c.mode = wire::ArmMode::automatic;
-      ASSERT_TRUE(server.push(1, t, c));
+      ASSERT_TRUE(server.push(t, c));
       // The server repeats its request until the agent says it fired.
       if (r.last_arm.throws_fired < 1) {
-        ASSERT_TRUE(server.push(1, t, wire::ThrowRequest{1}));
+        ASSERT_TRUE(server.push(t, wire::ThrowRequest{1}));
       }
-      server.drain([&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(t, bytes)); });
+      server.drain(
+          [&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(t, bytes, server.address())); });
     }
     agent.advance(t);
     agent.drain([&](std::span<const std::byte> bytes) {
       wire::Datagram d;
-      ASSERT_EQ(from_agent.open(bytes, d), wire::ReceiveVerdict::ok);
+      ASSERT_EQ(server.open(bytes, d), wire::ReceiveVerdict::ok);
       if (const auto* b = std::get_if<wire::BallEstimateMessage>(&d.payload)) {
         ++r.ball_estimates;
         EXPECT_NE(b->flags & wire::ball_simulated, 0u);
@@ -105,13 +107,15 @@ TEST(AgentCatching, DriveCommandsAtACatchingSiteAreCountedAndIgnored) {
   const Link link;
   CatchingSite site(catching_room(), 0ns);
   AgentCore agent(quiet(), site, link.key, 0ns);
-  wire::Outbox server(link.key, 1);
+  testing::ServerEnd server(link.key, 1);
+  server.handshake(agent, 0ns);
   wire::DriveCommand c;
   c.exec_time = 50ms;
   c.speed_mps = 1.0;
   c.sequence = 1;
-  ASSERT_TRUE(server.push(1, 0ns, c));
-  server.drain([&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(0ns, bytes)); });
+  ASSERT_TRUE(server.push(0ns, c));
+  server.drain(
+      [&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(0ns, bytes, server.address())); });
   agent.advance(1s);
   EXPECT_EQ(agent.counters().wrong_site_messages.load(), 1u);
   EXPECT_EQ(agent.counters().commands_received.load(), 0u);
@@ -122,8 +126,8 @@ TEST(AgentCatching, ArmCommandsWaitForTheirExecutionTime) {
   const Link link;
   CatchingSite site(catching_room(3), 0ns);
   AgentCore agent(quiet(), site, link.key, 0ns);
-  wire::Outbox server(link.key, 1);
-  wire::SecureReceiver from_agent(link.key);
+  testing::ServerEnd server(link.key, 1);
+  server.handshake(agent, 0ns);
   const Eigen::Vector3d target(0.40, 0.15, 1.55);
   const auto command = [&](nanoseconds exec_time, std::uint64_t sequence, wire::ArmMode mode) {
     wire::ArmCommand c;
@@ -131,11 +135,12 @@ TEST(AgentCatching, ArmCommandsWaitForTheirExecutionTime) {
     c.sequence = sequence;
     c.mode = mode;
     for (int i = 0; i < 3; ++i) c.target_m[i] = target[i];
-    ASSERT_TRUE(server.push(1, 0ns, c));
+    ASSERT_TRUE(server.push(0ns, c));
   };
   command(500ms, 7, wire::ArmMode::operator_target);
   command(400ms, 6, wire::ArmMode::home);  // older: refused
-  server.drain([&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(0ns, bytes)); });
+  server.drain(
+      [&](std::span<const std::byte> bytes) { EXPECT_TRUE(agent.on_datagram(0ns, bytes, server.address())); });
   EXPECT_EQ(agent.counters().arm_commands_stale.load(), 1u);
   agent.advance(499ms);
   EXPECT_EQ(site.arm().state().qd_radps.norm(), 0.0);
@@ -146,7 +151,7 @@ TEST(AgentCatching, ArmCommandsWaitForTheirExecutionTime) {
   wire::ArmState last;
   agent.drain([&](std::span<const std::byte> bytes) {
     wire::Datagram d;
-    ASSERT_EQ(from_agent.open(bytes, d), wire::ReceiveVerdict::ok);
+    ASSERT_EQ(server.open(bytes, d), wire::ReceiveVerdict::ok);
     if (const auto* a = std::get_if<wire::ArmState>(&d.payload)) last = *a;
   });
   EXPECT_EQ(last.last_command_sequence, 7u);

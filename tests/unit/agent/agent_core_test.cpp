@@ -7,6 +7,7 @@
 #include <string>
 
 #include "robot_agent/sim_robot.hpp"
+#include "tests/support/link_ends.hpp"
 #include "shared/world/world_map.hpp"
 #include "shared/core/program.hpp"
 
@@ -44,8 +45,8 @@ TEST(AgentCoreCollisions, TheTruePoseReportCarriesTheCollisionCount) {
   const wire::LinkKey& key = link.key;
   SimRobot robot(in_a_box());
   AgentCore agent(logging(false), robot, key, 0ns);
-  wire::Outbox server(key, 1);
-  wire::SecureReceiver from_agent(key);
+  testing::ServerEnd server(key, 1);
+  server.handshake(agent, 0ns);
 
   std::uint32_t reported = 0;
   int truths = 0;
@@ -56,13 +57,13 @@ TEST(AgentCoreCollisions, TheTruePoseReportCarriesTheCollisionCount) {
       c.exec_time = t + 50ms;
       c.speed_mps = 1.0;
       c.sequence = ++command;
-      ASSERT_TRUE(server.push(1, t, c));
-      server.drain([&](std::span<const std::byte> bytes) { (void)agent.on_datagram(t, bytes); });
+      ASSERT_TRUE(server.push(t, c));
+      server.deliver(agent, t);
     }
     agent.advance(t);
     agent.drain([&](std::span<const std::byte> bytes) {
       wire::Datagram d;
-      if (from_agent.open(bytes, d) != wire::ReceiveVerdict::ok) return;
+      if (server.open(bytes, d) != wire::ReceiveVerdict::ok) return;
       if (const auto* g = std::get_if<wire::GroundTruth>(&d.payload)) {
         EXPECT_GE(g->collisions, reported);  // a count never goes down
         reported = g->collisions;
@@ -81,7 +82,8 @@ TEST(AgentCoreCollisions, EachCollisionIsLoggedWithWhereItHappened) {
   const Link link;
   SimRobot robot(in_a_box());
   AgentCore agent(logging(true), robot, link.key, 0ns);
-  wire::Outbox server(link.key, 1);
+  testing::ServerEnd server(link.key, 1);
+  server.handshake(agent, 0ns);
   // Whole lines to compare: the program's name and the message, without the time and level.
   init_logging("leadtime-agent", spdlog::level::info, "%n: %v");
   ::testing::internal::CaptureStderr();
@@ -92,8 +94,8 @@ TEST(AgentCoreCollisions, EachCollisionIsLoggedWithWhereItHappened) {
       c.exec_time = t + 50ms;
       c.speed_mps = 1.0;
       c.sequence = ++command;
-      ASSERT_TRUE(server.push(1, t, c));
-      server.drain([&](std::span<const std::byte> bytes) { (void)agent.on_datagram(t, bytes); });
+      ASSERT_TRUE(server.push(t, c));
+      server.deliver(agent, t);
     }
     agent.advance(t);
     agent.drain([](std::span<const std::byte>) {});

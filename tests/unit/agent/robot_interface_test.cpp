@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "robot_agent/agent_core.hpp"
+#include "tests/support/link_ends.hpp"
 #include "tests/support/test_key.hpp"
 #include "shared/core/program.hpp"
 
@@ -73,18 +74,20 @@ class ScriptedRobot final : public RobotInterface {
 // The server's end of the link: signs what the test sends, opens what the core sent.
 struct SeamServer {
   wire::LinkKey key = testing::test_key();
-  wire::Outbox out{key, 1};
-  wire::SecureReceiver in{key};
+  testing::ServerEnd end{key, 1};
+  bool linked = false;
   std::vector<wire::Datagram> received;
 
   void send(AgentCore& agent, nanoseconds now, const wire::Payload& p) {
-    ASSERT_TRUE(out.push(1, now, p));
-    out.drain([&](std::span<const std::byte> b) { EXPECT_TRUE(agent.on_datagram(now, b)); });
+    if (!linked) end.handshake(agent, now);
+    linked = true;
+    ASSERT_TRUE(end.push(now, p));
+    end.drain([&](std::span<const std::byte> b) { EXPECT_TRUE(agent.on_datagram(now, b, end.address())); });
   }
   void collect(AgentCore& agent) {
     agent.drain([&](std::span<const std::byte> b) {
       wire::Datagram d;
-      ASSERT_EQ(in.open(b, d), wire::ReceiveVerdict::ok);
+      ASSERT_EQ(end.open(b, d), wire::ReceiveVerdict::ok);
       received.push_back(d);
     });
   }

@@ -52,7 +52,7 @@ class SecureLink : public ::testing::Test {
 };
 
 TEST_F(SecureLink, ASealedDatagramOpensWithItsContents) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   Datagram d = command(7, 1);
   std::array<std::byte, max_datagram_size> buf{};
   const std::size_t n = SecureSender(key_).seal(d, buf);
@@ -72,13 +72,13 @@ TEST_F(SecureLink, SealRefusesABufferTooSmall) {
 }
 
 TEST_F(SecureLink, UnsignedDatagramsAreRefused) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   EXPECT_EQ(open(receiver, plain(command(7, 1), 0)), ReceiveVerdict::unsigned_datagram);
   EXPECT_EQ(receiver.counters().get(ReceiveVerdict::unsigned_datagram), 1u);
 }
 
 TEST_F(SecureLink, TagsOfAnyOtherSizeAreRefused) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   for (const std::uint8_t size : {1, 8, 15, 17, 32}) {
     EXPECT_EQ(open(receiver, plain(command(7, 1), size)), ReceiveVerdict::bad_tag_size) << int{size};
   }
@@ -91,7 +91,7 @@ TEST_F(SecureLink, TagsOfAnyOtherSizeAreRefused) {
 }
 
 TEST_F(SecureLink, TruncatedTagsTrailingBytesAndOversizedDatagramsAreRefusedByName) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   const auto good = seal(7, 1);
   for (std::size_t cut = 1; cut <= signature_size; ++cut) {
     EXPECT_EQ(open(receiver, std::vector(good.begin(), good.end() - static_cast<std::ptrdiff_t>(cut))),
@@ -110,7 +110,7 @@ TEST_F(SecureLink, EverySingleBitFlipIsRefusedAndEveryFlipPastTheFramingIsForged
   const auto good = seal(7, 1);
   std::map<ReceiveVerdict, int> verdicts;
   for (std::size_t bit = 0; bit < good.size() * 8; ++bit) {
-    SecureReceiver receiver(key_);
+    SecureReceiver receiver(key_, 7);
     auto bad = good;
     bad[bit / 8] ^= static_cast<std::byte>(1U << (bit % 8));
     const ReceiveVerdict v = open(receiver, bad);
@@ -119,27 +119,30 @@ TEST_F(SecureLink, EverySingleBitFlipIsRefusedAndEveryFlipPastTheFramingIsForged
     // Bytes 0..7 are magic, version, type, sizes: decode names those. After
     // them only a flip that makes a number infinite or NaN, the repeat count
     // impossible or a reserved byte non-zero is caught earlier.
+    // A flip in the binding number (bytes 12..15) names a binding the receiver does not hold.
     const bool decode_catches = v == ReceiveVerdict::non_finite_value || v == ReceiveVerdict::bad_reserved ||
-                                v == ReceiveVerdict::bad_payload_size;
+                                v == ReceiveVerdict::bad_payload_size || v == ReceiveVerdict::unbound;
     if (bit >= 8 * 8 && !decode_catches) {
       EXPECT_EQ(v, ReceiveVerdict::forged) << "bit " << bit;
     }
   }
   const std::size_t past_framing = (good.size() - 8) * 8;
   EXPECT_EQ(static_cast<std::size_t>(verdicts[ReceiveVerdict::forged] + verdicts[ReceiveVerdict::non_finite_value] +
-                                     verdicts[ReceiveVerdict::bad_reserved] + verdicts[ReceiveVerdict::bad_payload_size]),
+                                     verdicts[ReceiveVerdict::bad_reserved] + verdicts[ReceiveVerdict::bad_payload_size] +
+                                     verdicts[ReceiveVerdict::unbound]),
             past_framing);
+  EXPECT_EQ(verdicts[ReceiveVerdict::unbound], 32);
   EXPECT_GT(verdicts[ReceiveVerdict::forged], 0);
 }
 
 TEST_F(SecureLink, AnotherKeysDatagramIsForged) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   EXPECT_EQ(open(receiver, sealed(key_of('x'), command(7, 1))), ReceiveVerdict::forged);
   EXPECT_EQ(receiver.counters().get(ReceiveVerdict::forged), 1u);
 }
 
 TEST_F(SecureLink, AForgedDatagramDoesNotMoveTheReplayWindow) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   ASSERT_EQ(open(receiver, seal(7, 1)), ReceiveVerdict::ok);
   // Had it counted, 2 and 3 would now be far below the window.
   EXPECT_EQ(open(receiver, sealed(key_of('x'), command(7, 1'000'000))), ReceiveVerdict::forged);
@@ -148,7 +151,7 @@ TEST_F(SecureLink, AForgedDatagramDoesNotMoveTheReplayWindow) {
 }
 
 TEST_F(SecureLink, ReplaysAreRefusedAndReorderingWithinTheWindowIsAcceptedOnce) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   const auto first = seal(7, 1);
   ASSERT_EQ(open(receiver, first), ReceiveVerdict::ok);
   EXPECT_EQ(open(receiver, first), ReceiveVerdict::replayed);
@@ -159,25 +162,27 @@ TEST_F(SecureLink, ReplaysAreRefusedAndReorderingWithinTheWindowIsAcceptedOnce) 
   EXPECT_EQ(open(receiver, seal(7, 5000 - ReplayWindow::window_size + 1)), ReceiveVerdict::ok);
 }
 
-TEST_F(SecureLink, ANewerSessionStartsAFreshWindowAndOlderSessionsCannotBeReplayed) {
-  SecureReceiver receiver(key_);
-  std::vector<std::vector<std::byte>> recorded_a;
-  std::vector<std::vector<std::byte>> recorded_b;
+TEST_F(SecureLink, ARebindStartsAFreshWindowAndTheOldBindingsDatagramsAreUnbound) {
+  SecureReceiver receiver(key_, 7);
+  std::vector<std::vector<std::byte>> recorded;
   for (std::uint64_t s = 1; s <= 5; ++s) {
-    recorded_a.push_back(seal(1, s, 10s));
-    ASSERT_EQ(open(receiver, recorded_a.back()), ReceiveVerdict::ok);
+    recorded.push_back(seal(7, s));
+    ASSERT_EQ(open(receiver, recorded.back()), ReceiveVerdict::ok);
   }
-  // A restarted server: new session, numbers from 1 again, sent later.
-  for (std::uint64_t s = 1; s <= 5; ++s) {
-    recorded_b.push_back(seal(2, s, 20s));
-    ASSERT_EQ(open(receiver, recorded_b.back()), ReceiveVerdict::ok) << s;
-  }
-  // Alternating recordings of two sessions must not reset the window each time.
-  for (std::size_t i = 0; i < 5; ++i) {
-    EXPECT_EQ(open(receiver, recorded_a[i]), ReceiveVerdict::stale_session) << i;
-    EXPECT_EQ(open(receiver, recorded_b[i]), ReceiveVerdict::replayed) << i;
-  }
-  EXPECT_EQ(open(receiver, seal(2, 6, 20s)), ReceiveVerdict::ok);
+  // A new handshake: another key and binding, numbers from wherever the sender stands.
+  const LinkKey next = key_of('n');
+  receiver.rebind(next.bytes(), 7, 99);
+  for (const auto& r : recorded) EXPECT_EQ(open(receiver, r), ReceiveVerdict::unbound);
+  Datagram d = command(7, 3);
+  d.header.binding = 99;
+  const auto bound = sealed(next, d);
+  EXPECT_EQ(open(receiver, bound), ReceiveVerdict::ok);
+  EXPECT_EQ(open(receiver, bound), ReceiveVerdict::replayed);
+  // The right binding number under the old key: forged.
+  Datagram old_key = command(7, 4);
+  old_key.header.binding = 99;
+  EXPECT_EQ(open(receiver, sealed(key_, old_key)), ReceiveVerdict::forged);
+  EXPECT_EQ(receiver.counters().get(ReceiveVerdict::unbound), 5u);
 }
 
 TEST_F(SecureLink, APinnedReceiverRefusesOtherSessionsWithoutDisturbingItsWindow) {
@@ -192,7 +197,7 @@ TEST_F(SecureLink, APinnedReceiverRefusesOtherSessionsWithoutDisturbingItsWindow
 }
 
 TEST_F(SecureLink, ResetForgetsTheSequenceNumbersSeen) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   const auto d = seal(7, 1);
   ASSERT_EQ(open(receiver, d), ReceiveVerdict::ok);
   ASSERT_EQ(open(receiver, d), ReceiveVerdict::replayed);
@@ -201,7 +206,7 @@ TEST_F(SecureLink, ResetForgetsTheSequenceNumbersSeen) {
 }
 
 TEST_F(SecureLink, CountersMatchWhatWasSentAndNameEveryReason) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   // 20 good, 3 unsigned, 4 forged, 5 replayed, 2 too old, 1 truncated, 1 bad magic.
   for (std::uint64_t s = 2000; s < 2020; ++s) ASSERT_EQ(open(receiver, seal(7, s)), ReceiveVerdict::ok);
   for (int i = 0; i < 3; ++i) (void)open(receiver, plain(command(7, 3000 + i), 0));
@@ -224,19 +229,20 @@ TEST_F(SecureLink, CountersMatchWhatWasSentAndNameEveryReason) {
   });
   EXPECT_EQ(names, (std::vector<std::string>{"truncated", "oversized", "bad_magic", "bad_version", "unknown_type",
                                              "bad_payload_size", "trailing_bytes", "bad_reserved", "bad_tag_size",
-                                             "non_finite_value", "unsigned", "forged", "wrong_session",
-                                             "stale_session", "replayed", "too_old"}));
+                                             "non_finite_value", "unsigned", "forged", "wrong_session", "replayed",
+                                             "too_old", "no_handshake", "unbound", "wrong_nonce", "wrong_peer",
+                                             "expired"}));
   EXPECT_EQ(by_name["unsigned"], 3u);
   EXPECT_EQ(by_name["forged"], 4u);
   EXPECT_EQ(by_name["replayed"], 5u);
   EXPECT_EQ(by_name["too_old"], 2u);
   EXPECT_EQ(by_name["truncated"], 1u);
   EXPECT_EQ(by_name["bad_magic"], 1u);
-  EXPECT_EQ(by_name["stale_session"], 0u);
+  EXPECT_EQ(by_name["unbound"], 0u);
 }
 
 TEST_F(SecureLink, CountersAreReadableWhileTheReceiverWorks) {
-  SecureReceiver receiver(key_);
+  SecureReceiver receiver(key_, 7);
   constexpr std::uint64_t sent = 2000;
   std::vector<std::vector<std::byte>> datagrams;
   for (std::uint64_t s = 1; s <= sent; ++s) datagrams.push_back(seal(7, s));

@@ -1,0 +1,75 @@
+// A recording of a whole session's datagrams, replayed at a restarted agent
+// 15 minutes later from another address: the agent core acts on none of it.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "robot_agent/agent_core.hpp"
+#include "robot_agent/sim_robot.hpp"
+#include "tests/support/closed_loop.hpp"
+
+namespace leadtime::agent {
+namespace {
+
+using namespace std::chrono_literals;
+using std::chrono::nanoseconds;
+
+TEST(AgentReplay, ARestartedAgentActsOnNoneOfARecordedSession) {
+  testing::ClosedLoop loop;
+  std::vector<std::vector<std::byte>> recording;
+  loop.capture_up = &recording;
+  loop.start();
+  loop.run(2s);  // handshake, clock sync
+  loop.run(2s, [&] { loop.input(1.0, 0.0); });
+  loop.run(1s, [&] { loop.input(0.0, 0.0); });
+  ASSERT_GT(loop.agent->counters().commands_executed.load(), 60u);
+  ASSERT_GT(loop.robot->truth().x_m, 1.5);
+
+  // The agent restarts; the recording comes back 15 minutes later, from another address.
+  SimRobot robot(loop.robot_params);
+  AgentCore fresh(loop.agent_options, robot, loop.key, loop.now + 15min);
+  const auto attacker = testing::server_address(9999);
+  int sent = 0;
+  int welcomes = 0;
+  nanoseconds t = loop.now + 15min;
+  for (const auto& b : recording) {
+    (void)fresh.on_datagram(t, b, attacker);
+    welcomes += !fresh.reply().empty();
+    fresh.advance(t);
+    fresh.drain([&](std::span<const std::byte>) { ++sent; });
+    t += 1ms;
+  }
+  fresh.advance(t + 1s);
+  fresh.drain([&](std::span<const std::byte>) { ++sent; });
+  const auto& c = fresh.counters();
+  const auto& r = fresh.receive_counters();
+  EXPECT_EQ(c.commands_received.load(), 0u);
+  EXPECT_EQ(c.commands_executed.load(), 0u);
+  EXPECT_EQ(c.time_requests.load(), 0u);
+  EXPECT_EQ(sent, 0);                                             // no report to anyone
+  EXPECT_EQ(fresh.peer(), nullptr);                               // and no one to report to
+  EXPECT_EQ(robot.truth().x_m, 0.0);                              // the robot never moved
+  EXPECT_EQ(r.accepted(), static_cast<std::uint64_t>(welcomes));  // the hellos alone, each answered
+  EXPECT_GE(welcomes, 1);
+  EXPECT_EQ(r.get(wire::ReceiveVerdict::unbound), recording.size() - static_cast<std::size_t>(welcomes));
+}
+
+TEST(AgentReplay, ACommandMoreThanTheWatchdogGracePastIsRefusedAndCounted) {
+  testing::ClosedLoop loop;
+  loop.start();
+  loop.run(2s);
+  // The commands' way is cut for longer than τv plus the grace, then opened again
+  // with everything held back at once: those overtaken by the grace are refused.
+  loop.up_profile = link::LinkProfile::parse("delay=60ms");
+  loop.run(1s, [&] { loop.input(0.5, 0.0); });
+  const auto before = loop.agent->counters().commands_expired.load();
+  EXPECT_EQ(before, 0u);
+  loop.up = std::make_unique<link::LinkEmulator>(link::LinkProfile::parse("delay=600ms"));
+  loop.run(2s, [&] { loop.input(0.5, 0.0); });
+  EXPECT_GT(loop.agent->counters().commands_expired.load(), 10u);
+  EXPECT_EQ(loop.agent->receive_counters().get(wire::ReceiveVerdict::expired),
+            loop.agent->counters().commands_expired.load());
+}
+
+}  // namespace
+}  // namespace leadtime::agent
