@@ -37,8 +37,9 @@ class ServerEnd {
     if (!initiator_.begin()) throw std::runtime_error("server end: no random bytes");
   }
 
-  // The hello to `agent` at `now`, and its welcome back: bound from then on
-  // (the agent, once it has the next datagram of this end).
+  // The hello to `agent` at `now`, its welcome back, and a time request that
+  // completes the handshake at the agent (its reply taken): both ends are
+  // bound from then on, and the agent's outbox is empty.
   void handshake(agent::AgentCore& agent, std::chrono::nanoseconds now) {
     (void)outbox_.push(initiator_.hello_seal(), now, initiator_.hello());
     outbox_.drain([&](std::span<const std::byte> b) { (void)agent.on_datagram(now, b, from_); });
@@ -46,6 +47,10 @@ class ServerEnd {
     if (initiator_.open(agent.reply(), d) != wire::ReceiveVerdict::ok || !initiator_.bound()) {
       throw std::runtime_error("server end: the agent did not welcome the hello");
     }
+    (void)push(now, wire::TimeRequest{});
+    deliver(agent, now);
+    agent.drain([&](std::span<const std::byte> b) { (void)initiator_.open(b, d); });
+    if (agent.peer() == nullptr) throw std::runtime_error("server end: the agent did not complete the handshake");
   }
 
   bool push(std::chrono::nanoseconds now, const wire::Payload& p) { return outbox_.push(initiator_.seal(), now, p); }

@@ -58,15 +58,16 @@ TEST(AgentReplay, ACommandMoreThanTheWatchdogGracePastIsRefusedAndCounted) {
   testing::ClosedLoop loop;
   loop.start();
   loop.run(2s);
-  // The commands' way is cut for longer than τv plus the grace, then opened again
-  // with everything held back at once: those overtaken by the grace are refused.
-  loop.up_profile = link::LinkProfile::parse("delay=60ms");
   loop.run(1s, [&] { loop.input(0.5, 0.0); });
   const auto before = loop.agent->counters().commands_expired.load();
   EXPECT_EQ(before, 0u);
+  const auto executed = loop.agent->counters().commands_executed.load();
+  // The commands' way slows to 600 ms, far more than τv (100 ms) and the grace (150 ms):
+  // each command arrives 500 ms past its execution time and is refused, not run at once.
   loop.up = std::make_unique<link::LinkEmulator>(link::LinkProfile::parse("delay=600ms"));
   loop.run(2s, [&] { loop.input(0.5, 0.0); });
-  EXPECT_GT(loop.agent->counters().commands_expired.load(), 10u);
+  EXPECT_GT(loop.agent->counters().commands_expired.load(), 20u);  // 20 Hz for the 1.4 s whose commands arrive
+  EXPECT_EQ(loop.agent->counters().commands_executed.load(), executed);
   EXPECT_EQ(loop.agent->receive_counters().get(wire::ReceiveVerdict::expired),
             loop.agent->counters().commands_expired.load());
 }

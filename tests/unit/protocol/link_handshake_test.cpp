@@ -21,6 +21,11 @@ PeerAddress address_of(std::uint16_t port) {
   return a;
 }
 
+Bytes reply_of(const LinkResponder& r) {
+  const std::span<const std::byte> reply = r.reply();
+  return Bytes(reply.begin(), reply.end());
+}
+
 // A server's end and an agent's end of one session, joined by hand.
 struct Handshake {
   LinkKey key = testing::test_key();
@@ -47,7 +52,7 @@ struct Handshake {
   void make(nanoseconds now = 1s) {
     ASSERT_TRUE(server.begin());
     ASSERT_EQ(agent.open(now, seal_server(server.hello(), now), server_at, d), ReceiveVerdict::ok);
-    const Bytes welcome(agent.reply().begin(), agent.reply().end());
+    const Bytes welcome = reply_of(agent);
     ASSERT_FALSE(welcome.empty());
     ASSERT_EQ(server.open(welcome, d), ReceiveVerdict::ok);
     ASSERT_TRUE(server.bound());
@@ -86,7 +91,7 @@ TEST(LinkHandshake, ARepeatedHelloGetsTheSameWelcomeAndTheLinkStays) {
   h.make();
   const std::uint32_t binding = h.agent.seal().binding;
   ASSERT_EQ(h.agent.open(2s, h.seal_server(h.server.hello()), h.server_at, h.d), ReceiveVerdict::ok);
-  const Bytes again(h.agent.reply().begin(), h.agent.reply().end());
+  const Bytes again = reply_of(h.agent);
   Datagram w;
   ASSERT_EQ(h.server.open(again, w), ReceiveVerdict::ok);
   EXPECT_EQ(w.header.binding, binding);
@@ -146,14 +151,14 @@ TEST(LinkHandshake, AWelcomeToNoHelloUnderWayIsWrongNonceAndARestartIsSeen) {
   h.make();
   // A recording of that welcome, offered to the server's next handshake.
   ASSERT_EQ(h.agent.open(2s, h.seal_server(h.server.hello()), h.server_at, h.d), ReceiveVerdict::ok);
-  const Bytes old_welcome(h.agent.reply().begin(), h.agent.reply().end());
+  const Bytes old_welcome = reply_of(h.agent);
   ASSERT_TRUE(h.server.begin());
   EXPECT_EQ(h.server.open(old_welcome, h.d), ReceiveVerdict::wrong_nonce);
 
   // The agent restarted: another run answers the new hello.
   LinkResponder restarted(h.key, 150ms);
   ASSERT_EQ(restarted.open(3s, h.seal_server(h.server.hello()), h.server_at, h.d), ReceiveVerdict::ok);
-  const Bytes welcome(restarted.reply().begin(), restarted.reply().end());
+  const Bytes welcome = reply_of(restarted);
   ASSERT_EQ(h.server.open(welcome, h.d), ReceiveVerdict::ok);
   EXPECT_TRUE(h.server.bound_event().now);
   EXPECT_TRUE(h.server.bound_event().agent_restarted);

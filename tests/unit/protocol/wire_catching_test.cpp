@@ -57,10 +57,10 @@ TEST(WireCatching, ArmCommandEncodesToTheDocumentedBytes) {
 TEST(WireCatching, ArmCommandRefusesAnUnknownModeAReservedByteAndNaN) {
   Datagram back;
   auto m = golden();
-  m[28 + 40] = std::byte{0x03};  // mode 3: there are three modes, 0–2
+  m[header_size + 40] = std::byte{0x03};  // mode 3: there are three modes, 0–2
   EXPECT_EQ(decode(m, back), DecodeError::bad_reserved);
   m = golden();
-  m[28 + 41] = std::byte{0x01};
+  m[header_size + 41] = std::byte{0x01};
   EXPECT_EQ(decode(m, back), DecodeError::bad_reserved);
   Datagram d = arm_command_datagram();
   std::get<ArmCommand>(d.payload).target_m[2] = std::numeric_limits<double>::infinity();
@@ -127,7 +127,7 @@ TEST(WireCatching, ArmStateCarriesJointsAndTheNewestOutcome) {
   EXPECT_EQ(r.last_closest_m, 0.004);
 
   auto m = bytes;
-  m[28 + 8 + 96 + 8 + 12] = std::byte{0x03};  // verdict 3
+  m[header_size + 8 + 96 + 8 + 12] = std::byte{0x03};  // verdict 3
   EXPECT_EQ(decode(m, back), DecodeError::bad_reserved);
   std::get<ArmState>(d.payload).q_rad[2] = -std::numeric_limits<double>::infinity();
   EXPECT_EQ(decode(encoded(d), back), DecodeError::non_finite_value);
@@ -141,7 +141,7 @@ TEST(WireCatching, ThrowRequestNumbersTheThrowAndKeepsItsReservedWordZero) {
   Datagram back;
   ASSERT_EQ(decode(bytes, back), DecodeError::ok);
   EXPECT_EQ(std::get<ThrowRequest>(back.payload).throw_number, 12u);
-  bytes[28 + 7] = std::byte{0x01};
+  bytes[header_size + 7] = std::byte{0x01};
   EXPECT_EQ(decode(bytes, back), DecodeError::bad_reserved);
 }
 

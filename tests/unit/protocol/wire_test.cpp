@@ -242,7 +242,7 @@ TEST(WireRejects, BadHeaderFieldsAreNamed) {
   m[2] = std::byte{0x01};  // the version before spin commands
   EXPECT_EQ(decode(m, d), DecodeError::bad_version);
   m = golden_command;
-  m[3] = std::byte{0x0B};  // one past the arm state
+  m[3] = std::byte{0x0D};  // one past the welcome
   EXPECT_EQ(decode(m, d), DecodeError::unknown_type);
   m[3] = std::byte{0x00};
   EXPECT_EQ(decode(m, d), DecodeError::unknown_type);
@@ -259,10 +259,10 @@ TEST(WireRejects, BadHeaderFieldsAreNamed) {
   m[4] = std::byte{0x10};  // declares a 16-byte tag that is not there
   EXPECT_EQ(decode(m, d), DecodeError::truncated);
   m = golden_command;
-  m[28 + 32] = std::byte{0x04};  // four earlier commands repeated: there is room for three
+  m[header_size + 32] = std::byte{0x04};  // four earlier commands repeated: there is room for three
   EXPECT_EQ(decode(m, d), DecodeError::bad_payload_size);
   m = golden_command;
-  m[28 + 37] = std::byte{0x01};  // reserved byte after the repeat count and the four mode bytes
+  m[header_size + 37] = std::byte{0x01};  // reserved byte after the repeat count and the four mode bytes
   EXPECT_EQ(decode(m, d), DecodeError::bad_reserved);
 }
 
