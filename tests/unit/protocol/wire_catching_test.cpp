@@ -22,7 +22,7 @@ std::vector<std::byte> encoded(const Datagram& d) {
 // Written out by hand from the layout in wire.hpp: session 3, datagram 5, sent
 // at 1 s; execute at 1.2 s, arm command 17, target (0.5, −0.25, 1.5), automatic.
 const std::vector<unsigned> golden_arm_command = {
-    0x4C, 0x54, 0x03, 0x07, 0x00, 0x00, 0x00, 0x30, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00, 0x00, 0x00,
+    0x4C, 0x54, 0x04, 0x07, 0x00, 0x00, 0x00, 0x30, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
     0x00, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00, 0x00, 0x3B, 0x9A, 0xCA, 0x00, 0x00, 0x00, 0x00, 0x00,
     0x47, 0x86, 0x8C, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x11, 0x3F, 0xE0, 0x00, 0x00,
     0x00, 0x00, 0x00, 0x00, 0xBF, 0xD0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x3F, 0xF8, 0x00, 0x00,
@@ -57,10 +57,10 @@ TEST(WireCatching, ArmCommandEncodesToTheDocumentedBytes) {
 TEST(WireCatching, ArmCommandRefusesAnUnknownModeAReservedByteAndNaN) {
   Datagram back;
   auto m = golden();
-  m[28 + 40] = std::byte{0x03};  // mode 3: there are three modes, 0–2
+  m[header_size + 40] = std::byte{0x03};  // mode 3: there are three modes, 0–2
   EXPECT_EQ(decode(m, back), DecodeError::bad_reserved);
   m = golden();
-  m[28 + 41] = std::byte{0x01};
+  m[header_size + 41] = std::byte{0x01};
   EXPECT_EQ(decode(m, back), DecodeError::bad_reserved);
   Datagram d = arm_command_datagram();
   std::get<ArmCommand>(d.payload).target_m[2] = std::numeric_limits<double>::infinity();
@@ -127,7 +127,7 @@ TEST(WireCatching, ArmStateCarriesJointsAndTheNewestOutcome) {
   EXPECT_EQ(r.last_closest_m, 0.004);
 
   auto m = bytes;
-  m[28 + 8 + 96 + 8 + 12] = std::byte{0x03};  // verdict 3
+  m[header_size + 8 + 96 + 8 + 12] = std::byte{0x03};  // verdict 3
   EXPECT_EQ(decode(m, back), DecodeError::bad_reserved);
   std::get<ArmState>(d.payload).q_rad[2] = -std::numeric_limits<double>::infinity();
   EXPECT_EQ(decode(encoded(d), back), DecodeError::non_finite_value);
@@ -141,7 +141,7 @@ TEST(WireCatching, ThrowRequestNumbersTheThrowAndKeepsItsReservedWordZero) {
   Datagram back;
   ASSERT_EQ(decode(bytes, back), DecodeError::ok);
   EXPECT_EQ(std::get<ThrowRequest>(back.payload).throw_number, 12u);
-  bytes[28 + 7] = std::byte{0x01};
+  bytes[header_size + 7] = std::byte{0x01};
   EXPECT_EQ(decode(bytes, back), DecodeError::bad_reserved);
 }
 
