@@ -45,14 +45,16 @@ function openConsole(url, { localAddress = '127.0.0.1', read = true } = {}) {
 
 // One place that says how an observer joins a session: with the session's
 // watch link from the experimenter (docs/access.md), never its join token.
+// One link per session, asked for once: a new link replaces the old one.
 const watchTokens = new Map();
 async function openObserver(stack, session, options) {
   if (!watchTokens.has(session.id)) {
-    const link = await api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {});
-    assert.equal(link.status, 201, link.text);
-    watchTokens.set(session.id, link.json.watch_token);
+    watchTokens.set(session.id, api(stack.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {}).then((link) => {
+      assert.equal(link.status, 201, link.text);
+      return link.json.watch_token;
+    }));
   }
-  return openConsole(`${stack.wsUrl}/ws/sessions/${session.id}?watch=${watchTokens.get(session.id)}`, options);
+  return openConsole(`${stack.wsUrl}/ws/sessions/${session.id}?watch=${await watchTokens.get(session.id)}`, options);
 }
 
 async function consoles(stack, session) {

@@ -34,6 +34,7 @@ describe('UDP link', () => {
     fake.on('message', (msg, rinfo) => {
       const at = performance.now();
       if (decodeHeader(msg).type === TYPE_HELLO) {
+        if (silent) return; // a silent agent answers nothing, hellos included
         const welcome = end.answer(msg, nowNs());
         if (welcome) fake.send(welcome, rinfo.port, rinfo.address);
         else unverified += 1;
