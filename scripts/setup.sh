@@ -58,6 +58,11 @@ npm_install web
 build_dir=${LEADTIME_BUILD_DIR:-build}
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# ccache keys on the compiler's command line, which names the sources by
+# absolute path; with the repository as its base directory those paths are
+# relative, so a fresh clone in another folder (as CI makes one) reuses the
+# objects an earlier build of the same sources left in the cache.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 # Ninja compiles a target's sources while the libraries it links are still
 # being built; make waits for each library, leaving a core idle at the ends.
 generator=()

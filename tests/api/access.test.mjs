@@ -7,7 +7,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { ChildProcess } from '../lib/processes.mjs';
-import { api, operatorUrl, serverBinary, startStack, tempDir, waitFor, makeKey } from '../lib/stack.mjs';
+import { api, HANG_MS, makeKey, operatorUrl, serverBinary, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 // Opens a console socket; resolves with it and the frames it gets, or
@@ -110,11 +110,11 @@ describe('access', () => {
 
     const observer = await openSocket(url);
     const operator = await openSocket(operatorUrl(stack.wsUrl, session));
-    await waitFor(() => observer.frames.some((f) => f.type === 'state') && operator.frames.some((f) => f.type === 'state'), 5000, 'state frames');
+    await waitFor(() => observer.frames.some((f) => f.type === 'state') && operator.frames.some((f) => f.type === 'state'), HANG_MS, 'state frames');
     assert.deepEqual(observer.frames[0], { type: 'role', role: 'observer' });
     assert.deepEqual(operator.frames[0], { type: 'role', role: 'operator' });
     for (let seq = 1; seq <= 5; ++seq) observer.ws.send(drive(seq));
-    await waitFor(() => observer.frames.filter((f) => f.type === 'error').length >= 5, 5000, 'five refusals');
+    await waitFor(() => observer.frames.filter((f) => f.type === 'error').length >= 5, HANG_MS, 'five refusals');
     assert.match(observer.frames.find((f) => f.type === 'error').message, /observes: it joined without session \d+'s join token/);
     for (let seq = 101; seq <= 105; ++seq) operator.ws.send(drive(seq));
     await waitFor(() => query(stack.dbPath, `SELECT count(*) AS n FROM operator_inputs WHERE session_id = ${session.id}`)[0].n >= 5, 5000,
@@ -134,11 +134,11 @@ describe('access: an open practice room, and a bad token file', () => {
       const made = await api(stack.baseUrl, 'POST', '/api/sessions', {}, { token: null });
       assert.equal(made.status, 201);
       const plain = await openSocket(`${stack.wsUrl}/ws/sessions/${made.json.id}`);
-      await waitFor(() => plain.frames.length > 0, 5000, 'a first frame');
+      await waitFor(() => plain.frames.length > 0, HANG_MS, 'a first frame');
       assert.deepEqual(plain.frames[0], { type: 'role', role: 'operator' });
       plain.ws.close();
       const watching = await openSocket(`${stack.wsUrl}/ws/sessions/${made.json.id}?observe=1`);
-      await waitFor(() => watching.frames.length > 0, 5000, 'a first frame');
+      await waitFor(() => watching.frames.length > 0, HANG_MS, 'a first frame');
       assert.deepEqual(watching.frames[0], { type: 'role', role: 'observer' }, '?observe=1 watches');
       watching.ws.close();
       assert.equal((await api(stack.baseUrl, 'POST', '/api/studies', { name: 'b', protocol: 'experiment-3' }, { token: null })).status, 401);

@@ -12,7 +12,7 @@ import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { api, repoRoot, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { HOME, REACH_S, reachGoal, reachingProtocol, runReachingSession } from '../lib/reaching_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -205,7 +205,7 @@ describe('intent analyses of recorded catching trials', () => {
     const done = await waitFor(async () => {
       const j = (await api(server.baseUrl, 'GET', r.json.url)).json;
       return j.state !== 'running' ? j : null;
-    }, 20000, 'the export to finish');
+    }, TEST_HANG_MS, 'the export to finish');
     assert.equal(done.state, 'done', JSON.stringify(done));
     const file = path.join(server.tmp, 'analyses-export.zip');
     fs.writeFileSync(file, (await api(server.baseUrl, 'GET', done.file)).bytes);

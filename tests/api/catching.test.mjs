@@ -4,7 +4,7 @@
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 
@@ -35,7 +35,7 @@ describe('catching room API', () => {
     const live = await waitFor(async () => {
       const r = await api(stack.baseUrl, 'GET', `/api/sessions/${id}`);
       return r.json.catching && r.json.catching.link.arm_commands_sent > 0 ? r.json : null;
-    }, 8000, 'arm commands to flow');
+    }, HANG_MS, 'arm commands to flow');
     const c = live.catching;
     assert.equal(c.arm.joints_rad.length, 6);
     assert.ok(c.arm.joints_rad.every(Number.isFinite));

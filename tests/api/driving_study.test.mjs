@@ -11,7 +11,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
-import { api, operatorUrl, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -56,7 +56,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
     await waitFor(async () => {
       const j = (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json;
       return j.link.state === 'up' && j.link.clock.synced && j.debug_ground_truth;
-    }, 8000, 'the link, the clocks and the ground truth');
+    }, HANG_MS, 'the link, the clocks and the ground truth');
 
     const ws = new WebSocket(operatorUrl(stack.wsUrl, live));
     let latest = null;
@@ -96,13 +96,13 @@ describe('running a driving-course study (server + simulated agent)', () => {
     assert.match(refused.json.error, /the protocol's course map is shared\/data\/maps\/slalom\.map but the server runs .*short-course\.map/);
 
     assert.equal((await api(stack.baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/start`, { session_id: live.id })).status, 200);
-    await waitFor(() => latest?.trial?.state === 'home_required' || latest?.trial?.state === 'running', 3000, 'the first trial');
+    await waitFor(() => latest?.trial?.state === 'home_required' || latest?.trial?.state === 'running', HANG_MS, 'the first trial');
     const forces = [];
     const truthAtGo = [];  // the site's clock when each run went
     // Run 1 (block 1, a practice run with the obstacle force) goes straight; run 2
     // (block 2, without it) hits the post on the way.
     for (const run of [1, 2]) {
-      await waitFor(() => latest && running(1)(latest) && (run === 1 || forces.length === 1), 8000, `run ${run} to go`);
+      await waitFor(() => latest && running(1)(latest) && (run === 1 || forces.length === 1), HANG_MS, `run ${run} to go`);
       truthAtGo.push(latest.debug_ground_truth.measured_at_ns);
       forces.push((await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.haptics.obstacle_forces);
       const block = { number: 1, of: latest.trial.of };
@@ -119,7 +119,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
     const done = await waitFor(async () => {
       const j = (await api(stack.baseUrl, 'GET', `/api/study-sessions/${scheduled.id}`)).json;
       return j.state === 'completed' ? j : null;
-    }, 5000, 'the study session to complete');
+    }, HANG_MS, 'the study session to complete');
     ws.close();
     assert.deepEqual(unschemed, [], 'every frame of the run is one the console frames\' schema defines');
     assert.deepEqual(done.progress, { trials: 2, completed: 2 });

@@ -10,7 +10,7 @@ import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, repoRoot, startServer, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, repoRoot, startServer, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -52,7 +52,7 @@ describe('exports', () => {
     const done = await waitFor(async () => {
       const j = (await api(server.baseUrl, 'GET', r.json.url)).json;
       return j.state !== 'running' ? j : null;
-    }, 10000, 'the export to finish');
+    }, HANG_MS, 'the export to finish');
     assert.equal(done.state, 'done', JSON.stringify(done));
     assert.ok(done.rows_total > 0);
     assert.equal(done.rows_done, done.rows_total);
@@ -76,14 +76,14 @@ describe('exports', () => {
     studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad,
-      10000, 'the arm to report');
+      HANG_MS, 'the arm to report');
     assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/start`, { session_id: live.id })).status, 200);
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed',
-      30000, 'the study session to complete');
+      TEST_HANG_MS, 'the study session to complete');
     await api(server.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/notes`, { text: 'ran, "smoothly"' });
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
     // Everything recorded is in the database before it is exported.
-    await waitFor(async () => (await api(server.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, 5000, 'the recorder to drain');
+    await waitFor(async () => (await api(server.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder to drain');
     // Nanosecond times as text: a JSON number would round them.
     trials = query(server.dbPath, `SELECT t.id, CAST(t.started_at_ns AS TEXT) AS started_at_ns, CAST(t.ended_at_ns AS TEXT) AS ended_at_ns
       FROM trials t JOIN blocks b ON b.id = t.block_id
@@ -258,7 +258,7 @@ describe('a large export', () => {
       const j = (await api(server.baseUrl, 'GET', started.json.url)).json;
       progress.push(j.rows_done);
       return j.state !== 'running' ? j : null;
-    }, 60000, 'the large export to finish', 100);
+    }, TEST_HANG_MS, 'the large export to finish', 100);
     assert.equal(done.state, 'done', JSON.stringify(done));
     assert.ok(done.rows_total >= rows, `${done.rows_total} rows`);
     assert.ok(progress.some((p) => p > 0 && p < done.rows_total), `progress seen while running: ${progress.slice(0, 5)}…`);

@@ -11,7 +11,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { ChildProcess } from '../lib/processes.mjs';
-import { api, operatorUrl, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
 import { deviceFrame, parseHandleFrame, HANDLE_ACTIVE } from '../lib/bridge_wire.mjs';
 
 const hello = { type: 'hello', device: 'sim', name: 'test bridge', force_limit_n: 12, rate_hz: 1000 };
@@ -47,7 +47,7 @@ describe('haptic bridge WebSocket', () => {
   test('carries over 1000 device/handle exchanges a second, and the handle drives the robot', async () => {
     const { ws, log } = await openBridge(operatorUrl(stack.wsUrl, session, '/haptics'));
     ws.send(JSON.stringify(hello));
-    await waitFor(() => log.texts.length > 0, 3000, 'the welcome');
+    await waitFor(() => log.texts.length > 0, HANG_MS, 'the welcome');
     assert.equal(log.texts[0].type, 'welcome', JSON.stringify(log.texts[0]));
     assert.equal(log.texts[0].session_id, session.id);
 
@@ -57,11 +57,14 @@ describe('haptic bridge WebSocket', () => {
     const send = () => ws.send(deviceFrame({ seq: ++seq, position: [0, 0.05, 0] }));
     ws.on('message', (_d, isBinary) => { if (isBinary && seq < 1e9) send(); });
     send();
-    await new Promise((r) => setTimeout(r, 500));
+    // Past the first exchanges, 2 s of them, counted on the server's clock
+    // (the handle frames' own stamps).
+    await waitFor(() => log.handles.length >= 100, HANG_MS, 'the first 100 exchanges', 20, () => log.handles.length);
     const n0 = log.handles.length;
-    const t0 = performance.now();
-    await new Promise((r) => setTimeout(r, 2000));
-    const rate = (log.handles.length - n0) / ((performance.now() - t0) / 1000);
+    const t0 = log.handles[n0 - 1].serverTimeNs;
+    await waitFor(() => log.handles.at(-1).serverTimeNs - t0 >= 2_000_000_000n, HANG_MS, '2 s of exchanges on the server\'s clock', 20,
+      () => log.handles.length - n0);
+    const rate = (log.handles.length - n0) / (Number(log.handles.at(-1).serverTimeNs - t0) / 1e9);
     console.log(`bridge exchanges: ${rate.toFixed(0)} per second`);
     assert.ok(rate >= 1000, `only ${rate.toFixed(0)} exchanges per second`);
 
@@ -75,7 +78,7 @@ describe('haptic bridge WebSocket', () => {
     const s = await waitFor(async () => {
       const j = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
       return j.command.speed_mps > 0.9 && j.robot.speed_mps > 0.5 ? j : null;
-    }, 5000, 'the handle to drive the robot');
+    }, HANG_MS, 'the handle to drive the robot');
     assert.equal(s.input.source, 'haptic');
     assert.ok(Math.abs(s.command.speed_mps - 1.0) < 0.1, `command ${s.command.speed_mps}`);
     assert.equal(s.haptics.bridge.device, 'sim');
@@ -89,7 +92,7 @@ describe('haptic bridge WebSocket', () => {
     // A second bridge is turned away while this one drives.
     const second = await openBridge(operatorUrl(stack.wsUrl, session, '/haptics'));
     second.ws.send(JSON.stringify(hello));
-    await waitFor(() => second.log.closed, 3000, 'the second bridge to be closed');
+    await waitFor(() => second.log.closed, HANG_MS, 'the second bridge to be closed');
     assert.match(second.log.texts[0].error, /another bridge drives this session/);
 
     seq = 1e9;  // stop the ping-pong
@@ -97,7 +100,7 @@ describe('haptic bridge WebSocket', () => {
     await waitFor(async () => {
       const j = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
       return j.haptics.bridge === null;
-    }, 3000, 'the bridge to be detached');
+    }, HANG_MS, 'the bridge to be detached');
   });
 
   test('bad hellos and frames are refused with a reason', async () => {
@@ -112,17 +115,17 @@ describe('haptic bridge WebSocket', () => {
     for (const [message, reason] of cases) {
       const { ws, log } = await openBridge(url);
       ws.send(message);
-      await waitFor(() => log.closed, 3000, `a refusal of ${message}`);
+      await waitFor(() => log.closed, HANG_MS, `a refusal of ${message}`);
       assert.match(log.texts[0]?.error ?? '', reason, JSON.stringify(log.texts));
     }
     // After a good hello, malformed frames are answered and not acted on.
     const { ws, log } = await openBridge(url);
     ws.send(JSON.stringify(hello));
-    await waitFor(() => log.texts.length > 0, 3000, 'the welcome');
+    await waitFor(() => log.texts.length > 0, HANG_MS, 'the welcome');
     ws.send(deviceFrame({ seq: 1, position: [NaN, 0, 0] }));
     ws.send(Buffer.from([0x4c, 0x42, 1]));
     ws.send(deviceFrame({ seq: 2, position: [50, 0, 0] }));
-    await waitFor(() => log.texts.length > 1, 3000, 'an error');
+    await waitFor(() => log.texts.length > 1, HANG_MS, 'an error');
     assert.match(log.texts[1].error, /NaN/);
     assert.equal(log.handles.length, 0);
     ws.close();
@@ -151,7 +154,7 @@ describe('haptics thread without real-time scheduling', () => {
     const server = new ChildProcess('server', 'setpriv', ['--reuid=65534', '--regid=65534', '--clear-groups', serverBinary,
       '--http-port', '0', '--db', path.join(dir, 'test.db'), '--agent', '127.0.0.1:9', '--link-key', key, '--open-practice']);
     try {
-      const match = await server.waitForLine(/listening on http:\/\/127\.0\.0\.1:(\d+)/, 15000);
+      const match = await server.waitForLine(/listening on http:\/\/127\.0\.0\.1:(\d+)/, HANG_MS);
       const baseUrl = `http://127.0.0.1:${match[1]}`;
       const session = (await api(baseUrl, 'POST', '/api/sessions', {})).json;
       // The session's haptics thread runs while a bridge is attached.
@@ -160,7 +163,7 @@ describe('haptics thread without real-time scheduling', () => {
       const loop = await waitFor(async () => {
         const l = (await api(baseUrl, 'GET', `/api/sessions/${session.id}`)).json.haptics.loop;
         return l.cycles > 200 ? l : null;
-      }, 5000, 'the haptic loop to run');
+      }, HANG_MS, 'the haptic loop to run');
       assert.equal(loop.realtime, false);
       assert.ok(loop.rate_hz >= 500, `haptic loop at ${loop.rate_hz} Hz without real-time scheduling`);
       assert.match(server.stderr, /session \d+ haptics: real-time scheduling \(SCHED_FIFO 80\) not permitted/);

@@ -2,7 +2,7 @@
 
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
-import { api, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, startStack, waitFor } from '../lib/stack.mjs';
 
 describe('HTTP API', () => {
   let stack;
@@ -53,7 +53,7 @@ describe('HTTP API', () => {
       // Commands start on the tick after the clocks are synchronized.
       const l = r.json.link;
       return l.state === 'up' && l.odometry_received > 0 && l.clock.synced && l.commands_sent > 0 ? r.json : null;
-    }, 8000, 'the link to come up, the clocks to synchronize, odometry and commands to flow');
+    }, HANG_MS, 'the link to come up, the clocks to synchronize, odometry and commands to flow');
     assert.equal(up.state_source, 'predicted');
     assert.equal(up.link.clock.synced, true);
     assert.ok(up.link.commands_sent > 0);

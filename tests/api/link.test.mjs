@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
-import { api, startServer, tempDir, makeKey, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, makeKey, startServer, tempDir, waitFor } from '../lib/stack.mjs';
 import { freeUdpPort } from '../lib/processes.mjs';
 import {
   datagram, decodeDriveCommand, decodeHeader, MAGIC, PROTOCOL_VERSION, nowNs, odometryPayload, timeReplyPayload,
@@ -56,11 +56,13 @@ describe('UDP link', () => {
   test('signed commands at 20 Hz carry t_exec = t_issue + τv in the agent clock; bad datagrams are counted', async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'fake agent' })).json;
     // Commands start once 16 clock exchanges are in (20 Hz at first).
-    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.clock.synced, 5000, 'clock sync');
-    await new Promise((r) => setTimeout(r, 1600));
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.clock.synced, HANG_MS, 'clock sync');
+    // 1.6 s of commands at 20 Hz, the rate counted on the server's clock (the
+    // datagrams' send times), which a loaded test machine does not blur.
+    await waitFor(() => commands.length >= 33, HANG_MS, '33 drive commands', 50, () => commands.length);
     assert.equal(unverified, 0, 'every datagram from the server is signed with the link key');
     assert.ok(commands.length >= 25, `${commands.length} commands in 1.6 s`);
-    const span = (commands.at(-1).at - commands[0].at) / 1000;
+    const span = Number(commands.at(-1).header.sendTimeNs - commands[0].header.sendTimeNs) / 1e9;
     const rate = (commands.length - 1) / span;
     assert.ok(rate > 17 && rate < 23, `command rate ${rate.toFixed(1)} Hz`);
     for (let i = 0; i < commands.length; ++i) {
@@ -110,7 +112,7 @@ describe('UDP link', () => {
     const s = await waitFor(async () => {
       const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
       return r.link.datagrams_dropped.wrong_session >= 1 ? r : null;
-    }, 3000, 'the server to count the datagrams');
+    }, HANG_MS, 'the server to count the datagrams');
     const d = s.link.datagrams_dropped;
     assert.equal(s.link.odometry_received, 2);
     assert.equal(d.replayed, 1);
@@ -130,7 +132,7 @@ describe('UDP link', () => {
     const down = await waitFor(async () => {
       const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
       return r.link.state === 'down' ? r : null;
-    }, 3000, 'the link to go down');
+    }, HANG_MS, 'the link to go down');
     assert.match(down.link.reason, /nothing from the agent for over 500 ms/);
     await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`);
   });
@@ -139,8 +141,10 @@ describe('UDP link', () => {
     const port = await freeUdpPort();
     const created = await api(stack.baseUrl, 'POST', '/api/sessions', { agent: `127.0.0.1:${port}` });
     assert.equal(created.status, 201);
-    await new Promise((r) => setTimeout(r, 800));
-    const s = (await api(stack.baseUrl, 'GET', `/api/sessions/${created.json.id}`)).json;
+    const s = await waitFor(async () => {
+      const r = (await api(stack.baseUrl, 'GET', `/api/sessions/${created.json.id}`)).json;
+      return r.link.agent_unreachable > 0 && r;
+    }, HANG_MS, 'the ICMP port-unreachable to be noticed');
     assert.equal(s.link.state, 'down');
     assert.equal(s.link.reason, 'nothing received from the agent yet');
     assert.equal(s.link.commands_sent, 0, 'no motion command before the clocks are synchronized');

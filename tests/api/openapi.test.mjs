@@ -12,7 +12,7 @@ import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, repoRoot, serverBinary, startServer, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, repoRoot, serverBinary, startServer, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const doc = JSON.parse(fs.readFileSync(path.join(repoRoot, 'docs', 'openapi.json'), 'utf8'));
@@ -81,7 +81,7 @@ describe('the OpenAPI document', () => {
     // A finished export, so its file is there to fetch.
     const exported = (await api(server.baseUrl, 'POST', '/api/exports', { scope: 'study', id: study.id })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/exports/${exported.id}`)).json?.state === 'done',
-      10000, 'the export to finish');
+      HANG_MS, 'the export to finish');
     ids = { sessions: session.id, studies: study.id, subjects: subject.id, 'study-sessions': studySession.id, trials: trial, exports: exported.id };
   });
 

@@ -6,7 +6,7 @@
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 function open(url) {
@@ -65,7 +65,7 @@ describe('session provenance', () => {
     send({ type: 'client_info', stereo_mode: 'hologram', client: 'console', version: '0.1.0' });
     send({ type: 'client_info', stereo_mode: 'mono', version: '0.1.0' });
 
-    await waitFor(() => errors.length >= 2, 3000, 'the two bad client_info frames answered');
+    await waitFor(() => errors.length >= 2, HANG_MS, 'the two bad client_info frames answered');
     assert.ok(errors.some((e) => /field 'stereo_mode' must be one of mono, anaglyph, side-by-side, cross-eyed, top-bottom, xr/.test(e)), errors.join(' | '));
     assert.ok(errors.some((e) => /field 'client' is required/.test(e)), errors.join(' | '));
     assert.equal(errors.length, 2, errors.join(' | '));
@@ -73,7 +73,7 @@ describe('session provenance', () => {
     const row = await waitFor(() => {
       const rows = query(stack.dbPath, `SELECT * FROM session_provenance WHERE session_id = ${id}`);
       return rows.length === 1 && rows[0].stereo_mode === 'side-by-side' ? rows[0] : null;
-    }, 3000, 'the provenance row with the newest stereo mode');
+    }, HANG_MS, 'the provenance row with the newest stereo mode');
     assert.equal(row.input_device, 'pad');
     assert.equal(row.tau_v_ms, 150);
     assert.equal(row.config_sha256, first.config_sha256);

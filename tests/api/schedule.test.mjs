@@ -11,7 +11,7 @@ import { after, before, describe, test } from 'node:test';
 import path from 'node:path';
 import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
-import { api, operatorUrl, repoRoot, startServer, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, repoRoot, startServer, startStack, tempDir, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 async function studyWithSubjects(baseUrl, name, protocol, count) {
@@ -111,7 +111,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     }
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
-      10000, 'the arm to report');
+      HANG_MS, 'the arm to report');
     return session;
   }
 
@@ -119,7 +119,7 @@ describe('running study sessions in the catching room (server + simulated agent)
   // paged without a row lost or repeated, bad parameters named.
   async function checkTrialSamples(studySessionId, liveId) {
     // The recorder commits its batches every 100 ms: let the trial's last rows land.
-    await new Promise((r) => setTimeout(r, 400));
+    await waitFor(async () => (await api(server.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder to drain');
     const [trial] = query(server.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySessionId} ORDER BY t.number LIMIT 1`);
     const list = (await api(server.baseUrl, 'GET', `/api/trials/${trial.id}/samples`)).json;
     assert.equal(list.session_id, liveId);
@@ -171,7 +171,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     ws.on('message', (data) => frames.push({ at: performance.now(), f: JSON.parse(data.toString()) }));
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
     const states = () => frames.filter((x) => x.f.type === 'state');
-    await waitFor(() => states().length >= 10, 5000, 'replay frames');
+    await waitFor(() => states().length >= 10, HANG_MS, 'replay frames');
     assert.deepEqual(frames[0].f, { type: 'role', role: 'observer' });
     assert.equal(frames[1].f.type, 'scene');
     const first = states()[0].f;
@@ -183,11 +183,14 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.ok(Math.abs(first.replay.trial_to_s - (duration - 0.5)) < 1e-6);
     // At 1× the position follows the wall clock.
     const rate = (list) => (list.at(-1).f.replay.position_s - list[0].f.replay.position_s) / ((list.at(-1).at - list[0].at) / 1000);
-    await new Promise((r) => setTimeout(r, 500));
+    const statesAfter = (mark, n) => waitFor(() => states().length >= mark + n, HANG_MS, `${n} more replay frames`, 20, () => states().length - mark);
+    await statesAfter(states().length, 20);
     const oneX = rate(states().slice(-20));
     assert.ok(oneX > 0.7 && oneX < 1.3, `1x replay advanced at ${oneX.toFixed(2)} s per s`);
     ws.send(JSON.stringify({ type: 'replay', seek_s: 0, speed: 0.1 }));
-    await new Promise((r) => setTimeout(r, 600));
+    const sought = states().length;
+    await waitFor(() => states().slice(sought).some((x) => x.f.replay.speed === 0.1), HANG_MS, 'the replay at 0.1x');
+    await statesAfter(states().findIndex((x, i) => i >= sought && x.f.replay.speed === 0.1), 20);
     const slow = states().slice(-20);
     const tenth = rate(slow);
     assert.ok(slow.at(-1).f.replay.position_s < 0.3, 'sought back to the start');
@@ -198,11 +201,13 @@ describe('running study sessions in the catching room (server + simulated agent)
     const [row] = query(server.dbPath, `SELECT q1_rad, q2_rad, q6_rad FROM arm_states WHERE session_id = ${liveId} AND received_at_ns <= ${atNs} ORDER BY received_at_ns DESC LIMIT 1`);
     assert.ok(Math.abs(frame.catching.arm.joints_rad[0] - row.q1_rad) < 1e-9 && Math.abs(frame.catching.arm.joints_rad[5] - row.q6_rad) < 1e-9);
     ws.send(JSON.stringify({ type: 'replay', paused: true }));
-    await new Promise((r) => setTimeout(r, 300));
+    const pausedMark = states().length;
+    await waitFor(() => states().slice(pausedMark).some((x) => x.f.replay.paused), HANG_MS, 'the replay paused');
+    await statesAfter(states().findIndex((x, i) => i >= pausedMark && x.f.replay.paused), 5);
     const held = states().slice(-5).map((x) => x.f.replay.position_s);
     assert.ok(held.every((p) => p === held[0]) && states().at(-1).f.replay.paused, `paused at ${held}`);
     ws.send(JSON.stringify({ type: 'replay', speed: 9 }));
-    await waitFor(() => frames.some((x) => x.f.type === 'error'), 2000, 'the refusal');
+    await waitFor(() => frames.some((x) => x.f.type === 'error'), HANG_MS, 'the refusal');
     assert.match(frames.find((x) => x.f.type === 'error').f.message, /field 'speed'/);
     // Played through at 4x: the ball flies with its funnel, the outcome is the trial's.
     ws.send(JSON.stringify({ type: 'replay', seek_s: 0, speed: 4, paused: false }));
@@ -312,7 +317,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const done = await waitFor(async () => {
       const j = (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json;
       return j.state === 'completed' ? j : null;
-    }, 30000, 'the study session to complete');
+    }, TEST_HANG_MS, 'the study session to complete');
     // The runner's last word reaches the console in the next state frame.
     await waitFor(() => trialStates.has('completed'), 2000, "the console's trial row to say completed");
     ws.close();
@@ -322,7 +327,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const recorder = await waitFor(async () => {
       const r = (await api(server.baseUrl, 'GET', '/api/health')).json.recorder;
       return r.trials_durable === r.trials_ended ? r : null;
-    }, 3000, 'every ended trial confirmed on disk');
+    }, HANG_MS, 'every ended trial confirmed on disk');
     assert.equal(recorder.trials_ended - recorderBefore.trials_ended, 3);
     const durable = recorder.durable_commits - recorderBefore.durable_commits;
     assert.ok(durable >= 1 && durable <= 3, `${durable} durable commits for 3 trial ends`);
@@ -357,7 +362,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.match(early.json.error, /is pending: only a completed or aborted trial can be redone/);
     const live = await liveSession();
     await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
-    await waitFor(() => trialsOf()[0].state === 'completed', 20000, 'the first trial to complete');
+    await waitFor(() => trialsOf()[0].state === 'completed', TEST_HANG_MS, 'the first trial to complete');
     const redo = await api(server.baseUrl, 'POST', `/api/trials/${first.id}/redo`);
     assert.equal(redo.status, 201, redo.text);
     assert.equal(redo.json.redone.state, 'redone');
@@ -369,7 +374,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal((await api(server.baseUrl, 'POST', `/api/trials/${third.id}/redo`)).status, 409);
     assert.equal((await api(server.baseUrl, 'POST', '/api/trials/999999/redo')).status, 404);
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed',
-      30000, 'the session to complete');
+      TEST_HANG_MS, 'the session to complete');
     const rows = trialsOf();
     assert.deepEqual(rows.map((t) => [t.number, t.state, t.redo_of]),
       [[1, 'redone', null], [2, 'completed', null], [3, 'completed', null], [1, 'completed', first.id]]);
@@ -393,7 +398,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const trialsOf = () => query(server.dbPath, `SELECT t.id, t.state FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
     // Killed while its second trial runs: the first is committed, the second is not.
     await waitFor(() => trialsOf().filter((t) => t.state === 'completed').length === 1 && trialsOf().some((t) => t.state === 'running'),
-      20000, 'the second trial to run');
+      TEST_HANG_MS, 'the second trial to run');
     server.server.child.kill('SIGKILL');
     await server.server.exited;
     server = await startServer({ dir: stack.tmp, agentAddress: stack.agent.address, args: ['--map', map] });
@@ -409,7 +414,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const resumed = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/resume`, { session_id: again.id });
     assert.equal(resumed.status, 200, resumed.text);
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${s.id}`)).json.state === 'completed',
-      30000, 'the resumed session to complete');
+      TEST_HANG_MS, 'the resumed session to complete');
     assert.deepEqual(trialsOf().map((t) => t.state), ['completed', 'aborted', 'completed', 'completed']);
     // Each trial keeps the session it ran in; its samples come from there.
     const ran = query(server.dbPath, `SELECT t.id, t.session_id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
@@ -424,7 +429,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     const done = await waitFor(async () => {
       const j = (await api(server.baseUrl, 'GET', `/api/exports/${job.id}`)).json;
       return j.state !== 'running' ? j : null;
-    }, 20000, 'the export');
+    }, TEST_HANG_MS, 'the export');
     assert.equal(done.state, 'done');
     const zip = path.join(server.tmp, 'resumed.zip');
     fs.writeFileSync(zip, (await api(server.baseUrl, 'GET', done.file)).bytes);

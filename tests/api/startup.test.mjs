@@ -7,10 +7,10 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { describe, test } from 'node:test';
-import { agentBinary, makeKey, repoRoot, serverBinary } from '../lib/stack.mjs';
+import { agentBinary, HANG_MS, makeKey, repoRoot, serverBinary } from '../lib/stack.mjs';
 
 function run(binary, args) {
-  const r = spawnSync(binary, args, { encoding: 'utf8', timeout: 10000 });
+  const r = spawnSync(binary, args, { encoding: 'utf8', timeout: HANG_MS });
   return { code: r.status, out: r.stdout + r.stderr };
 }
 

@@ -4,7 +4,7 @@
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, operatorUrl, startStack } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
 
 function open(url) {
   return new Promise((resolve, reject) => {
@@ -32,14 +32,16 @@ describe('session WebSocket', () => {
     const ws = await open(operatorUrl(stack.wsUrl, session));
     const frames = [];
     ws.on('message', (data) => frames.push({ at: performance.now(), frame: JSON.parse(data.toString()) }));
-    await new Promise((r) => setTimeout(r, 500)); // settle
-    const start = frames.length;
-    const t0 = performance.now();
-    await new Promise((r) => setTimeout(r, 2000));
-    const count = frames.length - start;
-    const rate = count / ((performance.now() - t0) / 1000);
+    // 2 s of frames at 60 Hz, the rate counted on the server's clock (the
+    // frames' own stamps), which a loaded test machine does not blur.
+    const stateFrames = () => frames.filter((f) => f.frame.type === 'state');
+    await waitFor(() => stateFrames().length >= 121, HANG_MS, '121 state frames', 50, () => frames.length);
+    const counted = stateFrames().slice(1, 121); // the first may have waited for the socket to open
+    const count = counted.length - 1;
+    const spanS = (Number(counted.at(-1).frame.server_time_ns) - Number(counted[0].frame.server_time_ns)) / 1e9;
+    const rate = count / spanS;
     ws.close();
-    console.log(`state frames: ${count} in 2 s, ${rate.toFixed(1)} Hz`);
+    console.log(`state frames: ${count} in ${spanS.toFixed(2)} s of the server's clock, ${rate.toFixed(1)} Hz`);
     assert.ok(rate >= 50, `state frames at ${rate.toFixed(1)} Hz`);
     const last = frames.at(-1).frame;
     assert.equal(last.type, 'state');
@@ -70,11 +72,14 @@ describe('session WebSocket', () => {
     send('{not json');
     send({ type: 'input', seq: 3, speed_mps: 0.5 });
     send('é');  // valid UTF-8 the parser's message quotes only half of
-    await new Promise((r) => setTimeout(r, 300));
+    const answered = (...patterns) => patterns.every((p) => errors.some((e) => p.test(e)));
+    await waitFor(() => answered(/field 'speed_mps' must be a number/, /malformed JSON/, /field 'curvature_per_m' is required/), HANG_MS,
+      'the bad input answered', 50, () => errors);
     ws.send(Buffer.from([1, 2, 3]));  // binary
     // Speeds past the robot's limit are clamped, not refused.
     send({ type: 'input', seq: 4, speed_mps: 7, curvature_per_m: 0, source: 'script' });
-    await new Promise((r) => setTimeout(r, 300));
+    await waitFor(() => answered(/binary/) && latest?.command.speed_mps === 1.5, HANG_MS,
+      'the binary frame answered and the clamped speed in a state frame', 50, () => ({ errors, command: latest?.command }));
     assert.ok(errors.some((e) => /field 'speed_mps' must be a number/.test(e)), errors.join(' | '));
     assert.ok(errors.some((e) => /malformed JSON/.test(e)), errors.join(' | '));
     assert.ok(errors.some((e) => /field 'curvature_per_m' is required/.test(e)), errors.join(' | '));
@@ -93,13 +98,13 @@ describe('session WebSocket', () => {
       const m = JSON.parse(data.toString());
       if (m.type === 'state') seqs.push(m.seq);
     });
-    await new Promise((r) => setTimeout(r, 300));
+    await waitFor(() => seqs.length > 0, HANG_MS, 'a first state frame');
     // Stop reading long enough to fill every socket buffer on the way.
     ws._socket.pause();
     await new Promise((r) => setTimeout(r, 6000));
     const before = seqs.length;
     ws._socket.resume();
-    await new Promise((r) => setTimeout(r, 1000));
+    await waitFor(() => seqs.length >= before + 30, HANG_MS, '30 frames after resuming', 50, () => seqs.length - before);
     ws.close();
     const after = seqs.slice(before);
     let gap = 0;

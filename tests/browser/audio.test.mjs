@@ -8,12 +8,12 @@
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { describe, test } from 'node:test';
-import { browserFixture, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
-import { repoRoot } from '../lib/stack.mjs';
+import { browserFixture, statesLater, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
+import { repoRoot, SUITE_HANG_MS, TEST_HANG_MS } from '../lib/stack.mjs';
 
 const officeMap = path.join(repoRoot, 'shared', 'data', 'maps', 'office.map');
 
-describe('console sound', { timeout: 180000 }, () => {
+describe('console sound', { timeout: SUITE_HANG_MS }, () => {
   let page;
   const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
     const stack = await fixture.startStack({ serverArgs: ['--map', officeMap], agentArgs: ['--map', officeMap] });
@@ -23,7 +23,7 @@ describe('console sound', { timeout: 180000 }, () => {
 
   const audio = () => page.evaluate(() => window.leadtime.audio);
 
-  test('no AudioContext until a gesture; driving into a chair plays the collision sound once per contact', { timeout: 40000 }, () => withLogs(async () => {
+  test('no AudioContext until a gesture; driving into a chair plays the collision sound once per contact', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const quiet = await audio();
     assert.equal(quiet.context, 'none', 'an AudioContext was made before any gesture');
@@ -36,11 +36,11 @@ describe('console sound', { timeout: 180000 }, () => {
     try {
       const made = await audio();
       assert.notEqual(made.context, 'none', 'the key press made no AudioContext');
-      await page.waitForFunction((n) => window.leadtime.lastState.debug_ground_truth.collisions > n, before, { timeout: 15000 });
+      await page.waitForFunction((n) => window.leadtime.lastState.debug_ground_truth.collisions > n, before);
     } finally {
       await page.keyboard.up('ArrowUp');
     }
-    await page.waitForTimeout(300);
+    await statesLater(page, 10);
     const { after, sound } = await page.evaluate(() => ({
       after: { collisions: window.leadtime.lastState.debug_ground_truth.collisions, robot: window.leadtime.lastState.robot },
       sound: window.leadtime.audio,
@@ -52,7 +52,7 @@ describe('console sound', { timeout: 180000 }, () => {
     assert.equal(await page.evaluate(() => window.leadtime.playGoCue()), true, 'the go cue did not play');
   }));
 
-  test('M mutes, the HUD says so, and the choice survives a reload; the checkbox unmutes', { timeout: 40000 }, () => withLogs(async () => {
+  test('M mutes, the HUD says so, and the choice survives a reload; the checkbox unmutes', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     assert.equal((await audio()).muted, false);
     assert.equal((await page.textContent('#mute-label')).trim(), 'sound on');

@@ -16,9 +16,9 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { describe, test } from 'node:test';
 import * as THREE from '../../web/node_modules/three/build/three.module.js';
-import { browserFixture, canvasPixels, framesLater, saveScreenshot } from '../lib/console_page.mjs';
+import { browserFixture, canvasPixels, framesLater, quietWindow, saveScreenshot } from '../lib/console_page.mjs';
 import { catchingBlock, HOME_RAD } from '../../web/src/synthetic_throw.js';
-import { api, repoRoot } from '../lib/stack.mjs';
+import { api, repoRoot, SUITE_HANG_MS, TEST_HANG_MS } from '../lib/stack.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const VIEWPORT = { width: 960, height: 540 };
@@ -82,7 +82,7 @@ ${source}
 // Floor frame (x, y, z up) to three.js (X, Y up, Z = -y).
 const three = ([x, y, z]) => [x, z, -y];
 
-describe('console catching visuals', { timeout: 180000 }, () => {
+describe('console catching visuals', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   let page;
   const fixture = browserFixture(async (f) => {
@@ -104,7 +104,7 @@ describe('console catching visuals', { timeout: 180000 }, () => {
   const shown = () => page.evaluate(() => window.leadtime.catching);
   const debug = () => page.evaluate(() => window.leadtime.stereoDebug());
 
-  test('the server\'s catching room: the arm drawn from its joints, the can where the kinematics put it', { timeout: 30000 }, () => withLogs(async () => {
+  test('the server\'s catching room: the arm drawn from its joints, the can where the kinematics put it', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     assert.match(await page.evaluate(() => window.leadtime.worldSource), /catching\.map$/);
     const world = await api(stack.baseUrl, 'GET', '/api/world');
@@ -148,11 +148,11 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     await framesLater(page, 4);
   }
 
-  test('a throw: the ball at its projected pixel, the trajectory dashed on screen, the funnel translucent; one "go"', { timeout: 40000 }, () => withLogs(async () => {
+  test('a throw: the ball at its projected pixel, the trajectory dashed on screen, the funnel translucent; one "go"', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const before = await shown();
     await freezeThrow(1);
-    await page.waitForTimeout(300);
+    await quietWindow(page, 300); // a second "go" would sound in it
     const state = await shown();
     assert.ok(state.trajectorySamples > 20, `${state.trajectorySamples} trajectory samples drawn`);
     assert.equal(state.cues.go, before.cues.go + 1, 'the throw did not sound "go" exactly once');
@@ -231,7 +231,7 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     assert.ok(opaque / inside < 0.05, `${opaque} of ${inside} pixels are the funnel's own colour: not translucent`);
   }));
 
-  test('the can turns green only while automatic catching moves the arm in informed mode', { timeout: 40000 }, () => withLogs(async () => {
+  test('the can turns green only while automatic catching moves the arm in informed mode', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const canWorld = three([0.45, -0.1, 1.4]);
     async function canColours() {
@@ -258,13 +258,13 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     await setScript({ options: {} });
   }));
 
-  test('a caught throw rings once and the ball goes; the HUD shows the trial', { timeout: 30000 }, () => withLogs(async () => {
+  test('a caught throw rings once and the ball goes; the HUD shows the trial', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const before = await shown();
     await setScript({ throwNumber: 2, live: true }); // a live throw this time
-    await page.waitForFunction((n) => window.leadtime.catching.cues.catch > n, before.cues.catch, { timeout: 10000 });
+    await page.waitForFunction((n) => window.leadtime.catching.cues.catch > n, before.cues.catch);
     await page.waitForFunction(() => !window.leadtime.catching.ballVisible);
-    await page.waitForTimeout(500);
+    await quietWindow(page, 500); // a second ring would sound in it
     const after = await shown();
     assert.equal(after.cues.catch, before.cues.catch + 1);
     assert.equal(after.cues.go, before.cues.go + 1);
@@ -276,17 +276,17 @@ describe('console catching visuals', { timeout: 180000 }, () => {
     await setScript({ trial: undefined, live: false, t_s: -1 });
   }));
 
-  test('a dead stream: after 0.5 s the ball and funnel are hidden and the arm faint, back when frames return', { timeout: 30000 }, () => withLogs(async () => {
+  test('a dead stream: after 0.5 s the ball and funnel are hidden and the arm faint, back when frames return', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await freezeThrow(3);
     await setScript({ hold: true });
-    await page.waitForFunction(() => window.leadtime.stale, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.stale);
     const stale = await shown();
     assert.equal(stale.ballVisible, false);
     assert.equal(stale.trajectorySamples, 0);
     assert.equal(stale.arm.dimmed, true);
     await setScript({ hold: false });
-    await page.waitForFunction(() => !window.leadtime.stale && window.leadtime.catching.ballVisible, null, { timeout: 5000 });
+    await page.waitForFunction(() => !window.leadtime.stale && window.leadtime.catching.ballVisible);
     assert.equal((await shown()).arm.dimmed, false);
     assert.deepEqual(fixture.errors, []);
   }));

@@ -11,8 +11,8 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { describe, test } from 'node:test';
 import { frameProblem } from '../../web/src/frame_schema.js';
-import { browserFixture, loadConsole } from '../lib/console_page.mjs';
-import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+import { browserFixture, loadConsole, quietWindow } from '../lib/console_page.mjs';
+import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 // The can's base at home (shared/data/maps/catching.map's arm on its 0.75 m table) and
@@ -29,7 +29,7 @@ function assertNear(actual, expected, tolerance, what) {
   actual.forEach((v, i) => assert.ok(Math.abs(v - expected[i]) <= tolerance, `${what}: ${JSON.stringify(actual)} not ${JSON.stringify(expected)}`));
 }
 
-describe('console input in a catching room', { timeout: 180000 }, () => {
+describe('console input in a catching room', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   let page;
   let sessionId;
@@ -37,27 +37,29 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     stack = await f.startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
     page = await f.openConsole(stack.baseUrl, { gamepad: true, world: true, viewport: VIEWPORT });
     sessionId = await page.evaluate(() => window.leadtime.sessionId);
-    await waitFor(async () => (await session()).catching?.link.arm_commands_sent > 0, 15000, 'arm commands to flow');
+    await waitFor(async () => (await session()).catching?.link.arm_commands_sent > 0, HANG_MS, 'arm commands to flow');
   });
   const { withLogs, requireSetup, errors } = fixture;
 
   const session = async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${sessionId}`)).json;
   const sent = () => page.evaluate(() => window.__wire.sent);
-  const waitArmMode = (mode, timeout = 5000) => waitFor(async () => {
+  let lastArm = null;
+  const waitArmMode = (mode) => waitFor(async () => {
     const s = await session();
+    lastArm = s.catching.arm;
     return s.catching.arm.mode === mode && s;
-  }, timeout, `the session's arm in mode ${mode}`);
+  }, HANG_MS, `the session's arm in mode ${mode}`, 50, () => lastArm);
 
-  test('the home target is the drawn arm\'s can base; nothing is sent while no input is held', { timeout: 20000 }, () => withLogs(async () => {
+  test('the home target is the drawn arm\'s can base; nothing is sent while no input is held', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     assertNear(await page.evaluate(() => window.leadtime.armHome), HOME, 1e-9, 'home target');
-    await page.waitForTimeout(500);
+    await quietWindow(page, 500);
     assert.deepEqual(await sent(), [], 'an idle console in a catching room sent input');
     assert.equal((await waitArmMode('automatic')).catching.arm.target_m, null);
     assert.match(await page.textContent('#pad'), /up[\s\S]*down/);
   }));
 
-  test('a pad drag to the right edge: arm_target at y − 0.30 m, x and z home; the server bounds it by its walls and has the arm', { timeout: 30000 }, () => withLogs(async () => {
+  test('a pad drag to the right edge: arm_target at y − 0.30 m, x and z home; the server bounds it by its walls and has the arm', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const mark = (await sent()).length;
     const box = await page.locator('#pad').boundingBox();
@@ -66,10 +68,10 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     await page.mouse.move(cx, cy);
     await page.mouse.down();
     await page.mouse.move(cx + box.width * 0.7, cy, { steps: 5 }); // past the right edge: the knob stops there
-    await page.waitForFunction((n) => window.__wire.sent.length >= n + 10, mark, { timeout: 10000 });
+    await page.waitForFunction((n) => window.__wire.sent.length >= n + 10, mark);
     const live = await waitArmMode('operator_target');
-    await page.waitForFunction(() => window.leadtime.lastState.catching?.arm.mode === 'operator_target', null, { timeout: 5000 });
-    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad target'), null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.lastState.catching?.arm.mode === 'operator_target');
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad target'));
     const hud = await page.evaluate(() => ({ catching: document.querySelector('#catching').textContent, live: document.querySelector('#live-input').textContent, input: document.querySelector('#input').textContent }));
     await page.mouse.up();
     const mine = (await sent()).slice(mark);
@@ -89,32 +91,32 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     // Released: nothing more is sent, and after the input timeout the arm is automatic again.
     const releasedAt = Date.now();
     const afterRelease = (await sent()).length;
-    const back = await waitArmMode('automatic', 5000);
+    const back = await waitArmMode('automatic');
     console.log(`pad released: automatic after ${Date.now() - releasedAt} ms`);
     assert.equal(back.catching.arm.target_m, null);
     assert.ok((await sent()).length <= afterRelease + 1, 'arm targets sent after the pad was released');
-    await page.waitForFunction(() => document.querySelector('#live-input').textContent === 'none', null, { timeout: 5000 });
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent === 'none');
   }));
 
-  test('a held key moves the target at 0.5 m/s from home at each press, up to 0.30 m; x and y stay home', { timeout: 60000 }, () => withLogs(async () => {
+  test('a held key moves the target at 0.5 m/s from home at each press, up to 0.30 m; x and y stay home', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     // A loaded machine's software rendering may hold the page's timers to a
-    // few ticks in the 0.6 s the target takes to its reach: press again
+    // tick or two in the 0.6 s the target takes to its reach: press again
     // (each press starts from home) until enough of the rise was sent.
     const presses = [];
-    for (let press = 0; press < 5 && presses.reduce((n, p) => n + p.rising.length, 0) < 4; press += 1) {
+    for (let press = 0; press < 40 && presses.reduce((n, p) => n + p.rising.length, 0) < 4; press += 1) {
       const mark = (await sent()).length;
       await page.keyboard.down('ArrowUp');
       // When the console took the press, on the clock of client_time_ms (a listener of the
       // test's own would run after the console's, later by however long that took).
       const keyDownAt = await page.evaluate(() => window.leadtime.keysHeldSince.forward);
       assert.ok(Number.isFinite(keyDownAt), 'the console holds the key');
-      await page.waitForTimeout(800);
-      await page.waitForFunction((n) => window.__wire.sent.slice(n).some((m) => m.base_m[2] > 1.69), mark, { timeout: 10000 });
+      // Held until a target at the reach (home + 0.30 m) was sent.
+      await page.waitForFunction(({ n, top }) => window.__wire.sent.slice(n).some((m) => m.base_m[2] > top), { n: mark, top: HOME[2] + 0.3 - 1e-9 });
       await page.keyboard.up('ArrowUp');
       const mine = (await sent()).slice(mark);
       presses.push({ keyDownAt, mine, rising: mine.filter((m) => m.base_m[2] - HOME[2] < 0.3 - 1e-9), top: mine.filter((m) => m.base_m[2] - HOME[2] > 0.3 - 1e-9) });
-      await page.waitForTimeout(100);
+      await page.waitForFunction(() => window.leadtime.keysHeldSince.forward === undefined); // the console let go
     }
     await waitArmMode('operator_target').catch(() => {}); // it may already be back to automatic
     let num = 0;
@@ -145,14 +147,15 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     await waitArmMode('automatic');
   }));
 
-  test('a gamepad places the target only while A is held: left stick y/z, right stick x', { timeout: 30000 }, () => withLogs(async () => {
+  test('a gamepad places the target only while A is held: left stick y/z, right stick x', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const mark = (await sent()).length;
     await page.evaluate(() => Object.assign(window.__pad, { connected: true, axes: [1, -1, 0, -1], pressed: false }));
-    await page.waitForTimeout(500);
+    await page.waitForFunction(() => window.leadtime.gamepad.connected);
+    await quietWindow(page, 500);
     assert.equal((await sent()).length, mark, 'the gamepad sent targets without its dead-man button');
     await page.evaluate(() => { window.__pad.pressed = true; });
-    await page.waitForFunction((n) => window.__wire.sent.length >= n + 5, mark, { timeout: 10000 });
+    await page.waitForFunction((n) => window.__wire.sent.length >= n + 5, mark);
     await waitArmMode('operator_target');
     await page.evaluate(() => { window.__pad.pressed = false; });
     const mine = (await sent()).slice(mark);
@@ -162,26 +165,26 @@ describe('console input in a catching room', { timeout: 180000 }, () => {
     await waitArmMode('automatic');
   }));
 
-  test('a VR controller with its trigger held: the target is home plus the hand\'s 3D displacement, 1:1 in the room', { timeout: 60000 }, () => withLogs(async () => {
+  test('a VR controller with its trigger held: the target is home plus the hand\'s 3D displacement, 1:1 in the room', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const headset = await fixture.newPage({ xr: 'fake', viewport: { width: 640, height: 360 }, label: 'headset' });
     try {
       await loadConsole(headset, stack.baseUrl, { world: true });
       assert.equal(await headset.evaluate(() => window.leadtime.sessionId), sessionId, 'the headset page chose another session');
-      await headset.waitForFunction(() => window.leadtime.xr.state === 'ready', null, { timeout: 5000 });
+      await headset.waitForFunction(() => window.leadtime.xr.state === 'ready');
       await headset.locator('#xr-toggle').click();
-      await headset.waitForFunction(() => window.leadtime.xr.presenting, null, { timeout: 10000 });
+      await headset.waitForFunction(() => window.leadtime.xr.presenting);
       await headset.evaluate(() => Object.assign(window.__xr.controller, { connected: true, tracked: true, trigger: false, position: [0.2, 1.1, -0.3] }));
-      await headset.waitForFunction(() => window.leadtime.xr.controller.connected, null, { timeout: 5000 });
-      await headset.waitForTimeout(300);
+      await headset.waitForFunction(() => window.leadtime.xr.controller.connected);
+      await quietWindow(headset, 300);
       const wire = () => headset.evaluate(() => window.__wire.sent);
       assert.deepEqual(await wire(), [], 'targets sent without the trigger');
       await headset.evaluate(() => { window.__xr.controller.trigger = true; });
-      await headset.waitForFunction(() => window.leadtime.xr.controller.driving, null, { timeout: 5000 });
+      await headset.waitForFunction(() => window.leadtime.xr.controller.driving);
       // The hand 5 cm right, 5 cm up and 5 cm back (the reference space's +Z, the view's −x).
       await headset.evaluate(() => { window.__xr.controller.position = [0.25, 1.15, -0.25]; });
       const expected = [HOME[0] - 0.05, HOME[1] - 0.05, HOME[2] + 0.05];
-      await headset.waitForFunction((e) => window.__wire.sent.filter((m) => Math.abs(m.base_m[2] - e[2]) < 1e-6).length >= 3, expected, { timeout: 10000 });
+      await headset.waitForFunction((e) => window.__wire.sent.filter((m) => Math.abs(m.base_m[2] - e[2]) < 1e-6).length >= 3, expected);
       const live = await waitArmMode('operator_target');
       await headset.evaluate(() => { window.__xr.controller.trigger = false; });
       const mine = await wire();

@@ -8,7 +8,8 @@
 
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
-import { browserFixture, canvasPixels, distinctColours, loadConsole, robotOrangePixels, saveScreenshot } from '../lib/console_page.mjs';
+import { browserFixture, canvasPixels, distinctColours, holdUntilSent, loadConsole, quietWindow, robotOrangePixels, saveScreenshot } from '../lib/console_page.mjs';
+import { SUITE_HANG_MS, TEST_HANG_MS } from '../lib/stack.mjs';
 
 const CONNECT_MS = 20000;
 const VIEWPORT = { width: 1280, height: 720 };
@@ -32,7 +33,7 @@ const DRIVE_HOLD_MS = 1500;
 const MIN_FORWARD_M = 0.3;
 const MAX_SIDEWAYS_M = 0.1;
 
-describe('operator console', { timeout: 120000 }, () => {
+describe('operator console', { timeout: SUITE_HANG_MS }, () => {
   let page;
   let baseUrl;
   let newPage;
@@ -52,22 +53,25 @@ describe('operator console', { timeout: 120000 }, () => {
     });
   }
 
-  test('connects to a session and receives live state', { timeout: 40000 }, () => withLogs(async () => {
+  test('connects to a session and receives live state', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await loadConsole(page, baseUrl, { timeout: CONNECT_MS });
     assert.equal((await page.textContent('#status')).trim(), 'connected');
     assert.match(await page.textContent('#pose'), /x [+-]\d+\.\d\d m {2}y [+-]\d+\.\d\d m/);
     assert.match(await page.textContent('#sim-badge'), /simulated robot/i);
 
-    // State keeps flowing (60 Hz, docs/http-api.md); 10 frames in 2 s is a loose floor
-    // for a busy machine.
-    const before = await page.evaluate(() => window.leadtime.statesReceived);
-    await page.waitForFunction((n) => window.leadtime.statesReceived >= n + 10, before, { timeout: 2000 });
+    // State keeps flowing (60 Hz, docs/http-api.md); 10 frames in 2 s of the
+    // server's clock (the frames' own stamps) is a loose floor.
+    const before = await page.evaluate(() => window.__wire.frames.length);
+    await page.waitForFunction((n) => window.__wire.frames.length >= n + 11, before);
+    const stamps = await page.evaluate((n) => window.__wire.frames.slice(n, n + 11).map((f) => Number(f.server_time_ns)), before);
+    const spanMs = (stamps.at(-1) - stamps[0]) / 1e6;
+    assert.ok(spanMs <= 2000, `10 state frames took ${spanMs.toFixed(0)} ms of the server's clock`);
   }));
 
-  test('renders the scene into the WebGL canvas', { timeout: 30000 }, () => withLogs(async () => {
+  test('renders the scene into the WebGL canvas', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
-    await page.waitForFunction(() => window.leadtime.framesRendered >= 10, null, { timeout: 10000 });
+    await page.waitForFunction(() => window.leadtime.framesRendered >= 10);
     const canvas = await canvasPixels(page);
     const pixels = { width: canvas.width, height: canvas.height, distinct: distinctColours(canvas), robot: robotOrangePixels(canvas) };
     console.log(`canvas ${pixels.width}x${pixels.height}: ${pixels.distinct} distinct colours, ${pixels.robot} robot-orange pixels`);
@@ -75,17 +79,18 @@ describe('operator console', { timeout: 120000 }, () => {
     assert.ok(pixels.robot > MIN_ROBOT_PIXELS, `only ${pixels.robot} robot-coloured pixels: is the robot drawn?`);
   }));
 
-  test('holding ArrowUp drives the robot forward, releasing stops it', { timeout: 30000 }, () => withLogs(async () => {
+  test('holding ArrowUp drives the robot forward, releasing stops it', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     // Motion commands flow once the server has synchronized with the agent's clock.
-    await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0, null, { timeout: 10000 });
+    await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0);
     const start = await pose();
+    const mark = await page.evaluate(() => window.__wire.sent.length);
     await page.keyboard.down('ArrowUp');
-    await page.waitForTimeout(DRIVE_HOLD_MS);
+    await holdUntilSent(page, mark, { minMs: DRIVE_HOLD_MS });
     await page.keyboard.up('ArrowUp');
     // After release the robot must come to rest (1 m/s at 1 m/s² plus the
     // command delay is well under 5 s).
-    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.02, null, { timeout: 5000 });
+    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.02);
     const end = await pose();
 
     const dx = end.x - start.x;
@@ -97,14 +102,14 @@ describe('operator console', { timeout: 120000 }, () => {
     assert.ok(Math.abs(sideways) < MAX_SIDEWAYS_M, `robot drifted ${sideways.toFixed(3)} m sideways on a straight command`);
   }));
 
-  test('a console opened to observe shows it, and sends no input when keys are held', { timeout: 60000 }, () => withLogs(async () => {
+  test('a console opened to observe shows it, and sends no input when keys are held', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const sessionId = await page.evaluate(() => window.leadtime.sessionId);
     const watcher = await newPage({ viewport: VIEWPORT, timeout: CONNECT_MS, label: 'observer' });
     await loadConsole(watcher, baseUrl, { query: `?session=${sessionId}&observe=1`, timeout: CONNECT_MS });
     assert.match(await watcher.textContent('#session'), new RegExp(`session ${sessionId}.*observing \\(read-only\\)`));
     await watcher.keyboard.down('ArrowUp');
-    await watcher.waitForTimeout(1000);
+    await quietWindow(watcher, 1000);
     await watcher.keyboard.up('ArrowUp');
     const sent = await watcher.evaluate(() => window.__wire.sent.length);
     assert.equal(sent, 0, `an observer sent ${sent} input messages`);
@@ -113,7 +118,7 @@ describe('operator console', { timeout: 120000 }, () => {
     await watcher.close();
   }));
 
-  test('saves a screenshot and shows no errors', { timeout: 20000 }, () => withLogs(async () => {
+  test('saves a screenshot and shows no errors', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const file = await saveScreenshot(page, 'console');
     console.log(`screenshot: ${file}`);

@@ -15,7 +15,7 @@ import path from 'node:path';
 import { execFileSync } from 'node:child_process';
 import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
-import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
 let TOKEN; // the test server's experimenter token
 const TRIALS = 3;
@@ -35,7 +35,7 @@ const countSends = `(() => {
 })()`;
 const json = (status, body) => ({ status, contentType: 'application/json', body: JSON.stringify(body) });
 
-describe('experimenter pages', { timeout: 90000 }, () => {
+describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
   let page;
   let baseUrl;
   let dbPath;
@@ -62,7 +62,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.equal(await text('#role'), 'observer: read-only');
     await page.waitForSelector('#study-form button[type=submit]');
     // The page draws its forms again when its role changes: wait for the observer's.
-    await page.waitForSelector('#study-form button[type=submit][disabled]', { timeout: 5000 });
+    await page.waitForSelector('#study-form button[type=submit][disabled]');
     assert.equal(await page.getAttribute('#study-form button[type=submit]', 'title'), 'observer: read-only');
     await page.fill('#token-input', TOKEN);
     await page.click('#token-form button[type=submit]');
@@ -70,7 +70,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.equal(await text('#role'), 'experimenter');
     assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), TOKEN);
     // The forms are drawn again with their write controls on once the page has the token.
-    await page.waitForSelector('#study-form button[type=submit]:not([disabled])', { timeout: 5000 });
+    await page.waitForSelector('#study-form button[type=submit]:not([disabled])');
     // Reloaded, the tab keeps it: not asked again.
     await page.reload();
     await page.waitForSelector('#study-form');
@@ -92,7 +92,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     await page.waitForSelector('#token-form:not([hidden])');
     assert.equal(await text('#token-error'), 'token refused: the experimenter token is wrong');
     assert.equal(await text('#role'), 'observer: read-only');
-    await page.waitForSelector('#study-form button[type=submit][disabled]', { timeout: 5000 });
+    await page.waitForSelector('#study-form button[type=submit][disabled]');
     assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), null);
     // A token given again, and the server wanting one (401).
     answer = json(401, { error: 'writes need Authorization: Bearer <experimenter token>' });
@@ -166,7 +166,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.match(await text(`tr[data-identity-of="${subjectId}"]`), /identity: Ada Example/);
   }));
 
-  test('schedules a session, starts it in a live session and watches it run to the end', { timeout: 60000 }, () => withLogs(async () => {
+  test('schedules a session, starts it in a live session and watches it run to the end', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await page.selectOption('#schedule-form [data-field=subject_id]', String(subjectId));
     await page.click('#schedule-form button[type=submit]');
@@ -190,7 +190,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     // the page's monitor polls once a second), the session holds after that
     // trial, so the live view and the numbers stay still while they are checked.
     const runningTrial = await waitFor(async () => (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials
-      .find((t) => t.state === 'running'), 30000, 'a trial to run', 20);
+      .find((t) => t.state === 'running'), TEST_HANG_MS, 'a trial to run', 20);
     assert.ok(runningTrial.number < TRIALS, `trial ${runningTrial.number} of ${TRIALS} runs already: too late to pause before the last`);
     assert.equal((await api(baseUrl, 'POST', `/api/study-sessions/${studySessionId}/pause`)).status, 200);
     await page.waitForSelector('#monitor-progress');
@@ -200,16 +200,16 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.match(await page.getAttribute('#monitor-console-link', 'href'), new RegExp(`^/\\?session=${started.session_id}&token=[0-9a-f]{64}$`));
     assert.equal(await page.getAttribute('#monitor-frame', 'src'), `/?session=${started.session_id}&observe=1`);
 
-    await page.waitForSelector(`${row}[data-state=paused]`, { timeout: 15000 });
+    await page.waitForSelector(`${row}[data-state=paused]`);
     assert.deepEqual(await enabled(), { start: false, pause: false, resume: true, abort: true, cancel: false });
-    await page.waitForSelector('#monitor-state[data-state=paused]', { timeout: 15000 });
+    await page.waitForSelector('#monitor-state[data-state=paused]');
     // The running trial ended; the next waits for the resume at the home position.
     await waitFor(async () => (await api(baseUrl, 'GET', `/api/sessions/${started.session_id}`)).json.trial?.message === 'The experimenter paused the session',
-      10000, 'the runner to hold before the next trial');
-    await page.waitForFunction(() => /paused/.test(document.querySelector('#monitor-trial')?.textContent ?? ''), null, { timeout: 15000 });
+      HANG_MS, 'the runner to hold before the next trial');
+    await page.waitForFunction(() => /paused/.test(document.querySelector('#monitor-trial')?.textContent ?? ''));
     // The monitor polls the study session and the live session apart: one poll
     // may see the trial view paused before the trial's end is counted.
-    await page.waitForFunction((k) => Number(document.querySelector('#monitor-progress')?.dataset.completed) === k, runningTrial.number, { timeout: 5000 });
+    await page.waitForFunction((k) => Number(document.querySelector('#monitor-progress')?.dataset.completed) === k, runningTrial.number);
     const shown = await page.evaluate(() => {
       const p = document.querySelector('#monitor-progress');
       return { completed: Number(p.dataset.completed), text: p.textContent.trim(), value: p.querySelector('progress').value, max: p.querySelector('progress').max };
@@ -224,7 +224,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
 
     // The embedded console observes: it receives state frames, sends nothing, and says so.
     const frame = page.frame({ url: /observe=1/ });
-    await frame.waitForFunction(() => window.leadtime?.statesReceived > 10, null, { timeout: 20000 });
+    await frame.waitForFunction(() => window.leadtime?.statesReceived > 10);
     assert.equal(await frame.evaluate(() => window.leadtime.observing), true);
     assert.equal((await frame.textContent('#input')).trim(), 'observing');
     assert.equal(await frame.evaluate(() => window.__sendsAll), 0);
@@ -233,10 +233,10 @@ describe('experimenter pages', { timeout: 90000 }, () => {
 
     // Resumed from the page, the session runs to its end; the monitor and the schedule say so.
     await page.click(`${row} button[data-action=resume]`);
-    await waitFor(async () => (await api(baseUrl, 'GET', `/api/study-sessions/${studySessionId}`)).json.state === 'completed', 30000, 'the study session to complete');
-    await page.waitForSelector('#monitor-state[data-state=completed]', { timeout: 15000 });
+    await waitFor(async () => (await api(baseUrl, 'GET', `/api/study-sessions/${studySessionId}`)).json.state === 'completed', TEST_HANG_MS, 'the study session to complete');
+    await page.waitForSelector('#monitor-state[data-state=completed]');
     assert.equal(await text('#monitor-progress'), `${TRIALS} of ${TRIALS} trials (100%)`);
-    await page.waitForSelector(`${row}[data-state=completed]`, { timeout: 15000 });
+    await page.waitForSelector(`${row}[data-state=completed]`);
     assert.deepEqual(await enabled(), { start: false, pause: false, resume: false, abort: false, cancel: false });
     // The live view goes with the run.
     assert.equal(await text('#monitor-view-note'), 'the study session is completed: no live view');
@@ -247,7 +247,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     requireSetup();
     const trials = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials;
     assert.equal(trials.length, TRIALS);
-    await page.waitForFunction((n) => document.querySelectorAll('#trials-table tr[data-state=completed]').length === n, TRIALS, { timeout: 15000 });
+    await page.waitForFunction((n) => document.querySelectorAll('#trials-table tr[data-state=completed]').length === n, TRIALS);
     for (const t of trials) {
       const r = `#trials-table tr[data-trial-id="${t.id}"]`;
       assert.equal(await text(`${r} td:nth-child(2)`), 'P01');
@@ -267,7 +267,7 @@ describe('experimenter pages', { timeout: 90000 }, () => {
     assert.match(await text('[data-plot=detection]'), /no intent-detection data yet$/);
     // The intent analyses have no reach to analyse: nobody sent arm targets (the automatic catcher caught),
     // and they say so; their catch table counts the throws all the same.
-    await page.waitForSelector('[data-plot=analysis-counts]', { timeout: 15000 });
+    await page.waitForSelector('[data-plot=analysis-counts]');
     assert.match(await text('[data-plot=analysis-counts]'),
       new RegExp(`^intent analyses: 0 of ${TRIALS} trials analysed; skipped: ${TRIALS} × 0 usable operator targets in the trial, at least 10 needed`));
     assert.match(await text('[data-plot=inaccuracy]'), /^Fig\. 4\.20: .*: no analysed trial has a relative inaccuracy/);

@@ -14,12 +14,12 @@ import path from 'node:path';
 import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { reachingProtocol, runReachingSession } from '../lib/reaching_operator.mjs';
-import { api, repoRoot } from '../lib/stack.mjs';
+import { api, repoRoot, SUITE_HANG_MS } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const TRIALS = 4;
 
-describe('the experimenter page draws the intent analyses', { timeout: 120000 }, () => {
+describe('the experimenter page draws the intent analyses', { timeout: SUITE_HANG_MS }, () => {
   let page;
   let stack;
   let studyId;
@@ -46,7 +46,7 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     const caught = recorded.filter((t) => JSON.parse(t.outcome).caught).length;
 
     await page.goto(`${stack.baseUrl}/experimenter.html#study=${studyId}`);
-    await page.waitForSelector('[data-plot=analysis-counts]', { timeout: 20000 });
+    await page.waitForSelector('[data-plot=analysis-counts]');
     assert.equal(await attr('[data-plot=analysis-counts]', 'data-analysed'), String(a.counts.analysed));
     assert.match(await page.textContent('[data-plot=analysis-counts]'), new RegExp(`${a.counts.analysed} of ${recorded.length} trials analysed`));
 
@@ -113,7 +113,7 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     const asked = [];
     page.on('request', (r) => { if (r.url().includes('/analyses')) asked.push(new URL(r.url()).search); });
     await page.uncheck('#plots-section label.toggle input');
-    await page.waitForFunction((n) => document.querySelector('[data-plot=analysis-counts]')?.textContent.includes(`of ${n} trials analysed`), TRIALS, { timeout: 15000 });
+    await page.waitForFunction((n) => document.querySelector('[data-plot=analysis-counts]')?.textContent.includes(`of ${n} trials analysed`), TRIALS);
     assert.deepEqual(asked, ['?recorded=false']);
     assert.equal(await page.locator('#analyses-interface').count(), 0, 'a study of one interface offers no choice of interface');
   }));
@@ -130,11 +130,11 @@ describe('the experimenter page draws the intent analyses', { timeout: 120000 },
     page.on('request', (r) => { if (r.url().includes(`/studies/${two.id}/analyses`)) asked.push(new URL(r.url()).search); });
     await page.goto('about:blank');  // a new hash alone would not load the page again
     await page.goto(`${stack.baseUrl}/experimenter.html#study=${two.id}`);
-    await page.waitForSelector('[data-plot=analysis-counts]', { timeout: 20000 });
+    await page.waitForSelector('[data-plot=analysis-counts]');
     assert.deepEqual(await page.$$eval('#analyses-interface option', (os) => os.map((o) => [o.value, o.textContent])),
       [['', 'all'], ['display', 'display'], ['xr', 'xr']]);
     await page.selectOption('#analyses-interface', 'xr');
-    await page.waitForSelector('#analyses[data-interface=xr]', { timeout: 15000 });
+    await page.waitForSelector('#analyses[data-interface=xr]');
     assert.deepEqual(asked, ['?recorded=true', '?recorded=true&interface=xr']);
     assert.equal(await page.inputValue('#analyses-interface'), 'xr');
     assert.match(await page.textContent('[data-plot=analysis-counts]'), /0 of 0 trials analysed/);

@@ -7,9 +7,9 @@
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
 import { frameProblem } from '../../web/src/frame_schema.js';
-import { browserFixture, holdUntilSent, waitCommandsFlow } from '../lib/console_page.mjs';
+import { browserFixture, holdUntilSent, serverStopMs, waitCommandsFlow, waitReleased } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
-import { waitFor } from '../lib/stack.mjs';
+import { HANG_MS, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
 const HOLD_MS = 1500;
 const MIN_MOTION_MESSAGES = 5;
@@ -26,7 +26,7 @@ function assertRisingSequence(sent) {
   }
 }
 
-describe('console inputs', { timeout: 180000 }, () => {
+describe('console inputs', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   let page;
   let sessionId;
@@ -41,7 +41,7 @@ describe('console inputs', { timeout: 180000 }, () => {
   const recorded = () => query(stack.dbPath,
     `SELECT client_seq, client_time_ms, speed_mps, curvature_per_m, source FROM operator_inputs WHERE session_id = ${sessionId} ORDER BY rowid`);
 
-  test('held arrow keys send keyboard input with rising sequence numbers; the server records them in order', { timeout: 30000 }, () => withLogs(async () => {
+  test('held arrow keys send keyboard input with rising sequence numbers; the server records them in order', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const mark = (await sent()).length;
     await page.keyboard.down('ArrowUp');
@@ -49,7 +49,7 @@ describe('console inputs', { timeout: 180000 }, () => {
     await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
     await page.keyboard.up('ArrowLeft');
     await page.keyboard.up('ArrowUp');
-    await page.waitForTimeout(300);
+    await waitReleased(page, mark);
     const all = await sent();
     assertRisingSequence(all);
     const mine = all.slice(mark);
@@ -70,7 +70,7 @@ describe('console inputs', { timeout: 180000 }, () => {
     const rows = await waitFor(() => {
       const r = recorded();
       return r.some((row) => row.client_seq === last.seq) && r;
-    }, 5000, 'the released keys\' zero in operator_inputs');
+    }, HANG_MS, 'the released keys\' zero in operator_inputs');
     for (let i = 1; i < rows.length; i += 1) assert.ok(rows[i].client_seq > rows[i - 1].client_seq, `recorded seq ${rows[i].client_seq} after ${rows[i - 1].client_seq}`);
     const bySeq = new Map(rows.map((r) => [r.client_seq, r]));
     for (const m of motion) {
@@ -81,7 +81,7 @@ describe('console inputs', { timeout: 180000 }, () => {
     }
   }));
 
-  test('a pad drag sends pad input with rising sequence numbers, and the server says the pad is live', { timeout: 30000 }, () => withLogs(async () => {
+  test('a pad drag sends pad input with rising sequence numbers, and the server says the pad is live', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const mark = (await sent()).length;
     const box = await page.locator('#pad').boundingBox();
@@ -90,11 +90,11 @@ describe('console inputs', { timeout: 180000 }, () => {
     await page.mouse.move(cx, cy);
     await page.mouse.down();
     await page.mouse.move(cx, cy - box.height * 0.3, { steps: 5 }); // 60 % of the half-height up
-    await page.waitForFunction(() => window.leadtime.lastState.input?.source === 'pad' && window.leadtime.lastState.input.live, null, { timeout: 5000 });
-    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad'), null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.lastState.input?.source === 'pad' && window.leadtime.lastState.input.live);
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('pad'));
     await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
     await page.mouse.up();
-    await page.waitForTimeout(300);
+    await waitReleased(page, mark);
     const all = await sent();
     assertRisingSequence(all);
     const mine = all.slice(mark);
@@ -109,20 +109,22 @@ describe('console inputs', { timeout: 180000 }, () => {
     const rows = await waitFor(() => {
       const r = recorded();
       return r.some((row) => row.client_seq === mine.at(-1).seq) && r;
-    }, 5000, 'the pad release in operator_inputs');
+    }, HANG_MS, 'the pad release in operator_inputs');
     assert.ok(rows.filter((r) => r.source === 'pad' && r.speed_mps > 0).length >= motion.length, 'pad messages missing from operator_inputs');
   }));
 
-  test('a gamepad stick without the dead-man button commands nothing; with it, it drives', { timeout: 40000 }, () => withLogs(async () => {
+  test('a gamepad stick without the dead-man button commands nothing; with it, it drives', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
-    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.command.speed_mps) < 1e-9, null, { timeout: 5000 });
+    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.command.speed_mps) < 1e-9);
     const mark = (await sent()).length;
-    // Full stick forward, button up, for 2 s: watch the server's command.
+    // Full stick forward, button up, for 2 s and 60 state frames (1 s of the
+    // server's 60 Hz) at least: watch the server's command.
     const watched = await page.evaluate(async () => {
       Object.assign(window.__pad, { connected: true, axes: [0, -1, 0, 0], pressed: false });
       const speeds = [];
       const until = performance.now() + 2000;
-      while (performance.now() < until) {
+      const states = window.leadtime.statesReceived + 60;
+      while (performance.now() < until || window.leadtime.statesReceived < states) {
         speeds.push(window.leadtime.lastState.command.speed_mps);
         await new Promise((r) => setTimeout(r, 50));
       }
@@ -139,19 +141,18 @@ describe('console inputs', { timeout: 180000 }, () => {
     // Button down: the stick drives at full speed, the server says the gamepad is live.
     const markDown = (await sent()).length;
     await page.evaluate(() => { window.__pad.pressed = true; });
-    await page.waitForFunction(() => window.leadtime.lastState.command.speed_mps > 0.5 && window.leadtime.lastState.input?.source === 'gamepad', null, { timeout: 5000 });
-    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('gamepad'), null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.lastState.command.speed_mps > 0.5 && window.leadtime.lastState.input?.source === 'gamepad');
+    await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('gamepad'));
     const withButton = (await sent()).slice(markDown).filter((m) => m.source === 'gamepad');
     const speed = await page.evaluate(() => window.leadtime.lastState.command.speed_mps);
     console.log(`gamepad with button: server command ${speed.toFixed(3)} m/s, ${withButton.length} gamepad messages`);
     assert.ok(withButton.length > 0 && withButton.every((m) => m.speed_mps === 1 && m.curvature_per_m === 0), JSON.stringify(withButton.slice(0, 3)));
 
-    // Button up with the stick still forward: zero at once.
+    // Button up with the stick still forward: zero at once (within 3 s of the server's clock).
     const releasedAt = await page.evaluate(() => { window.__pad.pressed = false; return performance.now(); });
-    const stopped = await page.waitForFunction(
-      (t) => (window.leadtime.lastState.command.speed_mps === 0 ? performance.now() - t : false), releasedAt, { timeout: 3000 },
-    );
-    console.log(`gamepad button released: server command zero after ${(await stopped.jsonValue()).toFixed(0)} ms`);
+    const stopped = await serverStopMs(page, releasedAt);
+    console.log(`gamepad button released: server command zero ${stopped.serverMs.toFixed(0)} ms after the zero reached it (${stopped.pageMs.toFixed(0)} ms on the page's clock)`);
+    assert.ok(stopped.serverMs <= 3000, `the server commanded zero ${stopped.serverMs} ms after the release reached it`);
     await page.evaluate(() => { window.__pad.connected = false; });
     assertRisingSequence(await sent());
   }));

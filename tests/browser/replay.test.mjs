@@ -10,7 +10,7 @@ import path from 'node:path';
 import { describe, test } from 'node:test';
 import { browserFixture, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
-import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const protocol = {
@@ -19,7 +19,7 @@ const protocol = {
   conditions: [{ system: 'automatic', practice_trials: 1, recorded_sets: 1, trials_per_set: 1, pause_s: 0, pause_message: 'Rest' }],
 };
 
-describe('console replay', { timeout: 180000 }, () => {
+describe('console replay', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   let page;
   let trial;
@@ -32,7 +32,7 @@ describe('console replay', { timeout: 180000 }, () => {
       { code: 'S1', stereo: { mode: 'anaglyph', eye_separation_mm: 58, zero_parallax_m: 2.5 } })).json;
     studySession = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'to replay' })).json;
-    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad, 10000, 'the arm');
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad, HANG_MS, 'the arm');
     // Started and paused at once: it holds before its first trial while the subject's console is checked.
     await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/start`, { session_id: live.id });
     await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/pause`);
@@ -41,10 +41,10 @@ describe('console replay', { timeout: 180000 }, () => {
   let studySession;
   let live;
 
-  test('a study subject\'s console takes their stereo settings for the page, leaving its own stored ones', { timeout: 40000 }, () => withLogs(async () => {
+  test('a study subject\'s console takes their stereo settings for the page, leaving its own stored ones', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await loadConsole(page, stack.baseUrl, { query: `?session=${live.id}&token=${live.join_token}`, world: true });
-    await page.waitForFunction(() => window.leadtime.subjectStereo === 'S1', null, { timeout: 10000 });
+    await page.waitForFunction(() => window.leadtime.subjectStereo === 'S1');
     const used = await page.evaluate(() => window.leadtime.stereo);
     assert.equal(used.mode, 'anaglyph');
     assert.ok(Math.abs(used.eyeSeparation_m - 0.058) < 1e-12, `eye separation ${used.eyeSeparation_m} m`);
@@ -52,8 +52,8 @@ describe('console replay', { timeout: 180000 }, () => {
     assert.equal(used.screenWidth_m, 0.5, 'a setting the subject has not keeps the console\'s');
     assert.equal(await page.evaluate(() => localStorage.getItem('leadtime.stereo')), null, 'the console\'s stored settings are untouched');
     await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/resume`, {});
-    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed', 30000, 'the trials');
-    await new Promise((r) => setTimeout(r, 400)); // the recorder's last batch
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed', TEST_HANG_MS, 'the trials');
+    await waitFor(async () => (await api(stack.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder\'s last batch');
     [trial] = query(stack.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySession.id} ORDER BY t.number DESC LIMIT 1`);
   }));
 
@@ -66,7 +66,7 @@ describe('console replay', { timeout: 180000 }, () => {
     return ((await position()) - p0) / ((Date.now() - t0) / 1000);
   }
 
-  test('plays a recorded trial: the bar, the speeds, pause and seek, the free camera, the recorded arm', { timeout: 60000 }, () => withLogs(async () => {
+  test('plays a recorded trial: the bar, the speeds, pause and seek, the free camera, the recorded arm', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await loadConsole(page, stack.baseUrl, { query: `?replay=${trial.id}`, world: true });
     assert.equal(await page.isVisible('#replay-panel'), true);
@@ -77,17 +77,17 @@ describe('console replay', { timeout: 180000 }, () => {
     assert.ok(Math.abs(shown - duration) < 1e-3, `duration ${shown} s, the trial's ${duration} s`);
 
     await page.selectOption('#replay-speed', '0.25');
-    await page.waitForFunction(() => window.leadtime.lastState.replay.speed === 0.25, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.lastState.replay.speed === 0.25);
     await page.evaluate(() => {
       const slider = document.getElementById('replay-position');
       slider.value = '0';
       slider.dispatchEvent(new Event('change'));
     });
-    await page.waitForFunction(() => window.leadtime.lastState.replay.position_s < 0.2, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.lastState.replay.position_s < 0.2);
     // At its end a replay waits, paused: play it again from the start.
     if (await page.evaluate(() => window.leadtime.lastState.replay.paused)) {
       await page.click('#replay-play');
-      await page.waitForFunction(() => !window.leadtime.lastState.replay.paused, null, { timeout: 5000 });
+      await page.waitForFunction(() => !window.leadtime.lastState.replay.paused);
     }
     // The page's clock and a software-rendered page's frame lag blur this;
     // tests/api/schedule.test.mjs checks the speeds against the socket itself.
@@ -96,7 +96,7 @@ describe('console replay', { timeout: 180000 }, () => {
     assert.match(await page.textContent('#replay-time'), new RegExp(`^\\d+\\.\\d / ${duration.toFixed(1)} s$`));
 
     await page.click('#replay-play');
-    await page.waitForFunction(() => window.leadtime.lastState.replay.paused, null, { timeout: 5000 });
+    await page.waitForFunction(() => window.leadtime.lastState.replay.paused);
     assert.equal(await page.textContent('#replay-play'), 'play');
     const held = await rate(600);
     assert.equal(held, 0, `paused, the position moved at ${held} s per s`);
@@ -118,11 +118,11 @@ describe('console replay', { timeout: 180000 }, () => {
     assert.equal(await page.evaluate(() => window.__wire.sent.length), 0, 'a replay sends no input');
   }));
 
-  test('a bad replay number is named on the page', { timeout: 30000 }, () => withLogs(async () => {
+  test('a bad replay number is named on the page', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const bad = await newPage({ viewport: { width: 960, height: 540 }, label: 'bad replay' });
     await bad.goto(`${stack.baseUrl}/?replay=abc`);
-    await bad.waitForFunction(() => !document.getElementById('error').hidden, null, { timeout: 10000 });
+    await bad.waitForFunction(() => !document.getElementById('error').hidden);
     assert.match(await bad.textContent('#error'), /\?replay=abc is not a trial number/);
     await bad.close();
     assert.deepEqual(errors, []);

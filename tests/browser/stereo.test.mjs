@@ -20,7 +20,7 @@ import { describe, test } from 'node:test';
 import * as THREE from '../../web/node_modules/three/build/three.module.js';
 import { browserFixture, decodePixels, framesLater, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
-import { api, repoRoot as repo, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, repoRoot as repo, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { CYAN, LUMA, RED, alignedDifference, bestShift, blockMatch, orangeBlobs, plane, uniformRuns } from '../lib/stereo_pixels.mjs';
 
 const officeMap = path.join(repo, 'shared', 'data', 'maps', 'office.map');
@@ -202,7 +202,7 @@ const matchText = (m) => `median best correlation ${fmt(m.medianScore, 2)} over 
 
 // ---------------------------------------------------------------------------
 
-describe('console stereo modes', { timeout: 1200000 }, () => {
+describe('console stereo modes', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   let page; // the page that renders every mode, in turn
   const shots = new Map(); // mode -> shot
@@ -261,7 +261,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
   }
 
   for (const mode of ['mono', 'side-by-side', 'cross-eyed', 'top-bottom', 'anaglyph']) {
-    test(`?stereo=${mode} renders ${mode}, reports it and keeps antialiasing`, { timeout: 150000 }, () => withLogs(async () => {
+    test(`?stereo=${mode} renders ${mode}, reports it and keeps antialiasing`, { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requireSetup();
       const rate = await open(page, `?stereo=${mode}`);
       const shot = await capture(page);
@@ -279,7 +279,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     }));
   }
 
-  test('mono is one view: one robot, halves that are not a stereo pair', { timeout: 60000 }, () => withLogs(async () => {
+  test('mono is one view: one robot, halves that are not a stereo pair', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const shot = requireShot('mono');
     const blobs = orangeBlobs(shot);
@@ -304,7 +304,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     return [first[0], second[0]];
   }
 
-  test('side by side: the halves are the left and right eye\'s views, the robot shifted by its disparity', { timeout: 60000 }, () => withLogs(async () => {
+  test('side by side: the halves are the left and right eye\'s views, the robot shifted by its disparity', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const shot = requireShot('side-by-side');
     const mono = orangeBlobs(requireShot('mono'))[0];
@@ -325,7 +325,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     for (const blob of [a, b]) assert.ok(Math.abs(blob.width - mono.width) <= 3, `robot ${blob.width} px wide in a half, ${mono.width} px in mono`);
   }));
 
-  test('cross-eyed: the same two views with the halves swapped, so the shift changes sign', { timeout: 60000 }, () => withLogs(async () => {
+  test('cross-eyed: the same two views with the halves swapped, so the shift changes sign', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const shot = requireShot('cross-eyed');
     const parallel = requireShot('side-by-side');
@@ -347,7 +347,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     assert.ok(Math.abs(measured + range.centre) <= SILHOUETTE_SLACK_PX, `robot shift ${measured} px, minus the eye disparity is ${-range.centre}`);
   }));
 
-  test('top-bottom: the left eye\'s view above the right eye\'s, in the same rows', { timeout: 60000 }, () => withLogs(async () => {
+  test('top-bottom: the left eye\'s view above the right eye\'s, in the same rows', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const shot = requireShot('top-bottom');
     const mono = orangeBlobs(requireShot('mono'))[0];
@@ -367,7 +367,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     for (const blob of [top, bottom]) assert.ok(Math.abs(blob.width - mono.width) <= 3, `robot ${blob.width} px wide in a half, ${mono.width} px in mono`);
   }));
 
-  test('anaglyph: red and cyan are the two views, offset by each object\'s disparity', { timeout: 60000 }, () => withLogs(async () => {
+  test('anaglyph: red and cyan are the two views, offset by each object\'s disparity', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const shot = requireShot('anaglyph');
     const red = plane(shot, RED);
@@ -387,7 +387,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     assert.ok(far.shift > robot.shift + 50, `the plant (farther from the zero-parallax plane) shifts ${far.shift} px, the robot ${robot.shift}`);
   }));
 
-  test('anaglyph colours are Dubois\'s mix of mono\'s, not channel masking', { timeout: 60000 }, () => withLogs(async () => {
+  test('anaglyph colours are Dubois\'s mix of mono\'s, not channel masking', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const mono = requireShot('mono');
     const shot = requireShot('anaglyph');
@@ -411,7 +411,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     assert.ok(largestMaskingError >= DUBOIS_VS_MASKING_MIN, 'no region tells Dubois from channel masking');
   }));
 
-  test('anaglyph: the robot\'s disparity follows the zero-parallax distance, crossed in front of it', { timeout: 200000 }, () => withLogs(async () => {
+  test('anaglyph: the robot\'s disparity follows the zero-parallax distance, crossed in front of it', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const base = requireShot('anaglyph');
     const robotDepth = Number(depth(base.debug, robotCentre(base)).toFixed(2));
@@ -442,7 +442,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
       `shifts ${nearPlane.shift}, ${baseShift}, ${onPlane.shift} px for the plane 1.6, 0.6 and 0 m in front of the robot`);
   }));
 
-  test('the console shows no problem after all modes', { timeout: 20000 }, () => withLogs(async () => {
+  test('the console shows no problem after all modes', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const error = page.locator('#error');
     assert.equal(await error.isHidden(), true, `HUD shows a problem: ${await error.textContent()}`);
@@ -450,7 +450,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     await page.context().close(); // its renders would only slow the next test
   }));
 
-  test('the settings panel sets, refuses and stores the mode and the numbers; ?stereo= overrides only the mode', { timeout: 300000 }, () => withLogs(async () => {
+  test('the settings panel sets, refuses and stores the mode and the numbers; ?stereo= overrides only the mode', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const p = await newPage('panel', PANEL_VIEWPORT);
     await open(p, '', 2, 0);
@@ -467,7 +467,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     // has the mode shown, and its history the change from mono.
     const sessionId = await p.evaluate(() => window.leadtime.sessionId);
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${sessionId}`)).json.provenance?.stereo_mode === 'top-bottom',
-      10000, 'the session provenance to say top-bottom');
+      HANG_MS, 'the session provenance to say top-bottom');
     const modes = query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${sessionId} AND kind = 'provenance' ORDER BY rowid`)
       .map((e) => JSON.parse(e.detail)).filter((d) => d.change === 'stereo_mode');
     const last = modes.at(-1);
@@ -505,7 +505,7 @@ describe('console stereo modes', { timeout: 1200000 }, () => {
     await p.context().close();
   }));
 
-  test('no page errors', { timeout: 10000 }, () => withLogs(async () => {
+  test('no page errors', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     assert.deepEqual(fixture.errors, []);
   }));

@@ -7,8 +7,10 @@
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
 import { browserFixture, canvasPixels, changedFraction, framesLater, saveScreenshot, waitCommandsFlow, waitConnected } from '../lib/console_page.mjs';
+import { SUITE_HANG_MS, TEST_HANG_MS } from '../lib/stack.mjs';
 
-const DRIVE_MS = 5000; // a dozen renders or more even on a loaded machine's software WebGL
+const DRIVE_MS = 5000; // and on until DRIVE_RENDERS renders: a loaded machine's software WebGL draws few
+const DRIVE_RENDERS = 30;
 // A render is "moving" once the drawn robot goes faster than this.
 const MOVING_MPS = 0.2;
 // The ghost's pale grey (0xdde4ec, blended over the dark floor): light and
@@ -57,12 +59,12 @@ function invertRigid(m) {
   return out;
 }
 
-// The canvas once two captures 300 ms apart differ in at most
-// GHOST_MAX_ELSEWHERE_PX / 2 pixels (10 s at most).
+// The canvas once two captures 300 ms and two renders apart or more differ in
+// at most GHOST_MAX_ELSEWHERE_PX / 2 pixels (30 tries at most).
 async function stillCanvas(page) {
   let last = await canvasPixels(page);
   for (let tries = 0; tries < 30; tries += 1) {
-    await page.waitForTimeout(300);
+    await Promise.all([page.waitForTimeout(300), framesLater(page, 2)]);
     const next = await canvasPixels(page);
     const { inside, outside } = changedInAndOut(last, next, { x: -1e9, y: -1e9, half: 0 });
     if (inside + outside <= GHOST_MAX_ELSEWHERE_PX / 2) return next;
@@ -87,7 +89,7 @@ function changedInAndOut(a, b, box) {
   return { inside, outside };
 }
 
-describe('console view', { timeout: 240000 }, () => {
+describe('console view', { timeout: SUITE_HANG_MS }, () => {
   let page;
   const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
     // A perfect robot and no laser noise: at rest the measurement and the
@@ -99,17 +101,19 @@ describe('console view', { timeout: 240000 }, () => {
 
   // The robot has stopped and the renders show it stopped.
   async function atRest() {
-    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.005, null, { timeout: 10000 });
+    await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.005);
     await framesLater(page, 5);
   }
 
-  test('while driving, each render draws the robot between two received state frames, and the pose moves every render', { timeout: 40000 }, () => withLogs(async () => {
+  test('while driving, each render draws the robot between two received state frames, and the pose moves every render', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const startFrame = await page.evaluate(() => window.leadtime.framesRendered);
     await page.keyboard.down('ArrowUp');
-    await page.waitForTimeout(1000);
+    const pressedAt = await page.evaluate(() => performance.now());
+    await page.waitForFunction((t) => performance.now() - t >= 1000 && window.leadtime.lastState.command.speed_mps > 0.3, pressedAt);
     const arrow = await page.evaluate(() => ({ arrow: window.leadtime.commandArrow, command: window.leadtime.lastState.command }));
-    await page.waitForTimeout(DRIVE_MS - 1000);
+    await page.waitForFunction(({ t, ms, frame }) => performance.now() - t >= ms && window.leadtime.framesRendered >= frame,
+      { t: pressedAt, ms: DRIVE_MS, frame: startFrame + DRIVE_RENDERS });
     const { renders, frames, playout } = await page.evaluate((from) => ({
       renders: window.leadtime.recentRenders(512).filter((r) => r.frame >= from),
       frames: window.__wire.frames,
@@ -184,7 +188,7 @@ describe('console view', { timeout: 240000 }, () => {
     assert.ok(same <= 0.1 * fast.length, `${same} of ${fast.length} renders repeated the previous pose`);
   }));
 
-  test('at rest the command arrow goes; the ghost sits at the measured pose and G or its checkbox toggle it', { timeout: 60000 }, () => withLogs(async () => {
+  test('at rest the command arrow goes; the ghost sits at the measured pose and G or its checkbox toggle it', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await atRest();
     assert.equal((await page.evaluate(() => window.leadtime.commandArrow)).visible, false, 'an arrow for a zero command');
@@ -223,7 +227,7 @@ describe('console view', { timeout: 240000 }, () => {
     assert.deepEqual([on.ghost.enabled, on.ghost.visible, on.checked], [true, true, true]);
   }));
 
-  test('C switches to an orbit camera that a drag turns about the robot, and back to the chase camera', { timeout: 60000 }, () => withLogs(async () => {
+  test('C switches to an orbit camera that a drag turns about the robot, and back to the chase camera', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     await atRest();
     const chase = await page.evaluate(() => ({ mode: window.leadtime.cameraMode, at: window.leadtime.cameraPosition, robot: window.leadtime.drawnPose }));

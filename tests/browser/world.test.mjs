@@ -11,8 +11,8 @@ import path from 'node:path';
 import { describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { deviceFrame } from '../lib/bridge_wire.mjs';
-import { browserFixture, canvasPixels, changedFraction, distinctColours, isRobotOrange, saveScreenshot } from '../lib/console_page.mjs';
-import { api, repoRoot as repo } from '../lib/stack.mjs';
+import { browserFixture, canvasPixels, changedFraction, distinctColours, framesLater, isRobotOrange, saveScreenshot } from '../lib/console_page.mjs';
+import { api, repoRoot as repo, SUITE_HANG_MS, TEST_HANG_MS } from '../lib/stack.mjs';
 
 const officeMap = path.join(repo, 'shared', 'data', 'maps', 'office.map');
 
@@ -92,7 +92,7 @@ function playBridge(url, buttons) {
   });
 }
 
-describe('console world and haptics', { timeout: 180000 }, () => {
+describe('console world and haptics', { timeout: SUITE_HANG_MS }, () => {
   let withMap; // { stack, page, world }
   let withoutMap;
   const { withLogs, requireSetup, errors } = browserFixture(async (fixture) => {
@@ -108,11 +108,11 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     return (await page.textContent(`#${id}`)).trim();
   }
 
-  test('draws the room and every entity of the server\'s map', { timeout: 30000 }, () => withLogs(async () => {
+  test('draws the room and every entity of the server\'s map', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const { page, world } = withMap;
     assert.ok(world.entities.length >= 10, `office.map has only ${world.entities.length} entities`);
-    await page.waitForFunction(() => window.leadtime.worldObjects > 0, null, { timeout: 10000 });
+    await page.waitForFunction(() => window.leadtime.worldObjects > 0);
     const drawn = await page.evaluate(() => ({ objects: window.leadtime.worldObjects, source: window.leadtime.worldSource }));
     console.log(`office: ${drawn.objects} world objects drawn for ${world.entities.length} entities and the room`);
     assert.equal(drawn.objects, world.entities.length + 1);
@@ -123,7 +123,7 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     assert.doesNotMatch(await error.textContent(), /bad \w+ frame/);
   }));
 
-  test('draws no world when the server has no map', { timeout: 20000 }, () => withLogs(async () => {
+  test('draws no world when the server has no map', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const { page, stack } = withoutMap;
     assert.equal((await api(stack.baseUrl, 'GET', '/api/world')).status, 404);
@@ -131,20 +131,20 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     assert.deepEqual(drawn, { objects: 0, source: null });
   }));
 
-  test('the world changes what the canvas shows', { timeout: 120000 }, () => withLogs(async () => {
+  test('the world changes what the canvas shows', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const pages = [withMap.page, withoutMap.page];
     // Enough frames for the camera to settle behind the resting robot, on
     // both pages: they render at once, so their frames are counted at once.
     const frames = await Promise.all(pages.map((page) => page.evaluate(() => window.leadtime.framesRendered)));
-    await Promise.all(pages.map((page, i) => page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames[i], { timeout: 60000 })));
+    await Promise.all(pages.map((page, i) => page.waitForFunction((n) => window.leadtime.framesRendered >= n + 30, frames[i])));
     for (const page of pages) {
       const robot = await page.evaluate(() => window.leadtime.lastState.robot);
       assert.ok(Math.hypot(robot.x_m, robot.y_m) < 0.01 && Math.abs(robot.heading_rad) < 0.01, `robot not at rest at the origin: ${JSON.stringify(robot)}`);
     }
     const office = await canvasPixels(withMap.page);
     const plain = await canvasPixels(withoutMap.page);
-    await withoutMap.page.waitForTimeout(300);
+    await framesLater(withoutMap.page, 3);
     const plainAgain = await canvasPixels(withoutMap.page);
 
     const worldChanged = changedFraction(office, plain, PIXEL_CHANGE);
@@ -164,10 +164,10 @@ describe('console world and haptics', { timeout: 180000 }, () => {
     assert.ok(counts.office.robot > MIN_ROBOT_PIXELS, `only ${counts.office.robot} robot-orange pixels: does the back wall hide the robot?`);
   }));
 
-  test('the HUD says there is no haptic device, then shows the one that attaches', { timeout: 120000 }, () => withLogs(async () => {
+  test('the HUD says there is no haptic device, then shows the one that attaches', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     for (const { page } of [withMap, withoutMap]) {
-      await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 20000 });
+      await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'));
     }
     const { page, stack } = withoutMap;
     const sessionId = await page.evaluate(() => window.leadtime.lastState.session_id);
@@ -178,16 +178,16 @@ describe('console world and haptics', { timeout: 180000 }, () => {
         const text = document.querySelector('#haptics').textContent;
         const rate = /^haptics (\d+) Hz, p99 (\d+\.\d\d) ms/.exec(text);
         return rate && Number(rate[1]) >= 500 && text.includes('browser test bridge') && text.includes('rotate mode');
-      }, null, { timeout: 30000 });
-      await page.waitForFunction(() => document.querySelector('#command').textContent.endsWith('haptic input'), null, { timeout: 20000 });
+      });
+      await page.waitForFunction(() => document.querySelector('#command').textContent.endsWith('haptic input'));
       console.log(`HUD: haptics "${await hudText(page, 'haptics')}", command "${await hudText(page, 'command')}"`);
     } finally {
       bridge.close();
     }
-    await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'), null, { timeout: 20000 });
+    await page.waitForFunction(() => document.querySelector('#haptics').textContent.includes('no haptic device'));
   }));
 
-  test('shows no errors', { timeout: 30000 }, () => withLogs(async () => {
+  test('shows no errors', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     assert.deepEqual(errors, []);
     for (const { page } of [withMap, withoutMap]) {

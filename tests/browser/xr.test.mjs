@@ -11,9 +11,9 @@
 
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
-import { browserFixture, canvasPixels, framesLater, holdUntilSent, saveScreenshot, waitCommandsFlow } from '../lib/console_page.mjs';
+import { browserFixture, canvasPixels, framesLater, holdUntilSent, quietWindow, saveScreenshot, serverStopMs, waitCommandsFlow, waitReleased } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
-import { waitFor } from '../lib/stack.mjs';
+import { HANG_MS, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
 // As in inputs.test.mjs: 1.5 s at the 30 Hz input rate is 45 messages, but
 // software WebGL on a busy machine can hold the page's timers to a few per second.
@@ -63,14 +63,14 @@ function robotPixelsPerHalf({ width, height, data }) {
   return counts;
 }
 
-describe('console in a VR headset', { timeout: 300000 }, () => {
+describe('console in a VR headset', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   const fixture = browserFixture(async (f) => {
     stack = await f.startStack();
   });
   const { withLogs, requireSetup } = fixture;
 
-  test('without navigator.xr there is no Enter-VR control, and the keys drive as before', { timeout: 60000 }, () => withLogs(async () => {
+  test('without navigator.xr there is no Enter-VR control, and the keys drive as before', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const page = await fixture.openConsole(stack.baseUrl, { xr: 'absent', label: 'no-xr' });
     try {
@@ -87,7 +87,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       await page.keyboard.down('ArrowUp');
       await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
       await page.keyboard.up('ArrowUp');
-      await page.waitForTimeout(300);
+      await waitReleased(page, mark);
       const mine = await page.evaluate((n) => window.__wire.sent.slice(n), mark);
       const motion = mine.filter((m) => m.speed_mps > 0);
       assert.ok(motion.length >= MIN_MOTION_MESSAGES, `only ${motion.length} keyboard motion messages`);
@@ -98,11 +98,11 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
     }
   }));
 
-  test('with WebXR but no headset (Chromium\'s own navigator.xr) the control stays hidden', { timeout: 60000 }, () => withLogs(async () => {
+  test('with WebXR but no headset (Chromium\'s own navigator.xr) the control stays hidden', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const page = await fixture.openConsole(stack.baseUrl, { label: 'no-headset' });
     try {
-      await page.waitForFunction(() => window.leadtime.xr.reason !== null, null, { timeout: 5000 }); // isSessionSupported answered
+      await page.waitForFunction(() => window.leadtime.xr.reason !== null); // isSessionSupported answered
       const status = await page.evaluate(() => window.leadtime.xr);
       console.log(`no headset: state ${status.state} (${status.reason})`);
       assert.equal(status.state, 'unsupported');
@@ -125,7 +125,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       await waitCommandsFlow(page);
     }).catch((err) => {
       pageError = err;
-    }), { timeout: 60000 });
+    }), { timeout: TEST_HANG_MS });
 
     after(async () => {
       if (page) await page.close().catch(() => {});
@@ -139,9 +139,9 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
     const sent = () => page.evaluate(() => window.__wire.sent);
     const button = () => page.locator('#xr-toggle');
 
-    test('the Enter-VR control appears; a failed start is shown in the HUD, not thrown', { timeout: 30000 }, () => withLogs(async () => {
+    test('the Enter-VR control appears; a failed start is shown in the HUD, not thrown', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requirePage();
-      await page.waitForFunction(() => window.leadtime.xr.state === 'ready', null, { timeout: 5000 });
+      await page.waitForFunction(() => window.leadtime.xr.state === 'ready');
       assert.equal(await button().isVisible(), true);
       assert.equal((await button().textContent()).trim(), 'Enter VR');
       const debug = await page.evaluate(() => window.leadtime.stereoDebug());
@@ -151,7 +151,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
 
       await page.evaluate(() => { window.__xr.failNext = 'the headset is in use'; });
       await button().click();
-      await page.waitForFunction(() => !document.querySelector('#error').hidden, null, { timeout: 5000 });
+      await page.waitForFunction(() => !document.querySelector('#error').hidden);
       const problem = await page.textContent('#error');
       console.log(`failed start: HUD says "${problem}"`);
       assert.match(problem, /VR did not start: the headset is in use/);
@@ -159,10 +159,10 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       assert.equal((await button().textContent()).trim(), 'Enter VR');
     }));
 
-    test('Enter VR starts an immersive-vr session with local-floor asked for; the render loop runs on its frames', { timeout: 30000 }, () => withLogs(async () => {
+    test('Enter VR starts an immersive-vr session with local-floor asked for; the render loop runs on its frames', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requirePage();
       await button().click();
-      await page.waitForFunction(() => window.leadtime.xr.presenting, null, { timeout: 10000 });
+      await page.waitForFunction(() => window.leadtime.xr.presenting);
       const { requests, status } = await page.evaluate(() => ({ requests: window.__xr.requests, status: window.leadtime.xr }));
       const request = requests.at(-1);
       assert.equal(request.mode, 'immersive-vr');
@@ -193,7 +193,7 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       await saveScreenshot(page, 'xr'); // the canvas at the fake layer's size, stretched
     }));
 
-    test('the head looks around from the chase camera: its start pose there, its motion moving the view', { timeout: 30000 }, () => withLogs(async () => {
+    test('the head looks around from the chase camera: its start pose there, its motion moving the view', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requirePage();
       // The chase camera is 3.2 m straight behind the drawn robot, so in one
       // frame the robot's direction from it is its horizontal forward. (The
@@ -224,15 +224,15 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       near3(m.middle, add(add(moved.camera, [0, 0.3, 0]), scale(m.forward, 0.5)), 'the moved head');
     }));
 
-    test('the controller drives only while its trigger is held, with eq. 3.1\'s numbers, as source xr', { timeout: 60000 }, () => withLogs(async () => {
+    test('the controller drives only while its trigger is held, with eq. 3.1\'s numbers, as source xr', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requirePage();
       const cameraBefore = (await readView(page)).camera;
       // Tracked, 5 cm forward of where it appeared, no trigger: nothing.
       const mark = (await sent()).length;
       await page.evaluate(() => Object.assign(window.__xr.controller, { connected: true, tracked: true, trigger: false, position: [0.2, 1.1, -0.3] }));
-      await page.waitForFunction(() => window.leadtime.xr.controller.connected, null, { timeout: 5000 });
+      await page.waitForFunction(() => window.leadtime.xr.controller.connected);
       await page.evaluate(() => { window.__xr.controller.position = [0.2, 1.1, -0.35]; });
-      await page.waitForTimeout(1000);
+      await quietWindow(page, 1000);
       const idle = await page.evaluate(() => ({ xr: window.leadtime.xr.controller, hud: document.querySelector('#input').textContent, speed: window.leadtime.lastState.command.speed_mps }));
       const without = (await sent()).slice(mark);
       console.log(`controller without trigger: ${without.length} messages; HUD "${idle.hud}"`);
@@ -246,22 +246,23 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       // Trigger down here, then 2 cm forward and 1 cm left: 0.4 m/s, +1 1/m.
       const markDown = (await sent()).length;
       await page.evaluate(() => Object.assign(window.__xr, { maxFrameGapMs: 0, lastFrameAt: null, controller: { ...window.__xr.controller, trigger: true } }));
-      await page.waitForFunction(() => window.leadtime.xr.controller.driving, null, { timeout: 5000 });
+      await page.waitForFunction(() => window.leadtime.xr.controller.driving);
       await page.evaluate(() => { window.__xr.controller.position = [0.19, 1.1, -0.37]; });
       await page.waitForFunction(() => window.leadtime.lastState.input?.source === 'xr' && window.leadtime.lastState.input.live
-        && window.leadtime.lastState.command.speed_mps > 0.3, null, { timeout: 5000 });
-      await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('xr'), null, { timeout: 5000 });
+        && window.leadtime.lastState.command.speed_mps > 0.3);
+      await page.waitForFunction(() => document.querySelector('#live-input').textContent.startsWith('xr'));
       await holdUntilSent(page, markDown, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
       const held = await page.evaluate(() => ({ xr: window.leadtime.xr.controller, hud: document.querySelector('#input').textContent, maxGap: window.__xr.maxFrameGapMs }));
       assert.equal(held.xr.driving, true, `stopped driving while the trigger was held (longest gap between session frames ${held.maxGap} ms)`);
       assert.match(held.hud, /\(xr\) · VR: trigger held/);
 
       const releasedAt = await page.evaluate(() => { window.__xr.controller.trigger = false; return performance.now(); });
-      const stopped = await page.waitForFunction((t) => (window.leadtime.lastState.command.speed_mps === 0 ? performance.now() - t : false), releasedAt, { timeout: 3000 });
-      await page.waitForTimeout(300);
+      const stopped = await serverStopMs(page, releasedAt);
+      assert.ok(stopped.serverMs <= 3000, `the server commanded zero ${stopped.serverMs} ms after the release reached it`);
+      await waitReleased(page, markDown);
       const mine = (await sent()).slice(markDown);
       const motion = mine.filter((m) => m.speed_mps !== 0 || m.curvature_per_m !== 0);
-      console.log(`controller with trigger: ${motion.length} motion messages, first ${JSON.stringify(motion[0])}; server command zero ${(await stopped.jsonValue()).toFixed(0)} ms after the release; longest gap between session frames while held ${held.maxGap} ms`);
+      console.log(`controller with trigger: ${motion.length} motion messages, first ${JSON.stringify(motion[0])}; server command zero ${stopped.serverMs.toFixed(0)} ms after the release reached it (${stopped.pageMs.toFixed(0)} ms on the page's clock); longest gap between session frames while held ${held.maxGap} ms`);
       assert.ok(motion.length >= MIN_MOTION_MESSAGES, `only ${motion.length} motion messages from the controller`);
       for (const m of motion) {
         assert.equal(m.source, 'xr');
@@ -276,13 +277,14 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       const rows = await waitFor(() => {
         const r = query(stack.dbPath, `SELECT client_seq, speed_mps, curvature_per_m, source FROM operator_inputs WHERE session_id = ${sessionId} AND source = 'xr' ORDER BY rowid`);
         return r.some((row) => row.client_seq === last.seq) && r;
-      }, 5000, 'the trigger release in operator_inputs');
+      }, HANG_MS, 'the trigger release in operator_inputs');
       assert.ok(rows.filter((r) => Math.abs(r.speed_mps - 0.4) < 1e-9 && Math.abs(r.curvature_per_m - 1) < 1e-9).length >= motion.length, 'xr messages missing from operator_inputs');
 
       // The view rode along: the chase camera followed the robot, and the
       // (still moved) head with it.
-      await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.02, null, { timeout: 5000 });
-      await page.waitForTimeout(1500); // the chase camera's heading eases behind the robot's
+      await page.waitForFunction(() => Math.abs(window.leadtime.lastState.robot.speed_mps) < 0.02);
+      // The chase camera's heading eases behind the robot's, over 1.5 s and some renders.
+      await Promise.all([page.waitForTimeout(1500), framesLater(page, 10)]);
       const after = await readView(page);
       const eyeL = positionOf(after.debug.eyes.left.matrixWorld);
       const eyeR = positionOf(after.debug.eyes.right.matrixWorld);
@@ -293,11 +295,11 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       near3(scale(add(eyeL, eyeR), 0.5), add(add(after.camera, [0, 0.3, 0]), scale(forward, 0.5)), 'the moved head after the drive');
     }));
 
-    test('Exit VR returns to the chosen stereo mode and the page\'s own frame loop', { timeout: 30000 }, () => withLogs(async () => {
+    test('Exit VR returns to the chosen stereo mode and the page\'s own frame loop', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requirePage();
       await page.evaluate(() => { window.__xr.controller.connected = false; });
       await button().click();
-      await page.waitForFunction(() => !window.leadtime.xr.presenting, null, { timeout: 5000 });
+      await page.waitForFunction(() => !window.leadtime.xr.presenting);
       assert.equal((await button().textContent()).trim(), 'Enter VR');
       const xrFrames = await page.evaluate(() => window.__xr.frames);
       await framesLater(page, 5);
@@ -314,21 +316,21 @@ describe('console in a VR headset', { timeout: 300000 }, () => {
       assert.equal(await page.locator('#error').isHidden(), true, `HUD shows an error: ${await page.textContent('#error')}`);
     }));
 
-    test('a headset that does not grant local-floor gets local, the starting head again at the chase camera', { timeout: 30000 }, () => withLogs(async () => {
+    test('a headset that does not grant local-floor gets local, the starting head again at the chase camera', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
       requirePage();
       await page.evaluate(() => {
         window.__xr.grantFloor = false;
         window.__xr.head.position = [0, 0, 0]; // 'local': the origin is the starting head
       });
       await button().click();
-      await page.waitForFunction(() => window.leadtime.xr.presenting, null, { timeout: 10000 });
+      await page.waitForFunction(() => window.leadtime.xr.presenting);
       assert.equal(await page.evaluate(() => window.leadtime.xr.referenceSpace), 'local');
       await framesLater(page, 3);
       const view = await readView(page);
       const middle = scale(add(positionOf(view.debug.eyes.left.matrixWorld), positionOf(view.debug.eyes.right.matrixWorld)), 0.5);
       near3(middle, view.camera, 'the starting head vs the chase camera');
       await button().click();
-      await page.waitForFunction(() => !window.leadtime.xr.presenting, null, { timeout: 5000 });
+      await page.waitForFunction(() => !window.leadtime.xr.presenting);
       assert.equal(await page.evaluate(() => window.__xr.sessions), 2);
     }));
   });

@@ -11,7 +11,7 @@ import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { parseServerFrame } from '../../web/src/state_frame.js';
-import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -32,7 +32,7 @@ describe('catching room, server + agent over loopback', () => {
     await waitFor(async () => {
       const s = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
       return s.link.clock.synced && s.catching?.link.arm_commands_sent > 0 && s.catching.arm.measured_joints_rad;
-    }, 10000, 'the clocks to synchronize, arm commands to flow and the arm to report');
+    }, HANG_MS, 'the clocks to synchronize, arm commands to flow and the arm to report');
 
     const frames = [];
     const texts = [];
@@ -82,7 +82,7 @@ describe('catching room, server + agent over loopback', () => {
     assert.equal(last.caught, true, `throw 1 was missed by ${last.closest_m} m`);
 
     await waitFor(() => query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${session.id} AND kind = 'throw_outcome'`).length === 1,
-      3000, 'the throw outcome event to be committed');
+      HANG_MS, 'the throw outcome event to be committed');
     const [event] = query(stack.dbPath, `SELECT detail FROM events WHERE session_id = ${session.id} AND kind = 'throw_outcome'`);
     assert.match(event.detail, /^throw 1 caught, closest 0\.0\d\d m/);
 
@@ -91,7 +91,7 @@ describe('catching room, server + agent over loopback', () => {
     await new Promise((r) => setTimeout(r, 1000));
     assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
     await waitFor(() => query(stack.dbPath, `SELECT 1 FROM events WHERE session_id = ${session.id} AND kind = 'session_ended'`).length === 1,
-      3000, 'the session\'s records to be committed');
+      HANG_MS, 'the session\'s records to be committed');
     const count = (table, where = '') => query(stack.dbPath, `SELECT COUNT(*) AS n FROM ${table} WHERE session_id = ${session.id} ${where}`)[0].n;
     assert.ok(count('ball_estimates', 'AND in_flight = 1 AND throw_number = 1') >= 10);
     const span = query(stack.dbPath, `SELECT (MAX(issued_at_ns) - MIN(issued_at_ns)) / 1e9 AS s, COUNT(*) AS n FROM arm_commands WHERE session_id = ${session.id}`)[0];

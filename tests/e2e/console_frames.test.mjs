@@ -14,7 +14,7 @@ import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { parseServerFrame } from '../../web/src/state_frame.js';
 import { deviceFrame } from '../lib/bridge_wire.mjs';
-import { api, operatorUrl, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, repoRoot, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
 const officeMap = path.join(repoRoot, 'shared', 'data', 'maps', 'office.map');
 
@@ -45,8 +45,8 @@ function assertAllPass(texts) {
 // The whole session replayed: at 1×, then from the start at 4× for `seconds`.
 async function replayOf(stack, sessionId, { seconds = 1 } = {}) {
   // The recorder writes in batches: the replay opens once the first are in.
-  const replay = await waitFor(() => record(`${stack.wsUrl}/ws/replay/sessions/${sessionId}`).catch(() => null), 5000, 'a recording to replay', 200);
-  await waitFor(() => replay.frames().filter((f) => f.type === 'state').length >= 20, 8000, 'replayed frames');
+  const replay = await waitFor(() => record(`${stack.wsUrl}/ws/replay/sessions/${sessionId}`).catch(() => null), HANG_MS, 'a recording to replay', 200);
+  await waitFor(() => replay.frames().filter((f) => f.type === 'state').length >= 20, HANG_MS, 'replayed frames');
   replay.send({ type: 'replay', speed: 4, seek_s: 0 });
   replay.send({ type: 'replay', speed: 40 });  // refused: answered with an error frame
   await new Promise((r) => setTimeout(r, seconds * 1000));
@@ -65,10 +65,10 @@ describe('console frames from a driving room', () => {
     await stack?.stop();
   });
 
-  test('role, scene, state (with a bridge attached and without), error and the replay all pass', { timeout: 60000 }, async () => {
+  test('role, scene, state (with a bridge attached and without), error and the replay all pass', { timeout: TEST_HANG_MS }, async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'frames' })).json;
     const consoleSocket = await record(operatorUrl(stack.wsUrl, session));
-    await waitFor(() => consoleSocket.frames().some((f) => f.type === 'state' && f.link.state === 'up'), 10000, 'the link to come up');
+    await waitFor(() => consoleSocket.frames().some((f) => f.type === 'state' && f.link.state === 'up'), HANG_MS, 'the link to come up');
     for (let seq = 1; seq <= 20; seq += 1) {
       consoleSocket.send({ type: 'input', seq, client_time_ms: seq * 33, speed_mps: 0.5, curvature_per_m: 0.3, source: 'script' });
       await new Promise((r) => setTimeout(r, 33));
@@ -82,7 +82,7 @@ describe('console frames from a driving room', () => {
       bridge.send(deviceFrame({ seq, position: [0, 0.02, 0] }));
       await new Promise((r) => setTimeout(r, 5));
     }
-    await waitFor(() => consoleSocket.frames().some((f) => f.haptics?.bridge), 5000, 'the bridge in the frames');
+    await waitFor(() => consoleSocket.frames().some((f) => f.haptics?.bridge), HANG_MS, 'the bridge in the frames');
     bridge.close();
     await new Promise((r) => setTimeout(r, 300));
     consoleSocket.ws.close();

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
-import { api, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, operatorUrl, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -15,7 +15,7 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 async function endSession(stack, id) {
   assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${id}`)).status, 200);
   await waitFor(() => query(stack.dbPath, `SELECT 1 FROM events WHERE session_id = ${id} AND kind = 'session_ended'`).length === 1,
-    3000, `session ${id}'s records to be committed`);
+    HANG_MS, `session ${id}'s records to be committed`);
 }
 
 async function openSession(stack, name) {
@@ -23,7 +23,7 @@ async function openSession(stack, name) {
   await waitFor(async () => {
     const link = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link;
     return link.state === 'up' && link.odometry_received > 0 && link.clock.synced && link.commands_sent > 0;
-  }, 8000, 'the link to come up, the clocks to synchronize and commands to flow');
+  }, HANG_MS, 'the link to come up, the clocks to synchronize and commands to flow');
   const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
   await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
   let seq = 0;

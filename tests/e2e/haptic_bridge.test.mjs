@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { ChildProcess, requireExecutable } from '../lib/processes.mjs';
-import { api, buildDir, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
+import { api, buildDir, HANG_MS, repoRoot, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const bridgeBinary = path.join(buildDir, 'web', 'bridge', 'leadtime-bridge');
@@ -33,21 +33,21 @@ describe('haptic bridge end to end', () => {
   test('the sim device drives the robot through the server at 1 kHz; a dead server leaves no force', async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'bridge e2e' })).json;
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.clock.synced,
-      8000, 'the clocks to synchronize');
+      HANG_MS, 'the clocks to synchronize');
     const port = new URL(stack.baseUrl).port;
     const bridge = new ChildProcess('bridge', bridgeBinary, [
       '--server', `127.0.0.1:${port}`, '--session', String(session.id), '--join-token', session.join_token, '--device', 'sim', '--script', 'drive-square',
       '--status-interval-s', '0.5',
     ]);
     try {
-      await bridge.waitForLine(/"type":"status"/, 10000).catch(async (err) => {
+      await bridge.waitForLine(/"type":"status"/, HANG_MS).catch(async (err) => {
         err.message += `\n${bridge.stderr}`;
         throw err;
       });
       const driven = await waitFor(async () => {
         const s = (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
         return s.input.source === 'haptic' && Math.hypot(s.robot.x_m, s.robot.y_m) > 0.5 ? s : null;
-      }, 8000, 'the handle to drive the robot half a metre');
+      }, HANG_MS, 'the handle to drive the robot half a metre');
       assert.equal(driven.haptics.bridge.device, 'sim');
       // The session's provenance has the bridge's device from its hello.
       const provenance = await waitFor(async () => {
@@ -59,7 +59,7 @@ describe('haptic bridge end to end', () => {
         .map((e) => JSON.parse(e.detail)).filter((d) => d.change === 'input_device');
       assert.deepEqual(changes.map((d) => [d.input_device, d.via]), [['sim', 'bridge']]);
       assert.ok(driven.haptics.loop.rate_hz >= 500, `server haptic loop at ${driven.haptics.loop.rate_hz} Hz`);
-      await waitFor(() => jsonLines(bridge.stdout).filter((l) => l.type === 'status').length >= 3, 5000, 'status lines');
+      await waitFor(() => jsonLines(bridge.stdout).filter((l) => l.type === 'status').length >= 3, HANG_MS, 'status lines');
       const status = jsonLines(bridge.stdout).filter((l) => l.type === 'status').at(-1);
       console.log(`bridge: ${status.rate_hz.toFixed(0)} Hz, round trip p50 ${status.round_trip_us.p50} µs, ` +
         `p99 ${status.round_trip_us.p99} µs; ${status.frames_received} of ${status.frames_sent} frames answered`);
@@ -74,7 +74,7 @@ describe('haptic bridge end to end', () => {
       const rows = await waitFor(() => {
         const r = query(stack.dbPath, `SELECT COUNT(*) AS n, MIN(at_ns) AS t0, MAX(at_ns) AS t1 FROM haptic_samples WHERE session_id = ${session.id}`)[0];
         return r && r.n >= 1000 ? r : null;
-      }, 5000, 'haptic samples in the database');
+      }, HANG_MS, 'haptic samples in the database');
       const seconds = (Number(rows.t1) - Number(rows.t0)) / 1e9;
       const rate = (rows.n - 1) / seconds;
       console.log(`recorded ${rows.n} haptic samples over ${seconds.toFixed(2)} s: ${rate.toFixed(0)} per second`);
@@ -86,7 +86,7 @@ describe('haptic bridge end to end', () => {
       const gone = await waitFor(() => {
         const l = jsonLines(bridge.stdout).filter((x) => x.type === 'status').at(-1);
         return l && !l.connected ? l : null;
-      }, 5000, 'the bridge to notice the server has gone');
+      }, HANG_MS, 'the bridge to notice the server has gone');
       assert.equal(gone.force_n, 0, JSON.stringify(gone));
       assert.notEqual(gone.state, 'rendering');
       assert.ok(bridge.exit === null, 'the bridge keeps running, to reconnect');

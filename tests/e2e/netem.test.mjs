@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { test } from 'node:test';
 import WebSocket from 'ws';
-import { agentBinary, api, makeKey, operatorUrl, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { agentBinary, api, HANG_MS, makeKey, operatorUrl, startServer, tempDir, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { ChildProcess } from '../lib/processes.mjs';
 
 const ns = `lt-agent-${process.pid}`;
@@ -58,7 +58,7 @@ function setUp() {
   return null;
 }
 
-test('through tc netem (50 ms each way): clock sync sees the delay and the robot drives as commanded', { timeout: 60000 }, async (t) => {
+test('through tc netem (50 ms each way): clock sync sees the delay and the robot drives as commanded', { timeout: TEST_HANG_MS }, async (t) => {
   const why = setUp();
   if (why) {
     cleanUp();
@@ -70,11 +70,11 @@ test('through tc netem (50 ms each way): clock sync sees the delay and the robot
   const agent = new ChildProcess('agent', 'ip', ['netns', 'exec', ns, agentBinary, '--listen', `${agentAddress}:7100`, '--link-key', key, '--perfect-robot']);
   let stack;
   try {
-    await agent.waitForLine(/listening on udp/, 10000);
+    await agent.waitForLine(/listening on udp/, HANG_MS);
     stack = await startServer({ agentAddress: `${agentAddress}:7100`, dir, args: ['--virtual-delay', '150'] });
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'netem' })).json;
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.odometry_received > 20,
-      10000, 'odometry through netem');
+      HANG_MS, 'odometry through netem');
     const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
     let seq = 0;

@@ -11,7 +11,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { api, buildDir, repoRoot, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { api, buildDir, HANG_MS, repoRoot, startStack, tempDir, waitFor } from '../lib/stack.mjs';
 import { ChildProcess, requireExecutable } from '../lib/processes.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -47,7 +47,7 @@ describe('a scheduled study operated by leadtime-subject (server + simulated age
   test('every trial ends with an outcome, every target sent is recorded as synthetic, C takes over on attempts', async () => {
     const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'synthetic study' })).json;
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
-      15000, 'the arm to report');
+      HANG_MS, 'the arm to report');
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'synthetic', protocol_definition: protocol })).json;
     assert.ok(study.id, JSON.stringify(study));
     const person = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'SYN1' })).json;
@@ -60,7 +60,7 @@ describe('a scheduled study operated by leadtime-subject (server + simulated age
       '--server', stack.baseUrl.replace('http://', ''), '--session', String(session.id), '--skill', 'expert',
       '--seed', '5', '--rate-hz', '100', '--throws', String(2 * trialsPerBlock), '--log', log,
     ], { env: { ...process.env, LEADTIME_JOIN_TOKEN: session.join_token } });
-    await waitFor(() => subject.stderr.includes('joined') || subject.exit, 10000, 'the subject to join');
+    await waitFor(() => subject.stderr.includes('joined') || subject.exit, HANG_MS, 'the subject to join');
     assert.equal(subject.exit, null, subject.report());
     assert.match(subject.stderr, /a SIMULATED operator \(synthetic subject, skill expert, seed 5\)/);
 
@@ -71,12 +71,12 @@ describe('a scheduled study operated by leadtime-subject (server + simulated age
     const done = await waitFor(async () => {
       const j = (await api(stack.baseUrl, 'GET', `/api/study-sessions/${scheduled.id}`)).json;
       return j.state === 'completed' ? j : null;
-    }, 45000, 'the study session to complete').catch((err) => {
+    }, HANG_MS, 'the study session to complete').catch((err) => {
       err.message += `\ntrials: ${JSON.stringify(trialStates())}\n${subject.report()}`;
       throw err;
     });
     assert.deepEqual(done.progress, { trials: 2 * trialsPerBlock, completed: 2 * trialsPerBlock });
-    const exit = await Promise.race([subject.exited, new Promise((r) => setTimeout(() => r(null), 10000))]);
+    const exit = await Promise.race([subject.exited, new Promise((r) => setTimeout(() => r(null), HANG_MS).unref())]);
     assert.ok(exit, `the subject stops after its throws\n${subject.report()}`);
     assert.equal(exit.code, 0, subject.report());
     const final = JSON.parse(subject.stdout.trim().split('\n').at(-1));

@@ -13,7 +13,7 @@ import { chromium } from 'playwright-core';
 import { requireExecutable } from './processes.mjs';
 import * as stack from './stack.mjs';
 
-const { repoRoot } = stack;
+const { repoRoot, HANG_MS } = stack;
 
 export const chromiumPath = '/usr/bin/chromium';
 export const webRoot = path.join(repoRoot, 'web', 'dist');
@@ -25,7 +25,7 @@ export const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--dis
 export async function launchBrowser({ args = [] } = {}) {
   if (!fs.existsSync(path.join(webRoot, 'index.html'))) throw new Error(`${webRoot}/index.html missing: run "npx vite build" in web/`);
   requireExecutable(chromiumPath, 'Chromium (apt-get install chromium)');
-  return chromium.launch({ executablePath: chromiumPath, headless: true, timeout: 15000, args: [...launchArgs, ...args] });
+  return chromium.launch({ executablePath: chromiumPath, headless: true, timeout: HANG_MS, args: [...launchArgs, ...args] });
 }
 
 // Runs in the page before its own scripts: every input message the console
@@ -58,6 +58,7 @@ function recordWire() {
         wire.frames.push({
           at: performance.now(), seq: frame.seq, session_id: frame.session_id, server_time_ns: frame.server_time_ns,
           x_m: robot.x_m, y_m: robot.y_m, heading_rad: robot.heading_rad, speed_mps: robot.speed_mps,
+          command_speed_mps: frame.command?.speed_mps,
         });
         if (wire.frames.length > 20000) wire.frames.splice(0, 10000);
       });
@@ -284,14 +285,50 @@ function canvasReader() {
   };
 }
 
+// What a page showed when a wait on it timed out: its connection, counters
+// and last input and state, for the failure message.
+function pageSnapshot() {
+  const lt = window.leadtime;
+  const state = lt?.lastState;
+  const wire = window.__wire;
+  return {
+    url: location.pathname + location.search,
+    status: lt?.status,
+    statesReceived: lt?.statesReceived,
+    framesRendered: lt?.framesRendered,
+    state: state && { seq: state.seq, link: state.link?.state, command: state.command, input: state.input, arm: state.catching?.arm?.mode, replay: state.replay },
+    sent: wire && { count: wire.sent.length, last: wire.sent.at(-1) },
+    errors: wire?.errors,
+    xr: window.__xr && { frames: window.__xr.frames, presenting: lt?.xr?.presenting, controller: lt?.xr?.controller },
+    hudError: document.querySelector('#error')?.textContent,
+  };
+}
+
+// page.waitForFunction, whose timeout (a hang, HANG_MS by default) fails
+// saying what was awaited and what the page showed last.
+function explainTimeouts(page) {
+  const waitForFunction = page.waitForFunction.bind(page);
+  page.waitForFunction = async (fn, arg, options) => {
+    try {
+      return await waitForFunction(fn, arg, options);
+    } catch (err) {
+      if (err.name !== 'TimeoutError') throw err;
+      const seen = await page.evaluate(pageSnapshot).catch((e) => `the page could not be read: ${e.message}`);
+      err.message = `${err.message}\n  waiting for: ${String(fn)}${arg === undefined ? '' : ` with ${JSON.stringify(arg)}`}\n  last seen: ${JSON.stringify(seen)}`;
+      throw err;
+    }
+  };
+  return page;
+}
+
 // A new page, in a browser context of its own (so its own localStorage),
 // that records its WebSocket; the page's errors are collected in `errors`.
-// `timeout`: the page's default for actions and waits [ms]. xr: 'absent'
+// `timeout`: the page's default for actions and waits [ms], a bound on a hang. xr: 'absent'
 // (no navigator.xr), 'fake' (window.__xr), or null for the browser's own
 // (headless Chromium: WebXR without a headset). initScripts: more scripts'
 // text to run in the page before its own.
-export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, gamepad = false, xr = null, initScripts = [], errors = [], label = 'page', timeout = 20000 } = {}) {
-  const page = await browser.newPage({ viewport });
+export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, gamepad = false, xr = null, initScripts = [], errors = [], label = 'page', timeout = HANG_MS } = {}) {
+  const page = explainTimeouts(await browser.newPage({ viewport }));
   page.setDefaultTimeout(timeout);
   page.on('pageerror', (err) => errors.push(`${label} pageerror: ${err.message}`));
   page.on('console', (msg) => {
@@ -308,7 +345,7 @@ export async function newConsolePage(browser, { viewport = { width: 640, height:
 
 // Loads the console (`query`: '?stereo=…' and the like) and waits until it has
 // connected and received state.
-export async function loadConsole(page, baseUrl, { query = '', world = false, timeout = 20000 } = {}) {
+export async function loadConsole(page, baseUrl, { query = '', world = false, timeout = HANG_MS } = {}) {
   await page.goto(`${baseUrl}/${query}`, { waitUntil: 'load', timeout });
   await waitConnected(page, { world, timeout });
 }
@@ -322,7 +359,7 @@ export async function openConsole(browser, baseUrl, options = {}) {
 
 // Resolves once the page has connected and received state (`world`: and
 // built the server's map).
-export async function waitConnected(page, { world = false, timeout = 20000 } = {}) {
+export async function waitConnected(page, { world = false, timeout = HANG_MS } = {}) {
   await page.waitForFunction(
     (needWorld) => window.leadtime && window.leadtime.status === 'connected' && window.leadtime.statesReceived > 0
       && (!needWorld || window.leadtime.worldObjects > 0),
@@ -334,8 +371,8 @@ export async function waitConnected(page, { world = false, timeout = 20000 } = {
 // While an input is held: at least `minMs`, and on until the page has sent
 // `minMotion` motion messages (speed or curvature not zero) since message
 // `mark` of window.__wire.sent — a loaded machine's software rendering can
-// hold the page's timers to a few ticks a second (at most `timeout` more).
-export async function holdUntilSent(page, mark, { minMs = 1500, minMotion = 5, timeout = 10000 } = {}) {
+// hold the page's timers to a few ticks a second (`timeout` bounds a hang).
+export async function holdUntilSent(page, mark, { minMs = 1500, minMotion = 5, timeout = HANG_MS } = {}) {
   await page.waitForTimeout(minMs);
   await page.waitForFunction(
     ({ from, n }) => window.__wire.sent.slice(from).filter((m) => m.speed_mps !== 0 || m.curvature_per_m !== 0).length >= n,
@@ -344,8 +381,36 @@ export async function holdUntilSent(page, mark, { minMs = 1500, minMotion = 5, t
   );
 }
 
+// Waits until the page, since message `mark`, sent motion and then, as its
+// last message, the zero that a release sends at once.
+export async function waitReleased(page, mark) {
+  await page.waitForFunction((n) => {
+    const mine = window.__wire.sent.slice(n);
+    const last = mine.at(-1);
+    return last && last.speed_mps === 0 && last.curvature_per_m === 0 && mine.some((m) => m.speed_mps !== 0 || m.curvature_per_m !== 0);
+  }, mark);
+}
+
+// After the operator let go at page time `releasedAt`: waits until the
+// server's command is zero, and returns how long that took on the server's
+// own clock (serverMs: from the first state frame the page took after it sent
+// its zero to the first frame commanding zero; a page held back by a loaded
+// machine delays both alike) and on the page's (pageMs, for the log).
+export async function serverStopMs(page, releasedAt) {
+  const handle = await page.waitForFunction((t) => {
+    const { sent, frames } = window.__wire;
+    const zero = sent.find((m) => m.at >= t && m.speed_mps === 0 && m.curvature_per_m === 0);
+    if (!zero) return false;
+    const after = frames.filter((f) => f.at >= zero.at);
+    const stopped = after.find((f) => f.command_speed_mps === 0);
+    if (!stopped) return false;
+    return { serverMs: (Number(stopped.server_time_ns) - Number(after[0].server_time_ns)) / 1e6, pageMs: stopped.at - t };
+  }, releasedAt);
+  return handle.jsonValue();
+}
+
 // Motion commands flow once the server has synchronized with the agent's clock.
-export async function waitCommandsFlow(page, timeout = 15000) {
+export async function waitCommandsFlow(page, timeout = HANG_MS) {
   await page.waitForFunction(() => (window.leadtime.lastState?.link?.commands_sent ?? 0) > 0, null, { timeout });
 }
 
@@ -390,9 +455,28 @@ export function distinctColours(pixels) {
 }
 
 // Waits until the page has rendered n more frames.
-export async function framesLater(page, n, timeout = 30000) {
+export async function framesLater(page, n, timeout = HANG_MS) {
   const start = await page.evaluate(() => window.leadtime.framesRendered);
   await page.waitForFunction((target) => window.leadtime.framesRendered >= target, start + n, { timeout });
+}
+
+// Waits until the page has taken n more state frames from the server.
+export async function statesLater(page, n, timeout = HANG_MS) {
+  const start = await page.evaluate(() => window.leadtime.statesReceived);
+  await page.waitForFunction((target) => window.leadtime.statesReceived >= target, start + n, { timeout });
+}
+
+// A window in which a test checks that something does NOT happen: at least
+// `ms` of the page's clock, and on until the page has rendered `frames` more
+// frames (each render reads the inputs) and taken `states` more state frames,
+// so that a page a loaded machine holds back still had its chances to act.
+export async function quietWindow(page, ms, { frames = 10, states = 10, timeout = HANG_MS } = {}) {
+  const start = await page.evaluate(() => ({ at: performance.now(), frames: window.leadtime.framesRendered, states: window.leadtime.statesReceived }));
+  await page.waitForFunction(
+    (s) => performance.now() - s.at >= s.ms && window.leadtime.framesRendered >= s.frames && window.leadtime.statesReceived >= s.states,
+    { at: start.at, ms, frames: start.frames + frames, states: start.states + states },
+    { timeout, polling: 50 },
+  );
 }
 
 // Saves a screenshot of the page as artifacts/<name>.png (CI keeps them: see
@@ -419,7 +503,7 @@ export async function saveScreenshot(page, name) {
 //   newPage, openConsole   as newConsolePage/openConsole, on this browser,
 //                     collecting into `errors`;
 //   track(child), onCleanup(fn)   for anything else started.
-export function browserFixture(setup, { setupTimeout = 60000, browserArgs = [] } = {}) {
+export function browserFixture(setup, { setupTimeout = stack.TEST_HANG_MS, browserArgs = [] } = {}) {
   const processes = [];
   const cleanups = [];
   let setupError = null;

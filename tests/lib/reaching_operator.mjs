@@ -6,7 +6,7 @@
 
 import assert from 'node:assert/strict';
 import WebSocket from 'ws';
-import { api, operatorUrl, waitFor } from './stack.mjs';
+import { api, HANG_MS, operatorUrl, TEST_HANG_MS, waitFor } from './stack.mjs';
 
 export const HOME = [0.45, -0.1, 1.4];
 export const REACH_DELAY_S = 0.15;
@@ -26,7 +26,7 @@ export const reachingProtocol = (trials, system = 'A') => ({
 export async function runReachingSession(server, studySessionId, name = 'reaching') {
   const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name })).json;
   await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
-    10000, 'the arm to report');
+    HANG_MS, 'the arm to report');
   const ws = new WebSocket(operatorUrl(server.wsUrl, session));
   await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
   let running = null;  // {k, since}
@@ -45,11 +45,11 @@ export async function runReachingSession(server, studySessionId, name = 'reachin
   try {
     assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${studySessionId}/start`, { session_id: session.id })).status, 200);
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${studySessionId}`)).json.state === 'completed',
-      60000, 'the study session to complete');
+      TEST_HANG_MS, 'the study session to complete');
   } finally {
     clearInterval(timer);
     ws.close();
   }
-  await waitFor(async () => (await api(server.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, 5000, 'the recorder to drain');
+  await waitFor(async () => (await api(server.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder to drain');
   return session;
 }

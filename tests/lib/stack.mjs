@@ -14,7 +14,16 @@ export const buildDir = process.env.LEADTIME_BUILD_DIR || path.join(repoRoot, 'b
 export const agentBinary = path.join(buildDir, 'robot_agent', 'leadtime-agent');
 export const serverBinary = path.join(buildDir, 'server', 'leadtime-server');
 
-const STARTUP_MS = 15000;
+// The deadline of a wait that only bounds a hang. What a test waits for comes
+// as an event (a line, a frame, a state field, a socket message), however
+// slowly a loaded machine delivers it; a test that asserts a time or a rate
+// does so over the events' own timestamps, not over how long the wait took.
+export const HANG_MS = 60000;
+// The same for a whole test, and for a file's suite: several waits in a row.
+export const TEST_HANG_MS = 5 * HANG_MS;
+export const SUITE_HANG_MS = 10 * HANG_MS;
+
+const STARTUP_MS = HANG_MS;
 
 // Waits for the program's ready line; if it never comes, stops the program and
 // fails with everything it printed.
@@ -78,12 +87,17 @@ export function operatorUrl(wsUrl, session, suffix = '') {
 }
 
 // Resolves when `predicate()` returns a truthy value; polls every `everyMs`.
-export async function waitFor(predicate, timeoutMs, what, everyMs = 50) {
+// `timeoutMs` bounds a hang (HANG_MS); the failure says what was awaited and
+// what `seen()` (if given) showed at the last poll.
+export async function waitFor(predicate, timeoutMs, what, everyMs = 50, seen = null) {
   const deadline = Date.now() + timeoutMs;
   for (;;) {
     const value = await predicate();
     if (value) return value;
-    if (Date.now() > deadline) throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}`);
+    if (Date.now() > deadline) {
+      const last = seen ? `; last seen: ${JSON.stringify(await seen())}` : '';
+      throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}${last}`);
+    }
     await new Promise((r) => setTimeout(r, everyMs));
   }
 }
