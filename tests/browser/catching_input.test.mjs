@@ -22,6 +22,10 @@ const JOINT2 = [0, 0, 1.05];
 const OUTER_WALL_M = 0.63;
 const MM = 1e-3;
 const VIEWPORT = { width: 960, height: 540 }; // the pad clear of the view options
+// No test here reads the canvas: a quarter of its pixels (and small eyes for
+// the headset) leaves a loaded machine's page more time for its input timers
+// and frames (the controller drives only while frames come within 500 ms).
+const SCALE = 0.5;
 
 const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
@@ -35,7 +39,7 @@ describe('console input in a catching room', { timeout: SUITE_HANG_MS }, () => {
   let sessionId;
   const fixture = browserFixture(async (f) => {
     stack = await f.startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
-    page = await f.openConsole(stack.baseUrl, { gamepad: true, world: true, viewport: VIEWPORT });
+    page = await f.openConsole(stack.baseUrl, { gamepad: true, world: true, viewport: VIEWPORT, deviceScaleFactor: SCALE });
     sessionId = await page.evaluate(() => window.leadtime.sessionId);
     await waitFor(async () => (await session()).catching?.link.arm_commands_sent > 0, HANG_MS, 'arm commands to flow');
   });
@@ -167,7 +171,7 @@ describe('console input in a catching room', { timeout: SUITE_HANG_MS }, () => {
 
   test('a VR controller with its trigger held: the target is home plus the hand\'s 3D displacement, 1:1 in the room', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
-    const headset = await fixture.newPage({ xr: 'fake', viewport: { width: 640, height: 360 }, label: 'headset' });
+    const headset = await fixture.newPage({ xr: 'fake', viewport: { width: 640, height: 360 }, deviceScaleFactor: SCALE, xrEye: { width: 100, height: 100 }, label: 'headset' });
     try {
       await loadConsole(headset, stack.baseUrl, { world: true });
       assert.equal(await headset.evaluate(() => window.leadtime.sessionId), sessionId, 'the headset page chose another session');

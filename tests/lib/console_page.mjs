@@ -95,8 +95,9 @@ function noXr() {
 // canvas's own, so the eyes are drawn side by side onto the page's canvas.
 // The session's frames come from the window's requestAnimationFrame. No real
 // headset, compositor or lens projection is involved.
-function fakeXr() {
-  const EYE = { width: 200, height: 200 }; // small: software rendering on a loaded machine
+// `eye`: each eye's viewport [px], small: software rendering on a loaded machine.
+function fakeXr(eye) {
+  const EYE = eye;
   const IPD_M = 0.064;
   const state = {
     supported: true,
@@ -323,12 +324,15 @@ function explainTimeouts(page) {
 
 // A new page, in a browser context of its own (so its own localStorage),
 // that records its WebSocket; the page's errors are collected in `errors`.
-// `timeout`: the page's default for actions and waits [ms], a bound on a hang. xr: 'absent'
-// (no navigator.xr), 'fake' (window.__xr), or null for the browser's own
-// (headless Chromium: WebXR without a headset). initScripts: more scripts'
-// text to run in the page before its own.
-export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, gamepad = false, xr = null, initScripts = [], errors = [], label = 'page', timeout = HANG_MS } = {}) {
-  const page = explainTimeouts(await browser.newPage({ viewport }));
+// `timeout`: the page's default for actions and waits [ms], a bound on a
+// hang. xr: 'absent' (no navigator.xr), 'fake' (window.__xr), or null for the
+// browser's own (headless Chromium: WebXR without a headset). initScripts:
+// more scripts' text to run in the page before its own. deviceScaleFactor:
+// canvas pixels per CSS pixel (below 1, a page whose pixels no test reads
+// renders fewer, leaving a loaded machine's page more time for its timers);
+// xrEye: the fake headset's eye viewport [px] (the same reason).
+export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, deviceScaleFactor = 1, xrEye = { width: 200, height: 200 }, gamepad = false, xr = null, initScripts = [], errors = [], label = 'page', timeout = HANG_MS } = {}) {
+  const page = explainTimeouts(await browser.newPage({ viewport, deviceScaleFactor }));
   page.setDefaultTimeout(timeout);
   page.on('pageerror', (err) => errors.push(`${label} pageerror: ${err.message}`));
   page.on('console', (msg) => {
@@ -338,7 +342,7 @@ export async function newConsolePage(browser, { viewport = { width: 640, height:
   await page.addInitScript(canvasReader);
   if (gamepad) await page.addInitScript(fakeGamepad);
   if (xr === 'absent') await page.addInitScript(noXr);
-  else if (xr === 'fake') await page.addInitScript(fakeXr);
+  else if (xr === 'fake') await page.addInitScript(fakeXr, xrEye);
   for (const content of initScripts) await page.addInitScript({ content });
   return page;
 }

@@ -21,7 +21,7 @@ export const serverBinary = path.join(buildDir, 'server', 'leadtime-server');
 export const HANG_MS = 60000;
 // The same for a whole test, and for a file's suite: several waits in a row.
 export const TEST_HANG_MS = 5 * HANG_MS;
-export const SUITE_HANG_MS = 10 * HANG_MS;
+export const SUITE_HANG_MS = 20 * HANG_MS;
 
 const STARTUP_MS = HANG_MS;
 
