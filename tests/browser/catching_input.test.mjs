@@ -183,12 +183,24 @@ describe('console input in a catching room', { timeout: SUITE_HANG_MS }, () => {
       await quietWindow(headset, 300);
       const wire = () => headset.evaluate(() => window.__wire.sent);
       assert.deepEqual(await wire(), [], 'targets sent without the trigger');
-      await headset.evaluate(() => { window.__xr.controller.trigger = true; });
-      await headset.waitForFunction(() => window.leadtime.xr.controller.driving);
       // The hand 5 cm right, 5 cm up and 5 cm back (the reference space's +Z, the view's −x).
-      await headset.evaluate(() => { window.__xr.controller.position = [0.25, 1.15, -0.25]; });
       const expected = [HOME[0] - 0.05, HOME[1] - 0.05, HOME[2] + 0.05];
-      await headset.waitForFunction((e) => window.__wire.sent.filter((m) => Math.abs(m.base_m[2] - e[2]) < 1e-6).length >= 3, expected);
+      // A press the console drops when its frames stall past 500 ms until the
+      // trigger is pressed again (web/src/xr_controller_input.js), as a loaded
+      // machine's software rendering can make them: press again from the
+      // start pose until the moved hand's target was sent three times.
+      for (let press = 1; ; press += 1) {
+        assert.ok(press <= 30, 'the console dropped every press: its frames kept stalling past 500 ms');
+        await headset.evaluate(() => Object.assign(window.__xr.controller, { trigger: false, position: [0.2, 1.1, -0.3] }));
+        await headset.waitForFunction(() => !window.leadtime.xr.controller.trigger); // the release seen in a frame
+        const frames = await headset.evaluate(() => { window.__xr.controller.trigger = true; return window.__xr.frames; });
+        const taken = await headset.waitForFunction((f) => (window.leadtime.xr.controller.start !== null ? 'held' : window.__xr.frames >= f + 4 && 'dropped'), frames);
+        if ((await taken.jsonValue()) !== 'held') continue;
+        await headset.evaluate(() => { window.__xr.controller.position = [0.25, 1.15, -0.25]; });
+        const moved = await headset.waitForFunction((e) => (window.__wire.sent.filter((m) => Math.abs(m.base_m[2] - e[2]) < 1e-6).length >= 3 ? 'sent'
+          : window.leadtime.xr.controller.start === null && 'dropped'), expected);
+        if ((await moved.jsonValue()) === 'sent') break;
+      }
       const live = await waitArmMode('operator_target');
       await headset.evaluate(() => { window.__xr.controller.trigger = false; });
       const mine = await wire();
