@@ -108,9 +108,9 @@ describe('console replay', { timeout: SUITE_HANG_MS }, () => {
     assert.ok(recorded.some((q) => Math.abs(q - frame.joints[0]) < 1e-9), 'the drawn arm is a recorded arm state');
 
     await page.selectOption('#replay-speed', '4');
+    await page.waitForFunction(() => window.leadtime.lastState.replay.speed === 4);
     await page.click('#replay-play');
-    await page.waitForFunction(() => window.leadtime.lastState.replay.paused && window.leadtime.lastState.replay.position_s >= window.leadtime.lastState.replay.duration_s - 1e-9,
-      null, { timeout: (duration / 4) * 1000 + 10000 });
+    await page.waitForFunction(() => window.leadtime.lastState.replay.paused && window.leadtime.lastState.replay.position_s >= window.leadtime.lastState.replay.duration_s - 1e-9);
     const end = await page.evaluate(() => window.leadtime.lastState.catching.last_throw);
     assert.ok(end && end.throw_number >= 1, 'the throw\'s outcome shows at the end');
     console.log(`replayed trial ${trial.id}: ${duration.toFixed(2)} s, at 0.25x ${quarter.toFixed(3)} s/s, ended ${end.caught ? 'caught' : 'missed'}`);
