@@ -112,8 +112,11 @@ describe('console view', { timeout: SUITE_HANG_MS }, () => {
     const pressedAt = await page.evaluate(() => performance.now());
     await page.waitForFunction((t) => performance.now() - t >= 1000 && window.leadtime.lastState.command.speed_mps > 0.3, pressedAt);
     const arrow = await page.evaluate(() => ({ arrow: window.leadtime.commandArrow, command: window.leadtime.lastState.command }));
-    await page.waitForFunction(({ t, ms, frame }) => performance.now() - t >= ms && window.leadtime.framesRendered >= frame,
-      { t: pressedAt, ms: DRIVE_MS, frame: startFrame + DRIVE_RENDERS });
+    // On until enough renders, and enough of them drawn between two frames
+    // (a loaded machine's late frames make the others extrapolated or held).
+    await page.waitForFunction(({ t, ms, frame, from }) => performance.now() - t >= ms && window.leadtime.framesRendered >= frame
+      && window.leadtime.recentRenders(512).filter((r) => r.frame >= from && r.mode === 'interpolated').length >= 10,
+    { t: pressedAt, ms: DRIVE_MS, frame: startFrame + DRIVE_RENDERS, from: startFrame });
     const { renders, frames, playout } = await page.evaluate((from) => ({
       renders: window.leadtime.recentRenders(512).filter((r) => r.frame >= from),
       frames: window.__wire.frames,
