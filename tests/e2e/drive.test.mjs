@@ -4,7 +4,7 @@
 import assert from 'node:assert/strict';
 import dgram from 'node:dgram';
 import { after, before, describe, test } from 'node:test';
-import { api, openDrivingSession as openSession, startStack, waitFor } from '../lib/stack.mjs';
+import { api, HANG_MS, openDrivingSession as openSession, startStack, waitFor } from '../lib/stack.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 // Ends a session and waits until its last record, the session_ended event, is
@@ -12,7 +12,7 @@ import { query } from '../lib/sqlite.mjs';
 async function endSession(stack, id) {
   assert.equal((await api(stack.baseUrl, 'DELETE', `/api/sessions/${id}`)).status, 200);
   await waitFor(() => query(stack.dbPath, `SELECT 1 FROM events WHERE session_id = ${id} AND kind = 'session_ended'`).length === 1,
-    3000, `session ${id}'s records to be committed`);
+    HANG_MS, `session ${id}'s records to be committed`);
 }
 
 
