@@ -73,6 +73,9 @@ else
   echo "   automatically; drag on the pad or hold the arrow keys to move the can yourself;"
   echo "   more throws: curl -X POST http://127.0.0.1:$http_port/api/sessions/ID/throws)"
 fi
+if [ -s var/experimenter.token ]; then
+  echo "  experimenter pages: http://127.0.0.1:$http_port/experimenter.html?token=$(head -n1 var/experimenter.token)"
+fi
 echo "  experimenter token (studies, subjects, exports): var/experimenter.token"
 echo "  (the demo is an open practice room: anyone may make and drive sessions; docs/access.md)"
 echo "  data: var/leadtime.db   stop: Ctrl-C"
