@@ -6,8 +6,7 @@
 import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { test } from 'node:test';
-import WebSocket from 'ws';
-import { agentBinary, api, HANG_MS, makeKey, operatorUrl, startServer, tempDir, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { agentBinary, api, HANG_MS, makeKey, openDrivingSession, startServer, tempDir, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { ChildProcess } from '../lib/processes.mjs';
 
 const ns = `lt-agent-${process.pid}`;
@@ -72,19 +71,9 @@ test('through tc netem (50 ms each way): clock sync sees the delay and the robot
   try {
     await agent.waitForLine(/listening on udp/, HANG_MS);
     stack = await startServer({ agentAddress: `${agentAddress}:7100`, dir, args: ['--virtual-delay', '150'] });
-    const session = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'netem' })).json;
+    const { session, ws, drive } = await openDrivingSession(stack, 'netem');
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.link.odometry_received > 20,
       HANG_MS, 'odometry through netem');
-    const ws = new WebSocket(operatorUrl(stack.wsUrl, session));
-    await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
-    let seq = 0;
-    const drive = async (speed, ms) => {
-      const end = performance.now() + ms;
-      while (performance.now() < end) {
-        ws.send(JSON.stringify({ type: 'input', seq: ++seq, speed_mps: speed, curvature_per_m: 0, source: 'script' }));
-        await new Promise((r) => setTimeout(r, 50));
-      }
-    };
     await drive(1.0, 2000);
     await drive(0, 2500);
     ws.close();
