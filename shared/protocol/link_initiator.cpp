@@ -21,11 +21,10 @@ ReceiveVerdict LinkInitiator::judge(std::span<const std::byte> bytes, Datagram& 
   std::span<const std::byte> tag;
   const ReceiveVerdict framing = open_framing(bytes, out, tag);
   if (framing != ReceiveVerdict::ok) return framing;
-  if (const auto* w = std::get_if<Welcome>(&out.payload)) {
-    return take_welcome(bytes.first(bytes.size() - tag.size()), tag, out.header, *w);
-  }
+  const auto signed_part = bytes.first(bytes.size() - tag.size());
+  if (const auto* w = std::get_if<Welcome>(&out.payload)) return take_welcome(signed_part, tag, out.header, *w);
   if (!bound_) return ReceiveVerdict::no_handshake;
-  return receiver_.check(bytes, out);
+  return receiver_.check_framed(signed_part, tag, out.header);
 }
 
 ReceiveVerdict LinkInitiator::take_welcome(std::span<const std::byte> signed_part, std::span<const std::byte> tag,

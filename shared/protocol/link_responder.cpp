@@ -47,7 +47,7 @@ ReceiveVerdict LinkResponder::judge(std::chrono::nanoseconds now, std::span<cons
   if (linked_ && h.binding == linked_to_.binding) {
     // Checked before the window, so a copy from elsewhere uses up no number.
     if (from != linked_to_.from) return ReceiveVerdict::wrong_peer;
-    v = receiver_.check(bytes, out);
+    v = receiver_.check_framed(signed_part, tag, h);
   } else {
     const auto p = std::find_if(pending_.begin(), pending_.end(),
                                 [&](const Handshake& q) { return q.used && q.binding == h.binding; });
@@ -66,7 +66,7 @@ ReceiveVerdict LinkResponder::judge(std::chrono::nanoseconds now, std::span<cons
     receiver_.rebind(KeyView(linked_to_.key), linked_to_.session_id, linked_to_.binding);
     ++handshakes_;
     rebound_ = true;
-    v = receiver_.check(bytes, out);
+    v = receiver_.check_framed(signed_part, tag, h);
   }
   if (v != ReceiveVerdict::ok) return v;
   return expired(now, out.payload) ? ReceiveVerdict::expired : ReceiveVerdict::ok;

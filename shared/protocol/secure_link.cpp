@@ -63,9 +63,13 @@ ReceiveVerdict SecureReceiver::check(std::span<const std::byte> bytes, Datagram&
   std::span<const std::byte> tag;
   const ReceiveVerdict framing = open_framing(bytes, out, tag);
   if (framing != ReceiveVerdict::ok) return framing;
-  const Header& h = out.header;
+  return check_framed(bytes.first(bytes.size() - tag.size()), tag, out.header);
+}
+
+ReceiveVerdict SecureReceiver::check_framed(std::span<const std::byte> signed_part, std::span<const std::byte> tag,
+                                            const Header& h) noexcept {
   if (h.binding != binding_) return ReceiveVerdict::unbound;
-  if (!verify(key_, bytes.first(bytes.size() - tag.size()), tag)) return ReceiveVerdict::forged;
+  if (!verify(key_, signed_part, tag)) return ReceiveVerdict::forged;
   if (h.session_id != session_id_) return ReceiveVerdict::wrong_session;
   switch (window_.check_and_accept(h.sequence)) {
     case ReplayVerdict::fresh: break;

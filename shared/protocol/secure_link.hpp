@@ -101,6 +101,10 @@ class SecureReceiver {
   [[nodiscard]] ReceiveVerdict open(std::span<const std::byte> bytes, Datagram& out) noexcept;
   // The same without counting (for a receiver that counts on its own).
   [[nodiscard]] ReceiveVerdict check(std::span<const std::byte> bytes, Datagram& out) noexcept;
+  // The checks after decoding, for a datagram open_framing() already decoded
+  // into `h`: `signed_part` is the datagram without its `tag`.
+  [[nodiscard]] ReceiveVerdict check_framed(std::span<const std::byte> signed_part, std::span<const std::byte> tag,
+                                            const Header& h) noexcept;
 
   // A new binding: its key, session and number, and a fresh window.
   void rebind(KeyView key, std::uint32_t session_id, std::uint32_t binding) noexcept;
