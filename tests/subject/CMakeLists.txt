@@ -5,6 +5,7 @@
 # the benchmarks too.
 add_library(leadtime_subject STATIC
   console_frames.cpp
+  join_url.cpp
   subject_client.cpp
   subject_model.cpp
   synthetic_operator.cpp

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "tests/subject/join_url.hpp"
 #include "tests/subject/subject_client.hpp"
 #include "shared/core/endpoint.hpp"
 #include "shared/core/error.hpp"
@@ -31,6 +32,7 @@ struct Flags {
   std::string server = "127.0.0.1:8080";
   std::uint64_t session = 0;
   std::string join_token;
+  std::string join_url;
   std::string skill = "intermediate";
   std::uint64_t seed = 1;
   double rate_hz = 100.0;
@@ -76,9 +78,17 @@ class SignalStop {
 
 int run_subject(const Flags& f) {
   subject::ClientConfig config;
-  config.server = leadtime::parse_endpoint(f.server, "--server");
-  config.session_id = f.session;
-  config.join_token = f.join_token;
+  if (!f.join_url.empty()) {
+    const subject::JoinLink link = subject::parse_join_url(f.join_url);
+    config.server = link.server;
+    config.session_id = link.session_id;
+    config.join_token = link.join_token;
+  } else {
+    if (f.session == 0) throw Error("give the operator console link (--join-url URL) or --session N with --join-token");
+    config.server = leadtime::parse_endpoint(f.server, "--server");
+    config.session_id = f.session;
+    config.join_token = f.join_token;
+  }
   config.skill = skills.at(f.skill);
   config.seed = f.seed;
   config.rate_hz = f.rate_hz;
@@ -124,7 +134,8 @@ int main(int argc, char** argv) {
   leadtime::Program program(
       "leadtime-subject",
       "leadtime-subject: a SIMULATED operator for a catching session (a synthetic subject, not a person).\n"
-      "Joins ws://SERVER/ws/sessions/ID as the operator, watches the ball and its trajectory as the console shows\n"
+      "Joins ws://SERVER/ws/sessions/ID as the operator (says \"ready\" when a study waits for it), watches the ball\n"
+      "and its trajectory as the console shows\n"
       "them, and after each throw's go reaches for the catch point as a human catcher of the chosen skill would\n"
       "(reaction time, a minimum-jerk reach with perception error, corrections, tremor, sensor noise), then brings\n"
       "the can home. Sends arm_target frames with source \"synthetic\", so the recorded data say so. Prints one JSON\n"
@@ -133,16 +144,24 @@ int main(int argc, char** argv) {
   CLI::App& app = program.flags();
   app.footer(
       "Examples:\n"
+      "  leadtime-subject --join-url 'http://127.0.0.1:8080/?session=3&token=TOKEN' --skill expert --seed 7\n"
       "  leadtime-subject --session 3 --join-token TOKEN --skill expert --seed 7\n"
       "  LEADTIME_JOIN_TOKEN=TOKEN leadtime-subject --session 3 --throws 10 --log targets.jsonl");
   Flags f;
-  app.add_option("--server", f.server, "the session server's HOST:PORT (numeric address)")->capture_default_str();
-  app.add_option("--session", f.session, "the session to operate (its number in the API)")
-      ->required()
-      ->check(CLI::PositiveNumber);
+  CLI::Option* url = app.add_option("--join-url", f.join_url,
+                                     "the operator console link the experimenter pages show for a study session "
+                                     "(http://HOST:PORT/?session=N&token=JOIN): the server, session and join token "
+                                     "in one");
+  app.add_option("--server", f.server, "the session server's HOST:PORT (numeric address)")
+      ->capture_default_str()
+      ->excludes(url);
+  app.add_option("--session", f.session, "the session to operate (its number in the API); or --join-url")
+      ->check(CLI::PositiveNumber)
+      ->excludes(url);
   app.add_option("--join-token", f.join_token, "the session's join token (POST /api/sessions gives it)")
       ->envname("LEADTIME_JOIN_TOKEN")
-      ->check([](const std::string& t) { return leadtime::join_token_problem(t); });
+      ->check([](const std::string& t) { return leadtime::join_token_problem(t); })
+      ->excludes(url);
   app.add_option("--skill", f.skill, "novice, intermediate or expert")
       ->check(CLI::IsMember({"novice", "intermediate", "expert"}))
       ->capture_default_str();

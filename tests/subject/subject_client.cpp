@@ -35,6 +35,12 @@ bool quiet(const boost::system::error_code& ec) {
 
 // Beast's do_x / on_x shape; every handler runs on the client's one thread.
 class SubjectClient::Connection : public std::enable_shared_from_this<Connection> {
+  struct Outgoing {
+    std::string frame;
+    std::string log_line;
+    bool target = false;  // an arm target (counted and logged), not a control frame such as "ready"
+  };
+
  public:
   Connection(const ClientConfig& config, asio::io_context& ioc, std::string target)
       : config_(config), ws_(ioc), tick_(ioc), target_(std::move(target)),
@@ -161,10 +167,17 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
     if (!first_last_throw_) first_last_throw_ = last;
     if (last > *first_last_throw_) summary_.throws_finished = last - *first_last_throw_;
     summary_.throws_caught_for = model_->throws_finished();
-    if (config_.throws > 0 && summary_.throws_finished >= config_.throws &&
-        model_->phase() == intent::SubjectPhase::waiting) {
-      finish("finished " + std::to_string(summary_.throws_finished) + " throws", false);
+    // At once, not once the can is home: the site may throw again before it is.
+    if (config_.throws > 0 && summary_.throws_finished >= config_.throws) {
+      return finish("finished " + std::to_string(summary_.throws_finished) + " throws", false);
     }
+    // A study's run waits for its operator to say "ready" (docs/console-frames.md `state.trial`): once per wait.
+    const bool waiting_ready = state.trial_state == "waiting_ready";
+    if (waiting_ready && !was_waiting_ready_) {
+      spdlog::info("the study waits for its operator: ready");
+      queue(Outgoing{R"({"type":"ready"})", "", false});
+    }
+    was_waiting_ready_ = waiting_ready;
   }
 
   void do_tick() {
@@ -193,6 +206,7 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
     }
     const std::int64_t seq = ++sequence_;
     Outgoing out;
+    out.target = true;
     out.frame = arm_target_frame(seq, t_s * 1000.0, target.base_m);
     if (config_.log != nullptr) {
       char line[300];
@@ -202,6 +216,10 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
                     target.base_m.x(), target.base_m.y(), target.base_m.z());
       out.log_line = line;
     }
+    queue(std::move(out));
+  }
+
+  void queue(Outgoing out) {
     queue_.push_back(std::move(out));
     if (!writing_) do_write();
   }
@@ -216,8 +234,10 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
     writing_ = false;
     if (ec) return fail(ec, "write");
     // Logged once on the socket: the log counts what the server was sent.
-    ++summary_.targets_sent;
-    if (config_.log != nullptr) std::fprintf(config_.log, "%s\n", queue_.front().log_line.c_str());
+    if (queue_.front().target) {
+      ++summary_.targets_sent;
+      if (config_.log != nullptr) std::fprintf(config_.log, "%s\n", queue_.front().log_line.c_str());
+    }
     queue_.pop_front();
     if (!queue_.empty()) return do_write();
     if (closing_) do_close();
@@ -251,11 +271,6 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
     });
   }
 
-  struct Outgoing {
-    std::string frame;
-    std::string log_line;
-  };
-
   const ClientConfig& config_;
   websocket::stream<beast::tcp_stream> ws_;
   asio::steady_timer tick_;
@@ -273,6 +288,7 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
   bool writing_ = false;
   bool closing_ = false;
   bool dead_ = false;
+  bool was_waiting_ready_ = false;
   ClientSummary summary_;
 };
 
