@@ -127,7 +127,7 @@ int serve(const ServerConfig& config) {
   app.studies = &studies;
   app.schedule = &schedule;
   app.db = &db;
-  leadtime::server::experiments::StudyRuns runs(ioc, studies, schedule, sessions, recorder, clock);
+  leadtime::server::experiments::StudyRuns runs(ioc, studies, schedule, sessions, recorder, clock, config.agent);
   app.runs = &runs;
   // Exports read with connections of their own, on threads of their own.
   leadtime::server::exports::ExportJobs exports(config.db_path.string(), leadtime::server::exports_folder(config));

@@ -80,6 +80,8 @@ class CourseMonitor {
   // No pose came, yet the time limit passed: the run is over, incomplete.
   [[nodiscard]] std::optional<CourseResult> check_time(std::chrono::nanoseconds now);
   [[nodiscard]] bool running() const noexcept { return running_; }
+  // The run is dropped without a result (its trial was aborted: the operator left).
+  void cancel() noexcept { running_ = false; }
   [[nodiscard]] const world::Course& course() const noexcept { return course_; }
   [[nodiscard]] const CourseParams& params() const noexcept { return params_; }
 

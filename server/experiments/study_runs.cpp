@@ -1,13 +1,15 @@
 #include "server/experiments/study_runs.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <tuple>
 
 #include "server/session/session.hpp"
 #include "server/session/session_registry.hpp"
-#include "server/world/site_world.hpp"
 #include "server/storage/recorder.hpp"
+#include "server/world/site_world.hpp"
 
 namespace leadtime::server::experiments {
 
@@ -16,8 +18,12 @@ using Kind = StudyError::Kind;
 
 namespace {
 
-json view_json(const RunnerView& v, const json& subject, bool driving) {
-  json j{{"state", v.state}};
+json presence_json(const OperatorPresence& p) {
+  return json{{"connected", p.connected}, {"ready", p.ready}};
+}
+
+json view_json(const RunnerView& v, const json& subject, bool driving, const OperatorPresence& presence) {
+  json j{{"state", v.state}, {"operator", presence_json(presence)}};
   if (v.of > 0) {
     j["number"] = v.number;
     j["of"] = v.of;
@@ -77,15 +83,32 @@ CoursePose course_pose(const ReportedPose& p) {
   return CoursePose{p.measured_at, p.x_m, p.y_m, p.heading_rad, p.speed_mps, p.ground_truth, p.collisions};
 }
 
+// A session given to a study must run at its protocol's τv: τv is fixed for a
+// session's life (its predictor and every command's time are set by it).
+void require_protocol_tau_v(const Session& session, const Protocol& protocol) {
+  const auto wanted_ms = std::llround(protocol.virtual_delay_ms);
+  const ServerConfig& runs_with = session.config();
+  if (!runs_with.adaptive_virtual_delay && runs_with.virtual_delay.count() == wanted_ms) return;
+  const std::string has = runs_with.adaptive_virtual_delay
+                              ? std::string("an adaptive τv")
+                              : "τv " + std::to_string(runs_with.virtual_delay.count()) + " ms";
+  throw StudyError(Kind::conflict, "session " + std::to_string(session.info().id) + " runs at " + has +
+                                       " but protocol '" + protocol.name + "' asks for " + std::to_string(wanted_ms) +
+                                       " ms: start without session_id and the server makes the session with the "
+                                       "protocol's τv and link");
+}
+
 }  // namespace
 
 StudyRuns::StudyRuns(boost::asio::io_context& ioc, StudyRepository& studies, ScheduleRepository& schedule,
-                     SessionRegistry& sessions, storage::Recorder& recorder, const Clock& clock, RunnerParams params)
+                     SessionRegistry& sessions, storage::Recorder& recorder, const Clock& clock, Endpoint agent,
+                     RunnerParams params)
     : studies_(studies),
       schedule_(schedule),
       sessions_(sessions),
       recorder_(recorder),
       clock_(clock),
+      agent_(std::move(agent)),
       params_(params),
       timer_(ioc, tick_rate_hz) {
   timer_.start([this] { tick(); });
@@ -96,46 +119,74 @@ StudyRuns::Run* StudyRuns::find(std::int64_t id) noexcept {
   return it == runs_.end() ? nullptr : &*it;
 }
 
+std::shared_ptr<Session> StudyRuns::session_for(std::int64_t id, std::optional<std::int64_t> session_id,
+                                                const Protocol& protocol) {
+  if (session_id) {
+    auto session = sessions_.find_active(*session_id);
+    if (!session) throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " is not active");
+    return session;
+  }
+  SessionRegistry::Settings settings;
+  settings.virtual_delay = std::chrono::milliseconds(std::llround(protocol.virtual_delay_ms));
+  if (!protocol.link_emulation.empty()) settings.link_emulation = link::LinkProfile::parse(protocol.link_emulation);
+  auto made = sessions_.create("study session " + std::to_string(id), agent_, settings);
+  if (!made.conflict.empty()) throw StudyError(Kind::conflict, made.conflict);
+  if (!made.session) throw StudyError(Kind::conflict, "the live session could not be made: " + made.failure);
+  made_sessions_.push_back(made.session->info().id);
+  return made.session;
+}
+
 void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, bool resuming) {
   // What its stopped run left unwritten comes first (a trial's end, its pause).
   schedule_.require_written(id, resuming ? StudySessionEvent::resume : StudySessionEvent::start);
   const StudySession current = schedule_.study_session(id);
-  if (!session_id && resuming) session_id = current.session_id;
-  if (!session_id) {
-    throw StudyError(Kind::bad_request, "field 'session_id' is required: the teleoperation session the subject operates in");
+  // A resumed one goes on in its session while that is active, else in a new one.
+  if (!session_id && resuming && current.session_id && sessions_.find_active(*current.session_id)) {
+    session_id = current.session_id;
   }
-  const auto session = sessions_.find_active(*session_id);
-  if (!session) throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " is not active");
-  // A trial no runner ended (its run stopped before the end was written) runs again.
-  (void)schedule_.abort_running_trials(id, "its run stopped before the trial's end was written", true, clock_.now());
   RunPlan plan = schedule_.run_plan(id);
-  std::unique_ptr<CourseMonitor> course;
-  if (plan.protocol.task == Task::driving) {
-    course = course_for(plan.protocol, *session);
-  } else if (!session->catching()) {
-    throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) +
-                                         " is not in a catching room (start the server with a map that has an arm)");
-  }
-  for (const auto& r : runs_) {
-    if (r.session.lock() == session) {
-      throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " runs study session " +
-                                           std::to_string(r.study_session_id) + " already");
+  if (session_id) {
+    for (const auto& r : runs_) {
+      if (const auto s = r.session.lock(); s && s->info().id == *session_id) {
+        throw StudyError(Kind::conflict, "session " + std::to_string(*session_id) + " runs study session " +
+                                             std::to_string(r.study_session_id) + " already");
+      }
     }
   }
-  RunnerParams params = params_;
-  params.redo_missed = plan.protocol.redo_missed;
-  if (course) {
-    // The monitor ends a run at its time limit; the runner's own limit is a backstop.
-    params.throw_timeout = course->params().time_limit + std::chrono::seconds(10);
-    session->keep_poses(true);
-  } else {
-    session->set_informed(plan.protocol.instruction == Instruction::informed);
+  const auto session = session_for(id, session_id, plan.protocol);
+  const std::int64_t live_id = session->info().id;
+  try {
+    std::unique_ptr<CourseMonitor> course;
+    if (plan.protocol.task == Task::driving) {
+      course = course_for(plan.protocol, *session);
+    } else if (!session->catching()) {
+      throw StudyError(Kind::conflict, "session " + std::to_string(live_id) +
+                                           " is not in a catching room (start the server with a map that has an arm)");
+    }
+    if (session_id) require_protocol_tau_v(*session, plan.protocol);
+    // A trial no runner ended (its run stopped before the end was written) runs again.
+    (void)schedule_.abort_running_trials(id, "its run stopped before the trial's end was written", true, clock_.now());
+    plan = schedule_.run_plan(id);
+    RunnerParams params = params_;
+    params.redo_missed = plan.protocol.redo_missed;
+    const bool informed = plan.protocol.instruction == Instruction::informed;
+    if (course) {
+      // The monitor ends a run at its time limit; the runner's own limit is a backstop.
+      params.throw_timeout = course->params().time_limit + std::chrono::seconds(10);
+      session->keep_poses(true);
+    } else {
+      session->set_informed(informed);
+    }
+    const StudySessionEvent event = resuming ? StudySessionEvent::resume : StudySessionEvent::start;
+    (void)schedule_.change_state(id, event);
+    schedule_.bind_session(id, live_id);
+    runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), params, "",
+                        subject_view(studies_.subject(current.subject_id)), std::move(course), std::nullopt, informed});
+  } catch (...) {
+    // A session made for a start that failed is not left holding the agent.
+    if (!session_id) (void)sessions_.end(live_id);
+    throw;
   }
-  const StudySessionEvent event = resuming ? StudySessionEvent::resume : StudySessionEvent::start;
-  (void)schedule_.change_state(id, event);
-  schedule_.bind_session(id, *session_id);
-  runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), params, "",
-                      subject_view(studies_.subject(current.subject_id)), std::move(course), std::nullopt});
 }
 
 StudySession StudyRuns::start(std::int64_t id, std::optional<std::int64_t> session_id) {
@@ -185,25 +236,53 @@ RedoResult StudyRuns::redo(std::int64_t trial_id) {
 
 StudySession StudyRuns::abort(std::int64_t id) {
   StudySession s = schedule_.change_state(id, StudySessionEvent::abort);
-  drop(id, json{{"state", "aborted"}});
+  drop(id, json{{"state", "aborted"}}, true);
   return s;
 }
 
-void StudyRuns::drop(std::int64_t id, const json& final_view) {
+StudySession StudyRuns::go(std::int64_t id) {
+  Run* run = find(id);
+  const auto session = run != nullptr ? run->session.lock() : nullptr;
+  if (!session) {
+    throw StudyError(Kind::conflict, "study session " + std::to_string(id) + " is not running: start it first");
+  }
+  if (const Admission ready = session->mark_operator_ready(); !ready) throw StudyError(Kind::conflict, ready.message());
+  return schedule_.study_session(id);
+}
+
+json StudyRuns::operator_json(std::int64_t id) {
+  Run* run = find(id);
+  const auto session = run != nullptr ? run->session.lock() : nullptr;
+  return session ? presence_json(session->operator_presence()) : json();
+}
+
+void StudyRuns::drop(std::int64_t id, const json& final_view, bool end) {
   const auto it = std::find_if(runs_.begin(), runs_.end(), [id](const Run& r) { return r.study_session_id == id; });
   if (it == runs_.end()) return;
-  if (const auto session = it->session.lock()) {
-    session->set_trial_view(final_view);
-    if (it->course) {
-      session->keep_poses(false);
-      session->set_obstacle_forces(true);
-    } else {
-      session->set_automatic_when_idle(true);
-      session->set_assist_system(AssistSystem::A);
-      session->set_informed(true);
-    }
-  }
+  const auto session = it->session.lock();
+  const bool informed = it->informed;
+  const bool course = it->course != nullptr;
   runs_.erase(it);
+  if (!session) return;
+  const std::int64_t live_id = session->info().id;
+  if (end && made_session(live_id)) {
+    // The study's own session ends with it: the agent is free for the next subject.
+    std::erase(made_sessions_, live_id);
+    (void)sessions_.end(live_id);
+    return;
+  }
+  session->set_trial_view(final_view);
+  if (course) {
+    session->keep_poses(false);
+    session->set_obstacle_forces(true);
+  } else if (informed) {
+    session->set_automatic_when_idle(true);
+    session->set_assist_system(AssistSystem::A);
+  } else {
+    // An uninformed subject may still be watching: the arm holds rather than catch by itself.
+    session->set_automatic_when_idle(false);
+    session->set_assist_system(AssistSystem::A);
+  }
 }
 
 void StudyRuns::count_ended() {
@@ -258,14 +337,15 @@ void StudyRuns::tick() {
   const auto stop = [&](std::int64_t id, StoppedRun how) {
     for (auto n = schedule_.stop_run(id, std::move(how)); n > 0; --n) count_ended();
   };
-  std::vector<std::pair<std::int64_t, json>> done;
+  // Runs that leave their session: (study session, the consoles' last view, whether it ended).
+  std::vector<std::tuple<std::int64_t, json, bool>> done;
   for (Run& run : runs_) {
     const auto session = run.session.lock();
     // (A console's socket may hold an ended session a while: ended is what the registry says.)
     if (!session || sessions_.find_active(session->info().id) != session) {
       // The teleoperation session ended under it: the study session waits, paused, for another.
       stop(run.study_session_id, StoppedRun{"its teleoperation session ended", std::nullopt, true, now});
-      done.emplace_back(run.study_session_id, json());
+      done.emplace_back(run.study_session_id, json(), false);
       continue;
     }
     if (const RunnerBlock* block = run.runner->block(); block != nullptr && block->system != run.system) {
@@ -279,6 +359,9 @@ void StudyRuns::tick() {
     }
     RunnerInputs in;
     in.now = now;
+    const OperatorPresence presence = session->operator_presence();
+    in.operators = static_cast<int>(presence.connected);
+    in.operator_ready = presence.ready;
     if (!gather(run, *session, in)) continue;
     const RunnerActions a = run.runner->step(in);
     std::optional<RunnerActions::Ended> unwritten = a.ended;  // until its row is written
@@ -289,6 +372,8 @@ void StudyRuns::tick() {
       }
       if (a.request_throw && !run.course) (void)session->request_throw();
       if (a.ended) {
+        // An aborted run has no result to wait for: the robot goes back to the start for its redo.
+        if (run.course && !a.ended->completed) run.course->cancel();
         const auto again = schedule_.trial_ended(a.ended->trial_id, *a.ended, now);
         unwritten.reset();
         count_ended();
@@ -297,7 +382,7 @@ void StudyRuns::tick() {
       // (A runner resumed with nothing left to run is finished from the start.)
       if (run.runner->finished()) {
         if (schedule_.complete_session(run.study_session_id)) {
-          done.emplace_back(run.study_session_id, json{{"state", "completed"}});
+          done.emplace_back(run.study_session_id, json{{"state", "completed"}}, true);
           continue;
         }
         // Trials the plan did not hold are still to run (none is left out of a completed session).
@@ -315,12 +400,13 @@ void StudyRuns::tick() {
       done.emplace_back(
           run.study_session_id,
           json{{"state", "paused"},
-               {"message", "stopped: " + reason + "; it can resume once the database takes writes again"}});
+               {"message", "stopped: " + reason + "; it can resume once the database takes writes again"}},
+          false);
       continue;
     }
-    session->set_trial_view(view_json(run.runner->view(), run.subject, run.course != nullptr));
+    session->set_trial_view(view_json(run.runner->view(), run.subject, run.course != nullptr, presence));
   }
-  for (const auto& [id, view] : done) drop(id, view);
+  for (const auto& [id, view, end] : done) drop(id, view, end);
 }
 
 }  // namespace leadtime::server::experiments

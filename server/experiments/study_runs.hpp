@@ -26,10 +26,22 @@
 // robot crosses the finish line (course_monitor.hpp); the block's system
 // turns the obstacle force on ("forces") or off ("no_forces").
 //
+// No trial starts until the live session has an operator (a console with the
+// join token, a haptic bridge) who said "ready" (or the experimenter's go);
+// when the last operator leaves, the trial under way is aborted and redone
+// and the run waits (TrialRunner's gate).
+//
+// Started without a session, a study session makes its live session itself,
+// with the protocol's τv and link emulation, and ends it on abort or
+// completion, so the agent is free for the next subject at once; a session
+// given to it must already run at the protocol's τv, and is left to its
+// maker when the study is done with it.
+//
 // A catching block's system sets how the session's operator-intent stage
 // transforms the arm targets (server/session/assistance.hpp: A, B, C, D), or
 // `automatic` (the automatic catcher when the operator gives no target).
 
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <cstdint>
 #include <memory>
@@ -43,6 +55,7 @@
 #include "server/experiments/study_repository.hpp"
 #include "server/experiments/trial_runner.hpp"
 #include "shared/core/clock.hpp"
+#include "shared/core/endpoint.hpp"
 #include "shared/core/periodic_timer.hpp"
 
 namespace leadtime::storage {
@@ -60,12 +73,15 @@ class StudyRuns {
  public:
   static constexpr double tick_rate_hz = 20.0;
 
+  // `agent`: where the sessions a study start makes drive (the server's --agent).
   StudyRuns(boost::asio::io_context& ioc, StudyRepository& studies, ScheduleRepository& schedule,
-            SessionRegistry& sessions, storage::Recorder& recorder, const Clock& clock, RunnerParams params = {});
+            SessionRegistry& sessions, storage::Recorder& recorder, const Clock& clock, Endpoint agent,
+            RunnerParams params = {});
 
   // start: run the scheduled study session's trials in the active
-  // teleoperation session `session_id`. resume: the same, for a paused one
-  // (the session may be left out while its old session is still active).
+  // teleoperation session `session_id`, or without one in a session made now
+  // with the protocol's τv and link emulation. resume: the same, for a paused
+  // one (left out: its old session while that is still active, else a new one).
   // Each moves the state as study_states.hpp's table allows. Throws
   // StudyError naming what is wrong.
   [[nodiscard]] StudySession start(std::int64_t study_session_id, std::optional<std::int64_t> session_id);
@@ -76,6 +92,15 @@ class StudyRuns {
   // then runs next.
   [[nodiscard]] RedoResult redo(std::int64_t trial_id);
   [[nodiscard]] StudySession abort(std::int64_t study_session_id);
+  // The experimenter's go on the subject's behalf: the operator is ready.
+  // Refused (conflict) when the study session does not run or nobody operates its session.
+  [[nodiscard]] StudySession go(std::int64_t study_session_id);
+  // {"connected", "ready"} of a running study session's operator; null when it does not run.
+  [[nodiscard]] nlohmann::json operator_json(std::int64_t study_session_id);
+  // Whether a study start made live session `session_id` (and ends it).
+  [[nodiscard]] bool made_session(std::int64_t session_id) const noexcept {
+    return std::ranges::find(made_sessions_, session_id) != made_sessions_.end();
+  }
   [[nodiscard]] std::size_t running() const noexcept { return runs_.size(); }
   // Trials ended, and of those how many the recorder has confirmed on disk.
   [[nodiscard]] std::uint64_t trials_ended() const noexcept { return trials_ended_; }
@@ -94,6 +119,7 @@ class StudyRuns {
     // A driving study: the course's runs, and the newest pose seen.
     std::unique_ptr<CourseMonitor> course;
     std::optional<CoursePose> last_pose;
+    bool informed = true;  // the protocol's instruction: what the subject may learn of the takeover
   };
 
   void tick();
@@ -103,7 +129,12 @@ class StudyRuns {
   // The checks and the runner for `study_session_id` on the session named.
   void launch(std::int64_t study_session_id, std::optional<std::int64_t> session_id, bool resuming);
   [[nodiscard]] Run* find(std::int64_t study_session_id) noexcept;
-  void drop(std::int64_t study_session_id, const nlohmann::json& final_view);
+  // The live session for `id`'s run: the one named (at the protocol's τv), else one made now.
+  [[nodiscard]] std::shared_ptr<Session> session_for(std::int64_t id, std::optional<std::int64_t> session_id,
+                                                     const Protocol& protocol);
+  // The run leaves its session: `end` (abort, completion) ends a session the study made; one given
+  // to it is released, its consoles told `final_view`.
+  void drop(std::int64_t study_session_id, const nlohmann::json& final_view, bool end);
   // A trial's end is written: counted, and its durable commit asked for.
   void count_ended();
 
@@ -112,7 +143,9 @@ class StudyRuns {
   SessionRegistry& sessions_;
   storage::Recorder& recorder_;
   const Clock& clock_;
+  Endpoint agent_;
   RunnerParams params_;
+  std::vector<std::int64_t> made_sessions_;  // live sessions a study start made
   std::vector<Run> runs_;
   std::uint64_t trials_ended_ = 0;
   // (recorder ticket, trials ended when it was asked for), oldest first.

@@ -72,6 +72,22 @@ void TrialRunner::advance(RunnerActions& out, const RunnerInputs& in) {
 RunnerActions TrialRunner::step(const RunnerInputs& in) {
   RunnerActions out;
   if (finished()) return out;
+  operators_ = in.operators;
+  operator_ready_ = in.operator_ready;
+  const bool gate_open = in.operators > 0 && in.operator_ready;
+  if (!gate_open) {
+    // Nobody at the controls: a trial under way ends now and runs again; none starts (a set's pause runs on).
+    if (phase_ == Phase::running) {
+      out.ended = RunnerActions::Ended{
+          trial().id, false,
+          in.operators > 0 ? R"({"aborted":"the operator is not ready"})" : R"({"aborted":"the operator left"})", true};
+      phase_ = Phase::home_required;
+      since_ = in.now;
+    } else if (phase_ == Phase::ready) {
+      phase_ = Phase::home_required;
+    }
+    if (phase_ != Phase::set_pause) return out;
+  }
   switch (phase_) {
     case Phase::set_pause: {
       const RunnerBlock& previous = blocks_[block_ > 0 && trial_ == 0 ? block_ - 1 : block_];
@@ -135,6 +151,12 @@ RunnerView TrialRunner::view() const {
   v.of = block_total_;
   v.system = blocks_[block_].system;
   v.condition = blocks_[block_].condition;
+  // The gate first: a set's pause runs on while it waits, but nobody is there to rest.
+  if (operators_ == 0 || !operator_ready_) {
+    v.state = operators_ == 0 ? "waiting_operator" : "waiting_ready";
+    v.message = operators_ == 0 ? "waiting for the operator to connect" : "waiting for the operator to say ready";
+    return v;
+  }
   switch (phase_) {
     case Phase::set_pause: {
       v.state = "paused";

@@ -9,9 +9,11 @@
 // starts the run (there is no throw to ask for), and the run ends with the
 // result the course monitor (course_monitor.hpp) gives. After each set the operator
 // gets the protocol's pause; the experimenter may pause between trials at
-// any time. A trial whose throw never comes is aborted and redone; with
-// `redo_missed` (Experiment 1) a missed throw is redone too. The old trial
-// is kept, marked.
+// any time. No trial starts while nobody operates the session or the operator
+// has not said "ready" (the gate); a trial under way when the last operator
+// leaves is aborted at once and redone, and the run waits for an operator.
+// A trial whose throw never comes is aborted and redone; with `redo_missed`
+// (Experiment 1) a missed throw is redone too. The old trial is kept, marked.
 //
 // Pure and on an injected time: the caller feeds it what the session
 // measures and carries out what it asks (ask for a throw, write the trial
@@ -63,6 +65,10 @@ struct RunnerInputs {
   double detection_remaining_s = 0.0;
   // A driving course: the run's result once it is over (its outcome JSON).
   std::optional<std::string> run_result_json;
+  // The gate: operators connected (consoles with the join token, a haptic
+  // bridge) and whether one said "ready". Closed unless the caller opens it.
+  int operators = 0;
+  bool operator_ready = false;
 };
 
 // What a tick asks of the caller.
@@ -87,7 +93,8 @@ struct RunnerActions {
 
 // The trial row of the console's state frame (docs/console-frames.md).
 struct RunnerView {
-  std::string state = "idle";  // home_required, ready, running, paused, completed
+  // waiting_operator, waiting_ready, home_required, ready, running, paused, completed
+  std::string state = "idle";
   int number = 0;              // the current trial within its block
   int of = 0;
   std::string message;
@@ -130,6 +137,9 @@ class TrialRunner {
   std::chrono::nanoseconds since_{0};
   std::uint32_t expected_throw_ = 0;
   bool paused_ = false;
+  // The gate as the last step saw it, for the view.
+  int operators_ = 0;
+  bool operator_ready_ = false;
 };
 
 }  // namespace leadtime::server::experiments

@@ -26,17 +26,37 @@ json watch_json(std::int64_t session_id, const std::string& token) {
               {"watch_url", "/?session=" + std::to_string(session_id) + "&watch=" + token}};
 }
 
-// The session, which must be active: a watch link admits to a live session only.
-void require_active(const RouteCall& call, AppContext& app) {
-  if (app.sessions.find_active(call.id)) return;
+// The session, which must be active: a watch or join link admits to a live session only.
+std::shared_ptr<Session> require_active(const RouteCall& call, AppContext& app, std::string_view who = "watch") {
+  if (auto session = app.sessions.find_active(call.id)) return session;
   if (!app.sessions.session_json(call.id)) {
     throw Refusal(http::status::not_found, "no session " + std::to_string(call.id));
   }
-  throw Refusal(http::status::conflict,
-                "session " + std::to_string(call.id) + " has ended: nobody can watch it (replay it instead)");
+  throw Refusal(http::status::conflict, "session " + std::to_string(call.id) + " has ended: nobody can " +
+                                            std::string(who) + " it (replay it instead)");
+}
+
+json join_link_json(const Session& session) {
+  const SessionInfo& info = session.info();
+  return json{
+      {"session_id", info.id}, {"join_token", info.join_token}, {"join_url", join_url(info.id, info.join_token)}};
 }
 
 }  // namespace
+
+std::string join_url(std::int64_t session_id, const std::string& join_token) {
+  return "/?session=" + std::to_string(session_id) + "&token=" + join_token;
+}
+
+ApiResponse get_join_link(const RouteCall& call, AppContext& app) {
+  return reply(http::status::ok, join_link_json(*require_active(call, app, "operate")));
+}
+
+ApiResponse reissue_join_link(const RouteCall& call, AppContext& app) {
+  const auto session = require_active(call, app, "operate");
+  (void)session->reissue_join_token();
+  return reply(http::status::created, join_link_json(*session));
+}
 
 ApiResponse get_access(const RouteCall& call, AppContext& app) {
   if (call.caller != Caller::observer) return reply(http::status::ok, json{{"role", "experimenter"}});

@@ -22,6 +22,12 @@ namespace leadtime::server {
 // (nulls when it has none): read it, make a new one (the old one stops
 // admitting), revoke it.
 [[nodiscard]] ApiResponse get_watch_link(const RouteCall& call, AppContext& app);
+// The session's join link (operates it), and a new one that revokes the old:
+// its operator consoles are closed, an attached bridge is dropped.
+[[nodiscard]] ApiResponse get_join_link(const RouteCall& call, AppContext& app);
+[[nodiscard]] ApiResponse reissue_join_link(const RouteCall& call, AppContext& app);
+// "/?session=N&token=T": what opens the console as the session's operator.
+[[nodiscard]] std::string join_url(std::int64_t session_id, const std::string& join_token);
 [[nodiscard]] ApiResponse create_watch_link(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse revoke_watch_link(const RouteCall& call, AppContext& app);
 

@@ -88,11 +88,17 @@ void HapticsSocket::on_hello(std::string_view text) {
                   attached.message());
   }
   attached_ = true;
+  join_generation_ = session_->join_generation();
   send_text(json_text(json{{"type", "welcome"}, {"session_id", session_->info().id}, {"mode", session_->catching() ? "catching" : "driving"}}));
 }
 
 void HapticsSocket::on_binary(std::string_view bytes) {
   if (!attached_) return refuse(websocket::close_code::policy_error, "send the JSON hello before any device frame");
+  if (session_->join_generation() != join_generation_) {
+    detach();
+    return refuse(websocket::close_code::policy_error,
+                  "the join link was re-issued: join again with the new token (--join-token)");
+  }
   bridge_wire::Frame frame;
   const auto e = bridge_wire::decode(std::as_bytes(std::span(bytes.data(), bytes.size())), frame);
   const auto* device = std::get_if<bridge_wire::DeviceFrame>(&frame);

@@ -40,6 +40,7 @@ class HapticsSocket : public FrameSocket {
 
   std::shared_ptr<Session> session_;
   bool attached_ = false;
+  std::uint64_t join_generation_ = 0;  // the session's join token it attached with (Session::join_generation)
   std::uint64_t bad_frames_ = 0;
 };
 

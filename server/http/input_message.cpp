@@ -107,8 +107,10 @@ InputMessage parse_input_message(std::string_view text) {
       out = arm_target(f);
     } else if (type == "client_info") {
       out = client_info(f);
+    } else if (type == "ready") {
+      out = ReadyMessage{};
     } else {
-      f.fail("type", "must be \"input\", \"arm_target\" or \"client_info\" (the messages a console sends)");
+      f.fail("type", "must be \"input\", \"arm_target\", \"client_info\" or \"ready\" (the messages a console sends)");
     }
     f.finish();
     return out;

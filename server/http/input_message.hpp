@@ -17,8 +17,11 @@ namespace leadtime::server {
 //    "source":"pad"}
 // or what the console is, sent on connect and whenever its display changes
 //   {"type":"client_info","stereo_mode":"anaglyph","client":"console","version":"0.1.0"}
+// or the operator's "ready" for a study's trials to begin (docs/console-frames.md)
+//   {"type":"ready"}
 // Returns the message, or a message naming what is wrong.
-using InputMessage = std::variant<OperatorInput, ArmTargetInput, ClientInfo, std::string>;
+struct ReadyMessage {};
+using InputMessage = std::variant<OperatorInput, ArmTargetInput, ClientInfo, ReadyMessage, std::string>;
 [[nodiscard]] InputMessage parse_input_message(std::string_view text);
 
 }  // namespace leadtime::server

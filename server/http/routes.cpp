@@ -47,6 +47,8 @@ std::vector<Route> route_list() {
       {get, "/api/sessions/{id}/watch-link", Who::experimenter, get_watch_link, no_session},
       {post, "/api/sessions/{id}/watch-link", Who::experimenter, create_watch_link, no_session},
       {delete_, "/api/sessions/{id}/watch-link", Who::experimenter, revoke_watch_link, no_session},
+      {get, "/api/sessions/{id}/join-link", Who::experimenter, get_join_link, no_session},
+      {post, "/api/sessions/{id}/join-link", Who::experimenter, reissue_join_link, no_session},
       // Studies: readers read; the experimenter writes.
       {get, "/api/protocols", Who::anyone, list_protocols},
       {get, "/api/studies", Who::reader, list_studies},
@@ -74,6 +76,7 @@ std::vector<Route> route_list() {
       {post, "/api/study-sessions/{id}/pause", Who::experimenter, pause_study_session, no_route},
       {post, "/api/study-sessions/{id}/resume", Who::experimenter, resume_study_session, no_route},
       {post, "/api/study-sessions/{id}/abort", Who::experimenter, abort_study_session, no_route},
+      {post, "/api/study-sessions/{id}/go", Who::experimenter, go_study_session, no_route},
       {post, "/api/study-sessions/{id}/cancel", Who::experimenter, cancel_study_session, no_route},
       {get, "/api/trials/{id}", Who::reader, get_trial, no_route},
       {post, "/api/trials/{id}/redo", Who::experimenter, redo_trial, no_route},

@@ -2,6 +2,7 @@
 
 #include "server/config/json_fields.hpp"
 #include "server/experiments/study_runs.hpp"
+#include "server/http/access_routes.hpp"
 #include "shared/core/error.hpp"
 #include "shared/core/utc_text.hpp"
 #include "shared/core/version.hpp"
@@ -93,7 +94,7 @@ ApiResponse create_session(const RouteCall& call, AppContext& app) {
   json made = without_subject(*app.sessions.session_json(info.id));
   // Only its maker learns the join token: it operates the session.
   made["join_token"] = info.join_token;
-  made["join_url"] = "/?session=" + std::to_string(info.id) + "&token=" + info.join_token;
+  made["join_url"] = join_url(info.id, info.join_token);
   return reply(http::status::created, std::move(made));
 }
 

@@ -6,6 +6,7 @@
 #include "server/experiments/schedule_repository.hpp"
 #include "server/experiments/study_repository.hpp"
 #include "server/experiments/study_runs.hpp"
+#include "server/http/access_routes.hpp"
 #include "server/http/app_parts.hpp"
 #include "server/http/study_json.hpp"
 
@@ -23,21 +24,39 @@ ApiResponse created(json body) {
   return reply(http::status::created, std::move(body));
 }
 
+// A study session as the API shows it: with its operator while it runs.
+json shown(const experiments::StudySession& s, AppContext& app) {
+  json j = study_session_json(s);
+  j["operator"] = app.runs != nullptr ? app.runs->operator_json(s.id) : json();
+  return j;
+}
+
+// A start or resume that made the live session: its join link goes to the caller alone.
+json with_join_link(json j, AppContext& app) {
+  if (app.runs == nullptr || !j["session_id"].is_number_integer()) return j;
+  const std::int64_t id = j["session_id"].get<std::int64_t>();
+  const auto session = app.sessions.find_active(id);
+  if (!session || !app.runs->made_session(id)) return j;
+  j["join_token"] = session->info().join_token;
+  j["join_url"] = join_url(id, session->info().join_token);
+  return j;
+}
+
 // A study session's move: the runner drives the trials of a running study
 // session; without one (or to cancel) the schedule changes its state.
 ApiResponse act(const RouteCall& call, AppContext& app, experiments::StudySessionEvent event) {
   using enum experiments::StudySessionEvent;
   experiments::ScheduleRepository& schedule = schedule_repository(app);
-  if (app.runs == nullptr || event == cancel) return ok(study_session_json(schedule.change_state(call.id, event)));
+  if (app.runs == nullptr || event == cancel) return ok(shown(schedule.change_state(call.id, event), app));
   switch (event) {
     case start:
-      return ok(study_session_json(app.runs->start(call.id, session_id_from(call.json()))));
+      return ok(with_join_link(shown(app.runs->start(call.id, session_id_from(call.json())), app), app));
     case resume:
-      return ok(study_session_json(app.runs->resume(call.id, session_id_from(call.json()))));
+      return ok(with_join_link(shown(app.runs->resume(call.id, session_id_from(call.json())), app), app));
     case pause:
-      return ok(study_session_json(app.runs->pause(call.id)));
+      return ok(shown(app.runs->pause(call.id), app));
     default:
-      return ok(study_session_json(app.runs->abort(call.id)));
+      return ok(shown(app.runs->abort(call.id), app));
   }
 }
 
@@ -70,7 +89,11 @@ ApiResponse archive_study(const RouteCall& call, AppContext& app) {
 }
 
 ApiResponse list_study_sessions(const RouteCall& call, AppContext& app) {
-  return ok(study_sessions_json(schedule_repository(app).study_sessions(call.id)));
+  json list = study_sessions_json(schedule_repository(app).study_sessions(call.id));
+  for (json& s : list["sessions"]) {
+    s["operator"] = app.runs != nullptr ? app.runs->operator_json(s["id"].get<std::int64_t>()) : json();
+  }
+  return ok(std::move(list));
 }
 
 ApiResponse schedule_study_session(const RouteCall& call, AppContext& app) {
@@ -119,7 +142,7 @@ ApiResponse archive_subject(const RouteCall& call, AppContext& app) {
 }
 
 ApiResponse get_study_session(const RouteCall& call, AppContext& app) {
-  return ok(study_session_json(schedule_repository(app).study_session(call.id)));
+  return ok(shown(schedule_repository(app).study_session(call.id), app));
 }
 
 ApiResponse list_notes(const RouteCall& call, AppContext& app) {
@@ -146,6 +169,14 @@ ApiResponse abort_study_session(const RouteCall& call, AppContext& app) {
 }
 ApiResponse cancel_study_session(const RouteCall& call, AppContext& app) {
   return act(call, app, experiments::StudySessionEvent::cancel);
+}
+ApiResponse go_study_session(const RouteCall& call, AppContext& app) {
+  experiments::ScheduleRepository& schedule = schedule_repository(app);
+  schedule.require_study_session(call.id);  // a missing study session: 404
+  if (app.runs == nullptr) {
+    return api_error(http::status::conflict, "study session " + std::to_string(call.id) + " is not running");
+  }
+  return ok(shown(app.runs->go(call.id), app));
 }
 
 ApiResponse get_trial(const RouteCall& call, AppContext& app) {

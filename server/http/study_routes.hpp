@@ -37,6 +37,8 @@ namespace leadtime::server {
 [[nodiscard]] ApiResponse resume_study_session(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse abort_study_session(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse cancel_study_session(const RouteCall& call, AppContext& app);
+// The experimenter's go on the subject's behalf (StudyRuns::go).
+[[nodiscard]] ApiResponse go_study_session(const RouteCall& call, AppContext& app);
 
 [[nodiscard]] ApiResponse get_trial(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse redo_trial(const RouteCall& call, AppContext& app);

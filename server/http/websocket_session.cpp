@@ -42,6 +42,8 @@ void WebSocketSession::on_message(std::string_view bytes, bool text) {
     refuse_unless_taken(session_->apply_arm_target(*target));
   } else if (const auto* info = std::get_if<ClientInfo>(&parsed)) {
     refuse_unless_taken(session_->apply_client_info(*info));
+  } else if (std::holds_alternative<ReadyMessage>(parsed)) {
+    refuse_unless_taken(session_->mark_operator_ready());
   } else {
     send_error(std::get<std::string>(parsed));
   }
@@ -68,6 +70,14 @@ void WebSocketSession::send_frame(std::shared_ptr<const std::string> frame, Fram
 
 void WebSocketSession::session_ended() {
   close(websocket::close_reason(websocket::close_code::normal, "session ended"));
+}
+
+void WebSocketSession::access_revoked(const std::string& why) {
+  // It no longer operates: whatever it still sends is refused until it closes.
+  operates_ = false;
+  send_error(why);
+  // A close reason is at most 123 bytes; the error frame has it whole.
+  close(websocket::close_reason(websocket::close_code::policy_error, why.substr(0, 120)));
 }
 
 }  // namespace leadtime::server

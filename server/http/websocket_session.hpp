@@ -30,6 +30,7 @@ class WebSocketSession : public FrameSocket, public StateSink {
 
   void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) override;
   void session_ended() override;
+  void access_revoked(const std::string& why) override;
 
  private:
   void on_open() override;

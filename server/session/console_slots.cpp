@@ -39,6 +39,12 @@ Admission ConsoleSlots::add(const std::shared_ptr<StateSink>& sink, ConsoleRole 
   return Taken{};
 }
 
+std::size_t ConsoleSlots::operators() {
+  drop_gone();
+  return static_cast<std::size_t>(
+      std::ranges::count_if(slots_, [](const Slot& s) { return s.role == ConsoleRole::operator_console; }));
+}
+
 ConsoleCounts ConsoleSlots::counts() {
   drop_gone();
   ConsoleCounts c = counts_;

@@ -56,6 +56,17 @@ class ConsoleSlots {
       if (const auto sink = s.sink.lock()) f(*sink);
     }
   }
+  // Calls f(StateSink&) for every console of `role` and forgets them (their way in was revoked).
+  template <typename F>
+  void remove_role(ConsoleRole role, F&& f) {
+    std::vector<std::shared_ptr<StateSink>> gone;
+    std::erase_if(slots_, [&](const Slot& s) {
+      if (s.role != role) return false;
+      if (auto sink = s.sink.lock()) gone.push_back(std::move(sink));
+      return true;
+    });
+    for (const auto& sink : gone) f(*sink);
+  }
   // Forgets every console (the session ended).
   void clear() noexcept { slots_.clear(); }
   [[nodiscard]] bool empty() {
@@ -64,6 +75,8 @@ class ConsoleSlots {
   }
 
   [[nodiscard]] ConsoleCounts counts();
+  // Operator consoles there now.
+  [[nodiscard]] std::size_t operators();
   [[nodiscard]] const ConsoleLimits& limits() const noexcept { return limits_; }
 
  private:

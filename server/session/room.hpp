@@ -36,9 +36,10 @@ struct OperatorInput {
 // Why a session refused something (each caller maps it onto its protocol).
 enum class Refused : std::uint8_t {
   session_ended,
-  wrong_room,  // a drive input in a catching room, an arm target or a throw in a driving room
-  busy,        // another bridge drives the session
-  too_many,    // consoles
+  wrong_room,   // a drive input in a catching room, an arm target or a throw in a driving room
+  busy,         // another bridge drives the session
+  too_many,     // consoles
+  no_operator,  // "ready" with nobody operating the session
 };
 
 using Admission = Result<Refused>;

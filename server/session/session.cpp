@@ -6,6 +6,7 @@
 #include "server/http/json_text.hpp"
 #include "server/session/haptic_params.hpp"
 #include "shared/core/error.hpp"
+#include "shared/core/random_token.hpp"
 
 namespace leadtime::server {
 
@@ -29,20 +30,20 @@ Session::Session(asio::io_context& ioc, SessionInfo info, const ServerConfig& co
       config_(config),
       clock_(clock),
       world_(world),
-      core_(static_cast<std::uint32_t>(info_.id), config, key, recorder, *channels_, clock.now(), arm_of(world)),
-      provenance_(info_.id, config, info_.agent, recorder),
-      haptic_loop_(haptic_loop_params(config, arm_of(world)), *channels_,
+      core_(static_cast<std::uint32_t>(info_.id), config_, key, recorder, *channels_, clock.now(), arm_of(world)),
+      provenance_(info_.id, config_, info_.agent, recorder),
+      haptic_loop_(haptic_loop_params(config_, arm_of(world)), *channels_,
                    world != nullptr ? &world->obstacles() : nullptr, clock.now()),
       haptic_thread_(haptic_loop_, *channels_, clock,
-                     haptics::HapticThreadOptions{config.haptics.rate_hz, config.haptics.realtime_priority,
+                     haptics::HapticThreadOptions{config_.haptics.rate_hz, config_.haptics.realtime_priority,
                                                   "session " + std::to_string(info_.id) + " haptics"}),
-      to_agent_(config.emulate_to_agent),
-      from_agent_(config.emulate_from_agent),
+      to_agent_(config_.emulate_to_agent),
+      from_agent_(config_.emulate_from_agent),
       socket_(ioc),
       tick_timer_(ioc, tick_rate_hz),
-      stream_timer_(ioc, config.stream_rate_hz),
-      consoles_(ConsoleLimits{config.consoles.operators_per_session, config.consoles.observers_per_session,
-                              config.consoles.observers_per_address}) {
+      stream_timer_(ioc, config_.stream_rate_hz),
+      consoles_(ConsoleLimits{config_.consoles.operators_per_session, config_.consoles.observers_per_session,
+                              config_.consoles.observers_per_address}) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(info_.agent.host, ec);
   if (ec) throw Error("agent '" + info_.agent.to_string() + "': " + ec.message());
@@ -103,6 +104,7 @@ Admission Session::attach_bridge(const BridgeInfo& bridge) {
 void Session::detach_bridge() {
   if (!bridge_) return;
   bridge_.reset();
+  forget_ready_if_alone();
   haptics::DeviceInput gone;
   gone.received_at = clock_.now();
   gone.connected = false;
@@ -159,10 +161,45 @@ ThrowAdmission Session::request_throw() {
 Admission Session::add_sink(const std::shared_ptr<StateSink>& sink, ConsoleRole role, const std::string& address) {
   // A console may finish its upgrade just after the session ended.
   if (!running_) return Admission::refused(Refused::session_ended, "the session has ended");
+  // An operator back after everyone left says "ready" again.
+  forget_ready_if_alone();
   if (Admission added = consoles_.add(sink, role, address, info_.id); !added) return added;
   // The scene first, so the console draws the room before the robot in it.
   if (world_ != nullptr) sink->send_frame(world_->scene_frame(), FrameKind::message);
   return Taken{};
+}
+
+void Session::forget_ready_if_alone() {
+  if (consoles_.operators() == 0 && !bridge_) operator_ready_ = false;
+}
+
+OperatorPresence Session::operator_presence() {
+  forget_ready_if_alone();
+  return {consoles_.operators() + (bridge_ ? 1U : 0U), operator_ready_};
+}
+
+Admission Session::mark_operator_ready() {
+  if (!running_) return Admission::refused(Refused::session_ended, "the session has ended");
+  if (operator_presence().connected == 0) {
+    return Admission::refused(Refused::no_operator,
+                              "no operator is connected to session " + std::to_string(info_.id) +
+                                  ": the subject opens the join link (or a haptic bridge attaches) first");
+  }
+  if (!operator_ready_) core_.record_event(clock_.now(), "operator_ready", "");
+  operator_ready_ = true;
+  ++operator_ready_count_;
+  return Taken{};
+}
+
+const std::string& Session::reissue_join_token() {
+  info_.join_token = make_token();
+  ++join_generation_;
+  core_.record_event(clock_.now(), "join_link_reissued", "");
+  consoles_.remove_role(ConsoleRole::operator_console, [](StateSink& sink) {
+    sink.access_revoked("the join link was re-issued: ask the experimenter for the new one");
+  });
+  forget_ready_if_alone();
+  return info_.join_token;
 }
 
 void Session::do_receive() {
@@ -249,6 +286,12 @@ json Session::live_json() {
   json j = snapshot_json(core_.snapshot(clock_.now()), core_.receive_counters(), send_failures_, agent_unreachable_);
   j["haptics"] = haptics_json();
   j["consoles"] = consoles_json();
+  const OperatorPresence op = operator_presence();
+  j["operator"] = {{"connected", op.connected}, {"ready", op.ready}, {"ready_taken", operator_ready_count_}};
+  const SimulatedParts& sim = core_.simulated();
+  const auto known = [](const std::optional<bool>& b) { return b ? json(*b) : json(nullptr); };
+  j["simulated_robot"] = known(sim.robot());
+  j["simulated"] = {{"odometry", known(sim.odometry)}, {"arm", known(sim.arm)}, {"ball", known(sim.ball)}};
   if (!trial_view_.is_null()) j["trial"] = trial_view_;
   return j;
 }

@@ -56,11 +56,21 @@ struct BridgeInfo {
   std::string connected_at;
 };
 
+// Who operates the session now: operator consoles (with the join token, or in
+// an open practice room) and an attached haptic bridge, and whether the
+// operator said "ready" since the first of them came (docs/sessions.md).
+struct OperatorPresence {
+  std::size_t connected = 0;
+  bool ready = false;
+};
+
 class Session : public std::enable_shared_from_this<Session> {
  public:
   static constexpr double tick_rate_hz = 1000.0;
 
-  // `world` (may be null: no map) must outlive the session.
+  // `config` is copied: a session keeps its own τv and link settings (a
+  // study's protocol may set them, SessionRegistry::create). `world` (may be
+  // null: no map) must outlive the session.
   Session(boost::asio::io_context& ioc, SessionInfo info, const ServerConfig& config, const Clock& clock,
                  const wire::LinkKey& key, storage::Recorder& recorder, const SiteWorld* world);
   ~Session();
@@ -92,6 +102,19 @@ class Session : public std::enable_shared_from_this<Session> {
   [[nodiscard]] std::chrono::nanoseconds now() const noexcept { return clock_.now(); }
 
   [[nodiscard]] const SessionInfo& info() const noexcept { return info_; }
+  // What the session runs with: the server's configuration with its own τv and link emulation.
+  [[nodiscard]] const ServerConfig& config() const noexcept { return config_; }
+  // The operator's presence; readiness is lost when the last operator leaves.
+  [[nodiscard]] OperatorPresence operator_presence();
+  // The operator's "ready" (a console's ready frame, the experimenter's go);
+  // refused while nobody operates the session.
+  [[nodiscard]] Admission mark_operator_ready();
+  // A new join token; the old one is revoked: its operator consoles are
+  // closed now, an attached bridge at its next frame (join_generation).
+  const std::string& reissue_join_token();
+  [[nodiscard]] std::uint64_t join_generation() const noexcept { return join_generation_; }
+  // What the agent says is simulated (null parts: not reported yet).
+  [[nodiscard]] const SimulatedParts& simulated() const noexcept { return core_.simulated(); }
   // A room with an arm: the session catches instead of driving.
   [[nodiscard]] bool catching() const noexcept { return core_.catching(); }
   // The room (null: the server runs without a map).
@@ -134,8 +157,11 @@ class Session : public std::enable_shared_from_this<Session> {
   [[nodiscard]] nlohmann::json haptics_json();
   [[nodiscard]] nlohmann::json consoles_json();
 
+  // The operator's readiness goes when the last operator does.
+  void forget_ready_if_alone();
+
   SessionInfo info_;
-  const ServerConfig& config_;
+  const ServerConfig config_;
   const Clock& clock_;
   const SiteWorld* world_;
   // Aligned to cache lines, hence on the heap; shared by the threads below.
@@ -161,6 +187,9 @@ class Session : public std::enable_shared_from_this<Session> {
   std::uint64_t frame_sequence_ = 0;
   ConsoleSlots consoles_;
   nlohmann::json trial_view_;  // null until a study runs here
+  bool operator_ready_ = false;
+  std::uint64_t operator_ready_count_ = 0;  // "ready"s taken
+  std::uint64_t join_generation_ = 0;       // join tokens re-issued
 };
 
 // The session's state as the API and the stream show it.

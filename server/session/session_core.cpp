@@ -109,7 +109,13 @@ void SessionCore::on_datagram(nanoseconds now, std::span<const std::byte> bytes)
   if (stopped_) return;
   const Arrival a = link_.receive(now, bytes);
   if (a.agent_fresh) room_->on_agent_restart(now);
-  if (a.for_room) room_->on_report(now, a.datagram, link_);
+  if (!a.for_room) return;
+  const wire::Payload& p = a.datagram.payload;
+  if (const auto* o = std::get_if<wire::Odometry>(&p)) simulated_.odometry = (o->flags & wire::odometry_simulated) != 0;
+  if (const auto* arm = std::get_if<wire::ArmState>(&p)) simulated_.arm = (arm->flags & wire::arm_simulated) != 0;
+  if (const auto* b = std::get_if<wire::BallEstimateMessage>(&p))
+    simulated_.ball = (b->flags & wire::ball_simulated) != 0;
+  room_->on_report(now, a.datagram, link_);
 }
 
 void SessionCore::record_event(nanoseconds now, const std::string& kind, const std::string& detail) {

@@ -26,6 +26,20 @@
 
 namespace leadtime::server {
 
+// What the agent's datagrams say is a simulation (wire.hpp's *_simulated
+// flags), each unknown until a datagram of its kind has come.
+struct SimulatedParts {
+  std::optional<bool> odometry;  // the mobile robot
+  std::optional<bool> arm;
+  std::optional<bool> ball;  // the ball and its cameras
+  // The robot (the mobile robot or the arm) is a simulation when either says
+  // so; unknown while neither has reported.
+  [[nodiscard]] std::optional<bool> robot() const noexcept {
+    if (!odometry && !arm) return std::nullopt;
+    return odometry.value_or(false) || arm.value_or(false);
+  }
+};
+
 class SessionCore {
  public:
   // With `arm`, a catching room (throws leadtime::Error for an arm it cannot model); else a driving room.
@@ -57,6 +71,7 @@ class SessionCore {
   [[nodiscard]] std::chrono::nanoseconds virtual_delay() const noexcept { return link_.virtual_delay(); }
   [[nodiscard]] const link::ClockSync& clock_sync() const noexcept { return link_.clock(); }
 
+  [[nodiscard]] const SimulatedParts& simulated() const noexcept { return simulated_; }
   [[nodiscard]] RoomKind room_kind() const noexcept { return room_->kind(); }
   [[nodiscard]] bool catching() const noexcept { return room_->kind() == RoomKind::catching; }
   // The room as the kind a caller needs (a study's runner): null when it is the other kind.
@@ -77,6 +92,7 @@ class SessionCore {
   haptics::HapticChannels& haptics_;
   AgentLink link_;
   std::unique_ptr<Room> room_;
+  SimulatedParts simulated_;
   bool stopped_ = false;
 };
 

@@ -27,7 +27,8 @@ SessionRegistry::SessionRegistry(boost::asio::io_context& ioc, const ServerConfi
 
 SessionRegistry::~SessionRegistry() { end_all(); }
 
-SessionRegistry::Created SessionRegistry::create(const std::string& name, const Endpoint& agent) {
+SessionRegistry::Created SessionRegistry::create(const std::string& name, const Endpoint& agent,
+                                                 const Settings& settings) {
   for (const auto& [id, s] : active_) {
     if (s->info().agent.host == agent.host && s->info().agent.port == agent.port) {
       return {nullptr, "agent " + agent.to_string() + " is already driven by active session " + std::to_string(id) +
@@ -35,6 +36,12 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
               ""};
     }
   }
+  ServerConfig config = config_;
+  if (settings.virtual_delay) {
+    config.virtual_delay = *settings.virtual_delay;
+    config.adaptive_virtual_delay = false;
+  }
+  if (settings.link_emulation) config.emulate_to_agent = config.emulate_from_agent = *settings.link_emulation;
   storage::Statement insert(db_,
                             "INSERT INTO sessions(name, kind, agent, status, virtual_delay_ms) "
                             "VALUES (?, ?, ?, 'active', ?) RETURNING id, created_at");
@@ -43,7 +50,7 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
   insert.bind(1, name)
       .bind(2, std::string_view(catching ? "catching" : "driving"))
       .bind(3, agent.to_string())
-      .bind(4, static_cast<double>(config_.virtual_delay.count()));
+      .bind(4, static_cast<double>(config.virtual_delay.count()));
   if (!insert.step()) return {nullptr, "", "the database did not return the new session"};
   SessionInfo info{insert.column_int(0), name, agent, insert.column_text(1), make_token()};
   insert.reset();
@@ -54,7 +61,7 @@ SessionRegistry::Created SessionRegistry::create(const std::string& name, const 
   }
   std::shared_ptr<Session> session;
   try {
-    session = std::make_shared<Session>(ioc_, info, config_, clock_, key_, recorder_, world_);
+    session = std::make_shared<Session>(ioc_, info, config, clock_, key_, recorder_, world_);
   } catch (const Error& e) {
     // Nothing refers to the row yet: a session that never started leaves no trace.
     storage::Statement remove(db_, "DELETE FROM sessions WHERE id = ?");
@@ -103,7 +110,8 @@ json SessionRegistry::row_json(storage::Statement& row) const {
       {"virtual_delay_ms", row.column_double(5)},
       {"created_at", row.column_text(6)},
       {"ended_at", row.column_is_null(7) ? json() : json(row.column_text(7))},
-      {"simulated_robot", true},
+      // What the agent says (Session::simulated); unknown for an ended session.
+      {"simulated_robot", nullptr},
   };
   if (const auto session = find_active(id)) j.update(session->live_json());
   return j;

@@ -4,6 +4,7 @@
 // back from the database. Used only from the io_context thread.
 
 #include <boost/asio/io_context.hpp>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -28,12 +29,19 @@ class SessionRegistry {
                   const SiteWorld* world = nullptr);
   ~SessionRegistry();
 
+  // What a session may run with other than the server's configuration (a
+  // study's protocol: docs/protocols.md): a fixed τv, and a link emulated
+  // both ways.
+  struct Settings {
+    std::optional<std::chrono::milliseconds> virtual_delay;
+    std::optional<link::LinkProfile> link_emulation;
+  };
   struct Created {
     std::shared_ptr<Session> session;
     std::string conflict;  // the agent is in use by another session
     std::string failure;   // the session could not be set up (its link would not open)
   };
-  [[nodiscard]] Created create(const std::string& name, const Endpoint& agent);
+  [[nodiscard]] Created create(const std::string& name, const Endpoint& agent, const Settings& settings = {});
 
   [[nodiscard]] std::shared_ptr<Session> find_active(std::int64_t id) const;
   // Ends an active session; false if it is not active.

@@ -18,6 +18,8 @@ class StateSink {
   virtual ~StateSink() = default;
   virtual void send_frame(std::shared_ptr<const std::string> frame, FrameKind kind) = 0;
   virtual void session_ended() = 0;
+  // Its way in is no longer valid (the join link was re-issued): closed, saying `why`.
+  virtual void access_revoked(const std::string& why) = 0;
 };
 
 }  // namespace leadtime::server

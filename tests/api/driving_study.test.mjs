@@ -60,6 +60,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
 
     const ws = new WebSocket(operatorUrl(stack.wsUrl, live));
     let latest = null;
+    let readySent = false;
     const trialStates = [];
     const unschemed = []; // frames docs/console-frames.schema.json does not take
     ws.on('message', (data) => {
@@ -69,6 +70,11 @@ describe('running a driving-course study (server + simulated agent)', () => {
       if (f.type !== 'state') return;
       latest = f;
       const t = f.trial;
+      // The operator says ready once the run waits for it (no run starts before).
+      if (t?.state === 'waiting_ready' && !readySent) {
+        ws.send(JSON.stringify({ type: 'ready' }));
+        readySent = true;
+      }
       if (t && (trialStates.length === 0 || trialStates.at(-1).state !== t.state || trialStates.at(-1).number !== t.number)) trialStates.push(t);
     });
     await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });

@@ -11,6 +11,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, HANG_MS, repoRoot, startServer, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { openReadyOperator } from '../lib/ready_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -77,11 +78,14 @@ describe('exports', () => {
     const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad,
       HANG_MS, 'the arm to report');
+    // An operator who says ready: no trial starts before.
+    const operator = await openReadyOperator(server.wsUrl, live);
     assert.equal((await api(server.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/start`, { session_id: live.id })).status, 200);
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed',
       TEST_HANG_MS, 'the study session to complete');
     await api(server.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/notes`, { text: 'ran, "smoothly"' });
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);
+    await operator.closed;
     // Everything recorded is in the database before it is exported.
     await waitFor(async () => (await api(server.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder to drain');
     // Nanosecond times as text: a JSON number would round them.

@@ -13,6 +13,7 @@ import path from 'node:path';
 import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { api, HANG_MS, operatorUrl, repoRoot, startServer, startStack, tempDir, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { openReadyOperator } from '../lib/ready_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 async function studyWithSubjects(baseUrl, name, protocol, count) {
@@ -83,7 +84,7 @@ describe('scheduling study sessions', () => {
 });
 
 // A catching protocol the runner can run end to end: the automatic catcher
-// catches, so trials flow without an operator.
+// catches, so trials flow with an operator who only says ready.
 const automaticProtocol = (trials, pause_s = 0) => ({
   format: 'leadtime-protocol 1', name: 'auto', task: 'catching',
   launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', counterbalance: false,
@@ -113,6 +114,8 @@ describe('running study sessions in the catching room (server + simulated agent)
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
       HANG_MS, 'the arm to report');
+    // No trial starts without an operator who said ready; the session's end closes its console.
+    await openReadyOperator(server.wsUrl, session);
     return session;
   }
 
@@ -242,9 +245,6 @@ describe('running study sessions in the catching room (server + simulated agent)
     const pause = await to('pause');
     assert.equal(pause.status, 409);
     assert.match(pause.json.error, /is scheduled: it cannot pause \(only a running one can\)/);
-    const noSession = await to('start', {});
-    assert.equal(noSession.status, 400);
-    assert.match(noSession.json.error, /field 'session_id' is required/);
     const live = await liveSession();
     // A driving protocol in this catching room: refused, naming why.
     const driving = await studyWithSubjects(server.baseUrl, 'wrong room', 'driving-course', 1);

@@ -15,6 +15,7 @@ import path from 'node:path';
 import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+import { openReadyOperator } from '../lib/ready_operator.mjs';
 
 const VIEWPORT = { width: 1024, height: 640 };
 const TRIALS = 2;
@@ -103,6 +104,8 @@ describe('access in the experimenter pages', { timeout: 120000 }, () => {
     requireSetup();
     const scheduled = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'access live' })).json;
+    // An operator who says ready: no trial starts before.
+    const operator = await openReadyOperator(stack.wsUrl, live);
     assert.equal((await api(stack.baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/start`, { session_id: live.id })).status, 200);
     // Paused at once: it holds after its first trial, live, while the monitor is looked at.
     assert.equal((await api(stack.baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/pause`)).status, 200);
@@ -137,5 +140,6 @@ describe('access in the experimenter pages', { timeout: 120000 }, () => {
     await replay.waitForFunction(() => window.leadtime?.lastState?.replay?.duration_s > 0, null, { timeout: 30000 });
     assert.equal(await replay.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), stack.token);
     await replay.close();
+    await operator.close();
   }));
 });

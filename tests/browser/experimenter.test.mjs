@@ -16,6 +16,7 @@ import { execFileSync } from 'node:child_process';
 import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { openReadyOperator } from '../lib/ready_operator.mjs';
 
 let TOKEN; // the test server's experimenter token
 const TRIALS = 3;
@@ -207,6 +208,10 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.deepEqual(await enabled(), { start: true, pause: false, resume: false, abort: false, cancel: true });
 
     await page.click(`${row} button[data-action=start]`);
+    // The subject opens the link the page shows: an operator who says ready (no trial starts before).
+    await page.waitForSelector('#monitor-console-link');
+    const join = new URLSearchParams((await page.getAttribute('#monitor-console-link', 'href')).replace(/^\/\?/, ''));
+    const operator = await openReadyOperator(baseUrl.replace(/^http/, 'ws'), { id: Number(join.get('session')), join_token: join.get('token') });
     // Paused while a trial before the last runs (through the API, at once:
     // the page's monitor polls once a second), the session holds after that
     // trial, so the live view and the numbers stay still while they are checked.
@@ -266,6 +271,8 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     await waitFor(async () => (await api(baseUrl, 'GET', `/api/study-sessions/${studySessionId}`)).json.state === 'completed', TEST_HANG_MS, 'the study session to complete');
     await page.waitForSelector('#monitor-state[data-state=completed]');
     assert.equal(await text('#monitor-progress'), `${TRIALS} of ${TRIALS} trials (100%)`);
+    assert.equal(operator.seen.readies, 1, 'the operator said ready once');
+    await operator.close();
     await page.waitForSelector(`${row}[data-state=completed]`);
     assert.deepEqual(await enabled(), { start: false, pause: false, resume: false, abort: false, cancel: false });
     // The live view goes with the run.

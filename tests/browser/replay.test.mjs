@@ -57,6 +57,8 @@ describe('console replay', { timeout: SUITE_HANG_MS }, () => {
     assert.equal(open.trial.subject, undefined, 'its subject does not');
     assert.ok(!JSON.stringify((await api(stack.baseUrl, 'GET', '/api/sessions', undefined, { token: null })).json).includes('"S1"'));
     await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/resume`, {});
+    // The subject's console operates: the experimenter's go says ready for it.
+    assert.equal((await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/go`, {})).status, 200);
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed', TEST_HANG_MS, 'the trials');
     await waitFor(async () => (await api(stack.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder\'s last batch');
     [trial] = query(stack.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySession.id} ORDER BY t.number DESC LIMIT 1`);

@@ -7,6 +7,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { openReadyOperator } from '../lib/ready_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -40,6 +41,8 @@ describe('agent restart during a catching study', () => {
     const study = (await api(baseUrl, 'POST', '/api/studies', { name: 'restart', protocol_definition: protocol })).json;
     const person = (await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'R01' })).json;
     const scheduled = (await api(baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: person.id })).json;
+    // An operator who says ready: no trial starts before.
+    await openReadyOperator(server.wsUrl, session);
     const started = await api(baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/start`, { session_id: session.id });
     assert.equal(started.status, 200, started.text);
 

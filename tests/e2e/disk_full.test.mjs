@@ -10,6 +10,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 import { api, repoRoot, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { openReadyOperator } from '../lib/ready_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const TMPFS_SIZE = '96m';
@@ -96,6 +97,8 @@ test('a full disk stops the study run, paused in the API as on the console; spac
     const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad,
       10000, 'the arm to report');
+    // An operator who says ready: no trial starts before (it stays ready through the stop and the resume).
+    await openReadyOperator(server.wsUrl, live);
     const started = await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });
     assert.equal(started.status, 200, started.text);
     const trialsOf = () => query(server.dbPath, `SELECT t.id, t.number, t.state, t.redo_of FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);

@@ -66,6 +66,11 @@ describe('a scheduled study operated by leadtime-subject (server + simulated age
 
     const started = await api(stack.baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/start`, { session_id: session.id });
     assert.equal(started.status, 200, started.text);
+    // The subject is connected: the run waits for its ready (the experimenter's go says it on its behalf).
+    assert.deepEqual(started.json.operator, { connected: 1, ready: false });
+    const go = await api(stack.baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/go`, {});
+    assert.equal(go.status, 200, go.text);
+    assert.equal(go.json.operator.ready, true);
     const trialStates = () => query(stack.dbPath, `SELECT t.state, t.outcome FROM trials t JOIN blocks b ON b.id = t.block_id
       WHERE b.study_session_id = ${scheduled.id} ORDER BY b.position, t.number`);
     const done = await waitFor(async () => {

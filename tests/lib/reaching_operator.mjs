@@ -1,5 +1,6 @@
 // A scripted operator for catching studies: over the console WebSocket it
-// holds the can at home (the console's armHome) until a trial runs, then
+// says "ready" when the run waits for it, holds the can at home (the
+// console's armHome) until a trial runs, then
 // reaches along a known minimum-jerk path — trial k to one of four corners,
 // 0.15 s after "go", in 0.4 s — holds there until the trial ends and goes
 // home again. Targets go at 60 Hz with source "script".
@@ -30,10 +31,16 @@ export async function runReachingSession(server, studySessionId, name = 'reachin
   const ws = new WebSocket(operatorUrl(server.wsUrl, session));
   await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
   let running = null;  // {k, since}
+  let readySent = false;
   let k = 0;
   ws.on('message', (data) => {
     const f = JSON.parse(data.toString());
     if (f.type !== 'state' || !f.trial) return;
+    // Ready once the run waits for it (no trial starts before).
+    if (f.trial.state === 'waiting_ready' && !readySent) {
+      ws.send(JSON.stringify({ type: 'ready' }));
+      readySent = true;
+    }
     if (f.trial.state === 'running' && !running) running = { k: k++, since: performance.now() };
     if (f.trial.state !== 'running') running = null;
   });

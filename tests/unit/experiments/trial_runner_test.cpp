@@ -33,6 +33,8 @@ struct Site {
   std::vector<std::string> states;
   bool finished_all = false;
   bool answer_throws = true;
+  int operators = 1;  // the gate: an operator connected and ready
+  bool ready = true;
 
   void run(nanoseconds d) {
     for (const nanoseconds end = now + d; now < end; now += 10ms) {
@@ -47,6 +49,8 @@ struct Site {
       in.last_throw_number = finished;
       in.last_caught = catch_all;
       in.last_closest_m = catch_all ? 0.002 : 0.2;
+      in.operators = operators;
+      in.operator_ready = ready;
       const RunnerActions a = runner.step(in);
       if (a.started) started.push_back(*a.started);
       if (a.request_throw && answer_throws) {
@@ -127,6 +131,63 @@ TEST(TrialRunner, LeavingHomeBeforeTheHoldEndsStartsNothing) {
   EXPECT_EQ(site.started.size(), 1u);
 }
 
+// The operator gate, on the virtual clock: 10 s at home with nobody there and
+// 10 s with an operator who has not said ready start nothing; "ready" starts
+// the first trial after the home hold; the operator leaving mid-trial aborts
+// it at once (redone in a new row) and the run waits for an operator again.
+TEST(TrialRunnerGate, NoTrialStartsBeforeAnOperatorIsConnectedAndReadyAndOneLeftIsAbortedAndRedone) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{500ms, 8s, false}));
+  site.operators = 0;
+  site.ready = false;
+  site.run(10s);
+  EXPECT_EQ(site.started.size(), 0u);
+  EXPECT_EQ(site.runner.view().state, "waiting_operator");
+  site.operators = 1;
+  site.run(10s);
+  EXPECT_EQ(site.started.size(), 0u);
+  EXPECT_EQ(site.runner.view().state, "waiting_ready");
+  site.ready = true;
+  site.run(490ms);  // the home hold (500 ms) is not over yet
+  EXPECT_EQ(site.started.size(), 0u);
+  site.run(30ms);
+  ASSERT_EQ(site.started.size(), 1u);
+  EXPECT_EQ(site.started[0], 1);
+  site.run(300ms);  // mid-flight (the throw lands 800 ms after "go")
+  site.operators = 0;
+  site.ready = false;
+  site.run(10ms);  // one step
+  ASSERT_EQ(site.ended.size(), 1u);
+  EXPECT_EQ(site.ended[0].trial_id, 1);
+  EXPECT_FALSE(site.ended[0].completed);
+  EXPECT_TRUE(site.ended[0].redo);
+  EXPECT_EQ(site.ended[0].event(), TrialEvent::abort);
+  EXPECT_EQ(site.ended[0].outcome_json, R"({"aborted":"the operator left"})");
+  EXPECT_EQ(site.runner.view().state, "waiting_operator");
+  site.run(10s);  // the throw that was under way lands; nothing ends or starts
+  EXPECT_EQ(site.started.size(), 1u);
+  EXPECT_EQ(site.ended.size(), 1u);
+  site.operators = 1;
+  site.ready = true;
+  site.run(600ms);
+  ASSERT_EQ(site.started.size(), 2u);
+  EXPECT_EQ(site.started[1], 101);  // the redo's new row
+}
+
+// A set's pause runs on while the gate is closed, and the view says why nobody rests.
+TEST(TrialRunnerGate, ASetsPauseRunsOnButTheViewSaysTheOperatorIsAway) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{500ms, 8s, false}));
+  site.run(1400ms);  // practice trial 1: go at 0.5 s, its throw ends at 1.3 s; the 2 s pause begins
+  ASSERT_EQ(site.ended.size(), 1u);
+  EXPECT_EQ(site.runner.view().state, "paused");
+  site.operators = 0;
+  site.ready = false;
+  site.run(10ms);
+  EXPECT_EQ(site.runner.view().state, "waiting_operator");
+  site.run(3s);
+  EXPECT_EQ(site.started.size(), 1u);
+  EXPECT_EQ(site.runner.view().state, "waiting_operator");
+}
+
 TEST(TrialRunner, AThrowThatNeverComesAbortsTheTrialAndItIsRedone) {
   Site site(TrialRunner(two_blocks(), RunnerParams{500ms, 2s, false}));
   site.answer_throws = false;
@@ -184,6 +245,8 @@ TEST(TrialRunnerCourse, ACourseRunEndsOnTheMonitorsResultAndIsNeverRedone) {
   TrialRunner runner({RunnerBlock{"forces", "forces", 0.0, "", {{1, 1, 1, true}, {2, 2, 1, true}}}}, RunnerParams{});
   RunnerInputs in;
   in.at_home = true;
+  in.operators = 1;
+  in.operator_ready = true;
   (void)runner.step(in);  // at the start
   in.now = 600ms;
   const RunnerActions go = runner.step(in);
@@ -219,6 +282,8 @@ TEST(TrialRunnerIntent, AThrowsOutcomeSaysWhetherACatchAttemptWasDetectedAndTheB
     RunnerInputs in;
     in.now = nanoseconds(start_ns);
     in.at_home = true;
+    in.operators = 1;
+    in.operator_ready = true;
     (void)runner.step(in);
     in.now += 600ms;
     EXPECT_TRUE(runner.step(in).request_throw);

@@ -70,8 +70,14 @@ TEST(InputMessage, AnArmTargetNamesItsFieldAtFault) {
   EXPECT_NE(bad("[0.5,0.1,1000]").find("'base_m' must hold finite numbers"), std::string::npos);
   EXPECT_NE(bad(R"([0.5,0.1,1],"speed_mps":1)").find("unknown field 'speed_mps'"), std::string::npos);
   EXPECT_NE(error_of(R"({"type":"arm_target","base_m":[0,0,1]})").find("'seq'"), std::string::npos);
-  EXPECT_NE(error_of(R"({"type":"throw"})").find("'type' must be \"input\", \"arm_target\" or \"client_info\""),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"type":"throw"})").find("'type' must be \"input\", \"arm_target\", \"client_info\" or \"ready\""),
+      std::string::npos);
+}
+
+TEST(InputMessage, AcceptsTheOperatorsReadyAndNothingWithIt) {
+  EXPECT_TRUE(std::holds_alternative<ReadyMessage>(parse_input_message(R"({"type":"ready"})")));
+  EXPECT_NE(error_of(R"({"type":"ready","now":true})").find("unknown field 'now'"), std::string::npos);
 }
 
 TEST(InputMessage, AcceptsClientInfoInEveryStereoMode) {

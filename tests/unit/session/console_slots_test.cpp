@@ -14,7 +14,9 @@ namespace {
 struct SilentConsole final : StateSink {
   void send_frame(std::shared_ptr<const std::string>, FrameKind) override { ++frames; }
   void session_ended() override {}
+  void access_revoked(const std::string&) override { ++revoked; }
   int frames = 0;
+  int revoked = 0;
 };
 
 constexpr ConsoleLimits small_limits{2, 5, 3};
@@ -70,6 +72,22 @@ TEST(ConsoleSlots, ObserversAreBoundedPerAddressAndAGoneOneFreesItsSlot) {
   EXPECT_EQ(fourth->frames, 1);
   slots.count_slow_close();
   EXPECT_EQ(slots.counts().closed_slow, 1u);
+}
+
+// A re-issued join link: every operator console is told and forgotten, no observer.
+TEST(ConsoleSlots, RemovingTheOperatorsTellsEachAndLeavesTheObservers) {
+  ConsoleSlots slots(small_limits);
+  std::vector<std::shared_ptr<SilentConsole>> held;
+  for (const ConsoleRole role : {ConsoleRole::operator_console, ConsoleRole::operator_console, ConsoleRole::observer}) {
+    held.push_back(std::make_shared<SilentConsole>());
+    ASSERT_TRUE(slots.add(held.back(), role, "10.0.0.1", 4));
+  }
+  EXPECT_EQ(slots.operators(), 2u);
+  slots.remove_role(ConsoleRole::operator_console, [](StateSink& s) { s.access_revoked("re-issued"); });
+  EXPECT_EQ(slots.operators(), 0u);
+  EXPECT_EQ(slots.counts().observers, 1u);
+  EXPECT_EQ(held[0]->revoked + held[1]->revoked + held[2]->revoked, 2);
+  EXPECT_EQ(held[2]->revoked, 0);
 }
 
 }  // namespace
