@@ -11,6 +11,7 @@ add_library(leadtime_server STATIC
   experiments/course_monitor.cpp
   experiments/study_states.cpp
   experiments/study_repository.cpp
+  experiments/consent.cpp
   experiments/schedule_repository.cpp
   experiments/study_runs.cpp
   experiments/intent_analysis.cpp

@@ -169,8 +169,9 @@ Protocol parse_protocol(std::string_view json_text, std::string_view source) {
       f.fail("link_emulation", std::string("is not a link profile: ") + e.what());
     }
   }
-  for (auto [name, flag] : {std::pair{"counterbalance", &p.counterbalance}, std::pair{"redo_missed", &p.redo_missed},
-                            std::pair{"redo_interrupted_trials", &p.redo_interrupted_trials}}) {
+  for (auto [name, flag] :
+       {std::pair{"counterbalance", &p.counterbalance}, std::pair{"redo_missed", &p.redo_missed},
+        std::pair{"redo_interrupted_trials", &p.redo_interrupted_trials}, std::pair{"anonymous", &p.anonymous}}) {
     if (const auto* r = f.any(name)) {
       if (!r->is_boolean()) f.fail(name, "must be true or false");
       *flag = r->get<bool>();
@@ -220,7 +221,8 @@ json protocol_json(const Protocol& p) {
          {"counterbalance", p.counterbalance},
          {"virtual_delay_ms", p.virtual_delay_ms},
          {"redo_missed", p.redo_missed},
-         {"redo_interrupted_trials", p.redo_interrupted_trials}};
+         {"redo_interrupted_trials", p.redo_interrupted_trials},
+         {"anonymous", p.anonymous}};
   if (!p.link_emulation.empty()) j["link_emulation"] = p.link_emulation;
   if (p.task == Task::catching) {
     j["balls"] = to_string(p.balls);

@@ -83,6 +83,8 @@ struct Protocol {
   bool redo_missed = false;    // a missed throw is redone (Experiment 1: a miss shows no aim)
   // A trial the server stopped under (a crash, a kill) is run again when its session resumes.
   bool redo_interrupted_trials = true;
+  // No identity or consent date asked of its subjects, and no name or contact kept (server/experiments/consent.hpp).
+  bool anonymous = false;
 
   [[nodiscard]] int trials_per_subject() const noexcept;
   [[nodiscard]] int recorded_trials_per_subject() const noexcept;

@@ -97,6 +97,17 @@ struct SubjectIdentity {
   std::optional<std::string> consent_document;  // which form, e.g. its version
 };
 
+// One field of an identity changed (migrations/0013_identity_history.sql):
+// registering a subject changes each field it gives from unset.
+struct IdentityChange {
+  std::int64_t id = 0;
+  std::string changed_at;                // SQLite's UTC text
+  std::string changed_by;                // the role of the token that changed it: "experimenter"
+  std::string field;                     // "full_name", "contact", "consent_given_at" or "consent_document"
+  std::optional<std::string> old_value;  // unset: not given before
+  std::string new_value;
+};
+
 struct Subject {
   std::int64_t id = 0;
   std::int64_t study_id = 0;

@@ -1,5 +1,7 @@
 #include "server/experiments/study_repository.hpp"
 
+#include <array>
+
 #include "server/storage/named_row.hpp"
 #include "shared/core/error.hpp"
 
@@ -59,6 +61,19 @@ Subject subject_row(const NamedRow& r) {
   s.status = stored_value<RecordStatus>(r.text("status"), "subjects.status");
   s.created_at = r.text("created_at");
   return s;
+}
+
+// Each field of an identity by its column's name: its value in `now` and in `was`.
+struct IdentityField {
+  const char* name;
+  const std::optional<std::string>& now;
+  const std::optional<std::string>& was;
+};
+std::array<IdentityField, 4> identity_fields(const SubjectIdentity& now, const SubjectIdentity& was) {
+  return {{{"full_name", now.full_name, was.full_name},
+           {"contact", now.contact, was.contact},
+           {"consent_given_at", now.consent_given_at, was.consent_given_at},
+           {"consent_document", now.consent_document, was.consent_document}}};
 }
 
 template <typename E>
@@ -147,7 +162,8 @@ Protocol StudyRepository::study_protocol(std::int64_t study_id) {
   return parse_protocol(NamedRow(q).text("protocol_json"), "study " + std::to_string(study_id) + "'s protocol");
 }
 
-Subject StudyRepository::create_subject(std::int64_t study_id, const std::string& code, const SubjectFields& fields) {
+Subject StudyRepository::create_subject(std::int64_t study_id, const std::string& code, const SubjectFields& fields,
+                                        std::string_view changed_by) {
   require_study(study_id, true);
   storage::Transaction tx(db_);
   storage::Statement taken(db_, "SELECT id FROM subjects WHERE study_id = ? AND code = ?");
@@ -162,7 +178,7 @@ Subject StudyRepository::create_subject(std::int64_t study_id, const std::string
   if (!insert.step()) throw Error("the database did not return the new subject");
   const std::int64_t id = NamedRow(insert).integer("id");
   insert.reset();  // done with: a statement still stepping would hold the commit back
-  write_subject_fields(id, fields);
+  write_subject_fields(id, fields, changed_by);
   tx.commit();
   return subject(id);
 }
@@ -187,15 +203,15 @@ Subject StudyRepository::subject(std::int64_t id) {
   return s;
 }
 
-Subject StudyRepository::update_subject(std::int64_t id, const SubjectFields& fields) {
+Subject StudyRepository::update_subject(std::int64_t id, const SubjectFields& fields, std::string_view changed_by) {
   (void)subject(id);
   storage::Transaction tx(db_);
-  write_subject_fields(id, fields);
+  write_subject_fields(id, fields, changed_by);
   tx.commit();
   return subject(id);
 }
 
-void StudyRepository::write_subject_fields(std::int64_t id, const SubjectFields& fields) {
+void StudyRepository::write_subject_fields(std::int64_t id, const SubjectFields& fields, std::string_view changed_by) {
   const SubjectAnswers& a = fields.answers;
   // COALESCE keeps what an update leaves out.
   storage::Statement up(db_,
@@ -219,8 +235,21 @@ void StudyRepository::write_subject_fields(std::int64_t id, const SubjectFields&
   bind_or_null(up, 9, a.stereo.screen_width_m);
   bind_or_null(up, 10, optional_name(a.stereo.mode));
   up.bind(11, id).run();
-  if (!fields.identity) return;
-  const SubjectIdentity& who = *fields.identity;
+  if (fields.identity) write_identity(id, *fields.identity, changed_by);
+}
+
+void StudyRepository::write_identity(std::int64_t id, const SubjectIdentity& who, std::string_view changed_by) {
+  // The history first, from the identity as it is before the change.
+  const SubjectIdentity before = identity(id);
+  storage::Statement change(db_,
+                            "INSERT INTO subject_identity_changes(subject_id, changed_by, field, old_value, new_value) "
+                            "VALUES (?, ?, ?, ?, ?)");
+  for (const auto& [field, now, was] : identity_fields(who, before)) {
+    if (!now || now == was) continue;
+    change.bind(1, id).bind(2, changed_by).bind(3, std::string_view(field));
+    bind_or_null(change, 4, was);
+    change.bind(5, std::string_view(*now)).run();
+  }
   storage::Statement upsert(db_,
                             "INSERT INTO subject_identities(subject_id, full_name, contact, consent_given_at, "
                             "consent_document) VALUES (?, ?, ?, ?, ?) ON CONFLICT(subject_id) DO UPDATE SET "
@@ -234,6 +263,21 @@ void StudyRepository::write_subject_fields(std::int64_t id, const SubjectFields&
   bind_or_null(upsert, 4, who.consent_given_at);
   bind_or_null(upsert, 5, who.consent_document);
   upsert.run();
+}
+
+std::vector<IdentityChange> StudyRepository::identity_history(std::int64_t subject_id) {
+  (void)subject(subject_id);
+  storage::Statement q(db_,
+                       "SELECT id, changed_at, changed_by, field, old_value, new_value FROM subject_identity_changes "
+                       "WHERE subject_id = ? ORDER BY id");
+  q.bind(1, subject_id);
+  std::vector<IdentityChange> list;
+  while (q.step()) {
+    const NamedRow r(q);
+    list.push_back({r.integer("id"), r.text("changed_at"), r.text("changed_by"), r.text("field"),
+                    r.optional_text("old_value"), r.text("new_value")});
+  }
+  return list;
 }
 
 SubjectIdentity StudyRepository::identity(std::int64_t subject_id) {
@@ -261,6 +305,8 @@ void StudyRepository::delete_subject(std::int64_t id) {
                                          std::to_string(id) + "/archive)");
   }
   storage::Transaction tx(db_);
+  storage::Statement history(db_, "DELETE FROM subject_identity_changes WHERE subject_id = ?");
+  history.bind(1, id).run();
   storage::Statement who(db_, "DELETE FROM subject_identities WHERE subject_id = ?");
   who.bind(1, id).run();
   storage::Statement del(db_, "DELETE FROM subjects WHERE id = ?");

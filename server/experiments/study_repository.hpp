@@ -50,21 +50,27 @@ class StudyRepository {
   [[nodiscard]] Protocol study_protocol(std::int64_t study_id);
 
   // Refused (conflict) when the study has a subject with that code. Its
-  // identity, when given, goes to its own table.
-  [[nodiscard]] Subject create_subject(std::int64_t study_id, const std::string& code, const SubjectFields& fields);
+  // identity, when given, goes to its own table. `changed_by`: the role of
+  // the token writing, kept with each change of the identity.
+  [[nodiscard]] Subject create_subject(std::int64_t study_id, const std::string& code, const SubjectFields& fields,
+                                       std::string_view changed_by);
   [[nodiscard]] std::vector<Subject> subjects(std::int64_t study_id);
   // With consent_recorded.
   [[nodiscard]] Subject subject(std::int64_t id);
-  // The answers and identity fields given change; the others stay.
-  [[nodiscard]] Subject update_subject(std::int64_t id, const SubjectFields& fields);
+  // The answers and identity fields given change; the others stay. Each
+  // identity field whose value changes is kept in its history.
+  [[nodiscard]] Subject update_subject(std::int64_t id, const SubjectFields& fields, std::string_view changed_by);
   // Every field unset when none was given.
   [[nodiscard]] SubjectIdentity identity(std::int64_t subject_id);
-  // A subject with a schedule is refused (archive it); one without is deleted with its identity.
+  // Every change of its identity, oldest first.
+  [[nodiscard]] std::vector<IdentityChange> identity_history(std::int64_t subject_id);
+  // A subject with a schedule is refused (archive it); one without is deleted with its identity and its history.
   void delete_subject(std::int64_t id);
   [[nodiscard]] Subject archive_subject(std::int64_t id);
 
  private:
-  void write_subject_fields(std::int64_t id, const SubjectFields& fields);
+  void write_subject_fields(std::int64_t id, const SubjectFields& fields, std::string_view changed_by);
+  void write_identity(std::int64_t id, const SubjectIdentity& who, std::string_view changed_by);
 
   storage::Database& db_;
   std::vector<Protocol> protocols_;

@@ -116,6 +116,22 @@ std::string_view to_string(Who who) noexcept {
   return text_of(who).name;
 }
 
+std::string_view to_string(Caller caller) noexcept {
+  switch (caller) {
+    case Caller::experimenter:
+      return "experimenter";
+    case Caller::observer:
+      return "observer";
+    case Caller::operator_:
+      return "operator";
+    case Caller::watcher:
+      return "watcher";
+    case Caller::nobody:
+      break;
+  }
+  return "nobody";
+}
+
 std::string_view describe(Who who) noexcept {
   return text_of(who).words;
 }

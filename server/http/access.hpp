@@ -53,6 +53,8 @@ enum class Caller : std::uint8_t {
 
 // "experimenter_or_practice": the rule's name in --print-routes.
 [[nodiscard]] std::string_view to_string(Who who) noexcept;
+// "experimenter", "observer": the role GET /api/access names, kept with what the caller changed.
+[[nodiscard]] std::string_view to_string(Caller caller) noexcept;
 // The rule in words.
 [[nodiscard]] std::string_view describe(Who who) noexcept;
 

@@ -65,6 +65,7 @@ std::vector<Route> route_list() {
       {patch, "/api/subjects/{id}", Who::experimenter, update_subject, no_route},
       {delete_, "/api/subjects/{id}", Who::experimenter, delete_subject, no_route},
       {get, "/api/subjects/{id}/identity", Who::experimenter, get_identity, no_route},
+      {get, "/api/subjects/{id}/identity/history", Who::experimenter, get_identity_history, no_route},
       {post, "/api/subjects/{id}/archive", Who::experimenter, archive_subject, no_route},
       // Study sessions and their trials.
       {get, "/api/study-sessions/{id}", Who::reader, get_study_session, no_route},

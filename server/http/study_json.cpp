@@ -5,6 +5,7 @@
 #include <random>
 
 #include "server/config/json_fields.hpp"
+#include "server/experiments/consent.hpp"
 #include "server/experiments/study_error.hpp"
 #include "shared/core/error.hpp"
 
@@ -92,7 +93,7 @@ ex::NewStudy new_study_from(const json& body, const std::vector<ex::Protocol>& t
   });
 }
 
-SubjectRequest subject_request_from(const json& body, bool creating) {
+SubjectRequest subject_request_from(const json& body, bool creating, std::chrono::sys_days today) {
   return checked([&] {
     SubjectRequest request;
     JsonFields f(body, "");
@@ -126,6 +127,11 @@ SubjectRequest subject_request_from(const json& body, bool creating) {
       request.fields.identity = ex::SubjectIdentity{g.text("full_name", 200), g.text("contact", 200),
                                                     g.text("consent_given_at", 40), g.text("consent_document", 200)};
       g.finish();
+      const ex::SubjectIdentity& given = *request.fields.identity;
+      if (given.full_name && is_blank(*given.full_name, " \t")) g.fail("full_name", "must not be blank");
+      if (given.consent_given_at) {
+        if (const auto why = ex::consent_date_refusal(*given.consent_given_at, today)) g.fail("consent_given_at", *why);
+      }
     }
     f.finish();
     return request;
@@ -226,6 +232,19 @@ json identity_json(std::int64_t subject_id, const ex::SubjectIdentity& who) {
               {"contact", nullable(who.contact)},
               {"consent_given_at", nullable(who.consent_given_at)},
               {"consent_document", nullable(who.consent_document)}};
+}
+
+json identity_history_json(std::int64_t subject_id, const std::vector<ex::IdentityChange>& changes) {
+  json list = json::array();
+  for (const ex::IdentityChange& c : changes) {
+    list.push_back(json{{"id", c.id},
+                        {"changed_at", c.changed_at},
+                        {"changed_by", c.changed_by},
+                        {"field", c.field},
+                        {"old_value", nullable(c.old_value)},
+                        {"new_value", c.new_value}});
+  }
+  return json{{"subject_id", subject_id}, {"changes", list}};
 }
 
 json study_session_json(const ex::StudySession& s) {

@@ -5,6 +5,7 @@
 // server/experiments/study_model.hpp — a fault is a StudyError (bad request)
 // whose message names the field — and those structs as the API shows them.
 
+#include <chrono>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -24,12 +25,15 @@ namespace leadtime::server {
 
 // {"code", "age", "sex", "handedness", "familiarity": {…}, "stereo": {…},
 // "identity": {…}}: `creating` needs the code; an update may not change it
-// (`code` is then left empty).
+// (`code` is then left empty). The identity's consent date is checked
+// against `today` (experiments::consent_date_refusal), its name is not blank.
+// What the study requires is experiments::subject_fields_refusal's.
 struct SubjectRequest {
   std::string code;
   experiments::SubjectFields fields;
 };
-[[nodiscard]] SubjectRequest subject_request_from(const nlohmann::json& body, bool creating);
+[[nodiscard]] SubjectRequest subject_request_from(const nlohmann::json& body, bool creating,
+                                                  std::chrono::sys_days today);
 
 // {"subject_id"}: whom to schedule.
 [[nodiscard]] std::int64_t subject_id_from(const nlohmann::json& body);
@@ -46,6 +50,9 @@ struct SubjectRequest {
 [[nodiscard]] nlohmann::json subject_json(const experiments::Subject& subject);
 [[nodiscard]] nlohmann::json subjects_json(const std::vector<experiments::Subject>& subjects);
 [[nodiscard]] nlohmann::json identity_json(std::int64_t subject_id, const experiments::SubjectIdentity& identity);
+// {"subject_id", "changes": [{"id", "changed_at", "changed_by", "field", "old_value", "new_value"}, …]}.
+[[nodiscard]] nlohmann::json identity_history_json(std::int64_t subject_id,
+                                                   const std::vector<experiments::IdentityChange>& changes);
 // Its blocks with their progress, and the progress of all.
 [[nodiscard]] nlohmann::json study_session_json(const experiments::StudySession& session);
 [[nodiscard]] nlohmann::json study_sessions_json(const std::vector<experiments::StudySession>& sessions);

@@ -3,9 +3,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "server/experiments/consent.hpp"
 #include "server/experiments/schedule_repository.hpp"
 #include "server/experiments/study_repository.hpp"
 #include "server/experiments/study_runs.hpp"
+#include "server/http/access.hpp"
 #include "server/http/app_parts.hpp"
 #include "server/http/study_json.hpp"
 
@@ -38,6 +40,14 @@ ApiResponse act(const RouteCall& call, AppContext& app, experiments::StudySessio
       return ok(study_session_json(app.runs->pause(call.id)));
     default:
       return ok(study_session_json(app.runs->abort(call.id)));
+  }
+}
+
+// A subject's fields against what its study keeps and requires (server/experiments/consent.hpp).
+void require_what_the_study_keeps(const experiments::SubjectFields& fields, const experiments::Protocol& protocol,
+                                  bool registering) {
+  if (const auto why = experiments::subject_fields_refusal(fields, protocol.anonymous, registering)) {
+    throw experiments::StudyError(experiments::StudyError::Kind::bad_request, *why);
   }
 }
 
@@ -90,8 +100,9 @@ ApiResponse list_subjects(const RouteCall& call, AppContext& app) {
 ApiResponse create_subject(const RouteCall& call, AppContext& app) {
   experiments::StudyRepository& studies = study_repository(app);
   studies.require_study(call.id, true);  // a missing or archived study before the body's faults
-  const SubjectRequest made = subject_request_from(call.json(), true);
-  return created(subject_json(studies.create_subject(call.id, made.code, made.fields)));
+  const SubjectRequest made = subject_request_from(call.json(), true, experiments::utc_today());
+  require_what_the_study_keeps(made.fields, studies.study_protocol(call.id), true);
+  return created(subject_json(studies.create_subject(call.id, made.code, made.fields, to_string(call.caller))));
 }
 
 ApiResponse get_subject(const RouteCall& call, AppContext& app) {
@@ -100,9 +111,10 @@ ApiResponse get_subject(const RouteCall& call, AppContext& app) {
 
 ApiResponse update_subject(const RouteCall& call, AppContext& app) {
   experiments::StudyRepository& studies = study_repository(app);
-  (void)studies.subject(call.id);  // a missing subject before the body's faults
-  const SubjectRequest change = subject_request_from(call.json(), false);
-  return ok(subject_json(studies.update_subject(call.id, change.fields)));
+  const experiments::Subject subject = studies.subject(call.id);  // a missing subject before the body's faults
+  const SubjectRequest change = subject_request_from(call.json(), false, experiments::utc_today());
+  require_what_the_study_keeps(change.fields, studies.study_protocol(subject.study_id), false);
+  return ok(subject_json(studies.update_subject(call.id, change.fields, to_string(call.caller))));
 }
 
 ApiResponse delete_subject(const RouteCall& call, AppContext& app) {
@@ -112,6 +124,10 @@ ApiResponse delete_subject(const RouteCall& call, AppContext& app) {
 
 ApiResponse get_identity(const RouteCall& call, AppContext& app) {
   return ok(identity_json(call.id, study_repository(app).identity(call.id)));
+}
+
+ApiResponse get_identity_history(const RouteCall& call, AppContext& app) {
+  return ok(identity_history_json(call.id, study_repository(app).identity_history(call.id)));
 }
 
 ApiResponse archive_subject(const RouteCall& call, AppContext& app) {

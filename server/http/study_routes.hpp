@@ -27,6 +27,7 @@ namespace leadtime::server {
 [[nodiscard]] ApiResponse update_subject(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse delete_subject(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse get_identity(const RouteCall& call, AppContext& app);
+[[nodiscard]] ApiResponse get_identity_history(const RouteCall& call, AppContext& app);
 [[nodiscard]] ApiResponse archive_subject(const RouteCall& call, AppContext& app);
 
 [[nodiscard]] ApiResponse get_study_session(const RouteCall& call, AppContext& app);

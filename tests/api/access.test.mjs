@@ -8,6 +8,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { ChildProcess } from '../lib/processes.mjs';
 import { api, HANG_MS, makeKey, operatorUrl, serverBinary, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { openSocket } from '../lib/socket.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -45,7 +46,7 @@ describe('access', () => {
     const list = await api(stack.baseUrl, 'GET', '/api/studies');
     assert.equal(list.status, 200);
     assert.equal(list.json.studies.length, 1);
-    const subject = await api(stack.baseUrl, 'POST', `/api/studies/${made.json.id}/subjects`, { code: 'S01', identity: { full_name: 'Ada Example' } });
+    const subject = await api(stack.baseUrl, 'POST', `/api/studies/${made.json.id}/subjects`, consentedSubject('S01', { identity: { full_name: 'Ada Example' } }));
     assert.equal(subject.status, 201);
     for (const [method, route, body] of [
       ['PATCH', `/api/subjects/${subject.json.id}`, { age: 30 }],

@@ -13,6 +13,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { HOME, REACH_S, reachGoal, reachingProtocol, runReachingSession } from '../lib/reaching_operator.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -58,7 +59,7 @@ describe('intent analyses of recorded catching trials', () => {
     stack = await startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });
     server = stack;
     study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'reaching', protocol_definition: reachingProtocol(TRIALS) })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'R1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('R1'))).json;
     const studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     session = await runReachingSession(server, studySession.id);
     trials = query(server.dbPath, `SELECT t.id, t.recorded, t.outcome, CAST(t.started_at_ns AS TEXT) AS s, CAST(t.ended_at_ns AS TEXT) AS e

@@ -12,6 +12,7 @@ import { after, before, describe, test } from 'node:test';
 import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { api, HANG_MS, operatorUrl, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -50,7 +51,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
 
   test('each run starts at the start, ends at the finish line, and its outcome is what the robot did', async () => {
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'course', protocol_definition: protocol() })).json;
-    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'D1' })).json;
+    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('D1'))).json;
     const scheduled = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'course' })).json;
     await waitFor(async () => {
@@ -89,7 +90,7 @@ describe('running a driving-course study (server + simulated agent)', () => {
     // A wrong start is named: this server runs another map than the protocol's.
     const other = { ...protocol(), name: 'other-map', course_map: 'shared/data/maps/slalom.map' };
     const wrong = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'wrong map', protocol_definition: other })).json;
-    const ws2 = (await api(stack.baseUrl, 'POST', `/api/studies/${wrong.id}/subjects`, { code: 'W1' })).json;
+    const ws2 = (await api(stack.baseUrl, 'POST', `/api/studies/${wrong.id}/subjects`, consentedSubject('W1'))).json;
     const wrongSession = (await api(stack.baseUrl, 'POST', `/api/studies/${wrong.id}/sessions`, { subject_id: ws2.id })).json;
     const refused = await api(stack.baseUrl, 'POST', `/api/study-sessions/${wrongSession.id}/start`, { session_id: live.id });
     assert.equal(refused.status, 409);

@@ -11,6 +11,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, HANG_MS, repoRoot, startServer, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { CONSENT_DATE, consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -69,10 +70,12 @@ describe('exports', () => {
     stack = await startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });
     server = stack;
     study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'exported', protocol_definition: automaticProtocol })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, {
-      code: 'S01', age: 29, handedness: 'left', identity: { full_name: 'Ada Unexported', contact: 'ada@identity.example' },
-    })).json;
-    await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S02' });
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S01', {
+      age: 29, handedness: 'left', identity: { full_name: 'Ada Unexported', contact: 'ada@identity.example' },
+    }))).json;
+    await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S02'));
+    // A changed identity: its history holds the old name, never exported either.
+    assert.equal((await api(server.baseUrl, 'PATCH', `/api/subjects/${subject.id}`, { identity: { full_name: 'Ada Unexported Renamed' } })).status, 200);
     studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad,
@@ -164,9 +167,12 @@ describe('exports', () => {
     const subjects = unzip(file, 'subjects.jsonl').trim().split('\n').map((l) => JSON.parse(l));
     assert.deepEqual(subjects.map((s) => s.code), ['S01', 'S02']);
     assert.equal(subjects[0].age, 29);
-    assert.equal(subjects[1].age, null);
+    assert.equal(subjects[0].handedness, 'left');
+    assert.equal(subjects[1].handedness, null);
     const everything = execFileSync('unzip', ['-p', file], { encoding: 'utf8', maxBuffer: 1 << 28 });
-    assert.ok(!everything.includes('Unexported') && !everything.includes('identity.example'));
+    // Neither the identity, its earlier name in the history, nor the consent date.
+    assert.ok(!everything.includes('Unexported') && !everything.includes('identity.example') && !everything.includes('Subject S02'));
+    assert.ok(!everything.includes(CONSENT_DATE));
     const states = unzip(file, 'arm_states.jsonl').trim().split('\n');
     const want = query(server.dbPath, `SELECT count(*) AS n FROM arm_states WHERE session_id = ${studySession.session_id}`)[0].n;
     assert.equal(states.length, want);
@@ -238,7 +244,7 @@ describe('a large export', () => {
 
   test('its file is 409 while it runs, its progress grows, and it is whole when done', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'large', protocol_definition: automaticProtocol })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'L1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('L1'))).json;
     const scheduled = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'large' })).json;
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${live.id}`)).status, 200);

@@ -13,6 +13,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, HANG_MS, repoRoot, serverBinary, startServer, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const doc = JSON.parse(fs.readFileSync(path.join(repoRoot, 'docs', 'openapi.json'), 'utf8'));
@@ -75,7 +76,7 @@ describe('the OpenAPI document', () => {
     server = await startServer();
     // Real things for the {id}s, so documented methods reach their handlers.
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'openapi', protocol: 'experiment-4' })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const studySession = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const session = (await api(server.baseUrl, 'POST', '/api/sessions', {})).json;
     assert.equal((await api(server.baseUrl, 'POST', `/api/sessions/${session.id}/watch-link`, {})).status, 201);

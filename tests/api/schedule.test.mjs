@@ -13,13 +13,14 @@ import path from 'node:path';
 import WebSocket from 'ws';
 import { frameProblem, undeclaredFields } from '../../web/src/frame_schema.js';
 import { api, HANG_MS, operatorUrl, repoRoot, startServer, startStack, tempDir, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 async function studyWithSubjects(baseUrl, name, protocol, count) {
   const study = (await api(baseUrl, 'POST', '/api/studies', { name, protocol, seed: 11 })).json;
   const subjects = [];
   for (let i = 1; i <= count; ++i) {
-    const r = await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: `S${String(i).padStart(2, '0')}` });
+    const r = await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject(`S${String(i).padStart(2, '0')}`));
     assert.equal(r.status, 201, r.text);
     subjects.push(r.json);
   }
@@ -256,7 +257,7 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal((await to('cancel')).json.state, 'cancelled');
 
     const auto = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'auto states', protocol_definition: automaticProtocol(20) })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${auto.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${auto.id}/subjects`, consentedSubject('S1'))).json;
     const r = (await api(server.baseUrl, 'POST', `/api/studies/${auto.id}/sessions`, { subject_id: subject.id })).json;
     const go = async (action, body) => api(server.baseUrl, 'POST', `/api/study-sessions/${r.id}/${action}`, body);
     assert.equal((await go('start', { session_id: 999999 })).status, 409);
@@ -300,7 +301,7 @@ describe('running study sessions in the catching room (server + simulated agent)
 
   test('a study session runs its trials to the end: home, throw, outcome, pause between sets', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'auto run', protocol_definition: automaticProtocol(3, 1) })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = await liveSession();
     const trialStates = new Set();
@@ -354,7 +355,7 @@ describe('running study sessions in the catching room (server + simulated agent)
 
   test('the experimenter redoes a trial: the old one kept, marked, a new one run in its place', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'redo', protocol_definition: automaticProtocol(3) })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const trialsOf = () => query(server.dbPath, `SELECT t.id, t.number, t.state, t.redo_of, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
     const [first, , third] = trialsOf();
@@ -400,7 +401,7 @@ describe('running study sessions in the catching room (server + simulated agent)
 
   test('ending the teleoperation session during a trial aborts that trial, names why, and runs it again', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'session ended', protocol_definition: automaticProtocol(3) })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const trialsOf = () => query(server.dbPath, `SELECT t.id, t.number, t.state, t.redo_of, t.outcome, t.session_id FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${s.id} ORDER BY t.id`);
     const live = await liveSession();
@@ -443,7 +444,7 @@ describe('running study sessions in the catching room (server + simulated agent)
 
   test('a session running when the server is killed is paused on restart, its running trial aborted and run again', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'crash', protocol_definition: automaticProtocol(4) })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = await liveSession();
     await api(server.baseUrl, 'POST', `/api/study-sessions/${s.id}/start`, { session_id: live.id });

@@ -5,6 +5,7 @@
 import assert from 'node:assert/strict';
 import { after, before, describe, test } from 'node:test';
 import { api, startStack } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 describe('studies and subjects', () => {
@@ -56,7 +57,7 @@ describe('studies and subjects', () => {
       code: 'S01', age: 27, sex: 'female', handedness: 'left',
       familiarity: { ball_sports: 3, video_games: 1, rc_models: 0 },
       stereo: { eye_separation_mm: 61.5, zero_parallax_m: 3, screen_width_m: 0.52, mode: 'anaglyph' },
-      identity: { full_name: 'Ada Example', contact: 'ada@example.org', consent_given_at: '2026-12-12T09:00:00Z', consent_document: 'form v2' },
+      identity: { full_name: 'Ada Example', contact: 'ada@example.org', consent_given_at: '2026-12-12', consent_document: 'form v2' },
     });
     assert.equal(subject.status, 201, subject.text);
     const s = subject.json;
@@ -87,7 +88,7 @@ describe('studies and subjects', () => {
     assert.equal(del.status, 409);
     assert.match(del.json.error, /has 1 subjects: it is kept; archive it instead/);
     assert.equal((await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/archive`)).json.status, 'archived');
-    const late = await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S02' });
+    const late = await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S02'));
     assert.equal(late.status, 409);
     assert.match(late.json.error, /archived/);
     // A study without subjects can go.
@@ -124,7 +125,7 @@ describe('studies and subjects', () => {
     }
     // A refused subject leaves nothing behind.
     assert.equal((await api(stack.baseUrl, 'GET', `/api/studies/${study.id}/subjects`)).json.subjects.length, 0);
-    const s = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const s = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const rename = await api(stack.baseUrl, 'PATCH', `/api/subjects/${s.id}`, { code: 'S2' });
     assert.equal(rename.status, 400);
     assert.match(rename.json.error, /field 'code' cannot change/);

@@ -12,6 +12,7 @@ import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import { after, before, describe, test } from 'node:test';
 import { api, operatorUrl, serverBinary, startStack, waitFor } from '../lib/stack.mjs';
+import { CONSENT_DATE } from '../lib/subjects.mjs';
 import { openSocket, upgradeStatus } from '../lib/socket.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -33,7 +34,7 @@ describe('study data need a token', () => {
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'private', protocol: 'experiment-4' })).json;
     const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, {
       code: 'S01', age: 41, sex: 'female', handedness: 'left', familiarity: { ball_sports: 3, video_games: 1, rc_models: 0 },
-      identity: { full_name: 'Ada Example' },
+      identity: { full_name: 'Ada Example', consent_given_at: CONSENT_DATE },
     })).json;
     const studySession = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     assert.equal((await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/notes`, { text: 'S01 said the left eye tires' })).status, 201);

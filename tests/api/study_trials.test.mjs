@@ -8,6 +8,7 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { after, before, describe, test } from 'node:test';
 import { api, startServer } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 
 const protocol = {
   format: 'leadtime-protocol 1', name: 'table', task: 'catching', launcher_pattern: 'p.throws', counterbalance: false,
@@ -29,13 +30,13 @@ describe('the trials of a study', () => {
 
   test('lists each trial with subject code, block and outcome, redone ones with their replacement', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'trial table', protocol_definition: protocol })).json;
-    const s1 = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'P01' })).json;
-    const s2 = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'P02' })).json;
+    const s1 = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('P01'))).json;
+    const s2 = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('P02'))).json;
     const first = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: s1.id })).json;
     const second = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: s2.id })).json;
     // Another study's trials stay out of this one's table.
     const other = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'other table', protocol_definition: protocol })).json;
-    const o1 = (await api(server.baseUrl, 'POST', `/api/studies/${other.id}/subjects`, { code: 'P01' })).json;
+    const o1 = (await api(server.baseUrl, 'POST', `/api/studies/${other.id}/subjects`, consentedSubject('P01'))).json;
     assert.equal((await api(server.baseUrl, 'POST', `/api/studies/${other.id}/sessions`, { subject_id: o1.id })).status, 201);
 
     const empty = await api(server.baseUrl, 'GET', `/api/studies/${study.id}/trials`);

@@ -15,6 +15,7 @@ import path from 'node:path';
 import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { api, repoRoot, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 
 const VIEWPORT = { width: 1024, height: 640 };
 const TRIALS = 2;
@@ -35,7 +36,7 @@ describe('access in the experimenter pages', { timeout: 120000 }, () => {
     const map = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
     stack = await f.startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map, '--protocols', protocols] });
     study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'access study', protocol: 'access-auto' })).json;
-    subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'A01', age: 37 })).json;
+    subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('A01', { age: 37 }))).json;
     page = await f.newPage({ viewport: VIEWPORT, label: 'experimenter' });
   });
 

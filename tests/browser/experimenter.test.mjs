@@ -16,6 +16,7 @@ import { execFileSync } from 'node:child_process';
 import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { CONSENT_DATE } from '../lib/subjects.mjs';
 
 let TOKEN; // the test server's experimenter token
 const TRIALS = 3;
@@ -168,6 +169,9 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     await page.selectOption('#subject-form [data-field=handedness]', 'left');
     await page.fill('#subject-form [data-field="familiarity.ball_sports"]', '3');
     await page.fill('#subject-form [data-field="identity.full_name"]', 'Ada Example');
+    // The study's protocol is not anonymous: sex and a consent date too (tests/browser/experimenter_consent.test.mjs).
+    await page.selectOption('#subject-form [data-field=sex]', 'female');
+    await page.fill('#subject-form [data-field="identity.consent_given_at"]', CONSENT_DATE);
     await page.click('#subject-form button[type=submit]');
     await page.waitForSelector('[data-error-for=age]:not([hidden])');
     assert.equal(await text('[data-error-for=age]'), "field 'age' must be a whole number from 5 to 120");

@@ -15,6 +15,7 @@ import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { reachingProtocol, runReachingSession } from '../lib/reaching_operator.mjs';
 import { api, repoRoot, SUITE_HANG_MS } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const TRIALS = 4;
@@ -28,7 +29,7 @@ describe('the experimenter page draws the intent analyses', { timeout: SUITE_HAN
     stack = await f.startStack({ agentArgs: ['--map', map], serverArgs: ['--map', map] });
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'plotted reaches', protocol_definition: reachingProtocol(TRIALS) })).json;
     studyId = study.id;
-    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'P7' })).json;
+    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('P7'))).json;
     const studySession = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     await runReachingSession(stack, studySession.id);
     page = await f.newPage({ viewport: { width: 1280, height: 1400 }, label: 'analyses' });
@@ -125,7 +126,7 @@ describe('the experimenter page draws the intent analyses', { timeout: SUITE_HAN
     protocol.name = 'reaching-two';
     protocol.conditions = [{ ...protocol.conditions[0], interface: 'display' }, { ...protocol.conditions[0], interface: 'xr' }];
     const two = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'two interfaces', protocol_definition: protocol })).json;
-    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${two.id}/subjects`, { code: 'Q1' })).json;
+    const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${two.id}/subjects`, consentedSubject('Q1'))).json;
     assert.equal((await api(stack.baseUrl, 'POST', `/api/studies/${two.id}/sessions`, { subject_id: subject.id })).status, 201);
     const asked = [];
     page.on('request', (r) => { if (r.url().includes(`/studies/${two.id}/analyses`)) asked.push(new URL(r.url()).search); });

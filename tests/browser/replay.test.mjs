@@ -11,6 +11,7 @@ import { describe, test } from 'node:test';
 import { browserFixture, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
 import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
 const protocol = {
@@ -29,7 +30,7 @@ describe('console replay', { timeout: SUITE_HANG_MS }, () => {
     stack = await f.startStack({ agentArgs: ['--map', catchingMap], serverArgs: ['--map', catchingMap] });
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'replay', protocol_definition: protocol })).json;
     const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`,
-      { code: 'S1', stereo: { mode: 'anaglyph', eye_separation_mm: 58, zero_parallax_m: 2.5 } })).json;
+      consentedSubject('S1', { stereo: { mode: 'anaglyph', eye_separation_mm: 58, zero_parallax_m: 2.5 } }))).json;
     studySession = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     live = (await api(stack.baseUrl, 'POST', '/api/sessions', { name: 'to replay' })).json;
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad, HANG_MS, 'the arm');

@@ -7,6 +7,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -38,7 +39,7 @@ describe('agent restart during a catching study', () => {
     await waitFor(async () => (await api(baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
       15000, 'the arm to report');
     const study = (await api(baseUrl, 'POST', '/api/studies', { name: 'restart', protocol_definition: protocol })).json;
-    const person = (await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'R01' })).json;
+    const person = (await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('R01'))).json;
     const scheduled = (await api(baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: person.id })).json;
     const started = await api(baseUrl, 'POST', `/api/study-sessions/${scheduled.id}/start`, { session_id: session.id });
     assert.equal(started.status, 200, started.text);

@@ -10,6 +10,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 import { api, repoRoot, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const TMPFS_SIZE = '96m';
@@ -91,7 +92,7 @@ test('a full disk stops the study run, paused in the API as on the console; spac
     server = await startServer({ dir, agentAddress: agent.address, args: ['--map', map] });
     const health = async () => (await api(server.baseUrl, 'GET', '/api/health')).json;
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'full', protocol_definition: protocol })).json;
-    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'S1' })).json;
+    const subject = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('S1'))).json;
     const s = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json;
     const live = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'study' })).json;
     await waitFor(async () => (await api(server.baseUrl, 'GET', `/api/sessions/${live.id}`)).json.catching?.arm?.measured_joints_rad,

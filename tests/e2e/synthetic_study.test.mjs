@@ -12,6 +12,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, buildDir, HANG_MS, repoRoot, startStack, tempDir, waitFor } from '../lib/stack.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { ChildProcess, requireExecutable } from '../lib/processes.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -50,7 +51,7 @@ describe('a scheduled study operated by leadtime-subject (server + simulated age
       HANG_MS, 'the arm to report');
     const study = (await api(stack.baseUrl, 'POST', '/api/studies', { name: 'synthetic', protocol_definition: protocol })).json;
     assert.ok(study.id, JSON.stringify(study));
-    const person = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'SYN1' })).json;
+    const person = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('SYN1'))).json;
     const scheduled = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: person.id })).json;
     assert.deepEqual(scheduled.progress, { trials: 2 * trialsPerBlock, completed: 0 });
 

@@ -106,6 +106,19 @@ TEST(Protocol, DefaultsFillEachConditionAndAConditionMayOverride) {
   EXPECT_EQ(protocol_json(p).at("redo_interrupted_trials"), true);
 }
 
+TEST(Protocol, AStudyAsksForIdentityAndConsentUnlessItsProtocolIsAnonymous) {
+  const Protocol p = parse_protocol(minimal, "p.json");
+  EXPECT_FALSE(p.anonymous);
+  EXPECT_EQ(protocol_json(p).at("anonymous"), false);
+  const Protocol anonymous = parse_protocol(with(R"("anonymous": true)"), "p.json");
+  EXPECT_TRUE(anonymous.anonymous);
+  EXPECT_EQ(protocol_json(anonymous).at("anonymous"), true);
+  // What a study stores reads back the same.
+  EXPECT_TRUE(parse_protocol(protocol_json(anonymous).dump(), "stored").anonymous);
+  EXPECT_NE(error_of(with(R"("anonymous": "yes")")).find("field 'anonymous' must be true or false"), std::string::npos)
+      << error_of(with(R"("anonymous": "yes")"));
+}
+
 TEST(Protocol, EveryFaultIsNamedWithTheFileAndTheField) {
   EXPECT_NE(error_of("{").find("p.json: not valid JSON"), std::string::npos);
   EXPECT_NE(error_of(R"({"name": "x"})").find("field 'format' is required"), std::string::npos);

@@ -28,7 +28,8 @@ class ScheduleRepositoryTest : public ::testing::Test {
   std::int64_t study_with(const std::string& protocol, int subjects) {
     const Study s =
         studies_.create_study(NewStudy{"study " + std::to_string(++made_), *studies_.find_protocol(protocol), 11});
-    for (int i = 1; i <= subjects; ++i) (void)studies_.create_subject(s.id, "S0" + std::to_string(i), {});
+    for (int i = 1; i <= subjects; ++i)
+      (void)studies_.create_subject(s.id, "S0" + std::to_string(i), {}, "experimenter");
     return s.id;
   }
 
@@ -269,7 +270,7 @@ TEST_F(ScheduleRepositoryTest, AProtocolMayLeaveAnInterruptedTrialAbortedAndGoOn
   Protocol protocol = *studies_.find_protocol("experiment-4");
   protocol.redo_interrupted_trials = false;
   const Study s = studies_.create_study(NewStudy{"no redo", protocol, 11});
-  (void)studies_.create_subject(s.id, "S01", {});
+  (void)studies_.create_subject(s.id, "S01", {}, "experimenter");
   const std::int64_t id = schedule_->schedule_session(s.id, 1).id;
   (void)schedule_->change_state(id, StudySessionEvent::start);
   const std::int64_t trial = schedule_->run_plan(id).blocks.front().trials.front().id;

@@ -43,6 +43,8 @@ class ExporterTest : public ::testing::Test {
         (1, 1, 'S01', 31, 'female', 'right'), (2, 1, 'S02', NULL, NULL, 'left');
       INSERT INTO subject_identities(subject_id, full_name, contact) VALUES
         (1, 'Ada Secretname', 'ada@private.example'), (2, 'Bob Hiddenname', 'bob@private.example');
+      INSERT INTO subject_identity_changes(subject_id, changed_by, field, old_value, new_value) VALUES
+        (1, 'experimenter', 'full_name', 'Ada Oldsecret', 'Ada Secretname');
       INSERT INTO study_sessions(id, study_id, subject_id, state, square_row, condition_order, seed, session_id,
                                  started_at, ended_at)
         VALUES (1, 1, 1, 'completed', 0, '["A","B"]', 7, 1, '2026-12-12T09:00:00.000Z', '2026-12-12T10:00:00.000Z');
@@ -209,7 +211,7 @@ TEST_F(ExporterTest, NoIdentityEverAppearsInAnyFile) {
   EXPECT_EQ(std::count(names.begin(), names.end(), "subject_identities.csv"), 0);
   for (const auto& name : names) {
     const std::string text = zip.read(name);
-    for (const char* secret : {"Secretname", "Hiddenname", "private.example"}) {
+    for (const char* secret : {"Secretname", "Hiddenname", "private.example", "Oldsecret"}) {
       EXPECT_EQ(text.find(secret), std::string::npos) << secret << " in " << name;
     }
   }
@@ -226,12 +228,12 @@ TEST_F(ExporterTest, TheDictionaryDescribesEveryColumnOfEveryExportedTable) {
   for (const auto& name : zip.names()) {
     if (name.ends_with(".csv") && name != "data_dictionary.csv") exported.insert(name.substr(0, name.size() - 4));
   }
-  // Every table of the schema is exported, except the identities, the
-  // bookkeeping ones and the access tokens (hashes that admit nobody, but no data).
+  // Every table of the schema is exported, except the identities and their
+  // history, the bookkeeping ones and the access tokens (hashes that admit nobody, but no data).
   storage::Database db(db_path_);
   storage::Statement tables(db, "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%'");
-  const std::set<std::string> not_exported = {"subject_identities", "square_assignments", "schema_version",
-                                              "observer_tokens"};
+  const std::set<std::string> not_exported = {"subject_identities", "subject_identity_changes", "square_assignments",
+                                              "schema_version", "observer_tokens"};
   while (tables.step()) {
     const std::string t = tables.column_text(0);
     if (not_exported.contains(t)) continue;

@@ -71,6 +71,7 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
       {"PATCH", "/api/subjects/{id}", "experimenter"},
       {"DELETE", "/api/subjects/{id}", "experimenter"},
       {"GET", "/api/subjects/{id}/identity", "experimenter"},
+      {"GET", "/api/subjects/{id}/identity/history", "experimenter"},
       {"POST", "/api/subjects/{id}/archive", "experimenter"},
       {"GET", "/api/study-sessions/{id}", "reader"},
       {"GET", "/api/study-sessions/{id}/notes", "reader"},

@@ -24,6 +24,9 @@ std::string bad_request_of(F&& f) {
   return ex::study_refusal_of(f, StudyError::Kind::bad_request);
 }
 
+// The date a body is checked on.
+constexpr std::chrono::sys_days json_today{std::chrono::year{2026} / std::chrono::December / 24};
+
 std::set<std::string> keys(const json& j) {
   std::set<std::string> k;
   for (const auto& [key, value] : j.items()) k.insert(key);
@@ -62,7 +65,7 @@ TEST(StudyJson, ANewStudyNamesEachBadField) {
 
 TEST(StudyJson, ASubjectsFieldsAreCheckedOneByOne) {
   const auto refusal = [](const std::string& body, bool creating = true) {
-    return bad_request_of([&] { (void)subject_request_from(json::parse(body), creating); });
+    return bad_request_of([&] { (void)subject_request_from(json::parse(body), creating, json_today); });
   };
   EXPECT_EQ(refusal("{}"), "field 'code' is required (a string)");
   EXPECT_EQ(refusal(R"({"code": "Jane Doe"})"),
@@ -82,6 +85,21 @@ TEST(StudyJson, ASubjectsFieldsAreCheckedOneByOne) {
             "stereo: field 'mode' must be one of \"mono\", \"anaglyph\", \"side-by-side\", \"cross-eyed\", "
             "\"top-bottom\", \"xr\"");
   EXPECT_EQ(refusal(R"({"code": "S9", "identity": {"ssn": "1"}})"), "identity: unknown field 'ssn'");
+  // The consent date is a date, a real one, not after the server's date (and a day), when created or changed.
+  for (const bool creating : {true, false}) {
+    const std::string code = creating ? R"("code": "S9", )" : "";
+    const auto consent = [&](const std::string& date) {
+      return refusal("{" + code + R"("identity": {"consent_given_at": ")" + date + R"("}})", creating);
+    };
+    EXPECT_EQ(consent("yesterday"),
+              "identity: field 'consent_given_at' must be a date as YYYY-MM-DD, e.g. 2026-12-24 (not \"yesterday\")");
+    EXPECT_EQ(consent("2026-02-30"), "identity: field 'consent_given_at' is not a calendar date: 2026-02 has 28 days");
+    EXPECT_EQ(consent("2026-12-31"),
+              "identity: field 'consent_given_at' is in the future: 2026-12-31 is after the server's date, 2026-12-24 "
+              "(UTC), by more than a day");
+    EXPECT_EQ(refusal("{" + code + R"("identity": {"full_name": " "}})", creating),
+              "identity: field 'full_name' must not be blank");
+  }
   EXPECT_EQ(refusal(R"({"code": "S9", "nick": "x"})"), "unknown field 'nick'");
   EXPECT_EQ(refusal(R"({"code": "S2"})", false), "field 'code' cannot change: it names the subject in every record");
   EXPECT_EQ(refusal("null"), "expected a JSON object");
@@ -90,7 +108,7 @@ TEST(StudyJson, ASubjectsFieldsAreCheckedOneByOne) {
       subject_request_from(json::parse(R"({"code": "S01", "age": 27, "sex": "other", "handedness": "ambidextrous",
                       "familiarity": {"video_games": 4}, "stereo": {"zero_parallax_m": 3, "mode": "cross-eyed"},
                       "identity": {"contact": "c@example.org"}})"),
-                           true);
+                           true, json_today);
   EXPECT_EQ(r.code, "S01");
   EXPECT_EQ(r.fields.answers.age, 27);
   EXPECT_EQ(r.fields.answers.sex, ex::Sex::other);
@@ -103,8 +121,12 @@ TEST(StudyJson, ASubjectsFieldsAreCheckedOneByOne) {
   EXPECT_EQ(r.fields.identity->contact, "c@example.org");
   EXPECT_FALSE(r.fields.identity->full_name.has_value());
   // An empty identity is an identity given (its row is made), none is not.
-  EXPECT_TRUE(subject_request_from(json::parse(R"({"code": "S02", "identity": {}})"), true).fields.identity);
-  EXPECT_FALSE(subject_request_from(json::parse(R"({"age": 30})"), false).fields.identity);
+  EXPECT_TRUE(
+      subject_request_from(json::parse(R"({"code": "S02", "identity": {}})"), true, json_today).fields.identity);
+  EXPECT_EQ(subject_request_from(json::parse(R"({"identity": {"consent_given_at": "2024-02-29"}})"), false, json_today)
+                .fields.identity->consent_given_at,
+            "2024-02-29");
+  EXPECT_FALSE(subject_request_from(json::parse(R"({"age": 30})"), false, json_today).fields.identity);
 }
 
 TEST(StudyJson, SchedulesNotesAndStartsNameTheirFields) {
@@ -161,6 +183,16 @@ TEST(StudyJson, EachViewHasTheFieldsTheApiHasAlwaysSent) {
   EXPECT_EQ(subject_json(subject)["consent_recorded"], false);
   EXPECT_EQ(keys(identity_json(1, {})),
             (std::set<std::string>{"subject_id", "full_name", "contact", "consent_given_at", "consent_document"}));
+  const json history = identity_history_json(
+      1, {ex::IdentityChange{3, "2026-12-24T17:00:00.000Z", "experimenter", "full_name", std::nullopt, "Ada"},
+          ex::IdentityChange{4, "2026-12-24T17:05:00.000Z", "experimenter", "full_name", "Ada", "Ada L."}});
+  EXPECT_EQ(keys(history), (std::set<std::string>{"subject_id", "changes"}));
+  ASSERT_EQ(history["changes"].size(), 2u);
+  EXPECT_EQ(keys(history["changes"][0]),
+            (std::set<std::string>{"id", "changed_at", "changed_by", "field", "old_value", "new_value"}));
+  EXPECT_TRUE(history["changes"][0]["old_value"].is_null());
+  EXPECT_EQ(history["changes"][1]["old_value"], "Ada");
+  EXPECT_EQ(history["changes"][1]["new_value"], "Ada L.");
 
   ex::StudySession s;
   s.id = 5;

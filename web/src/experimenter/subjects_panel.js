@@ -1,8 +1,10 @@
-// A study's subjects: the table, the form that registers one or edits its
-// answers and stereo settings (the identity only when registering), the
+// A study's subjects: the table, the form that registers one (with the
+// identity and consent its protocol requires unless it is anonymous) or edits
+// its answers, stereo settings and identity (its history on request), the
 // identity shown only when asked for, and archiving.
 import { clear, h, writeButton } from './dom.js';
 import { fieldRow, formBody, formError, numberInput, onSubmit, select } from './forms.js';
+import { identityHistoryTable, localDate } from './identity_history.js';
 
 const SEX = [['', '—'], ['female'], ['male'], ['other'], ['undisclosed']];
 const HANDEDNESS = [['', '—'], ['right'], ['left'], ['ambidextrous']];
@@ -59,42 +61,88 @@ export class SubjectsPanel {
   form() {
     const s = this.editing;
     const write = this.app.canWrite();
+    const anonymous = this.study.protocol?.anonymous === true;
+    // What registering in a study that is not anonymous must give (server/experiments/consent.hpp).
+    const required = !s && !anonymous;
+    const need = (label, control) => {
+      if (!required) return [label, control];
+      control.required = true;
+      control.setAttribute('aria-required', 'true');
+      return [`${label} (required)`, control];
+    };
     const val = (v) => (v === null || v === undefined ? '' : String(v));
-    const code = h('input', { type: 'text', value: s ? s.code : '', disabled: Boolean(s), maxLength: 32 });
+    // A new subject's code is required in any study; it never changes.
+    const code = h('input', { type: 'text', value: s ? s.code : '', disabled: Boolean(s), maxLength: 32, required: !s, 'aria-required': s ? null : 'true' });
+    // The edited subject's identity history, shown on request without redrawing what the form holds.
+    const history = h('div', { class: 'identity-history', style: 'grid-column: 1 / -1', hidden: true });
     const form = h('form', { id: 'subject-form', class: 'grid-form', noValidate: true },
       h('h3', {}, s ? `Edit subject ${s.code}` : 'Register a subject'),
-      fieldRow('code', code, 'code'),
-      fieldRow('age', numberInput({ min: 5, max: 120, step: 1, value: val(s?.age) }), 'age'),
-      fieldRow('sex', select(SEX, s?.sex ?? ''), 'sex'),
+      required ? h('p', { class: 'hint', id: 'consent-rule', style: 'grid-column: 1 / -1' },
+        "The study's protocol is not anonymous: registering needs who the subject is, the date they gave consent, their age and sex.") : null,
+      fieldRow(s ? 'code' : 'code (required)', code, 'code'),
+      fieldRow(...need('age', numberInput({ min: 5, max: 120, step: 1, value: val(s?.age) })), 'age'),
+      fieldRow(...need('sex', select(SEX, s?.sex ?? '')), 'sex'),
       fieldRow('handedness', select(HANDEDNESS, s?.handedness ?? ''), 'handedness'),
       FAMILIARITY.map(([k, label]) => fieldRow(`familiarity: ${label}`, numberInput({ min: 0, max: 4, step: 1, value: val(s?.familiarity[k]) }), `familiarity.${k}`)),
       fieldRow('stereo mode', select(STEREO_MODES, s?.stereo.mode ?? ''), 'stereo.mode'),
       fieldRow('eye separation [mm]', numberInput({ step: 0.1, value: val(s?.stereo.eye_separation_mm) }), 'stereo.eye_separation_mm'),
       fieldRow('zero parallax [m]', numberInput({ step: 0.01, value: val(s?.stereo.zero_parallax_m) }), 'stereo.zero_parallax_m'),
       fieldRow('screen width [m]', numberInput({ step: 0.01, value: val(s?.stereo.screen_width_m) }), 'stereo.screen_width_m'),
-      s ? null : [
-        fieldRow('identity: full name', h('input', { type: 'text' }), 'identity.full_name'),
-        fieldRow('identity: contact', h('input', { type: 'text' }), 'identity.contact'),
-        fieldRow('identity: consent given at', h('input', { type: 'text', placeholder: '2026-12-12T09:00:00Z' }), 'identity.consent_given_at'),
-        fieldRow('identity: consent document', h('input', { type: 'text' }), 'identity.consent_document'),
-      ],
+      this.identityRows(s, anonymous, need),
       h('div', { class: 'form-buttons' },
         writeButton(write, s ? 'save' : 'register', null, { type: 'submit' }),
-        s ? h('button', { type: 'button', on: { click: () => this.edit(null) } }, 'cancel') : null),
-      formError());
+        s ? h('button', { type: 'button', on: { click: () => this.edit(null) } }, 'cancel') : null,
+        s ? writeButton(write, 'identity history', (e) => this.toggleHistory(s, history, e.currentTarget), { id: 'identity-history-button' }) : null),
+      formError(),
+      history);
     return onSubmit(form, async () => {
       const body = formBody(form);
       if (s) await this.app.api.patch(`/api/subjects/${s.id}`, body);
       else await this.app.api.post(`/api/studies/${this.study.id}/subjects`, body);
       this.editing = null;
+      // A changed identity shown on request is read again.
+      if (s && this.identities.has(s.id)) this.identities.set(s.id, await this.app.api.get(`/api/subjects/${s.id}/identity`));
       await this.load();
       this.onChange();
     });
   }
 
+  // Registering: the identity and consent the study asks for. Editing: a
+  // field filled changes that field (the others stay), each change kept.
+  identityRows(s, anonymous, need) {
+    const unchanged = s ? { placeholder: 'unchanged' } : {};
+    const text = () => h('input', { type: 'text', maxLength: 200, ...unchanged });
+    // A date picker that offers no day after the experimenter's today.
+    const consent = h('input', { type: 'date', min: '1900-01-01', max: localDate() });
+    return [
+      h('h3', {}, s ? 'Identity and consent: a field filled in changes it, every change is kept' : 'Identity and consent'),
+      anonymous
+        ? h('p', { class: 'hint', style: 'grid-column: 1 / -1' }, "The study's protocol is anonymous: no name or contact is kept.")
+        : [fieldRow(...need('full name', text()), 'identity.full_name'), fieldRow('contact', text(), 'identity.contact')],
+      fieldRow(...need('consent date', consent), 'identity.consent_given_at'),
+      fieldRow('consent document', h('input', { type: 'text', maxLength: 200, placeholder: s ? 'unchanged' : 'e.g. form v2' }), 'identity.consent_document'),
+    ];
+  }
+
   edit(subject) {
     this.editing = subject;
     this.render();
+  }
+
+  async toggleHistory(s, box, button) {
+    if (!box.hidden) {
+      box.hidden = true;
+      button.textContent = 'identity history';
+      return;
+    }
+    try {
+      const { changes } = await this.app.api.get(`/api/subjects/${s.id}/identity/history`);
+      clear(box, identityHistoryTable(s.id, changes));
+      box.hidden = false;
+      button.textContent = 'hide identity history';
+    } catch (err) {
+      this.app.notice(err.message);
+    }
   }
 
   async toggleIdentity(s) {
