@@ -8,6 +8,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, repoRoot, startAgent, startServer, tempDir, waitFor } from '../lib/stack.mjs';
 import { openReadyOperator } from '../lib/ready_operator.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { query } from '../lib/sqlite.mjs';
 
 const catchingMap = path.join(repoRoot, 'shared', 'data', 'maps', 'catching.map');
@@ -39,7 +40,7 @@ describe('agent restart during a catching study', () => {
     await waitFor(async () => (await api(baseUrl, 'GET', `/api/sessions/${session.id}`)).json.catching?.arm?.measured_joints_rad,
       15000, 'the arm to report');
     const study = (await api(baseUrl, 'POST', '/api/studies', { name: 'restart', protocol_definition: protocol })).json;
-    const person = (await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'R01' })).json;
+    const person = (await api(baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('R01'))).json;
     const scheduled = (await api(baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: person.id })).json;
     // An operator who says ready: no trial starts before.
     await openReadyOperator(server.wsUrl, session);
