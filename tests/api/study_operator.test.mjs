@@ -14,6 +14,7 @@ import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { api, HANG_MS, operatorUrl, repoRoot, startStack, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { openReadyOperator } from '../lib/ready_operator.mjs';
+import { consentedSubject } from '../lib/subjects.mjs';
 import { openSocket, upgradeStatus } from '../lib/socket.mjs';
 import { query } from '../lib/sqlite.mjs';
 
@@ -45,7 +46,7 @@ describe('a study session\'s live session and its operator', () => {
     assert.ok(study.id, JSON.stringify(study));
     const out = [];
     for (let i = 1; i <= subjects; ++i) {
-      const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: `P${i}` })).json;
+      const subject = (await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject(`P${i}`))).json;
       out.push((await api(stack.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: subject.id })).json);
     }
     return out;
