@@ -6,6 +6,7 @@ add_library(leadtime_server STATIC
   config/config_digest.cpp
   experiments/latin_square.cpp
   experiments/protocol.cpp
+  experiments/protocol_display.cpp
   experiments/schedule.cpp
   experiments/trial_runner.cpp
   experiments/course_monitor.cpp

@@ -195,6 +195,7 @@ Protocol parse_protocol(std::string_view json_text, std::string_view source) {
       }
     }
   }
+  p.display = read_display(f.object("display"), where + "display: ", p.task, p.instruction);
   check_sources(f, p);
   if (time_limit_given && p.task != Task::driving) f.fail("course_time_limit_s", "is for driving protocols");
   f.finish();
@@ -240,6 +241,7 @@ json protocol_json(const Protocol& p) {
     conditions.push_back(cj);
   }
   j["conditions"] = conditions;
+  j["display"] = display_json(p.display, p.task);
   return j;
 }
 

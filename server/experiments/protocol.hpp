@@ -28,6 +28,8 @@
 #include <string_view>
 #include <vector>
 
+#include "server/experiments/protocol_display.hpp"
+
 namespace leadtime::server::experiments {
 
 enum class Task : std::uint8_t { catching, driving };
@@ -83,6 +85,7 @@ struct Protocol {
   bool redo_missed = false;    // a missed throw is redone (Experiment 1: a miss shows no aim)
   // A trial the server stopped under (a crash, a kill) is run again when its session resumes.
   bool redo_interrupted_trials = true;
+  Display display;  // what the subject sees and is told (protocol_display.hpp)
 
   [[nodiscard]] int trials_per_subject() const noexcept;
   [[nodiscard]] int recorded_trials_per_subject() const noexcept;

@@ -136,6 +136,8 @@ void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, 
   schedule_.bind_session(id, *session_id);
   runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), params, "",
                       subject_view(studies_.subject(current.subject_id)), std::move(course), std::nullopt});
+  runs_.back().display = json{{"display", display_view(plan.protocol.display, plan.protocol.task)},
+                               {"instructions", plan.protocol.display.instructions}};
 }
 
 StudySession StudyRuns::start(std::int64_t id, std::optional<std::int64_t> session_id) {
@@ -318,7 +320,9 @@ void StudyRuns::tick() {
                {"message", "stopped: " + reason + "; it can resume once the database takes writes again"}});
       continue;
     }
-    session->set_trial_view(view_json(run.runner->view(), run.subject, run.course != nullptr));
+    json view = view_json(run.runner->view(), run.subject, run.course != nullptr);
+    view.update(run.display);
+    session->set_trial_view(view);
   }
   for (const auto& [id, view] : done) drop(id, view);
 }

@@ -94,6 +94,9 @@ class StudyRuns {
     // A driving study: the course's runs, and the newest pose seen.
     std::unique_ptr<CourseMonitor> course;
     std::optional<CoursePose> last_pose;
+    // The protocol's display block and instructions, for the subject's
+    // console (state.trial.display and .instructions).
+    nlohmann::json display = nlohmann::json::object();
   };
 
   void tick();

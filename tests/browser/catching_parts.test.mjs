@@ -128,7 +128,7 @@ describe('catching and trial blocks of a state frame', () => {
   }
 
   test('a trial state outside the scheduler\'s list is refused, naming it', () => {
-    assert.throws(() => parseServerFrame(stateFrame({ trial: { state: 'started' } })), /field 'trial.state' must be "idle" or "home_required"/);
+    assert.throws(() => parseServerFrame(stateFrame({ trial: { state: 'started' } })), /field 'trial.state' must be "idle" or "waiting_operator" or "waiting_ready" or "home_required"/);
     assert.throws(() => parseServerFrame(stateFrame({ trial: { state: 'go', number: 1.5 } })), /field 'trial.number' must be a count/);
   });
 

@@ -29,10 +29,10 @@ export async function launchBrowser({ args = [] } = {}) {
 }
 
 // Runs in the page before its own scripts: every input message the console
-// sends (drive `input` and `arm_target`), every state frame it receives with
+// sends (drive `input` and `arm_target`; a subject's `ready` apart), every state frame it receives with
 // its arrival time, and the server's error frames' messages.
 function recordWire() {
-  const wire = { sent: [], frames: [], errors: [], opened: 0 };
+  const wire = { sent: [], frames: [], errors: [], opened: 0, ready: [] };
   window.__wire = wire;
   const Native = window.WebSocket;
   const send = Native.prototype.send;
@@ -40,6 +40,7 @@ function recordWire() {
     try {
       const message = JSON.parse(data);
       if (message.type === 'input' || message.type === 'arm_target') wire.sent.push({ ...message, at: performance.now() });
+      if (message.type === 'ready') wire.ready.push({ ...message, at: performance.now() });
     } catch {
       // not JSON: the server will say so
     }

@@ -72,6 +72,8 @@ export class CatchingView {
     this.ring = new Float64Array(RING_POINTS * 3);
     this.group.add(this.ball, this.line, this.funnel);
     this.samplesShown = 0;
+    // What a study's protocol lets its subject see (SceneView.setDisplay).
+    this.allowed = { ball: true, trajectory: true, funnel: true };
   }
 
   // catching: a state frame's catching block (state_frame.js), or
@@ -79,7 +81,7 @@ export class CatchingView {
   // flight is carried on (velocity and gravity; drag is negligible so briefly).
   update(catching, carry_s = 0) {
     const ball = catching?.ball ?? null;
-    this.ball.visible = ball !== null;
+    this.ball.visible = ball !== null && this.allowed.ball;
     if (ball) {
       const t = ball.in_flight ? carry_s : 0;
       const [x, y, z] = ball.position_m;
@@ -90,8 +92,8 @@ export class CatchingView {
     const samples = catching?.trajectory ?? null;
     const n = samples ? samples.length : 0;
     this.samplesShown = n >= 2 ? n : 0;
-    this.line.visible = this.samplesShown > 0;
-    this.funnel.visible = this.samplesShown > 0;
+    this.line.visible = this.samplesShown > 0 && this.allowed.trajectory;
+    this.funnel.visible = this.samplesShown > 0 && this.allowed.funnel;
     if (!this.samplesShown) return;
     let travelled = 0;
     for (let i = 0; i < n; i += 1) {

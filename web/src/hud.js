@@ -59,6 +59,8 @@ function droppedTotal(link) {
 // The trial as the scheduler reports it, in the words an operator acts on.
 const TRIAL_WORDS = {
   idle: 'waiting for the experimenter',
+  waiting_operator: 'waiting for the operator to connect',
+  waiting_ready: 'waiting for the operator\'s ready (or the experimenter\'s go)',
   home_required: 'bring the robot to the home position',
   ready: 'ready',
   go: 'GO',
@@ -68,13 +70,15 @@ const TRIAL_WORDS = {
   aborted: 'aborted',
 };
 
-export function trialText(trial) {
+// room: 'catching' (the can is brought to the marked home) or 'driving'.
+export function trialText(trial, room = 'driving') {
   if (!trial) return '—';
   const count = trial.number === undefined ? '' : `trial ${trial.number}${trial.of === undefined ? '' : ` of ${trial.of}`} · `;
   // A driving course says where its start is instead of the arm's home position.
   if (trial.state === 'home_required' && trial.message) return `${count}${trial.message}`;
   const message = trial.message ? ` · ${trial.message}` : '';
-  return `${count}${TRIAL_WORDS[trial.state]}${message}`;
+  const words = trial.state === 'home_required' && room === 'catching' ? 'bring the can to the marked home position' : TRIAL_WORDS[trial.state];
+  return `${count}${words}${message}`;
 }
 
 // Which control has the arm, from the server's arm.mode (assisted alone from
@@ -146,6 +150,8 @@ export class Hud {
       error: pick('error'),
     };
     this.status = 'connecting';
+    this.room = 'driving';
+    this.problemListener = null; // also told every problem (the subject's panel)
     this.armSource = null; // the input that last placed the arm's target from this console
   }
 
@@ -181,6 +187,18 @@ export class Hud {
     const el = this.fields.error;
     el.hidden = !message;
     el.textContent = message ?? '';
+    if (this.problemListener) this.problemListener(message);
+  }
+
+  // 'catching' or 'driving': each room's rows only (a catching room has no pose, speed or drive command).
+  setRoom(room) {
+    this.room = room;
+    this.root.dataset.room = room;
+  }
+
+  // The details folded away (key H): the title, the status and the trial row stay.
+  setCollapsed(collapsed) {
+    this.root.dataset.collapsed = String(collapsed);
   }
 
   showState(state) {
@@ -218,7 +236,7 @@ export class Hud {
     this.write('delay', delay.length ? delay.join(' · ') : '—');
     this.fields.watchdog.hidden = !link.watchdog_stop;
     if (this.fields.armWatchdog) this.fields.armWatchdog.hidden = !state.catching?.arm.watchdog_stop;
-    this.write('trial', trialText(state.trial));
+    this.write('trial', trialText(state.trial, this.room));
     if (this.fields.trial) this.fields.trial.dataset.state = state.trial ? state.trial.state : '';
     this.write('catching', catchingText(state.catching));
     if (this.fields.catching) this.fields.catching.dataset.armMode = state.catching?.arm.mode ?? '';

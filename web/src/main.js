@@ -11,6 +11,7 @@ import { SessionLink, Status } from './session_link.js';
 import { StereoPanel } from './stereo_panel.js';
 import { StereoSettings, pageStorage } from './stereo_settings.js';
 import { StateFeed } from './state_feed.js';
+import { SubjectDisplay } from './subject_display.js';
 import { ToggleControl } from './toggle_control.js';
 import { ReplayControls, replayTarget } from './replay_controls.js';
 import { XrControllerInput } from './xr_controller_input.js';
@@ -84,6 +85,20 @@ const cameraToggle = new ToggleControl({
     cameraToggle.show(view.cameraMode === CameraModes.orbit);
   },
 });
+// H folds the technical HUD's details away (the trial row stays).
+const hudToggle = new ToggleControl({
+  element: document.getElementById('hud-toggle'),
+  code: 'KeyH',
+  initial: false,
+  onToggle: (collapsed) => setHudCollapsed(collapsed),
+});
+function setHudCollapsed(collapsed) {
+  hud.setCollapsed(collapsed);
+  hudToggle.show(collapsed);
+  const button = document.getElementById('hud-toggle');
+  button.setAttribute('aria-expanded', String(!collapsed));
+  button.firstChild.textContent = collapsed ? 'details ' : 'hide ';
+}
 const muteLabel = document.getElementById('mute-label');
 function showMuted(muted) {
   muteToggle.show(muted);
@@ -115,8 +130,13 @@ const xrSession = new XrSessionControl({
   onProblem: (message) => hud.setProblem(message),
 });
 
+// A study's subject sees the subject's display (subject_display.js); Ready sends {"type":"ready"}.
+const subject = new SubjectDisplay(document, { onReady: () => page.link?.send({ type: 'ready' }) });
+hud.problemListener = (message) => subject.setProblem(message);
+
 const page = {
   status: Status.connecting,
+  subjectDisplayKey: null, // the display block the view was last given
   subjectStereo: null, // the subject whose stereo settings this page uses
   subjectStereoKey: null,
   lastSource: 'keyboard',
@@ -178,6 +198,8 @@ Object.defineProperty(window, 'leadtime', {
       return {
         arm: arm ? { joints_rad: [...arm.joints_rad], assistedShown: arm.assistedShown, dimmed: arm.dimmed, canWorld: arm.canWorldPosition().toArray() } : null,
         ballVisible: c.ball.visible,
+        trajectoryVisible: c.line.visible,
+        funnelVisible: c.funnel.visible,
         ballWorld: c.ball.position.toArray(),
         trajectorySamples: c.samplesShown,
         cues: { ...feed.cues },
@@ -188,6 +210,11 @@ Object.defineProperty(window, 'leadtime', {
     // {mode, eyeSeparation_m, zeroParallax_m, screenWidth_m}
     get stereo() { return stereo.values; },
     get subjectStereo() { return page.subjectStereo; },
+    // {active, informed, display, instructionsShown, readyShown, readySent, count, now}: the subject's view.
+    get subject() { return subject.status(); },
+    get homeMarker() { return { visible: view.homeMarker.group.visible, world: view.homeMarker.group.position.toArray() }; },
+    get hudCollapsed() { return hud.root.dataset.collapsed === 'true'; },
+    get sceneShown() { return view.world ? view.world.group.visible : false; },
     // The last frame's eye cameras: projection and world matrices, frustums, viewports.
     stereoDebug: () => view.output.debug(),
   }),
@@ -246,6 +273,7 @@ function onScene(scene) {
   view.setWorld(scene);
   page.armHome = scene?.arm ? homeTarget(scene.arm) : null;
   pad.setLabels(page.armHome ? ARM_PAD_LABELS : DRIVE_PAD_LABELS);
+  hud.setRoom(page.armHome ? 'catching' : 'driving');
   document.getElementById('pad-hint').innerHTML = page.armHome ? ARM_HINT : DRIVE_HINT;
 }
 
@@ -257,7 +285,21 @@ function setStatus(status) {
 function onState(state) {
   if (state.replay && replayControls) replayControls.update(state.replay);
   if (state.trial?.subject) useSubjectStereo(state.trial.subject);
-  feed.accept(state, performance.now());
+  feed.accept(showToSubject(state), performance.now());
+}
+
+// A study's subject at this console: what the protocol's display allows,
+// drawn and sounded; the state as the subject may see it.
+function showToSubject(state) {
+  const shown = subject.accept(state, { role: hud.role, observing, room: page.armHome ? 'catching' : 'driving' });
+  if (!subject.active) return shown;
+  const key = JSON.stringify(subject.display);
+  if (key !== page.subjectDisplayKey) {
+    page.subjectDisplayKey = key;
+    view.setDisplay(subject.viewDisplay());
+    feed.audio = subject.display.cues ? audio : null;
+  }
+  return shown;
 }
 
 let replayControls = null;
@@ -357,6 +399,7 @@ function connect(session) {
   // This release only has the simulated agent, so the badge stays unless the
   // server says outright that the robot is real.
   document.getElementById('sim-badge').hidden = session.simulated_robot === false;
+  document.getElementById('sim-note').hidden = session.simulated_robot === false;
   if (session.status !== 'active') {
     setStatus(Status.disconnected);
     hud.setProblem(`session ${session.id} has ended; open the console without ?session= to start a new one`);

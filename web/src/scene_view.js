@@ -1,11 +1,13 @@
 import * as THREE from 'three';
 import { ArmModel } from './arm_model.js';
+import { homeTarget } from './arm_target.js';
 import { CameraModes, CameraRig } from './camera_rig.js';
 import { CatchingView } from './catching_view.js';
 import { CommandArrow } from './command_arrow.js';
 import { FloorGrid } from './floor_grid.js';
 import { worldFromRobot } from './frames.js';
 import { GhostModel } from './ghost_model.js';
+import { HomeMarker } from './home_marker.js';
 import { PathTrail } from './path_trail.js';
 import { PoseInterpolator } from './pose_interpolator.js';
 import { RobotModel } from './robot_model.js';
@@ -90,6 +92,9 @@ export class SceneView {
     this.arm = null; // an ArmModel in a catching room
     this.catching = new CatchingView();
     this.scene.add(this.catching.group);
+    this.homeMarker = new HomeMarker();
+    this.scene.add(this.homeMarker.group);
+    this.sceneAllowed = true;
     this.armWorld = new THREE.Vector3();
 
     // In a headset three.js draws from the viewer's pose in the session's
@@ -131,7 +136,10 @@ export class SceneView {
   setWorld(scene) {
     if (this.world) this.world.dispose();
     this.world = scene ? new WorldModel(scene) : null;
-    if (this.world) this.scene.add(this.world.group);
+    if (this.world) {
+      this.world.group.visible = this.sceneAllowed;
+      this.scene.add(this.world.group);
+    }
     if (this.arm) this.arm.dispose();
     this.arm = scene?.arm ? new ArmModel(scene.arm) : null;
     const driving = this.arm === null;
@@ -141,9 +149,20 @@ export class SceneView {
       this.armWorld.copy(this.arm.group.position).setY(0);
       this.rig.setProfile(ARM_VIEW);
       this.rig.aim(scene.arm.base.heading_rad);
+      this.homeMarker.place(homeTarget(scene.arm), scene.arm.can.radius_m);
     } else {
+      this.homeMarker.place(null);
       this.rig.setProfile(null);
     }
+  }
+
+  // What may be drawn (a study's protocol for its subject, docs/protocols.md#display):
+  // {scene, ball, trajectory, funnel, homeMarker}, each true by default.
+  setDisplay({ scene = true, ball = true, trajectory = true, funnel = true, homeMarker = true }) {
+    this.sceneAllowed = scene;
+    if (this.world) this.world.group.visible = scene;
+    this.catching.allowed = { ball, trajectory, funnel };
+    this.homeMarker.setAllowed(homeMarker);
   }
 
   get worldObjects() {

@@ -178,6 +178,9 @@ function parseCatching(catching) {
 function parseTrial(trial) {
   const out = { state: trial.state, ...pick(trial, ['number', 'of', 'message'], false) };
   if (trial.subject !== undefined) out.subject = parseSubject(trial.subject);
+  // What the protocol lets its subject see, and the words shown before the first trial.
+  if (trial.display !== undefined) out.display = pick(trial.display, ['scene', 'cues', 'ball', 'trajectory', 'funnel', 'home_marker']);
+  if (trial.instructions !== undefined) out.instructions = trial.instructions;
   return out;
 }
 
