@@ -42,7 +42,6 @@ function countIn(pixels, centre, radius, predicate) {
   return n;
 }
 
-
 describe('console catching visuals', { timeout: SUITE_HANG_MS }, () => {
   let stack;
   let page;

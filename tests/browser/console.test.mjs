@@ -102,6 +102,17 @@ describe('operator console', { timeout: SUITE_HANG_MS }, () => {
     assert.ok(Math.abs(sideways) < MAX_SIDEWAYS_M, `robot drifted ${sideways.toFixed(3)} m sideways on a straight command`);
   }));
 
+  test('the driving room\'s HUD has the driving rows and no catching row', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
+    requireSetup();
+    const shown = (id) => page.evaluate((i) => {
+      const r = document.getElementById(i).getBoundingClientRect();
+      return r.width > 0 && r.height > 0;
+    }, id);
+    for (const id of ['pose', 'speed', 'command', 'link', 'delay']) assert.equal(await shown(id), true, `${id} is not shown in a driving room`);
+    assert.equal(await shown('catching'), false, 'the catching row is shown in a driving room');
+    assert.equal(await page.evaluate(() => document.getElementById('hud').dataset.room), 'driving');
+  }));
+
   test('a console opened to observe shows it, and sends no input when keys are held', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const sessionId = await page.evaluate(() => window.leadtime.sessionId);

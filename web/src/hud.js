@@ -150,7 +150,8 @@ export class Hud {
       error: pick('error'),
     };
     this.status = 'connecting';
-    this.room = 'driving';
+    this.room = 'driving'; // until a scene with an arm says otherwise
+    root.dataset.room = this.room;
     this.problemListener = null; // also told every problem (the subject's panel)
     this.armSource = null; // the input that last placed the arm's target from this console
   }
