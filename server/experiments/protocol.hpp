@@ -28,6 +28,8 @@
 #include <string_view>
 #include <vector>
 
+#include "server/experiments/protocol_display.hpp"
+
 namespace leadtime::server::experiments {
 
 enum class Task : std::uint8_t { catching, driving };
@@ -85,6 +87,7 @@ struct Protocol {
   bool redo_interrupted_trials = true;
   // No identity or consent date asked of its subjects, and no name or contact kept (server/experiments/consent.hpp).
   bool anonymous = false;
+  Display display;  // what the subject sees and is told (protocol_display.hpp)
 
   [[nodiscard]] int trials_per_subject() const noexcept;
   [[nodiscard]] int recorded_trials_per_subject() const noexcept;

@@ -182,6 +182,8 @@ void StudyRuns::launch(std::int64_t id, std::optional<std::int64_t> session_id, 
     schedule_.bind_session(id, live_id);
     runs_.push_back(Run{id, session, std::make_unique<TrialRunner>(std::move(plan.blocks), params), params, "",
                         subject_view(studies_.subject(current.subject_id)), std::move(course), std::nullopt, informed});
+    runs_.back().display = json{{"display", display_view(plan.protocol.display, plan.protocol.task)},
+                                {"instructions", plan.protocol.display.instructions}};
   } catch (...) {
     // A session made for a start that failed is not left holding the agent.
     if (!session_id) (void)sessions_.end(live_id);
@@ -404,7 +406,9 @@ void StudyRuns::tick() {
           false);
       continue;
     }
-    session->set_trial_view(view_json(run.runner->view(), run.subject, run.course != nullptr, presence));
+    json view = view_json(run.runner->view(), run.subject, run.course != nullptr, presence);
+    view.update(run.display);
+    session->set_trial_view(view);
   }
   for (const auto& [id, view, end] : done) drop(id, view, end);
 }

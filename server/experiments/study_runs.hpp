@@ -120,6 +120,9 @@ class StudyRuns {
     std::unique_ptr<CourseMonitor> course;
     std::optional<CoursePose> last_pose;
     bool informed = true;  // the protocol's instruction: what the subject may learn of the takeover
+    // The protocol's display block and instructions, for the subject's
+    // console (state.trial.display and .instructions).
+    nlohmann::json display = nlohmann::json::object();
   };
 
   void tick();
