@@ -452,7 +452,7 @@ Trial ScheduleRepository::trial(std::int64_t id) {
 std::vector<StudyTrial> ScheduleRepository::study_trials(std::int64_t study_id) {
   studies_.require_study(study_id, false);
   storage::Statement q(db_, std::string("SELECT ") + trial_columns +
-                                ", ss.subject_id AS subject_id, su.code AS subject_code "
+                                ", ss.subject_id AS subject_id, su.code AS subject_code, ss.state AS session_state "
                                 "FROM trials t JOIN blocks b ON b.id = t.block_id "
                                 "JOIN study_sessions ss ON ss.id = b.study_session_id "
                                 "JOIN subjects su ON su.id = ss.subject_id "
@@ -464,7 +464,8 @@ std::vector<StudyTrial> ScheduleRepository::study_trials(std::int64_t study_id) 
     const NamedRow r(q);
     list.push_back(StudyTrial{trial_row(r), r.integer("subject_id"), r.text("subject_code"),
                               static_cast<int>(r.integer("block_position")),
-                              stored_value<BlockKind>(r.text("block_kind"), "blocks.kind"), r.text("interface")});
+                              stored_value<BlockKind>(r.text("block_kind"), "blocks.kind"), r.text("interface"),
+                              stored_value<StudySessionState>(r.text("session_state"), "study_sessions.state")});
     at.emplace(list.back().trial.id, list.size() - 1);
   }
   // A replacement is in its old trial's block, so in this list too.
@@ -559,17 +560,11 @@ std::optional<std::int64_t> ScheduleRepository::write_trial_end(std::int64_t tri
 
 RedoResult ScheduleRepository::redo_trial(std::int64_t trial_id, const std::function<void(const Redo&)>& check) {
   const Trial old = trial(trial_id);
-  const TrialState to = move(trial_id, old.state, TrialEvent::redo);
-  if (old.redone_by) {
-    throw StudyError(Kind::conflict, "trial " + std::to_string(trial_id) + " is run again already, as trial " +
-                                         std::to_string(*old.redone_by));
-  }
   const StudySessionState session_state = study_session(old.study_session_id).state;
-  if (!is_under_way(session_state)) {
-    throw StudyError(Kind::conflict, "study session " + std::to_string(old.study_session_id) + " is " +
-                                         std::string(name_of(session_state)) +
-                                         ": a trial can be redone only while its session is running or paused");
+  if (const auto why = redo_refusal(trial_id, old.state, old.redone_by, old.study_session_id, session_state)) {
+    throw StudyError(Kind::conflict, *why);
   }
+  const TrialState to = move(trial_id, old.state, TrialEvent::redo);
   storage::Transaction tx(db_);
   const std::int64_t new_id = insert_replacement(trial_id);
   check(Redo{old.study_session_id, old.block_id, RunnerTrial{new_id, old.number, old.set_number, old.recorded}});

@@ -185,6 +185,7 @@ struct StudyTrial {
   int block_position = 0;
   BlockKind block_kind = BlockKind::condition;
   std::string interface;
+  StudySessionState session_state = StudySessionState::scheduled;  // of its study session
 };
 
 struct Note {

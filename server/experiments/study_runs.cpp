@@ -163,18 +163,23 @@ StudySession StudyRuns::pause(std::int64_t id) {
   return s;
 }
 
+std::optional<std::string> StudyRuns::redo_refusal_in_run(std::int64_t trial_id, std::int64_t study_session_id,
+                                                          std::int64_t block_id) {
+  Run* run = find(study_session_id);
+  if (run == nullptr) return std::nullopt;  // it runs when the session resumes, in its block's turn
+  const RunnerBlock* now = run->runner->block();
+  if (now != nullptr && now->id == block_id) return std::nullopt;
+  return "trial " + std::to_string(trial_id) + " is of another block than the one study session " +
+         std::to_string(study_session_id) + " runs now (" + (now ? now->condition : std::string("none")) +
+         "): only a trial of the current block can be redone while it runs";
+}
+
 RedoResult StudyRuns::redo(std::int64_t trial_id) {
   Run* run = nullptr;
   RedoResult made = schedule_.redo_trial(trial_id, [&](const Redo& r) {
+    if (const auto why = redo_refusal_in_run(trial_id, r.study_session_id, r.block_id))
+      throw StudyError(Kind::conflict, *why);
     run = find(r.study_session_id);
-    if (run == nullptr) return;  // it runs when the session resumes, in its block's turn
-    const RunnerBlock* now = run->runner->block();
-    if (now == nullptr || now->id != r.block_id) {
-      throw StudyError(Kind::conflict, "trial " + std::to_string(trial_id) + " is of another block than the one study "
-                                       "session " + std::to_string(r.study_session_id) +
-                                       " runs now (" + (now ? now->condition : std::string("none")) +
-                                       "): only a trial of the current block can be redone while it runs");
-    }
   });
   if (run != nullptr) {
     const Trial& t = made.trial;

@@ -75,6 +75,11 @@ class StudyRuns {
   // in a session running now, only a trial of the block being run, which
   // then runs next.
   [[nodiscard]] RedoResult redo(std::int64_t trial_id);
+  // Why redo() refuses a trial of block `block_id` while its study session
+  // runs here now (only the block being run), or nothing; the schedule's
+  // own rule (redo_refusal, study_states.hpp) comes first.
+  [[nodiscard]] std::optional<std::string> redo_refusal_in_run(std::int64_t trial_id, std::int64_t study_session_id,
+                                                               std::int64_t block_id);
   [[nodiscard]] StudySession abort(std::int64_t study_session_id);
   [[nodiscard]] std::size_t running() const noexcept { return runs_.size(); }
   // Trials ended, and of those how many the recorder has confirmed on disk.

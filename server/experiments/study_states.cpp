@@ -64,6 +64,19 @@ std::string refusal(std::int64_t trial_id, TrialState from, TrialEvent event) {
          " trial can be " + std::string(participles[static_cast<std::size_t>(event)]);
 }
 
+std::optional<std::string> redo_refusal(std::int64_t trial_id, TrialState state, std::optional<std::int64_t> redone_by,
+                                        std::int64_t study_session_id, StudySessionState session_state) {
+  if (!next_state(state, TrialEvent::redo)) return refusal(trial_id, state, TrialEvent::redo);
+  if (redone_by) {
+    return "trial " + std::to_string(trial_id) + " is run again already, as trial " + std::to_string(*redone_by);
+  }
+  if (!is_under_way(session_state)) {
+    return "study session " + std::to_string(study_session_id) + " is " + std::string(name_of(session_state)) +
+           ": a trial can be redone only while its session is running or paused";
+  }
+  return std::nullopt;
+}
+
 StudySessionState move(std::int64_t study_session_id, StudySessionState from, StudySessionEvent event) {
   if (const auto to = next_state(from, event)) return *to;
   throw StudyError(StudyError::Kind::conflict, refusal(study_session_id, from, event));

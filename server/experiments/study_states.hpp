@@ -112,6 +112,14 @@ inline constexpr auto trial_transitions = [] {
 [[nodiscard]] std::string refusal(std::int64_t study_session_id, StudySessionState from, StudySessionEvent event);
 [[nodiscard]] std::string refusal(std::int64_t trial_id, TrialState from, TrialEvent event);
 
+// Why the experimenter's redo of trial `trial_id` is refused, or nothing:
+// only a completed or aborted trial, not run again already (`redone_by`),
+// of a study session under way (running or paused). The redo and the trial
+// table's redo_allowed both ask this.
+[[nodiscard]] std::optional<std::string> redo_refusal(std::int64_t trial_id, TrialState state,
+                                                      std::optional<std::int64_t> redone_by,
+                                                      std::int64_t study_session_id, StudySessionState session_state);
+
 // The state after the move, or StudyError (conflict) with its refusal.
 [[nodiscard]] StudySessionState move(std::int64_t study_session_id, StudySessionState from, StudySessionEvent event);
 [[nodiscard]] TrialState move(std::int64_t trial_id, TrialState from, TrialEvent event);

@@ -3,7 +3,7 @@
 // The replay WebSocket, /ws/replay/trials/{id} or /ws/replay/sessions/{id}
 // (docs/console-frames.md, "Replay"): the world's scene, then the recorded
 // stretch as state frames at 60 Hz of replay time scaled by the speed
-// (0.1×–4×). The console steers it with
+// (0.1×–4×), paused at 0 s until told to play. The console steers it with
 //   {"type": "replay", "speed": S, "paused": B, "seek_s": T}   (each optional)
 // and every frame carries `replay` {position_s, duration_s, speed, paused,
 // at_ns}; a trial's stretch starts half a second before its "go" and ends
@@ -55,7 +55,8 @@ class ReplaySocket : public FrameSocket {
   experiments::Replay replay_;
   std::shared_ptr<const std::string> scene_;
   nlohmann::json about_;  // what is replayed: trial_id, session_id
-  ReplayClock clock_;
+  // Opens paused at 0 s: the viewer presses play, so nothing has played before the page is up.
+  ReplayClock clock_{.position_s = 0.0, .speed = 1.0, .paused = true};
   std::chrono::steady_clock::time_point last_tick_;
   std::uint64_t seq_ = 0;
 };

@@ -310,7 +310,8 @@ json trial_json(const ex::Trial& t) {
   return j;
 }
 
-json study_trials_json(const std::vector<ex::StudyTrial>& trials) {
+json study_trials_json(const std::vector<ex::StudyTrial>& trials,
+                       const std::function<std::optional<std::string>(const ex::StudyTrial&)>& refused_in_run) {
   json list = json::array();
   for (const ex::StudyTrial& row : trials) {
     json outcome = nullptr;
@@ -325,6 +326,12 @@ json study_trials_json(const std::vector<ex::StudyTrial>& trials) {
     j["block_position"] = row.block_position;
     j["block_kind"] = ex::name_of(row.block_kind);
     j["interface"] = row.interface;
+    const ex::Trial& t = row.trial;
+    std::optional<std::string> why =
+        ex::redo_refusal(t.id, t.state, t.redone_by, t.study_session_id, row.session_state);
+    if (!why && refused_in_run) why = refused_in_run(row);
+    j["redo_allowed"] = !why.has_value();
+    j["redo_refusal"] = why ? json(*why) : json(nullptr);
     list.push_back(std::move(j));
   }
   return json{{"trials", list}};

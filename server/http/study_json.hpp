@@ -6,6 +6,7 @@
 // whose message names the field — and those structs as the API shows them.
 
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -55,7 +56,12 @@ struct SubjectRequest {
 [[nodiscard]] nlohmann::json trial_json(const experiments::Trial& trial);
 // {"trials": [each with its subject's code, its block and its outcome (null
 // when none, or when what the row holds is not a JSON object)]}.
-[[nodiscard]] nlohmann::json study_trials_json(const std::vector<experiments::StudyTrial>& trials);
+// Each row with redo_allowed and redo_refusal: the schedule's rule
+// (experiments::redo_refusal), then `refused_in_run` (the runner's, for a
+// session running now; it may be empty).
+[[nodiscard]] nlohmann::json study_trials_json(
+    const std::vector<experiments::StudyTrial>& trials,
+    const std::function<std::optional<std::string>(const experiments::StudyTrial&)>& refused_in_run = {});
 // {"trial": the new one, "redone": the old one}.
 [[nodiscard]] nlohmann::json redo_json(const experiments::RedoResult& redo);
 

@@ -80,7 +80,12 @@ ApiResponse schedule_study_session(const RouteCall& call, AppContext& app) {
 }
 
 ApiResponse list_study_trials(const RouteCall& call, AppContext& app) {
-  return ok(study_trials_json(schedule_repository(app).study_trials(call.id)));
+  experiments::StudyRuns* runs = app.runs;
+  return ok(
+      study_trials_json(schedule_repository(app).study_trials(call.id), [runs](const experiments::StudyTrial& row) {
+        return runs != nullptr ? runs->redo_refusal_in_run(row.trial.id, row.trial.study_session_id, row.trial.block_id)
+                               : std::nullopt;
+      }));
 }
 
 ApiResponse list_subjects(const RouteCall& call, AppContext& app) {

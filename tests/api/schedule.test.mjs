@@ -182,6 +182,10 @@ describe('running study sessions in the catching room (server + simulated agent)
     assert.equal(first.replay.speed, 1);
     assert.equal(first.replay.trial_from_s, 0.5);
     assert.ok(Math.abs(first.replay.trial_to_s - (duration - 0.5)) < 1e-6);
+    // It opens paused at 0 s, and holds there until told to play.
+    assert.deepEqual(states().map((x) => [x.f.replay.paused, x.f.replay.position_s]).filter(([p, t]) => !p || t !== 0), []);
+    ws.send(JSON.stringify({ type: 'replay', paused: false }));
+    await waitFor(() => states().some((x) => !x.f.replay.paused), HANG_MS, 'the replay to play');
     // At 1× the position follows the wall clock.
     const rate = (list) => (list.at(-1).f.replay.position_s - list[0].f.replay.position_s) / ((list.at(-1).at - list[0].at) / 1000);
     const statesAfter = (mark, n) => waitFor(() => states().length >= mark + n, HANG_MS, `${n} more replay frames`, 20, () => states().length - mark);

@@ -1,8 +1,9 @@
 // The trial table of a study (GET /api/studies/{id}/trials) on a real
 // leadtime-server: every trial of every study session in the order run,
 // with its subject's code, its block and its outcome; a redone trial and the
-// one that replaced it both listed. The outcomes are written into the
-// database as the runner writes them, so no agent is needed.
+// one that replaced it both listed; each row's redo_allowed and
+// redo_refusal are what POST /api/trials/{id}/redo answers. The outcomes are
+// written into the database as the runner writes them, so no agent is needed.
 
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -82,5 +83,42 @@ describe('the trials of a study', () => {
     const post = await api(server.baseUrl, 'POST', `/api/studies/${study.id}/trials`, {});
     assert.equal(post.status, 405);
     assert.equal(post.headers.get('allow'), 'GET');
+  });
+
+  test('each row says whether the redo would take it, as the redo itself answers', async () => {
+    const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'redo table', protocol_definition: protocol })).json;
+    const p = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'R01' })).json;
+    const ss = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: p.id })).json;
+    const list = async () => (await api(server.baseUrl, 'GET', `/api/studies/${study.id}/trials`)).json.trials;
+    const ids = (await list()).map((t) => t.id);
+    // Scheduled: none.
+    const scheduled = await list();
+    assert.deepEqual(scheduled.map((t) => t.redo_allowed), Array(6).fill(false));
+    assert.equal(scheduled[0].redo_refusal, `trial ${ids[0]} is pending: only a completed or aborted trial can be redone`);
+    // Paused with one trial completed, one aborted, one running (as a run the server stopped leaves them).
+    sql(`UPDATE study_sessions SET state = 'paused', started_at = '2026-12-24T10:00:00Z' WHERE id = ${ss.id};
+         UPDATE trials SET state = 'completed', started_at_ns = 1, ended_at_ns = 2, outcome = '{"caught":false,"closest_m":0.2,"throw_number":1}' WHERE id = ${ids[0]};
+         UPDATE trials SET state = 'aborted', started_at_ns = 3, ended_at_ns = 4, outcome = '{"aborted":"no throw outcome in time"}' WHERE id = ${ids[1]};
+         UPDATE trials SET state = 'running', started_at_ns = 5 WHERE id = ${ids[2]};`);
+    const rows = await list();
+    assert.deepEqual(rows.slice(0, 4).map((t) => [t.state, t.redo_allowed]), [['completed', true], ['aborted', true], ['running', false], ['pending', false]]);
+    assert.equal(rows[2].redo_refusal, `trial ${ids[2]} is running: only a completed or aborted trial can be redone`);
+    assert.ok(rows.filter((t) => t.redo_allowed).every((t) => t.redo_refusal === null));
+    // The redo answers each row as the row said.
+    for (const t of rows.slice(0, 4)) {
+      const r = await api(server.baseUrl, 'POST', `/api/trials/${t.id}/redo`);
+      if (t.redo_allowed) assert.equal(r.status, 201, r.text);
+      else assert.deepEqual([r.status, r.json.error], [409, t.redo_refusal]);
+    }
+    // Redone now: the old rows are refused, naming their replacement's state; the session over, every row.
+    const after = await list();
+    assert.equal(after.find((t) => t.id === ids[0]).redo_refusal, `trial ${ids[0]} is redone: only a completed or aborted trial can be redone`);
+    sql(`UPDATE trials SET state = 'aborted', ended_at_ns = 6, outcome = '{"aborted":"x"}' WHERE id = ${ids[2]};
+         UPDATE study_sessions SET state = 'aborted', ended_at = '2026-12-24T11:00:00Z' WHERE id = ${ss.id};`);
+    const over = (await list()).find((t) => t.id === ids[2]);
+    assert.deepEqual([over.redo_allowed, over.redo_refusal],
+      [false, `study session ${ss.id} is aborted: a trial can be redone only while its session is running or paused`]);
+    const r = await api(server.baseUrl, 'POST', `/api/trials/${ids[2]}/redo`);
+    assert.deepEqual([r.status, r.json.error], [409, over.redo_refusal]);
   });
 });

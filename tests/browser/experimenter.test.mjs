@@ -3,9 +3,15 @@
 // made from a template, a subject registered (a bad age named at its
 // field), a session scheduled and started in a live catching session, its
 // progress in the monitor with the console embedded watching (its watch link), the trials
-// with their outcomes, the catch-rate bar of the subject, the redo button
-// and the export flow. The redo and export routes land separately: those
-// answers are played by page.route with the shapes the API will have.
+// with their outcomes (a miss shown as a miss), the catch-rate bar of the
+// subject, the redo button where the server allows it, the export in one
+// click, a second subject started once the first's live session is ended
+// from the monitor, abort asked with a reason, the join link re-issued from
+// another tab, each refusal beside the action that caused it, times in the
+// experimenter's time zone, and the pages at 1024 × 640 without sideways
+// scrolling. Answers a test needs that the server gives only by chance (a
+// refusal, an export's progress, a new join link) are played by page.route
+// with the shapes the API has.
 //
 // Run from tests/: node --test --test-concurrency=1 browser/experimenter.test.mjs
 
@@ -34,6 +40,15 @@ const countSends = `(() => {
   WebSocket.prototype.send = function countedSend(data) { window.__sendsAll += 1; return send.call(this, data); };
 })()`;
 const json = (status, body) => ({ status, contentType: 'application/json', body: JSON.stringify(body) });
+// Every value the page writes under the token's key, so a token it took without asking the server shows.
+const recordTokenWrites = `(() => {
+  const set = Storage.prototype.setItem;
+  window.__tokenWrites = [];
+  Storage.prototype.setItem = function recordedSetItem(key, value) {
+    if (key === 'leadtime.experimenterToken') window.__tokenWrites.push(value);
+    return set.call(this, key, value);
+  };
+})()`;
 
 describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
   let page;
@@ -42,6 +57,7 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
   let studyId;
   let subjectId;
   let studySessionId;
+  let newPage;
   const { withLogs, requireSetup, errors } = browserFixture(async (f) => {
     const protocols = f.tempDir();
     fs.writeFileSync(path.join(protocols, 'browser-auto.json'), JSON.stringify(template));
@@ -50,10 +66,24 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     baseUrl = stack.baseUrl;
     TOKEN = stack.token;
     dbPath = stack.dbPath;
-    page = await f.newPage({ viewport: { width: 1280, height: 1400 }, label: 'experimenter', initScripts: [countSends] });
+    page = await f.newPage({ viewport: { width: 1280, height: 1400 }, label: 'experimenter', initScripts: [countSends, recordTokenWrites] });
+    newPage = (options) => f.newPage(options);
   });
 
   const text = async (selector) => (await page.textContent(selector)).trim();
+  // The monitor's live session ended: by the server, or with the monitor's
+  // button, which asks first and ends nothing until the yes.
+  async function endLiveSession(sessionId) {
+    await page.waitForFunction(() => document.querySelector('#monitor-live-status')?.dataset.status === 'ended' || document.querySelector('#end-live-session'));
+    if (await page.$('#end-live-session')) {
+      await page.click('#end-live-session');
+      await page.waitForSelector('#confirm-end-session');
+      assert.equal((await api(baseUrl, 'GET', `/api/sessions/${sessionId}`)).json.status, 'active', 'nothing ended before the yes');
+      await page.click('#confirm-end-session');
+    }
+    await page.waitForSelector('#monitor-live-status[data-status=ended]');
+    assert.equal((await api(baseUrl, 'GET', `/api/sessions/${sessionId}`)).json.status, 'ended');
+  }
 
   test('asks for the token, shows an observer the write controls disabled, and keeps the token for the tab', () => withLogs(async () => {
     requireSetup();
@@ -108,12 +138,15 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.equal(await text('#role'), 'no token');
     await page.waitForSelector('#needs-token');
     assert.equal(await page.evaluate(() => sessionStorage.getItem('leadtime.experimenterToken')), null);
-    // A token the server does not know is refused at once (GET /api/access).
+    // A token the server does not know is refused at once (GET /api/access), and never taken.
+    const writesBefore = await page.evaluate(() => window.__tokenWrites.length);
     await page.fill('#token-input', 'another-token');
     await page.click('#token-form button[type=submit]');
     await page.waitForSelector('#token-error:not([hidden])');
     assert.equal(await text('#token-error'), 'token refused: the token is neither the experimenter\'s nor an observer token');
     assert.equal(await text('#role'), 'no token');
+    assert.deepEqual(await page.evaluate((n) => window.__tokenWrites.slice(n), writesBefore), [], 'the refused token was never stored');
+    assert.equal(await page.isHidden('#token-form'), false, 'the form stays for another try');
     // The right token again, and the server wanting one (401) on the write.
     answer = json(401, { error: 'writes need Authorization: Bearer <experimenter token>' });
     await page.fill('#token-input', TOKEN);
@@ -156,6 +189,9 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.equal(await text('#protocol-summary dd[data-row="instruction"]'), 'uninformed');
     assert.equal(await text('#protocol-summary dd[data-row="robot"]'), 'simulated');
     assert.equal(await text('#protocol-summary dd[data-row="balls"]'), 'live');
+    // What this site runs is its agent's word, known once a session has heard from it.
+    await page.waitForFunction(() => document.querySelector('#site-robot')?.textContent !== '…');
+    assert.equal(await text('#site-robot'), 'not known until a session has run');
     assert.equal(await text('#blocks-table tr[data-block="automatic"] td:nth-child(3)'), String(TRIALS));
     // No trials yet: the plots say what is missing.
     assert.equal(await text('[data-plot=rates]'), 'no catch rate yet: no recorded trial has a throw outcome');
@@ -229,6 +265,22 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.match(watch.watch_url, new RegExp(`^/\\?session=${started.session_id}&watch=[0-9a-f]{64}$`));
     assert.equal(await page.getAttribute('#monitor-watch-link', 'href'), `${baseUrl}${watch.watch_url}`);
     assert.equal(await page.getAttribute('#copy-watch-link', 'data-copy'), `${baseUrl}${watch.watch_url}`);
+    // The subject's link shown whole, to copy, on a line of its own rather than squeezed into a column.
+    const joinUrl = await page.getAttribute('#monitor-console-link', 'href');
+    assert.equal(await text('#monitor-console-link'), `${baseUrl}${joinUrl}`);
+    assert.equal(await page.getAttribute('#copy-join-link', 'data-copy'), `${baseUrl}${joinUrl}`);
+    const linkBox = await page.locator('#monitor-console-link').boundingBox();
+    assert.ok(linkBox.width > 500, `the join link is ${linkBox.width} px wide`);
+    // The live session's own τv beside the protocol's, its robot as its agent says, and who is connected.
+    const liveSession = (await api(baseUrl, 'GET', `/api/sessions/${started.session_id}`)).json;
+    await page.waitForSelector('#monitor-tau[data-live]');
+    assert.equal(Number(await page.getAttribute('#monitor-tau', 'data-live')), liveSession.virtual_delay_ms);
+    assert.equal(await page.getAttribute('#monitor-tau', 'data-protocol'), String(template.virtual_delay_ms));
+    assert.match(await text('#monitor-tau'), new RegExp(`^live session ${liveSession.virtual_delay_ms.toFixed(0)} ms · protocol ${template.virtual_delay_ms} ms`));
+    assert.equal(liveSession.simulated_robot, true);
+    assert.equal(await text('#monitor-robot'), 'simulated robot (the agent says so)');
+    await page.waitForSelector('#monitor-connected[data-observers="1"]');
+    assert.equal(await page.getAttribute('#monitor-connected', 'data-operators'), '0');
 
     await page.waitForSelector(`${row}[data-state=paused]`);
     assert.deepEqual(await enabled(), { start: false, pause: false, resume: true, abort: true, cancel: false });
@@ -271,6 +323,8 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     // The live view goes with the run.
     assert.equal(await text('#monitor-view-note'), 'the study session is completed: no live view');
     assert.equal(await page.$('#monitor-frame'), null);
+    // Its live session is ended (by the server, or from the monitor, asked first): the agent is free for the next subject.
+    await endLiveSession(started.session_id);
   }));
 
   test('the trial table shows each trial with its outcome, and the plot the subject\'s catch rate', () => withLogs(async () => {
@@ -317,11 +371,41 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.deepEqual(JSON.parse(await detection.getAttribute('data-steps')), [[0.5, 1], [1.25, 0.3333]]);
     await page.locator('#plots-section').scrollIntoViewIfNeeded();
     await saveScreenshot(page, 'experimenter-plots');
+
+    // A completed trial that missed is shown as a miss, not as a success.
+    execFileSync('sqlite3', [dbPath, `UPDATE trials SET outcome = json_set(outcome, '$.caught', json('false'), '$.closest_m', 0.231) WHERE id = ${c.id};
+      UPDATE trials SET outcome = json_set(outcome, '$.caught', json('true')) WHERE id = ${a.id};`]);
+    await page.reload();
+    const missed = `#trials-table tr[data-trial-id="${c.id}"] td.state`;
+    const caughtCell = `#trials-table tr[data-trial-id="${a.id}"] td.state`;
+    await page.waitForSelector(`${missed}[data-result=missed]`);
+    assert.equal(await text(missed), 'completed · missed');
+    assert.equal(await text(`#trials-table tr[data-trial-id="${c.id}"] td.outcome`), 'missed, closest 23.1 cm');
+    assert.equal(await text(caughtCell), 'completed · caught');
+    const colours = await page.evaluate(([m, k]) => [m, k].map((sel) => getComputedStyle(document.querySelector(sel)).color), [missed, caughtCell]);
+    assert.deepEqual(colours, ['rgb(255, 90, 90)', 'rgb(61, 220, 132)'], 'a miss in the bad colour, a catch in the good one');
   }));
 
-  test('redo asks the server and shows its refusal or the new trial', () => withLogs(async () => {
+  test('redo is offered where the server allows it; its refusal or the new trial is shown in the trial\'s row', () => withLogs(async () => {
     requireSetup();
-    const [first] = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials;
+    const listed = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials;
+    // The session is completed: the server redoes none of its trials, and the page offers none, saying why.
+    for (const t of listed) {
+      assert.equal(t.redo_allowed, false);
+      assert.equal(t.redo_refusal, `study session ${studySessionId} is completed: a trial can be redone only while its session is running or paused`);
+      const b = `#trials-table tr[data-trial-id="${t.id}"] button[data-action=redo]`;
+      assert.equal(await page.isDisabled(b), true, `trial ${t.id}'s redo`);
+      assert.equal(await page.getAttribute(b, 'title'), t.redo_refusal);
+    }
+    // Where the server says it would (played here), the button is on.
+    const [first] = listed;
+    await page.route('**/api/studies/*/trials', async (route) => {
+      const real = await (await route.fetch()).json();
+      for (const t of real.trials) if (t.id === first.id) Object.assign(t, { redo_allowed: true, redo_refusal: null });
+      return route.fulfill(json(200, real));
+    });
+    await page.reload();
+    await page.waitForSelector(`#trials-table tr[data-trial-id="${first.id}"] button[data-action=redo]:not([disabled])`);
     let answer = json(409, { error: `trial ${first.id} belongs to a completed study session: it cannot be redone` });
     const asked = [];
     await page.route('**/api/trials/*/redo', (route) => {
@@ -330,16 +414,24 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     });
     const button = `#trials-table tr[data-trial-id="${first.id}"] button[data-action=redo]`;
     await page.click(button);
-    await page.waitForSelector('#notice:not([hidden])');
-    assert.equal(await text('#notice'), `redo trial ${first.id}: trial ${first.id} belongs to a completed study session: it cannot be redone`);
-    answer = json(201, { ...first, id: first.id + 100, state: 'pending', redo_of: first.id, outcome: null });
+    const refusal = `#trials-table tr[data-trial-id="${first.id}"] .action-error`;
+    await page.waitForSelector(refusal);
+    assert.equal(await text(refusal), `redo trial ${first.id}: trial ${first.id} belongs to a completed study session: it cannot be redone`);
+    assert.equal(await page.isHidden('#notice'), true, 'not in the banner at the top');
+    assert.equal(await page.$$eval('.action-error', (els) => els.length), 1);
+    // The next action clears it, and says what it did in the same row.
+    answer = json(201, { trial: { ...first, id: first.id + 100, state: 'pending', redo_of: first.id, outcome: null }, redone: { ...first, state: 'redone' } });
     await page.click(button);
-    await page.waitForFunction((id) => document.querySelector('#notice').textContent.includes(`as trial ${id}`), first.id + 100);
+    const said = `#trials-table tr[data-trial-id="${first.id}"] .action-info`;
+    await page.waitForSelector(said);
+    assert.equal(await text(said), `trial ${first.id} will be run again as trial ${first.id + 100}`);
+    assert.equal(await page.$$eval('.action-error', (els) => els.length), 0);
     assert.deepEqual(asked, [['POST', `/api/trials/${first.id}/redo`, `Bearer ${TOKEN}`], ['POST', `/api/trials/${first.id}/redo`, `Bearer ${TOKEN}`]]);
     await page.unroute('**/api/trials/*/redo');
+    await page.unroute('**/api/studies/*/trials');
   }));
 
-  test('exports a study: progress rows done of rows total, then a download with the token', () => withLogs(async () => {
+  test('exports a study in one click: progress rows done of rows total, then the download with the token', () => withLogs(async () => {
     requireSetup();
     const requests = [];
     let polls = 0;
@@ -362,6 +454,7 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
       return route.fulfill(json(404, { error: 'no such export' }));
     });
     const control = `#protocol-section .export[data-export-scope=study][data-export-id="${studyId}"]`;
+    const downloaded = page.waitForEvent('download');
     await page.click(`${control} button[data-export-format=csv]`);
     await page.waitForSelector(`${control} progress[data-rows-done="3"]`);
     const bar = await page.evaluate((sel) => {
@@ -371,9 +464,10 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.deepEqual(bar, { value: 3, max: 12, text: '3 of 12 rows' });
     const pollsRunning = polls;
     job = { state: 'done', rows_done: 12, rows_total: 12, bytes: 2048, error: null };
+    // The file comes without a second click; a link fetches it again.
+    const download = await downloaded;
     await page.waitForSelector(`${control} a.export-download`);
-    assert.equal(await text(`${control} .export-status`), '12 rows, 2048 bytes download export 7');
-    const [download] = await Promise.all([page.waitForEvent('download'), page.click(`${control} a.export-download`)]);
+    assert.equal(await text(`${control} .export-status`), '12 rows, 2048 bytes download again');
     assert.equal(download.suggestedFilename(), `leadtime-study-${studyId}.zip`, 'the name the server gave it');
     assert.equal(fs.readFileSync(await download.path(), 'utf8'), 'PK-fake-zip');
     assert.deepEqual(requests[0], ['POST', '/api/exports', `Bearer ${TOKEN}`, JSON.stringify({ scope: 'study', id: studyId, format: 'csv' })]);
@@ -384,8 +478,135 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     const trialExports = await page.$$('#trials-table .export[data-export-scope=trial]');
     assert.equal(trialExports.length, TRIALS);
     await page.unroute('**/api/exports**');
+    assert.equal(requests.filter(([m, w]) => m === 'GET' && w === '/api/exports/7/file').length, 1, 'one file fetched');
     await saveScreenshot(page, 'experimenter-study');
-    // The refusals this test asked for (the bad age, the tokens, the redo) are the only errors the page logged.
+  }));
+
+  let second; // the second subject's study session
+  test('the second subject: a refused start is said in its row and cleared by the next; abort asks first, with a reason', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
+    requireSetup();
+    const p02 = (await api(baseUrl, 'POST', `/api/studies/${studyId}/subjects`, { code: 'P02', age: 31, identity: { full_name: 'Bo Example', consent_given_at: '2026-12-01' } })).json;
+    await page.reload();
+    await page.waitForSelector(`#schedule-form [data-field=subject_id] option[value="${p02.id}"]`, { state: 'attached' });
+    await page.selectOption('#schedule-form [data-field=subject_id]', String(p02.id));
+    await page.click('#schedule-form button[type=submit]');
+    await page.waitForSelector('#schedule-result');
+    second = (await api(baseUrl, 'GET', `/api/studies/${studyId}/sessions`)).json.sessions.find((x) => x.subject_id === p02.id);
+    const row = `#sessions-table tr[data-study-session-id="${second.id}"]`;
+    // A start the server refuses (played): its word in the row, not at the top of the page.
+    await page.route(`**/api/study-sessions/${second.id}/start`, (route) => route.fulfill(json(409, { error: 'the agent is driven by another session' })));
+    await page.click(`${row} button[data-action=start]`);
+    await page.waitForSelector(`${row} .action-error`);
+    assert.equal(await text(`${row} .action-error`), `start study session ${second.id}: the agent is driven by another session`);
+    assert.equal(await page.$eval(`${row} .action-error`, (el) => el.closest('tr').dataset.studySessionId), String(second.id));
+    assert.equal(await page.isHidden('#notice'), true);
+    const errorBox = await page.locator(`${row} .action-error`).boundingBox();
+    const startBox = await page.locator(`${row} button[data-action=start]`).boundingBox();
+    assert.ok(Math.abs(errorBox.y - startBox.y) < 80, `the refusal is ${Math.abs(errorBox.y - startBox.y)} px from its button`);
+    await page.unroute(`**/api/study-sessions/${second.id}/start`);
+    // Started again: the refusal goes; the second subject starts after the first.
+    await page.click(`${row} button[data-action=start]`);
+    await page.waitForSelector(`${row}[data-state=running]`);
+    await page.click(`${row} button[data-action=pause]`);
+    await page.waitForSelector(`${row}[data-state=paused]`);
+    assert.equal(await page.$$eval('.action-error', (els) => els.length), 0, 'cleared by the next action');
+    second = (await api(baseUrl, 'GET', `/api/study-sessions/${second.id}`)).json;
+    assert.ok(Number.isInteger(second.session_id));
+    await page.waitForSelector('#monitor-console-link');
+    // Abort asks first: nothing is aborted until the yes, and the reason is kept as a note.
+    await page.click(`${row} button[data-action=abort]`);
+    await page.waitForSelector(`tr[data-abort-of="${second.id}"]`);
+    assert.equal((await api(baseUrl, 'GET', `/api/study-sessions/${second.id}`)).json.state, 'paused');
+    await page.click(`tr[data-abort-of="${second.id}"] button[data-action=keep]`);
+    await page.waitForSelector(`tr[data-abort-of="${second.id}"]`, { state: 'detached' });
+    assert.equal((await api(baseUrl, 'GET', `/api/study-sessions/${second.id}`)).json.state, 'paused');
+    await page.click(`${row} button[data-action=abort]`);
+    await page.fill(`tr[data-abort-of="${second.id}"] input`, 'the subject felt unwell');
+    await page.click(`tr[data-abort-of="${second.id}"] button[data-action=confirm-abort]`);
+    await page.waitForSelector(`${row}[data-state=aborted]`);
+    const notes = (await api(baseUrl, 'GET', `/api/study-sessions/${second.id}/notes`)).json.notes;
+    assert.deepEqual(notes.filter((n) => n.text.startsWith('aborted')).map((n) => n.text), ['aborted: the subject felt unwell']);
+    // Its live session ended too, so the next subject can start at once.
+    await endLiveSession(second.session_id);
+  }));
+
+  test('another tab re-issues the join link, and shows the notes\' times in the experimenter\'s time zone', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
+    requireSetup();
+    // The first subject's session: a note, read in New York (UTC−5 in December).
+    const note = (await api(baseUrl, 'POST', `/api/study-sessions/${studySessionId}/notes`, { text: 'time check' })).json;
+    const tab = await newPage({ viewport: { width: 1280, height: 900 }, label: 'second tab', timezoneId: 'America/New_York' });
+    await tab.goto(`${baseUrl}/experimenter.html?token=${TOKEN}#study=${studyId}&monitor=${second.id}`);
+    await tab.waitForSelector(`#sessions-table tr[data-study-session-id="${studySessionId}"]`);
+    await tab.click(`#sessions-table tr[data-study-session-id="${studySessionId}"] button[data-action=notes]`);
+    const shown = await tab.waitForSelector(`tr[data-notes-of="${studySessionId}"] li[data-note-id="${note.id}"] time`);
+    const [day, clock] = (await shown.textContent()).trim().split(' ');
+    const offsetMin = (Date.parse(`${day}T${clock}Z`) - Math.floor(Date.parse(note.written_at) / 1000) * 1000) / 60000;
+    assert.equal(offsetMin, -300, `${await shown.textContent()} for ${note.written_at}`);
+    assert.equal(await shown.getAttribute('datetime'), note.written_at);
+    // The trial table's start times likewise.
+    const [t1] = (await api(baseUrl, 'GET', `/api/studies/${studyId}/trials`)).json.trials;
+    const started = (await tab.textContent(`#trials-table tr[data-trial-id="${t1.id}"] td.time`)).trim();
+    const utcHour = new Date(t1.started_at_ns / 1e6).getUTCHours();
+    assert.equal(Number(started.slice(0, 2)), (utcHour + 24 - 5) % 24, `started ${started}`);
+    await tab.close();
+
+    // A tab that was not told a live session's join link makes a new one (the old revoked): played here.
+    const other = await newPage({ viewport: { width: 1280, height: 900 }, label: 'third tab' });
+    const made = [];
+    const third = (await api(baseUrl, 'POST', '/api/sessions', { name: 'join link check' })).json;
+    const fresh = `/?session=${third.id}&token=${'e'.repeat(64)}`;
+    await other.route('**/api/sessions/*/join-link', (route) => {
+      made.push([route.request().method(), new URL(route.request().url()).pathname, route.request().headers().authorization]);
+      return route.fulfill(json(201, { session_id: third.id, join_token: 'e'.repeat(64), join_url: fresh }));
+    });
+    // The study session's record pointing at that live session (played): the monitor of a running one.
+    await other.route(`**/api/study-sessions/${second.id}`, async (route) => {
+      const real = await (await route.fetch()).json();
+      return route.fulfill(json(200, { ...real, state: 'running', session_id: third.id }));
+    });
+    await other.goto(`${baseUrl}/experimenter.html?token=${TOKEN}#study=${studyId}&monitor=${second.id}`);
+    await other.waitForSelector('#monitor-console-none');
+    assert.equal((await other.textContent('#monitor-console-none')).trim(), 'this tab does not hold the join link: make a new one');
+    await other.click('#renew-join-link');
+    await other.waitForSelector('#monitor-console-link');
+    assert.equal(await other.getAttribute('#monitor-console-link', 'href'), fresh);
+    assert.equal(await other.getAttribute('#copy-join-link', 'data-copy'), `${baseUrl}${fresh}`);
+    assert.equal((await other.textContent('#monitor-join .action-info')).trim(), 'a new join link: the old one no longer admits');
+    assert.deepEqual(made, [['POST', `/api/sessions/${third.id}/join-link`, `Bearer ${TOKEN}`]]);
+    await other.close();
+    assert.equal((await api(baseUrl, 'DELETE', `/api/sessions/${third.id}`)).status, 200);
+  }));
+
+  test('the pages fit 1024 × 640 without sideways scrolling, and no button sticks out of its card at 1440', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
+    requireSetup();
+    const small = await newPage({ viewport: { width: 1024, height: 640 }, label: '1024 × 640' });
+    await small.goto(`${baseUrl}/experimenter.html?token=${TOKEN}#study=${studyId}&monitor=${studySessionId}`);
+    await small.waitForSelector('#trials-table');
+    await small.waitForSelector('#monitor-progress');
+    const widths = (p) => p.evaluate(() => ({ scroll: document.scrollingElement.scrollWidth, client: document.documentElement.clientWidth }));
+    const sticking = (p) => p.evaluate(() => [...document.querySelectorAll('button')].filter((b) => b.offsetParent !== null).map((b) => {
+      const r = b.getBoundingClientRect();
+      const card = (b.closest('.card') ?? document.body).getBoundingClientRect();
+      return { label: b.textContent, out: Math.max(r.right - card.right, card.left - r.left) };
+    }).filter((b) => b.out > 0.5));
+    const at1024 = await widths(small);
+    assert.ok(at1024.scroll <= 1024, `the page is ${at1024.scroll} px wide at 1024`);
+    assert.deepEqual(await sticking(small), []);
+    await saveScreenshot(small, 'experimenter-1024-study');
+    await small.locator('#schedule-section').scrollIntoViewIfNeeded();
+    await saveScreenshot(small, 'experimenter-1024-schedule');
+    await small.locator('#monitor-section').scrollIntoViewIfNeeded();
+    await saveScreenshot(small, 'experimenter-1024-monitor');
+    await small.locator('#trials-section').scrollIntoViewIfNeeded();
+    await saveScreenshot(small, 'experimenter-1024-trials');
+    console.log(`page width at 1024 × 640: ${at1024.scroll} px`);
+    await small.setViewportSize({ width: 1440, height: 900 });
+    await small.waitForFunction(() => document.documentElement.clientWidth > 1400);
+    const at1440 = await widths(small);
+    assert.ok(at1440.scroll <= 1440, `the page is ${at1440.scroll} px wide at 1440`);
+    assert.deepEqual(await sticking(small), []);
+    await small.close();
+    // The refusals the tests asked for (the bad age, the tokens, the redo, the start) are the only errors the pages logged.
     assert.deepEqual(errors.filter((e) => !/status of (400|401|403|409)/.test(e)), []);
   }));
 });

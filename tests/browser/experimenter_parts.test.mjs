@@ -2,10 +2,14 @@
 // subject and system, the empirical cumulative distributions of Figs. 4.19
 // and 4.20, cross-checked against a direct count), the field a server
 // refusal names, the moves each study-session state allows, the protocol
-// summary's trial counts, the trial table's words, a paused session's reason
-// and the database's health; the intent analyses'
+// summary's trial counts, the trial table's words (a miss a miss, a redo
+// only where the server allows it), a paused session's reason and the
+// database's health, the monitor's words on a live session, times in the
+// experimenter's time zone; the intent analyses'
 // series from an answer of GET /api/studies/{id}/analyses.
 
+// The times below are checked in UTC, whatever the machine's zone (node reads TZ when a date is formatted).
+process.env.TZ = 'UTC';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import { test } from 'node:test';
@@ -16,7 +20,10 @@ import {
 import { fieldOf } from '../../web/src/experimenter/field_error.js';
 import { ACTIONS, allowed } from '../../web/src/experimenter/session_actions.js';
 import { protocolSummary } from '../../web/src/experimenter/protocol_summary.js';
-import { durationText, outcomeText, replacements } from '../../web/src/experimenter/trial_text.js';
+import { durationText, outcomeText, replacements, resultOf, succeeded } from '../../web/src/experimenter/trial_text.js';
+import { localClock, localDateTime, toDate } from '../../web/src/experimenter/time_text.js';
+import { connectedText, robotText, siteRobotText, tauText } from '../../web/src/experimenter/live_text.js';
+import { redoRule } from '../../web/src/experimenter/trials_panel.js';
 import { databaseText, reasonText } from '../../web/src/experimenter/status_text.js';
 
 let nextId = 1;
@@ -137,7 +144,9 @@ test('the protocol summary counts Experiment 3 as the scheduler plans it', () =>
   assert.equal(s.recorded, 108);
   assert.deepEqual(s.blocks.map((b) => [b.name, b.total]), [['familiarisation', 20], ['A', 48], ['B', 48], ['C', 48]]);
   const row = (label) => s.rows.find((r) => r.label === label).value;
-  assert.equal(row('robot'), 'real');
+  // A real robot is the protocol's wish; what the site runs, its agent says (live_text.js).
+  assert.equal(row('robot'), 'real (the protocol\'s wish)');
+  assert.equal(protocolSummary({ ...e3, robot: 'simulated' }).rows.find((r) => r.label === 'robot').value, 'simulated');
   assert.equal(row('instruction'), 'uninformed');
   assert.equal(row('balls'), 'live');
   assert.equal(row('per subject'), '164 trials, 108 recorded');
@@ -164,15 +173,60 @@ test('outcomes, durations and replacements in the trial table', () => {
     'aborted: its teleoperation session ended');
 });
 
+test('a miss is a miss: each outcome\'s result, and which count as successes', () => {
+  assert.deepEqual([{ caught: true }, { caught: false, closest_m: 0.2 }, { completed: true }, { completed: false }, { aborted: 'x' }, null, {}].map(resultOf),
+    ['caught', 'missed', 'finished', 'not finished', 'aborted', null, null]);
+  assert.deepEqual(['caught', 'missed', 'finished', 'not finished', 'aborted', null].map(succeeded), [true, false, true, false, false, false]);
+});
+
+test('redo is offered where the server says it would redo, and from an older server by the trial\'s state', () => {
+  const none = new Map();
+  assert.deepEqual(redoRule({ id: 4, state: 'completed', redo_allowed: false, redo_refusal: 'study session 1 is completed: no' }, none),
+    { allowed: false, why: 'study session 1 is completed: no' });
+  assert.deepEqual(redoRule({ id: 4, state: 'aborted', redo_allowed: true, redo_refusal: null }, none), { allowed: true, why: null });
+  // Without the server's word: ended trials not yet replaced.
+  assert.deepEqual(redoRule({ id: 4, state: 'completed' }, none), { allowed: true, why: null });
+  assert.deepEqual(redoRule({ id: 4, state: 'completed' }, new Map([[4, 9]])), { allowed: false, why: 'trial 4 is completed' });
+  assert.deepEqual(redoRule({ id: 5, state: 'pending' }, none), { allowed: false, why: 'trial 5 is pending' });
+});
+
+test('times in the experimenter\'s zone: ISO strings and nanosecond stamps alike', () => {
+  assert.equal(localDateTime('2026-12-24T15:04:05.678Z'), '2026-12-24 15:04:05 UTC');
+  assert.equal(localDateTime('2026-12-24T15:04:05.678Z', 'America/New_York'), '2026-12-24 10:04:05 GMT-5');
+  assert.equal(localDateTime('2026-07-01T12:00:00Z', 'America/New_York'), '2026-07-01 08:00:00 GMT-4');
+  const ns = Date.UTC(2026, 11, 24, 15, 4, 5, 678) * 1e6;
+  assert.equal(localClock(ns), '15:04:05.678 UTC');
+  assert.equal(localClock(String(ns), 'Asia/Kolkata'), '20:34:05.678 GMT+5:30');
+  assert.equal(toDate(ns).toISOString(), '2026-12-24T15:04:05.678Z');
+  assert.deepEqual([localDateTime(null), localClock(undefined), localDateTime('not a time')], ['—', '—', '—']);
+});
+
+test('the monitor\'s words on a live session: who is connected, its τv beside the protocol\'s, its robot', () => {
+  const session = { consoles: { operators: 1, observers: 2 }, virtual_delay_ms: 100, simulated_robot: true };
+  assert.deepEqual(connectedText({ connected: 1, ready: false }, session),
+    { text: '1 operator connected, not ready yet · 2 observers watching', data: { operators: '1', ready: 'false', observers: '2' } });
+  assert.equal(connectedText({ connected: 0, ready: false }, session).text, 'no operator: the run waits · 2 observers watching');
+  // An older server: the session's consoles alone.
+  assert.deepEqual(connectedText(undefined, { consoles: { operators: 0, observers: 1 } }),
+    { text: 'no operator console · 1 observer watching', data: { operators: '0', observers: '1' } });
+  assert.equal(connectedText(null, null).text, '—');
+  assert.deepEqual(tauText(session, { virtual_delay_ms: 100 }), { text: 'live session 100 ms · protocol 100 ms', data: { live: '100', protocol: '100', match: 'true' } });
+  assert.equal(tauText({ virtual_delay_ms: 100 }, { virtual_delay_ms: 20 }).text, 'live session 100 ms · protocol 20 ms · NOT the protocol\'s');
+  assert.equal(tauText(null, { virtual_delay_ms: 20 }).text, 'live session — · protocol 20 ms');
+  assert.deepEqual([true, false, null].map(siteRobotText), ['simulated robot (the agent says so)', 'real robot', 'not reported yet']);
+  assert.equal(robotText(session, { robot: 'real' }), 'simulated robot (the agent says so) · the protocol asks for a real robot');
+  assert.equal(robotText(session, { robot: 'simulated' }), 'simulated robot (the agent says so)');
+});
+
 test("why the server paused a study session, and the database's health with its failures as history", () => {
   assert.equal(reasonText({ state: 'paused', state_reason: 'the server stopped while it ran' }), ' (the server stopped while it ran)');
   assert.equal(reasonText({ state: 'running', state_reason: null }), '');
   const recorder = { pending: 0, failed_commits: 0, last_error: '', last_error_at: null };
   assert.equal(databaseText({ database: 'ok', recorder }), 'ok');
   assert.equal(databaseText({ database: 'degraded', recorder: { ...recorder, pending: 120, failed_commits: 3, last_error: 'database or disk is full', last_error_at: '2026-12-24T15:00:00Z' } }),
-    'degraded (120 records waiting) · 3 failed commits, the last at 2026-12-24T15:00:00Z: database or disk is full');
+    'degraded (120 records waiting) · 3 failed commits, the last at 2026-12-24 15:00:00 UTC: database or disk is full');
   assert.equal(databaseText({ database: 'ok', recorder: { ...recorder, failed_commits: 1, last_error: 'x', last_error_at: '2026-12-24T15:00:00Z' } }),
-    'ok · 1 failed commit, the last at 2026-12-24T15:00:00Z: x');
+    'ok · 1 failed commit, the last at 2026-12-24 15:00:00 UTC: x');
   assert.equal(databaseText(null), '—');
 });
 

@@ -1,14 +1,16 @@
 // Browser test of a study subject's console and of the replay mode
 // (?replay=TRIAL) against the real
 // server and the simulated catching site: a study trial is run and recorded,
-// then played back through /ws/replay/trials/{id}: the replay bar follows the
-// recording's clock at the speed chosen, pauses and seeks, the camera is the
-// free one, the arm drawn is the recorded arm, and no input is sent.
+// then played back through /ws/replay/trials/{id}: it opens paused at 0 s in
+// the chase view (the camera outside every obstacle of the room), the HUD
+// naming the trial's own session and saying "replay"; the replay bar follows
+// the recording's clock at the speed chosen, pauses and seeks, the arm drawn
+// is the recorded arm, and no input is sent.
 
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { describe, test } from 'node:test';
-import { browserFixture, loadConsole, saveScreenshot } from '../lib/console_page.mjs';
+import { browserFixture, loadConsole, quietWindow, saveScreenshot } from '../lib/console_page.mjs';
 import { query } from '../lib/sqlite.mjs';
 import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 
@@ -59,7 +61,7 @@ describe('console replay', { timeout: SUITE_HANG_MS }, () => {
     await api(stack.baseUrl, 'POST', `/api/study-sessions/${studySession.id}/resume`, {});
     await waitFor(async () => (await api(stack.baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state === 'completed', TEST_HANG_MS, 'the trials');
     await waitFor(async () => (await api(stack.baseUrl, 'GET', '/api/health')).json.recorder.pending === 0, HANG_MS, 'the recorder\'s last batch');
-    [trial] = query(stack.dbPath, `SELECT t.id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySession.id} ORDER BY t.number DESC LIMIT 1`);
+    [trial] = query(stack.dbPath, `SELECT t.id, t.session_id, t.started_at_ns, t.ended_at_ns FROM trials t JOIN blocks b ON b.id = t.block_id WHERE b.study_session_id = ${studySession.id} ORDER BY t.number DESC LIMIT 1`);
   }));
 
   const position = () => page.evaluate(() => window.leadtime.lastState?.replay?.position_s ?? null);
@@ -71,13 +73,37 @@ describe('console replay', { timeout: SUITE_HANG_MS }, () => {
     return ((await position()) - p0) / ((Date.now() - t0) / 1000);
   }
 
-  test('plays a recorded trial: the bar, the speeds, pause and seek, the free camera, the recorded arm', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
+  test('plays a recorded trial: paused at 0 s in the chase view, the bar, the speeds, pause and seek, the recorded arm', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     // A replay reads study data: the page is given a token.
     await loadConsole(page, stack.baseUrl, { query: `?replay=${trial.id}&token=${stack.token}`, world: true });
     assert.equal(await page.isVisible('#replay-panel'), true);
-    assert.match(await page.textContent('#session'), new RegExp(`replay of trial ${trial.id}.*observing \\(read-only\\)`));
-    assert.equal(await page.evaluate(() => window.leadtime.cameraMode), 'orbit');
+    // The HUD names the recorded session the trial ran in (not the trial's number), and says it is a replay.
+    await page.waitForFunction((id) => document.getElementById('session').textContent.startsWith(`session ${id} `), trial.session_id);
+    assert.notEqual(trial.session_id, trial.id, 'a trial whose number is not its session\'s');
+    assert.equal(await page.textContent('#session'), `session ${trial.session_id} · replay of trial ${trial.id} · observing (read-only)`);
+    await page.waitForFunction(() => /^replay \(frame/.test(document.getElementById('picture').textContent));
+    // Paused at 0 s until the viewer presses play, over renders and frames.
+    await quietWindow(page, 1000);
+    const opened = await page.evaluate(() => ({ ...window.leadtime.lastState.replay, button: document.getElementById('replay-play').textContent }));
+    assert.deepEqual([opened.paused, opened.position_s, opened.button], [true, 0, 'play']);
+    // The chase view, behind and above the arm: the camera outside every obstacle of the room.
+    assert.equal(await page.evaluate(() => window.leadtime.cameraMode), 'chase');
+    const world = (await api(stack.baseUrl, 'GET', '/api/world')).json;
+    const [cx, cy, cz] = await page.evaluate(() => window.leadtime.cameraPosition);
+    const [x, y, z] = [cx, -cz, cy]; // three.js's (x, up, −y) in the room's frame
+    const [rx, ry] = [world.room.outline.map((v) => v[0]), world.room.outline.map((v) => v[1])];
+    assert.ok(x > Math.min(...rx) && x < Math.max(...rx) && y > Math.min(...ry) && y < Math.max(...ry), `camera at ${x}, ${y} outside the room`);
+    const inside = world.entities.filter((e) => e.footprint).filter((e) => {
+      const f = e.footprint;
+      const [lo, hi] = f.kind === 'circle'
+        ? [[f.centre[0] - f.radius_m, f.centre[1] - f.radius_m], [f.centre[0] + f.radius_m, f.centre[1] + f.radius_m]]
+        : [[Math.min(...f.vertices.map((v) => v[0])), Math.min(...f.vertices.map((v) => v[1]))], [Math.max(...f.vertices.map((v) => v[0])), Math.max(...f.vertices.map((v) => v[1]))]];
+      return x >= lo[0] && x <= hi[0] && y >= lo[1] && y <= hi[1] && z >= 0 && z <= (e.height_m ?? 0.75);
+    });
+    assert.deepEqual(inside.map((e) => e.name), [], `camera at (${x.toFixed(2)}, ${y.toFixed(2)}, ${z.toFixed(2)}) m`);
+    assert.ok(world.entities.filter((e) => e.footprint).length >= 3, 'the room has its obstacles');
+    await saveScreenshot(page, 'replay-opened');
     const duration = (trial.ended_at_ns - trial.started_at_ns) / 1e9 + 1; // half a second either side
     const shown = await page.evaluate(() => window.leadtime.lastState.replay.duration_s);
     assert.ok(Math.abs(shown - duration) < 1e-3, `duration ${shown} s, the trial's ${duration} s`);

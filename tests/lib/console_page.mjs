@@ -330,9 +330,10 @@ function explainTimeouts(page) {
 // more scripts' text to run in the page before its own. deviceScaleFactor:
 // canvas pixels per CSS pixel (below 1, a page whose pixels no test reads
 // renders fewer, leaving a loaded machine's page more time for its timers);
-// xrEye: the fake headset's eye viewport [px] (the same reason).
-export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, deviceScaleFactor = 1, xrEye = { width: 200, height: 200 }, gamepad = false, xr = null, initScripts = [], errors = [], label = 'page', timeout = HANG_MS } = {}) {
-  const page = explainTimeouts(await browser.newPage({ viewport, deviceScaleFactor }));
+// xrEye: the fake headset's eye viewport [px] (the same reason);
+// timezoneId: the page's time zone ('America/New_York'), the machine's when null.
+export async function newConsolePage(browser, { viewport = { width: 640, height: 360 }, deviceScaleFactor = 1, xrEye = { width: 200, height: 200 }, gamepad = false, xr = null, initScripts = [], errors = [], label = 'page', timeout = HANG_MS, timezoneId = null } = {}) {
+  const page = explainTimeouts(await browser.newPage({ viewport, deviceScaleFactor, ...(timezoneId ? { timezoneId } : {}) }));
   page.setDefaultTimeout(timeout);
   page.on('pageerror', (err) => errors.push(`${label} pageerror: ${err.message}`));
   page.on('console', (msg) => {

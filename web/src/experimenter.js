@@ -78,5 +78,10 @@ Object.defineProperty(window, 'leadtimeExperimenter', {
   }),
 });
 
-window.addEventListener('hashchange', () => route());
+// The banner says only what stops a page loading (an action's refusal is
+// shown beside the action); the next page chosen clears it.
+window.addEventListener('hashchange', () => {
+  notice(null);
+  route();
+});
 tokens.check().then(reload);

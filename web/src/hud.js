@@ -246,15 +246,16 @@ export class Hud {
   }
 
   // How old the drawn state is: ageMs since the newest state frame arrived
-  // (null before any); stale once it is older than the view trusts.
-  showPicture(ageMs, stale) {
+  // (null before any); stale once it is older than the view trusts. `word`
+  // says what a fresh picture is: 'live', or 'replay' for a recording.
+  showPicture(ageMs, stale, word = 'live') {
     if (!this.fields.picture) return;
     this.root.dataset.stale = String(stale);
     if (ageMs === null) {
       this.write('picture', 'no state yet');
       return;
     }
-    this.write('picture', stale ? `STALE: last state frame ${ageText(ageMs)} ago` : `live (frame ${ageText(ageMs)} old)`);
+    this.write('picture', stale ? `STALE: last state frame ${ageText(ageMs)} ago` : `${word} (frame ${ageText(ageMs)} old)`);
   }
 
   // Writing only changed text keeps layout work off frames where nothing moved.

@@ -289,20 +289,33 @@ function replayToken() {
 }
 
 // Plays a recording: the server's replay socket instead of a session's.
+// It opens in the chase view, where the operator sat (the orbit camera, C,
+// looks from anywhere, §4.3.1), paused at 0 s; the HUD names the recorded
+// session the frames come from, not the trial's number.
 function startReplay(target) {
   const what = target.kind === 'trials' ? `trial ${target.id}` : `session ${target.id}`;
-  hud.setSession({ id: target.id, name: `replay of ${what}` });
-  view.setCameraMode(CameraModes.orbit); // a free camera, to look from anywhere (§4.3.1)
-  cameraToggle.show(true);
+  hud.setSession({ id: '—', name: `replay of ${what}` });
+  let role = null;
+  let shownSession = null;
   const link = new SessionLink({
     sessionId: target.id,
     path: `/ws/replay/${target.kind}/${target.id}`,
     readToken: replayToken(),
     sendsInput: false,
     readInput: currentInput,
-    onRole: (role) => hud.setRole(role),
+    onRole: (r) => {
+      role = r;
+      hud.setRole(r);
+    },
     onScene,
-    onState,
+    onState: (state) => {
+      if (state.session_id !== shownSession) {
+        shownSession = state.session_id;
+        hud.setSession({ id: state.session_id, name: `replay of ${what}` });
+        if (role) hud.setRole(role);
+      }
+      onState(state);
+    },
     onStatus: setStatus,
     onProblem: (message) => hud.setProblem(message),
     onClosed: () => {},
@@ -329,7 +342,7 @@ function onFrame(_frames, xrFrame) {
   if (stale !== page.wasStale || now - page.lastPictureAt >= HUD_PERIOD_MS) {
     page.wasStale = stale;
     page.lastPictureAt = now;
-    hud.showPicture(view.frameAge(now), stale);
+    hud.showPicture(view.frameAge(now), stale, replay ? 'replay' : 'live');
   }
 }
 

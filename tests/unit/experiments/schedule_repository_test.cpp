@@ -233,6 +233,56 @@ TEST_F(ScheduleRepositoryTest, TheExperimentersRedoNeedsAnEndedTrialOfASessionUn
             "study session 1 is aborted: a trial can be redone only while its session is running or paused");
 }
 
+// The trial table offers a redo exactly where redo_trial takes it: every
+// listed trial's refusal is the one the redo answers with, or none and the
+// redo goes through.
+TEST_F(ScheduleRepositoryTest, TheTrialTableSaysWhichTrialsTheRedoTakes) {
+  const std::int64_t study = study_with("experiment-4", 1);
+  const std::int64_t id = schedule_->schedule_session(study, 1).id;
+  const auto trials = schedule_->run_plan(id).blocks.front().trials;
+  const auto nothing = [](const Redo&) {};
+  const auto listed_refusal = [&](std::int64_t trial_id) {
+    for (const StudyTrial& row : schedule_->study_trials(study)) {
+      const Trial& t = row.trial;
+      if (t.id == trial_id) return redo_refusal(t.id, t.state, t.redone_by, t.study_session_id, row.session_state);
+    }
+    ADD_FAILURE() << "trial " << trial_id << " is not listed";
+    return std::optional<std::string>{};
+  };
+  // Scheduled: nothing is redone.
+  EXPECT_EQ(listed_refusal(trials[0].id), "trial 1 is pending: only a completed or aborted trial can be redone");
+  (void)schedule_->change_state(id, StudySessionEvent::start);
+  schedule_->trial_started(trials[0].id, nanoseconds(1'000'000'000));
+  (void)schedule_->trial_ended(trials[0].id, RunnerActions::Ended{trials[0].id, true, "{}", false},
+                               nanoseconds(2'000'000'000));
+  schedule_->trial_started(trials[1].id, nanoseconds(3'000'000'000));
+  // Running, completed, pending: what the table says of each is what the redo answers.
+  int refused = 0;
+  for (const std::int64_t trial_id : {trials[1].id, trials[2].id}) {
+    const auto said = listed_refusal(trial_id);
+    ASSERT_TRUE(said.has_value()) << "trial " << trial_id;
+    EXPECT_EQ(study_refusal_of([&] { (void)schedule_->redo_trial(trial_id, nothing); }, StudyError::Kind::conflict),
+              *said);
+    ++refused;
+  }
+  EXPECT_EQ(refused, 2);
+  EXPECT_EQ(listed_refusal(trials[0].id), std::nullopt);
+  const RedoResult redo = schedule_->redo_trial(trials[0].id, nothing);
+  // Redone once: the old one is refused, saying by which; the new one is pending.
+  EXPECT_EQ(listed_refusal(trials[0].id),
+            "trial " + std::to_string(trials[0].id) + " is redone: only a completed or aborted trial can be redone");
+  EXPECT_EQ(listed_refusal(redo.trial.id),
+            "trial " + std::to_string(redo.trial.id) + " is pending: only a completed or aborted trial can be redone");
+  // Aborted, its session over: refused for the session's state.
+  (void)schedule_->change_state(id, StudySessionEvent::abort);
+  const std::string over = "study session " + std::to_string(id) +
+                           " is aborted: a trial can be redone only while its session is running or paused";
+  EXPECT_EQ(schedule_->trial(trials[1].id).state, TrialState::aborted);
+  EXPECT_EQ(listed_refusal(trials[1].id), over);
+  EXPECT_EQ(study_refusal_of([&] { (void)schedule_->redo_trial(trials[1].id, nothing); }, StudyError::Kind::conflict),
+            over);
+}
+
 TEST_F(ScheduleRepositoryTest, ASessionRunningWhenTheServerStoppedIsPausedItsRunningTrialAbortedAndRunAgain) {
   const std::int64_t study = study_with("experiment-4", 2);
   const std::int64_t running = schedule_->schedule_session(study, 1).id;

@@ -23,6 +23,17 @@ function safeSession() {
   }
 }
 
+// The server's word in a refusal: its JSON body's error, or the status text.
+async function messageOf(response) {
+  try {
+    const payload = await response.json();
+    if (typeof payload?.error === 'string') return payload.error;
+  } catch {
+    // not JSON: the status says it
+  }
+  return response.statusText;
+}
+
 export class ApiClient {
   // onRefused(message, status): the server refused the token (401 missing, 403 wrong).
   constructor({ storage = safeSession(), onRefused = () => {} } = {}) {
@@ -45,29 +56,23 @@ export class ApiClient {
     }
   }
 
-  headers(body) {
+  headers(body, token = this.token) {
     const headers = {};
     if (body !== undefined) headers['Content-Type'] = 'application/json';
-    if (this.token) headers.Authorization = `Bearer ${this.token}`;
+    if (token) headers.Authorization = `Bearer ${token}`;
     return headers;
   }
 
-  async send(method, path, body) {
+  async send(method, path, body, token = this.token) {
     try {
-      return await fetch(path, { method, headers: this.headers(body), body: body === undefined ? undefined : JSON.stringify(body) });
+      return await fetch(path, { method, headers: this.headers(body, token), body: body === undefined ? undefined : JSON.stringify(body) });
     } catch (err) {
       throw new ApiError(`${method} ${path}: server unreachable (${err.message})`);
     }
   }
 
   async refusal(method, path, response) {
-    let message = response.statusText;
-    try {
-      const payload = await response.json();
-      if (typeof payload?.error === 'string') message = payload.error;
-    } catch {
-      // not JSON: the status says it
-    }
+    const message = await messageOf(response);
     if (response.status === 401 || response.status === 403) this.onRefused(message, response.status);
     return new ApiError(message, response.status);
   }
@@ -80,6 +85,17 @@ export class ApiClient {
     } catch {
       throw new ApiError(`${method} ${path} → ${response.status}: the answer is not JSON`, response.status);
     }
+  }
+
+  // Whose `token` is (GET /api/access asked with it), before the page takes
+  // it: the answer, or an ApiError with the server's refusal. Neither kept
+  // nor reported as the page's token refused.
+  async probe(token) {
+    const t = token?.trim();
+    if (!t) throw new ApiError('no token given');
+    const response = await this.send('GET', '/api/access', undefined, t);
+    if (!response.ok) throw new ApiError(await messageOf(response), response.status);
+    return response.json();
   }
 
   get(path) {

@@ -1,16 +1,18 @@
 // Export buttons for a study, a study session or a trial: CSV (a zip) or
 // JSON lines. The server builds the file while the page polls its progress
 // (rows done of rows total); when done, the file is fetched with the token
-// and offered through a Blob URL, since a plain link cannot carry the
-// Authorization header.
+// and handed to the browser as a download at once (through a Blob URL, since
+// a plain link cannot carry the Authorization header): one click, one file.
+// A link to fetch it again stays beside the bar.
 import { h } from './dom.js';
 
 const POLL_MS = 500;
-const FORMATS = [['csv', 'CSV (zip)'], ['jsonl', 'JSON lines']];
+const FORMATS = [['csv', 'CSV (zip)', 'CSV'], ['jsonl', 'JSON lines', 'JSONL']];
 
 export class ExportControl {
-  // app: {api, canWrite}; scope: 'study' | 'study_session' | 'trial'; id.
-  constructor(app, { scope, id }) {
+  // app: {api, canWrite}; scope: 'study' | 'study_session' | 'trial'; id;
+  // compact: short labels, for a table row.
+  constructor(app, { scope, id, compact = false }) {
     this.app = app;
     this.scope = scope;
     this.id = id;
@@ -18,10 +20,10 @@ export class ExportControl {
     const write = app.canWrite();
     this.status = h('span', { class: 'export-status', role: 'status' });
     this.element = h('span', { class: 'export', dataset: { exportScope: scope, exportId: id } },
-      FORMATS.map(([format, label]) => h('button', {
+      FORMATS.map(([format, label, short]) => h('button', {
         type: 'button', disabled: !write, dataset: { write: '', exportFormat: format },
         title: write ? `export as ${label}` : 'observer: read-only', on: { click: () => this.start(format) },
-      }, `export ${label}`)),
+      }, compact ? short : `export ${label}`)),
       this.status);
   }
 
@@ -60,12 +62,12 @@ export class ExportControl {
       this.timer = setTimeout(() => this.poll(jobId), POLL_MS);
       return;
     }
-    const link = h('a', { href: '#', class: 'export-download', on: { click: (e) => this.download(e, jobId) } }, `download export ${jobId}`);
+    const link = h('a', { href: '#', class: 'export-download', on: { click: (e) => { e.preventDefault(); this.download(jobId); } } }, 'download again');
     this.show(bar, ` ${job.rows_total} rows, ${job.bytes} bytes `, link);
+    await this.download(jobId);
   }
 
-  async download(event, jobId) {
-    event.preventDefault();
+  async download(jobId) {
     try {
       const { blob, name } = await this.app.api.file(`/api/exports/${jobId}/file`);
       const url = URL.createObjectURL(blob);

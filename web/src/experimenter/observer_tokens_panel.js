@@ -2,20 +2,23 @@
 // one for a colleague with a label and an expiry, see its token and link
 // this once (with copy buttons), list them with their state, revoke one.
 // An observer token reads the study data and never writes.
+import { ActionErrors } from './action_error.js';
 import { absoluteUrl, clear, copyButton, h, writeButton } from './dom.js';
+import { localDateTime } from './time_text.js';
 import { fieldRow, formError, onSubmit, select } from './forms.js';
 
 const DAY_S = 24 * 3600;
 const EXPIRIES = [['', 'until revoked'], [String(DAY_S), '1 day'], [String(7 * DAY_S), '7 days'], [String(30 * DAY_S), '30 days']];
 
 export class ObserverTokensPanel {
-  // app: {api, notice}
+  // app: {api}
   constructor(root, app) {
     this.root = root;
     this.app = app;
     this.tokens = [];
     this.refusals = null;
     this.made = null; // the token just made, shown this once
+    this.errors = new ActionErrors();
   }
 
   // Only the experimenter sees (and has) the panel.
@@ -73,10 +76,11 @@ export class ObserverTokensPanel {
     return h('table', { class: 'data', id: 'observer-tokens-table' },
       h('thead', {}, h('tr', {}, ['label', 'state', 'expires', ''].map((x) => h('th', {}, x)))),
       h('tbody', {}, this.tokens.map((t) => h('tr', { dataset: { tokenId: t.id, state: t.state } },
-        h('td', { title: `made ${t.created_at}` }, t.label),
+        h('td', { title: `made ${localDateTime(t.created_at)}` }, t.label),
         h('td', { class: 'state', dataset: { state: t.state } }, t.state),
-        h('td', {}, t.expires_at ? t.expires_at.slice(0, 16).replace('T', ' ') : '—'),
-        h('td', {}, writeButton(true, 'revoke', () => this.revoke(t), { disabled: t.state !== 'active', dataset: { action: 'revoke' } }))))));
+        h('td', {}, t.expires_at ? localDateTime(t.expires_at) : '—'),
+        h('td', {}, writeButton(true, 'revoke', () => this.revoke(t), { disabled: t.state !== 'active', dataset: { action: 'revoke' } }),
+          this.errors.element(`token ${t.id}`))))));
   }
 
   refusalLine() {
@@ -87,12 +91,8 @@ export class ObserverTokensPanel {
   }
 
   async revoke(t) {
-    try {
-      await this.app.api.delete(`/api/observer-tokens/${t.id}`);
-      if (this.made?.id === t.id) this.made = null;
-      await this.load();
-    } catch (err) {
-      this.app.notice(`revoke observer token "${t.label}": ${err.message}`);
-    }
+    const done = await this.errors.run(`token ${t.id}`, `revoke "${t.label}"`, () => this.app.api.delete(`/api/observer-tokens/${t.id}`));
+    if (done && this.made?.id === t.id) this.made = null;
+    await this.load().catch(() => this.render());
   }
 }

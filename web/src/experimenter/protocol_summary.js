@@ -14,7 +14,8 @@ export function protocolSummary(p) {
   const rows = [
     { label: 'protocol', value: p.title ? `${p.name} — ${p.title}` : p.name },
     { label: 'task', value: p.task },
-    { label: 'robot', value: p.robot },
+    // The protocol's wish; what the site runs is its agent's word (live_text.js).
+    { label: 'robot', value: p.robot === 'real' ? 'real (the protocol\'s wish)' : p.robot },
     { label: 'instruction', value: p.instruction },
   ];
   if (p.task === 'catching') rows.push({ label: 'balls', value: p.balls === 'recorded' ? `recorded (${p.recorded_balls})` : 'live' });

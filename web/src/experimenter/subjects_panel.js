@@ -1,6 +1,7 @@
 // A study's subjects: the table, the form that registers one or edits its
 // answers and stereo settings (the identity only when registering), the
 // identity shown only when asked for, and archiving.
+import { ActionErrors } from './action_error.js';
 import { clear, h, writeButton } from './dom.js';
 import { fieldRow, formBody, formError, numberInput, onSubmit, select } from './forms.js';
 
@@ -26,6 +27,7 @@ export class SubjectsPanel {
     this.subjects = [];
     this.editing = null; // the subject being edited, or null: registering
     this.identities = new Map(); // subject id → identity, shown on request
+    this.errors = new ActionErrors();
   }
 
   async load() {
@@ -46,7 +48,8 @@ export class SubjectsPanel {
           writeButton(write, 'edit', () => this.edit(s)),
           // A subject's identity is the experimenter's alone, even to read.
           writeButton(write, identity ? 'hide identity' : 'identity', () => this.toggleIdentity(s)),
-          writeButton(write && s.status === 'active', 'archive', () => this.archive(s)))),
+          writeButton(write && s.status === 'active', 'archive', () => this.archive(s)),
+          this.errors.element(`subject ${s.id}`))),
       identity ? h('tr', { class: 'identity-row', dataset: { identityOf: s.id } }, h('td', { colSpan: 7 },
         `identity: ${dash(identity.full_name)} · ${dash(identity.contact)} · consent ${dash(identity.consent_given_at)} (${dash(identity.consent_document)})`)) : null];
     });
@@ -93,29 +96,25 @@ export class SubjectsPanel {
   }
 
   edit(subject) {
+    this.errors.clear();
     this.editing = subject;
     this.render();
   }
 
   async toggleIdentity(s) {
+    this.errors.clear();
     if (this.identities.has(s.id)) this.identities.delete(s.id);
     else {
-      try {
+      await this.errors.run(`subject ${s.id}`, 'identity', async () => {
         this.identities.set(s.id, await this.app.api.get(`/api/subjects/${s.id}/identity`));
-      } catch (err) {
-        this.app.notice(err.message);
-      }
+      });
     }
     this.render();
   }
 
   async archive(s) {
-    try {
-      await this.app.api.post(`/api/subjects/${s.id}/archive`);
-      await this.load();
-      this.onChange();
-    } catch (err) {
-      this.app.notice(err.message);
-    }
+    const done = await this.errors.run(`subject ${s.id}`, `archive ${s.code}`, () => this.app.api.post(`/api/subjects/${s.id}/archive`));
+    await this.load().catch(() => this.render());
+    if (done) this.onChange();
   }
 }

@@ -1,7 +1,8 @@
 // The token the pages read and write with: the experimenter's, or an
 // observer token the experimenter made (docs/access.md). Asked for in a
-// small form, or taken from the page's link (?token=, then removed from the
-// address), and kept in sessionStorage by the ApiClient. The server says
+// small form (and asked of the server before it is taken), or taken from
+// the page's link (?token=, then removed from the address), and kept in
+// sessionStorage by the ApiClient. The server says
 // whose it is (GET /api/access): the experimenter's pages write, an
 // observer's only read, and without a token nothing of the study data
 // shows. A refused token (401, 403) brings the form back with the server's
@@ -31,10 +32,7 @@ export class TokenPanel {
     this.label = null;
     elements.form.addEventListener('submit', (e) => {
       e.preventDefault();
-      this.api.setToken(elements.input.value);
-      elements.input.value = '';
-      this.close();
-      this.check().then(() => this.onChange());
+      this.enter(elements.input.value);
     });
     elements.button.addEventListener('click', () => (this.api.token ? this.forget() : this.ask()));
     this.showRole();
@@ -58,15 +56,40 @@ export class TokenPanel {
       return;
     }
     try {
-      const me = await this.api.get('/api/access');
-      this.role = me.role === Roles.experimenter ? Roles.experimenter : Roles.observer;
-      this.label = me.label ?? null;
+      this.take(await this.api.get('/api/access'));
       this.close();
     } catch (err) {
       // A refusal has come through refused(); anything else is said on the form.
       if (this.api.token) this.ask(err.message);
     }
     this.showRole();
+  }
+
+  // A token typed in: asked of the server first (GET /api/access with it);
+  // refused, it is not taken (the tab keeps what it had) and the form says
+  // the server's word; taken, the pages follow its role.
+  async enter(value) {
+    const submit = this.el.form.querySelector('button[type=submit]');
+    submit.disabled = true;
+    this.el.error.hidden = true;
+    try {
+      const me = await this.api.probe(value);
+      this.api.setToken(value);
+      this.el.input.value = '';
+      this.take(me);
+      this.close();
+      this.showRole();
+      this.onChange();
+    } catch (err) {
+      this.ask(`token refused: ${err.message}`);
+    } finally {
+      submit.disabled = false;
+    }
+  }
+
+  take(me) {
+    this.role = me.role === Roles.experimenter ? Roles.experimenter : Roles.observer;
+    this.label = me.label ?? null;
   }
 
   // message: why it is asked again (the server's refusal), or none.

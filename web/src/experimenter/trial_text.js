@@ -17,11 +17,24 @@ export function outcomeText(outcome) {
   return parts.length ? parts.join(', ') : JSON.stringify(outcome);
 }
 
-// Wall-clock time of a nanosecond stamp, and a trial's duration.
-export function timeText(ns) {
-  return ns === null || ns === undefined ? '—' : new Date(ns / 1e6).toISOString().slice(11, 23);
+// What a trial that has ended came to, in one word for its state cell:
+// 'caught' or 'missed' (a throw), 'finished' or 'not finished' (a course),
+// 'aborted'; null while it has no outcome. A miss is not a success, though
+// the trial itself completed.
+export function resultOf(outcome) {
+  if (!outcome) return null;
+  if (typeof outcome.aborted === 'string') return 'aborted';
+  if (typeof outcome.caught === 'boolean') return outcome.caught ? 'caught' : 'missed';
+  if (typeof outcome.completed === 'boolean') return outcome.completed ? 'finished' : 'not finished';
+  return null;
 }
 
+// A result that counts as a success (shown green).
+export function succeeded(result) {
+  return result === 'caught' || result === 'finished';
+}
+
+// A trial's duration.
 export function durationText(startNs, endNs) {
   return startNs === null || endNs === null || startNs === undefined || endNs === undefined ? '—' : `${((endNs - startNs) / 1e9).toFixed(2)} s`;
 }
