@@ -101,7 +101,7 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
     listed.emplace_back(std::string(http::to_string(r.method)), std::string(r.pattern), std::string(to_string(r.who)));
   }
   EXPECT_EQ(listed, expected);
-  EXPECT_EQ(listed.size(), 52u);
+  EXPECT_EQ(listed.size(), 55u);
 }
 
 TEST(ServerRoutes, EveryWriteNeedsAToken) {
@@ -112,12 +112,12 @@ TEST(ServerRoutes, EveryWriteNeedsAToken) {
     EXPECT_NE(r.who, Who::anyone) << route_name(r) << " writes without a token";
     EXPECT_NE(r.who, Who::unset) << route_name(r);
   }
-  EXPECT_EQ(writes, 23);
+  EXPECT_EQ(writes, 25);
 }
 
 TEST(ServerRoutes, PrintThemselvesAsJson) {
   const nlohmann::json list = server_routes().to_json();
-  ASSERT_EQ(list.size(), 52u);
+  ASSERT_EQ(list.size(), 55u);
   EXPECT_EQ(
       list[0],
       (nlohmann::json{
