@@ -122,9 +122,9 @@ TEST(ServerRoutes, PrintThemselvesAsJson) {
       list[0],
       (nlohmann::json{
           {"method", "GET"}, {"path", "/api/health"}, {"who", "anyone"}, {"rule", "anyone"}, {"websocket", false}}));
-  EXPECT_EQ(list[49]["path"], "/ws/sessions/{id}/haptics");
-  EXPECT_EQ(list[49]["who"], "session_operator");
-  EXPECT_EQ(list[49]["websocket"], true);
+  EXPECT_EQ(list[52]["path"], "/ws/sessions/{id}/haptics");
+  EXPECT_EQ(list[52]["who"], "session_operator");
+  EXPECT_EQ(list[52]["websocket"], true);
 }
 
 TEST(RouteTable, ARouteThatSaysNotWhoMayCallItStopsTheTable) {
