@@ -102,7 +102,7 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
     listed.emplace_back(std::string(http::to_string(r.method)), std::string(r.pattern), std::string(to_string(r.who)));
   }
   EXPECT_EQ(listed, expected);
-  EXPECT_EQ(listed.size(), 52u);
+  EXPECT_EQ(listed.size(), 55u);
 }
 
 TEST(ServerRoutes, EveryWriteNeedsAToken) {
@@ -113,19 +113,19 @@ TEST(ServerRoutes, EveryWriteNeedsAToken) {
     EXPECT_NE(r.who, Who::anyone) << route_name(r) << " writes without a token";
     EXPECT_NE(r.who, Who::unset) << route_name(r);
   }
-  EXPECT_EQ(writes, 23);
+  EXPECT_EQ(writes, 25);
 }
 
 TEST(ServerRoutes, PrintThemselvesAsJson) {
   const nlohmann::json list = server_routes().to_json();
-  ASSERT_EQ(list.size(), 52u);
+  ASSERT_EQ(list.size(), 55u);
   EXPECT_EQ(
       list[0],
       (nlohmann::json{
           {"method", "GET"}, {"path", "/api/health"}, {"who", "anyone"}, {"rule", "anyone"}, {"websocket", false}}));
-  EXPECT_EQ(list[49]["path"], "/ws/sessions/{id}/haptics");
-  EXPECT_EQ(list[49]["who"], "session_operator");
-  EXPECT_EQ(list[49]["websocket"], true);
+  EXPECT_EQ(list[52]["path"], "/ws/sessions/{id}/haptics");
+  EXPECT_EQ(list[52]["who"], "session_operator");
+  EXPECT_EQ(list[52]["websocket"], true);
 }
 
 TEST(RouteTable, ARouteThatSaysNotWhoMayCallItStopsTheTable) {
