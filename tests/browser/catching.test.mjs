@@ -232,7 +232,7 @@ describe('console catching visuals', { timeout: SUITE_HANG_MS }, () => {
 
     await setScript({ trial: { state: 'home_required', number: 2, of: 12 } });
     await page.waitForFunction(() => document.querySelector('#trial').textContent.includes('home position'));
-    assert.equal((await page.textContent('#trial')).trim(), 'trial 2 of 12 · bring the robot to the home position');
+    assert.equal((await page.textContent('#trial')).trim(), 'trial 2 of 12 · bring the can to the marked home position');
     await setScript({ trial: undefined, live: false, t_s: -1 });
   }));
 
