@@ -269,8 +269,9 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     const joinUrl = await page.getAttribute('#monitor-console-link', 'href');
     assert.equal(await text('#monitor-console-link'), `${baseUrl}${joinUrl}`);
     assert.equal(await page.getAttribute('#copy-join-link', 'data-copy'), `${baseUrl}${joinUrl}`);
-    const linkBox = await page.locator('#monitor-console-link').boundingBox();
-    assert.ok(linkBox.width > 500, `the join link is ${linkBox.width} px wide`);
+    // (Measured in one go: the monitor draws its rows again at each poll.)
+    const linkWidth = await (await page.waitForFunction(() => document.querySelector('#monitor-console-link')?.getBoundingClientRect().width || false)).jsonValue();
+    assert.ok(linkWidth > 500, `the join link is ${linkWidth} px wide`);
     // The live session's own τv beside the protocol's, its robot as its agent says, and who is connected.
     const liveSession = (await api(baseUrl, 'GET', `/api/sessions/${started.session_id}`)).json;
     await page.waitForSelector('#monitor-tau[data-live]');
@@ -500,9 +501,8 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.equal(await text(`${row} .action-error`), `start study session ${second.id}: the agent is driven by another session`);
     assert.equal(await page.$eval(`${row} .action-error`, (el) => el.closest('tr').dataset.studySessionId), String(second.id));
     assert.equal(await page.isHidden('#notice'), true);
-    const errorBox = await page.locator(`${row} .action-error`).boundingBox();
-    const startBox = await page.locator(`${row} button[data-action=start]`).boundingBox();
-    assert.ok(Math.abs(errorBox.y - startBox.y) < 80, `the refusal is ${Math.abs(errorBox.y - startBox.y)} px from its button`);
+    const apart = await page.$eval(row, (tr) => Math.abs(tr.querySelector('.action-error').getBoundingClientRect().y - tr.querySelector('button[data-action=start]').getBoundingClientRect().y));
+    assert.ok(apart < 80, `the refusal is ${apart} px from its button`);
     await page.unroute(`**/api/study-sessions/${second.id}/start`);
     // Started again: the refusal goes; the second subject starts after the first.
     await page.click(`${row} button[data-action=start]`);
@@ -593,11 +593,11 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.ok(at1024.scroll <= 1024, `the page is ${at1024.scroll} px wide at 1024`);
     assert.deepEqual(await sticking(small), []);
     await saveScreenshot(small, 'experimenter-1024-study');
-    await small.locator('#schedule-section').scrollIntoViewIfNeeded();
+    await small.evaluate(() => document.getElementById('schedule-section').scrollIntoView());
     await saveScreenshot(small, 'experimenter-1024-schedule');
-    await small.locator('#monitor-section').scrollIntoViewIfNeeded();
+    await small.evaluate(() => document.getElementById('monitor-section').scrollIntoView());
     await saveScreenshot(small, 'experimenter-1024-monitor');
-    await small.locator('#trials-section').scrollIntoViewIfNeeded();
+    await small.evaluate(() => document.getElementById('trials-section').scrollIntoView());
     await saveScreenshot(small, 'experimenter-1024-trials');
     console.log(`page width at 1024 × 640: ${at1024.scroll} px`);
     await small.setViewportSize({ width: 1440, height: 900 });

@@ -207,11 +207,29 @@ TEST(StudyJson, EachViewHasTheFieldsTheApiHasAlwaysSent) {
   ex::StudyTrial listed = row;
   listed.trial.outcome_json = "[1, 2]";
   const json table = study_trials_json({row, broken, listed});
-  EXPECT_EQ(keys(table["trials"][0]),
-            (std::set<std::string>{"id", "study_session_id", "subject_id", "subject_code", "block_id", "block_position",
-                                   "block_kind", "condition", "system", "interface", "number", "set_number", "recorded",
-                                   "state", "redo_of", "started_at_ns", "ended_at_ns", "outcome"}));
+  EXPECT_EQ(keys(table["trials"][0]), (std::set<std::string>{"id",           "study_session_id",
+                                                             "subject_id",   "subject_code",
+                                                             "block_id",     "block_position",
+                                                             "block_kind",   "condition",
+                                                             "system",       "interface",
+                                                             "number",       "set_number",
+                                                             "recorded",     "state",
+                                                             "redo_of",      "started_at_ns",
+                                                             "ended_at_ns",  "outcome",
+                                                             "redo_allowed", "redo_refusal"}));
   EXPECT_EQ(table["trials"][0]["outcome"]["closest_m"], 0.0);
+  // Whether the redo would take it: the schedule's rule, then the runner's.
+  EXPECT_EQ(table["trials"][0]["redo_allowed"], false);
+  EXPECT_EQ(table["trials"][0]["redo_refusal"], "trial 8 is run again already, as trial 11");
+  ex::StudyTrial open = row;
+  open.trial.redone_by.reset();
+  open.session_state = ex::StudySessionState::paused;
+  EXPECT_EQ(study_trials_json({open})["trials"][0]["redo_allowed"], true);
+  EXPECT_TRUE(study_trials_json({open})["trials"][0]["redo_refusal"].is_null());
+  const json refused =
+      study_trials_json({open}, [](const ex::StudyTrial&) { return std::optional<std::string>("not now"); });
+  EXPECT_EQ(refused["trials"][0]["redo_allowed"], false);
+  EXPECT_EQ(refused["trials"][0]["redo_refusal"], "not now");
   EXPECT_TRUE(table["trials"][1]["outcome"].is_null());
   EXPECT_TRUE(table["trials"][2]["outcome"].is_null());
   EXPECT_EQ(table["trials"][0]["interface"], "xr");
