@@ -99,7 +99,9 @@ TEST(ConsentRule, ARegistrationOutsideAnAnonymousStudyBringsIdentityConsentAgeAn
   f = consented_fields();
   f.identity->full_name.reset();
   f.identity->contact = "ada@example.org";
-  EXPECT_EQ(verdict(f).substr(0, 35), "identity: field 'full_name' is req");
+  EXPECT_EQ(verdict(f),
+            "identity: field 'full_name' is required (who the subject is, kept apart from the data): the study's "
+            "protocol is not anonymous");
   f = consented_fields();
   f.identity->consent_given_at.reset();
   EXPECT_EQ(verdict(f),

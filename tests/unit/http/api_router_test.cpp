@@ -116,7 +116,7 @@ TEST_F(RouteAccess, EveryApiRouteWithARuleRefusesNoTokenAndAWrongOne) {
                                        : "the token is not the experimenter's")
         << route_name(r);
   }
-  EXPECT_EQ(guarded, 42);
+  EXPECT_EQ(guarded, 43);
 }
 
 TEST_F(RouteAccess, AnOpenPracticeRoomOpensTheSessionsButNotTheStudyData) {

@@ -99,7 +99,7 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
     listed.emplace_back(std::string(http::to_string(r.method)), std::string(r.pattern), std::string(to_string(r.who)));
   }
   EXPECT_EQ(listed, expected);
-  EXPECT_EQ(listed.size(), 52u);
+  EXPECT_EQ(listed.size(), 53u);
 }
 
 TEST(ServerRoutes, EveryWriteNeedsAToken) {
@@ -115,14 +115,14 @@ TEST(ServerRoutes, EveryWriteNeedsAToken) {
 
 TEST(ServerRoutes, PrintThemselvesAsJson) {
   const nlohmann::json list = server_routes().to_json();
-  ASSERT_EQ(list.size(), 52u);
+  ASSERT_EQ(list.size(), 53u);
   EXPECT_EQ(
       list[0],
       (nlohmann::json{
           {"method", "GET"}, {"path", "/api/health"}, {"who", "anyone"}, {"rule", "anyone"}, {"websocket", false}}));
-  EXPECT_EQ(list[49]["path"], "/ws/sessions/{id}/haptics");
-  EXPECT_EQ(list[49]["who"], "session_operator");
-  EXPECT_EQ(list[49]["websocket"], true);
+  EXPECT_EQ(list[50]["path"], "/ws/sessions/{id}/haptics");
+  EXPECT_EQ(list[50]["who"], "session_operator");
+  EXPECT_EQ(list[50]["websocket"], true);
 }
 
 TEST(RouteTable, ARouteThatSaysNotWhoMayCallItStopsTheTable) {
