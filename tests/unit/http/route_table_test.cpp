@@ -102,7 +102,7 @@ TEST(ServerRoutes, ListsEveryRouteWithWhoMayCallIt) {
     listed.emplace_back(std::string(http::to_string(r.method)), std::string(r.pattern), std::string(to_string(r.who)));
   }
   EXPECT_EQ(listed, expected);
-  EXPECT_EQ(listed.size(), 55u);
+  EXPECT_EQ(listed.size(), 56u);
 }
 
 TEST(ServerRoutes, EveryWriteNeedsAToken) {
@@ -118,14 +118,14 @@ TEST(ServerRoutes, EveryWriteNeedsAToken) {
 
 TEST(ServerRoutes, PrintThemselvesAsJson) {
   const nlohmann::json list = server_routes().to_json();
-  ASSERT_EQ(list.size(), 55u);
+  ASSERT_EQ(list.size(), 56u);
   EXPECT_EQ(
       list[0],
       (nlohmann::json{
           {"method", "GET"}, {"path", "/api/health"}, {"who", "anyone"}, {"rule", "anyone"}, {"websocket", false}}));
-  EXPECT_EQ(list[52]["path"], "/ws/sessions/{id}/haptics");
-  EXPECT_EQ(list[52]["who"], "session_operator");
-  EXPECT_EQ(list[52]["websocket"], true);
+  EXPECT_EQ(list[53]["path"], "/ws/sessions/{id}/haptics");
+  EXPECT_EQ(list[53]["who"], "session_operator");
+  EXPECT_EQ(list[53]["websocket"], true);
 }
 
 TEST(RouteTable, ARouteThatSaysNotWhoMayCallItStopsTheTable) {
