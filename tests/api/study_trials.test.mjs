@@ -88,7 +88,7 @@ describe('the trials of a study', () => {
 
   test('each row says whether the redo would take it, as the redo itself answers', async () => {
     const study = (await api(server.baseUrl, 'POST', '/api/studies', { name: 'redo table', protocol_definition: protocol })).json;
-    const p = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, { code: 'R01' })).json;
+    const p = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/subjects`, consentedSubject('R01'))).json;
     const ss = (await api(server.baseUrl, 'POST', `/api/studies/${study.id}/sessions`, { subject_id: p.id })).json;
     const list = async () => (await api(server.baseUrl, 'GET', `/api/studies/${study.id}/trials`)).json.trials;
     const ids = (await list()).map((t) => t.id);

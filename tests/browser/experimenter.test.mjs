@@ -289,8 +289,9 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.match(await text('#monitor-tau'), new RegExp(`^live session ${liveSession.virtual_delay_ms.toFixed(0)} ms · protocol ${template.virtual_delay_ms} ms`));
     assert.equal(liveSession.simulated_robot, true);
     assert.equal(await text('#monitor-robot'), 'simulated robot (the agent says so)');
+    // The embedded console observes; the operator who said ready operates.
     await page.waitForSelector('#monitor-connected[data-observers="1"]');
-    assert.equal(await page.getAttribute('#monitor-connected', 'data-operators'), '0');
+    assert.equal(await page.getAttribute('#monitor-connected', 'data-operators'), '1');
 
     await page.waitForSelector(`${row}[data-state=paused]`);
     assert.deepEqual(await enabled(), { start: false, pause: false, resume: true, abort: true, cancel: false });
@@ -561,14 +562,12 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
     assert.equal(Number(started.slice(0, 2)), (utcHour + 24 - 5) % 24, `started ${started}`);
     await tab.close();
 
-    // A tab that was not told a live session's join link makes a new one (the old revoked): played here.
+    // A tab that was not told a live session's join link reads it from the server, and can re-issue it (the old revoked).
     const other = await newPage({ viewport: { width: 1280, height: 900 }, label: 'third tab' });
-    const made = [];
     const third = (await api(baseUrl, 'POST', '/api/sessions', { name: 'join link check' })).json;
-    const fresh = `/?session=${third.id}&token=${'e'.repeat(64)}`;
-    await other.route('**/api/sessions/*/join-link', (route) => {
-      made.push([route.request().method(), new URL(route.request().url()).pathname, route.request().headers().authorization]);
-      return route.fulfill(json(201, { session_id: third.id, join_token: 'e'.repeat(64), join_url: fresh }));
+    const asked = [];
+    other.on('request', (r) => {
+      if (/\/join-link$/.test(new URL(r.url()).pathname)) asked.push([r.method(), new URL(r.url()).pathname, r.headers().authorization]);
     });
     // The study session's record pointing at that live session (played): the monitor of a running one.
     await other.route(`**/api/study-sessions/${second.id}`, async (route) => {
@@ -576,14 +575,20 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
       return route.fulfill(json(200, { ...real, state: 'running', session_id: third.id }));
     });
     await other.goto(`${baseUrl}/experimenter.html?token=${TOKEN}#study=${studyId}&monitor=${second.id}`);
-    await other.waitForSelector('#monitor-console-none');
-    assert.equal((await other.textContent('#monitor-console-none')).trim(), 'this tab does not hold the join link: make a new one');
-    await other.click('#renew-join-link');
     await other.waitForSelector('#monitor-console-link');
+    assert.equal(await other.getAttribute('#monitor-console-link', 'href'), third.join_url);
+    await other.click('#renew-join-link');
+    await other.waitForFunction((old) => {
+      const a = document.querySelector('#monitor-console-link');
+      return a && a.getAttribute('href') !== old;
+    }, third.join_url);
+    const fresh = (await api(baseUrl, 'GET', `/api/sessions/${third.id}/join-link`)).json.join_url;
+    assert.notEqual(fresh, third.join_url);
     assert.equal(await other.getAttribute('#monitor-console-link', 'href'), fresh);
     assert.equal(await other.getAttribute('#copy-join-link', 'data-copy'), `${baseUrl}${fresh}`);
     assert.equal((await other.textContent('#monitor-join .action-info')).trim(), 'a new join link: the old one no longer admits');
-    assert.deepEqual(made, [['POST', `/api/sessions/${third.id}/join-link`, `Bearer ${TOKEN}`]]);
+    assert.deepEqual(asked.slice(0, 2), [['GET', `/api/sessions/${third.id}/join-link`, `Bearer ${TOKEN}`],
+      ['POST', `/api/sessions/${third.id}/join-link`, `Bearer ${TOKEN}`]]);
     await other.close();
     assert.equal((await api(baseUrl, 'DELETE', `/api/sessions/${third.id}`)).status, 200);
   }));

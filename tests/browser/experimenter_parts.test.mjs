@@ -216,6 +216,8 @@ test('the monitor\'s words on a live session: who is connected, its τv beside t
   assert.deepEqual([true, false, null].map(siteRobotText), ['simulated robot (the agent says so)', 'real robot', 'not reported yet']);
   assert.equal(robotText(session, { robot: 'real' }), 'simulated robot (the agent says so) · the protocol asks for a real robot');
   assert.equal(robotText(session, { robot: 'simulated' }), 'simulated robot (the agent says so)');
+  assert.equal(robotText({ status: 'ended', simulated_robot: null }, { robot: 'real' }), 'not known: the live session has ended');
+  assert.equal(robotText({ status: 'active', simulated_robot: null }, { robot: 'real' }), 'not reported yet');
 });
 
 test("why the server paused a study session, and the database's health with its failures as history", () => {

@@ -6,8 +6,9 @@
 // protocol's τv — and its operator console link handed, as the page shows
 // it, to the subject's console and to leadtime-subject (the simulated
 // operator standing in for the person). No trial runs before "ready"; the
-// first subject's session is aborted from the page (it asks first) and the
-// second subject starts at once in a new live session and runs to the end.
+// first subject's session is paused and then aborted from the page (abort
+// asks first) and the second subject starts at once in a new live session
+// and runs to the end.
 // Screenshots of the monitor and of the subject's console go to the CI
 // artifacts (tests/browser/artifacts/study-day-*.png).
 //
@@ -158,15 +159,23 @@ describe('a study day from the pages alone (two subjects, one after the other)',
       assert.ok(firstStarted.started_at_ns > ready);
 
       if (i === 0) {
-        // Two trials done, the experimenter's monitor and the subject's view during the next.
-        await waitFor(() => trialsOf(studySession.id).filter((t) => t.state === 'completed').length >= 2, TEST_HANG_MS, 'two trials to end');
-        await page.waitForFunction(() => Number(document.querySelector('#monitor-progress')?.dataset.completed) >= 2);
-        await saveScreenshot(page, 'study-day-monitor');
+        // The subject's view during a trial.
+        await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'running'), HANG_MS, 'a trial to run');
         await saveScreenshot(subjectPage, 'study-day-subject-console');
+        // After the first trial the experimenter pauses from the page: the run holds between trials.
+        await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'completed'), TEST_HANG_MS, 'a trial to end');
+        await page.click(`${row} button[data-action=pause]`);
+        await page.waitForSelector(`${row}[data-state=paused]`);
+        await waitFor(async () => (await api(baseUrl, 'GET', `/api/sessions/${sessionId}`)).json.trial?.state === 'paused', HANG_MS, 'the run to hold');
+        const held = trialsOf(studySession.id).filter((t) => t.state === 'completed').length;
+        await page.waitForFunction((n) => Number(document.querySelector('#monitor-progress')?.dataset.completed) === n, held);
+        await page.waitForSelector('#monitor-state[data-state=paused]');
+        await saveScreenshot(page, 'study-day-monitor');
+        assert.ok(held >= 1 && held < TRIALS, `${held} of ${TRIALS} trials done when paused`);
         // Abort asks first; confirmed with a reason, the live session ends and the agent is free.
         await page.click(`${row} button[data-action=abort]`);
         await page.waitForSelector(`tr[data-abort-of="${studySession.id}"]`);
-        assert.equal((await api(baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state, 'running', 'nothing sent before the yes');
+        assert.equal((await api(baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json.state, 'paused', 'nothing sent before the yes');
         await page.fill(`tr[data-abort-of="${studySession.id}"] input`, 'the subject felt unwell');
         await page.click(`tr[data-abort-of="${studySession.id}"] button[data-action=confirm-abort]`);
         await page.waitForSelector(`${row}[data-state=aborted]`);

@@ -1,8 +1,8 @@
 // The operator console's join links (/?session=N&token=T) of the live
 // sessions this tab started or re-issued: the server tells their maker alone
-// (docs/access.md), so the tab keeps them in its sessionStorage. Another tab
-// re-issues one (POST /api/sessions/{id}/join-link, the monitor's "new join
-// link"), which revokes the old.
+// (docs/access.md), so the tab keeps them in its sessionStorage. Another
+// experimenter tab reads it again (GET /api/sessions/{id}/join-link) or
+// re-issues it (POST, the monitor's "new join link"), which revokes the old.
 const JOIN_KEY = 'leadtime.joinUrls';
 function joinUrls() {
   try {

@@ -48,6 +48,8 @@ export function siteRobotText(simulated) {
 }
 
 export function robotText(session, protocol) {
+  // The agent's word lives with the live session: an ended one no longer says.
+  if (session?.status === 'ended' && session?.simulated_robot == null) return 'not known: the live session has ended';
   const site = siteRobotText(session?.simulated_robot ?? null);
   const wish = protocol?.robot;
   return wish === 'real' && session?.simulated_robot === true ? `${site} · the protocol asks for a real robot` : site;

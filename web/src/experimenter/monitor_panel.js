@@ -87,6 +87,7 @@ export class MonitorPanel {
       const trials = table.trials.filter((t) => t.study_session_id === id);
       const session = s.session_id ? await this.app.api.get(`/api/sessions/${s.session_id}`).catch(() => null) : null;
       if (s.session_id && live(s.state)) await this.ensureWatchLink(s.session_id).catch(() => {});
+      if (session?.status === 'active') await this.ensureJoinLink(s.session_id).catch(() => {});
       if (id !== this.id) return; // another session is watched now
       this.last = { s, trials, session, health };
       this.render();
@@ -138,6 +139,12 @@ export class MonitorPanel {
     });
   }
 
+  // The subject's link in a tab that did not start the session: the server tells the experimenter again.
+  async ensureJoinLink(sessionId) {
+    if (!this.app.canWrite() || joinLink(sessionId)) return;
+    joinLinkFrom(await this.app.api.get(`/api/sessions/${sessionId}/join-link`));
+  }
+
   // A new join link for the subject, the old one revoked (its consoles closed).
   renewJoinLink(sessionId) {
     return this.act('join', 'join link', async () => {
@@ -177,7 +184,7 @@ export class MonitorPanel {
     return h('span', { class: 'link-row' },
       url ? [h('a', { href: path, target: '_blank', id: 'monitor-console-link', class: 'long-link' }, url), ' ',
         copyButton(url, 'copy', { id: 'copy-join-link' }), ' ']
-        : h('span', { class: 'muted', id: 'monitor-console-none' }, active ? 'this tab does not hold the join link: make a new one ' : 'none: the live session has ended '),
+        : h('span', { class: 'muted', id: 'monitor-console-none' }, active ? 'the join link could not be read: make a new one ' : 'none: the live session has ended '),
       active ? writeButton(this.app.canWrite(), 'new join link', () => this.renewJoinLink(s.session_id), { id: 'renew-join-link' }) : null,
       this.errors.element('join'));
   }
