@@ -23,7 +23,7 @@ import { describe, test } from 'node:test';
 import { browserFixture, saveScreenshot } from '../lib/console_page.mjs';
 import { api, HANG_MS, repoRoot, SUITE_HANG_MS, TEST_HANG_MS, waitFor } from '../lib/stack.mjs';
 import { openReadyOperator } from '../lib/ready_operator.mjs';
-import { CONSENT_DATE } from '../lib/subjects.mjs';
+import { CONSENT_DATE, consentedSubject } from '../lib/subjects.mjs';
 
 let TOKEN; // the test server's experimenter token
 const TRIALS = 3;
@@ -498,7 +498,7 @@ describe('experimenter pages', { timeout: SUITE_HANG_MS }, () => {
   let second; // the second subject's study session
   test('the second subject: a refused start is said in its row and cleared by the next; abort asks first, with a reason', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
-    const p02 = (await api(baseUrl, 'POST', `/api/studies/${studyId}/subjects`, { code: 'P02', age: 31, identity: { full_name: 'Bo Example', consent_given_at: '2026-12-01' } })).json;
+    const p02 = (await api(baseUrl, 'POST', `/api/studies/${studyId}/subjects`, consentedSubject('P02', { age: 31, identity: { full_name: 'Bo Example' } }))).json;
     await page.reload();
     await page.waitForSelector(`#schedule-form [data-field=subject_id] option[value="${p02.id}"]`, { state: 'attached' });
     await page.selectOption('#schedule-form [data-field=subject_id]', String(p02.id));

@@ -164,6 +164,13 @@ export class SessionLink {
     if (this.stopped) return;
     this.dropped = true;
     this.setStatus(Status.disconnected);
+    // The server ended the session (server/http/websocket_session.cpp): nothing to reconnect to.
+    if (event.code === 1000 && event.reason === 'session ended') {
+      this.stopped = true;
+      this.onProblem('the session has ended; reload the page to start a new one');
+      this.onClosed({ code: event.code, reason: event.reason });
+      return;
+    }
     const delay = Math.min(BACKOFF_MAX_MS, BACKOFF_FIRST_MS * 2 ** this.failures);
     this.failures += 1;
     const why = event.code === 1000 || event.code === 1001 ? 'closed by server' : `connection lost (code ${event.code})`;
