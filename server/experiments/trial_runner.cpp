@@ -75,7 +75,10 @@ RunnerActions TrialRunner::step(const RunnerInputs& in) {
   operators_ = in.operators;
   operator_ready_ = in.operator_ready;
   const bool gate_open = in.operators > 0 && in.operator_ready;
-  if (!gate_open) {
+  // A trial whose outcome is in ends with it even if the operator left in the same step: they saw it through.
+  const bool outcome_in =
+      phase_ == Phase::running && (in.run_result_json.has_value() || in.last_throw_number >= expected_throw_);
+  if (!gate_open && !outcome_in) {
     // Nobody at the controls: a trial under way ends now and runs again; none starts (a set's pause runs on).
     if (phase_ == Phase::running) {
       out.ended = RunnerActions::Ended{

@@ -34,7 +34,8 @@ const template = {
   robot: 'real', instruction: 'uninformed', balls: 'live', counterbalance: true,
   launcher_pattern: 'shared/data/throw-patterns/catching-window.throws', virtual_delay_ms: TAU_V_MS,
   display: { instructions: INSTRUCTIONS },
-  familiarisation: { practice_trials: 1 },
+  // The rest after the practice throw is when the experimenter pauses the first subject's run.
+  familiarisation: { practice_trials: 1, pause_s: 30, pause_message: 'Pause: the balls are being collected' },
   defaults: { practice_trials: 0, recorded_sets: 1, trials_per_set: 2, pause_s: 0 },
   conditions: [{ system: 'A' }, { system: 'C' }],
 };
@@ -159,10 +160,10 @@ describe('a study day from the pages alone (two subjects, one after the other)',
       assert.ok(firstStarted.started_at_ns > ready);
 
       if (i === 0) {
-        // The subject's view during a trial.
-        await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'running'), HANG_MS, 'a trial to run');
+        // The subject's view once the trials run (the practice throw, or the rest after it).
+        await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'running' || t.state === 'completed'), HANG_MS, 'a trial to run');
         await saveScreenshot(subjectPage, 'study-day-subject-console');
-        // After the first trial the experimenter pauses from the page: the run holds between trials.
+        // In the rest after the practice throw the experimenter pauses from the page: the run holds.
         await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'completed'), TEST_HANG_MS, 'a trial to end');
         await page.click(`${row} button[data-action=pause]`);
         await page.waitForSelector(`${row}[data-state=paused]`);

@@ -173,6 +173,27 @@ TEST(TrialRunnerGate, NoTrialStartsBeforeAnOperatorIsConnectedAndReadyAndOneLeft
   EXPECT_EQ(site.started[1], 101);  // the redo's new row
 }
 
+// An operator who leaves as the throw's outcome arrives (leadtime-subject
+// stops at its last outcome) was there for the whole trial: it completes, and
+// the gate holds the next.
+TEST(TrialRunnerGate, ATrialWhoseOutcomeCameAsTheOperatorLeftCompletes) {
+  Site site(TrialRunner(two_blocks(), RunnerParams{500ms, 8s, false}));
+  site.run(520ms);
+  ASSERT_EQ(site.started.size(), 1u);
+  site.run(site.throw_done_at - site.now);  // up to the step that sees the outcome
+  ASSERT_EQ(site.ended.size(), 0u);
+  site.operators = 0;
+  site.ready = false;
+  site.run(10ms);
+  ASSERT_EQ(site.ended.size(), 1u);
+  EXPECT_TRUE(site.ended[0].completed);
+  EXPECT_FALSE(site.ended[0].redo);
+  EXPECT_NE(site.ended[0].outcome_json.find("\"caught\":true"), std::string::npos) << site.ended[0].outcome_json;
+  site.run(10s);
+  EXPECT_EQ(site.started.size(), 1u);
+  EXPECT_EQ(site.runner.view().state, "waiting_operator");
+}
+
 // A set's pause runs on while the gate is closed, and the view says why nobody rests.
 TEST(TrialRunnerGate, ASetsPauseRunsOnButTheViewSaysTheOperatorIsAway) {
   Site site(TrialRunner(two_blocks(), RunnerParams{500ms, 8s, false}));
