@@ -157,7 +157,7 @@ describe('consent in the experimenter pages', { timeout: 10 * HANG_MS }, () => {
     ]);
     for (const r of rows) {
       assert.equal(r[1], 'experimenter');
-      assert.match(r[0], /^\d{4}-\d{2}-\d{2} \d{2}:\d{2}:\d{2}$/);
+      assert.match(r[0], /^\d{4}-\d{2}-\d{2} \d{2}:\d{2}:\d{2} \S+$/);
     }
     // What the form held stays while the history opens.
     assert.equal(await page.inputValue(field('identity.consent_given_at')), utcDate(3));

@@ -2,6 +2,7 @@
 // form shows it (GET /api/subjects/{id}/identity/history). Pure but for the
 // clock read by localDate().
 import { h } from './dom.js';
+import { localDateTime } from './time_text.js';
 
 export const IDENTITY_FIELDS = {
   full_name: 'full name',
@@ -18,12 +19,6 @@ export function localDate(at = new Date()) {
   return `${at.getFullYear()}-${pad(at.getMonth() + 1)}-${pad(at.getDate())}`;
 }
 
-// The server's UTC stamp in the experimenter's local time, to the second.
-export function localTime(utc) {
-  const at = new Date(utc);
-  return Number.isNaN(at.getTime()) ? String(utc) : `${localDate(at)} ${pad(at.getHours())}:${pad(at.getMinutes())}:${pad(at.getSeconds())}`;
-}
-
 export function changeText(c) {
   const was = c.old_value === null ? '(not given)' : c.old_value;
   return `${IDENTITY_FIELDS[c.field] ?? c.field}: ${was} → ${c.new_value}`;
@@ -34,5 +29,5 @@ export function identityHistoryTable(subjectId, changes) {
   return h('table', { class: 'data', id: 'identity-history', dataset: { subjectId, changes: changes.length } },
     h('thead', {}, h('tr', {}, ['when', 'by', 'change'].map((t) => h('th', {}, t)))),
     h('tbody', {}, changes.map((c) => h('tr', { dataset: { changeId: c.id, field: c.field } },
-      h('td', {}, localTime(c.changed_at)), h('td', {}, c.changed_by), h('td', {}, changeText(c))))));
+      h('td', {}, localDateTime(c.changed_at)), h('td', {}, c.changed_by), h('td', {}, changeText(c))))));
 }
