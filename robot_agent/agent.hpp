@@ -44,7 +44,7 @@ class Agent {
   void on_receive(const boost::system::error_code& ec, std::size_t bytes);
   void on_tick();
   void flush_outbox();
-  void log_refusals(std::chrono::nanoseconds now);
+  void log_warnings(std::chrono::nanoseconds now);
   void transmit(std::span<const std::byte> bytes);
 
   const Clock& clock_;
@@ -58,6 +58,7 @@ class Agent {
   static constexpr std::chrono::seconds refusal_log_period{10};
   std::chrono::nanoseconds next_refusal_log_{0};
   std::uint64_t refused_logged_ = 0;
+  std::uint64_t stalls_logged_ = 0;
 };
 
 }  // namespace leadtime::agent

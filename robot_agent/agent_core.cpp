@@ -182,8 +182,15 @@ void AgentCore::advance_cycles(nanoseconds now) {
       next_auto_throw_ = now + options_.auto_throw_period;
     }
   }
+  if (now - next_cycle_ >= stall_threshold) {
+    bump(counters_.stalls);
+    const std::int64_t behind = (now - next_cycle_).count();
+    if (behind > counters_.longest_stall_ns.load(std::memory_order_relaxed)) {
+      counters_.longest_stall_ns.store(behind, std::memory_order_relaxed);
+    }
+  }
   while (next_cycle_ <= now) {
-    cycle(next_cycle_);
+    cycle(next_cycle_, now - next_cycle_);
     next_cycle_ += cycle_;
   }
 }
@@ -210,7 +217,7 @@ void AgentCore::watch_arm(nanoseconds t, bool taken) noexcept {
   }
 }
 
-void AgentCore::cycle(nanoseconds t) {
+void AgentCore::cycle(nanoseconds t, nanoseconds late) {
   // The odometry of t reports the command in force up to t.
   const TimedCommand in_force = active_;
   const bool stopped = watchdog_stopped_;
@@ -221,6 +228,7 @@ void AgentCore::cycle(nanoseconds t) {
   command.arm = arm_schedule_.due(t);
   if (catching_) watch_arm(t, !command.arm.empty());
   command.arm_watchdog_stop = arm_watchdog_stopped_;
+  command.late = late;
   robot_.write(t, command);
   arm_schedule_.pop(command.arm.size());
 

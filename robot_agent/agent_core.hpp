@@ -64,6 +64,10 @@ struct AgentCounters {
   std::atomic<std::uint64_t> arm_commands_expired{0};
   std::atomic<std::uint64_t> throw_requests{0};
   std::atomic<std::uint64_t> wrong_site_messages{0};  // a drive command at a catching site, or the reverse
+  // The agent's thread woke a camera frame (20 ms) or more after a cycle was due:
+  // a busy machine stalled it, and the cycles were caught up at once.
+  std::atomic<std::uint64_t> stalls{0};
+  std::atomic<std::int64_t> longest_stall_ns{0};
 };
 
 class AgentCore {
@@ -104,7 +108,8 @@ class AgentCore {
   void handle_command(std::chrono::nanoseconds now, const wire::DriveCommand& c) noexcept;
   void handle_arm_command(std::chrono::nanoseconds now, const wire::ArmCommand& c) noexcept;
   void advance_cycles(std::chrono::nanoseconds now);
-  void cycle(std::chrono::nanoseconds t);
+  void cycle(std::chrono::nanoseconds t, std::chrono::nanoseconds late);
+  static constexpr std::chrono::milliseconds stall_threshold{20};
   void take_drive_command(std::chrono::nanoseconds t) noexcept;
   // The arm's watchdog, as the drive's: `taken`, an arm command executes at t.
   void watch_arm(std::chrono::nanoseconds t, bool taken) noexcept;

@@ -26,10 +26,11 @@ void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::
   const auto& c = agent.core().counters();
   spdlog::info(
       "commands received {}, executed {}, late {}, recovered {}, stale {}, too far ahead {}, expired {}; "
-      "time requests {}; sent {}; watchdog stops {}; sessions {}; hellos answered {}, handshakes {}",
+      "time requests {}; sent {}; watchdog stops {}; sessions {}; hellos answered {}, handshakes {}; stalls {}",
       c.commands_received.load(), c.commands_executed.load(), c.commands_late.load(), c.commands_recovered.load(),
       c.commands_stale.load(), c.commands_too_far_ahead.load(), c.commands_expired.load(), c.time_requests.load(),
-      c.sent.load(), c.watchdog_stops.load(), c.sessions_seen.load(), c.hellos_answered.load(), c.handshakes.load());
+      c.sent.load(), c.watchdog_stops.load(), c.sessions_seen.load(), c.hellos_answered.load(), c.handshakes.load(),
+      c.stalls.load());
   const auto& r = agent.core().receive_counters();
   std::string refused;
   r.for_each([&](std::string_view name, std::uint64_t n) {
@@ -40,11 +41,13 @@ void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::
   if (site != nullptr) {
     const auto& k = site->counters();
     spdlog::info(
-        "catching: throws {} (caught {}, missed {}); camera frames {}, ball seen in {}; arm commands {} (stale {}, "
+        "catching: throws {} (caught {}, missed {}); camera frames {} (lost {}, of them in stalls {}), ball seen in "
+        "{}; "
+        "arm commands {} (stale {}, "
         "expired {}); arm watchdog stops {}; throw requests {}; messages for the other kind of site {}",
-        site->throws_fired(), k.caught, k.missed, k.frames, k.seen, c.arm_commands_received.load(),
-        c.arm_commands_stale.load(), c.arm_commands_expired.load(), c.arm_watchdog_stops.load(), c.throw_requests.load(),
-        c.wrong_site_messages.load());
+        site->throws_fired(), k.caught, k.missed, k.frames, k.frames_dropped, k.frames_lost_stalled, k.seen,
+        c.arm_commands_received.load(), c.arm_commands_stale.load(), c.arm_commands_expired.load(),
+        c.arm_watchdog_stops.load(), c.throw_requests.load(), c.wrong_site_messages.load());
   }
   if (robot != nullptr && robot->collisions() > 0) spdlog::info("collisions {}", robot->collisions());
 }

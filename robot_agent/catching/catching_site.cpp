@@ -332,8 +332,11 @@ void CatchingSite::expose(nanoseconds t) {
   const std::uint64_t index = frame_index_++;
   ++counters_.frames;
   const vision::FrameTiming timing = vision::frame_timing(params_.realism.timing, params_.seed, index);
-  if (timing.dropped || pending_count_ == max_pending) {
+  // Run this late, the cycle's frame has been replaced by the next one already.
+  const bool stalled = cycle_late_ >= params_.frame_period;
+  if (timing.dropped || pending_count_ == max_pending || stalled) {
     ++counters_.frames_dropped;
+    if (stalled) ++counters_.frames_lost_stalled;
     return;
   }
   const vision::BallPath path = [this](nanoseconds at) { return ball_at(at); };
@@ -452,6 +455,7 @@ void CatchingSite::write(nanoseconds t, const RobotCommand& command) {
   // Once, when the watchdog stops the arm: from then on it holds where it comes to rest.
   if (command.arm_watchdog_stop && !arm_stopped_) controller_.stop();
   arm_stopped_ = command.arm_watchdog_stop;
+  cycle_late_ = command.late;
   begin_step(t);
 }
 

@@ -124,6 +124,7 @@ class CatchingSiteObserver {
 struct CatchingSiteCounters {
   std::uint64_t frames = 0;
   std::uint64_t frames_dropped = 0;  // lost before the tracker had them
+  std::uint64_t frames_lost_stalled = 0;  // of those: replaced by a newer one while the agent was stalled
   std::uint64_t seen = 0;
   std::uint64_t filter_updates = 0;
   std::uint64_t filter_outliers = 0;
@@ -248,6 +249,7 @@ class CatchingSite final : public RobotInterface {
 
   std::uint64_t applied_sequence_ = 0;  // newest taken
   bool arm_stopped_ = false;            // the agent's arm watchdog holds the arm
+  std::chrono::nanoseconds cycle_late_{0};  // how long after its time the agent runs this cycle
 
   BallPhase ball_ = BallPhase::loaded;
   TrueBall truth_;

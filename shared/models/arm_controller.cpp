@@ -68,6 +68,7 @@ void ArmController::reset(const JointState& state) noexcept {
   goal_rad_ = state.q_rad;  // holds it until a command
   control_ = ArmControl::target;
   catch_point_.reset();
+  stopped_ = false;
 }
 
 bool ArmController::aim(const Eigen::Vector3d& base_target, const Eigen::Vector3d& axis) noexcept {
@@ -109,6 +110,8 @@ bool ArmController::aim_steered(const Eigen::Vector3d& base_target) noexcept {
 
 void ArmController::command(ArmControl control, const Eigen::Vector3d& base_target_room_m) noexcept {
   if (control != ArmControl::automatic) catch_point_.reset();
+  const bool stopped = stopped_;
+  stopped_ = false;
   control_ = control;
   switch (control) {
     case ArmControl::home:
@@ -122,7 +125,10 @@ void ArmController::command(ArmControl control, const Eigen::Vector3d& base_targ
       }
       break;
     case ArmControl::automatic:
-      break;  // the next ball estimate sets the goal
+      // The next ball estimate sets the goal. Until then a taken-over arm
+      // keeps the operator's; one a stop left where it braked waits at home.
+      if (stopped) goal_rad_ = placement_.arm->home_rad;
+      break;
   }
 }
 
@@ -161,6 +167,7 @@ void ArmController::stop() noexcept {
   catch_point_.reset();
   control_ = ArmControl::target;
   goal_rad_ = stopping_point(params_.limits, state_);
+  stopped_ = true;
 }
 
 void ArmController::step(std::chrono::duration<double> dt) noexcept {

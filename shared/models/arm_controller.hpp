@@ -99,6 +99,7 @@ class ArmController {
   // Commands stopped coming (the agent's arm watchdog): every joint brakes at
   // its acceleration limit and the arm holds where it comes to rest, under
   // target control, so no ball estimate moves it until the next command.
+  // An automatic command after a stop sends it home to wait for the next ball.
   void stop() noexcept;
   // Moves the joints `dt` along the profile to the present goal.
   void step(std::chrono::duration<double> dt) noexcept;
@@ -129,6 +130,7 @@ class ArmController {
   JointVector goal_rad_ = JointVector::Zero();
   ArmControl control_ = ArmControl::home;
   std::optional<CatchPoint> catch_point_;
+  bool stopped_ = false;  // stop() left the arm where it braked; the next command moves it again
   ArmControllerCounters counters_;
 };
 

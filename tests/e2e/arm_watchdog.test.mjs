@@ -43,6 +43,26 @@ async function startRelay(agentPort) {
 
 const largestStep = (a, b) => Math.max(...a.map((q, i) => Math.abs(q - b[i])));
 
+// A session on the relayed agent, its clocks synchronized and its arm reporting;
+// its operator socket open, each state frame handed to `onState` as text.
+async function openSession(server, name, onState) {
+  const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name })).json;
+  await waitFor(async () => {
+    const s = (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
+    return s.link.clock.synced && s.catching?.link.arm_states_received > 10;
+  }, 15000, 'the clocks to synchronize and the arm to report');
+  const ws = new WebSocket(operatorUrl(server.wsUrl, session));
+  ws.on('message', (data) => {
+    const text = data.toString();
+    if (JSON.parse(text).type === 'state') onState(text);
+  });
+  await new Promise((resolve, reject) => {
+    ws.once('open', resolve);
+    ws.once('error', reject);
+  });
+  return { session, ws };
+}
+
 describe('arm watchdog, server + agent through a relay', () => {
   let agent;
   let server;
@@ -61,22 +81,9 @@ describe('arm watchdog, server + agent through a relay', () => {
   });
 
   test('no arm commands: the arm stops, the state frame and the console say so; commands again: it clears', async () => {
-    const session = (await api(server.baseUrl, 'POST', '/api/sessions', { name: 'arm watchdog' })).json;
-    await waitFor(async () => {
-      const s = (await api(server.baseUrl, 'GET', `/api/sessions/${session.id}`)).json;
-      return s.link.clock.synced && s.catching?.link.arm_states_received > 10;
-    }, 15000, 'the clocks to synchronize and the arm to report');
-
     const frames = [];
-    const ws = new WebSocket(operatorUrl(server.wsUrl, session));
-    ws.on('message', (data) => {
-      const text = data.toString();
-      if (JSON.parse(text).type === 'state') frames.push({ at: performance.now(), text, state: parseServerFrame(text).state });
-    });
-    await new Promise((resolve, reject) => {
-      ws.once('open', resolve);
-      ws.once('error', reject);
-    });
+    const { session, ws } = await openSession(server, 'arm watchdog',
+      (text) => frames.push({ at: performance.now(), text, state: parseServerFrame(text).state }));
     await waitFor(() => frames.length > 5, 5000, 'state frames');
     assert.equal(frames.at(-1).state.catching.arm.watchdog_stop, false);
 
@@ -119,6 +126,41 @@ describe('arm watchdog, server + agent through a relay', () => {
     hud.showState(cleared.state);
     assert.equal(root.elements.get('arm-watchdog').hidden, true);
     assert.equal(JSON.parse(cleared.text).catching.link.arm_watchdog_stops, 1);
+    ws.close();
+    assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
+  });
+
+  // A study waits for the arm at home before each trial: an automatic catcher
+  // that the watchdog stopped mid-catch must go home when commands come again,
+  // or the study waits for ever.
+  test('stopped while the automatic catcher is out: commands again take the arm home', async () => {
+    const frames = [];
+    const { session, ws } = await openSession(server, 'arm watchdog mid-catch', (text) => {
+      const f = JSON.parse(text);
+      if (f.catching?.arm.measured_joints_rad) frames.push({ at: performance.now(), catching: f.catching });
+    });
+    await waitFor(() => frames.length > 5, 5000, 'state frames');
+    const home = frames.at(-1).catching.arm.measured_joints_rad;
+    const offHome = (f) => largestStep(f.catching.arm.measured_joints_rad, home);
+
+    assert.equal((await api(server.baseUrl, 'POST', `/api/sessions/${session.id}/throws`)).status, 202);
+    // The catcher has the arm and has moved it: cut the way to the agent.
+    await waitFor(() => frames.find((f) => f.catching.arm.measured_assisted && offHome(f) > 0.05), 8000,
+      'the automatic catcher to move the arm');
+    const cutAt = performance.now();
+    relay.dropToAgent = true;
+    const stopped = await waitFor(() => frames.find((f) => f.at > cutAt && f.catching.arm.watchdog_stop), 10000,
+      'the arm watchdog stop');
+    // Stopped for a second, the throw over meanwhile.
+    await waitFor(() => frames.at(-1).at > stopped.at + 1000, 5000, 'a second of frames while stopped');
+    const away = offHome(frames.at(-1));
+    assert.ok(away > 0.05, `stopped ${away.toFixed(3)} rad from home: nothing to test`);
+
+    const resumedAt = performance.now();
+    relay.dropToAgent = false;
+    const homeAgain = await waitFor(() => frames.find((f) => f.at > resumedAt && !f.catching.arm.watchdog_stop && offHome(f) < 0.005),
+      10000, `the arm home again (stopped ${away.toFixed(3)} rad from it)`);
+    console.log(`stopped ${away.toFixed(3)} rad from home; home again ${(homeAgain.at - resumedAt).toFixed(0)} ms after the commands came back`);
     ws.close();
     assert.equal((await api(server.baseUrl, 'DELETE', `/api/sessions/${session.id}`)).status, 200);
   });

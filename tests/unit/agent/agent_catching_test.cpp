@@ -106,6 +106,48 @@ TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
   EXPECT_EQ(agent.counters().wrong_site_messages.load(), 0u);
 }
 
+// A busy machine can stall the agent's thread: the cycles it missed are then
+// run one after another, as fast as they go. A frame grabber keeps only the
+// newest frame, so the frames a later one replaced during the stall are lost
+// to the vision, not rendered and tracked late (on a realistic site each costs
+// milliseconds: rendering them all could stall the agent again, and its link
+// with it).
+TEST(AgentCatching, TheFramesOfAStallAreLostNotRenderedLate) {
+  const Link link;
+  CatchingSite site(catching_room(), 0ns);
+  AgentCore agent(quiet(), site, link.key, 0ns);
+  testing::ServerEnd server(link.key, 1);
+  server.handshake(agent, 0ns);
+  const auto run = [&](nanoseconds from, nanoseconds to) {
+    for (nanoseconds t = from; t <= to; t += 1ms) {
+      agent.advance(t);
+      agent.drain([](std::span<const std::byte>) {});
+    }
+  };
+  run(0ns, 1s);
+  const CatchingSiteCounters before = site.counters();
+  EXPECT_EQ(before.frames, 51u);  // 50 Hz from t = 0
+  EXPECT_LE(before.frames_dropped, 3u);
+  // Stalled for 600 ms: the next advance comes 600 ms late and runs its 600 cycles at once.
+  agent.advance(1s + 600ms);
+  agent.drain([](std::span<const std::byte>) {});
+  const CatchingSiteCounters stalled = site.counters();
+  EXPECT_EQ(stalled.frames - before.frames, 30u);
+  // Of the 30 frames the cameras took, only the newest (1.6 s, not yet replaced) reaches the vision.
+  EXPECT_GE(stalled.frames_dropped - before.frames_dropped, 29u);
+  EXPECT_EQ(stalled.frames_lost_stalled, 29u);
+  // The agent counts the stall and how long it was (1 s + 1 ms was the next cycle's time).
+  EXPECT_EQ(agent.counters().stalls.load(), 1u);
+  EXPECT_EQ(agent.counters().longest_stall_ns.load(), nanoseconds(599ms).count());
+  // On time again, it sees every frame as before.
+  run(1s + 601ms, 2s + 600ms);
+  const CatchingSiteCounters after = site.counters();
+  EXPECT_EQ(after.frames - stalled.frames, 50u);
+  EXPECT_EQ(after.frames_lost_stalled, 29u);
+  EXPECT_LE(after.frames_dropped - stalled.frames_dropped, 3u);
+  EXPECT_EQ(agent.counters().stalls.load(), 1u);
+}
+
 TEST(AgentCatching, DriveCommandsAtACatchingSiteAreCountedAndIgnored) {
   const Link link;
   CatchingSite site(catching_room(), 0ns);
@@ -301,6 +343,41 @@ TEST(AgentCatching, ArmWatchdogKeepsTheAutomaticCatcherFromMovingTheArm) {
   EXPECT_EQ(assisted, 0);
   EXPECT_LT(fastest, 1e-6) << "the arm moved at " << fastest << " rad/s";
   EXPECT_LT((rig.can_base() - at_stop).norm(), 1e-6);
+}
+
+// The watchdog stops the automatic catcher mid-move, away from home. When the
+// automatic commands come again with no ball in play, the catcher goes home:
+// the study runner starts the next trial only with the arm at home, and an arm
+// that held where it was stopped kept a study waiting for ever.
+TEST(AgentCatching, AutomaticCommandsAfterAWatchdogStopTakeTheArmHome) {
+  ArmWatchdogRig rig(5);
+  const auto& pl = rig.site.params().placement;
+  const Eigen::Vector3d home_base =
+      (pl.room_T_base * models::forward_kinematics(*pl.arm, pl.arm->home_rad)[models::arm_joints]).translation();
+  nanoseconds t{0};
+  nanoseconds last_command{-1};
+  // Automatic catching of a throw, the commands stopping once the arm is on its way.
+  for (; t <= 3s; t += 10ms) {
+    const bool moving = rig.site.arm().state().qd_radps.norm() > 1.0;
+    if (last_command < 0ns && moving) last_command = t;
+    if (t % 20ms == 0ns && last_command < 0ns) rig.command(t, wire::ArmMode::automatic, Eigen::Vector3d::Zero());
+    if (t % 50ms == 0ns && rig.site.throws_fired() < 1) rig.request_throw(t, 1);
+    rig.advance(t);
+  }
+  ASSERT_GE(last_command, 0ns) << "the catcher never moved";
+  ASSERT_NE(rig.first_flagged(last_command, true), nullptr) << "the watchdog never stopped the arm";
+  const double stopped_off_home_m = (rig.can_base() - home_base).norm();
+  ASSERT_GT(stopped_off_home_m, 0.05) << "the watchdog stopped the arm at home: nothing to test";
+  // Automatic commands again, the throw over.
+  const nanoseconds resumed = t;
+  for (; t <= resumed + 2s; t += 10ms) {
+    if ((t - resumed) % 20ms == 0ns) rig.command(t, wire::ArmMode::automatic, Eigen::Vector3d::Zero());
+    rig.advance(t);
+  }
+  EXPECT_EQ(rig.states.back().flags & wire::arm_watchdog_stop, 0u);
+  EXPECT_LT((rig.can_base() - home_base).norm(), 1e-3)
+      << "stopped " << stopped_off_home_m << " m from home, and left there";
+  EXPECT_LT(rig.site.arm().state().qd_radps.norm(), 1e-3);
 }
 
 }  // namespace
