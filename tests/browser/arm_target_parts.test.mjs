@@ -132,6 +132,21 @@ describe('keyboard', () => {
     assertClose(keys.armOffset(2100), [-0.05, 0, 0], 1e-12, 'from home again');
     assert.deepEqual(keys.command(2100), { speed_mps: 0, curvature_per_m: 0 }, 'E does not drive');
   });
+
+  test('driving keys: forward ramps at 2 m/s² to 1 m/s, reverse to 0.5 m/s, a release stops at once', () => {
+    globalThis.document ??= new EventTarget();
+    const keys = new KeyboardInput(new EventTarget());
+    const key = (code, down, at) => keys.onKey({ code, preventDefault() {} }, down, at);
+    key('ArrowUp', true, 1000);
+    key('ArrowLeft', true, 1000);
+    const speeds = [1000, 1100, 1250, 1499, 1500, 2000].map((t) => keys.command(t).speed_mps);
+    assertClose(speeds, [0, 0.2, 0.5, 0.998, 1, 1], 1e-12, 'forward ramp');
+    assert.equal(keys.command(1100).curvature_per_m, 1.5, 'ArrowLeft is +1.5 1/m');
+    key('ArrowUp', false, 2000);
+    assert.equal(keys.command(2000).speed_mps, 0, 'released: 0 at once');
+    key('ArrowDown', true, 3000);
+    assertClose([3100, 3250, 4000].map((t) => keys.command(t).speed_mps), [-0.2, -0.5, -0.5], 1e-12, 'reverse ramp');
+  });
 });
 
 describe('VR controller', () => {

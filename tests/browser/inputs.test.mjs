@@ -44,8 +44,11 @@ describe('console inputs', { timeout: SUITE_HANG_MS }, () => {
   test('held arrow keys send keyboard input with rising sequence numbers; the server records them in order', { timeout: TEST_HANG_MS }, () => withLogs(async () => {
     requireSetup();
     const mark = (await sent()).length;
+    // The page's clock on either side of the press: the ramp is timed from it.
+    const beforeDown = await page.evaluate(() => performance.now());
     await page.keyboard.down('ArrowUp');
     await page.keyboard.down('ArrowLeft');
+    const afterDown = await page.evaluate(() => performance.now());
     await holdUntilSent(page, mark, { minMs: HOLD_MS, minMotion: MIN_MOTION_MESSAGES });
     await page.keyboard.up('ArrowLeft');
     await page.keyboard.up('ArrowUp');
@@ -62,7 +65,16 @@ describe('console inputs', { timeout: SUITE_HANG_MS }, () => {
       assert.equal(m.source, 'keyboard');
       assert.equal(m.curvature_per_m, 1.5, 'ArrowLeft is +1.5 1/m');
     }
-    assert.ok(motion.at(-1).speed_mps > motion[0].speed_mps, 'the keyboard speed did not ramp up');
+    // Each message's speed is the ramp's (2 m/s² up to 1 m/s: arm_target_parts
+    // tests the law) at the page's time of sending, however late a busy page sent it.
+    const ramp = (ms) => Math.min(1, (2 * Math.max(0, ms)) / 1000);
+    for (const m of motion) {
+      const low = ramp(m.client_time_ms - 0.05 - afterDown);
+      const high = ramp(m.client_time_ms + 0.05 - beforeDown);
+      assert.ok(m.speed_mps >= low - 1e-9 && m.speed_mps <= high + 1e-9,
+        `seq ${m.seq} at ${(m.client_time_ms - beforeDown).toFixed(1)} ms after the press: ${m.speed_mps} m/s, the ramp's ${low.toFixed(3)}–${high.toFixed(3)}`);
+    }
+    for (let i = 1; i < motion.length; i += 1) assert.ok(motion[i].speed_mps >= motion[i - 1].speed_mps, 'the speed never falls while held');
     const last = mine.at(-1);
     assert.equal(last.speed_mps, 0, 'no zero sent after the keys were released');
 

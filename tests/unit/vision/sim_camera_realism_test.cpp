@@ -33,19 +33,24 @@ class BallVisionRealCamera : public ::testing::Test {
 SimStereoRig* BallVisionRealCamera::ideal_ = nullptr;
 SimStereoRig* BallVisionRealCamera::real_ = nullptr;
 
+// FNV-1a over every byte of a stereo pair, on from `h`.
+void hash_pair(std::uint64_t& h, const StereoFrame& f) {
+  for (const cv::Mat* m : {&f.left, &f.right}) {
+    for (std::size_t i = 0; i < m->total() * 3; ++i) {
+      h ^= m->data[i];
+      h *= 1099511628211ULL;
+    }
+  }
+}
+
 // FNV-1a over every byte of a few frames of a throw.
 std::uint64_t frames_hash(const SimStereoRig& rig) {
   std::uint64_t h = 1469598103934665603ULL;
   const auto t = vision_test::BallisticThrow::into({0.4, 0.1, 1.3}, 0.8, 1s);
   for (int k = 0; k < 6; ++k) {
-    const auto f = rig.render_pair(
-        1s + 140ms * k, [&](std::chrono::nanoseconds at) { return t.at(at); }, static_cast<std::uint64_t>(k));
-    for (const cv::Mat* m : {&f.left, &f.right}) {
-      for (std::size_t i = 0; i < m->total() * 3; ++i) {
-        h ^= m->data[i];
-        h *= 1099511628211ULL;
-      }
-    }
+    hash_pair(
+        h, rig.render_pair(
+               1s + 140ms * k, [&](std::chrono::nanoseconds at) { return t.at(at); }, static_cast<std::uint64_t>(k)));
   }
   return h;
 }
@@ -60,6 +65,17 @@ TEST_F(BallVisionRealCamera, TheIdealCameraRendersExactlyAsTheFlatDiscRendererDi
   EXPECT_FALSE(ideal.shaded_ball || ideal.bayer);
   EXPECT_EQ(ideal.lens_blur_sigma_px, 0.0);
   EXPECT_EQ(ideal.electrons_per_level, 0.0);
+}
+
+// The realistic camera's frames are pinned too, with and without a ball: a
+// change to the renderer that is meant to leave them alone (a faster way to
+// the same bytes) must leave every byte as it was; one that means to change
+// them changes this hash, and the figures measured with the old frames.
+TEST_F(BallVisionRealCamera, TheRealisticCameraRendersThePinnedFrames) {
+  std::uint64_t h = frames_hash(*real_);
+  // And frames without a ball.
+  for (std::uint64_t k = 10; k < 12; ++k) hash_pair(h, real_->render_pair(2s, {}, k));
+  EXPECT_EQ(h, 0xbda473da52c221ccULL) << std::hex << h;
 }
 
 // The thesis's rig (§4.0.1): 320×240 images, a 35 mm ball; its range from the
