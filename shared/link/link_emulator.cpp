@@ -5,19 +5,14 @@
 #include <cstring>
 #include <numbers>
 
+#include "shared/core/splitmix.hpp"
+
 namespace leadtime::link {
 namespace {
 
 using std::chrono::nanoseconds;
 
 // Spreads one user seed into unrelated seeds for the separate streams.
-std::uint64_t splitmix64(std::uint64_t x) noexcept {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
   return splitmix64(seed ^ splitmix64(stream));
 }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "shared/core/error.hpp"
+#include "shared/core/splitmix.hpp"
 
 namespace leadtime::intent {
 
@@ -20,11 +21,9 @@ void require(bool ok, const char* field, const std::string& why) {
 }
 
 // Each throw's reach draws from its own stream: the subject's seed and the throw's number.
+// (SplitMix64's own step, the golden-ratio increment, apart per throw: the same streams as ever.)
 std::uint64_t throw_seed(std::uint64_t seed, std::uint32_t throw_number) noexcept {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(throw_number) + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  return splitmix64(seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(throw_number));
 }
 
 bool finite_view(const ConsoleView& v) noexcept {
