@@ -76,20 +76,20 @@ void Agent::on_receive(const boost::system::error_code& ec, std::size_t bytes) {
 
 void Agent::on_tick() {
   const auto now = clock_.now();
-  if (now >= next_refusal_log_) log_warnings(now);
+  if (now >= next_warning_log_) log_warnings(now);
   core_.advance(now);
   flush_outbox();
   outgoing_.deliver_due(now, [this](std::span<const std::byte> b) { transmit(b); });
 }
 
 void Agent::log_warnings(std::chrono::nanoseconds now) {
-  next_refusal_log_ = now + refusal_log_period;
+  next_warning_log_ = now + warning_log_period;
   const auto& c = core_.counters();
   if (const std::uint64_t stalls = c.stalls.load(); stalls != stalls_logged_) {
     spdlog::warn(
-        "stalled {} times in the last {} s (longest so far {:.0f} ms): the machine is too busy for this agent; "
-        "a simulated catching site loses the camera frames of a stall",
-        stalls - stalls_logged_, refusal_log_period.count(), 1e-6 * static_cast<double>(c.longest_stall_ns.load()));
+        "ran {} times 20 ms or more behind in the last {} s (longest so far {:.0f} ms): a stall (the machine is "
+        "too busy for this agent) or a step of the clock; a simulated catching site loses the camera frames of it",
+        stalls - stalls_logged_, warning_log_period.count(), 1e-6 * static_cast<double>(c.longest_stall_ns.load()));
     stalls_logged_ = stalls;
   }
   const auto& r = core_.receive_counters();
@@ -100,7 +100,7 @@ void Agent::log_warnings(std::chrono::nanoseconds now) {
   });
   reasons.pop_back();
   spdlog::warn("refused {} datagrams in the last {} s (all so far:{})", r.refused() - refused_logged_,
-               refusal_log_period.count(), reasons);
+               warning_log_period.count(), reasons);
   refused_logged_ = r.refused();
 }
 

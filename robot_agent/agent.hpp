@@ -55,8 +55,8 @@ class Agent {
   std::array<std::byte, wire::max_datagram_size + 1> rx_{};  // +1 detects oversize
   boost::asio::ip::udp::endpoint sender_;
   // Refusals are logged at most this often, with their reasons, when there were any.
-  static constexpr std::chrono::seconds refusal_log_period{10};
-  std::chrono::nanoseconds next_refusal_log_{0};
+  static constexpr std::chrono::seconds warning_log_period{10};
+  std::chrono::nanoseconds next_warning_log_{0};
   std::uint64_t refused_logged_ = 0;
   std::uint64_t stalls_logged_ = 0;
 };

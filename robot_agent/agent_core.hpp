@@ -64,8 +64,9 @@ struct AgentCounters {
   std::atomic<std::uint64_t> arm_commands_expired{0};
   std::atomic<std::uint64_t> throw_requests{0};
   std::atomic<std::uint64_t> wrong_site_messages{0};  // a drive command at a catching site, or the reverse
-  // The agent's thread woke a camera frame (20 ms) or more after a cycle was due:
-  // a busy machine stalled it, and the cycles were caught up at once.
+  // An advance ran stall_threshold or more behind its first due cycle: a
+  // busy machine stalled the agent's thread (or its clock stepped forwards
+  // by under a second), and the cycles were caught up at once.
   std::atomic<std::uint64_t> stalls{0};
   std::atomic<std::int64_t> longest_stall_ns{0};
 };
@@ -109,6 +110,9 @@ class AgentCore {
   void handle_arm_command(std::chrono::nanoseconds now, const wire::ArmCommand& c) noexcept;
   void advance_cycles(std::chrono::nanoseconds now);
   void cycle(std::chrono::nanoseconds t, std::chrono::nanoseconds late);
+  // What the agent counts as a stall: the period of a 50 Hz camera, the
+  // longest gap a 1 kHz cycle can take without a catching site losing a
+  // frame to it (the site itself loses frames by its own frame period).
   static constexpr std::chrono::milliseconds stall_threshold{20};
   void take_drive_command(std::chrono::nanoseconds t) noexcept;
   // The arm's watchdog, as the drive's: `taken`, an arm command executes at t.

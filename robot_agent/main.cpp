@@ -26,11 +26,12 @@ void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::
   const auto& c = agent.core().counters();
   spdlog::info(
       "commands received {}, executed {}, late {}, recovered {}, stale {}, too far ahead {}, expired {}; "
-      "time requests {}; sent {}; watchdog stops {}; sessions {}; hellos answered {}, handshakes {}; stalls {}",
+      "time requests {}; sent {}; watchdog stops {}; sessions {}; hellos answered {}, handshakes {}; stalls {} "
+      "(longest {:.0f} ms)",
       c.commands_received.load(), c.commands_executed.load(), c.commands_late.load(), c.commands_recovered.load(),
       c.commands_stale.load(), c.commands_too_far_ahead.load(), c.commands_expired.load(), c.time_requests.load(),
       c.sent.load(), c.watchdog_stops.load(), c.sessions_seen.load(), c.hellos_answered.load(), c.handshakes.load(),
-      c.stalls.load());
+      c.stalls.load(), 1e-6 * static_cast<double>(c.longest_stall_ns.load()));
   const auto& r = agent.core().receive_counters();
   std::string refused;
   r.for_each([&](std::string_view name, std::uint64_t n) {
@@ -41,10 +42,9 @@ void print_counters(const leadtime::agent::Agent& agent, const leadtime::agent::
   if (site != nullptr) {
     const auto& k = site->counters();
     spdlog::info(
-        "catching: throws {} (caught {}, missed {}); camera frames {} (lost {}, of them in stalls {}), ball seen in "
-        "{}; "
-        "arm commands {} (stale {}, "
-        "expired {}); arm watchdog stops {}; throw requests {}; messages for the other kind of site {}",
+        "catching: throws {} (caught {}, missed {}); camera frames {} (lost {}, of them in stalls {}), "
+        "ball seen in {}; arm commands {} (stale {}, expired {}); arm watchdog stops {}; throw requests {}; "
+        "messages for the other kind of site {}",
         site->throws_fired(), k.caught, k.missed, k.frames, k.frames_dropped, k.frames_lost_stalled, k.seen,
         c.arm_commands_received.load(), c.arm_commands_stale.load(), c.arm_commands_expired.load(),
         c.arm_watchdog_stops.load(), c.throw_requests.load(), c.wrong_site_messages.load());

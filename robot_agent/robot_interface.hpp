@@ -16,7 +16,7 @@
 //   run_cycle(t)       the robot moves from t to t + cycle().
 // leadtime-agent runs the cycles from a 1 kHz timer, so each call comes
 // about a millisecond or less after its t; a stall of the agent is caught up
-// cycle by cycle, each with its own t (and `late`, how long after t it
+// cycle by cycle, each with its own t (and `late`, how far behind it
 // runs); a clock that stepped by more than a
 // second calls start_at(now) again and the cycles go on from now, without
 // the gap. An exception out of a call is logged, and the core goes on at its
@@ -86,10 +86,12 @@ struct RobotCommand {
   // cycle, in execution order (usually none, at most a few). Valid during write().
   std::span<const TimedArmCommand> arm;
   bool arm_watchdog_stop = false;  // arm commands stopped arriving: the arm stops where it is and holds
-  // How long after its t the cycle runs: about a millisecond or less, more
-  // when a stall of the agent is being caught up. A camera's frame that a
-  // newer one has replaced by then is lost, as a frame grabber keeps only
-  // the newest: a real site does not process the frames of a stall late.
+  // How far the agent's clock, as read for the advance that runs this
+  // cycle, is past its t: a millisecond or less, more when a stall of the
+  // agent (or a forward step of its clock under a second) is being caught
+  // up. A camera's frame that a newer one has replaced by then is lost, as a
+  // frame grabber keeps only the newest: a real site does not process the
+  // frames of a stall late.
   std::chrono::nanoseconds late{0};
 };
 

@@ -151,7 +151,11 @@ describe('arm watchdog, server + agent through a relay', () => {
     relay.dropToAgent = true;
     const stopped = await waitFor(() => frames.find((f) => f.at > cutAt && f.catching.arm.watchdog_stop), 10000,
       'the arm watchdog stop');
-    // Stopped for a second, the throw over meanwhile.
+    // Stopped until the throw is over (a ball still in flight would take the
+    // arm on when commands come again, and home after it, with or without the
+    // rule tested here), and for a second at least.
+    await waitFor(() => frames.find((f) => f.at > stopped.at && f.catching.last_throw?.throw_number === 1), 10000,
+      'the throw\'s outcome while the arm is stopped');
     await waitFor(() => frames.at(-1).at > stopped.at + 1000, 5000, 'a second of frames while stopped');
     const away = offHome(frames.at(-1));
     assert.ok(away > 0.05, `stopped ${away.toFixed(3)} rad from home: nothing to test`);

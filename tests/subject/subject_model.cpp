@@ -21,7 +21,7 @@ void require(bool ok, const char* field, const std::string& why) {
 }
 
 // Each throw's reach draws from its own stream: the subject's seed and the throw's number.
-// (SplitMix64's own step, the golden-ratio increment, apart per throw: the same streams as ever.)
+// Seeds G·n apart (G, SplitMix64's golden-ratio increment, which it adds once more): the same streams as ever.
 std::uint64_t throw_seed(std::uint64_t seed, std::uint32_t throw_number) noexcept {
   return splitmix64(seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(throw_number));
 }

@@ -137,6 +137,43 @@ TEST(ArmController, AutomaticControlMeetsTheBallWithTheCanFacingIt) {
   EXPECT_EQ((c.goal_rad() - c.placement().arm->home_rad).norm(), 0.0);
 }
 
+// After the watchdog's stop an automatic command sends the arm home (it would
+// hold where it braked, for ever, with no ball); without a stop, or once
+// another command came in between, automatic control keeps the goal it has
+// until the first ball estimate: system C takes over from the operator's target.
+TEST(ArmController, AutomaticControlAfterAStopGoesHomeOtherwiseKeepsItsGoal) {
+  const Eigen::Vector3d target(0.40, 0.15, 1.55);
+  const auto stopped_on_the_way = [&] {
+    ArmController c = controller();
+    c.command(ArmControl::target, target);
+    run(c, 0.1s);
+    c.stop();
+    run(c, 1s);
+    return c;
+  };
+  ArmController a = stopped_on_the_way();
+  const JointVector braked = a.state().q_rad;
+  ASSERT_GT((braked - a.placement().arm->home_rad).norm(), 0.1) << "the stop left the arm at home: nothing to test";
+  EXPECT_EQ((a.goal_rad() - braked).norm(), 0.0);
+  a.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  EXPECT_EQ((a.goal_rad() - a.placement().arm->home_rad).norm(), 0.0);
+  // Stopped, then a target, then automatic: the takeover keeps the target's goal.
+  ArmController b = stopped_on_the_way();
+  b.command(ArmControl::target, target);
+  const JointVector aimed = b.goal_rad();
+  b.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  EXPECT_EQ((b.goal_rad() - aimed).norm(), 0.0);
+  // Never stopped: the same.
+  ArmController c = controller();
+  c.command(ArmControl::target, target);
+  const JointVector aimed_from_home = c.goal_rad();
+  c.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  EXPECT_EQ((c.goal_rad() - aimed_from_home).norm(), 0.0);
+  // And a second automatic command after the stop's keeps home.
+  a.command(ArmControl::automatic, Eigen::Vector3d::Zero());
+  EXPECT_EQ((a.goal_rad() - a.placement().arm->home_rad).norm(), 0.0);
+}
+
 TEST(ArmController, AnUncertainEstimateDoesNotMoveTheArm) {
   ArmController c = controller();
   c.command(ArmControl::automatic, Eigen::Vector3d::Zero());

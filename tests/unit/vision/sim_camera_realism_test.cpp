@@ -71,6 +71,8 @@ TEST_F(BallVisionRealCamera, TheIdealCameraRendersExactlyAsTheFlatDiscRendererDi
 // change to the renderer that is meant to leave them alone (a faster way to
 // the same bytes) must leave every byte as it was; one that means to change
 // them changes this hash, and the figures measured with the old frames.
+// The bytes go through OpenCV's blur, noise and demosaicing: another OpenCV
+// (Debian 12 has 4.6) or CPU code path may change them with no fault here.
 TEST_F(BallVisionRealCamera, TheRealisticCameraRendersThePinnedFrames) {
   std::uint64_t h = frames_hash(*real_);
   // And frames without a ball.
