@@ -182,11 +182,10 @@ void AgentCore::advance_cycles(nanoseconds now) {
       next_auto_throw_ = now + options_.auto_throw_period;
     }
   }
-  if (now - next_cycle_ >= stall_threshold) {
+  if (const nanoseconds behind = now - next_cycle_; behind >= stall_threshold) {
     bump(counters_.stalls);
-    const std::int64_t behind = (now - next_cycle_).count();
-    if (behind > counters_.longest_stall_ns.load(std::memory_order_relaxed)) {
-      counters_.longest_stall_ns.store(behind, std::memory_order_relaxed);
+    if (behind.count() > counters_.longest_stall_ns.load(std::memory_order_relaxed)) {
+      counters_.longest_stall_ns.store(behind.count(), std::memory_order_relaxed);
     }
   }
   while (next_cycle_ <= now) {

@@ -249,7 +249,7 @@ class CatchingSite final : public RobotInterface {
 
   std::uint64_t applied_sequence_ = 0;  // newest taken
   bool arm_stopped_ = false;            // the agent's arm watchdog holds the arm
-  std::chrono::nanoseconds cycle_late_{0};  // how long after its time the agent runs this cycle
+  std::chrono::nanoseconds cycle_late_{0};  // how far behind the agent runs this cycle (RobotCommand::late)
 
   BallPhase ball_ = BallPhase::loaded;
   TrueBall truth_;

@@ -106,48 +106,6 @@ TEST(AgentCatching, ThrowsOnRequestCatchesAutomaticallyAndReportsAt50Hz) {
   EXPECT_EQ(agent.counters().wrong_site_messages.load(), 0u);
 }
 
-// A busy machine can stall the agent's thread: the cycles it missed are then
-// run one after another, as fast as they go. A frame grabber keeps only the
-// newest frame, so the frames a later one replaced during the stall are lost
-// to the vision, not rendered and tracked late (on a realistic site each costs
-// milliseconds: rendering them all could stall the agent again, and its link
-// with it).
-TEST(AgentCatching, TheFramesOfAStallAreLostNotRenderedLate) {
-  const Link link;
-  CatchingSite site(catching_room(), 0ns);
-  AgentCore agent(quiet(), site, link.key, 0ns);
-  testing::ServerEnd server(link.key, 1);
-  server.handshake(agent, 0ns);
-  const auto run = [&](nanoseconds from, nanoseconds to) {
-    for (nanoseconds t = from; t <= to; t += 1ms) {
-      agent.advance(t);
-      agent.drain([](std::span<const std::byte>) {});
-    }
-  };
-  run(0ns, 1s);
-  const CatchingSiteCounters before = site.counters();
-  EXPECT_EQ(before.frames, 51u);  // 50 Hz from t = 0
-  EXPECT_LE(before.frames_dropped, 3u);
-  // Stalled for 600 ms: the next advance comes 600 ms late and runs its 600 cycles at once.
-  agent.advance(1s + 600ms);
-  agent.drain([](std::span<const std::byte>) {});
-  const CatchingSiteCounters stalled = site.counters();
-  EXPECT_EQ(stalled.frames - before.frames, 30u);
-  // Of the 30 frames the cameras took, only the newest (1.6 s, not yet replaced) reaches the vision.
-  EXPECT_GE(stalled.frames_dropped - before.frames_dropped, 29u);
-  EXPECT_EQ(stalled.frames_lost_stalled, 29u);
-  // The agent counts the stall and how long it was (1 s + 1 ms was the next cycle's time).
-  EXPECT_EQ(agent.counters().stalls.load(), 1u);
-  EXPECT_EQ(agent.counters().longest_stall_ns.load(), nanoseconds(599ms).count());
-  // On time again, it sees every frame as before.
-  run(1s + 601ms, 2s + 600ms);
-  const CatchingSiteCounters after = site.counters();
-  EXPECT_EQ(after.frames - stalled.frames, 50u);
-  EXPECT_EQ(after.frames_lost_stalled, 29u);
-  EXPECT_LE(after.frames_dropped - stalled.frames_dropped, 3u);
-  EXPECT_EQ(agent.counters().stalls.load(), 1u);
-}
-
 TEST(AgentCatching, DriveCommandsAtACatchingSiteAreCountedAndIgnored) {
   const Link link;
   CatchingSite site(catching_room(), 0ns);
@@ -259,6 +217,42 @@ struct ArmWatchdogRig {
   std::uint64_t sequence = 0;
   std::vector<wire::ArmState> states;
 };
+
+// A busy machine can stall the agent's thread: the cycles it missed are then
+// run one after another, as fast as they go. A frame grabber keeps only the
+// newest frame, so the frames a later one replaced during the stall are lost
+// to the vision, not rendered and tracked late (on a realistic site each costs
+// milliseconds: rendering them all could stall the agent again, and its link
+// with it).
+TEST(AgentCatching, TheFramesOfAStallAreLostNotRenderedLate) {
+  ArmWatchdogRig rig(5);
+  const CatchingSite& site = rig.site;
+  const AgentCore& agent = rig.agent;
+  const auto run = [&](nanoseconds from, nanoseconds to) {
+    for (nanoseconds t = from; t <= to; t += 1ms) rig.advance(t);
+  };
+  run(0ns, 1s);
+  const CatchingSiteCounters before = site.counters();
+  EXPECT_EQ(before.frames, 51u);  // 50 Hz from t = 0
+  EXPECT_LE(before.frames_dropped, 3u);
+  // Stalled for 600 ms: the next advance comes 600 ms late and runs its 600 cycles at once.
+  rig.advance(1s + 600ms);
+  const CatchingSiteCounters stalled = site.counters();
+  EXPECT_EQ(stalled.frames - before.frames, 30u);
+  // Of the 30 frames the cameras took, only the newest (1.6 s, not yet replaced) reaches the vision.
+  EXPECT_GE(stalled.frames_dropped - before.frames_dropped, 29u);
+  EXPECT_EQ(stalled.frames_lost_stalled, 29u);
+  // The agent counts the stall and how long it was (1 s + 1 ms was the next cycle's time).
+  EXPECT_EQ(agent.counters().stalls.load(), 1u);
+  EXPECT_EQ(agent.counters().longest_stall_ns.load(), nanoseconds(599ms).count());
+  // On time again, it sees every frame as before.
+  run(1s + 601ms, 2s + 600ms);
+  const CatchingSiteCounters after = site.counters();
+  EXPECT_EQ(after.frames - stalled.frames, 50u);
+  EXPECT_EQ(after.frames_lost_stalled, 29u);
+  EXPECT_LE(after.frames_dropped - stalled.frames_dropped, 3u);
+  EXPECT_EQ(agent.counters().stalls.load(), 1u);
+}
 
 TEST(AgentCatching, ArmWatchdogStopsAMovingArmWhereItIsAndCommandsResumeIt) {
   ArmWatchdogRig rig(3);
