@@ -89,7 +89,6 @@ void validate(const EndpointPredictorParams& p) {
   require(p.correction_onset_speed_mps > 0.0, "correction_onset_speed_mps", "must be > 0");
   require(p.min_submovement_spacing_s >= 0.0, "min_submovement_spacing_s", "must be ≥ 0");
   require(p.max_prediction_reach_m > 0.0, "max_prediction_reach_m", "must be > 0");
-  require(p.overrun_s >= 0.0, "overrun_s", "must be ≥ 0");
 }
 
 EndpointPredictor::EndpointPredictor(const EndpointPredictorParams& params) : params_(params), filter_(params.filter) {
@@ -390,11 +389,21 @@ EndpointPrediction EndpointPredictor::result(PredictionStatus status, bool accep
     r.sub_movements = frozen_.size() + (current_fitted_ ? 1 : 0);
     return r;
   }
+  // What the fits say remains of the reach, from where the hand is now: a fit's start point is the
+  // least certain of its parameters (the onset is blurred by tremor, corrections overlap), and
+  // taking the rest from the hand lets none of that error stay in the endpoint as the reach ends.
+  // Past the fitted end nothing remains: a reach still going on there is a correction too slow or
+  // small to be a sub-movement, and the endpoint is where the hand is.
   r.endpoint_m = frozen_.goal_m() + (current_fitted_ ? current_.displacement_m : Eigen::Vector3d::Zero());
   r.end_time_s = std::max(frozen_.end_s(), current_fitted_ ? current_.start_s + current_.duration_s : 0.0);
-  if (moving_ && last_time_s_ > r.end_time_s + params_.overrun_s) {
-    r.endpoint_m = filter_.state().position_m();
-    r.end_time_s = last_time_s_;
+  if (moving_) {
+    Eigen::Vector3d fitted_now = base_at(last_time_s_).position_m;
+    if (current_fitted_) {
+      const MinimumJerk current{Eigen::Vector3d::Zero(), current_.displacement_m, current_.start_s, current_.duration_s};
+      fitted_now += evaluate(current, last_time_s_).position_m;
+    }
+    r.endpoint_m += filter_.state().position_m() - fitted_now;
+    r.end_time_s = std::max(r.end_time_s, last_time_s_);
   }
   r.from_predicted_peak = current_early_ && phase_ == MotionPhase::accelerating;
   r.sub_movements = frozen_.size() + (current_fitted_ ? 1 : 0);

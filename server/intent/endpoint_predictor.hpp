@@ -19,9 +19,11 @@
 //     goal (Flash–Henis superposition, MinimumJerkSum);
 //   - once the hand has come to rest after a reach, the endpoint is where it
 //     stopped, until the next reach begins;
-//   - a reach still going on past the fitted end (a correction too slow or
-//     too small to be a sub-movement, or a fit that ended early) is one the
-//     fits no longer explain: from overrun_s after that end the endpoint is
+//   - the endpoint is where the hand is now plus what the fits say remains
+//     of the reach (their goal less where they put the hand now), so a
+//     misfitted start point does not stay in it: it comes onto the hand as
+//     each sub-movement ends, and a reach still going on past the fitted end
+//     (a correction too slow or too small to be a sub-movement) is followed
 //     where the hand is.
 //
 // update() is noexcept, never allocates, locks or waits: the sample history
@@ -118,8 +120,6 @@ struct EndpointPredictorParams {
 
   // A fit whose endpoint is farther than this from the hand is not offered.
   double max_prediction_reach_m = 1.5;
-  // The hand still moving this long after the fitted end: the endpoint is the hand.
-  double overrun_s = 0.05;
 
   // The defaults are for a haptic device sampled every cycle (1 kHz,
   // 0.3 mm). An XR controller (72–90 Hz, about 1.5 mm of jitter) needs the

@@ -258,12 +258,11 @@ ConditionResult run_condition(const StudyRig& study, const StudySubject& subject
       next_view += view_period;
     }
     if (rig.now >= next_target) {
-      if (const auto target = model.target_at(t_s)) {
-        (void)rig.session->on_arm_target(rig.now, {++sequence, t_s * 1000.0, target->base_m, condition.input.source});
-        ++out.targets;
-        sent_base = target->base_m;
-        hand.push_back({t_s + ahead_s, target->base_m + rim_offset_m});
-      }
+      const intent::SubjectTarget target = model.target_at(t_s);
+      (void)rig.session->on_arm_target(rig.now, {++sequence, t_s * 1000.0, target.base_m, condition.input.source});
+      ++out.targets;
+      sent_base = target.base_m;
+      hand.push_back({t_s + ahead_s, target.base_m + rim_offset_m});
       next_target += target_period;
     }
   };

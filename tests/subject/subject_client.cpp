@@ -195,7 +195,7 @@ class SubjectClient::Connection : public std::enable_shared_from_this<Connection
     if (next_tick_ <= now) next_tick_ = now + period_;  // behind: skip, never a burst
     if (model_) {
       const double t = now_s();
-      if (const auto target = model_->target_at(t)) send(*target, t);
+      send(model_->target_at(t), t);
     }
     do_tick();
   }

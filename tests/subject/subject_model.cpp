@@ -217,11 +217,12 @@ Eigen::Vector3d SubjectModel::hand_at(double t_s) const {
   return samples[i].position_m + offset_.evaluate(t_s).position_m;
 }
 
-std::optional<SubjectTarget> SubjectModel::target_at(double t_s) {
-  if (!throw_) return std::nullopt;
+SubjectTarget SubjectModel::target_at(double t_s) {
+  // Between throws the hand holds the input device at home, and the device reports it there.
+  if (!throw_) return SubjectTarget{params_.home_base_m, done_throw_, SubjectPhase::waiting};
   const std::uint32_t number = throw_->throw_number;
   if (phase_ == SubjectPhase::reacting) {
-    if (t_s < throw_->go_s + throw_->reaction_s) return std::nullopt;  // not yet on the control
+    if (t_s < throw_->go_s + throw_->reaction_s) return SubjectTarget{hand_at(t_s), number, phase_};  // still at home
     phase_ = SubjectPhase::reaching;
   }
   if (phase_ == SubjectPhase::reaching) {
@@ -241,7 +242,7 @@ std::optional<SubjectTarget> SubjectModel::target_at(double t_s) {
     // A throw seen launching while the hand came home is still to be caught: keep its "go".
     if (go_seen_s_ && go_throw_ <= done_throw_) go_seen_s_.reset();
   }
-  return std::nullopt;
+  return SubjectTarget{params_.home_base_m, done_throw_, SubjectPhase::waiting};
 }
 
 }  // namespace leadtime::intent

@@ -3,8 +3,9 @@
 // A synthetic subject in the catching room: it watches what the console
 // shows and moves the operator's hand as a person would (thesis §2.4.1,
 // §4.1.1, §4.6), by synthetic_operator.hpp's model of a catcher:
-//   - waits with the hand off the control until a new throw's ball flies
-//     ("go": the first view of it in flight);
+//   - holds the input device at home, which reports it there as a haptic
+//     device or tracker does whether the hand moves or not, until a new
+//     throw's ball flies ("go": the first view of it in flight);
 //   - perceives the catch point: the point of the drawn trajectory nearest
 //     the can's rim at home, within reach; the arrival is when the
 //     trajectory gets there;
@@ -15,7 +16,7 @@
 //     than a threshold it re-aims: before the reach starts by planning it
 //     afresh from the same draws, once moving by one more sub-movement;
 //   - once the ball has passed, brings the hand home on an MJ path, holds it
-//     there, and lets go (no more targets) until the next throw.
+//     there, and waits there for the next throw.
 // Pure: no clock, no I/O. The caller hands it views as they arrive and asks
 // for a target at each of its own sample times (a monotonic clock, seconds).
 // Units: metres, room frame; the targets are for the can's base, as the
@@ -94,7 +95,7 @@ struct SubjectParams {
   double reaim_threshold_m = 0.015;
   double reaim_duration_s = 0.15;
   // After the ball's arrival: hold, then back home over return_s, then hold
-  // home for home_hold_s and let go.
+  // home for home_hold_s; the throw is then done and the hand waits at home.
   double pass_hold_s = 0.25;
   double return_s = 0.5;
   double home_hold_s = 0.6;
@@ -135,8 +136,8 @@ class SubjectModel {
 
   // A view as it arrives; views must not go back in time (an older one is ignored).
   void observe(const ConsoleView& view);
-  // The target to send at t_s (non-decreasing), or nullopt: the hand is off the control.
-  [[nodiscard]] std::optional<SubjectTarget> target_at(double t_s);
+  // The target to send at t_s (non-decreasing): every sample, at home while waiting and reacting.
+  [[nodiscard]] SubjectTarget target_at(double t_s);
 
   [[nodiscard]] SubjectPhase phase() const noexcept { return phase_; }
   [[nodiscard]] const std::optional<SubjectThrow>& current_throw() const noexcept { return throw_; }

@@ -29,7 +29,7 @@ SyntheticOperatorParams SyntheticOperatorParams::for_skill(Skill skill) noexcept
       p.duration_base_s = 0.30;
       p.duration_per_m_s = 0.45;
       p.duration_sigma_fraction = 0.12;
-      p.perception_sigma_m = 0.02;
+      p.perception_sigma_m = 0.014;
       p.correction_threshold_m = 0.02;
       p.wrong_direction_probability = 0.05;
       p.max_corrections = 2;
@@ -44,7 +44,7 @@ SyntheticOperatorParams SyntheticOperatorParams::for_skill(Skill skill) noexcept
       p.duration_base_s = 0.35;
       p.duration_per_m_s = 0.60;
       p.duration_sigma_fraction = 0.15;
-      p.perception_sigma_m = 0.04;
+      p.perception_sigma_m = 0.028;
       p.wrong_direction_probability = 0.15;
       p.max_corrections = 3;
       p.correction_spacing_max_s = 0.25;

@@ -47,7 +47,7 @@ struct SyntheticOperatorParams {
   double end_before_arrival_mean_s = 0.03;
   double end_before_arrival_sigma_s = 0.04;
   // Error of the perceived catch point, σ per axis [m].
-  double perception_sigma_m = 0.01;
+  double perception_sigma_m = 0.007;
   // Chance that the first reach goes the wrong way sideways (its y and z
   // displacement mirrored).
   double wrong_direction_probability = 0.0;

@@ -4,12 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
 
-#include "tests/subject/synthetic_operator.hpp"
 #include "shared/core/error.hpp"
+#include "tests/subject/synthetic_operator.hpp"
 
 namespace leadtime::intent {
 namespace {
@@ -215,6 +216,47 @@ TEST(EndpointPredictor, AReachGoingOnPastTheFittedEndIsFollowedWhereTheHandIs) {
   EXPECT_LT((r.at(1.25).endpoint_m - (first_goal + drift)).norm(), 0.002);
 }
 
+// The synthetic subjects' reaches (tests/subject/synthetic_operator.hpp: a first MJ off by the
+// perception error, corrections, tremor, sensor noise) sampled at 100 Hz as a console's device
+// sends them: however well or badly a sub-movement's start was fitted, the endpoint is where the
+// hand is plus what the fits say remains, so it comes onto the hand as the reach ends, and it is
+// nearer where the hand stops than the hand itself is while the reach goes on.
+TEST(EndpointPredictor, AsAReachEndsTheEndpointComesOntoTheHand) {
+  std::vector<double> near_end_m, mid_m, hand_mid_m;
+  for (const Skill skill : {Skill::novice, Skill::intermediate, Skill::expert}) {
+    for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+      std::mt19937_64 rng(seed * 7 + static_cast<std::uint64_t>(skill));
+      std::uniform_real_distribution<double> u(-0.25, 0.25);
+      ThrowCue cue;
+      cue.hand_start_m = home;
+      cue.catch_point_m = home + Eigen::Vector3d(0.05 * u(rng), u(rng), u(rng));
+      cue.go_s = 0.5;
+      cue.arrival_s = 0.65;
+      const SyntheticReach reach = synthesize_reach(SyntheticOperatorParams::for_skill(skill), cue, 100.0, 1.6, seed);
+      EndpointPredictor p;
+      std::vector<HandSample> samples;
+      for (double t = 0.0; t < cue.go_s - 1e-9; t += 0.01) samples.push_back({t, home});  // holding the device
+      samples.insert(samples.end(), reach.samples.begin(), reach.samples.end());
+      const Recorded r = run(p, samples);
+      const Eigen::Vector3d stop = reach.motion.goal_m();
+      const double end_s = reach.motion.end_s();
+      const double mid_s = 0.5 * (reach.start_s + end_s) + 0.05;
+      if (!r.at(end_s - 0.03).available() || !r.at(mid_s).available()) continue;
+      near_end_m.push_back((r.at(end_s - 0.03).endpoint_m - stop).norm());
+      mid_m.push_back((r.at(mid_s).endpoint_m - stop).norm());
+      hand_mid_m.push_back((reach.motion.evaluate(mid_s).position_m - stop).norm());
+    }
+  }
+  ASSERT_GT(near_end_m.size(), 100u);
+  std::printf(
+      "endpoint to where the hand stops: 30 ms before, median %.4f m, p90 %.4f m; halfway on, median %.4f m (the hand "
+      "%.4f m)\n",
+      median(near_end_m), quantile(near_end_m, 0.9), median(mid_m), median(hand_mid_m));
+  EXPECT_LT(median(near_end_m), 0.003);
+  EXPECT_LT(quantile(near_end_m, 0.9), 0.025);
+  EXPECT_LT(median(mid_m), 0.6 * median(hand_mid_m));
+}
+
 TEST(EndpointPredictor, RefusesBadSamplesWithTheReasonAndKeepsPredicting) {
   const Eigen::Vector3d goal(0.45, 0.11, 1.5);
   const MinimumJerkSum motion = single_reach(goal, 0.2, 0.4);
@@ -291,12 +333,12 @@ TEST(EndpointPredictor, ParamsAreValidatedNamingTheField) {
   params.max_duration_s = 0.05;
   EXPECT_THROW(validate(params), Error);
   params = {};
-  params.overrun_s = -0.01;
+  params.max_prediction_reach_m = 0.0;
   try {
     validate(params);
-    FAIL() << "accepted a negative overrun";
+    FAIL() << "accepted a zero prediction reach";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("overrun_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("max_prediction_reach_m"), std::string::npos) << e.what();
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -73,7 +74,7 @@ std::vector<Sent> run(SubjectModel& m, const ShownThrow& b, double until_s, Cons
   for (int k = 0; k * 0.01 <= until_s; ++k) {
     const double t = 0.01 * k;
     if (k % 2 == 0) m.observe(console.show(b, t));
-    if (const auto target = m.target_at(t)) out.push_back({t, *target});
+    out.push_back({t, m.target_at(t)});
   }
   return out;
 }
@@ -92,7 +93,7 @@ Eigen::Vector3d nearest_on_path(const ShownThrow& b) {
   return best;
 }
 
-TEST(SubjectModel, GoIsTheFirstViewOfTheBallFlyingAndNothingIsSentBeforeTheReaction) {
+TEST(SubjectModel, GoIsTheFirstViewOfTheBallFlyingAndTheHandStaysHomeUntilItsReaction) {
   for (const Skill skill : {Skill::novice, Skill::intermediate, Skill::expert}) {
     SubjectModel m(params(skill, 11));
     const ShownThrow b;
@@ -101,12 +102,24 @@ TEST(SubjectModel, GoIsTheFirstViewOfTheBallFlyingAndNothingIsSentBeforeTheReact
     const SubjectThrow& t = *m.current_throw();
     EXPECT_EQ(t.throw_number, 1u);
     EXPECT_NEAR(t.go_s, b.launch_s, 1e-9);  // the view at 1.00 s is the first in flight
-    ASSERT_FALSE(sent.empty());
-    // The control is taken at go + the drawn reaction, not before, and the reach starts no earlier.
+    // The hand holds the device from the first sample on (every 10 ms, none missed): at home,
+    // within its tremor and the sensor's noise, until go + the drawn reaction; the reach starts then.
+    ASSERT_EQ(sent.size(), 401u);
+    EXPECT_EQ(sent.front().t_s, 0.0);
     EXPECT_GE(t.reaction_s, m.operator_params().min_reaction_s);
-    EXPECT_GE(sent.front().t_s, t.go_s + t.reaction_s - 1e-9);
-    EXPECT_LT(sent.front().t_s, t.go_s + t.reaction_s + 0.01 + 1e-9);
     EXPECT_GE(t.reach_start_s, t.go_s + t.reaction_s - 1e-9);
+    const auto first_reaching =
+        std::find_if(sent.begin(), sent.end(), [](const Sent& s) { return s.target.phase == SubjectPhase::reaching; });
+    ASSERT_NE(first_reaching, sent.end());
+    EXPECT_GE(first_reaching->t_s, t.go_s + t.reaction_s - 1e-9);
+    EXPECT_LT(first_reaching->t_s, t.go_s + t.reaction_s + 0.01 + 1e-9);
+    double worst_before_m = 0.0;
+    for (auto s = sent.begin(); s != first_reaching; ++s) {
+      EXPECT_TRUE(s->target.phase == SubjectPhase::waiting || s->target.phase == SubjectPhase::reacting);
+      EXPECT_EQ(s->target.phase == SubjectPhase::reacting, s->t_s >= t.go_s - 1e-9) << s->t_s;
+      worst_before_m = std::max(worst_before_m, (s->target.base_m - home_base).norm());
+    }
+    EXPECT_LT(worst_before_m, 0.005);
     for (const Sent& s : sent) {
       if ((s.target.base_m - home_base).norm() > 0.01) {
         EXPECT_GE(s.t_s, t.go_s + m.operator_params().min_reaction_s);
@@ -149,18 +162,28 @@ TEST(SubjectModel, AFarBallIsReachedForOnlyAsFarAsTheSubjectReaches) {
   EXPECT_NEAR((m.current_throw()->catch_point_m - home_rim).norm(), 0.5, 1e-9);
 }
 
-TEST(SubjectModel, AfterTheBallHasPassedTheHandGoesHomeAndLetsGo) {
+TEST(SubjectModel, AfterTheBallHasPassedTheHandGoesHomeAndWaitsThere) {
   const ShownThrow b;
   SubjectModel m(params(Skill::intermediate, 5));
   const std::vector<Sent> sent = run(m, b);
   const SubjectThrow& t = *m.current_throw();
   const SubjectParams& p = m.params();
   ASSERT_FALSE(sent.empty());
-  // Reaching until arrival + hold, returning for return_s, home for home_hold_s, then silence.
-  const Sent& last = sent.back();
-  EXPECT_EQ(last.target.phase, SubjectPhase::holding_home);
-  EXPECT_EQ(last.target.base_m, home_base);
-  EXPECT_NEAR(last.t_s, t.arrival_s + p.pass_hold_s + p.return_s + p.home_hold_s, 0.02);
+  // Reaching until arrival + hold, returning for return_s, home for home_hold_s; then the throw is
+  // done and the hand waits at home for the next one, still on the device.
+  const auto last_holding = std::find_if(sent.rbegin(), sent.rend(),
+                                         [](const Sent& s) { return s.target.phase == SubjectPhase::holding_home; });
+  ASSERT_NE(last_holding, sent.rend());
+  EXPECT_EQ(last_holding->target.base_m, home_base);
+  EXPECT_NEAR(last_holding->t_s, t.arrival_s + p.pass_hold_s + p.return_s + p.home_hold_s, 0.02);
+  int waiting_after = 0;
+  for (auto s = sent.rbegin(); s != last_holding; ++s) {
+    EXPECT_EQ(s->target.phase, SubjectPhase::waiting);
+    EXPECT_EQ(s->target.base_m, home_base);
+    EXPECT_EQ(s->target.throw_number, 1u);
+    ++waiting_after;
+  }
+  EXPECT_NEAR(waiting_after, (4.0 - last_holding->t_s) * 100.0, 1.0);
   int reaching = 0, returning = 0, holding = 0;
   for (const Sent& s : sent) {
     reaching += s.target.phase == SubjectPhase::reaching;
@@ -202,10 +225,16 @@ TEST(SubjectModel, TheNextThrowIsCaughtForAgainAndAnOldOneIsNot) {
   for (int k = 0; k < 400; ++k) {
     const double t = 6.0 + 0.01 * k;
     if (k % 2 == 0) m.observe(console.show(second, t));
-    if (const auto target = m.target_at(t)) sent.push_back({t, *target});
+    sent.push_back({t, m.target_at(t)});
   }
+  // Waiting at home after the first throw, then the second's.
   ASSERT_FALSE(sent.empty());
-  EXPECT_EQ(sent.front().target.throw_number, 2u);
+  EXPECT_EQ(sent.front().target.throw_number, 1u);
+  EXPECT_EQ(sent.front().target.phase, SubjectPhase::waiting);
+  const auto first_reaching =
+      std::find_if(sent.begin(), sent.end(), [](const Sent& s) { return s.target.phase == SubjectPhase::reaching; });
+  ASSERT_NE(first_reaching, sent.end());
+  EXPECT_EQ(first_reaching->target.throw_number, 2u);
   EXPECT_NEAR(m.current_throw()->go_s, 6.5, 0.02 + 1e-9);
   EXPECT_EQ(m.throws_finished(), 2u);
 }
@@ -220,7 +249,7 @@ TEST(SubjectModel, AThrowLaunchedWhileTheHandWaitsAtHomeIsCaughtFromItsGo) {
   for (int k = 0; m.phase() != SubjectPhase::holding_home && k < 1000; ++k) {
     t = 0.01 * k;
     if (k % 2 == 0) m.observe(console.show(first, t));
-    if (const auto target = m.target_at(t)) sent.push_back({t, *target});
+    sent.push_back({t, m.target_at(t)});
   }
   ASSERT_EQ(m.phase(), SubjectPhase::holding_home);
   // The next throw launches now, while the hand holds home (the study's arm is home, so it may).
@@ -230,7 +259,7 @@ TEST(SubjectModel, AThrowLaunchedWhileTheHandWaitsAtHomeIsCaughtFromItsGo) {
   for (int k = 1; k < 150; ++k) {
     const double now = t + 0.01 * k;
     if (k % 2 == 0) m.observe(console.show(second, now));
-    if (const auto target = m.target_at(now)) sent.push_back({now, *target});
+    sent.push_back({now, m.target_at(now)});
   }
   ASSERT_TRUE(m.current_throw().has_value());
   EXPECT_EQ(m.current_throw()->throw_number, 2u);
@@ -274,7 +303,7 @@ TEST(SubjectModel, OutcomeInEndsTheReach) {
     const double t = 0.01 * k;
     if (t >= 1.5) console.last_throw = 1;  // caught early (as if the can met the ball)
     if (k % 2 == 0) m.observe(console.show(b, t));
-    if (const auto target = m.target_at(t)) sent.push_back({t, *target});
+    sent.push_back({t, m.target_at(t)});
   }
   double last_reach_s = 0.0;
   for (const Sent& s : sent)
@@ -299,7 +328,7 @@ TEST(SubjectModel, ANewerTrajectoryReaimsTheHand) {
       if (v.ball && v.ball->in_flight) v.ball->position_m = shown_throw.at(t);
       m.observe(v);
     }
-    if (const auto target = m.target_at(t)) sent.push_back({t, *target});
+    sent.push_back({t, m.target_at(t)});
   }
   const SubjectThrow& t = *m.current_throw();
   EXPECT_GE(t.reaims, 1u);
@@ -369,7 +398,7 @@ TEST(SubjectModel, OnceMovingItReaimsWithASubMovementAndNoJump) {
   for (int k = 0; k <= 400; ++k) {
     const double t = 0.01 * k;
     if (k % 2 == 0) m.observe(console.show(t < first.launch_s + 0.6 ? first : later, t));
-    if (const auto target = m.target_at(t)) sent.push_back({t, *target});
+    sent.push_back({t, m.target_at(t)});
   }
   const SubjectThrow& t = *m.current_throw();
   ASSERT_LT(t.reach_start_s, first.launch_s + 0.6) << "the reach was under way";
@@ -433,7 +462,9 @@ TEST(SubjectModel, BadViewsAreIgnored) {
   v.time_s = nan;
   m.observe(v);
   EXPECT_EQ(m.phase(), SubjectPhase::waiting);
-  EXPECT_FALSE(m.target_at(1.5));
+  const SubjectTarget waiting = m.target_at(1.5);
+  EXPECT_EQ(waiting.phase, SubjectPhase::waiting);
+  EXPECT_EQ(waiting.base_m, home_base);
   // The first good view is the go; one older than it afterwards changes nothing.
   m.observe(console.show(b, 1.06));
   EXPECT_EQ(m.phase(), SubjectPhase::reacting);
