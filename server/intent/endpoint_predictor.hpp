@@ -118,7 +118,7 @@ struct EndpointPredictorParams {
   double correction_onset_speed_mps = 0.12;
   double min_submovement_spacing_s = 0.10;
 
-  // A fit whose endpoint is farther than this from the hand is not offered.
+  // A fit whose goal is farther than this from the hand is not offered.
   double max_prediction_reach_m = 1.5;
 
   // The defaults are for a haptic device sampled every cycle (1 kHz,

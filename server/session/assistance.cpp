@@ -57,6 +57,11 @@ std::optional<CatchAttempt> Assistance::on_target(nanoseconds now, const Eigen::
   view_.prediction = predictor.update(intent::HandSample{seconds(now), target_m});
   if (!view_.prediction.sample_accepted) ++view_.refused;
   if (!ball_in_flight_ || trajectory_size_ < 2 || view_.catch_attempt) return std::nullopt;
+  // A hand at rest since before this throw was first measured has made no reach for it: where
+  // it rests is no predicted input (thesis §4.6: C engages on a prediction of the operator's
+  // motion), however near the ball's path it is held.
+  if (view_.prediction.phase == intent::MotionPhase::idle && view_.prediction.end_time_s < throw_seen_s_)
+    return std::nullopt;
   intent::EndpointPrediction at_rim = view_.prediction;
   at_rim.endpoint_m += rim_offset_m_;
   const intent::IntentDecision d = detector_.update(at_rim, std::span(trajectory_.data(), trajectory_size_), seconds(now));
@@ -78,6 +83,7 @@ std::optional<CatchAttempt> Assistance::on_target(nanoseconds now, const Eigen::
 void Assistance::on_ball(const models::BallEstimate& estimate, bool in_flight, std::uint32_t throw_number) noexcept {
   if (throw_number != throw_number_) {
     throw_number_ = throw_number;
+    throw_seen_s_ = seconds(estimate.time);
     detector_.reset();
     view_.catch_attempt = false;
     release();

@@ -138,6 +138,7 @@ class Assistance {
   std::size_t trajectory_size_ = 0;
   bool ball_in_flight_ = false;
   std::uint32_t throw_number_ = 0;
+  double throw_seen_s_ = 0.0;  // the throw's first estimate, when it was measured
   double passed_at_s_ = 0.0;   // C, D: when the ball passes the predicted endpoint
   double release_at_s_ = 0.0;  // and the latest the operator has the arm back
   Eigen::Vector3d rim_offset_m_ = Eigen::Vector3d::Zero();

@@ -166,7 +166,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"novice", "intermediate", "expert"}))
       ->capture_default_str();
   app.add_option("--seed", f.seed, "the subject's seed: the same seed, the same subject")->capture_default_str();
-  app.add_option("--rate-hz", f.rate_hz, "arm targets per second while the hand is on the control (1 to 1000)")
+  app.add_option("--rate-hz", f.rate_hz,
+                 "arm targets per second, sent all the time as a held device reports the hand (1 to 1000)")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   app.add_option("--throws", f.throws, "stop after this many finished throws (0: until the session ends)")

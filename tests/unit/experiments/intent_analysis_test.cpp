@@ -148,7 +148,9 @@ TEST(IntentAnalysis, AReachBegunAsTheWindowClosesIsNoBellWiderThanTheBound) {
   ASSERT_LT(1.9, window_end - 0.05) << "the window ends at " << window_end << " s";
   ASSERT_GT(2.4, window_end + 0.05) << "the window ends at " << window_end << " s";
   for (const intent::SpeedComponent& k : a.components) EXPECT_LE(k.duration_s(), 1.5 + 1e-12);
-  if (a.first) EXPECT_LE(a.first->duration_s(), 1.5 + 1e-12);
+  if (a.first) {
+    EXPECT_LE(a.first->duration_s(), 1.5 + 1e-12);
+  }
 }
 
 TEST(IntentAnalysis, HandStoppingShortOfTheBallPathGivesThatRatio) {

@@ -105,6 +105,42 @@ TEST(Assistance, AReachEndingOnTheBallsPathIsACatchAttemptWithTheBallsWayToGo) {
   EXPECT_FALSE(a.view().catch_attempt);
 }
 
+// Thesis §4.6: C engages on a predicted input, a prediction of the operator's motion. A hand
+// that came to rest on the ball's path before the throw was seen (held there from the last
+// throw, as a held device reports it) has made no reach for this ball; its next reach has.
+TEST(Assistance, AHandAtRestSinceBeforeTheThrowIsNoCatchAttemptItsNextReachIs) {
+  Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
+  a.set_system(AssistSystem::C);
+  const auto ball = [](double t_s) {
+    models::BallEstimate e = ball_at(t_s, Eigen::Vector3d::Zero());
+    e.state.position_m -= e.state.velocity_mps * 1.55;  // at the goal at 2.6 s
+    return e;
+  };
+  // To the goal by 0.6 s, and held there: the predictor has seen it come to rest.
+  for (int i = 0; i < 2000; ++i) (void)a.on_target(at(0.001 * i), intent::evaluate(reach, 0.001 * i).position_m);
+  ASSERT_TRUE(a.view().prediction.available());
+  ASSERT_EQ(a.view().prediction.phase, intent::MotionPhase::idle);
+  ASSERT_LT((a.view().prediction.endpoint_m - goal).norm(), 0.001);
+  // The throw is seen at 2.0 s; its path runs through the resting hand. No attempt while it rests.
+  const intent::MinimumJerk nudge{goal, goal + Eigen::Vector3d(0.0, 0.03, 0.0), 2.2, 0.3};
+  std::optional<CatchAttempt> attempt;
+  for (int i = 2000; i <= 2600 && !attempt; ++i) {
+    const double t = 0.001 * i;
+    if (i % 20 == 0) a.on_ball(ball(t), true, 1);
+    attempt = a.on_target(at(t), intent::evaluate(nudge, t).position_m);
+    if (t < 2.2) {
+      EXPECT_FALSE(attempt.has_value()) << "at " << t << " s, the hand not yet moving";
+    }
+  }
+  // A 3 cm reach along the path from 2.2 s is one: detected once its peak is seen, C takes over.
+  ASSERT_TRUE(attempt.has_value());
+  const double t = std::chrono::duration<double>(attempt->detected_at).count();
+  EXPECT_GT(t, 2.25);
+  EXPECT_LT(t, 2.5);
+  EXPECT_LT(attempt->distance_m, 0.10);
+  EXPECT_TRUE(a.view().in_control);
+}
+
 TEST(Assistance, AReachBesideTheBallsPathIsNone) {
   Assistance a(AssistanceParams{}, straight_ball(), at(0.0));
   EXPECT_FALSE(drive(a, Eigen::Vector3d(0.0, 0.3, 0.0)).attempt.has_value());

@@ -71,7 +71,7 @@ TEST(SyntheticOperator, CorrectionsAreAtLeast100msApartAndHeadForTheTruePoint) {
     }
     if (r.wrong_direction) ++wrong_way;
   }
-  EXPECT_GT(corrected, 100u);           // novices err by 9 cm per axis: most correct
+  EXPECT_GT(corrected, 100u);           // novices err by 2.8 cm per axis: most correct
   EXPECT_GT(closer / corrected, 0.05);  // and the corrections bring them closer
   EXPECT_GT(wrong_way, 10u);            // 15 % start the wrong way
   EXPECT_LT(wrong_way, 50u);
