@@ -166,6 +166,12 @@ KinematicPoint EndpointPredictor::base_at(double t_s) const noexcept {
   return frozen_.evaluate(t_s);
 }
 
+KinematicPoint EndpointPredictor::current_at(double t_s) const noexcept {
+  if (!current_fitted_) return KinematicPoint{};
+  return evaluate(MinimumJerk{Eigen::Vector3d::Zero(), current_.displacement_m, current_.start_s, current_.duration_s},
+                  t_s);
+}
+
 void EndpointPredictor::begin_sub_movement(double onset_s) noexcept {
   phase_ = MotionPhase::accelerating;
   sub_onset_s_ = onset_s;
@@ -263,13 +269,7 @@ void EndpointPredictor::track_movement(double t) noexcept {
     (void)fit(peak_time_s_, true);
     last_fit_s_ = t;
   }
-  Eigen::Vector3d explained = base.velocity_mps;
-  if (current_fitted_) {
-    explained +=
-        evaluate(MinimumJerk{Eigen::Vector3d::Zero(), current_.displacement_m, current_.start_s, current_.duration_s},
-                 t)
-            .velocity_mps;
-  }
+  const Eigen::Vector3d explained = base.velocity_mps + current_at(t).velocity_mps;
   const double residual = (st.velocity_mps() - explained).norm();
   if (residual > correction_speed && t - peak_time_s_ >= params_.min_submovement_spacing_s) {
     if (above_onset_since_s_ < 0.0) above_onset_since_s_ = t;
@@ -397,11 +397,7 @@ EndpointPrediction EndpointPredictor::result(PredictionStatus status, bool accep
   r.endpoint_m = frozen_.goal_m() + (current_fitted_ ? current_.displacement_m : Eigen::Vector3d::Zero());
   r.end_time_s = std::max(frozen_.end_s(), current_fitted_ ? current_.start_s + current_.duration_s : 0.0);
   if (moving_) {
-    Eigen::Vector3d fitted_now = base_at(last_time_s_).position_m;
-    if (current_fitted_) {
-      const MinimumJerk current{Eigen::Vector3d::Zero(), current_.displacement_m, current_.start_s, current_.duration_s};
-      fitted_now += evaluate(current, last_time_s_).position_m;
-    }
+    const Eigen::Vector3d fitted_now = base_at(last_time_s_).position_m + current_at(last_time_s_).position_m;
     r.endpoint_m += filter_.state().position_m() - fitted_now;
     r.end_time_s = std::max(r.end_time_s, last_time_s_);
   }

@@ -165,6 +165,8 @@ class EndpointPredictor {
   // free_peak); false if no plausible fit came out (the previous one stays).
   bool fit(double peak_s, bool free_peak) noexcept;
   [[nodiscard]] KinematicPoint base_at(double t_s) const noexcept;  // the frozen sub-movements
+  // The current sub-movement's part, from zero (nothing before its first fit).
+  [[nodiscard]] KinematicPoint current_at(double t_s) const noexcept;
   [[nodiscard]] EndpointPrediction result(PredictionStatus status, bool accepted) const noexcept;
 
   EndpointPredictorParams params_;

@@ -218,8 +218,7 @@ Eigen::Vector3d SubjectModel::hand_at(double t_s) const {
 }
 
 SubjectTarget SubjectModel::target_at(double t_s) {
-  // Between throws the hand holds the input device at home, and the device reports it there.
-  if (!throw_) return SubjectTarget{params_.home_base_m, done_throw_, SubjectPhase::waiting};
+  if (!throw_) return waiting_at_home();
   const std::uint32_t number = throw_->throw_number;
   if (phase_ == SubjectPhase::reacting) {
     if (t_s < throw_->go_s + throw_->reaction_s) return SubjectTarget{hand_at(t_s), number, phase_};  // still at home
@@ -242,6 +241,11 @@ SubjectTarget SubjectModel::target_at(double t_s) {
     // A throw seen launching while the hand came home is still to be caught: keep its "go".
     if (go_seen_s_ && go_throw_ <= done_throw_) go_seen_s_.reset();
   }
+  return waiting_at_home();
+}
+
+SubjectTarget SubjectModel::waiting_at_home() const noexcept {
+  // Between throws the hand holds the input device at home, and the device reports it there.
   return SubjectTarget{params_.home_base_m, done_throw_, SubjectPhase::waiting};
 }
 

@@ -162,6 +162,7 @@ class SubjectModel {
   // Throw `number`'s ball seen flying at time_s: its "go", unless seen before.
   void note_go(double time_s, std::uint32_t number);
   [[nodiscard]] Eigen::Vector3d hand_at(double t_s) const;
+  [[nodiscard]] SubjectTarget waiting_at_home() const noexcept;
 
   SubjectParams params_;
   SyntheticOperatorParams operator_;
