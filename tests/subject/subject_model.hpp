@@ -75,7 +75,8 @@ struct SubjectParams {
   // after each such throw, up to confusion_throws of them, its perception error grows by
   // confusion_perception_gain times its own and its reaction by confusion_reaction_s, each over
   // confusion_throws (so at most by the full gain and delay). An informed subject expects it.
-  double confusion_perception_gain = 4.0;
+  // The gain is fitted to Table 4.2's C (docs/subjects.md); the reaction and the throws are guesses.
+  double confusion_perception_gain = 9.0;
   double confusion_reaction_s = 0.05;
   int confusion_throws = 3;
   double rate_hz = 100.0;   // the targets' sample rate
