@@ -243,7 +243,9 @@ void EndpointPredictor::track_movement(double t) noexcept {
       if (peak_speed_mps_ < min_peak_speed) {
         current_fitted_ = false;  // a bump, not a sub-movement
         if (frozen_.size() == 0) {
+          // No reach at all: an early fit of it is no model (its goal would stay the endpoint).
           moving_ = false;
+          has_model_ = false;
           phase_ = MotionPhase::idle;
         }
         return;

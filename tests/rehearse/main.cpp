@@ -19,7 +19,7 @@
 namespace {
 
 struct Flags {
-  int subjects = 6;
+  int subjects = 10;  // the design docs/subjects.md fits to: 10 subjects (3 novice, 4 intermediate, 3 expert)
   std::uint64_t seed = 1;
   int throws_per_block = 0;  // 0: the thesis's
   int reaches = 1000;

@@ -172,6 +172,42 @@ TEST(EndpointPredictor, XrControllerRateAndNoiseStillConverge) {
   EXPECT_LT(median(late_m), 0.02);
 }
 
+TEST(EndpointPredictor, ABumpTooSmallToBeAReachLeavesNoPredictionBehind) {
+  // A small, quick motion of the hand from rest (its speed peaks below min_peak_speed_mps,
+  // 0.15 m/s) may be fitted before its peak; once it is known to be a bump it is no reach, and
+  // nothing of that fit may stay: with the hand at rest after it, no prediction is offered but
+  // where the hand is. Motions of 1–2.2 cm in 0.15–0.35 s (peaks 0.05–0.15 m/s), at 1 kHz.
+  int bumps = 0, fitted = 0, stale = 0;
+  double worst_m = 0.0;
+  for (double extent_m = 0.010; extent_m <= 0.0221; extent_m += 0.002) {
+    for (double duration_s = 0.15; duration_s <= 0.351; duration_s += 0.05) {
+      if (1.875 * extent_m / duration_s >= 0.15) continue;
+      ++bumps;
+      const double start_s = 0.3;
+      const MinimumJerkSum motion = single_reach(home + Eigen::Vector3d(extent_m, 0.0, 0.0), start_s, duration_s);
+      EndpointPredictor p;
+      const Recorded r = run(p, sample(motion, 1000.0, 1.2));
+      bool was_fitted = false;
+      for (std::size_t i = 0; i < r.out.size(); ++i) {
+        const EndpointPrediction& e = r.out[i];
+        if (!e.available()) continue;
+        if (r.times[i] < start_s + duration_s) {
+          was_fitted = true;
+          continue;
+        }
+        // At rest (the motion is over): an endpoint offered must be the hand.
+        const double off_m = (e.endpoint_m - motion.evaluate(r.times[i]).position_m).norm();
+        worst_m = std::max(worst_m, off_m);
+        if (off_m > 0.002) ++stale;
+      }
+      if (was_fitted) ++fitted;
+    }
+  }
+  ASSERT_GE(bumps, 10);
+  EXPECT_GE(fitted, 1);  // some were fitted before their peak: the case this is about
+  EXPECT_EQ(stale, 0) << "worst " << worst_m << " m off the resting hand";
+}
+
 TEST(EndpointPredictor, CorrectiveSubMovementAddsToThePreviousGoal) {
   const Eigen::Vector3d first_goal(0.45, 0.15, 1.45), corrected(0.45, 0.02, 1.55);
   MinimumJerkSum motion(home);

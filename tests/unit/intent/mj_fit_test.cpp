@@ -59,11 +59,11 @@ TEST(MjFit, InitialGuessFindsBothPeaksAndTheFitFinishesFromIt) {
 // thousands of seconds wide; bounded, it is no longer than the bound, and
 // the reach keeps its own start, end and peak.
 TEST(MjFit, ADriftUnderTheReachIsNoLongerThanTheBound) {
-  const std::vector<SpeedComponent> reach{{0.3, 0.7, 0.4}};
+  const std::vector<SpeedComponent> one_reach{{0.3, 0.7, 0.4}};
   std::vector<double> t, v;
   for (int k = 0; k <= 100; ++k) {
     t.push_back(0.01 * k);
-    v.push_back(0.03 + speed_profile_mps(reach, 0.01 * k));
+    v.push_back(0.03 + speed_profile_mps(one_reach, 0.01 * k));
   }
   double longest = 0.0;
   for (const SpeedComponent& c : fit_speed_profile(t, v, initial_guess(t, v, 2)).components)
