@@ -118,11 +118,12 @@ void fit_speed(TrialAnalysis& a, const AnalysisParams& params) {
     a.fit_rms_mps = fit.rms_residual_mps;
     double largest = 0.0;
     for (const auto& c : fit.components) largest = std::max(largest, c.peak_speed_mps);
-    for (const auto& c : fit.components) {  // ordered by start
-      if (c.peak_speed_mps >= params.min_component_fraction * largest) {
-        a.first = c;
-        break;
-      }
+    // The first MJ is the one whose peak comes first: a long, low component the fit lays under a
+    // reach and its correction starts earlier than the reach but peaks after it, and is no sub-movement
+    // of its own.
+    for (const auto& c : fit.components) {
+      if (c.peak_speed_mps < params.min_component_fraction * largest) continue;
+      if (!a.first || c.start_s + c.end_s < a.first->start_s + a.first->end_s) a.first = c;
     }
   } catch (const Error& e) {
     a.components.clear();

@@ -153,7 +153,9 @@ SpeedFit fit_speed_profile(std::span<const double> times_s, std::span<const doub
 const SpeedComponent& first_mj(const SpeedFit& fit) {
   if (fit.components.empty()) throw Error("MJ fit: no components");
   return *std::min_element(fit.components.begin(), fit.components.end(),
-                           [](const SpeedComponent& a, const SpeedComponent& b) { return a.start_s < b.start_s; });
+                           [](const SpeedComponent& a, const SpeedComponent& b) {
+                             return a.start_s + a.end_s < b.start_s + b.end_s;  // the earliest peak
+                           });
 }
 
 double improvement_factor(double distance_to_end_m, double prediction_error_m) {

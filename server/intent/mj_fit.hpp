@@ -63,7 +63,7 @@ struct SpeedFit {
 [[nodiscard]] SpeedFit fit_speed_profile(std::span<const double> times_s, std::span<const double> speeds_mps,
                                          std::vector<SpeedComponent> initial, const SpeedFitOptions& options = {});
 
-// The first component (earliest start) of a fit; throws leadtime::Error for
+// The first component (the earliest peak) of a fit; throws leadtime::Error for
 // an empty one.
 [[nodiscard]] const SpeedComponent& first_mj(const SpeedFit& fit);
 

@@ -123,6 +123,50 @@ TEST(IntentAnalysis, CorrectedReachIsFittedWithTwoComponentsAndTheFirstIsTheReac
   EXPECT_LT(a.fit_rms_mps, 0.05 * a.peak_speed_mps);
 }
 
+// The synthetic novices' and intermediates' reaches at the console's 100 Hz, with their noise,
+// tremor and corrections (those begun the wrong way left out: two components cannot give three
+// sub-movements): the first MJ is the reach's own first sub-movement. A fit that lays a long, low
+// component under the reach and its correction had that component, which starts earlier but
+// peaks later, taken for the first MJ: up to 0.40 s longer than the reach, 0.045 s RMS.
+TEST(IntentAnalysis, TheFirstMjIsTheFirstSubMovementNotALowComponentUnderTheReach) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d home(0.0, 0.0, 1.2);
+  double sum_sq = 0.0, worst = 0.0;
+  int n = 0, missing = 0;
+  for (const intent::Skill skill : {intent::Skill::novice, intent::Skill::intermediate}) {
+    const SyntheticOperatorParams p = SyntheticOperatorParams::for_skill(skill);
+    for (int i = 0; i < 300; ++i) {
+      ThrowCue c;
+      c.hand_start_m = home;
+      c.catch_point_m = home + Eigen::Vector3d(0.3 * u(rng), 0.15 + 0.1 * u(rng), 0.3 * u(rng));
+      c.go_s = 0.0;
+      c.arrival_s = 0.65 + 0.1 * u(rng);
+      const intent::SyntheticReach reach = intent::synthesize_reach(p, c, 100.0, c.arrival_s + 0.5, 1000 + i);
+      if (reach.wrong_direction) continue;
+      RecordedTrial trial;
+      trial.trial_id = i;
+      trial.system = "A";
+      trial.caught = false;
+      trial.hand = reach.samples;
+      trial.ball = straight_ball(c.catch_point_m, from_front, c.go_s, c.go_s + c.arrival_s);
+      const TrialAnalysis a = analyze_trial(trial, AnalysisParams{});
+      if (!a.first) {
+        ++missing;
+        continue;
+      }
+      const double error_s = a.first->duration_s() - reach.motion[0].duration_s;
+      sum_sq += error_s * error_s;
+      worst = std::max(worst, std::abs(error_s));
+      ++n;
+    }
+  }
+  ASSERT_GE(n, 500);
+  EXPECT_EQ(missing, 0);
+  EXPECT_LT(std::sqrt(sum_sq / n), 0.035) << n << " reaches";
+  EXPECT_LT(worst, 0.25);
+}
+
 // A subject who moves only as the ball passes: the window (go − 0.1 s to
 // impact + 0.2 s) sees the reach's start, its speed still rising. The fit's
 // components last at most 1.5 s, so what is given as the first MJ is no bell
