@@ -160,10 +160,9 @@ describe('a study day from the pages alone (two subjects, one after the other)',
       assert.ok(firstStarted.started_at_ns > ready);
 
       if (i === 0) {
-        // The subject's view once the trials run (the practice throw, or the rest after it).
-        await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'running' || t.state === 'completed'), HANG_MS, 'a trial to run');
-        await saveScreenshot(subjectPage, 'study-day-subject-console');
         // In the rest after the practice throw the experimenter pauses from the page: the run holds.
+        // (Nothing slow before the click: the rest lasts pause_s, and a screenshot rendered in
+        // software on a busy machine had taken longer, so the run had ended and the pause was refused.)
         await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'completed'), TEST_HANG_MS, 'a trial to end');
         await page.click(`${row} button[data-action=pause]`);
         await page.waitForSelector(`${row}[data-state=paused]`);
@@ -186,6 +185,9 @@ describe('a study day from the pages alone (two subjects, one after the other)',
         const notes = (await api(baseUrl, 'GET', `/api/study-sessions/${studySession.id}/notes`)).json.notes;
         assert.ok(notes.some((n) => n.text === 'aborted: the subject felt unwell'), JSON.stringify(notes));
       } else {
+        // The subject's view once the trials run (the practice throw, or the rest after it).
+        await waitFor(() => trialsOf(studySession.id).some((t) => t.state === 'running' || t.state === 'completed'), HANG_MS, 'a trial to run');
+        await saveScreenshot(subjectPage, 'study-day-subject-console');
         // The second subject's study session runs to its end; its live session ends with it.
         await page.waitForSelector(`${row}[data-state=completed]`, { timeout: TEST_HANG_MS });
         const done = (await api(baseUrl, 'GET', `/api/study-sessions/${studySession.id}`)).json;
