@@ -116,15 +116,7 @@ void fit_speed(TrialAnalysis& a, const AnalysisParams& params) {
     const intent::SpeedFit& fit = *best;
     a.components = fit.components;
     a.fit_rms_mps = fit.rms_residual_mps;
-    double largest = 0.0;
-    for (const auto& c : fit.components) largest = std::max(largest, c.peak_speed_mps);
-    // The first MJ is the one whose peak comes first: a long, low component the fit lays under a
-    // reach and its correction starts earlier than the reach but peaks after it, and is no sub-movement
-    // of its own.
-    for (const auto& c : fit.components) {
-      if (c.peak_speed_mps < params.min_component_fraction * largest) continue;
-      if (!a.first || c.start_s + c.end_s < a.first->start_s + a.first->end_s) a.first = c;
-    }
+    a.first = intent::first_mj(fit, params.min_component_fraction);
   } catch (const Error& e) {
     a.components.clear();
     a.fit_missing = e.what();
@@ -226,6 +218,8 @@ void validate(const AnalysisParams& p) {
   if (!(p.extra_component_gain > 0.0 && p.extra_component_gain <= 1.0))
     throw Error("analysis parameters: extra_component_gain must be in (0, 1]");
   if (!(p.good_fit_fraction >= 0.0)) throw Error("analysis parameters: good_fit_fraction must be ≥ 0");
+  if (!(p.min_component_fraction >= 0.0 && p.min_component_fraction <= 1.0))
+    throw Error("analysis parameters: min_component_fraction must be in [0, 1]");
   if (p.min_hand_samples < 2) throw Error("analysis parameters: min_hand_samples must be ≥ 2");
   if (p.min_ball_points < 2) throw Error("analysis parameters: min_ball_points must be ≥ 2");
   for (std::size_t i = 0; i < p.alphas.size(); ++i) {

@@ -67,8 +67,7 @@ struct AnalysisParams {
   std::size_t components = 2;
   double good_fit_fraction = 0.03;
   double extra_component_gain = 0.7;
-  double min_component_fraction =
-      0.25;  // the first MJ: the earliest-peaking with at least this share of the largest peak
+  double min_component_fraction = 0.25;  // the first MJ: the earliest peak of those with this share of the largest
   double max_component_s = 1.5;          // no component longer (Table 4.1's first MJs: 0.29–0.39 s)
   double min_reach_speed_mps = 0.10;     // below this peak speed there is no reach to fit
   double min_distance_m = 0.01;          // d_i, d below this: R, K undefined (no motion needed)

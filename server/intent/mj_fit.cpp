@@ -150,12 +150,18 @@ SpeedFit fit_speed_profile(std::span<const double> times_s, std::span<const doub
   return out;
 }
 
-const SpeedComponent& first_mj(const SpeedFit& fit) {
+const SpeedComponent& first_mj(const SpeedFit& fit, double min_peak_fraction) {
   if (fit.components.empty()) throw Error("MJ fit: no components");
-  return *std::min_element(fit.components.begin(), fit.components.end(),
-                           [](const SpeedComponent& a, const SpeedComponent& b) {
-                             return a.start_s + a.end_s < b.start_s + b.end_s;  // the earliest peak
-                           });
+  if (!(min_peak_fraction >= 0.0 && min_peak_fraction <= 1.0))
+    throw Error("first MJ: the share of the largest peak must be in [0, 1]");
+  double largest = 0.0;
+  for (const SpeedComponent& c : fit.components) largest = std::max(largest, c.peak_speed_mps);
+  const SpeedComponent* first = nullptr;  // the largest always qualifies
+  for (const SpeedComponent& c : fit.components) {
+    if (c.peak_speed_mps < min_peak_fraction * largest) continue;
+    if (first == nullptr || c.start_s + c.end_s < first->start_s + first->end_s) first = &c;  // the earlier peak
+  }
+  return *first;
 }
 
 double improvement_factor(double distance_to_end_m, double prediction_error_m) {

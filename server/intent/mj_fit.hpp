@@ -63,9 +63,12 @@ struct SpeedFit {
 [[nodiscard]] SpeedFit fit_speed_profile(std::span<const double> times_s, std::span<const double> speeds_mps,
                                          std::vector<SpeedComponent> initial, const SpeedFitOptions& options = {});
 
-// The first component (the earliest peak) of a fit; throws leadtime::Error for
-// an empty one.
-[[nodiscard]] const SpeedComponent& first_mj(const SpeedFit& fit);
+// The first MJ of a fit: of its components peaking at least min_peak_fraction
+// of the largest peak, the one whose peak comes first. A long, low component
+// a fit lays under a reach and its correction starts earlier than the reach
+// but peaks after it, and is no sub-movement of its own. Throws
+// leadtime::Error for an empty fit or a fraction outside [0, 1].
+[[nodiscard]] const SpeedComponent& first_mj(const SpeedFit& fit, double min_peak_fraction = 0.0);
 
 // Eq. 4.4: K = (d − d_pred)/d, d the distance from the hand to the end
 // point when predicting, d_pred from the prediction to it. 1 is perfect,

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "server/experiments/intent_analysis.hpp"
 #include "shared/core/error.hpp"
 #include "tests/subject/synthetic_operator.hpp"
 
@@ -85,6 +86,20 @@ TEST(MjFit, ADriftUnderTheReachIsNoLongerThanTheBound) {
   for (const SpeedComponent& c : from_long.components) EXPECT_LE(c.duration_s(), 1.5 + 1e-12);
   options.max_duration_s = 0.01;
   EXPECT_THROW((void)fit_speed_profile(t, v, initial_guess(t, v, 1), options), Error);
+}
+
+// A long, low component under a reach (starting first, peaking after it) is not the first MJ; below
+// the share of the largest peak a component is not a candidate at all.
+TEST(MjFit, TheFirstMjIsTheEarliestPeakOfTheComponentsLargeEnough) {
+  SpeedFit fit;
+  fit.components = {{0.144, 0.787, 0.28}, {0.291, 0.539, 1.01}, {0.05, 0.25, 0.10}};
+  EXPECT_DOUBLE_EQ(first_mj(fit, 0.25).start_s, 0.291);  // the low bell peaks at 0.466 s, the reach at 0.415 s
+  EXPECT_DOUBLE_EQ(first_mj(fit).start_s, 0.05);         // every component a candidate: the small one peaks first
+  EXPECT_THROW((void)first_mj(fit, 1.5), Error);
+  EXPECT_THROW((void)first_mj(SpeedFit{}), Error);
+  server::experiments::AnalysisParams bad;
+  bad.min_component_fraction = -0.1;
+  EXPECT_THROW(server::experiments::validate(bad), Error);
 }
 
 TEST(MjFit, ImprovementFactorAndRelativeInaccuracy) {
